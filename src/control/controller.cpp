@@ -40,6 +40,7 @@ void Controller::transition(SafetyState to, const Violation& cause, TimePoint no
 
 void Controller::refuse(std::uint32_t command_id, Reason reason, TimePoint now) {
   last_refusal_ = Violation{reason, -1, 0.0, 0.0};
+  refused_command_id_ = command_id;
   ControlEvent e;
   e.kind = ControlEvent::Kind::kRefused;
   e.transition = Transition{now, safety_, safety_, last_refusal_};
@@ -313,6 +314,7 @@ void Controller::publish(TimePoint now, arm::IoResult io) {
   s.safety = safety_;
   s.last_transition = last_transition_;
   s.last_refusal = last_refusal_;
+  s.refused_command_id = refused_command_id_;
   s.measured = measured_;
   s.commanded = commanded_;
   s.torque_enabled = torque_enabled_;

@@ -141,6 +141,7 @@ struct PtyServer::Impl {
       }
       while (now - last >= options.step) {
         bus->step(step_s);
+        if (options.after_step) options.after_step(options.step);
         last += options.step;
       }
       scheduled_faults();

@@ -43,15 +43,21 @@ camera::Snapshot take_scene_snapshot(const kinematics::RobotModel& robot, const 
 
   camera::Snapshot snapshot;
   renderer.render(render, scene.T_world_camera, world.time(), snapshot.frame);
-  snapshot.truth.scene = scene.source.empty() ? scene.name : scene.source;
-  snapshot.truth.seed = scene.seed;
-  snapshot.truth.T_world_camera = scene.T_world_camera;
+  snapshot.truth = world_truth(world, scene);
+  return snapshot;
+}
+
+camera::SnapshotTruth world_truth(const World& world, const Scene& scene) {
+  camera::SnapshotTruth truth;
+  truth.scene = scene.source.empty() ? scene.name : scene.source;
+  truth.seed = scene.seed;
+  truth.T_world_camera = scene.T_world_camera;
   for (std::size_t i = 0; i < world.block_count(); ++i) {
     const BlockState b = world.block(i);
-    snapshot.truth.blocks.push_back(camera::BlockTruth{"block" + std::to_string(i), std::string(colour_name(b.colour)),
-                                                       block_side_m(b.size), b.T_world_block});
+    truth.blocks.push_back(camera::BlockTruth{"block" + std::to_string(i), std::string(colour_name(b.colour)),
+                                              block_side_m(b.size), b.T_world_block});
   }
-  return snapshot;
+  return truth;
 }
 
 }  // namespace armlab::sim

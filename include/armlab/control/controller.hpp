@@ -72,6 +72,7 @@ struct ControllerState {
   SafetyState safety = SafetyState::kDisabled;
   Transition last_transition;
   Violation last_refusal;
+  std::uint32_t refused_command_id = 0;  // the command last_refusal was for
   arm::ArmState measured;
   JointState commanded;          // the goal written this tick, with its velocity and acceleration
   bool torque_enabled = false;
@@ -161,6 +162,7 @@ class Controller {
   SafetyState safety_ = SafetyState::kDisabled;
   Transition last_transition_;
   Violation last_refusal_;
+  std::uint32_t refused_command_id_ = 0;
   arm::ArmState measured_;
   JointState commanded_;
   bool started_ = false;

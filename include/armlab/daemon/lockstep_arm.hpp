@@ -2,7 +2,9 @@
 // The arm's real control stack in lockstep on a virtual clock: Controller -> arm::Arm ->
 // dynamixel::Bus -> in-memory link -> the X430 emulator (ServoBus) driving motor plants. Nothing
 // is a stand-in but the wire, which is memory instead of a tty; step() ticks the controller, then
-// advances the servos by dt. Tests, benchmarks and fast evaluations run the arm this way.
+// advances the servos by dt. Tests, benchmarks and fast evaluations run the arm this way. The
+// servos drive motor models of their own, or the plants `plant_for` gives them (the MuJoCo
+// world's joints: daemon/sim_cell.hpp).
 //
 // Set-up throws arm::ArmStartupError when the emulated arm does not start. Not thread-safe.
 
@@ -22,7 +24,8 @@ namespace armlab::daemon {
 
 class LockstepArm {
  public:
-  explicit LockstepArm(const kinematics::RobotModel& model, const sim::FaultConfig& faults = {}, double dt_s = 0.005)
+  explicit LockstepArm(const kinematics::RobotModel& model, const sim::FaultConfig& faults = {}, double dt_s = 0.005,
+                       const sim::PlantFactory& plant_for = {})
       : servos_(faults),
         link_(clock_, static_cast<std::uint32_t>(model.bus.baud)),
         served_(servos_, link_.device),
@@ -30,7 +33,8 @@ class LockstepArm {
         arm_(bus_, arm::arm_config_from(model)),
         dt_s_(dt_s) {
     // The kit's servos as they come: IDs and baud set, the rest for the arm's start-up to set.
-    sim::add_arm_servos(servos_, model, [this](const sim::ServoConfig& c) -> std::unique_ptr<sim::ServoPlant> {
+    sim::add_arm_servos(servos_, model, [this, &plant_for](const sim::ServoConfig& c) -> std::unique_ptr<sim::ServoPlant> {
+      if (plant_for) return plant_for(c);
       auto plant = std::make_unique<sim::MotorPlant>(sim::MotorPlantConfig::for_model(c.model));
       plants_[c.id] = plant.get();
       return plant;
@@ -48,11 +52,13 @@ class LockstepArm {
 
   control::Controller& controller() { return *controller_; }
   sim::ServoBus& servos() { return servos_; }
-  // The motor plant behind servo `id` (to block a joint, or put a block between the fingers).
+  // The motor plant behind servo `id` (to block a joint, or put a block between the fingers);
+  // only when the servos drive their own motor models.
   sim::MotorPlant& plant(std::uint8_t id) { return *plants_.at(id); }
   dynamixel::MemoryLink& link() { return link_; }
   arm::Arm& arm() { return arm_; }
   VirtualClock& clock() { return clock_; }
+  const VirtualClock& clock() const { return clock_; }
   double dt() const { return dt_s_; }
   const arm::StartupReport& startup_report() const { return report_; }
 

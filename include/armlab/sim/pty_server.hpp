@@ -28,6 +28,9 @@ struct PtyServerOptions {
   std::string link_path;                               // optional stable symlink to the pty
   Duration step = std::chrono::milliseconds(1);        // servo step (also the poll period)
   ReplyTiming timing{true, false};                     // Return Delay Time, no wire time
+  // Runs on the server thread after every servo step, with the step: what the servos drive (the
+  // MuJoCo world) advances here, in step with them. with_bus() holds it off too.
+  std::function<void(Duration)> after_step;
 };
 
 struct PtyStats {

@@ -31,6 +31,10 @@ class WorldRenderScene final : public RenderSceneProvider {
   RenderScene fixed_;  // board, tags and lights, built once
 };
 
+// The ground truth of a snapshot of `world` as it is now: the scene's camera pose and every
+// block's pose, colour and size, named "block<i>" in scene order.
+camera::SnapshotTruth world_truth(const World& world, const Scene& scene);
+
 struct SceneSnapshotOptions {
   Duration settle{0};       // physics time before the picture (no servo drives the arm: it is limp)
   bool sensor_noise = true;

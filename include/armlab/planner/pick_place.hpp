@@ -1,0 +1,116 @@
+#pragma once
+// The motions of one pick and one place, as a step function: given where a block is and where it
+// goes (world frame), PickPlace opens the gripper, moves above the block, goes straight down,
+// closes until the fingers stall on the block, lifts straight up, moves above the place, goes
+// straight down, lets go and lifts away. Each leg is planned when it starts, from the goal the
+// controller holds then (joint moves jerk-limited, vertical legs Cartesian lines), and handed to
+// the controller as a command; the next leg waits until the controller reports the move finished
+// and the arm has settled. Every IK target is solved in start(), so a place the arm cannot reach
+// is refused before anything moves.
+//
+// The same object runs in lockstep (called once per control tick on the virtual clock) and in
+// realtime (a planner thread calling it every few ms on the monotonic clock): step(now, state) is
+// all it sees of the world. Not for the control tick (planning a line runs hundreds of IK
+// solutions); it allocates only for its error message.
+
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "armlab/control/controller.hpp"
+#include "armlab/core/frames.hpp"
+#include "armlab/kinematics/robot_model.hpp"
+#include "armlab/trajectory/cartesian_line.hpp"
+
+namespace armlab::planner {
+
+using kinematics::JointArray;
+
+// One source of command IDs for everything that talks to one controller (the controller echoes
+// them back in its state; they must not repeat).
+struct CommandIds {
+  std::uint32_t next = 1;
+  std::uint32_t take() { return next++; }
+};
+
+// A block's pose on the board (world frame, metres): its centre, and its yaw about z (a cube
+// looks the same every quarter turn, so only yaw mod 90 deg matters).
+struct BlockPose {
+  Vec3 centre_m = Vec3::Zero();
+  double yaw_rad = 0.0;
+  double side_m = 0.038;
+};
+
+struct PickPlaceRequest {
+  BlockPose pick;
+  // Where the block's centre goes, and its yaw there.
+  Vec3 place_centre_m = Vec3::Zero();
+  double place_yaw_rad = 0.0;
+};
+
+struct PickPlaceConfig {
+  double hover_m = 0.07;               // approach and retreat: this far above the grasp point
+  double grasp_above_centre_m = 0.005; // the tool point a little above the block's centre
+  double release_drop_m = 0.003;       // let go with the block's bottom this far above its support
+  double gripper_effort = 1.0;         // fraction of the gripper's grasp PWM
+  double settle_s = 0.25;              // after a move finishes, before the next leg
+  double gripper_timeout_s = 3.0;      // the fingers must stall (or open) within this
+  double move_timeout_margin_s = 3.0;  // a move must finish within its duration plus this
+  trajectory::CartesianLimits line_limits{0.10, 0.5, 5.0};
+};
+
+class PickPlace {
+ public:
+  enum class Phase : std::uint8_t {
+    kIdle, kOpen, kToPick, kDescendPick, kGrasp, kLiftPick, kToPlace, kDescendPlace, kRelease, kLiftPlace,
+    kDone, kFailed
+  };
+
+  PickPlace(const kinematics::RobotModel& model, CommandIds& ids, PickPlaceConfig config = {});
+
+  // Solves the four poses (above and at the pick, above and at the place) from `current_rad`.
+  // An error names the pose and why (unreachable, which joint limit); nothing has moved then.
+  Status start(const PickPlaceRequest& request, const JointArray& current_rad);
+
+  // Advances the sequence; returns the command to submit now, if any. After a fault or e-stop of
+  // the controller, a refused command, a grasp on nothing or a timeout it goes to kFailed and
+  // error() says what happened and where.
+  std::optional<control::ControlCommand> step(TimePoint now, const control::ControllerState& state);
+
+  Phase phase() const { return phase_; }
+  bool finished() const { return phase_ == Phase::kDone || phase_ == Phase::kFailed; }
+  bool succeeded() const { return phase_ == Phase::kDone; }
+  const std::string& error() const { return error_; }
+
+ private:
+  struct Pose {
+    Vec3 tool_base_m = Vec3::Zero();  // tool point, base frame
+    double psi_rad = 0.0;
+    double wrist_rotate_rad = 0.0;
+    JointArray q_rad{};
+  };
+
+  Result<Pose> solve_pose(const char* what, const Vec3& tool_world, double yaw_world_rad, const JointArray& near);
+  std::optional<control::ControlCommand> begin_leg(TimePoint now, const control::ControllerState& state);
+  std::optional<control::ControlCommand> fail(std::string message);
+
+  const kinematics::RobotModel& model_;
+  CommandIds& ids_;
+  PickPlaceConfig config_;
+  Phase phase_ = Phase::kIdle;
+  bool leg_started_ = false;
+  std::uint32_t leg_command_id_ = 0;  // the current leg's command
+  std::uint32_t leg_move_id_ = 0;     // the same, when it is a move (0 for the gripper)
+  TimePoint leg_deadline_{0};
+  TimePoint settled_at_{0};  // when the finished move's settle time ends (0: not finished yet)
+  Pose above_pick_, at_pick_, above_place_, at_place_;
+  std::string error_;
+};
+
+const char* to_string(PickPlace::Phase phase);
+
+// The wrist rotate that turns the fingers square to a block of yaw `yaw_world_rad` for a vertical
+// grasp at `tool_base_m` (base frame): of the equivalent quarter turns, the one nearest zero.
+double wrist_rotate_for_yaw(const kinematics::RobotModel& model, const Vec3& tool_base_m, double yaw_world_rad);
+
+}  // namespace armlab::planner

@@ -1,0 +1,3 @@
+armlab_module(NAME planner
+  SOURCES pick_place.cpp stack_task.cpp
+  DEPS armlab::control armlab::kinematics armlab::trajectory)

@@ -1,0 +1,233 @@
+#include "armlab/planner/pick_place.hpp"
+
+#include <cmath>
+#include <sstream>
+
+#include "armlab/kinematics/forward.hpp"
+#include "armlab/kinematics/inverse.hpp"
+#include "armlab/trajectory/jerk_limited.hpp"
+
+namespace armlab::planner {
+namespace {
+
+using control::ControlCommand;
+using control::ControllerState;
+using control::SafetyState;
+using Phase = PickPlace::Phase;
+
+constexpr double kVertical = kPi / 2;
+
+// Into [-pi/4, pi/4): a cube's yaw is only defined modulo a quarter turn.
+double quarter_turn_residue(double angle_rad) {
+  const double q = kPi / 2;
+  return angle_rad - q * std::floor(angle_rad / q + 0.5);
+}
+
+// Yaw (about world z) of the direction the fingers close along, at joints q.
+double finger_yaw_world(const kinematics::RobotModel& model, const JointArray& q) {
+  const Transform T = model.T_world_base * kinematics::fk_pox(model, q);
+  const Vec3 across = T.linear().col(1);
+  return std::atan2(across.y(), across.x());
+}
+
+std::string mm(const Vec3& p) {
+  std::ostringstream s;
+  s.precision(0);
+  s << std::fixed << "(" << p.x() * 1e3 << ", " << p.y() * 1e3 << ", " << p.z() * 1e3 << ") mm";
+  return s.str();
+}
+
+bool at_rest_and_done(const ControllerState& s, std::uint32_t id) { return s.finished_move_id == id; }
+
+}  // namespace
+
+const char* to_string(Phase phase) {
+  switch (phase) {
+    case Phase::kIdle: return "idle";
+    case Phase::kOpen: return "opening the gripper";
+    case Phase::kToPick: return "moving above the block";
+    case Phase::kDescendPick: return "going down to the block";
+    case Phase::kGrasp: return "grasping";
+    case Phase::kLiftPick: return "lifting the block";
+    case Phase::kToPlace: return "moving above the place";
+    case Phase::kDescendPlace: return "going down to the place";
+    case Phase::kRelease: return "letting go";
+    case Phase::kLiftPlace: return "lifting away";
+    case Phase::kDone: return "done";
+    case Phase::kFailed: return "failed";
+  }
+  return "?";
+}
+
+double wrist_rotate_for_yaw(const kinematics::RobotModel& model, const Vec3& tool_base_m, double yaw_world_rad) {
+  // Turning the wrist by r turns the fingers by +-r about the vertical tool axis; which sign, and
+  // where r = 0 points them, comes from the kinematics rather than a convention kept by hand.
+  const auto at = [&](double r) -> std::optional<JointArray> {
+    const auto solutions = kinematics::solve_ik(model, {tool_base_m, kVertical, r});
+    for (const auto& s : solutions.solutions) {
+      if (s.reachable && s.forward) return s.q_rad;
+    }
+    return std::nullopt;
+  };
+  const auto q0 = at(0.0);
+  const auto q1 = at(0.1);
+  if (!q0 || !q1) return 0.0;
+  const double yaw0 = finger_yaw_world(model, *q0);
+  const double sign = wrap_angle(finger_yaw_world(model, *q1) - yaw0) > 0 ? 1.0 : -1.0;
+  return sign * quarter_turn_residue(yaw_world_rad - yaw0);
+}
+
+PickPlace::PickPlace(const kinematics::RobotModel& model, CommandIds& ids, PickPlaceConfig config)
+    : model_(model), ids_(ids), config_(config) {}
+
+Result<PickPlace::Pose> PickPlace::solve_pose(const char* what, const Vec3& tool_world, double yaw_world_rad,
+                                              const JointArray& near) {
+  Pose pose;
+  pose.tool_base_m = model_.T_world_base.inverse() * tool_world;
+  pose.wrist_rotate_rad = wrist_rotate_for_yaw(model_, pose.tool_base_m, yaw_world_rad);
+  auto solved = kinematics::solve_reachable(model_, pose.tool_base_m, kVertical, pose.wrist_rotate_rad, near);
+  if (!solved) return make_error(std::string(what) + " at " + mm(tool_world) + ": " + solved.error().message);
+  pose.psi_rad = solved->psi_rad;
+  pose.q_rad = solved->solution.q_rad;
+  return pose;
+}
+
+Status PickPlace::start(const PickPlaceRequest& r, const JointArray& current_rad) {
+  error_.clear();
+  leg_started_ = false;
+  settled_at_ = TimePoint{0};
+  const Vec3 up(0, 0, 1);
+  const double grasp = config_.grasp_above_centre_m;
+  const Vec3 pick = r.pick.centre_m + grasp * up;
+  const Vec3 place = r.place_centre_m + (grasp + config_.release_drop_m) * up;
+  struct Want {
+    const char* what;
+    Vec3 at;
+    double yaw;
+    Pose* out;
+  };
+  const Want wants[] = {{"above the block", pick + config_.hover_m * up, r.pick.yaw_rad, &above_pick_},
+                        {"the grasp", pick, r.pick.yaw_rad, &at_pick_},
+                        {"above the place", place + config_.hover_m * up, r.place_yaw_rad, &above_place_},
+                        {"the place", place, r.place_yaw_rad, &at_place_}};
+  JointArray near = current_rad;
+  for (const Want& w : wants) {
+    auto pose = solve_pose(w.what, w.at, w.yaw, near);
+    if (!pose) {
+      phase_ = Phase::kFailed;
+      error_ = "cannot reach " + pose.error().message;
+      return make_error(error_);
+    }
+    *w.out = *pose;
+    near = pose->q_rad;
+  }
+  phase_ = Phase::kOpen;
+  return Status::success();
+}
+
+std::optional<ControlCommand> PickPlace::fail(std::string message) {
+  error_ = std::string("while ") + to_string(phase_) + ": " + std::move(message);
+  phase_ = Phase::kFailed;
+  return std::nullopt;
+}
+
+// Plans and issues the command of the current phase.
+std::optional<ControlCommand> PickPlace::begin_leg(TimePoint now, const ControllerState& state) {
+  ControlCommand c;
+  c.issued_at = now;
+  c.id = ids_.take();
+  leg_started_ = true;
+  leg_command_id_ = c.id;
+  leg_move_id_ = 0;
+  settled_at_ = TimePoint{0};
+  const auto gripper = [&](ControlCommand::Kind kind) {
+    c.kind = kind;
+    c.gripper_effort = config_.gripper_effort;
+    leg_deadline_ = now + from_seconds(config_.gripper_timeout_s);
+    return c;
+  };
+  const auto joint_move = [&](const Pose& to) -> std::optional<ControlCommand> {
+    trajectory::JerkLimitedInput in;
+    in.current = state.commanded;
+    in.target_position_rad = to.q_rad;
+    in.limits = trajectory::limits_of(model_);
+    if (const auto r = trajectory::plan_jerk_limited(in, c.trajectory); r != trajectory::PlanResult::kOk) {
+      return fail(std::string("planning the move failed: ") + trajectory::to_string(r));
+    }
+    c.kind = ControlCommand::Kind::kMove;
+    leg_move_id_ = c.id;
+    leg_deadline_ = now + from_seconds(c.trajectory.duration_s + config_.move_timeout_margin_s);
+    return c;
+  };
+  const auto line = [&](const Pose& to) -> std::optional<ControlCommand> {
+    trajectory::CartesianLineInput in;
+    in.start_rad = state.commanded.position_rad;
+    in.goal_position_m = to.tool_base_m;
+    in.keep_orientation = false;
+    in.goal_psi_rad = to.psi_rad;
+    in.goal_wrist_rotate_rad = to.wrist_rotate_rad;
+    in.limits = config_.line_limits;
+    trajectory::CartesianLineReport report;
+    if (const auto r = trajectory::plan_cartesian_line(model_, in, c.trajectory, &report);
+        r != trajectory::PlanResult::kOk) {
+      // A line that leaves the IK branch (near a singularity) still has a joint-space way there.
+      return joint_move(to);
+    }
+    c.kind = ControlCommand::Kind::kMove;
+    leg_move_id_ = c.id;
+    leg_deadline_ = now + from_seconds(c.trajectory.duration_s + config_.move_timeout_margin_s);
+    return c;
+  };
+  switch (phase_) {
+    case Phase::kOpen: return gripper(ControlCommand::Kind::kGripperOpen);
+    case Phase::kToPick: return joint_move(above_pick_);
+    case Phase::kDescendPick: return line(at_pick_);
+    case Phase::kGrasp: return gripper(ControlCommand::Kind::kGripperClose);
+    case Phase::kLiftPick: return line(above_pick_);
+    case Phase::kToPlace: return joint_move(above_place_);
+    case Phase::kDescendPlace: return line(at_place_);
+    case Phase::kRelease: return gripper(ControlCommand::Kind::kGripperOpen);
+    case Phase::kLiftPlace: return line(above_place_);
+    default: return std::nullopt;
+  }
+}
+
+std::optional<ControlCommand> PickPlace::step(TimePoint now, const ControllerState& state) {
+  if (finished() || phase_ == Phase::kIdle) return std::nullopt;
+  if (state.safety == SafetyState::kFault || state.safety == SafetyState::kEStop) {
+    return fail(std::string("the controller stopped the arm (") + control::to_string(state.safety) + ")");
+  }
+  if (!leg_started_) return begin_leg(now, state);
+  if (state.refused_command_id == leg_command_id_) {
+    return fail(std::string("the controller refused the command: ") + control::to_string(state.last_refusal.reason));
+  }
+  if (now > leg_deadline_) {
+    return fail(leg_move_id_ != 0 ? "the move did not finish in time" : "the gripper did not stall or open in time");
+  }
+
+  bool leg_done = false;
+  if (leg_move_id_ != 0) {
+    leg_done = at_rest_and_done(state, leg_move_id_);
+  } else if (phase_ == Phase::kGrasp) {
+    if (state.gripper == arm::GripperStatus::closed) return fail("the fingers closed on nothing: the block is not there");
+    leg_done = state.gripper == arm::GripperStatus::holding;
+  } else {
+    leg_done = state.gripper == arm::GripperStatus::open;
+  }
+  if (!leg_done) return std::nullopt;
+  if (settled_at_ == TimePoint{0}) {
+    settled_at_ = now + from_seconds(config_.settle_s);
+    leg_deadline_ = settled_at_ + from_seconds(1.0);
+  }
+  if (now < settled_at_) return std::nullopt;
+
+  if (phase_ == Phase::kLiftPick && state.gripper == arm::GripperStatus::closed) {
+    return fail("the block slipped out of the gripper while lifting");
+  }
+  phase_ = static_cast<Phase>(static_cast<int>(phase_) + 1);
+  leg_started_ = false;
+  if (phase_ == Phase::kDone) return std::nullopt;
+  return begin_leg(now, state);
+}
+
+}  // namespace armlab::planner

@@ -1,0 +1,70 @@
+#include "armlab/planner/stack_task.hpp"
+
+#include <cmath>
+#include <utility>
+
+namespace armlab::planner {
+
+StackTask::StackTask(const kinematics::RobotModel& model, CommandIds& ids, BlockLocator locate,
+                     StackRequest request, PickPlaceConfig config)
+    : model_(model), locate_(std::move(locate)), request_(std::move(request)), motion_(model, ids, config) {
+  done_ = request_.blocks.empty();
+}
+
+bool StackTask::start_next(const control::ControllerState& state) {
+  const std::size_t index = request_.blocks[next_];
+  const auto block = locate_(index);
+  if (!block) {
+    failed_ = true;
+    error_ = "block " + std::to_string(index) + " cannot be found";
+    return false;
+  }
+  PickPlaceRequest r;
+  r.pick = *block;
+  r.place_yaw_rad = request_.yaw_rad;
+  r.place_centre_m = request_.base_m + Vec3(0, 0, block->side_m / 2);
+  if (next_ > 0) {
+    // On the block placed before, where it is now.
+    const std::size_t below_index = request_.blocks[next_ - 1];
+    const auto below = locate_(below_index);
+    const double expected_top = request_.base_m.z() + static_cast<double>(next_) * block->side_m;
+    if (!below || std::abs(below->centre_m.z() + below->side_m / 2 - expected_top) > 0.01) {
+      failed_ = true;
+      error_ = "the stack is not standing: block " + std::to_string(below_index) + " is not on top of it";
+      return false;
+    }
+    r.place_centre_m = below->centre_m + Vec3(0, 0, (below->side_m + block->side_m) / 2);
+    r.place_yaw_rad = below->yaw_rad;
+  }
+  if (const Status st = motion_.start(r, state.commanded.position_rad); !st) {
+    failed_ = true;
+    error_ = "block " + std::to_string(index) + ": " + st.error().message;
+    return false;
+  }
+  moving_ = true;
+  return true;
+}
+
+std::optional<control::ControlCommand> StackTask::step(TimePoint now, const control::ControllerState& state) {
+  if (finished()) return std::nullopt;
+  if (!moving_ && !start_next(state)) return std::nullopt;
+  auto command = motion_.step(now, state);
+  if (motion_.succeeded()) {
+    moving_ = false;
+    if (++next_ == request_.blocks.size()) done_ = true;
+  } else if (motion_.phase() == PickPlace::Phase::kFailed) {
+    failed_ = true;
+    error_ = "block " + std::to_string(request_.blocks[next_]) + ": " + motion_.error();
+  }
+  return command;
+}
+
+std::string StackTask::status() const {
+  if (failed_) return "failed: " + error_;
+  if (done_) return "stacked " + std::to_string(request_.blocks.size()) + " blocks";
+  const std::string of = " of " + std::to_string(request_.blocks.size());
+  if (!moving_) return std::to_string(next_) + of + " placed";
+  return "block " + std::to_string(next_ + 1) + of + ": " + to_string(motion_.phase());
+}
+
+}  // namespace armlab::planner

@@ -1,0 +1,3 @@
+armlab_test(NAME planner_test
+  SOURCES pick_place_test.cpp
+  DEPS armlab::planner)

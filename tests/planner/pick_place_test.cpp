@@ -1,0 +1,66 @@
+// The planner's geometry without the cell: turning the fingers square to a block. (The motions
+// themselves run against the simulated cell in tests/daemon/sim_cell_test.cpp.)
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "armlab/kinematics/forward.hpp"
+#include "armlab/kinematics/inverse.hpp"
+#include "armlab/planner/pick_place.hpp"
+#include "support/property.hpp"
+
+namespace armlab::planner {
+namespace {
+
+const kinematics::IkSolution* forward_solution(const kinematics::IkSolutions& s) {
+  for (const auto& solution : s.solutions) {
+    if (solution.forward && solution.reachable) return &solution;
+  }
+  return nullptr;
+}
+
+const kinematics::RobotModel& robot() {
+  static const kinematics::RobotModel model = kinematics::load_robot_model(testing::source_path("config/rx200.yaml"));
+  return model;
+}
+
+// Yaw of the tool's y axis (across the fingers) in the world, at joints q.
+double finger_yaw(const JointArray& q) {
+  const Vec3 across = (robot().T_world_base * kinematics::fk_pox(robot(), q)).linear().col(1);
+  return std::atan2(across.y(), across.x());
+}
+
+double quarter_turn_error(double a) { return std::abs(a - kPi / 2 * std::round(a / (kPi / 2))); }
+
+TEST(WristRotateForYaw, TurnsTheFingersSquareToTheBlockWithTheSmallestTurn) {
+  std::mt19937_64 rng(testing::property_seed());
+  std::uniform_real_distribution<double> x(0.12, 0.32), y(-0.2, 0.2), z(0.02, 0.15), yaw(-kPi, kPi);
+  const auto n = testing::property_count(2000);
+  for (std::uint64_t i = 0; i < n; ++i) {
+    Vec3 tool(x(rng), y(rng), z(rng));
+    while (!forward_solution(kinematics::solve_ik(robot(), {tool, kPi / 2, 0.0}))) tool = Vec3(x(rng), y(rng), z(rng));
+    const double block_yaw = yaw(rng);
+    const double r = wrist_rotate_for_yaw(robot(), tool, block_yaw);
+    EXPECT_LE(std::abs(r), kPi / 4 + 1e-12);
+    const auto solutions = kinematics::solve_ik(robot(), {tool, kPi / 2, r});
+    const auto* forward = forward_solution(solutions);
+    ASSERT_NE(forward, nullptr) << tool.transpose();
+    EXPECT_LT(quarter_turn_error(finger_yaw(forward->q_rad) - block_yaw), 1e-9)
+        << "tool " << tool.transpose() << " block yaw " << block_yaw << " wrist " << r;
+  }
+}
+
+TEST(WristRotateForYaw, ABlockSquareToTheArmNeedsNoTurn) {
+  // Straight ahead of the arm, a block with its faces along the arm's plane.
+  const Vec3 ahead(0.25, 0.0, 0.05);  // base frame
+  const auto solutions = kinematics::solve_ik(robot(), {ahead, kPi / 2, 0.0});
+  ASSERT_NE(forward_solution(solutions), nullptr);
+  const double yaw = finger_yaw(forward_solution(solutions)->q_rad);
+  EXPECT_NEAR(wrist_rotate_for_yaw(robot(), ahead, yaw), 0.0, 1e-9);
+  EXPECT_NEAR(wrist_rotate_for_yaw(robot(), ahead, yaw + kPi / 2), 0.0, 1e-9) << "a quarter turn is the same cube";
+  EXPECT_NEAR(std::abs(wrist_rotate_for_yaw(robot(), ahead, yaw + 0.3)), 0.3, 1e-9);
+}
+
+}  // namespace
+}  // namespace armlab::planner

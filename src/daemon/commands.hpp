@@ -26,6 +26,8 @@ void add_scene_commands(CLI::App& app, int& exit_code);
 void add_sim_commands(CLI::App& app, int& exit_code);
 // `sim snapshot`, registered under `sim` by add_sim_commands (snapshot_commands.cpp).
 void add_sim_snapshot_command(CLI::App& sim, int& exit_code);
+// `sim run`, likewise (sim_run_command.cpp).
+void add_sim_run_command(CLI::App& sim, int& exit_code);
 void add_waypoint_commands(CLI::App& app, int& exit_code);
 
 }  // namespace armlab::daemon

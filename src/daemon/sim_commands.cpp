@@ -93,6 +93,7 @@ void add_sim_commands(CLI::App& app, int& exit_code) {
                    "also hold each reply for the time a real line would take (needs an idle host)");
   servos->callback([opts, &exit_code] { exit_code = run_sim_servos(*opts); });
   add_sim_snapshot_command(*sim, exit_code);
+  add_sim_run_command(*sim, exit_code);
 }
 
 }  // namespace armlab::daemon

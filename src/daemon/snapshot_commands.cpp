@@ -6,6 +6,7 @@
 #include <iostream>
 #include <memory>
 
+#include "armlab/daemon/sim_cell.hpp"
 #include "armlab/sim/world_camera.hpp"
 #include "commands.hpp"
 
@@ -22,16 +23,6 @@ struct SnapshotOptions {
   std::int64_t seed = -1;
   bool no_noise = false;
 };
-
-// A scene given as a path, or as a name in the config directory's sim/ folder.
-fs::path find_scene(const fs::path& dir, const std::string& scene) {
-  if (fs::exists(scene)) return scene;
-  for (const fs::path& candidate : {dir / "sim" / scene, dir / "sim" / (scene + ".yaml")}) {
-    if (fs::exists(candidate)) return candidate;
-  }
-  throw ArmlabError("sim snapshot: no scene '" + scene + "': neither a file nor " + (dir / "sim" / scene).string() +
-                    ".yaml (the scenes are the files in " + (dir / "sim").string() + ")");
-}
 
 int run_snapshot(const SnapshotOptions& o) {
   const auto settle = parse_quantity(o.settle, Quantity::kTime);

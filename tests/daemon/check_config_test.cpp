@@ -2,7 +2,6 @@
 // printed as file:line:column, and the exit code is 78 (EX_CONFIG) so systemd does not restart-loop.
 
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cstdio>
@@ -11,26 +10,17 @@
 #include <sstream>
 #include <string>
 
+#include "support/command.hpp"
 #include "support/property.hpp"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-struct CommandRun {
-  int exit_code = -1;
-  std::string output;
-};
+using armlab::testing::CommandRun;
 
 CommandRun check_config(const fs::path& dir) {
-  const std::string cmd = std::string(ARMLABD_PATH) + " check-config " + dir.string() + " 2>&1";
-  CommandRun r;
-  FILE* p = popen(cmd.c_str(), "r");
-  char buf[4096];
-  while (p && std::fgets(buf, sizeof buf, p)) r.output += buf;
-  const int status = p ? pclose(p) : -1;
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
+  return armlab::testing::run_command(std::string(ARMLABD_PATH) + " check-config " + dir.string());
 }
 
 // A copy of config/ with one line of one file replaced.

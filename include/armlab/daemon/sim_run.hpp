@@ -1,0 +1,51 @@
+#pragma once
+// Drives a simulated cell (sim_cell.hpp) through a run: waits for the controller to come up,
+// stacks the scene's large blocks on the board's tags (one StackTask per stack, blocks located
+// from the ground truth until the vision module gives the world model), lets everything settle,
+// writes an image sequence if asked, and scores the scene's event from MuJoCo's ground truth.
+// The same function drives the lockstep and the realtime cell.
+//
+// Not realtime (the planner side of the cell); allocates.
+
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "armlab/daemon/sim_cell.hpp"
+#include "armlab/planner/stack_task.hpp"
+#include "armlab/sim/scoring.hpp"
+
+namespace armlab::daemon {
+
+struct SimRunOptions {
+  bool stack = true;             // false: keep the arm still (watch the physics, record frames)
+  double time_limit_s = 600.0;   // simulated time before giving up on the task
+  double hold_s = 1.0;           // after the task: let the blocks settle before scoring
+  std::filesystem::path frames_dir;  // non-empty: an image sequence, frame_00000/ ... (snapshot layout)
+  double frame_period_s = 0.5;
+  std::function<void(const std::string&)> progress;  // one line per step of the task
+};
+
+struct SimRunResult {
+  bool task_ok = false;
+  std::string task_status;  // what the task did, or why it stopped
+  sim::ScoreReport score;
+  double sim_time_s = 0.0;
+  double wall_time_s = 0.0;
+  std::size_t frames_written = 0;
+  std::vector<sim::BlockState> blocks;  // at the end
+};
+
+// Which blocks go on which tag: stacks of `height` large blocks standing on the board, each on
+// the free tag (no block within reach of its footprint) nearest the arm, from the blocks nearest
+// that tag. Fewer blocks than a stack are left where they are.
+std::vector<planner::StackRequest> plan_stacks(const std::vector<sim::BlockState>& blocks,
+                                               const sim::ScoringRules& rules, const Vec3& arm_base_world);
+
+// A block's pose for the planner: centre, yaw about the world z axis of whichever face is up.
+planner::BlockPose block_pose(const sim::BlockState& block);
+
+SimRunResult run_sim(SimCell& cell, const SimRunOptions& options);
+
+}  // namespace armlab::daemon

@@ -1,0 +1,190 @@
+#include "armlab/daemon/sim_run.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+
+#include "armlab/camera/snapshot.hpp"
+
+namespace armlab::daemon {
+namespace {
+
+constexpr double kFreeTagRadius_m = 0.06;  // a block this close to a tag's centre is in the way
+constexpr double kOnBoard_m = 0.005;       // a block this close to resting on the board stands there
+
+double horizontal_distance(const Vec3& a, const Vec3& b) { return (a - b).head<2>().norm(); }
+
+bool stands_on_board(const sim::BlockState& b) {
+  const double half = sim::block_side_m(b.size) / 2;
+  const Vec3 up = b.T_world_block.linear().transpose() * Vec3::UnitZ();  // world up in block axes
+  return std::abs(b.T_world_block.translation().z() - half) < kOnBoard_m && up.cwiseAbs().maxCoeff() > 0.98;
+}
+
+std::string mm(const Vec3& p) {
+  char s[64];
+  std::snprintf(s, sizeof s, "(%.0f, %.0f) mm", p.x() * 1e3, p.y() * 1e3);
+  return s;
+}
+
+class Stopwatch {
+ public:
+  double seconds() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count(); }
+
+ private:
+  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+};
+
+// Writes a frame of the image sequence when one is due.
+class FrameRecorder {
+ public:
+  FrameRecorder(const std::filesystem::path& dir, double period_s) : dir_(dir), period_(from_seconds(period_s)) {}
+
+  // Returns an error message when a frame could not be written (the run goes on without frames).
+  std::string poll(SimCell& cell) {
+    if (dir_.empty() || cell.now() < next_) return {};
+    next_ = cell.now() + period_;
+    char name[32];
+    std::snprintf(name, sizeof name, "frame_%05zu", written_);
+    if (const Status st = camera::write_snapshot(dir_ / name, cell.snapshot()); !st) {
+      dir_.clear();
+      return st.error().message;
+    }
+    ++written_;
+    return {};
+  }
+  std::size_t written() const { return written_; }
+
+ private:
+  std::filesystem::path dir_;
+  Duration period_;
+  TimePoint next_{0};
+  std::size_t written_ = 0;
+};
+
+}  // namespace
+
+planner::BlockPose block_pose(const sim::BlockState& block) {
+  planner::BlockPose pose;
+  pose.centre_m = block.T_world_block.translation();
+  pose.side_m = sim::block_side_m(block.size);
+  // The yaw of a side face: take the block axis least aligned with world z.
+  const Eigen::Matrix3d R = block.T_world_block.linear();
+  int side_axis = 0;
+  for (int i = 1; i < 3; ++i) {
+    if (std::abs(R(2, i)) < std::abs(R(2, side_axis))) side_axis = i;
+  }
+  pose.yaw_rad = std::atan2(R(1, side_axis), R(0, side_axis));
+  return pose;
+}
+
+std::vector<planner::StackRequest> plan_stacks(const std::vector<sim::BlockState>& blocks,
+                                               const sim::ScoringRules& rules, const Vec3& arm_base_world) {
+  std::vector<std::size_t> free_blocks;
+  for (std::size_t i = 0; i < blocks.size(); ++i) {
+    if (blocks[i].size == sim::BlockSize::kLarge && stands_on_board(blocks[i])) free_blocks.push_back(i);
+  }
+  std::vector<Vec3> tags = rules.tag_positions_m;
+  std::sort(tags.begin(), tags.end(), [&](const Vec3& a, const Vec3& b) {
+    return horizontal_distance(a, arm_base_world) < horizontal_distance(b, arm_base_world);
+  });
+  std::vector<planner::StackRequest> stacks;
+  const auto height = static_cast<std::size_t>(rules.stack_height);
+  for (const Vec3& tag : tags) {
+    if (free_blocks.size() < height) break;
+    const bool taken = std::any_of(blocks.begin(), blocks.end(), [&](const sim::BlockState& b) {
+      return horizontal_distance(b.T_world_block.translation(), tag) < kFreeTagRadius_m;
+    });
+    if (taken) continue;
+    std::sort(free_blocks.begin(), free_blocks.end(), [&](std::size_t a, std::size_t b) {
+      return horizontal_distance(blocks[a].T_world_block.translation(), tag) <
+             horizontal_distance(blocks[b].T_world_block.translation(), tag);
+    });
+    planner::StackRequest request;
+    request.base_m = tag;
+    request.blocks.assign(free_blocks.begin(), free_blocks.begin() + static_cast<std::ptrdiff_t>(height));
+    free_blocks.erase(free_blocks.begin(), free_blocks.begin() + static_cast<std::ptrdiff_t>(height));
+    stacks.push_back(std::move(request));
+  }
+  return stacks;
+}
+
+SimRunResult run_sim(SimCell& cell, const SimRunOptions& o) {
+  const Stopwatch wall;
+  const TimePoint t0 = cell.now();
+  SimRunResult result;
+  const auto say = [&](const std::string& line) {
+    if (!o.progress) return;
+    char stamp[32];
+    std::snprintf(stamp, sizeof stamp, "[%7.2f s] ", to_seconds(cell.now() - t0));
+    o.progress(stamp + line);
+  };
+  FrameRecorder frames(o.frames_dir, o.frame_period_s);
+  const auto advance = [&] {
+    if (const std::string error = frames.poll(cell); !error.empty()) say("no more frames: " + error);
+    cell.advance();
+  };
+  const TimePoint limit = cell.now() + from_seconds(o.time_limit_s);
+
+  // The controller comes up idle once it has read the arm.
+  while (cell.controller().state().safety != control::SafetyState::kIdle && cell.now() < limit) advance();
+  result.task_ok = cell.controller().state().safety == control::SafetyState::kIdle;
+  result.task_status = result.task_ok ? "nothing to do" : "the controller did not come up";
+
+  const SimCellConfig& config = cell.config();
+  const sim::ScoringRules rules = sim::scoring_rules_for(config.board);
+  if (o.stack && result.task_ok) {
+    const std::vector<sim::BlockState> start = cell.blocks();
+    const auto stacks = plan_stacks(start, rules, config.robot.T_world_base.translation());
+    if (stacks.empty()) {
+      result.task_ok = false;
+      result.task_status = "no stack to build: fewer than " + std::to_string(rules.stack_height) +
+                           " large blocks standing on the board, or no free tag";
+    }
+    planner::CommandIds ids;
+    const planner::BlockLocator locate = [&cell](std::size_t index) -> std::optional<planner::BlockPose> {
+      const auto now = cell.blocks();
+      if (index >= now.size()) return std::nullopt;
+      return block_pose(now[index]);
+    };
+    for (std::size_t k = 0; k < stacks.size() && result.task_ok; ++k) {
+      std::string which;
+      for (const std::size_t b : stacks[k].blocks) {
+        which += (which.empty() ? "" : ", ") + std::string(sim::colour_name(start[b].colour)) + " at " +
+                 mm(start[b].T_world_block.translation());
+      }
+      say("stack " + std::to_string(k + 1) + " of " + std::to_string(stacks.size()) + " on the tag at " +
+          mm(stacks[k].base_m) + ": " + which);
+      planner::StackTask task(config.robot, ids, locate, stacks[k]);
+      std::string last;
+      while (!task.finished() && cell.now() < limit) {
+        if (auto command = task.step(cell.now(), cell.controller().state())) {
+          if (!cell.controller().submit(*command)) say("the controller's command queue is full");
+        }
+        if (const std::string status = task.status(); status != last) {
+          say("  " + status);
+          last = status;
+        }
+        advance();
+      }
+      result.task_ok = task.succeeded();
+      result.task_status = task.finished() ? task.status() : "out of time: " + task.status();
+      if (!task.succeeded()) say(result.task_status);
+    }
+    if (result.task_ok) result.task_status = "stacked " + std::to_string(stacks.size() * rules.stack_height) + " blocks";
+  }
+
+  const TimePoint settled = cell.now() + from_seconds(o.hold_s);
+  while (cell.now() < settled) advance();
+  if (const std::string error = frames.poll(cell); !error.empty()) say("no more frames: " + error);
+
+  result.blocks = cell.blocks();
+  const sim::Event event = sim::event_from_name(config.scene.event).value_or(sim::Event::kPickNStack);
+  result.score = sim::score_event(event, result.blocks, rules);
+  result.sim_time_s = to_seconds(cell.now() - t0);
+  result.wall_time_s = wall.seconds();
+  result.frames_written = frames.written();
+  return result;
+}
+
+}  // namespace armlab::daemon

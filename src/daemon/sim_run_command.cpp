@@ -1,0 +1,133 @@
+// `armlabd sim run --scene S`: the simulated cell doing its scene's job end to end. The control
+// stack is the real one (controller, arm layer, Protocol 2.0 bus, emulated X430 servos driving the
+// MuJoCo arm); the blocks are stacked with the planner's pick-and-place motions; the scene's event
+// scorer reads MuJoCo's ground truth afterwards and prints its table. Lockstep by default (as fast
+// as the CPU allows, the same result every run); --realtime runs the control loop as a thread on
+// the monotonic clock with the servos behind a pty. --frames writes an image sequence of the run
+// (one snapshot directory per frame, which the replay camera source plays back).
+//
+// Until the vision module lands, where the blocks are comes from the ground truth (the camera
+// still renders every frame asked for, and the locator is the one seam vision will fill).
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <memory>
+
+#include "armlab/core/errors.hpp"
+#include "armlab/daemon/sim_cell.hpp"
+#include "armlab/daemon/sim_run.hpp"
+#include "armlab/sim/scoring.hpp"
+#include "commands.hpp"
+
+namespace armlab::daemon {
+namespace fs = std::filesystem;
+
+namespace {
+
+struct RunCommandOptions {
+  std::string config;
+  std::string scene = "pick_n_stack";
+  std::int64_t seed = -1;
+  bool realtime = false;
+  std::string motion = "stack";
+  std::string time_limit = "600 s";
+  std::string hold = "5 s";
+  std::string frames;
+  std::string frame_period = "0.5 s";
+  std::string json;
+  std::string telemetry = "runs";
+  bool no_noise = false;
+};
+
+std::optional<double> seconds_option(const char* name, const std::string& text) {
+  const auto value = parse_quantity(text, Quantity::kTime);
+  if (!value || *value <= 0.0) {
+    std::cerr << "armlabd sim run: " << name << " " << text << ": "
+              << (value ? "must be more than 0 s" : value.error().message) << "\n";
+    return std::nullopt;
+  }
+  return *value;
+}
+
+int run_command(const RunCommandOptions& o) {
+  const auto limit = seconds_option("--time-limit", o.time_limit);
+  const auto hold = seconds_option("--hold", o.hold);
+  const auto frame_period = seconds_option("--frame-period", o.frame_period);
+  if (!limit || !hold || !frame_period) return kExitUsage;
+  const std::optional<std::uint64_t> seed =
+      o.seed >= 0 ? std::optional<std::uint64_t>(static_cast<std::uint64_t>(o.seed)) : std::nullopt;
+  SimCellConfig config = load_sim_cell_config(config_dir(o.config), o.scene, seed);
+
+  SimCellOptions cell_options;
+  cell_options.sensor_noise = !o.no_noise;
+  if (o.realtime) {
+    fs::create_directories(o.telemetry);
+    cell_options.telemetry_csv = fs::path(o.telemetry) / ("sim_run_" + config.scene.name + ".csv");
+  }
+  const std::string scene_name = config.scene.name;
+  const std::uint64_t scene_seed = config.scene.seed;
+  auto cell = o.realtime ? make_realtime_cell(std::move(config), cell_options)
+                         : make_lockstep_cell(std::move(config), cell_options);
+  std::printf("armlabd sim run: scene %s (seed %llu), %s\n", scene_name.c_str(),
+              static_cast<unsigned long long>(scene_seed), cell->describe().c_str());
+
+  SimRunOptions run;
+  run.time_limit_s = *limit;
+  run.hold_s = o.motion == "hold" ? *hold : 1.0;
+  run.stack = o.motion == "stack";
+  if (!o.frames.empty()) {
+    run.frames_dir = o.frames;
+    run.frame_period_s = *frame_period;
+  }
+  run.progress = [](const std::string& line) {
+    std::printf("%s\n", line.c_str());
+    std::fflush(stdout);
+  };
+  const SimRunResult result = run_sim(*cell, run);
+
+  std::printf("\n%s\n%s", sim::format_table(result.score).c_str(), cell->finish().c_str());
+  std::printf("summary: %s; %s, %.0f of %.0f points; %.1f s simulated in %.1f s of wall time (%.1fx)%s\n",
+              result.task_ok ? "task done" : ("task FAILED: " + result.task_status).c_str(),
+              result.score.success ? "event succeeded" : "event not met", result.score.points,
+              result.score.max_points, result.sim_time_s, result.wall_time_s,
+              result.wall_time_s > 0 ? result.sim_time_s / result.wall_time_s : 0.0,
+              result.frames_written ? (", " + std::to_string(result.frames_written) + " frames in " + o.frames).c_str()
+                                    : "");
+  if (!o.json.empty()) {
+    std::ofstream out(o.json);
+    out << sim::to_json(result.score).dump(2) << "\n";
+    if (!out) {
+      std::cerr << "armlabd sim run: cannot write " << o.json << "\n";
+      return kExitFailure;
+    }
+  }
+  return result.task_ok ? kExitOk : kExitFailure;
+}
+
+}  // namespace
+
+void add_sim_run_command(CLI::App& sim, int& exit_code) {
+  auto o = std::make_shared<RunCommandOptions>();
+  CLI::App* cmd = sim.add_subcommand(
+      "run", "run the simulated cell: the arm stacks the scene's blocks, then the event is scored");
+  cmd->add_option("--scene", o->scene, "scene file, or its name in <config>/sim/ (default pick_n_stack)");
+  cmd->add_option("--seed", o->seed, "seed for random block placement and sensor noise (default: the scene's)");
+  cmd->add_flag("--realtime", o->realtime,
+                "threads on the real clock, the servos behind a pty (default: lockstep on a virtual clock)");
+  cmd->add_option("--motion", o->motion, "stack (stack the large blocks 3 high on tags) or hold (keep still)")
+      ->check(CLI::IsMember({"stack", "hold"}));
+  cmd->add_option("--hold", o->hold, "with --motion hold: how long, e.g. '5 s'");
+  cmd->add_option("--time-limit", o->time_limit, "give up after this much simulated time (default '600 s')");
+  cmd->add_option("--frames", o->frames, "write an image sequence here: one snapshot folder per frame");
+  cmd->add_option("--frame-period", o->frame_period, "time between frames of --frames (default '0.5 s')");
+  cmd->add_option("--json", o->json, "also write the score as JSON to this file");
+  cmd->add_option("--telemetry", o->telemetry, "with --realtime: folder for the control telemetry CSV (default runs/)");
+  cmd->add_flag("--no-noise", o->no_noise, "exact colour and depth in the frames");
+  cmd->add_option("--config", o->config, "config directory (default: $ARMLABD_CONFIG_DIR, /etc/armlabd, config/)");
+  cmd->callback([o, &exit_code] { exit_code = run_command(*o); });
+}
+
+}  // namespace armlab::daemon

@@ -1,0 +1,198 @@
+// The simulated cell end to end: the real control stack (controller, arm layer, Protocol 2.0 bus,
+// emulated X430 servos) driving the MuJoCo arm and blocks, with the planner's pick-and-place on
+// top, in lockstep on a virtual clock and in realtime with the servos behind a pty.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include <opencv2/core.hpp>
+
+#include "armlab/daemon/sim_cell.hpp"
+#include "armlab/daemon/sim_run.hpp"
+#include "armlab/planner/pick_place.hpp"
+#include "support/property.hpp"
+
+namespace armlab::daemon {
+namespace {
+
+using planner::PickPlace;
+
+SimCellConfig cell_config(const std::string& scene, std::optional<std::uint64_t> seed = std::nullopt) {
+  return load_sim_cell_config(testing::source_path("config"), scene, seed);
+}
+
+// The pick 'n stack scene's camera and light, with the blocks given here.
+SimCellConfig with_blocks(std::vector<sim::BlockState> blocks) {
+  SimCellConfig c = cell_config("pick_n_stack");
+  c.scene.blocks = std::move(blocks);
+  return c;
+}
+
+sim::BlockState large(sim::BlockColour colour, double x, double y, double yaw_rad) {
+  return {colour, sim::BlockSize::kLarge,
+          Transform(Eigen::Translation3d(x, y, sim::kLargeBlockSide_m / 2) * Eigen::AngleAxisd(yaw_rad, Vec3::UnitZ()))};
+}
+
+// Steps the cell until the controller is idle (it comes up once it has read the arm).
+void until_idle(SimCell& cell) {
+  for (int i = 0; i < 400 && cell.controller().state().safety != control::SafetyState::kIdle; ++i) cell.advance();
+  ASSERT_EQ(cell.controller().state().safety, control::SafetyState::kIdle);
+}
+
+// Runs one pick-and-place on the cell to the end (or `limit_s`), submitting what it asks for.
+void run(SimCell& cell, PickPlace& motion, double limit_s = 60.0) {
+  const TimePoint limit = cell.now() + from_seconds(limit_s);
+  while (!motion.finished() && cell.now() < limit) {
+    if (auto c = motion.step(cell.now(), cell.controller().state())) {
+      ASSERT_TRUE(cell.controller().submit(*c));
+    }
+    cell.advance();
+  }
+  // A little longer, for the block to come to rest after it is let go.
+  for (int i = 0; i < 100; ++i) cell.advance();
+}
+
+// Picks the cell's first block where it is and puts it down at `place` (centre, yaw 0).
+std::unique_ptr<PickPlace> move_first_block(SimCell& cell, planner::CommandIds& ids, const Vec3& place) {
+  auto motion = std::make_unique<PickPlace>(cell.config().robot, ids);
+  planner::PickPlaceRequest request;
+  request.pick = block_pose(cell.blocks()[0]);
+  request.place_centre_m = place;
+  const Status started = motion->start(request, cell.controller().state().commanded.position_rad);
+  EXPECT_TRUE(started.ok()) << motion->error();
+  if (started.ok()) run(cell, *motion);
+  return motion;
+}
+
+// Where a placed block's centre lands: the servos' position loops sag a few mm under the arm's
+// weight, as the real arm's do, and nothing corrects it without vision.
+constexpr double kPlaceTolerance_m = 0.006;
+
+double quarter_turn_error(double a, double b) {
+  const double d = a - b;
+  return std::abs(d - kPi / 2 * std::round(d / (kPi / 2)));
+}
+
+TEST(SimCell, ALockstepPickPutsTheBlockWhereItWasAskedSquareToTheBoard) {
+  auto cell = make_lockstep_cell(with_blocks({large(sim::BlockColour::kGreen, 0.10, 0.20, deg_to_rad(30))}));
+  until_idle(*cell);
+  planner::CommandIds ids;
+  PickPlace motion(cell->config().robot, ids);
+  planner::PickPlaceRequest request;
+  request.pick = block_pose(cell->blocks()[0]);
+  request.place_centre_m = Vec3(-0.12, 0.22, sim::kLargeBlockSide_m / 2);
+  request.place_yaw_rad = 0.0;
+  ASSERT_TRUE(motion.start(request, cell->controller().state().commanded.position_rad).ok()) << motion.error();
+  run(*cell, motion);
+  ASSERT_TRUE(motion.succeeded()) << motion.error();
+
+  const planner::BlockPose placed = block_pose(cell->blocks()[0]);
+  EXPECT_LT((placed.centre_m - request.place_centre_m).head<2>().norm(), kPlaceTolerance_m) << placed.centre_m.transpose();
+  EXPECT_NEAR(placed.centre_m.z(), sim::kLargeBlockSide_m / 2, 0.001) << "resting on the board";
+  EXPECT_LT(quarter_turn_error(placed.yaw_rad, 0.0), deg_to_rad(3)) << rad_to_deg(placed.yaw_rad);
+  const auto& state = cell->controller().state();
+  EXPECT_EQ(state.safety, control::SafetyState::kIdle);
+  EXPECT_EQ(state.bus.timeouts, 0u);
+  EXPECT_GT(cell->arm().T_world_tool.translation().z(), 0.08) << "the arm lifted away";
+}
+
+TEST(SimCell, AGraspOnNothingFailsSayingSoAndLeavesTheArmHoldingStill) {
+  auto cell = make_lockstep_cell(with_blocks({large(sim::BlockColour::kRed, 0.10, 0.20, 0.0)}));
+  until_idle(*cell);
+  planner::CommandIds ids;
+  PickPlace motion(cell->config().robot, ids);
+  planner::PickPlaceRequest request;
+  request.pick.centre_m = Vec3(-0.10, 0.20, sim::kLargeBlockSide_m / 2);  // nothing there
+  request.place_centre_m = Vec3(0.0, 0.25, sim::kLargeBlockSide_m / 2);
+  ASSERT_TRUE(motion.start(request, cell->controller().state().commanded.position_rad).ok());
+  run(*cell, motion);
+  ASSERT_EQ(motion.phase(), PickPlace::Phase::kFailed);
+  EXPECT_NE(motion.error().find("closed on nothing"), std::string::npos) << motion.error();
+  const auto& state = cell->controller().state();
+  EXPECT_EQ(state.safety, control::SafetyState::kIdle) << "no fault: the arm holds where it stopped";
+  EXPECT_TRUE(state.torque_enabled);
+  EXPECT_LT((cell->blocks()[0].T_world_block.translation() - Vec3(0.10, 0.20, sim::kLargeBlockSide_m / 2)).norm(), 1e-3)
+      << "the other block was not touched";
+}
+
+TEST(SimCell, APlaceOutOfReachIsRefusedBeforeAnythingMoves) {
+  auto cell = make_lockstep_cell(with_blocks({large(sim::BlockColour::kBlue, 0.10, 0.20, 0.0)}));
+  until_idle(*cell);
+  planner::CommandIds ids;
+  PickPlace motion(cell->config().robot, ids);
+  planner::PickPlaceRequest request;
+  request.pick = block_pose(cell->blocks()[0]);
+  request.place_centre_m = Vec3(0.0, 0.80, sim::kLargeBlockSide_m / 2);
+  const Status started = motion.start(request, cell->controller().state().commanded.position_rad);
+  ASSERT_FALSE(started.ok());
+  EXPECT_NE(started.error().message.find("cannot reach above the place"), std::string::npos) << started.error().message;
+  EXPECT_NE(started.error().message.find("800"), std::string::npos) << "names where, in mm: " << started.error().message;
+  EXPECT_FALSE(motion.step(cell->now(), cell->controller().state()).has_value());
+  EXPECT_EQ(ids.next, 1u) << "no command was made";
+}
+
+TEST(SimCell, TwoLockstepRunsOfTheSameSceneAndSeedEndWithIdenticalBlockPoses) {
+  std::vector<SimRunResult> runs;
+  for (int i = 0; i < 2; ++i) {
+    auto cell = make_lockstep_cell(cell_config("pick_n_stack", 3));
+    runs.push_back(run_sim(*cell, {}));
+  }
+  ASSERT_TRUE(runs[0].task_ok) << runs[0].task_status;
+  ASSERT_EQ(runs[0].blocks.size(), runs[1].blocks.size());
+  for (std::size_t i = 0; i < runs[0].blocks.size(); ++i) {
+    EXPECT_TRUE(runs[0].blocks[i].T_world_block.matrix() == runs[1].blocks[i].T_world_block.matrix()) << "block " << i;
+  }
+  EXPECT_EQ(runs[0].sim_time_s, runs[1].sim_time_s);
+  // And the run did move blocks: a stack stands.
+  EXPECT_TRUE(runs[0].score.success);
+}
+
+TEST(SimCell, AnotherSeedPlacesOtherBlocksAndStillStacksThem) {
+  const std::uint64_t seed = testing::property_seed(7);
+  for (std::uint64_t k = 0; k < testing::property_count(3); ++k) {
+    auto cell = make_lockstep_cell(cell_config("pick_n_stack", seed + k));
+    const SimRunResult r = run_sim(*cell, {});
+    EXPECT_TRUE(r.task_ok) << "seed " << seed + k << ": " << r.task_status;
+    EXPECT_TRUE(r.score.success) << "seed " << seed + k << "\n" << sim::format_table(r.score);
+  }
+}
+
+TEST(SimCell, ASnapshotOfARunningCellShowsThatMoment) {
+  auto cell = make_lockstep_cell(with_blocks({large(sim::BlockColour::kYellow, 0.05, 0.22, 0.0)}));
+  until_idle(*cell);
+  const camera::Snapshot before = cell->snapshot();
+  EXPECT_EQ(before.frame.time, cell->now());
+  ASSERT_EQ(before.truth.blocks.size(), 1u);
+  EXPECT_TRUE(before.truth.blocks[0].T_world_block.matrix() == cell->blocks()[0].T_world_block.matrix());
+
+  planner::CommandIds ids;
+  const Vec3 place(-0.10, 0.18, sim::kLargeBlockSide_m / 2);
+  const auto motion = move_first_block(*cell, ids, place);
+  ASSERT_TRUE(motion->succeeded()) << motion->error();
+  const camera::Snapshot after = cell->snapshot();
+  EXPECT_GT(after.frame.time, before.frame.time);
+  EXPECT_LT((after.truth.blocks[0].T_world_block.translation() - place).head<2>().norm(), kPlaceTolerance_m);
+  // The camera saw the block go: the images differ where it was and where it is.
+  cv::Mat diff;
+  cv::absdiff(before.frame.color_bgr, after.frame.color_bgr, diff);
+  EXPECT_GT(cv::countNonZero(diff.reshape(1) > 60), 500);
+}
+
+TEST(RealtimeSimCell, PicksABlockWithTheServosBehindAPty) {
+  auto cell = make_realtime_cell(with_blocks({large(sim::BlockColour::kOrange, 0.08, 0.22, deg_to_rad(-20))}));
+  EXPECT_NE(cell->describe().find("/dev/pts/"), std::string::npos) << cell->describe();
+  until_idle(*cell);
+  planner::CommandIds ids;
+  const Vec3 place(-0.08, 0.24, sim::kLargeBlockSide_m / 2);
+  const auto motion = move_first_block(*cell, ids, place);
+  ASSERT_TRUE(motion->succeeded()) << motion->error();
+  const Vec3 placed = cell->blocks()[0].T_world_block.translation();
+  EXPECT_LT((placed - place).head<2>().norm(), kPlaceTolerance_m) << placed.transpose();
+  EXPECT_NEAR(placed.z(), sim::kLargeBlockSide_m / 2, 0.001);
+  const std::string report = cell->finish();
+  EXPECT_NE(report.find("Hz achieved"), std::string::npos) << report;
+}
+
+}  // namespace
+}  // namespace armlab::daemon

@@ -1,0 +1,101 @@
+// The run driver's choices (which blocks go on which tag) and `armlabd sim run` as people run it:
+// exit code, the score table, the JSON and the image sequence it writes.
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+
+#include "armlab/camera/replay_source.hpp"
+#include "armlab/daemon/sim_run.hpp"
+#include "support/command.hpp"
+#include "support/property.hpp"
+
+namespace armlab::daemon {
+namespace {
+
+namespace fs = std::filesystem;
+
+sim::BlockState block(sim::BlockSize size, double x, double y, double z = -1) {
+  const double half = sim::block_side_m(size) / 2;
+  return {sim::BlockColour::kRed, size, Transform(Eigen::Translation3d(x, y, z < 0 ? half : z))};
+}
+
+TEST(PlanStacks, ThreeLargeBlocksGoOnTheFreeTagNearestTheArmNearestBlocksFirst) {
+  sim::ScoringRules rules;
+  rules.tag_positions_m = {{0.30, 0.0, 0.0}, {-0.20, 0.0, 0.0}, {0.0, 0.35, 0.0}};
+  const std::vector<sim::BlockState> blocks{
+      block(sim::BlockSize::kLarge, -0.20, 0.03),  // on the nearest tag: it is not free
+      block(sim::BlockSize::kLarge, 0.20, 0.10),   block(sim::BlockSize::kSmall, 0.20, -0.05),
+      block(sim::BlockSize::kLarge, 0.10, 0.20),   block(sim::BlockSize::kLarge, 0.0, -0.20),
+      block(sim::BlockSize::kLarge, 0.10, 0.10, 0.057),  // on top of something: not on the board
+  };
+  const auto stacks = plan_stacks(blocks, rules, Vec3::Zero());
+  ASSERT_EQ(stacks.size(), 1u);
+  EXPECT_EQ(stacks[0].base_m, Vec3(0.30, 0.0, 0.0));
+  // Large, standing on the board, nearest to the tag first; the small block and the raised one stay.
+  EXPECT_EQ(stacks[0].blocks, (std::vector<std::size_t>{1, 3, 4}));
+}
+
+TEST(PlanStacks, FewerThanAStackOfBlocksBuildsNothing) {
+  const std::vector<sim::BlockState> blocks{block(sim::BlockSize::kLarge, 0.1, 0.1), block(sim::BlockSize::kLarge, -0.1, 0.1)};
+  EXPECT_TRUE(plan_stacks(blocks, sim::ScoringRules{}, Vec3::Zero()).empty());
+}
+
+TEST(BlockPose, TheYawIsTheSideFacesWhicheverFaceIsUp) {
+  sim::BlockState b = block(sim::BlockSize::kLarge, 0.1, 0.2);
+  b.T_world_block.linear() = Eigen::AngleAxisd(0.4, Vec3::UnitZ()).toRotationMatrix();
+  EXPECT_NEAR(std::remainder(block_pose(b).yaw_rad - 0.4, kPi / 2), 0.0, 1e-12);
+  // Rolled onto a side face, then turned: the yaw is still the turn.
+  b.T_world_block.linear() = (Eigen::AngleAxisd(0.4, Vec3::UnitZ()) * Eigen::AngleAxisd(kPi / 2, Vec3::UnitX())).toRotationMatrix();
+  EXPECT_NEAR(std::remainder(block_pose(b).yaw_rad - 0.4, kPi / 2), 0.0, 1e-12);
+  EXPECT_EQ(block_pose(b).centre_m, Vec3(0.1, 0.2, sim::kLargeBlockSide_m / 2));
+}
+
+using testing::CommandRun;
+
+CommandRun armlabd(const std::string& args) { return testing::run_command(std::string(ARMLABD_PATH) + " " + args); }
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("armlab_sim_run_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  return dir;
+}
+
+TEST(SimRunCommand, StacksThePickNStackSceneScoresItAndWritesTheJsonAndFrames) {
+  const fs::path dir = fresh_dir("stack");
+  const CommandRun r = armlabd("sim run --scene pick_n_stack --seed 2 --frames " + (dir / "frames").string() +
+                               " --frame-period '2 s' --json " + (dir / "score.json").string());
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("lockstep at 200 Hz"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("stacked 3 blocks"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("event succeeded"), std::string::npos) << r.output;
+
+  std::ifstream in(dir / "score.json");
+  const nlohmann::json score = nlohmann::json::parse(in);
+  EXPECT_EQ(score.at("event"), "pick_n_stack");
+  EXPECT_TRUE(score.at("success").get<bool>());
+
+  // One frame every 2 s of the run, played back by the replay source in order.
+  camera::ReplaySource replay(dir / "frames");
+  EXPECT_GE(replay.frame_count(), 15u) << "a stack takes over 30 s";
+  camera::Frame frame;
+  ASSERT_EQ(replay.grab(TimePoint{0}, frame), camera::GrabResult::kFrame) << replay.last_error();
+  EXPECT_EQ(frame.color_bgr.cols, 640);
+  fs::remove_all(dir);
+}
+
+TEST(SimRunCommand, BadInputIsAUsageErrorOrNamesTheMissingScene) {
+  const CommandRun limit = armlabd("sim run --time-limit 'ten seconds'");
+  EXPECT_EQ(limit.exit_code, 64) << limit.output;
+  EXPECT_NE(limit.output.find("--time-limit"), std::string::npos) << limit.output;
+  const CommandRun scene = armlabd("sim run --scene no_such_scene");
+  EXPECT_EQ(scene.exit_code, 1) << scene.output;
+  EXPECT_NE(scene.output.find("no scene 'no_such_scene'"), std::string::npos) << scene.output;
+}
+
+}  // namespace
+}  // namespace armlab::daemon

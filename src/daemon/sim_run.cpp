@@ -6,6 +6,7 @@
 #include <cstdio>
 
 #include "armlab/camera/snapshot.hpp"
+#include "armlab/trajectory/jerk_limited.hpp"
 
 namespace armlab::daemon {
 namespace {
@@ -120,8 +121,15 @@ SimRunResult run_sim(SimCell& cell, const SimRunOptions& o) {
     o.progress(stamp + line);
   };
   FrameRecorder frames(o.frames_dir, o.frame_period_s);
+  std::size_t snapshots = 0;
   const auto advance = [&] {
     if (const std::string error = frames.poll(cell); !error.empty()) say("no more frames: " + error);
+    if (o.snapshot_requested && o.snapshot_requested()) {
+      char name[32];
+      std::snprintf(name, sizeof name, "snapshot_%03zu", snapshots++);
+      const Status st = camera::write_snapshot(o.snapshot_dir / name, cell.snapshot());
+      say(st ? "snapshot written to " + (o.snapshot_dir / name).string() : "snapshot failed: " + st.error().message);
+    }
     cell.advance();
   };
   const TimePoint limit = cell.now() + from_seconds(o.time_limit_s);
@@ -172,6 +180,24 @@ SimRunResult run_sim(SimCell& cell, const SimRunOptions& o) {
       if (!task.succeeded()) say(result.task_status);
     }
     if (result.task_ok) result.task_status = "stacked " + std::to_string(stacks.size() * rules.stack_height) + " blocks";
+  }
+
+  if (o.stack && result.task_ok) {
+    // Back to the sleep pose, out of the camera's way, as the lab leaves the arm.
+    control::ControlCommand park;
+    park.kind = control::ControlCommand::Kind::kMove;
+    park.id = 0xFFFF'FFFF;
+    park.issued_at = cell.now();
+    trajectory::JerkLimitedInput in;
+    in.current = cell.controller().state().commanded;
+    in.target_position_rad = config.robot.sleep_rad;
+    in.limits = trajectory::limits_of(config.robot);
+    if (trajectory::plan_jerk_limited(in, park.trajectory) == trajectory::PlanResult::kOk &&
+        cell.controller().submit(park)) {
+      say("back to the sleep pose");
+      const TimePoint until = cell.now() + from_seconds(park.trajectory.duration_s + 2.0);
+      while (cell.controller().state().finished_move_id != park.id && cell.now() < until) advance();
+    }
   }
 
   const TimePoint settled = cell.now() + from_seconds(o.hold_s);

@@ -4,12 +4,16 @@
 // scorer reads MuJoCo's ground truth afterwards and prints its table. Lockstep by default (as fast
 // as the CPU allows, the same result every run); --realtime runs the control loop as a thread on
 // the monotonic clock with the servos behind a pty. --frames writes an image sequence of the run
-// (one snapshot directory per frame, which the replay camera source plays back).
+// (one snapshot directory per frame, which the replay camera source plays back); SIGUSR1 writes
+// one snapshot of the cell as it is (`kill -USR1 <pid>`), into the --frames or --telemetry folder.
 //
 // Until the vision module lands, where the blocks are comes from the ground truth (the camera
 // still renders every frame asked for, and the locator is the one seam vision will fill).
 
+#include <pthread.h>
+
 #include <chrono>
+#include <csignal>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -26,6 +30,31 @@ namespace armlab::daemon {
 namespace fs = std::filesystem;
 
 namespace {
+
+// SIGUSR1 held pending (blocked in every thread: set up before the cell starts its threads) and
+// taken by the run loop when it looks, so no handler and no global flag are needed.
+class PendingSignal {
+ public:
+  explicit PendingSignal(int signal) : signal_(signal) {
+    sigemptyset(&set_);
+    sigaddset(&set_, signal_);
+    pthread_sigmask(SIG_BLOCK, &set_, &old_);
+  }
+  ~PendingSignal() { pthread_sigmask(SIG_SETMASK, &old_, nullptr); }
+  PendingSignal(const PendingSignal&) = delete;
+  PendingSignal& operator=(const PendingSignal&) = delete;
+
+  // True (once) when the signal arrived since the last call.
+  bool take() {
+    const timespec now{0, 0};
+    return sigtimedwait(&set_, nullptr, &now) == signal_;
+  }
+
+ private:
+  int signal_;
+  sigset_t set_{};
+  sigset_t old_{};
+};
 
 struct RunCommandOptions {
   std::string config;
@@ -67,6 +96,7 @@ int run_command(const RunCommandOptions& o) {
     fs::create_directories(o.telemetry);
     cell_options.telemetry_csv = fs::path(o.telemetry) / ("sim_run_" + config.scene.name + ".csv");
   }
+  PendingSignal usr1(SIGUSR1);
   const std::string scene_name = config.scene.name;
   const std::uint64_t scene_seed = config.scene.seed;
   auto cell = o.realtime ? make_realtime_cell(std::move(config), cell_options)
@@ -82,6 +112,8 @@ int run_command(const RunCommandOptions& o) {
     run.frames_dir = o.frames;
     run.frame_period_s = *frame_period;
   }
+  run.snapshot_dir = o.frames.empty() ? fs::path(o.telemetry) : fs::path(o.frames);
+  run.snapshot_requested = [&usr1] { return usr1.take(); };
   run.progress = [](const std::string& line) {
     std::printf("%s\n", line.c_str());
     std::fflush(stdout);

@@ -25,6 +25,10 @@ struct SimRunOptions {
   std::filesystem::path frames_dir;  // non-empty: an image sequence, frame_00000/ ... (snapshot layout)
   double frame_period_s = 0.5;
   std::function<void(const std::string&)> progress;  // one line per step of the task
+  // Asked every control period; when it says yes, a snapshot of the cell as it is goes to
+  // snapshot_dir/snapshot_NNN (the command answers it from SIGUSR1).
+  std::function<bool()> snapshot_requested;
+  std::filesystem::path snapshot_dir = "runs";
 };
 
 struct SimRunResult {

@@ -80,6 +80,8 @@ class LockstepSimCell final : public SimCell {
         arm_(config_.robot, o.faults, 1.0 / o.control_rate_hz,
              [this](const sim::ServoConfig& c) { return world_.servo_plant_handle(c.id); }),
         camera_(world_, config_, o),
+        view_(world_, config_.board, config_.scene.lighting),
+        source_(config_.camera, config_.scene.T_world_camera, view_, render_options(config_, o)),
         period_(from_seconds(1.0 / o.control_rate_hz)),
         rate_hz_(o.control_rate_hz) {}
 
@@ -95,6 +97,7 @@ class LockstepSimCell final : public SimCell {
     camera_.capture(world_, config_.scene, now());
     return camera_.render(config_.scene, now());
   }
+  camera::FrameSource& camera() override { return source_; }
   std::string finish() override {
     const auto& s = arm_.controller().state();
     char line[160];
@@ -112,11 +115,28 @@ class LockstepSimCell final : public SimCell {
   sim::World world_;
   LockstepArm arm_;
   CellCamera camera_;
+  sim::WorldRenderScene view_;
+  sim::SimCameraSource source_;
   Duration period_;
   double rate_hz_;
 };
 
 // ---- realtime ----------------------------------------------------------------------------------
+
+// The world as the camera thread sees it: copied out while the emulator's thread (which steps
+// the world) is held off, so the render itself runs without holding anything.
+class HeldWorldView final : public sim::RenderSceneProvider {
+ public:
+  HeldWorldView(const sim::World& world, const SimCellConfig& c) : view_(world, c.board, c.scene.lighting) {}
+  void attach(sim::PtyServer& server) { server_ = &server; }
+  void fill_render_scene(TimePoint now, sim::RenderScene& scene) override {
+    server_->with_bus([&](sim::ServoBus&) { view_.fill_render_scene(now, scene); });
+  }
+
+ private:
+  sim::WorldRenderScene view_;
+  sim::PtyServer* server_ = nullptr;
+};
 
 class RealtimeSimCell final : public SimCell {
  public:
@@ -124,6 +144,8 @@ class RealtimeSimCell final : public SimCell {
       : SimCell(std::move(config)),
         world_(config_.robot, config_.scene, world_options(config_)),
         camera_(world_, config_, o),
+        view_(world_, config_),
+        source_(config_.camera, config_.scene.T_world_camera, view_, render_options(config_, o)),
         period_(from_seconds(1.0 / o.control_rate_hz)),
         rate_hz_(o.control_rate_hz) {
     auto bus = std::make_unique<sim::ServoBus>(o.faults);
@@ -136,6 +158,7 @@ class RealtimeSimCell final : public SimCell {
       if (physics_on_.load(std::memory_order_acquire)) world_.step(dt);
     };
     server_ = std::make_unique<sim::PtyServer>(std::move(bus), clock_, server_options);
+    view_.attach(*server_);
 
     dynamixel::SerialOptions serial_options;
     serial_options.baud = static_cast<std::uint32_t>(config_.robot.bus.baud);
@@ -183,6 +206,7 @@ class RealtimeSimCell final : public SimCell {
     server_->with_bus([&](sim::ServoBus&) { camera_.capture(world_, config_.scene, t); });
     return camera_.render(config_.scene, t);
   }
+  camera::FrameSource& camera() override { return source_; }
   std::string finish() override {
     if (!loop_) return report_;
     const control::ControllerState s = controller_->state();
@@ -210,6 +234,8 @@ class RealtimeSimCell final : public SimCell {
   MonotonicClock clock_;
   sim::World world_;
   CellCamera camera_;
+  HeldWorldView view_;
+  sim::SimCameraSource source_;
   std::atomic<bool> physics_on_{false};
   std::unique_ptr<sim::PtyServer> server_;
   std::unique_ptr<arm::SerialArm> serial_;

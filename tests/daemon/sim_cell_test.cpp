@@ -179,6 +179,25 @@ TEST(SimCell, ASnapshotOfARunningCellShowsThatMoment) {
   EXPECT_GT(cv::countNonZero(diff.reshape(1) > 60), 500);
 }
 
+// The camera as vision reads it: a frame each 1/30 s of the cell's clock, showing the world then.
+void expect_frames_at_the_camera_rate(SimCell& cell) {
+  camera::Frame first, next;
+  ASSERT_EQ(cell.camera().grab(cell.now(), first), camera::GrabResult::kFrame) << cell.camera().last_error();
+  EXPECT_EQ(cell.camera().grab(first.time, next), camera::GrabResult::kNotReady) << "one frame per frame time";
+  const Duration frame_period = from_seconds(1.0 / cell.config().camera.frame_rate_hz);
+  while (cell.now() < first.time + frame_period) cell.advance();
+  ASSERT_EQ(cell.camera().grab(cell.now(), next), camera::GrabResult::kFrame);
+  EXPECT_EQ(next.sequence, first.sequence + 1);
+  EXPECT_GE(next.time - first.time, frame_period - Duration{1000});
+  EXPECT_EQ(next.color_bgr.cols, cell.config().camera.intrinsics.width_px);
+  EXPECT_GT(cv::countNonZero(next.depth_mm), next.depth_mm.total() / 2) << "the board is in view";
+}
+
+TEST(SimCell, TheLockstepCameraGivesAFrameEachFramePeriodOfTheVirtualClock) {
+  auto cell = make_lockstep_cell(with_blocks({large(sim::BlockColour::kGreen, 0.0, 0.25, 0.0)}));
+  expect_frames_at_the_camera_rate(*cell);
+}
+
 TEST(RealtimeSimCell, PicksABlockWithTheServosBehindAPty) {
   auto cell = make_realtime_cell(with_blocks({large(sim::BlockColour::kOrange, 0.08, 0.22, deg_to_rad(-20))}));
   EXPECT_NE(cell->describe().find("/dev/pts/"), std::string::npos) << cell->describe();
@@ -190,6 +209,7 @@ TEST(RealtimeSimCell, PicksABlockWithTheServosBehindAPty) {
   const Vec3 placed = cell->blocks()[0].T_world_block.translation();
   EXPECT_LT((placed - place).head<2>().norm(), kPlaceTolerance_m) << placed.transpose();
   EXPECT_NEAR(placed.z(), sim::kLargeBlockSide_m / 2, 0.001);
+  expect_frames_at_the_camera_rate(*cell);
   const std::string report = cell->finish();
   EXPECT_NE(report.find("Hz achieved"), std::string::npos) << report;
 }

@@ -24,6 +24,7 @@
 
 #include "armlab/camera/board.hpp"
 #include "armlab/camera/camera_config.hpp"
+#include "armlab/camera/frame_source.hpp"
 #include "armlab/camera/snapshot.hpp"
 #include "armlab/control/controller.hpp"
 #include "armlab/kinematics/robot_model.hpp"
@@ -64,6 +65,10 @@ class SimCell {
   virtual sim::ArmTruth arm() = 0;
   // What the scene's camera sees now, with the ground truth (renders one frame: a few ms).
   virtual camera::Snapshot snapshot() = 0;
+  // The scene's camera as the vision thread reads it, like the RealSense: grab(now) gives a new
+  // frame every 1/frame_rate of the cell's clock (config/camera.yaml), rendered from the world as
+  // it is then. Lockstep: call it between advance()s; realtime: from one thread of your own.
+  virtual camera::FrameSource& camera() = 0;
 
   // Stops the threads (realtime; idempotent) and returns a few lines on how the run went: ticks,
   // loop timing, bus and emulator counters.

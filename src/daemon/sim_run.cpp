@@ -133,9 +133,23 @@ SimRunResult run_sim(SimCell& cell, const SimRunOptions& o) {
     cell.advance();
   };
   const TimePoint limit = cell.now() + from_seconds(o.time_limit_s);
+  bool stopped = false;
+  const auto keep_going = [&] {
+    if (!stopped && o.stop_requested && o.stop_requested()) {
+      stopped = true;
+      control::ControlCommand brake;
+      brake.kind = control::ControlCommand::Kind::kStop;
+      brake.issued_at = cell.now();
+      (void)cell.controller().submit(brake);
+      say("interrupted: the arm brakes and holds where it is");
+    }
+    return !stopped;
+  };
 
   // The controller comes up idle once it has read the arm.
-  while (cell.controller().state().safety != control::SafetyState::kIdle && cell.now() < limit) advance();
+  while (cell.controller().state().safety != control::SafetyState::kIdle && cell.now() < limit && keep_going()) {
+    advance();
+  }
   result.task_ok = cell.controller().state().safety == control::SafetyState::kIdle;
   result.task_status = result.task_ok ? "nothing to do" : "the controller did not come up";
 
@@ -165,7 +179,7 @@ SimRunResult run_sim(SimCell& cell, const SimRunOptions& o) {
           mm(stacks[k].base_m) + ": " + which);
       planner::StackTask task(config.robot, ids, locate, stacks[k]);
       std::string last;
-      while (!task.finished() && cell.now() < limit) {
+      while (!task.finished() && cell.now() < limit && keep_going()) {
         if (auto command = task.step(cell.now(), cell.controller().state())) {
           if (!cell.controller().submit(*command)) say("the controller's command queue is full");
         }
@@ -176,7 +190,9 @@ SimRunResult run_sim(SimCell& cell, const SimRunOptions& o) {
         advance();
       }
       result.task_ok = task.succeeded();
-      result.task_status = task.finished() ? task.status() : "out of time: " + task.status();
+      result.task_status = task.finished() ? task.status()
+                           : stopped      ? "interrupted: " + task.status()
+                                          : "out of time: " + task.status();
       if (!task.succeeded()) say(result.task_status);
     }
     if (result.task_ok) result.task_status = "stacked " + std::to_string(stacks.size() * rules.stack_height) + " blocks";

@@ -6,6 +6,7 @@
 // the monotonic clock with the servos behind a pty. --frames writes an image sequence of the run
 // (one snapshot directory per frame, which the replay camera source plays back); SIGUSR1 writes
 // one snapshot of the cell as it is (`kill -USR1 <pid>`), into the --frames or --telemetry folder.
+// Ctrl-C or SIGTERM stops the task (the arm brakes and holds) and still prints the score.
 //
 // Until the vision module lands, where the blocks are comes from the ground truth (the camera
 // still renders every frame asked for, and the locator is the one seam vision will fill).
@@ -31,27 +32,26 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// SIGUSR1 held pending (blocked in every thread: set up before the cell starts its threads) and
+// Signals held pending (blocked in every thread: set up before the cell starts its threads) and
 // taken by the run loop when it looks, so no handler and no global flag are needed.
-class PendingSignal {
+class PendingSignals {
  public:
-  explicit PendingSignal(int signal) : signal_(signal) {
+  PendingSignals(std::initializer_list<int> signals) {
     sigemptyset(&set_);
-    sigaddset(&set_, signal_);
+    for (const int s : signals) sigaddset(&set_, s);
     pthread_sigmask(SIG_BLOCK, &set_, &old_);
   }
-  ~PendingSignal() { pthread_sigmask(SIG_SETMASK, &old_, nullptr); }
-  PendingSignal(const PendingSignal&) = delete;
-  PendingSignal& operator=(const PendingSignal&) = delete;
+  ~PendingSignals() { pthread_sigmask(SIG_SETMASK, &old_, nullptr); }
+  PendingSignals(const PendingSignals&) = delete;
+  PendingSignals& operator=(const PendingSignals&) = delete;
 
-  // True (once) when the signal arrived since the last call.
+  // True (once per signal) when one of them arrived since the last call.
   bool take() {
     const timespec now{0, 0};
-    return sigtimedwait(&set_, nullptr, &now) == signal_;
+    return sigtimedwait(&set_, nullptr, &now) > 0;
   }
 
  private:
-  int signal_;
   sigset_t set_{};
   sigset_t old_{};
 };
@@ -96,7 +96,8 @@ int run_command(const RunCommandOptions& o) {
     fs::create_directories(o.telemetry);
     cell_options.telemetry_csv = fs::path(o.telemetry) / ("sim_run_" + config.scene.name + ".csv");
   }
-  PendingSignal usr1(SIGUSR1);
+  PendingSignals usr1{SIGUSR1};
+  PendingSignals stop{SIGINT, SIGTERM};
   const std::string scene_name = config.scene.name;
   const std::uint64_t scene_seed = config.scene.seed;
   auto cell = o.realtime ? make_realtime_cell(std::move(config), cell_options)
@@ -114,6 +115,7 @@ int run_command(const RunCommandOptions& o) {
   }
   run.snapshot_dir = o.frames.empty() ? fs::path(o.telemetry) : fs::path(o.frames);
   run.snapshot_requested = [&usr1] { return usr1.take(); };
+  run.stop_requested = [&stop] { return stop.take(); };
   run.progress = [](const std::string& line) {
     std::printf("%s\n", line.c_str());
     std::fflush(stdout);

@@ -88,6 +88,15 @@ TEST(SimRunCommand, StacksThePickNStackSceneScoresItAndWritesTheJsonAndFrames) {
   fs::remove_all(dir);
 }
 
+TEST(SimRunCommand, SigtermStopsTheRealtimeTaskAndStillScores) {
+  const std::string run = std::string(ARMLABD_PATH) + " sim run --realtime --telemetry " + fresh_dir("term").string();
+  const CommandRun r = testing::run_command("sh -c '" + run + " & pid=$!; sleep 4; kill -TERM $pid; wait $pid'");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("interrupted: the arm brakes"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("task FAILED: interrupted: block 1 of 3"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("stack on tag 1"), std::string::npos) << "the score is still printed\n" << r.output;
+}
+
 TEST(SimRunCommand, BadInputIsAUsageErrorOrNamesTheMissingScene) {
   const CommandRun limit = armlabd("sim run --time-limit 'ten seconds'");
   EXPECT_EQ(limit.exit_code, 64) << limit.output;

@@ -28,6 +28,9 @@ struct SimRunOptions {
   // Asked every control period; when it says yes, a snapshot of the cell as it is goes to
   // snapshot_dir/snapshot_NNN (the command answers it from SIGUSR1).
   std::function<bool()> snapshot_requested;
+  // Asked every control period; yes stops the task: the arm brakes to rest and holds, the run
+  // still settles and scores (the command answers it from SIGINT and SIGTERM).
+  std::function<bool()> stop_requested;
   std::filesystem::path snapshot_dir = "runs";
 };
 

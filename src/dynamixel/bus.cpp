@@ -15,22 +15,27 @@ BusError from_encode(EncodeError e) {
   return e == EncodeError::refused ? BusError::refused : BusError::invalid_argument;
 }
 
-// Where each servo's block goes in a multi-servo read.
+// Where each servo's block goes in a multi-servo read: length() bytes of the wire_length() the
+// reply carries.
 struct SyncLayout {
   std::span<const std::uint8_t> ids;
   std::uint16_t block;
+  std::uint16_t wire_block;
   std::size_t size() const { return ids.size(); }
   std::uint8_t id(std::size_t i) const { return ids[i]; }
   std::uint16_t length(std::size_t) const { return block; }
+  std::uint16_t wire_length(std::size_t) const { return wire_block; }
   std::size_t offset(std::size_t i) const { return i * block; }
   std::size_t total() const { return ids.size() * block; }
 };
 
 struct BulkLayout {
   std::span<const BulkReadItem> items;
+  std::span<const BulkReadItem> wire;  // the items as sent, same order
   std::size_t size() const { return items.size(); }
   std::uint8_t id(std::size_t i) const { return items[i].id; }
   std::uint16_t length(std::size_t i) const { return items[i].length; }
+  std::uint16_t wire_length(std::size_t i) const { return wire[i].length; }
   std::size_t offset(std::size_t i) const {
     std::size_t o = 0;
     for (std::size_t k = 0; k < i; ++k) o += items[k].length;
@@ -74,8 +79,123 @@ void Bus::reset_stats() {
 
 void Bus::begin() {
   ++stats_.transactions;
-  transport_.discard_input();
+  if (in_doubt_) {
+    ++stats_.drains;
+    drop_input(options_.drain_quiet);
+    in_doubt_ = false;
+  } else {
+    drop_input(Duration{0});
+  }
+}
+
+void Bus::end(bool doubt) {
+  in_doubt_ = doubt || parser_.buffered() > 0;
+}
+
+void Bus::drop_parsed() {
+  Packet p;
+  for (;;) {
+    const ParseEvent e = parser_.next(p);
+    if (e == ParseEvent::need_more) return;
+    if (e != ParseEvent::packet || !p.is_status()) continue;
+    if (!settle(p.id, p.param_count)) ++stats_.stale_replies;
+  }
+}
+
+void Bus::drop_input(Duration quiet) {
+  stats_.stale_bytes += parser_.buffered();
+  drop_parsed();
+  const Clock& clock = transport_.clock();
+  const TimePoint limit = clock.now() + options_.drain_limit;
+  for (;;) {
+    const TimePoint now = clock.now();
+    const ReadResult r = transport_.read(rx_, std::min(now + quiet, limit));
+    if (r.status != TransportStatus::ok || r.size == 0) break;
+    stats_.bytes_received += r.size;
+    stats_.stale_bytes += r.size;
+    parser_.feed(std::span(rx_).first(r.size));
+    drop_parsed();
+    if (now >= limit) break;
+  }
   parser_.clear();
+}
+
+bool Bus::unexpected_reply() {
+  if (settle(packet_.id, packet_.param_count)) return false;
+  ++stats_.wrong_id;
+  return true;
+}
+
+void Bus::owe(std::uint8_t id, std::uint16_t params) {
+  const TimePoint until = transport_.clock().now() + options_.late_reply_horizon;
+  for (Debt& d : debts_) {
+    if (d.live && d.id == id && d.params == params) {
+      d.until = until;
+      return;
+    }
+  }
+  Debt& slot = debts_[next_debt_];
+  next_debt_ = (next_debt_ + 1) % kMaxDebts;
+  if (!slot.live) ++live_debts_;
+  slot = Debt{until, params, id, true};
+}
+
+TimePoint Bus::owed_until(std::uint8_t id, std::uint16_t params) const {
+  TimePoint latest = kNotOwed;
+  if (live_debts_ == 0) return latest;
+  for (const Debt& d : debts_) {
+    if (d.live && d.id == id && d.params == params) latest = std::max(latest, d.until);
+  }
+  return latest;
+}
+
+bool Bus::settle(std::uint8_t id, std::uint16_t params) {
+  if (live_debts_ == 0) return false;
+  for (Debt& d : debts_) {
+    if (d.live && d.id == id && d.params == params) {
+      d.live = false;
+      --live_debts_;
+      ++stats_.stale_replies;
+      return true;
+    }
+  }
+  return false;
+}
+
+void Bus::expire_debts() {
+  if (live_debts_ == 0) return;
+  const TimePoint now = transport_.clock().now();
+  for (Debt& d : debts_) {
+    if (d.live && d.until <= now) {
+      d.live = false;
+      --live_debts_;
+    }
+  }
+}
+
+std::uint16_t Bus::widen(std::span<const std::uint8_t> ids, std::uint16_t length,
+                         std::size_t parts) {
+  expire_debts();
+  if (live_debts_ == 0) return 0;
+  // When every length is owed, the one whose late reply was given up on soonest.
+  std::uint16_t best = 0;
+  TimePoint best_until = TimePoint::max();
+  for (std::uint16_t extra = 0; extra <= kMaxWiden; ++extra) {
+    const auto wire = static_cast<std::uint16_t>(length + extra);
+    const std::size_t params = parts == 0 ? wire : parts * (wire + 4u) - 3u;
+    if (params > kMaxParamBytes - 2) break;
+    TimePoint latest = kNotOwed;
+    for (std::uint8_t id : ids) {
+      latest = std::max(latest, owed_until(id, static_cast<std::uint16_t>(params)));
+    }
+    if (latest < best_until) {
+      best = extra;
+      best_until = latest;
+    }
+    if (latest == kNotOwed) break;
+  }
+  if (best > 0) ++stats_.widened_reads;
+  return best;
 }
 
 bool Bus::send_frame(Encoded frame) {
@@ -102,7 +222,7 @@ void Bus::count(const BusResult& r) {
       ++stats_.crc_errors;
       break;
     case BusError::wrong_id:
-      break;  // counted per stray reply in next_status's callers
+      break;  // counted per stray reply in unexpected_reply()
     case BusError::bad_reply:
       ++stats_.bad_replies;
       break;
@@ -152,9 +272,15 @@ BusError Bus::next_status(TimePoint deadline, bool& saw_crc, std::uint8_t& crc_i
   }
 }
 
-BusResult Bus::transact(std::uint8_t id, Encoded frame, int expected_params, bool reply_expected) {
-  BusResult result{BusError::none, id, ErrorByte{}};
+BusResult Bus::transact(std::uint8_t id, Encoded frame, std::uint16_t expected_params,
+                        bool reply_expected) {
   begin();
+  return exchange(id, frame, expected_params, reply_expected);
+}
+
+BusResult Bus::exchange(std::uint8_t id, Encoded frame, std::uint16_t expected_params,
+                        bool reply_expected) {
+  BusResult result{BusError::none, id, ErrorByte{}};
   if (!frame.ok()) {
     result.error = from_encode(frame.error);
     return result;
@@ -162,35 +288,44 @@ BusResult Bus::transact(std::uint8_t id, Encoded frame, int expected_params, boo
   if (!send_frame(frame)) {
     result.error = BusError::transport;
     count(result);
+    end(true);
     return result;
   }
   if (!reply_expected) return result;
-  const std::size_t params = expected_params < 0 ? 0 : static_cast<std::size_t>(expected_params);
   const TimePoint deadline =
-      transport_.clock().now() + deadline_for(frame.size, status_bytes(params), 1);
+      transport_.clock().now() + deadline_for(frame.size, status_bytes(expected_params), 1);
   bool saw_crc = false;
-  bool saw_wrong_id = false;
+  bool saw_stray = false;  // a reply from another ID
+  bool doubt = false;      // anything but the one reply expected
   std::uint8_t crc_id = 0;
   for (;;) {
     const BusError e = next_status(deadline, saw_crc, crc_id);
     if (e != BusError::none) {
-      result.error = (e == BusError::timeout && saw_wrong_id) ? BusError::wrong_id : e;
+      result.error = (e == BusError::timeout && saw_stray) ? BusError::wrong_id : e;
       break;
     }
     if (packet_.id != id) {
-      ++stats_.wrong_id;
-      saw_wrong_id = true;
+      saw_stray = unexpected_reply() || saw_stray;
+      doubt = true;
+      continue;
+    }
+    if (packet_.param_count != expected_params && settle(id, packet_.param_count)) {
+      doubt = true;
       continue;
     }
     result.status = packet_.error;
     if (!packet_.error.ok()) {
       result.error = BusError::servo_error;
-    } else if (expected_params >= 0 && packet_.param_count != expected_params) {
+    } else if (packet_.param_count != expected_params) {
       result.error = BusError::bad_reply;
     }
     break;
   }
+  if (result.error == BusError::timeout || result.error == BusError::wrong_id) {
+    owe(id, expected_params);
+  }
   count(result);
+  end(doubt || saw_crc || (!result.ok() && result.error != BusError::servo_error));
   return result;
 }
 
@@ -220,15 +355,20 @@ std::size_t Bus::ping_all(std::span<std::uint8_t> ids, std::span<PingReply> repl
     replies[found] = reply;
     ++found;
   }
+  end(saw_crc);
   return found;
 }
 
 BusResult Bus::read(std::uint8_t id, std::uint16_t address, std::span<std::uint8_t> out) {
-  if (out.empty() || out.size() > kMaxParamBytes - 2) {
+  constexpr std::size_t kMaxRead = kMaxParamBytes - 2;
+  if (out.empty() || out.size() > kMaxRead) {
     return BusResult{BusError::invalid_argument, id, ErrorByte{}};
   }
   const auto length = static_cast<std::uint16_t>(out.size());
-  const BusResult r = transact(id, encode_read(id, address, length, tx_), length, true);
+  begin();
+  const std::uint8_t ids[] = {id};
+  const auto wire = static_cast<std::uint16_t>(length + widen(ids, length));
+  const BusResult r = exchange(id, encode_read(id, address, wire, tx_), wire, true);
   if (r.ok()) std::copy_n(packet_.params().begin(), out.size(), out.begin());
   return r;
 }
@@ -313,35 +453,43 @@ SyncResult Bus::collect(Encoded frame, const Layout& layout, std::span<std::uint
   if (!frame.ok()) return summarize(results.first(n));
   if (!send_frame(frame)) {
     for (std::size_t i = 0; i < n; ++i) results[i].error = BusError::transport;
+    end(true);
     return summarize(results.first(n));
   }
   std::size_t expected_bytes = 0;
-  for (std::size_t i = 0; i < n; ++i) expected_bytes += status_bytes(layout.length(i));
+  for (std::size_t i = 0; i < n; ++i) expected_bytes += status_bytes(layout.wire_length(i));
   const TimePoint deadline = transport_.clock().now() + deadline_for(frame.size, expected_bytes, n);
 
   std::bitset<256> pending;
   for (std::size_t i = 0; i < n; ++i) pending.set(layout.id(i));
   std::size_t remaining = n;
   bool saw_crc = false;
+  bool doubt = false;  // a reply not asked for, or of the wrong size
   std::uint8_t crc_id = 0;
-  BusError end = BusError::timeout;
+  BusError end_error = BusError::timeout;
   while (remaining > 0) {
-    end = next_status(deadline, saw_crc, crc_id);
-    if (end != BusError::none) break;
+    end_error = next_status(deadline, saw_crc, crc_id);
+    if (end_error != BusError::none) break;
     if (!pending.test(packet_.id)) {
-      ++stats_.wrong_id;
+      (void)unexpected_reply();
+      doubt = true;
       continue;
     }
     std::size_t k = 0;
     while (layout.id(k) != packet_.id) ++k;
+    if (packet_.param_count != layout.wire_length(k) && settle(packet_.id, packet_.param_count)) {
+      doubt = true;
+      continue;
+    }
     pending.reset(packet_.id);
     --remaining;
     BusResult& r = results[k];
     r.status = packet_.error;
     if (!packet_.error.ok()) {
       r.error = BusError::servo_error;
-    } else if (packet_.param_count != layout.length(k)) {
+    } else if (packet_.param_count != layout.wire_length(k)) {
       r.error = BusError::bad_reply;
+      doubt = true;
     } else {
       std::copy_n(packet_.params().begin(), layout.length(k),
                   data.begin() + static_cast<std::ptrdiff_t>(layout.offset(k)));
@@ -350,12 +498,15 @@ SyncResult Bus::collect(Encoded frame, const Layout& layout, std::span<std::uint
   }
   for (std::size_t i = 0; i < n; ++i) {
     if (!pending.test(layout.id(i))) continue;
-    if (end == BusError::transport) {
+    if (end_error == BusError::transport) {
       results[i].error = BusError::transport;
     } else if (saw_crc && crc_id == layout.id(i)) {
       results[i].error = BusError::crc;
+    } else {
+      owe(layout.id(i), layout.wire_length(i));
     }
   }
+  end(doubt || saw_crc || remaining > 0);
   return summarize(results.first(n));
 }
 
@@ -363,14 +514,25 @@ SyncResult Bus::sync_read(std::uint16_t address, std::uint16_t length,
                           std::span<const std::uint8_t> ids, std::span<std::uint8_t> data,
                           std::span<BusResult> results) {
   begin();
-  return collect(encode_sync_read(address, length, ids, tx_), SyncLayout{ids, length}, data,
+  const auto wire = static_cast<std::uint16_t>(length + widen(ids, length));
+  return collect(encode_sync_read(address, wire, ids, tx_), SyncLayout{ids, length, wire}, data,
                  results);
 }
 
 SyncResult Bus::bulk_read(std::span<const BulkReadItem> items, std::span<std::uint8_t> data,
                           std::span<BusResult> results) {
   begin();
-  return collect(encode_bulk_read(items, tx_), BulkLayout{items}, data, results);
+  std::span<const BulkReadItem> wire = items;
+  if (items.size() <= bulk_wire_.size()) {
+    for (std::size_t i = 0; i < items.size(); ++i) {
+      const std::uint8_t ids[] = {items[i].id};
+      bulk_wire_[i] = items[i];
+      bulk_wire_[i].length =
+          static_cast<std::uint16_t>(items[i].length + widen(ids, items[i].length));
+    }
+    wire = std::span(bulk_wire_).first(items.size());
+  }
+  return collect(encode_bulk_read(wire, tx_), BulkLayout{items, wire}, data, results);
 }
 
 SyncResult Bus::fast_sync_read(std::uint16_t address, std::uint16_t length,
@@ -378,40 +540,58 @@ SyncResult Bus::fast_sync_read(std::uint16_t address, std::uint16_t length,
                                std::span<BusResult> results) {
   begin();
   const std::size_t n = ids.size();
+  // The chained reply's parameter bytes: per servo ID, data, CRC and the next ERR, less the
+  // last servo's three (its CRC is the packet's, its ERR byte in the header).
+  const auto chained = [n](std::uint16_t block) {
+    return static_cast<std::uint16_t>(n * (block + 4u) - 3u);
+  };
+  const std::uint8_t chained_id[] = {kBroadcastId};
+  const std::uint16_t extra = n == 0 ? 0 : widen(chained_id, length, n);
+  const auto wire = static_cast<std::uint16_t>(length + extra);
   if (results.size() < n || data.size() < n * length) {
     return SyncResult{BusError::invalid_argument, static_cast<std::uint8_t>(n), 0, false};
   }
-  const Encoded frame = encode_fast_sync_read(address, length, ids, tx_);
+  const Encoded frame = encode_fast_sync_read(address, wire, ids, tx_);
   BusError all = BusError::timeout;
   if (!frame.ok()) {
     all = from_encode(frame.error);
   } else if (!send_frame(frame)) {
     all = BusError::transport;
+    end(true);
   }
   for (std::size_t i = 0; i < n; ++i) results[i] = BusResult{all, ids[i], ErrorByte{}};
   if (all != BusError::timeout) return summarize(results.first(n));
 
-  const std::size_t reply_bytes = 10 + n * (length + 4u);
+  const std::size_t reply_bytes = 10 + n * (wire + 4u);
   const TimePoint deadline = transport_.clock().now() + deadline_for(frame.size, reply_bytes, n);
   bool saw_crc = false;
+  bool doubt = false;  // no reply, a reply not asked for, or one that does not fit
   std::uint8_t crc_id = 0;
   for (;;) {
     const BusError e = next_status(deadline, saw_crc, crc_id);
     if (e != BusError::none) {
       for (std::size_t i = 0; i < n; ++i) results[i].error = e;
+      if (e == BusError::timeout) owe(kBroadcastId, chained(wire));
+      doubt = true;
       break;
     }
     if (packet_.id != kBroadcastId) {
-      ++stats_.wrong_id;
+      (void)unexpected_reply();
+      doubt = true;
       continue;
     }
-    const FastStatusReader reader(packet_, length);
+    if (packet_.param_count != chained(wire) && settle(kBroadcastId, packet_.param_count)) {
+      doubt = true;
+      continue;
+    }
+    const FastStatusReader reader(packet_, wire);
     const bool whole = reader.count() == n;
     for (std::size_t i = 0; i < n; ++i) {
       const FastStatusPart part = whole ? reader.part(i) : FastStatusPart{};
       BusResult& r = results[i];
       if (!whole || part.id != ids[i]) {
         r.error = BusError::bad_reply;
+        doubt = true;
         continue;
       }
       r.status = part.error;
@@ -419,12 +599,13 @@ SyncResult Bus::fast_sync_read(std::uint16_t address, std::uint16_t length,
         r.error = BusError::servo_error;
         continue;
       }
-      std::copy(part.data.begin(), part.data.end(),
-                data.begin() + static_cast<std::ptrdiff_t>(i * length));
+      std::copy_n(part.data.begin(), length,
+                  data.begin() + static_cast<std::ptrdiff_t>(i * length));
       r.error = BusError::none;
     }
     break;
   }
+  end(doubt || saw_crc);
   return summarize(results.first(n));
 }
 

@@ -18,11 +18,13 @@
 #include "armlab/dynamixel/memory_transport.hpp"
 #include "armlab/dynamixel/serial_transport.hpp"
 #include "dynamixel/termios2_baud.hpp"
+#include "pty_fixture.hpp"
 
 namespace armlab::dynamixel {
 namespace {
 
 using namespace std::chrono_literals;
+using testing::Pty;
 
 TEST(WireTime, IsTenBitsPerByte) {
   EXPECT_EQ(wire_time(1'000'000, 10), 100us);
@@ -104,29 +106,6 @@ TEST(MemoryLinkTest, ReplyTimeoutIsWireTimeOfBothDirections) {
   EXPECT_EQ(link.host.reply_timeout(14, 15), 72500ns);
   EXPECT_EQ(link.device.peer()->baud(), 4'000'000u);
 }
-
-// A pty pair; the transport opens the slave by path, the test plays the device on the master.
-class Pty : public ::testing::Test {
- protected:
-  void SetUp() override {
-    char name[128];
-    ASSERT_EQ(openpty(&master_, &slave_, name, nullptr, nullptr), 0);
-    path_ = name;
-  }
-  void TearDown() override {
-    if (master_ >= 0) close(master_);
-    if (slave_ >= 0) close(slave_);
-  }
-  SerialOptions options() {
-    SerialOptions o;
-    o.usb_serial_sysfs = (std::filesystem::temp_directory_path() / "armlab-no-sysfs").string();
-    return o;
-  }
-  int master_ = -1;
-  int slave_ = -1;
-  std::string path_;
-  MonotonicClock clock_;
-};
 
 TEST_F(Pty, BytesTravelBothWays) {
   SerialTransport port(path_, options(), clock_);

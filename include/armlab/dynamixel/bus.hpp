@@ -7,10 +7,27 @@
 // Reply deadlines come from the transport (wire time of the bytes sent and expected at its baud,
 // plus its margin) plus BusOptions::return_delay per reply; never a fixed 16 ms.
 //
+// Late replies. Protocol 2.0 has no sequence number, so a reply that arrives after its request
+// timed out looks like the answer to whatever is asked next. The bus keeps them apart three ways,
+// none of which costs anything after a clean transaction:
+// - every call first reads and drops whatever is buffered; after a transaction that left the line
+//   in doubt (a timeout, a bad CRC, a malformed or stray reply, bytes left over) also what arrives
+//   until the line has been quiet for BusOptions::drain_quiet, at most BusOptions::drain_limit;
+// - each request that timed out is remembered (ID and reply size) for
+//   BusOptions::late_reply_horizon; a reply of that ID and size that is not the size now expected
+//   is dropped as the late one, and the wait for the right reply goes on;
+// - while such a request is remembered, a read of the same ID and size is sent a few bytes longer
+//   (the caller still gets exactly what it asked for), so its reply differs in size from the late
+//   one and cannot be taken for it (a read that ends at the last register of a servo's table may
+//   then be answered Data Range Error, a clean error). Writes and pings, whose replies carry no
+//   values, are sent as they are.
+// Dropped bytes and replies are counted in BusStats.
+//
 // Realtime-safe: sync_read, sync_write, fast_sync_read, bulk_read, bulk_write, read, write.
 // Not thread-safe: one owner (the control thread, or the set-up code before it starts).
 
 #include <array>
+#include <chrono>
 #include <cstddef>
 #include <cstdint>
 #include <span>
@@ -62,6 +79,13 @@ struct BusOptions {
   // Status Return Level of the servos: 2 every instruction is answered; 1 only reads and ping;
   // 0 only ping. Decides which calls wait for a status packet.
   std::uint8_t status_return_level = 2;
+  // After a transaction that left the line in doubt, the next one first drops input until none
+  // has come for drain_quiet (longer than a six-servo reply at 1 Mbps, ~0.2 ms), but waits no
+  // longer than drain_limit in all. Never spent after a clean transaction.
+  Duration drain_quiet = std::chrono::microseconds(300);
+  Duration drain_limit = std::chrono::milliseconds(1);
+  // How long a request that timed out is remembered, in case its reply still comes.
+  Duration late_reply_horizon = std::chrono::milliseconds(50);
 };
 
 // Counts since construction or reset_stats(), by kind.
@@ -77,6 +101,10 @@ struct BusStats {
   std::uint64_t transport_errors = 0;
   std::uint64_t bytes_sent = 0;
   std::uint64_t bytes_received = 0;
+  std::uint64_t drains = 0;         // quiet-window drains before a request (after a doubtful one)
+  std::uint64_t stale_bytes = 0;    // bytes dropped before a request (drains or already buffered)
+  std::uint64_t stale_replies = 0;  // late replies to earlier requests, discarded
+  std::uint64_t widened_reads = 0;  // reads sent longer so their reply cannot pass for a late one
 };
 
 class Bus {
@@ -140,8 +168,12 @@ class Bus {
   // Waits for the next status packet from any ID until `deadline`. Returns none with packet_
   // filled, timeout (nothing), crc (only bad frames), or transport.
   BusError next_status(TimePoint deadline, bool& saw_crc, std::uint8_t& crc_id);
-  // One request, one status reply from `id`, params of `expected_params` bytes (-1: any).
-  BusResult transact(std::uint8_t id, Encoded frame, int expected_params, bool reply_expected);
+  // One request, one status reply from `id` with `expected_params` parameter bytes: begin()
+  // then exchange().
+  BusResult transact(std::uint8_t id, Encoded frame, std::uint16_t expected_params,
+                     bool reply_expected);
+  BusResult exchange(std::uint8_t id, Encoded frame, std::uint16_t expected_params,
+                     bool reply_expected);
   Duration deadline_for(std::size_t bytes_out, std::size_t bytes_in, std::size_t replies) const;
   // Sends `frame` and gathers one status reply per entry of `layout` (ID, length, offset).
   template <class Layout>
@@ -149,7 +181,42 @@ class Bus {
                      std::span<BusResult> results);
   SyncResult summarize(std::span<BusResult> results);
   void count(const BusResult& r);
+  // Starts a transaction: drops (and counts) earlier input, after a doubtful transaction also
+  // what arrives within BusOptions::drain_quiet.
   void begin();
+  // Reads and drops input until none has come for `quiet` (0: what is buffered now), for no
+  // longer than BusOptions::drain_limit.
+  void drop_input(Duration quiet);
+  // Counts (and settles) the complete status packets in the parser's buffer as stale.
+  void drop_parsed();
+  // packet_ is from an ID not asked: a late reply to an earlier request (counted stale, false)
+  // or a stray (counted wrong_id, true).
+  bool unexpected_reply();
+  // Whether a transaction leaves the line in doubt, so that the next one drains first.
+  void end(bool doubt);
+
+  // Requests that timed out: a reply from `id` with `params` bytes may still come until `until`.
+  struct Debt {
+    TimePoint until{0};
+    std::uint16_t params = 0;
+    std::uint8_t id = 0;
+    bool live = false;
+  };
+  static constexpr std::size_t kMaxDebts = 32;
+  // How many bytes longer than asked a read may be sent to tell its reply from a late one.
+  static constexpr std::uint16_t kMaxWiden = 7;
+  static constexpr TimePoint kNotOwed = TimePoint::min();
+  void owe(std::uint8_t id, std::uint16_t params);
+  // Until when a reply from `id` with `params` bytes may still come, or kNotOwed.
+  TimePoint owed_until(std::uint8_t id, std::uint16_t params) const;
+  // Settles the debt of a reply from `id` with `params` bytes if there is one (counted stale).
+  bool settle(std::uint8_t id, std::uint16_t params);
+  void expire_debts();
+  // How many bytes (0..kMaxWiden) to read beyond `length` so that the reply from `ids` is not of
+  // a size still owed (when all are, the size given up on soonest). `parts` > 0: the reply is
+  // one fast sync read status chaining that many blocks.
+  std::uint16_t widen(std::span<const std::uint8_t> ids, std::uint16_t length,
+                      std::size_t parts = 0);
 
   Transport& transport_;
   BusOptions options_;
@@ -158,6 +225,12 @@ class Bus {
   std::array<std::uint8_t, kMaxFrameBytes> tx_{};
   std::array<std::uint8_t, 512> rx_{};
   BusStats stats_{};
+  bool in_doubt_ = false;
+  std::array<Debt, kMaxDebts> debts_{};
+  std::size_t next_debt_ = 0;
+  std::size_t live_debts_ = 0;
+  // A bulk read's items as sent (lengths widened); each item takes 5 parameter bytes.
+  std::array<BulkReadItem, kMaxParamBytes / 5> bulk_wire_{};
 };
 
 }  // namespace armlab::dynamixel

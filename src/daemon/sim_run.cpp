@@ -193,7 +193,7 @@ SimRunResult run_sim(SimCell& cell, const SimRunOptions& o) {
       result.task_status = task.finished() ? task.status()
                            : stopped      ? "interrupted: " + task.status()
                                           : "out of time: " + task.status();
-      if (!task.succeeded()) say(result.task_status);
+      if (!task.finished()) say(result.task_status);  // (a finished task's last status is printed)
     }
     if (result.task_ok) result.task_status = "stacked " + std::to_string(stacks.size() * rules.stack_height) + " blocks";
   }

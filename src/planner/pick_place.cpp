@@ -3,6 +3,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "armlab/control/telemetry_writer.hpp"
 #include "armlab/kinematics/forward.hpp"
 #include "armlab/kinematics/inverse.hpp"
 #include "armlab/trajectory/jerk_limited.hpp"
@@ -195,7 +196,9 @@ std::optional<ControlCommand> PickPlace::begin_leg(TimePoint now, const Controll
 std::optional<ControlCommand> PickPlace::step(TimePoint now, const ControllerState& state) {
   if (finished() || phase_ == Phase::kIdle) return std::nullopt;
   if (state.safety == SafetyState::kFault || state.safety == SafetyState::kEStop) {
-    return fail(std::string("the controller stopped the arm (") + control::to_string(state.safety) + ")");
+    std::array<std::string, kinematics::kNumJoints> names;
+    for (std::size_t i = 0; i < names.size(); ++i) names[i] = model_.joints[i].name;
+    return fail("the controller stopped the arm: " + control::TelemetryWriter::describe(state.last_transition, names));
   }
   if (!leg_started_) return begin_leg(now, state);
   if (state.refused_command_id == leg_command_id_) {

@@ -16,7 +16,7 @@ bool StackTask::start_next(const control::ControllerState& state) {
   const auto block = locate_(index);
   if (!block) {
     failed_ = true;
-    error_ = "block " + std::to_string(index) + " cannot be found";
+    error_ = which() + " cannot be found";
     return false;
   }
   PickPlaceRequest r;
@@ -38,7 +38,7 @@ bool StackTask::start_next(const control::ControllerState& state) {
   }
   if (const Status st = motion_.start(r, state.commanded.position_rad); !st) {
     failed_ = true;
-    error_ = "block " + std::to_string(index) + ": " + st.error().message;
+    error_ = which() + ": " + st.error().message;
     return false;
   }
   moving_ = true;
@@ -54,17 +54,20 @@ std::optional<control::ControlCommand> StackTask::step(TimePoint now, const cont
     if (++next_ == request_.blocks.size()) done_ = true;
   } else if (motion_.phase() == PickPlace::Phase::kFailed) {
     failed_ = true;
-    error_ = "block " + std::to_string(request_.blocks[next_]) + ": " + motion_.error();
+    error_ = which() + ": " + motion_.error();
   }
   return command;
+}
+
+std::string StackTask::which() const {
+  return "block " + std::to_string(next_ + 1) + " of " + std::to_string(request_.blocks.size());
 }
 
 std::string StackTask::status() const {
   if (failed_) return "failed: " + error_;
   if (done_) return "stacked " + std::to_string(request_.blocks.size()) + " blocks";
-  const std::string of = " of " + std::to_string(request_.blocks.size());
-  if (!moving_) return std::to_string(next_) + of + " placed";
-  return "block " + std::to_string(next_ + 1) + of + ": " + to_string(motion_.phase());
+  if (!moving_) return std::to_string(next_) + " of " + std::to_string(request_.blocks.size()) + " placed";
+  return which() + ": " + to_string(motion_.phase());
 }
 
 }  // namespace armlab::planner

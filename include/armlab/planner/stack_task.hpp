@@ -45,6 +45,7 @@ class StackTask final : public Task {
 
  private:
   bool start_next(const control::ControllerState& state);
+  std::string which() const;  // "block 2 of 3"
 
   const kinematics::RobotModel& model_;
   BlockLocator locate_;

@@ -1,7 +1,7 @@
 # The wiring of the cell (lockstep and realtime simulated cells, the run driver) is a library so
 # tests drive it directly; the armlabd executable adds the subcommands.
 armlab_module(NAME daemon
-  SOURCES sim_cell.cpp sim_run.cpp
+  SOURCES sim_cell.cpp sim_run.cpp camera_thread.cpp
   DEPS armlab::sim armlab::planner armlab::control armlab::arm armlab::camera armlab::kinematics spdlog::spdlog)
 
 add_executable(armlabd main.cpp config_commands.cpp kinematics_commands.cpp servo_commands.cpp scene_commands.cpp

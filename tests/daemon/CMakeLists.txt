@@ -4,7 +4,7 @@ add_dependencies(daemon_check_config_test armlabd)
 
 find_package(OpenCV 4 REQUIRED COMPONENTS core)
 armlab_test(NAME daemon_sim_cell_test
-  SOURCES sim_cell_test.cpp
+  SOURCES sim_cell_test.cpp camera_thread_test.cpp
   DEPS armlab::daemon opencv_core
   TIMEOUT 600)
 armlab_test(NAME daemon_sim_run_test

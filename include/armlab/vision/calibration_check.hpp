@@ -1,0 +1,49 @@
+#pragma once
+// How good a calibration is: its pose against a known one (a simulated snapshot's truth.json),
+// and the board's tag centres seen back into the world against board.yaml, the way the lab
+// checks a calibration (the seed report's Table VI). For tests and `armlabd eval calibration`.
+//
+// Units: metres and radians (callers print mm and degrees). Allocates; not realtime-safe.
+
+#include <optional>
+#include <vector>
+
+#include "armlab/camera/board.hpp"
+#include "armlab/camera/frame.hpp"
+#include "armlab/core/frames.hpp"
+#include "armlab/vision/calibration.hpp"
+#include "armlab/vision/tag_detector.hpp"
+
+namespace armlab::vision {
+
+struct PoseError {
+  double position_m = 0.0;    // distance between the two origins
+  double rotation_rad = 0.0;  // angle of the rotation between the two
+};
+
+PoseError pose_error(const Transform& estimate, const Transform& truth);
+
+struct TagCentreError {
+  int id = -1;
+  // The detected centre pixel with the median depth around it, to the world, minus board.yaml's
+  // centre; nothing when the depth image has no data there.
+  std::optional<Vec3> with_depth_m;
+  // The detected centre pixel's ray onto the tag's plane, minus board.yaml's centre (z is 0).
+  Vec3 on_plane_m = Vec3::Zero();
+};
+
+struct TagCentreCheck {
+  std::vector<TagCentreError> tags;  // one per tag the calibration used
+  double max_xy_with_depth_m = 0.0;  // largest horizontal error over tags with depth
+  double max_z_with_depth_m = 0.0;   // largest |z| error over tags with depth
+  double max_xy_on_plane_m = 0.0;
+};
+
+// Looks at each tag the calibration used through `T_world_camera` (the calibration's pose), with
+// the frame's depth (median over depth_window_px, as calibrate_extrinsics does).
+TagCentreCheck check_tag_centres(const ExtrinsicCalibration& calibration,
+                                 const TagDetections& detections, const camera::BoardConfig& board,
+                                 const camera::Frame& frame,
+                                 int depth_window_px = CalibrationOptions{}.depth_window_px);
+
+}  // namespace armlab::vision

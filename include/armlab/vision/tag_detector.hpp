@@ -1,0 +1,98 @@
+#pragma once
+// The board's AprilTags in a camera frame: libapriltag (Debian's apriltag package) at full
+// resolution, the family named in config/board.yaml, created once and reused frame after frame.
+//
+// Pixel convention: frame.hpp's (the centre of pixel (u, v) is at (u, v)); libapriltag puts it at
+// (u + 0.5, v + 0.5) and the detector converts. Corners come in tag_corners_world()'s order
+// (camera/board.hpp), so corner k of a detection is the image of corner k of the board's tag.
+//
+// Only tags the board lists are returned; any other decoded id is refused and reported (a stray
+// tag, or a tag table with a wrong id), and so is a board id decoded more than once.
+//
+// Not realtime-safe (the vision thread's per-frame work): detect() does not allocate once its
+// output and grey buffer have been sized by a first frame of the same size, beyond what
+// libapriltag allocates inside apriltag_detector_detect. Not thread-safe: one detector per thread.
+// The constructor throws ArmlabError (bad options, a family libapriltag does not have, a board id
+// outside the family).
+
+#include <Eigen/Core>
+#include <array>
+#include <cstdint>
+#include <opencv2/core.hpp>
+#include <vector>
+
+#include "armlab/camera/board.hpp"
+#include "armlab/camera/frame.hpp"
+
+struct apriltag_detector;
+struct apriltag_family;
+
+namespace armlab::vision {
+
+struct TagDetectorOptions {
+  int threads = 1;  // libapriltag worker threads
+  // Bits the decoder may correct (libapriltag's bits_corrected). 2 is its default; more finds
+  // worn tags but decodes noise as tags more often.
+  int max_bits_corrected = 2;
+  // Edge-snapping of the quads and the decoder's sharpening (libapriltag's defaults).
+  bool refine_edges = true;
+  double decode_sharpening = 0.25;
+  // Gaussian blur (px) before quad detection; 0 keeps the 3 px tag cells at 1 m sharp.
+  double quad_sigma_px = 0.0;
+  // Detections with a lower decision margin (the weakest bit's contrast, 0..255) are refused.
+  double min_decision_margin = 15.0;
+
+  // Throws ArmlabError naming the field and the value.
+  void validate() const;
+};
+
+struct TagDetection {
+  int id = -1;
+  std::array<Eigen::Vector2d, 4> corners_px{Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero(),
+                                            Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()};
+  Eigen::Vector2d centre_px = Eigen::Vector2d::Zero();  // image of the tag centre (homography)
+  double decision_margin = 0.0;
+  int hamming = 0;  // bits corrected
+};
+
+// The output of one detect(): the caller owns it and passes it back each frame (buffers reused).
+struct TagDetections {
+  std::vector<TagDetection> tags;  // board tags seen once each, in libapriltag's order
+  std::vector<int> unknown_ids;    // decoded ids the board does not list (refused)
+  std::vector<int> repeated_ids;   // board ids decoded more than once (every copy refused)
+  int weak = 0;                    // decodes below min_decision_margin (refused)
+
+  void clear() {
+    tags.clear();
+    unknown_ids.clear();
+    repeated_ids.clear();
+    weak = 0;
+  }
+  const TagDetection* find(int id) const;
+};
+
+class TagDetector {
+ public:
+  explicit TagDetector(const camera::BoardConfig& board, const TagDetectorOptions& options = {});
+  ~TagDetector();
+  TagDetector(const TagDetector&) = delete;
+  TagDetector& operator=(const TagDetector&) = delete;
+
+  // Detects the board's tags in a colour (CV_8UC3, BGR) or grey (CV_8UC1) image into `out`.
+  // Throws ArmlabError for another image type (a programmer error).
+  void detect(const cv::Mat& image, TagDetections& out);
+  void detect(const camera::Frame& frame, TagDetections& out) { detect(frame.color_bgr, out); }
+
+  const camera::BoardConfig& board() const { return board_; }
+  const TagDetectorOptions& options() const { return options_; }
+
+ private:
+  camera::BoardConfig board_;
+  TagDetectorOptions options_;
+  apriltag_family* family_ = nullptr;
+  void (*destroy_family_)(apriltag_family*) = nullptr;
+  apriltag_detector* detector_ = nullptr;
+  cv::Mat grey_;
+};
+
+}  // namespace armlab::vision

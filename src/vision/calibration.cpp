@@ -1,0 +1,250 @@
+#include "armlab/vision/calibration.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core/eigen.hpp>
+#include <string>
+
+#include "armlab/core/errors.hpp"
+#include "armlab/vision/projection.hpp"
+
+namespace armlab::vision {
+namespace {
+
+constexpr int kMaxDepthWindow = 8;
+
+std::string id_list(const std::vector<int>& ids) {
+  std::string s;
+  for (int id : ids) s += (s.empty() ? "" : ", ") + std::to_string(id);
+  return s.empty() ? "none" : s;
+}
+
+std::string fixed(double value, int decimals) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.*f", decimals, value);
+  return buf;
+}
+
+std::vector<int> board_ids(const camera::BoardConfig& board) {
+  std::vector<int> ids;
+  for (const auto& t : board.tags) ids.push_back(t.id);
+  return ids;
+}
+
+// What the detector saw, for the messages: "saw tags 1, 3 of the board's 1, 2, 3, 4".
+std::string seen_summary(const TagDetections& detections, const camera::BoardConfig& board) {
+  std::vector<int> seen, missing;
+  for (const auto& t : board.tags)
+    (detections.find(t.id) != nullptr ? seen : missing).push_back(t.id);
+  std::string s = "saw " + std::to_string(seen.size()) + " of the board's " +
+                  std::to_string(board.tags.size()) + " tags (seen: " + id_list(seen) +
+                  "; missing: " + id_list(missing) + ")";
+  if (!detections.repeated_ids.empty())
+    s += "; decoded more than once and ignored: " + id_list(detections.repeated_ids);
+  if (detections.weak > 0)
+    s += "; " + std::to_string(detections.weak) + " decode(s) too weak to use";
+  return s;
+}
+
+bool coplanar_board(const camera::BoardConfig& board, const TagDetections& detections) {
+  // board.yaml's tags lie flat (only a yaw), so their corners are coplanar when the centres share
+  // z.
+  std::optional<double> z;
+  for (const auto& d : detections.tags) {
+    const double tz = board.find_tag(d.id)->T_world_tag.translation().z();
+    if (z && std::abs(tz - *z) > 1e-9) return false;
+    z = tz;
+  }
+  return true;
+}
+
+int opencv_flag(PnpSolver solver, bool coplanar) {
+  switch (solver) {
+    case PnpSolver::kIppe:
+      return cv::SOLVEPNP_IPPE;
+    case PnpSolver::kSqpnp:
+      return cv::SOLVEPNP_SQPNP;
+    case PnpSolver::kIterative:
+      return cv::SOLVEPNP_ITERATIVE;
+    case PnpSolver::kAuto:
+      break;
+  }
+  return coplanar ? cv::SOLVEPNP_IPPE : cv::SOLVEPNP_SQPNP;
+}
+
+Transform to_transform(const cv::Mat& rvec, const cv::Mat& tvec) {
+  cv::Mat R_cv;
+  cv::Rodrigues(rvec, R_cv);
+  Mat3 R;
+  Vec3 t;
+  cv::cv2eigen(R_cv, R);
+  cv::cv2eigen(tvec, t);
+  return make_transform(R, t);
+}
+
+}  // namespace
+
+void CalibrationOptions::validate() const {
+  auto fail = [](const std::string& field, double value, const std::string& limit) {
+    throw ArmlabError("calibration option " + field + " = " + fixed(value, 3) + ": " + limit);
+  };
+  if (min_tags < 1)
+    fail("min_tags", min_tags, "must be 1 or more (one tag's four corners fix a pose, badly)");
+  if (!(max_rms_px > 0.0)) fail("max_rms_px", max_rms_px, "must be above 0 px");
+  if (!(max_depth_disagreement_mm >= 0.0))
+    fail("max_depth_disagreement_mm", max_depth_disagreement_mm, "must be 0 (off) or more");
+  if (depth_window_px < 0 || depth_window_px > kMaxDepthWindow) {
+    fail("depth_window_px", depth_window_px, "must be 0.." + std::to_string(kMaxDepthWindow));
+  }
+}
+
+std::optional<double> median_depth_mm(const cv::Mat& depth_mm, double u_px, double v_px,
+                                      int half_window_px) {
+  const int n = std::clamp(half_window_px, 0, kMaxDepthWindow);
+  const int cu = static_cast<int>(std::lround(u_px));
+  const int cv_ = static_cast<int>(std::lround(v_px));
+  std::array<std::uint16_t, (2 * kMaxDepthWindow + 1) * (2 * kMaxDepthWindow + 1)> values{};
+  std::size_t count = 0;
+  for (int v = std::max(0, cv_ - n); v <= std::min(depth_mm.rows - 1, cv_ + n); ++v) {
+    const auto* row = depth_mm.ptr<std::uint16_t>(v);
+    for (int u = std::max(0, cu - n); u <= std::min(depth_mm.cols - 1, cu + n); ++u) {
+      if (row[u] != 0) values[count++] = row[u];
+    }
+  }
+  if (count == 0) return std::nullopt;
+  const auto mid = values.begin() + static_cast<std::ptrdiff_t>(count / 2);
+  std::nth_element(values.begin(), mid, values.begin() + static_cast<std::ptrdiff_t>(count));
+  return static_cast<double>(*mid);
+}
+
+Result<ExtrinsicCalibration> calibrate_extrinsics(const TagDetections& detections,
+                                                  const camera::BoardConfig& board,
+                                                  const camera::Intrinsics& k,
+                                                  const CalibrationOptions& options) {
+  options.validate();
+  const std::string what = "camera calibration: ";
+  if (options.refuse_unknown_tags && !detections.unknown_ids.empty()) {
+    return make_error(
+        what + "decoded tag id(s) " + id_list(detections.unknown_ids) +
+        " that board.yaml does not list (its ids: " + id_list(board_ids(board)) + "); " +
+        seen_summary(detections, board) +
+        ". Fix the ids in board.yaml's tags.list to match the printed tags, or take the stray tags "
+        "off the board");
+  }
+  if (static_cast<int>(detections.tags.size()) < options.min_tags) {
+    return make_error(what + seen_summary(detections, board) + "; at least " +
+                      std::to_string(options.min_tags) +
+                      " are needed. Uncover the missing tags (blocks, the arm, a hand in the way), "
+                      "check that they "
+                      "are in the camera's view and lit, then calibrate again");
+  }
+
+  std::vector<cv::Point3d> world;
+  std::vector<cv::Point2d> image;
+  for (const auto& d : detections.tags) {
+    const camera::TagConfig* tag = board.find_tag(d.id);
+    if (tag == nullptr) continue;
+    const auto corners = camera::tag_corners_world(*tag);
+    for (int c = 0; c < 4; ++c) {
+      world.emplace_back(corners[c].x(), corners[c].y(), corners[c].z());
+      image.emplace_back(d.corners_px[c].x(), d.corners_px[c].y());
+    }
+  }
+  const cv::Matx33d K(k.fx_px, 0.0, k.cx_px, 0.0, k.fy_px, k.cy_px, 0.0, 0.0, 1.0);
+  const bool coplanar = coplanar_board(board, detections);
+  if (options.solver == PnpSolver::kIppe && !coplanar) {
+    return make_error(
+        what +
+        "the IPPE solver needs the tags on one plane, but board.yaml raises some; use the auto or "
+        "SQPnP solver");
+  }
+  cv::Mat rvec, tvec;
+  bool solved = false;
+  try {
+    solved = cv::solvePnP(world, image, K, cv::noArray(), rvec, tvec, false,
+                          opencv_flag(options.solver, coplanar));
+    if (solved && options.refine_lm)
+      cv::solvePnPRefineLM(world, image, K, cv::noArray(), rvec, tvec);
+  } catch (const cv::Exception& e) {
+    return make_error(what + "OpenCV's PnP failed on " + std::to_string(world.size()) +
+                      " corners (" + e.what() + "); " + seen_summary(detections, board));
+  }
+  if (!solved) {
+    return make_error(what + "OpenCV's PnP found no pose for " + std::to_string(world.size()) +
+                      " corners; " + seen_summary(detections, board) +
+                      ". Check board.yaml's tag positions");
+  }
+
+  ExtrinsicCalibration cal;
+  const Transform T_camera_world = to_transform(rvec, tvec);
+  cal.T_world_camera = T_camera_world.inverse();
+  double sum_sq = 0.0;
+  const TagFit* worst = nullptr;
+  for (const auto& d : detections.tags) {
+    const camera::TagConfig* tag = board.find_tag(d.id);
+    if (tag == nullptr) continue;
+    const auto corners = camera::tag_corners_world(*tag);
+    double tag_sq = 0.0;
+    for (int c = 0; c < 4; ++c) {
+      const auto px = world_to_pixel(corners[c], k, cal.T_world_camera);
+      // A corner behind the camera cannot fit; count it as far off.
+      tag_sq += px ? (*px - d.corners_px[c]).squaredNorm() : 1e12;
+    }
+    sum_sq += tag_sq;
+    cal.tags.push_back(TagFit{d.id, std::sqrt(tag_sq / 4.0), std::nullopt});
+  }
+  for (const auto& t : cal.tags) {
+    if (worst == nullptr || t.reprojection_rms_px > worst->reprojection_rms_px) worst = &t;
+  }
+  cal.tags_used = static_cast<int>(cal.tags.size());
+  cal.reprojection_rms_px = std::sqrt(sum_sq / static_cast<double>(4 * cal.tags_used));
+  if (!(cal.reprojection_rms_px <= options.max_rms_px)) {
+    return make_error(
+        what + "the tag corners do not fit one camera pose: reprojection RMS " +
+        fixed(cal.reprojection_rms_px, 2) + " px over " + std::to_string(cal.tags_used) +
+        " tags exceeds " + fixed(options.max_rms_px, 2) + " px (worst: tag " +
+        std::to_string(worst->id) + " at " + fixed(worst->reprojection_rms_px, 2) +
+        " px). Check board.yaml's tag ids, centres and size against the board, and camera.yaml's "
+        "intrinsics, then calibrate again");
+  }
+  return cal;
+}
+
+Result<ExtrinsicCalibration> calibrate_extrinsics(const TagDetections& detections,
+                                                  const camera::BoardConfig& board,
+                                                  const camera::Frame& frame,
+                                                  const CalibrationOptions& options) {
+  Result<ExtrinsicCalibration> result =
+      calibrate_extrinsics(detections, board, frame.intrinsics, options);
+  if (!result || frame.depth_mm.empty()) return result;
+  ExtrinsicCalibration cal = std::move(result).value();
+  std::vector<double> disagreement;
+  for (TagFit& fit : cal.tags) {
+    const TagDetection* d = detections.find(fit.id);
+    const std::optional<double> measured = median_depth_mm(
+        frame.depth_mm, d->centre_px.x(), d->centre_px.y(), options.depth_window_px);
+    if (!measured) continue;
+    const Vec3 centre = board.find_tag(fit.id)->T_world_tag.translation();
+    fit.depth_residual_mm = *measured - world_depth_mm(centre, cal.T_world_camera);
+    disagreement.push_back(std::abs(*fit.depth_residual_mm));
+  }
+  if (disagreement.empty()) return cal;
+  const auto mid = disagreement.begin() + static_cast<std::ptrdiff_t>(disagreement.size() / 2);
+  std::nth_element(disagreement.begin(), mid, disagreement.end());
+  cal.depth_disagreement_mm = *mid;
+  if (options.max_depth_disagreement_mm > 0.0 && *mid > options.max_depth_disagreement_mm) {
+    return make_error("camera calibration: the depth image disagrees with the solved pose by " +
+                      fixed(*mid, 1) + " mm at the tags (median over " +
+                      std::to_string(disagreement.size()) + "; limit " +
+                      fixed(options.max_depth_disagreement_mm, 1) +
+                      " mm). Check board.yaml's tag size and camera.yaml's intrinsics and depth "
+                      "unit, then calibrate "
+                      "again");
+  }
+  return cal;
+}
+
+}  // namespace armlab::vision

@@ -1,0 +1,137 @@
+// The detector on rendered frames: every board tag found once with its corners where the truth
+// projects them (in board.hpp's corner order and frame.hpp's pixel convention), and refusals of
+// stray ids, repeated ids and a tag table the family cannot have.
+
+#include "armlab/vision/tag_detector.hpp"
+
+#include <opencv2/imgproc.hpp>
+
+#include "armlab/core/errors.hpp"
+#include "armlab/vision/projection.hpp"
+#include "vision_fixture.hpp"
+
+namespace armlab::vision {
+namespace {
+
+using testing::BoardFrames;
+
+class TagDetectorTest : public BoardFrames {
+ protected:
+  camera::TagConfig extra_tag(int id, const Vec3& centre) const {
+    return camera::TagConfig{id, translation(centre), board.tags.front().size_m};
+  }
+
+  // What the board.yaml detector finds on a board printed with one more tag of id `id`.
+  TagDetections detect_with_extra_tag(int id, std::uint64_t seed) {
+    camera::BoardConfig drawn = board;
+    drawn.tags.push_back(extra_tag(id, Vec3(0.0, 0.3, 0.0)));
+    TagDetector detector(board);
+    TagDetections found;
+    detector.detect(render(sim::testing::lab_camera_pose(), seed, 0, {}, &drawn), found);
+    return found;
+  }
+};
+
+TEST_F(TagDetectorTest, EveryBoardTagIsFoundOnceWithItsCornersOnTheTrueProjections) {
+  const Transform T_world_camera = sim::testing::lab_camera_pose();
+  const camera::Frame frame = render(T_world_camera, 1, 12);
+  TagDetector detector(board);
+  TagDetections found;
+  detector.detect(frame, found);
+  ASSERT_EQ(found.tags.size(), board.tags.size());
+  EXPECT_TRUE(found.unknown_ids.empty());
+  EXPECT_TRUE(found.repeated_ids.empty());
+  Eigen::Vector2d bias = Eigen::Vector2d::Zero();
+  int corners = 0;
+  for (const auto& tag : board.tags) {
+    const TagDetection* d = found.find(tag.id);
+    ASSERT_NE(d, nullptr) << "tag " << tag.id;
+    EXPECT_EQ(d->hamming, 0);
+    EXPECT_GE(d->decision_margin, detector.options().min_decision_margin);
+    const auto truth = camera::tag_corners_world(tag);
+    for (int k = 0; k < 4; ++k) {
+      const auto px = world_to_pixel(truth[k], frame.intrinsics, T_world_camera);
+      ASSERT_TRUE(px.has_value());
+      EXPECT_LT((d->corners_px[k] - *px).norm(), 0.4) << "tag " << tag.id << " corner " << k;
+      bias += d->corners_px[k] - *px;
+      ++corners;
+    }
+    const auto centre =
+        world_to_pixel(tag.T_world_tag.translation(), frame.intrinsics, T_world_camera);
+    EXPECT_LT((d->centre_px - *centre).norm(), 0.3) << "tag " << tag.id;
+  }
+  // A wrong half-pixel convention would shift every corner by 0.5 px on both axes.
+  bias /= corners;
+  EXPECT_LT(bias.cwiseAbs().maxCoeff(), 0.15) << "mean corner offset " << bias.transpose() << " px";
+}
+
+TEST_F(TagDetectorTest, AGreyImageGivesTheSameDetectionsAsItsColourFrame) {
+  const camera::Frame frame = render(sim::testing::lab_camera_pose(), 2);
+  cv::Mat grey;
+  cv::cvtColor(frame.color_bgr, grey, cv::COLOR_BGR2GRAY);
+  TagDetector detector(board);
+  TagDetections from_colour, from_grey;
+  detector.detect(frame, from_colour);
+  detector.detect(grey, from_grey);
+  ASSERT_EQ(from_grey.tags.size(), from_colour.tags.size());
+  for (std::size_t i = 0; i < from_grey.tags.size(); ++i) {
+    EXPECT_EQ(from_grey.tags[i].id, from_colour.tags[i].id);
+    EXPECT_EQ(from_grey.tags[i].corners_px[0], from_colour.tags[i].corners_px[0]);
+  }
+  EXPECT_THROW(detector.detect(frame.depth_mm, from_grey), ArmlabError);
+}
+
+TEST_F(TagDetectorTest, ATagTheBoardDoesNotListIsRefusedAndReported) {
+  const TagDetections found = detect_with_extra_tag(5, 3);
+  EXPECT_EQ(found.tags.size(), board.tags.size());
+  EXPECT_EQ(found.find(5), nullptr);
+  EXPECT_EQ(found.unknown_ids, std::vector<int>{5});
+}
+
+TEST_F(TagDetectorTest, ABoardIdDecodedTwiceIsRefusedInEveryCopy) {
+  const TagDetections found = detect_with_extra_tag(2, 4);
+  EXPECT_EQ(found.find(2), nullptr);
+  EXPECT_EQ(found.repeated_ids, std::vector<int>{2});
+  EXPECT_EQ(found.tags.size(), board.tags.size() - 1);
+}
+
+TEST_F(TagDetectorTest, DetectingAgainReusesTheOutputsBuffers) {
+  const camera::Frame frame = render(sim::testing::lab_camera_pose(), 5);
+  TagDetector detector(board);
+  TagDetections found;
+  detector.detect(frame, found);
+  const TagDetection* storage = found.tags.data();
+  const std::size_t capacity = found.tags.capacity();
+  detector.detect(frame, found);
+  EXPECT_EQ(found.tags.data(), storage);
+  EXPECT_EQ(found.tags.capacity(), capacity);
+  EXPECT_EQ(found.tags.size(), board.tags.size());
+}
+
+TEST_F(TagDetectorTest, ABoardIdOutsideTheFamilyIsRefusedAtSetUp) {
+  camera::BoardConfig wrong = board;
+  wrong.tag_family = "tag36h11";  // 587 codes
+  wrong.tags.push_back(extra_tag(600, Vec3(0.0, 0.3, 0.0)));
+  try {
+    TagDetector detector(wrong);
+    FAIL() << "a tag id outside the family was accepted";
+  } catch (const ArmlabError& e) {
+    EXPECT_NE(std::string(e.what()).find("600"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("0..586"), std::string::npos) << e.what();
+  }
+}
+
+TEST_F(TagDetectorTest, BadOptionsAndAnEmptyTagTableAreRefusedAtSetUp) {
+  TagDetectorOptions options;
+  options.threads = 0;
+  EXPECT_THROW(TagDetector(board, options), ArmlabError);
+  options = {};
+  options.min_decision_margin = -1.0;
+  EXPECT_THROW(TagDetector(board, options), ArmlabError);
+  camera::BoardConfig empty = board;
+  empty.tags.clear();
+  EXPECT_THROW(TagDetector{empty}, ArmlabError);
+}
+
+}  // namespace
+}  // namespace armlab::vision

@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <random>
 
+#include "armlab/core/units.hpp"
 #include "armlab/vision/projection.hpp"
 
 namespace armlab::vision {
@@ -46,6 +48,31 @@ TagCentreCheck check_tag_centres(const ExtrinsicCalibration& calibration,
     check.tags.push_back(e);
   }
   return check;
+}
+
+Transform random_camera_mount(std::uint64_t seed, const camera::BoardConfig& board) {
+  std::mt19937_64 rng(seed);
+  // Uniform in [lo, hi) from the engine's bits (std::uniform_real_distribution differs between
+  // standard libraries; mt19937_64's output does not).
+  auto uniform = [&](double lo, double hi) {
+    return lo + (hi - lo) * static_cast<double>(rng() >> 11) * 0x1.0p-53;
+  };
+  const double height = uniform(0.95, 1.05);
+  const double tilt = deg_to_rad(uniform(2.0, 8.0));
+  const double tilt_direction = uniform(-kPi, kPi);
+  const double yaw = deg_to_rad(uniform(-10.0, 10.0));
+  Vec3 aim = Vec3::Zero();
+  for (const auto& tag : board.tags) aim += tag.T_world_tag.translation();
+  if (!board.tags.empty()) aim /= static_cast<double>(board.tags.size());
+  aim += Vec3(uniform(-0.03, 0.03), uniform(-0.03, 0.03), 0.0);
+  aim.z() = 0.0;
+  const Mat3 R =
+      (Eigen::AngleAxisd(yaw, Vec3::UnitZ()) *
+       Eigen::AngleAxisd(tilt, Vec3(std::cos(tilt_direction), std::sin(tilt_direction), 0.0)) *
+       Eigen::AngleAxisd(kPi, Vec3::UnitX()))
+          .toRotationMatrix();
+  const Vec3 axis = R.col(2);
+  return make_transform(R, aim - axis * (height / -axis.z()));
 }
 
 }  // namespace armlab::vision

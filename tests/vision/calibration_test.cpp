@@ -13,7 +13,6 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
-#include <random>
 
 #include "armlab/core/errors.hpp"
 #include "armlab/core/units.hpp"
@@ -46,7 +45,7 @@ class CalibrationTest : public BoardFrames {
  protected:
   kinematics::RobotModel robot =
       kinematics::load_robot_model(armlab::testing::source_path("config/rx200.yaml"));
-  TagDetector detector{board};
+  TagDetector& detector = board_detector();
   TagDetections found;
 
   Result<ExtrinsicCalibration> calibrate(const camera::Frame& frame,
@@ -156,17 +155,10 @@ TEST_F(CalibrationTest, EverySimSceneCalibratesCloseToItsTrueCameraPose) {
 
 TEST_F(CalibrationTest, SeededRandomMountsAboutOneMetreUpCalibrateCloseToTheTruth) {
   const auto seed = armlab::testing::property_seed();
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> tilt(2.0, 8.0), yaw(-10.0, 10.0), height(0.95, 1.05),
-      shift(-0.03, 0.03);
   const fs::path path = armlab::testing::source_path("config/sim/pick_n_stack.yaml");
   for (std::uint64_t i = 0; i < armlab::testing::property_count(4); ++i) {
     sim::Scene s = scene(path, seed + i);
-    // Mounted as a lab would: the optical axis aimed near the middle of the tag box.
-    s.T_world_camera = sim::testing::lab_camera_pose(tilt(rng), yaw(rng), height(rng));
-    const Vec3 aim(shift(rng), 0.125 + shift(rng), 0.0);
-    const Vec3 axis = s.T_world_camera.linear().col(2);
-    s.T_world_camera.translation() = aim - axis * (s.T_world_camera.translation().z() / -axis.z());
+    s.T_world_camera = random_camera_mount(seed + i, board);
     SCOPED_TRACE("seed " + std::to_string(seed) + " case " + std::to_string(i));
     const camera::Snapshot snap = sim::take_scene_snapshot(robot, s, camera, board);
     std::cout << "mount " << i << ": " << expect_accurate(snap) << "\n";
@@ -326,6 +318,26 @@ TEST_F(CalibrationTest, PoseErrorMeasuresDistanceAndAngle) {
   const PoseError e = pose_error(b, a);
   EXPECT_NEAR(e.position_m, 0.005, 1e-12);
   EXPECT_NEAR(rad_to_deg(e.rotation_rad), 2.0, 1e-9);
+}
+
+TEST_F(CalibrationTest, RandomMountsAreAboutOneMetreUpLookingDownAtTheTagsAndRepeatForASeed) {
+  Vec3 middle = Vec3::Zero();
+  for (const auto& tag : board.tags)
+    middle += tag.T_world_tag.translation() / static_cast<double>(board.tags.size());
+  for (std::uint64_t seed = 0; seed < 50; ++seed) {
+    const Transform T = random_camera_mount(seed, board);
+    EXPECT_TRUE(T.isApprox(random_camera_mount(seed, board), 0.0));
+    EXPECT_GE(T.translation().z(), 0.95);
+    EXPECT_LE(T.translation().z(), 1.05);
+    const double tilt = rad_to_deg(std::acos(-T.linear().col(2).z()));
+    EXPECT_GE(tilt, 2.0 - 1e-9);
+    EXPECT_LE(tilt, 8.0 + 1e-9);
+    const auto hit = pixel_to_world_plane(camera.intrinsics.cx_px, camera.intrinsics.cy_px, 0.0,
+                                          camera.intrinsics, T);
+    ASSERT_TRUE(hit.has_value());
+    EXPECT_LE((*hit - middle).head<2>().cwiseAbs().maxCoeff(), 0.03 + 1e-9);
+  }
+  EXPECT_FALSE(random_camera_mount(1, board).isApprox(random_camera_mount(2, board), 1e-6));
 }
 
 TEST_F(CalibrationTest, BadOptionsAreRefused) {

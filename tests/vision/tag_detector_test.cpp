@@ -25,7 +25,7 @@ class TagDetectorTest : public BoardFrames {
   TagDetections detect_with_extra_tag(int id, std::uint64_t seed) {
     camera::BoardConfig drawn = board;
     drawn.tags.push_back(extra_tag(id, Vec3(0.0, 0.3, 0.0)));
-    TagDetector detector(board);
+    TagDetector& detector = board_detector();
     TagDetections found;
     detector.detect(render(sim::testing::lab_camera_pose(), seed, 0, {}, &drawn), found);
     return found;
@@ -35,7 +35,7 @@ class TagDetectorTest : public BoardFrames {
 TEST_F(TagDetectorTest, EveryBoardTagIsFoundOnceWithItsCornersOnTheTrueProjections) {
   const Transform T_world_camera = sim::testing::lab_camera_pose();
   const camera::Frame frame = render(T_world_camera, 1, 12);
-  TagDetector detector(board);
+  TagDetector& detector = board_detector();
   TagDetections found;
   detector.detect(frame, found);
   ASSERT_EQ(found.tags.size(), board.tags.size());
@@ -69,7 +69,7 @@ TEST_F(TagDetectorTest, AGreyImageGivesTheSameDetectionsAsItsColourFrame) {
   const camera::Frame frame = render(sim::testing::lab_camera_pose(), 2);
   cv::Mat grey;
   cv::cvtColor(frame.color_bgr, grey, cv::COLOR_BGR2GRAY);
-  TagDetector detector(board);
+  TagDetector& detector = board_detector();
   TagDetections from_colour, from_grey;
   detector.detect(frame, from_colour);
   detector.detect(grey, from_grey);
@@ -97,7 +97,7 @@ TEST_F(TagDetectorTest, ABoardIdDecodedTwiceIsRefusedInEveryCopy) {
 
 TEST_F(TagDetectorTest, DetectingAgainReusesTheOutputsBuffers) {
   const camera::Frame frame = render(sim::testing::lab_camera_pose(), 5);
-  TagDetector detector(board);
+  TagDetector& detector = board_detector();
   TagDetections found;
   detector.detect(frame, found);
   const TagDetection* storage = found.tags.data();

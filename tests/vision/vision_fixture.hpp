@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "armlab/sim/camera_renderer.hpp"
+#include "armlab/vision/tag_detector.hpp"
 #include "sim/sim_test_scenes.hpp"
 #include "support/property.hpp"
 
@@ -17,6 +18,13 @@ class BoardFrames : public ::testing::Test {
   camera::BoardConfig board =
       camera::load_board_config(armlab::testing::source_path("config/board.yaml"));
   sim::TagFamily family{board.tag_family};
+
+  // A detector for config/board.yaml, built once for every test (libapriltag's decode table for
+  // tagStandard41h12 takes about a second to build).
+  static TagDetector& board_detector() {
+    static TagDetector detector(camera::load_board_config(armlab::testing::source_path("config/board.yaml")));
+    return detector;
+  }
 
   // The board of `drawn` (board.yaml unless given) with `blocks` blocks and anything in `extra`,
   // seen from T_world_camera.

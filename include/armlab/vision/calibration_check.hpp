@@ -5,6 +5,7 @@
 //
 // Units: metres and radians (callers print mm and degrees). Allocates; not realtime-safe.
 
+#include <cstdint>
 #include <optional>
 #include <vector>
 
@@ -45,5 +46,11 @@ TagCentreCheck check_tag_centres(const ExtrinsicCalibration& calibration,
                                  const TagDetections& detections, const camera::BoardConfig& board,
                                  const camera::Frame& frame,
                                  int depth_window_px = CalibrationOptions{}.depth_window_px);
+
+// A camera mount as a lab sets one up, drawn from `seed`: 0.95 to 1.05 m above the board, looking
+// down (180 degrees about x) tilted 2 to 8 degrees in any direction and turned up to 10 degrees
+// about z, its optical axis aimed within 30 mm of the middle of the board's tags. Deterministic for
+// a seed on every platform (its own generator). Optical frame in world, metres.
+Transform random_camera_mount(std::uint64_t seed, const camera::BoardConfig& board);
 
 }  // namespace armlab::vision

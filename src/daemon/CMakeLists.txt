@@ -9,3 +9,6 @@ add_executable(armlabd main.cpp config_commands.cpp kinematics_commands.cpp serv
 target_link_libraries(armlabd PRIVATE armlab::daemon armlab::kinematics armlab::dynamixel armlab::sim armlab::camera armlab::arm armlab::control CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_definitions(armlabd PRIVATE ARMLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 armlab_target_defaults(armlabd)
+# `armlabd eval` (the vision module's evaluations).
+target_sources(armlabd PRIVATE eval_commands.cpp)
+target_link_libraries(armlabd PRIVATE armlab::vision)

@@ -29,5 +29,6 @@ void add_sim_snapshot_command(CLI::App& sim, int& exit_code);
 // `sim run`, likewise (sim_run_command.cpp).
 void add_sim_run_command(CLI::App& sim, int& exit_code);
 void add_waypoint_commands(CLI::App& app, int& exit_code);
+void add_eval_commands(CLI::App& app, int& exit_code);
 
 }  // namespace armlab::daemon

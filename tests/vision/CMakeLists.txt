@@ -2,3 +2,8 @@
 armlab_test(NAME vision_test
   SOURCES projection_test.cpp tag_detector_test.cpp calibration_test.cpp
   DEPS armlab::vision armlab::sim armlab::kinematics)
+armlab_test(NAME vision_eval_command_test
+  SOURCES eval_command_test.cpp
+  DEPS armlab::core)
+target_compile_definitions(vision_eval_command_test PRIVATE ARMLABD_PATH="$<TARGET_FILE:armlabd>")
+add_dependencies(vision_eval_command_test armlabd)

@@ -1,0 +1,113 @@
+// Per-frame cost of the calibration at 640x480 on the lab board (4 tags, 12 blocks, the lab mount,
+// the sensor model on): tag detection (libapriltag at full resolution, one thread), the PnP solve
+// for each solver with and without the LM refinement, detection + calibration with the depth
+// check, and pixel_to_world. Run with --benchmark_repetitions=N for medians.
+
+#include <benchmark/benchmark.h>
+
+#include "../../tests/sim/sim_test_scenes.hpp"
+#include "armlab/sim/camera_renderer.hpp"
+#include "armlab/vision/calibration.hpp"
+#include "armlab/vision/projection.hpp"
+#include "armlab/vision/tag_detector.hpp"
+
+namespace armlab::vision {
+namespace {
+
+std::string source(const std::string& relative) {
+  return std::string(ARMLAB_SOURCE_DIR) + "/" + relative;
+}
+
+// One rendered frame of the lab board and a detector for it, made once for every benchmark.
+struct LabFrame {
+  camera::CameraConfig camera = camera::load_camera_config(source("config/camera.yaml"));
+  camera::BoardConfig board = camera::load_board_config(source("config/board.yaml"));
+  camera::Frame frame;
+  TagDetector detector{board};
+  TagDetections found;
+
+  LabFrame() {
+    const sim::TagFamily family(board.tag_family);
+    sim::CameraRenderer renderer(camera);
+    renderer.render(sim::testing::board_scene(board, family, 12), sim::testing::lab_camera_pose(),
+                    TimePoint{0}, frame);
+    detector.detect(frame, found);
+  }
+};
+
+LabFrame& lab() {
+  static LabFrame f;
+  return f;
+}
+
+void BM_DetectTags640x480(benchmark::State& state) {
+  LabFrame& f = lab();
+  TagDetections out;
+  for (auto _ : state) {
+    f.detector.detect(f.frame, out);
+    benchmark::DoNotOptimize(out.tags.data());
+  }
+  state.counters["tags"] = static_cast<double>(out.tags.size());
+}
+
+void calibrate(benchmark::State& state, PnpSolver solver, bool refine) {
+  LabFrame& f = lab();
+  CalibrationOptions options;
+  options.solver = solver;
+  options.refine_lm = refine;
+  for (auto _ : state) {
+    auto cal = calibrate_extrinsics(f.found, f.board, f.frame.intrinsics, options);
+    if (!cal) state.SkipWithError(cal.error().message.c_str());
+    benchmark::DoNotOptimize(cal);
+  }
+}
+
+void BM_CalibrateIppeLm(benchmark::State& state) {
+  calibrate(state, PnpSolver::kIppe, true);
+}
+void BM_CalibrateIppe(benchmark::State& state) {
+  calibrate(state, PnpSolver::kIppe, false);
+}
+void BM_CalibrateSqpnpLm(benchmark::State& state) {
+  calibrate(state, PnpSolver::kSqpnp, true);
+}
+void BM_CalibrateSqpnp(benchmark::State& state) {
+  calibrate(state, PnpSolver::kSqpnp, false);
+}
+void BM_CalibrateIterative(benchmark::State& state) {
+  calibrate(state, PnpSolver::kIterative, false);
+}
+
+void BM_DetectAndCalibrateWithDepth640x480(benchmark::State& state) {
+  LabFrame& f = lab();
+  TagDetections out;
+  for (auto _ : state) {
+    f.detector.detect(f.frame, out);
+    auto cal = calibrate_extrinsics(out, f.board, f.frame);
+    if (!cal) state.SkipWithError(cal.error().message.c_str());
+    benchmark::DoNotOptimize(cal);
+  }
+}
+
+void BM_PixelToWorld(benchmark::State& state) {
+  LabFrame& f = lab();
+  const Transform T = sim::testing::lab_camera_pose();
+  double u = 0.0;
+  for (auto _ : state) {
+    auto p = pixel_to_world(u, 240.0, 1000.0, f.frame.intrinsics, T);
+    benchmark::DoNotOptimize(p);
+    u = u < 639.0 ? u + 1.0 : 0.0;
+  }
+}
+
+BENCHMARK(BM_DetectTags640x480)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_CalibrateIppeLm)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_CalibrateIppe)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_CalibrateSqpnpLm)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_CalibrateSqpnp)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_CalibrateIterative)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_DetectAndCalibrateWithDepth640x480)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PixelToWorld);
+
+}  // namespace
+}  // namespace armlab::vision

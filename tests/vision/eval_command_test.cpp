@@ -1,0 +1,73 @@
+// `armlabd eval calibration` as people run it: a row per scene and mount, a summary line, and
+// usage errors for what it cannot run.
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <string>
+
+#include "support/property.hpp"
+
+namespace armlab::vision {
+namespace {
+
+struct CommandRun {
+  int exit_code = -1;
+  std::string output;
+};
+
+CommandRun run(const std::string& args) {
+  const std::string command = std::string(ARMLABD_PATH) + " eval calibration --config " +
+                              armlab::testing::source_path("config") + " " + args + " 2>&1";
+  CommandRun r;
+  FILE* pipe = ::popen(command.c_str(), "r");
+  if (pipe == nullptr) return r;
+  char buf[4096];
+  while (std::fgets(buf, sizeof buf, pipe) != nullptr) r.output += buf;
+  const int status = ::pclose(pipe);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+// Rows whose mount column reads `mount` ("scene" or "random").
+int count_rows(const std::string& output, const std::string& mount) {
+  const std::string column = " " + mount + " ";
+  int n = 0;
+  for (std::size_t at = output.find(column); at != std::string::npos;
+       at = output.find(column, at + 1))
+    ++n;
+  return n;
+}
+
+TEST(EvalCalibrationCommand, QuickCalibratesEverySceneFromItsOwnMount) {
+  const CommandRun r = run("--quick");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  for (const char* scene :
+       {"pick_n_stack", "pick_n_sort", "line_em_up", "stack_em_high", "to_the_sky"}) {
+    EXPECT_NE(r.output.find(scene), std::string::npos) << scene << "\n" << r.output;
+  }
+  EXPECT_EQ(count_rows(r.output, "random"), 0) << r.output;
+  EXPECT_NE(r.output.find("summary: 7 of 7 frames calibrated"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("refused"), std::string::npos) << r.output;
+}
+
+TEST(EvalCalibrationCommand, SeedsAddRandomMountsToTheChosenScenes) {
+  const CommandRun r = run("--scenes pick_n_stack --seeds 2");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(count_rows(r.output, "scene"), 1) << r.output;
+  EXPECT_EQ(count_rows(r.output, "random"), 2) << r.output;
+  EXPECT_NE(r.output.find("summary: 3 of 3 frames calibrated"), std::string::npos) << r.output;
+}
+
+TEST(EvalCalibrationCommand, AnUnknownSceneOrSolverIsAnErrorNotACrash) {
+  const CommandRun scene = run("--quick --scenes no_such_scene");
+  EXPECT_NE(scene.exit_code, 0);
+  EXPECT_NE(scene.output.find("no_such_scene"), std::string::npos) << scene.output;
+  const CommandRun solver = run("--quick --solver dlt");
+  EXPECT_EQ(solver.exit_code, 64) << solver.output;
+  EXPECT_NE(solver.output.find("use auto, ippe, sqpnp or iterative"), std::string::npos)
+      << solver.output;
+}
+
+}  // namespace
+}  // namespace armlab::vision

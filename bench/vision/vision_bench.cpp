@@ -1,7 +1,8 @@
-// Per-frame cost of the calibration at 640x480 on the lab board (4 tags, 12 blocks, the lab mount,
-// the sensor model on): tag detection (libapriltag at full resolution, one thread), the PnP solve
-// for each solver with and without the LM refinement, detection + calibration with the depth
-// check, and pixel_to_world. Run with --benchmark_repetitions=N for medians.
+// Per-frame cost of the calibration at 640x480 (detection also at 1280x720) on the lab board (4
+// tags, 12 blocks, the lab mount, the sensor model on): tag detection (libapriltag at full
+// resolution, one thread), the PnP solve for each solver with and without the LM refinement,
+// detection + calibration with the depth check, and pixel_to_world. Run with
+// --benchmark_repetitions=N for medians.
 
 #include <benchmark/benchmark.h>
 
@@ -26,7 +27,9 @@ struct LabFrame {
   TagDetector detector{board};
   TagDetections found;
 
-  LabFrame() {
+  // The camera.yaml D435 at 640x480, or an L515 at 1280x720 (fx 902, facts/armlab.md).
+  explicit LabFrame(bool l515) {
+    if (l515) camera.intrinsics = camera::Intrinsics{1280, 720, 902.0, 902.0, 639.5, 359.5};
     const sim::TagFamily family(board.tag_family);
     sim::CameraRenderer renderer(camera);
     renderer.render(sim::testing::board_scene(board, family, 12), sim::testing::lab_camera_pose(),
@@ -35,19 +38,28 @@ struct LabFrame {
   }
 };
 
-LabFrame& lab() {
-  static LabFrame f;
-  return f;
+LabFrame& lab(bool l515 = false) {
+  static LabFrame d435(false);
+  if (!l515) return d435;
+  static LabFrame hd(true);
+  return hd;
 }
 
-void BM_DetectTags640x480(benchmark::State& state) {
-  LabFrame& f = lab();
+void detect_tags(benchmark::State& state, bool l515) {
+  LabFrame& f = lab(l515);
   TagDetections out;
   for (auto _ : state) {
     f.detector.detect(f.frame, out);
     benchmark::DoNotOptimize(out.tags.data());
   }
   state.counters["tags"] = static_cast<double>(out.tags.size());
+}
+
+void BM_DetectTags640x480(benchmark::State& state) {
+  detect_tags(state, false);
+}
+void BM_DetectTags1280x720(benchmark::State& state) {
+  detect_tags(state, true);
 }
 
 void calibrate(benchmark::State& state, PnpSolver solver, bool refine) {
@@ -101,6 +113,7 @@ void BM_PixelToWorld(benchmark::State& state) {
 }
 
 BENCHMARK(BM_DetectTags640x480)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_DetectTags1280x720)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_CalibrateIppeLm)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_CalibrateIppe)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_CalibrateSqpnpLm)->Unit(benchmark::kMicrosecond);

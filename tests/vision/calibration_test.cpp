@@ -198,6 +198,22 @@ TEST_F(CalibrationTest, BoardPixelsWithTheirDepthLandOnTheBoardPlaneWithinTheDep
   EXPECT_LT(xy_rms, 0.002);
 }
 
+TEST_F(CalibrationTest, AnL515At1280x720CalibratesAsWell) {
+  camera.intrinsics = camera::Intrinsics{1280, 720, 902.0, 902.0, 639.5, 359.5};
+  const Transform truth = random_camera_mount(31, board);
+  const camera::Frame frame = render(truth, 15, 12);
+  const auto cal = calibrate(frame);
+  ASSERT_TRUE(cal) << cal.error().message;
+  EXPECT_EQ(cal->tags_used, 4);
+  const PoseError e = pose_error(cal->T_world_camera, truth);
+  EXPECT_LT(e.position_m, kMaxPositionErrorM);
+  EXPECT_LT(rad_to_deg(e.rotation_rad), kMaxRotationErrorDeg);
+  EXPECT_LT(cal->reprojection_rms_px, kMaxRmsPx);
+  EXPECT_LT(check_tag_centres(*cal, found, board, frame).max_xy_on_plane_m, kMaxTagXyOnPlaneM);
+  std::cout << "1280x720: position " << e.position_m * 1e3 << " mm, rotation "
+            << rad_to_deg(e.rotation_rad) << " deg, RMS " << cal->reprojection_rms_px << " px\n";
+}
+
 TEST_F(CalibrationTest, ThreeTagsAreEnoughWhenOneIsCovered) {
   const auto& tag = *board.find_tag(3);
   const camera::Frame frame =

@@ -24,7 +24,11 @@
 
 namespace armlab::vision {
 
-// How PnP finds the first pose before the refinement.
+// How PnP finds the first pose before the refinement. Measured on the simulated cell (`armlabd
+// eval calibration --seeds 10`, 77 frames): with the LM refinement every solver lands on the same
+// pose (camera position error median 0.42 mm, max 4.3 mm); IPPE alone is off by up to 60 mm
+// (its pose comes from an algebraic homography fit), SQPnP and ITERATIVE alone match the refined
+// figures. IPPE + LM costs about 0.1 ms for 16 corners (bench/vision).
 enum class PnpSolver {
   kAuto,   // IPPE when the tag corners are coplanar (the board), SQPnP when some tags are raised
   kIppe,   // OpenCV SOLVEPNP_IPPE (coplanar points only)

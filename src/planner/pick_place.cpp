@@ -38,7 +38,7 @@ std::string mm(const Vec3& p) {
   return s.str();
 }
 
-bool at_rest_and_done(const ControllerState& s, std::uint32_t id) { return s.finished_move_id == id; }
+bool move_finished(const ControllerState& s, std::uint32_t id) { return s.finished_move_id == id; }
 
 }  // namespace
 
@@ -210,7 +210,7 @@ std::optional<ControlCommand> PickPlace::step(TimePoint now, const ControllerSta
 
   bool leg_done = false;
   if (leg_move_id_ != 0) {
-    leg_done = at_rest_and_done(state, leg_move_id_);
+    leg_done = move_finished(state, leg_move_id_);
   } else if (phase_ == Phase::kGrasp) {
     if (state.gripper == arm::GripperStatus::closed) return fail("the fingers closed on nothing: the block is not there");
     leg_done = state.gripper == arm::GripperStatus::holding;

@@ -24,9 +24,11 @@ function(armlab_module)
   armlab_target_defaults(armlab_${M_NAME})
 endfunction()
 
-# armlab_test(NAME name SOURCES ... DEPS ...): a GoogleTest executable registered with ctest.
+# armlab_test(NAME name SOURCES ... DEPS ... [TIMEOUT s] [LABELS ...] [SERIAL]): a GoogleTest
+# executable registered with ctest. SERIAL: its tests run alone (realtime tests: threads on the
+# real clock that a parallel ctest on a 2-core machine would starve).
 function(armlab_test)
-  cmake_parse_arguments(T "" "NAME;TIMEOUT" "SOURCES;DEPS;LABELS" ${ARGN})
+  cmake_parse_arguments(T "SERIAL" "NAME;TIMEOUT" "SOURCES;DEPS;LABELS" ${ARGN})
   add_executable(${T_NAME} ${T_SOURCES})
   target_link_libraries(${T_NAME} PRIVATE ${T_DEPS} armlab_test_support GTest::gtest GTest::gmock)
   target_include_directories(${T_NAME} PRIVATE ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/tests)
@@ -35,7 +37,12 @@ function(armlab_test)
   if(NOT T_TIMEOUT)
     set(T_TIMEOUT 300)
   endif()
-  gtest_discover_tests(${T_NAME} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${T_TIMEOUT} LABELS "${T_LABELS}")
+  set(T_SERIAL_VALUE FALSE)
+  if(T_SERIAL)
+    set(T_SERIAL_VALUE TRUE)
+  endif()
+  gtest_discover_tests(${T_NAME} DISCOVERY_TIMEOUT 60
+                       PROPERTIES TIMEOUT ${T_TIMEOUT} LABELS "${T_LABELS}" RUN_SERIAL ${T_SERIAL_VALUE})
 endfunction()
 
 # armlab_bench(NAME name SOURCES ... DEPS ...): a Google Benchmark executable (not run by ctest).

@@ -1,10 +1,18 @@
 #include "armlab/daemon/camera_thread.hpp"
 
+#include "armlab/core/errors.hpp"
+
 namespace armlab::daemon {
 
 CameraThread::CameraThread(camera::FrameSource& source, camera::FramePool& pool, camera::FrameMailbox& mailbox,
                            const Clock& clock, double poll_hz)
-    : source_(source), pool_(pool), mailbox_(mailbox), clock_(clock), period_(from_seconds(1.0 / poll_hz)) {}
+    : source_(source), pool_(pool), mailbox_(mailbox), clock_(clock), period_(from_seconds(1.0 / poll_hz)) {
+  if (pool.size() < 3) {
+    throw ArmlabError("camera thread: a frame pool of " + std::to_string(pool.size()) +
+                      " frames; it needs at least 3 (camera, mailbox, vision)");
+  }
+  if (!(poll_hz > 0.0)) throw ArmlabError("camera thread: poll rate " + std::to_string(poll_hz) + " Hz; it must be above 0");
+}
 
 CameraThread::~CameraThread() { stop(); }
 

@@ -30,5 +30,6 @@ void add_sim_snapshot_command(CLI::App& sim, int& exit_code);
 void add_sim_run_command(CLI::App& sim, int& exit_code);
 void add_waypoint_commands(CLI::App& app, int& exit_code);
 void add_eval_commands(CLI::App& app, int& exit_code);
+void add_run_command(CLI::App& app, int& exit_code);
 
 }  // namespace armlab::daemon

@@ -154,6 +154,7 @@ class RealtimeSimCell final : public SimCell {
     sim::PtyServerOptions server_options;
     // The world holds still until the arm has started (the real arm rests on its sleep pose while
     // the servos are configured); from then on it moves in step with the servos.
+    server_options.realtime_priority = o.realtime_scheduling ? 81 : 0;  // the servos answer before the loop runs on
     server_options.after_step = [this](Duration dt) {
       if (physics_on_.load(std::memory_order_acquire)) world_.step(dt);
     };

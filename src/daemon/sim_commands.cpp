@@ -14,6 +14,7 @@
 #include "armlab/sim/arm_servos.hpp"
 #include "armlab/sim/faults.hpp"
 #include "armlab/sim/pty_server.hpp"
+#include "blocked_signals.hpp"
 #include "commands.hpp"
 
 namespace armlab::daemon {
@@ -36,13 +37,7 @@ int run_sim_servos(const SimServosOptions& o) {
   auto bus = std::make_unique<sim::ServoBus>(*faults);
   sim::add_arm_servos(*bus, model);
 
-  // Block the stop signals before the server thread starts, so it inherits the mask and this
-  // thread takes them with sigwait.
-  sigset_t stop_signals;
-  sigemptyset(&stop_signals);
-  sigaddset(&stop_signals, SIGINT);
-  sigaddset(&stop_signals, SIGTERM);
-  pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
+  BlockedSignals stop_signals{SIGINT, SIGTERM};  // before the server thread starts
 
   MonotonicClock clock;
   sim::PtyServerOptions options;
@@ -63,8 +58,7 @@ int run_sim_servos(const SimServosOptions& o) {
   std::printf("  faults: %s\n  Ctrl-C or SIGTERM stops.\n", faults->describe().c_str());
   std::fflush(stdout);
 
-  int signal_number = 0;
-  sigwait(&stop_signals, &signal_number);
+  (void)stop_signals.wait();
   server.with_bus([](sim::ServoBus& b) {
     const sim::BusStats& s = b.stats();
     std::printf("stopped: %llu instructions, %llu bad frames, %llu replies (%llu dropped, %llu corrupted, "

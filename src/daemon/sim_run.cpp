@@ -6,6 +6,7 @@
 #include <cstdio>
 
 #include "armlab/camera/snapshot.hpp"
+#include "armlab/control/telemetry_writer.hpp"
 #include "armlab/trajectory/jerk_limited.hpp"
 
 namespace armlab::daemon {
@@ -20,12 +21,6 @@ bool stands_on_board(const sim::BlockState& b) {
   const double half = sim::block_side_m(b.size) / 2;
   const Vec3 up = b.T_world_block.linear().transpose() * Vec3::UnitZ();  // world up in block axes
   return std::abs(b.T_world_block.translation().z() - half) < kOnBoard_m && up.cwiseAbs().maxCoeff() > 0.98;
-}
-
-std::string mm(const Vec3& p) {
-  char s[64];
-  std::snprintf(s, sizeof s, "(%.0f, %.0f) mm", p.x() * 1e3, p.y() * 1e3);
-  return s;
 }
 
 class Stopwatch {
@@ -133,27 +128,60 @@ SimRunResult run_sim(SimCell& cell, const SimRunOptions& o) {
     cell.advance();
   };
   const TimePoint limit = cell.now() + from_seconds(o.time_limit_s);
+  const SimCellConfig& config = cell.config();
+  std::array<std::string, kinematics::kNumJoints> joint_names;
+  for (std::size_t i = 0; i < joint_names.size(); ++i) joint_names[i] = config.robot.joints[i].name;
+  const auto last_transition = [&] {
+    return control::TelemetryWriter::describe(cell.controller().state().last_transition, joint_names);
+  };
+  planner::CommandIds ids;
+
+  // Brakes whatever is moving to rest (retrying while the command queue is full) and waits for it.
+  const auto brake = [&](const std::string& why) {
+    control::ControlCommand stop;
+    stop.kind = control::ControlCommand::Kind::kStop;
+    stop.id = ids.take();
+    const TimePoint until = cell.now() + from_seconds(3.0);
+    bool sent = false;
+    while (cell.now() < until) {
+      if (!sent) {
+        stop.issued_at = cell.now();
+        sent = cell.controller().submit(stop);
+      }
+      if (sent && cell.controller().state().safety != control::SafetyState::kMoving) break;
+      cell.advance();
+    }
+    say(why + (sent ? ": the arm brakes to rest and holds" : ": the controller took no stop command (queue full)"));
+  };
   bool stopped = false;
   const auto keep_going = [&] {
     if (!stopped && o.stop_requested && o.stop_requested()) {
       stopped = true;
-      control::ControlCommand brake;
-      brake.kind = control::ControlCommand::Kind::kStop;
-      brake.issued_at = cell.now();
-      (void)cell.controller().submit(brake);
-      say("interrupted: the arm brakes and holds where it is");
+      brake("interrupted");
     }
     return !stopped;
   };
 
-  // The controller comes up idle once it has read the arm.
-  while (cell.controller().state().safety != control::SafetyState::kIdle && cell.now() < limit && keep_going()) {
+  // The controller comes up idle once it has read the arm; a fault at start-up is final.
+  const TimePoint up_by = cell.now() + from_seconds(2.0);
+  for (;;) {
+    const control::SafetyState safety = cell.controller().state().safety;
+    if (safety == control::SafetyState::kIdle) break;
+    const bool gave_up = safety == control::SafetyState::kFault || safety == control::SafetyState::kEStop || cell.now() >= up_by;
+    if (gave_up || !keep_going()) {
+      result.task_ok = false;
+      result.task_status = stopped ? "interrupted before the task started"
+                                   : "the controller did not come up (" + last_transition() +
+                                         "): see the log and the control telemetry";
+      break;
+    }
     advance();
   }
-  result.task_ok = cell.controller().state().safety == control::SafetyState::kIdle;
-  result.task_status = result.task_ok ? "nothing to do" : "the controller did not come up";
+  if (cell.controller().state().safety == control::SafetyState::kIdle) {
+    result.task_ok = true;
+    result.task_status = "nothing to do";
+  }
 
-  const SimCellConfig& config = cell.config();
   const sim::ScoringRules rules = sim::scoring_rules_for(config.board);
   if (o.stack && result.task_ok) {
     const std::vector<sim::BlockState> start = cell.blocks();
@@ -163,7 +191,6 @@ SimRunResult run_sim(SimCell& cell, const SimRunOptions& o) {
       result.task_status = "no stack to build: fewer than " + std::to_string(rules.stack_height) +
                            " large blocks standing on the board, or no free tag";
     }
-    planner::CommandIds ids;
     const planner::BlockLocator locate = [&cell](std::size_t index) -> std::optional<planner::BlockPose> {
       const auto now = cell.blocks();
       if (index >= now.size()) return std::nullopt;
@@ -173,16 +200,16 @@ SimRunResult run_sim(SimCell& cell, const SimRunOptions& o) {
       std::string which;
       for (const std::size_t b : stacks[k].blocks) {
         which += (which.empty() ? "" : ", ") + std::string(sim::colour_name(start[b].colour)) + " at " +
-                 mm(start[b].T_world_block.translation());
+                 format_mm(start[b].T_world_block.translation());
       }
       say("stack " + std::to_string(k + 1) + " of " + std::to_string(stacks.size()) + " on the tag at " +
-          mm(stacks[k].base_m) + ": " + which);
+          format_mm(stacks[k].base_m) + ": " + which);
       planner::StackTask task(config.robot, ids, locate, stacks[k]);
       std::string last;
+      std::optional<control::ControlCommand> pending;  // a command the full queue did not take yet
       while (!task.finished() && cell.now() < limit && keep_going()) {
-        if (auto command = task.step(cell.now(), cell.controller().state())) {
-          if (!cell.controller().submit(*command)) say("the controller's command queue is full");
-        }
+        if (!pending) pending = task.step(cell.now(), cell.controller().state());
+        if (pending && cell.controller().submit(*pending)) pending.reset();
         if (const std::string status = task.status(); status != last) {
           say("  " + status);
           last = status;
@@ -190,10 +217,12 @@ SimRunResult run_sim(SimCell& cell, const SimRunOptions& o) {
         advance();
       }
       result.task_ok = task.succeeded();
-      result.task_status = task.finished() ? task.status()
-                           : stopped      ? "interrupted: " + task.status()
-                                          : "out of time: " + task.status();
-      if (!task.finished()) say(result.task_status);  // (a finished task's last status is printed)
+      if (task.finished()) {
+        result.task_status = task.status();  // (already printed as the last status)
+      } else {
+        result.task_status = (stopped ? "interrupted: " : "out of time: ") + task.status();
+        if (!stopped) brake("out of time");
+      }
     }
     if (result.task_ok) result.task_status = "stacked " + std::to_string(stacks.size() * rules.stack_height) + " blocks";
   }
@@ -202,22 +231,40 @@ SimRunResult run_sim(SimCell& cell, const SimRunOptions& o) {
     // Back to the sleep pose, out of the camera's way, as the lab leaves the arm.
     control::ControlCommand park;
     park.kind = control::ControlCommand::Kind::kMove;
-    park.id = 0xFFFF'FFFF;
+    park.id = ids.take();
     park.issued_at = cell.now();
     trajectory::JerkLimitedInput in;
     in.current = cell.controller().state().commanded;
     in.target_position_rad = config.robot.sleep_rad;
     in.limits = trajectory::limits_of(config.robot);
-    if (trajectory::plan_jerk_limited(in, park.trajectory) == trajectory::PlanResult::kOk &&
-        cell.controller().submit(park)) {
+    std::string failed;
+    if (const auto r = trajectory::plan_jerk_limited(in, park.trajectory); r != trajectory::PlanResult::kOk) {
+      failed = std::string("cannot plan the move: ") + trajectory::to_string(r);
+    } else if (!cell.controller().submit(park)) {
+      failed = "the controller's command queue is full";
+    } else {
       say("back to the sleep pose");
       const TimePoint until = cell.now() + from_seconds(park.trajectory.duration_s + 2.0);
-      while (cell.controller().state().finished_move_id != park.id && cell.now() < until) advance();
+      for (;;) {
+        const auto& state = cell.controller().state();
+        if (state.finished_move_id == park.id) break;
+        if (state.refused_command_id == park.id) failed = std::string("refused: ") + control::to_string(state.last_refusal.reason);
+        else if (state.safety == control::SafetyState::kFault || state.safety == control::SafetyState::kEStop) failed = last_transition();
+        else if (cell.now() >= until) failed = "it did not finish in time";
+        else if (!keep_going()) failed = "interrupted";
+        if (!failed.empty()) break;
+        advance();
+      }
     }
+    if (!failed.empty()) say("the arm stays where it is: going to the sleep pose failed: " + failed);
   }
 
+  // Let the blocks settle (or, with --motion hold, watch); a stop ends it early.
   const TimePoint settled = cell.now() + from_seconds(o.hold_s);
-  while (cell.now() < settled) advance();
+  while (cell.now() < settled && (stopped || keep_going())) {
+    if (stopped && o.stop_requested && o.stop_requested()) break;  // a second Ctrl-C: score now
+    advance();
+  }
   if (const std::string error = frames.poll(cell); !error.empty()) say("no more frames: " + error);
 
   result.blocks = cell.blocks();

@@ -11,8 +11,6 @@
 // Until the vision module lands, where the blocks are comes from the ground truth (the camera
 // still renders every frame asked for, and the locator is the one seam vision will fill).
 
-#include <pthread.h>
-
 #include <chrono>
 #include <csignal>
 #include <cmath>
@@ -25,36 +23,13 @@
 #include "armlab/daemon/sim_cell.hpp"
 #include "armlab/daemon/sim_run.hpp"
 #include "armlab/sim/scoring.hpp"
+#include "blocked_signals.hpp"
 #include "commands.hpp"
 
 namespace armlab::daemon {
 namespace fs = std::filesystem;
 
 namespace {
-
-// Signals held pending (blocked in every thread: set up before the cell starts its threads) and
-// taken by the run loop when it looks, so no handler and no global flag are needed.
-class PendingSignals {
- public:
-  PendingSignals(std::initializer_list<int> signals) {
-    sigemptyset(&set_);
-    for (const int s : signals) sigaddset(&set_, s);
-    pthread_sigmask(SIG_BLOCK, &set_, &old_);
-  }
-  ~PendingSignals() { pthread_sigmask(SIG_SETMASK, &old_, nullptr); }
-  PendingSignals(const PendingSignals&) = delete;
-  PendingSignals& operator=(const PendingSignals&) = delete;
-
-  // True (once per signal) when one of them arrived since the last call.
-  bool take() {
-    const timespec now{0, 0};
-    return sigtimedwait(&set_, nullptr, &now) > 0;
-  }
-
- private:
-  sigset_t set_{};
-  sigset_t old_{};
-};
 
 struct RunCommandOptions {
   std::string config;
@@ -93,11 +68,17 @@ int run_command(const RunCommandOptions& o) {
   SimCellOptions cell_options;
   cell_options.sensor_noise = !o.no_noise;
   if (o.realtime) {
-    fs::create_directories(o.telemetry);
+    std::error_code ec;
+    fs::create_directories(o.telemetry, ec);
+    if (ec) {
+      std::cerr << "armlabd sim run: cannot create --telemetry " << o.telemetry << ": " << ec.message()
+                << "; choose a folder you may write to\n";
+      return kExitUsage;
+    }
     cell_options.telemetry_csv = fs::path(o.telemetry) / ("sim_run_" + config.scene.name + ".csv");
   }
-  PendingSignals usr1{SIGUSR1};
-  PendingSignals stop{SIGINT, SIGTERM};
+  BlockedSignals usr1{SIGUSR1};
+  BlockedSignals stop{SIGINT, SIGTERM};
   const std::string scene_name = config.scene.name;
   const std::uint64_t scene_seed = config.scene.seed;
   auto cell = o.realtime ? make_realtime_cell(std::move(config), cell_options)
@@ -114,8 +95,8 @@ int run_command(const RunCommandOptions& o) {
     run.frame_period_s = *frame_period;
   }
   run.snapshot_dir = o.frames.empty() ? fs::path(o.telemetry) : fs::path(o.frames);
-  run.snapshot_requested = [&usr1] { return usr1.take(); };
-  run.stop_requested = [&stop] { return stop.take(); };
+  run.snapshot_requested = [&usr1] { return usr1.take() != 0; };
+  run.stop_requested = [&stop] { return stop.take() != 0; };
   run.progress = [](const std::string& line) {
     std::printf("%s\n", line.c_str());
     std::fflush(stdout);
@@ -130,6 +111,7 @@ int run_command(const RunCommandOptions& o) {
               result.wall_time_s > 0 ? result.sim_time_s / result.wall_time_s : 0.0,
               result.frames_written ? (", " + std::to_string(result.frames_written) + " frames in " + o.frames).c_str()
                                     : "");
+  std::fflush(stdout);
   if (!o.json.empty()) {
     std::ofstream out(o.json);
     out << sim::to_json(result.score).dump(2) << "\n";

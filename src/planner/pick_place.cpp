@@ -31,13 +31,6 @@ double finger_yaw_world(const kinematics::RobotModel& model, const JointArray& q
   return std::atan2(across.y(), across.x());
 }
 
-std::string mm(const Vec3& p) {
-  std::ostringstream s;
-  s.precision(0);
-  s << std::fixed << "(" << p.x() * 1e3 << ", " << p.y() * 1e3 << ", " << p.z() * 1e3 << ") mm";
-  return s.str();
-}
-
 bool move_finished(const ControllerState& s, std::uint32_t id) { return s.finished_move_id == id; }
 
 }  // namespace
@@ -87,7 +80,7 @@ Result<PickPlace::Pose> PickPlace::solve_pose(const char* what, const Vec3& tool
   pose.tool_base_m = model_.T_world_base.inverse() * tool_world;
   pose.wrist_rotate_rad = wrist_rotate_for_yaw(model_, pose.tool_base_m, yaw_world_rad);
   auto solved = kinematics::solve_reachable(model_, pose.tool_base_m, kVertical, pose.wrist_rotate_rad, near);
-  if (!solved) return make_error(std::string(what) + " at " + mm(tool_world) + ": " + solved.error().message);
+  if (!solved) return make_error(std::string(what) + " at " + format_mm(tool_world) + ": " + solved.error().message);
   pose.psi_rad = solved->psi_rad;
   pose.q_rad = solved->solution.q_rad;
   return pose;
@@ -126,10 +119,15 @@ Status PickPlace::start(const PickPlaceRequest& r, const JointArray& current_rad
   return Status::success();
 }
 
-std::optional<ControlCommand> PickPlace::fail(std::string message) {
+std::optional<ControlCommand> PickPlace::fail(std::string message, const ControllerState& state) {
   error_ = std::string("while ") + to_string(phase_) + ": " + std::move(message);
   phase_ = Phase::kFailed;
-  return std::nullopt;
+  if (state.safety != SafetyState::kMoving) return std::nullopt;
+  // Never leave the arm finishing a move nobody is watching: brake it to rest.
+  ControlCommand stop;
+  stop.kind = ControlCommand::Kind::kStop;
+  stop.id = ids_.take();
+  return stop;
 }
 
 // Plans and issues the command of the current phase.
@@ -153,7 +151,7 @@ std::optional<ControlCommand> PickPlace::begin_leg(TimePoint now, const Controll
     in.target_position_rad = to.q_rad;
     in.limits = trajectory::limits_of(model_);
     if (const auto r = trajectory::plan_jerk_limited(in, c.trajectory); r != trajectory::PlanResult::kOk) {
-      return fail(std::string("planning the move failed: ") + trajectory::to_string(r));
+      return fail(std::string("planning the move failed: ") + trajectory::to_string(r), state);
     }
     c.kind = ControlCommand::Kind::kMove;
     leg_move_id_ = c.id;
@@ -195,38 +193,40 @@ std::optional<ControlCommand> PickPlace::begin_leg(TimePoint now, const Controll
 
 std::optional<ControlCommand> PickPlace::step(TimePoint now, const ControllerState& state) {
   if (finished() || phase_ == Phase::kIdle) return std::nullopt;
-  if (state.safety == SafetyState::kFault || state.safety == SafetyState::kEStop) {
+  if (!leg_started_) return begin_leg(now, state);
+  // Anything but idle or moving means someone else stopped the arm (a fault, an e-stop, a stop
+  // from armlabctl, torque off): the task ends there and says why.
+  if (state.safety != SafetyState::kIdle && state.safety != SafetyState::kMoving) {
     std::array<std::string, kinematics::kNumJoints> names;
     for (std::size_t i = 0; i < names.size(); ++i) names[i] = model_.joints[i].name;
-    return fail("the controller stopped the arm: " + control::TelemetryWriter::describe(state.last_transition, names));
+    return fail("the arm was stopped: " + control::TelemetryWriter::describe(state.last_transition, names), state);
   }
-  if (!leg_started_) return begin_leg(now, state);
   if (state.refused_command_id == leg_command_id_) {
-    return fail(std::string("the controller refused the command: ") + control::to_string(state.last_refusal.reason));
+    return fail(std::string("the controller refused the command: ") + control::to_string(state.last_refusal.reason), state);
   }
-  if (now > leg_deadline_) {
-    return fail(leg_move_id_ != 0 ? "the move did not finish in time" : "the gripper did not stall or open in time");
+  const bool carrying = phase_ >= Phase::kLiftPick && phase_ <= Phase::kDescendPlace;
+  if (carrying && state.gripper == arm::GripperStatus::closed) {
+    return fail("the block slipped out of the gripper: the fingers closed", state);
   }
 
   bool leg_done = false;
   if (leg_move_id_ != 0) {
     leg_done = move_finished(state, leg_move_id_);
   } else if (phase_ == Phase::kGrasp) {
-    if (state.gripper == arm::GripperStatus::closed) return fail("the fingers closed on nothing: the block is not there");
+    if (state.gripper == arm::GripperStatus::closed) return fail("the fingers closed on nothing: the block is not there", state);
     leg_done = state.gripper == arm::GripperStatus::holding;
   } else {
     leg_done = state.gripper == arm::GripperStatus::open;
   }
-  if (!leg_done) return std::nullopt;
-  if (settled_at_ == TimePoint{0}) {
-    settled_at_ = now + from_seconds(config_.settle_s);
-    leg_deadline_ = settled_at_ + from_seconds(1.0);
+  if (!leg_done) {
+    if (now > leg_deadline_) {
+      return fail(leg_move_id_ != 0 ? "the move did not finish in time" : "the gripper did not stall or open in time", state);
+    }
+    return std::nullopt;
   }
+  if (settled_at_ == TimePoint{0}) settled_at_ = now + from_seconds(config_.settle_s);
   if (now < settled_at_) return std::nullopt;
 
-  if (phase_ == Phase::kLiftPick && state.gripper == arm::GripperStatus::closed) {
-    return fail("the block slipped out of the gripper while lifting");
-  }
   phase_ = static_cast<Phase>(static_cast<int>(phase_) + 1);
   leg_started_ = false;
   if (phase_ == Phase::kDone) return std::nullopt;

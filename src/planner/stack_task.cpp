@@ -1,9 +1,17 @@
 #include "armlab/planner/stack_task.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <utility>
 
 namespace armlab::planner {
+namespace {
+
+// How far a placed block may sit from where it was put (the arm's few mm of sag, the drop on
+// release) before the stack counts as not standing.
+constexpr double kPlaceTolerance_m = 0.010;
+
+}  // namespace
 
 StackTask::StackTask(const kinematics::RobotModel& model, CommandIds& ids, BlockLocator locate,
                      StackRequest request, PickPlaceConfig config)
@@ -28,14 +36,17 @@ bool StackTask::start_next(const control::ControllerState& state) {
     const std::size_t below_index = request_.blocks[next_ - 1];
     const auto below = locate_(below_index);
     const double expected_top = request_.base_m.z() + static_cast<double>(next_) * block->side_m;
-    if (!below || std::abs(below->centre_m.z() + below->side_m / 2 - expected_top) > 0.01) {
+    if (!below || std::abs(below->centre_m.z() + below->side_m / 2 - expected_top) > kPlaceTolerance_m) {
       failed_ = true;
-      error_ = "the stack is not standing: block " + std::to_string(below_index) + " is not on top of it";
+      error_ = which() + ": the block placed before is " + (below ? "at " + format_mm(below->centre_m) : std::string("gone")) +
+               ", its top not at " + std::to_string(static_cast<int>(expected_top * 1e3)) +
+               " mm: the stack fell or was moved; clear it and run again";
       return false;
     }
     r.place_centre_m = below->centre_m + Vec3(0, 0, (below->side_m + block->side_m) / 2);
     r.place_yaw_rad = below->yaw_rad;
   }
+  placing_m_ = r.place_centre_m;
   if (const Status st = motion_.start(r, state.commanded.position_rad); !st) {
     failed_ = true;
     error_ = which() + ": " + st.error().message;
@@ -50,7 +61,15 @@ std::optional<control::ControlCommand> StackTask::step(TimePoint now, const cont
   if (!moving_ && !start_next(state)) return std::nullopt;
   auto command = motion_.step(now, state);
   if (motion_.succeeded()) {
+    // Look again: the block must be where it was put (the last one too).
     moving_ = false;
+    const auto placed = locate_(request_.blocks[next_]);
+    if (!placed || (placed->centre_m - placing_m_).norm() > kPlaceTolerance_m) {
+      failed_ = true;
+      error_ = which() + ": let go at " + format_mm(placing_m_) + " but it is " +
+               (placed ? "at " + format_mm(placed->centre_m) : std::string("gone")) + ": it slid or fell";
+      return command;
+    }
     if (++next_ == request_.blocks.size()) done_ = true;
   } else if (motion_.phase() == PickPlace::Phase::kFailed) {
     failed_ = true;

@@ -11,6 +11,9 @@
 #include <cstring>
 #include <filesystem>
 #include <mutex>
+
+#include <pthread.h>
+#include <sched.h>
 #include <string>
 #include <thread>
 
@@ -183,6 +186,11 @@ PtyServer::PtyServer(std::unique_ptr<ServoBus> bus, const Clock& clock, PtyServe
   impl_->bus->set_timing(impl_->options.timing);
   impl_->open_locked();
   impl_->thread = std::jthread([this](std::stop_token stop) { impl_->run(stop); });
+  if (impl_->options.realtime_priority > 0) {
+    sched_param p{};
+    p.sched_priority = impl_->options.realtime_priority;
+    (void)pthread_setschedparam(impl_->thread.native_handle(), SCHED_FIFO, &p);  // best effort, like the loop's
+  }
 }
 
 PtyServer::~PtyServer() {

@@ -6,9 +6,18 @@ find_package(OpenCV 4 REQUIRED COMPONENTS core)
 armlab_test(NAME daemon_sim_cell_test
   SOURCES sim_cell_test.cpp camera_thread_test.cpp
   DEPS armlab::daemon opencv_core
-  TIMEOUT 600)
+  TIMEOUT 600
+  SERIAL)
 armlab_test(NAME daemon_sim_run_test
   SOURCES sim_run_test.cpp
-  DEPS armlab::daemon)
+  DEPS armlab::daemon
+  SERIAL)
 target_compile_definitions(daemon_sim_run_test PRIVATE ARMLABD_PATH="$<TARGET_FILE:armlabd>")
 add_dependencies(daemon_sim_run_test armlabd)
+
+# The daemon and armlabctl end to end (realtime: alone).
+armlab_test(NAME daemon_run_test
+  SOURCES run_test.cpp
+  SERIAL)
+target_compile_definitions(daemon_run_test PRIVATE ARMLABD_PATH="$<TARGET_FILE:armlabd>" ARMLABCTL_PATH="$<TARGET_FILE:armlabctl>")
+add_dependencies(daemon_run_test armlabd armlabctl)

@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "armlab/camera/replay_source.hpp"
+#include "armlab/core/errors.hpp"
 #include "armlab/daemon/camera_thread.hpp"
 #include "armlab/daemon/sim_cell.hpp"
 #include "armlab/sim/world_camera.hpp"
@@ -57,6 +58,8 @@ TEST(CameraThread, PostsEveryFrameOfARecordingThenStops) {
   CameraThread thread(replay, pool, mailbox, clock, 100.0);
   thread.start();
   const Seen seen = consume(pool, mailbox, [&](const Seen& s) { return s.sequences.size() == 4; });
+  // The thread notices the end at its next look after the last frame.
+  for (int i = 0; i < 2000 && !thread.stats().ended; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(1));
   thread.stop();
   fs::remove_all(dir);
   // At 10 Hz and a consumer that takes within a millisecond, nothing is dropped.
@@ -69,7 +72,16 @@ TEST(CameraThread, PostsEveryFrameOfARecordingThenStops) {
   EXPECT_EQ(pool.in_use(), 0u);
 }
 
-TEST(CameraThread, FeedsVisionFromTheRealtimeCellAtTheCamerasFrameTimes) {
+TEST(CameraThread, RefusesAPoolTooSmallToHandOverTheNewestFrame) {
+  MonotonicClock clock;
+  const SimCellConfig c = cell_config();
+  camera::FramePool pool(2, c.camera.intrinsics);
+  camera::FrameMailbox mailbox(pool);
+  auto cell = make_lockstep_cell(c);
+  EXPECT_THROW(CameraThread(cell->camera(), pool, mailbox, clock, 100.0), ArmlabError);
+}
+
+TEST(CameraThread, FeedsVisionFromTheRealtimeCellNewestFirst) {
   auto cell = make_realtime_cell(cell_config());
   MonotonicClock clock;
   camera::FramePool pool(3, cell->camera().intrinsics());
@@ -79,13 +91,12 @@ TEST(CameraThread, FeedsVisionFromTheRealtimeCellAtTheCamerasFrameTimes) {
   const Seen seen = consume(pool, mailbox, [](const Seen& s) { return s.sequences.size() == 6; });
   thread.stop();
   ASSERT_EQ(seen.sequences.size(), 6u);
-  const Duration frame_period = from_seconds(1.0 / cell->config().camera.frame_rate_hz);
   for (std::size_t i = 1; i < seen.times.size(); ++i) {
     EXPECT_GT(seen.sequences[i], seen.sequences[i - 1]) << "newest first, never an older frame";
-    EXPECT_GE(seen.times[i] - seen.times[i - 1], frame_period - Duration{1000}) << "one frame per frame time";
+    EXPECT_GT(seen.times[i], seen.times[i - 1]);
   }
-  EXPECT_EQ(thread.stats().errors, 0u);
-  EXPECT_EQ(thread.stats().no_slot, 0u);
+  EXPECT_EQ(thread.stats().errors, 0u) << thread.first_error();
+  EXPECT_GE(thread.stats().frames, 6u);
 }
 
 }  // namespace

@@ -89,12 +89,21 @@ TEST(SimRunCommand, StacksThePickNStackSceneScoresItAndWritesTheJsonAndFrames) {
 }
 
 TEST(SimRunCommand, SigtermStopsTheRealtimeTaskAndStillScores) {
-  const std::string run = std::string(ARMLABD_PATH) + " sim run --realtime --telemetry " + fresh_dir("term").string();
-  const CommandRun r = testing::run_command("sh -c '" + run + " & pid=$!; sleep 4; kill -TERM $pid; wait $pid'");
+  const fs::path dir = fresh_dir("term");
+  fs::create_directories(dir);
+  const std::string log = (dir / "out.txt").string();
+  // Started, then stopped once it has begun the first pick (at most 60 s of waiting for that).
+  const std::string script = std::string(ARMLABD_PATH) + " sim run --realtime --telemetry " + dir.string() + " > " +
+                             log + " 2>&1 & pid=$!; for i in $(seq 600); do grep -q \"going down to the block\" " +
+                             log + " && break; sleep 0.1; done; kill -TERM $pid; wait $pid; code=$?; cat " + log +
+                             "; exit $code";
+  const CommandRun r = testing::run_command("sh -c '" + script + "'");
+  fs::remove_all(dir);
   EXPECT_EQ(r.exit_code, 1) << r.output;
-  EXPECT_NE(r.output.find("interrupted: the arm brakes"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("interrupted: the arm brakes to rest and holds"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("task FAILED: interrupted: block 1 of 3"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("stack on tag 1"), std::string::npos) << "the score is still printed\n" << r.output;
+  EXPECT_NE(r.output.find("summary: task FAILED"), std::string::npos) << "and the summary, through a pipe\n" << r.output;
 }
 
 TEST(SimRunCommand, BadInputIsAUsageErrorOrNamesTheMissingScene) {

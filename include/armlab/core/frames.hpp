@@ -5,6 +5,9 @@
 
 #include <Eigen/Geometry>
 
+#include <cstdio>
+#include <string>
+
 namespace armlab {
 
 using Vec3 = Eigen::Vector3d;
@@ -32,6 +35,13 @@ inline Mat3 skew(const Vec3& w) {
   Mat3 m;
   m << 0, -w.z(), w.y(), w.z(), 0, -w.x(), -w.y(), w.x(), 0;
   return m;
+}
+
+// A position for people: "(x, y, z) mm", whole millimetres (logs and the CLI print mm).
+inline std::string format_mm(const Vec3& p_m) {
+  char s[80];
+  std::snprintf(s, sizeof s, "(%.0f, %.0f, %.0f) mm", p_m.x() * 1e3, p_m.y() * 1e3, p_m.z() * 1e3);
+  return s;
 }
 
 }  // namespace armlab

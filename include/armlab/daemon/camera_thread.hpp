@@ -29,7 +29,9 @@ struct CameraThreadStats {
 class CameraThread {
  public:
   // `poll_hz`: how often it asks the source (a little faster than the frame rate, so a due frame
-  // is grabbed within one poll period). All references must outlive the thread.
+  // is grabbed within one poll period). All references must outlive the thread. Throws
+  // ArmlabError for a pool of fewer than 3 frames (one with the camera, one in the mailbox, one
+  // with vision: fewer and vision would be handed stale frames) or poll_hz <= 0.
   CameraThread(camera::FrameSource& source, camera::FramePool& pool, camera::FrameMailbox& mailbox,
                const Clock& clock, double poll_hz);
   ~CameraThread();
@@ -39,8 +41,8 @@ class CameraThread {
   void start();
   void stop();  // idempotent
   CameraThreadStats stats() const;
-  // The source's last error (copied when it happens; read after stop()).
-  const std::string& last_error() const { return error_; }
+  // The source's first error (what went wrong first usually explains the rest); read after stop().
+  const std::string& first_error() const { return error_; }
 
  private:
   void run(const std::stop_token& stop);

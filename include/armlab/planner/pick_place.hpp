@@ -72,9 +72,10 @@ class PickPlace {
   // An error names the pose and why (unreachable, which joint limit); nothing has moved then.
   Status start(const PickPlaceRequest& request, const JointArray& current_rad);
 
-  // Advances the sequence; returns the command to submit now, if any. After a fault or e-stop of
-  // the controller, a refused command, a grasp on nothing or a timeout it goes to kFailed and
-  // error() says what happened and where.
+  // Advances the sequence; returns the command to submit now, if any. When the arm is stopped by
+  // anything else (fault, e-stop, a stop, torque off), a command is refused, the grasp closes on
+  // nothing, the block slips or a leg times out, it goes to kFailed, error() says what happened
+  // and where, and if the arm is still moving the command returned is a stop.
   std::optional<control::ControlCommand> step(TimePoint now, const control::ControllerState& state);
 
   Phase phase() const { return phase_; }
@@ -92,7 +93,8 @@ class PickPlace {
 
   Result<Pose> solve_pose(const char* what, const Vec3& tool_world, double yaw_world_rad, const JointArray& near);
   std::optional<control::ControlCommand> begin_leg(TimePoint now, const control::ControllerState& state);
-  std::optional<control::ControlCommand> fail(std::string message);
+  // Ends the motion with `message`; returns a stop command when the arm is still moving.
+  std::optional<control::ControlCommand> fail(std::string message, const control::ControllerState& state);
 
   const kinematics::RobotModel& model_;
   CommandIds& ids_;

@@ -52,6 +52,7 @@ class StackTask final : public Task {
   StackRequest request_;
   PickPlace motion_;
   std::size_t next_ = 0;  // blocks placed so far
+  Vec3 placing_m_ = Vec3::Zero();  // where the block being moved goes
   bool moving_ = false;
   bool done_ = false;
   bool failed_ = false;

@@ -29,8 +29,13 @@ struct PtyServerOptions {
   Duration step = std::chrono::milliseconds(1);        // servo step (also the poll period)
   ReplyTiming timing{true, false};                     // Return Delay Time, no wire time
   // Runs on the server thread after every servo step, with the step: what the servos drive (the
-  // MuJoCo world) advances here, in step with them. with_bus() holds it off too.
+  // MuJoCo world) advances here, in step with them. It runs under the server's lock (with_bus()
+  // holds it off, and calling with_bus() from it would deadlock), its time delays every reply, and
+  // it must not throw (the server thread would end the process).
   std::function<void(Duration)> after_step;
+  // > 0: run the server thread SCHED_FIFO at this priority, if the system allows (a realtime
+  // control thread must not starve the emulated servos, which on the arm have their own MCUs).
+  int realtime_priority = 0;
 };
 
 struct PtyStats {

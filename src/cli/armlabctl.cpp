@@ -1,0 +1,150 @@
+// armlabctl: the client of armlabd's control socket (daemon/control_server.hpp: one JSON request
+// per line, one JSON reply). Each subcommand sends one request and prints the reply for people,
+// or as the daemon's JSON with --json.
+//
+// Exit codes: 0 done, 1 the daemon refused (its message is printed), 69 (EX_UNAVAILABLE) no
+// daemon on the socket, 64 usage.
+
+#include <sys/socket.h>
+#include <sys/un.h>
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <iostream>
+#include <optional>
+#include <string>
+
+#include "armlab/core/paths.hpp"
+
+namespace {
+
+using nlohmann::json;
+
+constexpr int kExitRefused = 1;
+constexpr int kExitUsage = 64;
+constexpr int kExitUnavailable = 69;
+
+// Sends one request and reads one reply line; nothing when there is no daemon (error says why).
+std::optional<json> ask(const std::string& path, const json& request, std::string& error) {
+  const int fd = ::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
+  sockaddr_un a{};
+  a.sun_family = AF_UNIX;
+  if (fd < 0 || path.size() >= sizeof a.sun_path) {
+    error = "cannot make a socket for " + path;
+    if (fd >= 0) ::close(fd);
+    return std::nullopt;
+  }
+  std::memcpy(a.sun_path, path.c_str(), path.size() + 1);
+  if (::connect(fd, reinterpret_cast<const sockaddr*>(&a), sizeof a) != 0) {
+    error = "no armlabd on " + path + " (" + std::strerror(errno) +
+            "): is it running (systemctl status armlabd)? --socket or $ARMLABD_SOCKET picks another path";
+    ::close(fd);
+    return std::nullopt;
+  }
+  const std::string line = request.dump() + "\n";
+  if (::send(fd, line.data(), line.size(), MSG_NOSIGNAL) != static_cast<ssize_t>(line.size())) {
+    error = "armlabd on " + path + " hung up before the request was sent";
+    ::close(fd);
+    return std::nullopt;
+  }
+  std::string reply;
+  char buf[4096];
+  while (reply.find('\n') == std::string::npos) {
+    const ssize_t n = ::recv(fd, buf, sizeof buf, 0);
+    if (n <= 0) break;
+    reply.append(buf, static_cast<std::size_t>(n));
+  }
+  ::close(fd);
+  const json parsed = json::parse(reply.substr(0, reply.find('\n')), nullptr, false);
+  if (parsed.is_discarded()) {
+    error = "armlabd on " + path + " gave no reply (did it stop?)";
+    return std::nullopt;
+  }
+  return parsed;
+}
+
+// The status reply, as lines for people.
+void print_status(const json& s) {
+  std::printf("%s\nsafety     %s%s\n", s.value("cell", "").c_str(), s.value("safety", "?").c_str(),
+              s.value("torque", false) ? "" : " (torque off)");
+  std::printf("joints     ");
+  for (const auto& [name, deg] : s.at("joints_deg").items()) std::printf("%s %.1f  ", name.c_str(), deg.get<double>());
+  std::printf("(deg)\ngripper    %s\nlast       %s\nbus        %llu reads, %llu timeouts, %llu write errors; %llu ticks\n",
+              s.value("gripper", "?").c_str(), s.value("last_transition", "").c_str(),
+              s["bus"].value("reads", 0ULL), s["bus"].value("timeouts", 0ULL), s["bus"].value("write_errors", 0ULL),
+              s.value("ticks", 0ULL));
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"armlabctl: talk to a running armlabd (status, stop, e-stop, poses, gripper, snapshots)"};
+  app.require_subcommand(1);
+  std::string socket = armlab::default_socket_path().string();
+  bool as_json = false;
+  app.add_option("--socket", socket, "armlabd's control socket (default: " + socket + ")");
+  app.add_flag("--json", as_json, "print the daemon's reply as JSON");
+
+  json request;
+  const auto simple = [&](const char* name, const char* help) {
+    app.add_subcommand(name, help)->callback([&request, name] { request = {{"command", name}}; });
+  };
+  simple("status", "the arm's state: safety state, joints, gripper, bus counters");
+  simple("stop", "brake the current move to rest and hold");
+  simple("estop", "emergency stop: brake now; needs a reset to move again");
+  simple("reset", "leave a fault or e-stop (reboots a servo with a hardware error first)");
+  simple("enable", "torque on");
+  simple("disable", "torque off (the arm goes limp: support it)");
+  simple("blocks", "the simulated blocks' ground truth");
+  std::string pose, action, dir;
+  app.add_subcommand("pose", "move to a named pose")
+      ->callback([&] { request = {{"command", "pose"}, {"name", pose}}; })
+      ->add_option("name", pose, "home or sleep")
+      ->required()
+      ->check(CLI::IsMember({"home", "sleep"}));
+  app.add_subcommand("gripper", "open or close the gripper")
+      ->callback([&] { request = {{"command", "gripper"}, {"action", action}}; })
+      ->add_option("action", action, "open or close")
+      ->required()
+      ->check(CLI::IsMember({"open", "close"}));
+  app.add_subcommand("snapshot", "write what the camera sees now (with the ground truth in the simulator)")
+      ->callback([&] { request = {{"command", "snapshot"}, {"dir", std::filesystem::absolute(dir).string()}}; })
+      ->add_option("dir", dir, "folder to write color.png, depth.png, intrinsics.yaml, truth.json into")
+      ->required();
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : kExitUsage;
+  }
+
+  std::string error;
+  const auto reply = ask(socket, request, error);
+  if (!reply) {
+    std::cerr << "armlabctl: " << error << "\n";
+    return kExitUnavailable;
+  }
+  if (as_json) {
+    std::cout << reply->dump(2) << "\n";
+  } else if (!reply->value("ok", false)) {
+    std::cerr << "armlabctl: " << reply->value("error", "refused") << "\n";
+  } else if (request["command"] == "status") {
+    print_status(*reply);
+  } else if (request["command"] == "blocks") {
+    for (const auto& b : reply->at("blocks")) {
+      const auto& p = b.at("position_mm");
+      std::printf("%-7s %-6s at (%.1f, %.1f, %.1f) mm\n", b.value("colour", "").c_str(), b.value("size", "").c_str(),
+                  p[0].get<double>(), p[1].get<double>(), p[2].get<double>());
+    }
+  } else {
+    std::printf("ok%s\n", reply->contains("duration_s")
+                              ? (" (" + std::to_string(reply->at("duration_s").get<double>()) + " s)").c_str()
+                              : "");
+  }
+  return reply->value("ok", false) ? 0 : kExitRefused;
+}

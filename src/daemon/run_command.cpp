@@ -1,0 +1,123 @@
+// `armlabd run`: the daemon. Starts the cell (today the simulated one: MuJoCo behind emulated
+// servos on a pty, the control loop as a realtime thread), serves the control socket that
+// armlabctl talks to, tells systemd when it is ready and pings its watchdog only while the control
+// loop is ticking, and turns SIGTERM or Ctrl-C into a controlled stop: the arm brakes to rest, the
+// torque goes off, the socket file goes away, exit 0.
+//
+// Logs go to journald when systemd runs it (JOURNAL_STREAM set), to the console otherwise.
+
+#include <systemd/sd-daemon.h>
+
+#include <cstring>
+
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/sinks/systemd_sink.h>
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <iostream>
+#include <memory>
+#include <thread>
+
+#include "armlab/core/errors.hpp"
+#include "armlab/daemon/control_server.hpp"
+#include "armlab/daemon/sim_cell.hpp"
+#include "armlab/daemon/supervisor.hpp"
+#include "blocked_signals.hpp"
+#include "commands.hpp"
+
+namespace armlab::daemon {
+namespace {
+
+struct RunOptions {
+  std::string config;
+  std::string scene = "pick_n_stack";
+  std::int64_t seed = -1;
+  std::string socket;
+  std::string port;
+  bool realtime_scheduling = true;
+};
+
+std::shared_ptr<spdlog::logger> make_logger() {
+  std::shared_ptr<spdlog::logger> logger;
+  if (std::getenv("JOURNAL_STREAM")) {
+    logger = std::make_shared<spdlog::logger>("armlabd", std::make_shared<spdlog::sinks::systemd_sink_mt>("armlabd"));
+  } else {
+    logger = std::make_shared<spdlog::logger>("armlabd", std::make_shared<spdlog::sinks::stdout_color_sink_mt>());
+  }
+  spdlog::set_default_logger(logger);
+  return logger;
+}
+
+int run_daemon(const RunOptions& o) {
+  auto log = make_logger();
+  if (!o.port.empty()) {
+    std::cerr << "armlabd run: --port " << o.port
+              << ": the daemon drives the simulated cell only so far (the camera and vision of the real cell are "
+                 "not wired yet); for the real arm use `armlabd waypoints --port " << o.port << "` or `armlabd servo`\n";
+    return kExitUsage;
+  }
+  const std::optional<std::uint64_t> seed =
+      o.seed >= 0 ? std::optional<std::uint64_t>(static_cast<std::uint64_t>(o.seed)) : std::nullopt;
+  SimCellConfig config = load_sim_cell_config(config_dir(o.config), o.scene, seed);
+  const std::filesystem::path socket_path = o.socket.empty() ? default_socket_path() : std::filesystem::path(o.socket);
+
+  BlockedSignals signals{SIGTERM, SIGINT, SIGHUP};
+  ControlServer server(socket_path);  // first: a second daemon on the socket stops before touching the arm
+  SimCellOptions cell_options;
+  cell_options.realtime_scheduling = o.realtime_scheduling;
+  auto cell = make_realtime_cell(std::move(config), cell_options);
+  Supervisor supervisor(*cell);
+  log->info("running: scene {} (seed {}), {}; control socket {}", cell->config().scene.name, cell->config().scene.seed,
+            cell->describe(), socket_path.string());
+
+  std::uint64_t watchdog_us = 0;
+  const bool watchdog = sd_watchdog_enabled(0, &watchdog_us) > 0;
+  sd_notifyf(0, "READY=1\nSTATUS=running the simulated cell, socket %s", socket_path.c_str());
+  auto last_ping = std::chrono::steady_clock::now();
+  int signal = 0;
+  while (signal == 0) {
+    if (server.poll(std::chrono::milliseconds(20), [&](const auto& r) { return supervisor.handle(r); }, signals.fd())) {
+      signal = signals.take();
+    }
+    // Ping only while the control loop is alive: a stuck loop lets systemd restart the daemon.
+    const auto now = std::chrono::steady_clock::now();
+    if (watchdog && now - last_ping > std::chrono::microseconds(watchdog_us / 4)) {
+      if (supervisor.control_alive(std::chrono::milliseconds(200))) {
+        sd_notify(0, "WATCHDOG=1");
+        last_ping = now;
+      } else {
+        log->error("the control loop has not ticked for 200 ms: not pinging the watchdog");
+      }
+    }
+  }
+  log->info("{}: stopping: the arm brakes to rest, then the torque goes off", strsignal(signal));
+  sd_notify(0, "STOPPING=1");
+  control::ControlCommand stop;
+  stop.kind = control::ControlCommand::Kind::kStop;
+  stop.issued_at = cell->now();
+  (void)cell->controller().submit(stop);
+  for (int i = 0; i < 200 && cell->controller().state().safety == control::SafetyState::kMoving; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  const std::string report = cell->finish();
+  log->info("stopped\n{}", report);
+  return kExitOk;
+}
+
+}  // namespace
+
+void add_run_command(CLI::App& app, int& exit_code) {
+  auto o = std::make_shared<RunOptions>();
+  auto* cmd = app.add_subcommand("run", "run the daemon: the cell, the control socket (armlabctl), systemd notify");
+  cmd->add_option("--scene", o->scene, "the simulated cell's scene (a name in <config>/sim/ or a file)");
+  cmd->add_option("--seed", o->seed, "seed for the scene's random blocks (default: the scene's)");
+  cmd->add_option("--socket", o->socket, "control socket path (default: $ARMLABD_SOCKET, $RUNTIME_DIRECTORY, /run/armlabd, /tmp)");
+  cmd->add_option("--port", o->port, "serial port of a real arm (not yet: the daemon runs the simulated cell)");
+  cmd->add_flag("--realtime,!--no-realtime", o->realtime_scheduling, "try SCHED_FIFO and mlockall for the control thread");
+  cmd->add_option("--config", o->config, "config directory (default: $ARMLABD_CONFIG_DIR, /etc/armlabd, config/)");
+  cmd->callback([o, &exit_code] { exit_code = run_daemon(*o); });
+}
+
+}  // namespace armlab::daemon

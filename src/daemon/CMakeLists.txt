@@ -3,8 +3,8 @@
 pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
 armlab_module(NAME daemon
   SOURCES sim_cell.cpp sim_run.cpp camera_thread.cpp control_server.cpp supervisor.cpp
-  DEPS armlab::sim armlab::planner armlab::control armlab::arm armlab::camera armlab::kinematics spdlog::spdlog
-       nlohmann_json::nlohmann_json)
+  DEPS armlab::sim armlab::planner armlab::vision armlab::control armlab::arm armlab::camera armlab::kinematics
+       spdlog::spdlog nlohmann_json::nlohmann_json)
 
 add_executable(armlabd main.cpp config_commands.cpp kinematics_commands.cpp servo_commands.cpp scene_commands.cpp
   sim_commands.cpp sim_run_command.cpp run_command.cpp snapshot_commands.cpp waypoint_commands.cpp)

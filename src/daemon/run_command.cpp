@@ -1,8 +1,8 @@
 // `armlabd run`: the daemon. Starts the cell (today the simulated one: MuJoCo behind emulated
 // servos on a pty, the control loop as a realtime thread), serves the control socket that
 // armlabctl talks to, tells systemd when it is ready and pings its watchdog only while the control
-// loop is ticking, and turns SIGTERM or Ctrl-C into a controlled stop: the arm brakes to rest, the
-// torque goes off, the socket file goes away, exit 0.
+// loop is ticking, and turns SIGTERM or Ctrl-C into a controlled stop: the arm brakes to rest, lies
+// down at its sleep pose, the torque goes off, the socket file goes away, exit 0.
 //
 // Logs go to journald when systemd runs it (JOURNAL_STREAM set), to the console otherwise.
 
@@ -92,7 +92,7 @@ int run_daemon(const RunOptions& o) {
       }
     }
   }
-  log->info("{}: stopping: the arm brakes to rest, then the torque goes off", strsignal(signal));
+  log->info("{}: stopping: the arm brakes to rest, goes to its sleep pose, then the torque goes off", strsignal(signal));
   sd_notify(0, "STOPPING=1");
   control::ControlCommand stop;
   stop.kind = control::ControlCommand::Kind::kStop;
@@ -100,6 +100,24 @@ int run_daemon(const RunOptions& o) {
   (void)cell->controller().submit(stop);
   for (int i = 0; i < 200 && cell->controller().state().safety == control::SafetyState::kMoving; ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  // Torque off drops the arm where it is: lay it down at its sleep pose first (within systemd's
+  // 10 s stop timeout), unless it is in a fault or e-stop, where it holds until the torque goes.
+  const nlohmann::json park = supervisor.handle({{"command", "pose"}, {"name", "sleep"}});
+  if (park.value("ok", false)) {
+    const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(park.value("duration_s", 0.0) + 2.0);
+    const auto id = park.value("id", 0U);
+    const auto stopped = [&] {
+      const control::SafetyState s = cell->controller().state().safety;
+      return s == control::SafetyState::kFault || s == control::SafetyState::kEStop;
+    };
+    while (cell->controller().state().finished_move_id != id && std::chrono::steady_clock::now() < until && !stopped()) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    if (cell->controller().state().finished_move_id == id) log->info("at the sleep pose");
+    else log->warn("the arm did not reach its sleep pose: {}", supervisor.handle({{"command", "status"}}).value("last_transition", ""));
+  } else {
+    log->warn("not going to the sleep pose: {}", park.value("error", ""));
   }
   const std::string report = cell->finish();
   log->info("stopped\n{}", report);

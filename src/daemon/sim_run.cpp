@@ -8,6 +8,7 @@
 #include "armlab/camera/snapshot.hpp"
 #include "armlab/control/telemetry_writer.hpp"
 #include "armlab/trajectory/jerk_limited.hpp"
+#include "armlab/vision/tag_detector.hpp"
 
 namespace armlab::daemon {
 namespace {
@@ -180,6 +181,29 @@ SimRunResult run_sim(SimCell& cell, const SimRunOptions& o) {
   if (cell.controller().state().safety == control::SafetyState::kIdle) {
     result.task_ok = true;
     result.task_status = "nothing to do";
+  }
+
+  if (o.calibrate && result.task_ok) {
+    // The camera pose as the lab finds it: from the tags in one frame (the scene's true pose is
+    // known only to the simulator, and used here just to say how close the calibration came).
+    const camera::Snapshot frame = cell.snapshot();
+    vision::TagDetector detector(config.board);
+    vision::TagDetections tags;
+    detector.detect(frame.frame, tags);
+    auto calibration = vision::calibrate_extrinsics(tags, config.board, frame.frame);
+    if (calibration) {
+      const vision::PoseError error = vision::pose_error(calibration->T_world_camera, frame.truth.T_world_camera);
+      char line[200];
+      std::snprintf(line, sizeof line,
+                    "camera calibrated from %d AprilTags: reprojection RMS %.2f px; %.1f mm and %.2f deg from the true pose",
+                    calibration->tags_used, calibration->reprojection_rms_px, error.position_m * 1e3,
+                    rad_to_deg(error.rotation_rad));
+      say(line);
+      result.calibration = std::move(calibration.value());
+      result.calibration_error = error;
+    } else {
+      say("camera calibration failed: " + calibration.error().message);
+    }
   }
 
   const sim::ScoringRules rules = sim::scoring_rules_for(config.board);

@@ -126,6 +126,7 @@ TEST(ArmlabdRun, ArmlabctlDrivesTheRunningCellAndSigtermStopsItCleanly) {
   // SIGTERM: a controlled stop, exit 0, the socket file gone; armlabctl then finds no daemon (69).
   EXPECT_EQ(daemon.terminate(), 0) << daemon.log();
   EXPECT_NE(daemon.log().find("stopping: the arm brakes to rest"), std::string::npos) << daemon.log();
+  EXPECT_NE(daemon.log().find("at the sleep pose"), std::string::npos) << daemon.log();
   EXPECT_FALSE(fs::exists(daemon.socket()));
   const CommandRun gone = daemon.ctl("status");
   EXPECT_EQ(gone.exit_code, 69) << gone.output;

@@ -71,6 +71,7 @@ TEST(SimRunCommand, StacksThePickNStackSceneScoresItAndWritesTheJsonAndFrames) {
                                " --frame-period '2 s' --json " + (dir / "score.json").string());
   EXPECT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("lockstep at 200 Hz"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("camera calibrated from 4 AprilTags"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("stacked 3 blocks"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("event succeeded"), std::string::npos) << r.output;
 

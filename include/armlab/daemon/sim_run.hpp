@@ -1,6 +1,6 @@
 #pragma once
 // Drives a simulated cell (sim_cell.hpp) through a run: waits for the controller to come up,
-// stacks the scene's large blocks on the board's tags (one StackTask per stack, blocks located
+// calibrates the camera from the board's AprilTags (vision), stacks the scene's large blocks on the board's tags (one StackTask per stack, blocks located
 // from the ground truth until the vision module gives the world model), lets everything settle,
 // writes an image sequence if asked, and scores the scene's event from MuJoCo's ground truth.
 // The same function drives the lockstep and the realtime cell.
@@ -9,16 +9,20 @@
 
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "armlab/daemon/sim_cell.hpp"
 #include "armlab/planner/stack_task.hpp"
 #include "armlab/sim/scoring.hpp"
+#include "armlab/vision/calibration.hpp"
+#include "armlab/vision/calibration_check.hpp"
 
 namespace armlab::daemon {
 
 struct SimRunOptions {
+  bool calibrate = true;         // first find the camera from the board's AprilTags (and say how well)
   bool stack = true;             // false: keep the arm still (watch the physics, record frames)
   double time_limit_s = 600.0;   // simulated time before giving up on the task
   double hold_s = 1.0;           // after the task: let the blocks settle before scoring
@@ -35,6 +39,8 @@ struct SimRunOptions {
 };
 
 struct SimRunResult {
+  std::optional<vision::ExtrinsicCalibration> calibration;  // when asked for and it succeeded
+  std::optional<vision::PoseError> calibration_error;       // against the scene's true camera pose
   bool task_ok = false;
   std::string task_status;  // what the task did, or why it stopped
   sim::ScoreReport score;

@@ -18,11 +18,11 @@
 #include <cstdlib>
 #include <iostream>
 #include <memory>
-#include <thread>
 
 #include "armlab/core/errors.hpp"
 #include "armlab/daemon/control_server.hpp"
 #include "armlab/daemon/sim_cell.hpp"
+#include "armlab/daemon/sim_run.hpp"
 #include "armlab/daemon/supervisor.hpp"
 #include "blocked_signals.hpp"
 #include "commands.hpp"
@@ -94,28 +94,15 @@ int run_daemon(const RunOptions& o) {
   }
   log->info("{}: stopping: the arm brakes to rest, goes to its sleep pose, then the torque goes off", strsignal(signal));
   sd_notify(0, "STOPPING=1");
-  control::ControlCommand stop;
-  stop.kind = control::ControlCommand::Kind::kStop;
-  stop.issued_at = cell->now();
-  (void)cell->controller().submit(stop);
-  for (int i = 0; i < 200 && cell->controller().state().safety == control::SafetyState::kMoving; ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
+  (void)brake_to_rest(*cell, supervisor.command_ids().take(), 2.0);
   // Torque off drops the arm where it is: lay it down at its sleep pose first (within systemd's
   // 10 s stop timeout), unless it is in a fault or e-stop, where it holds until the torque goes.
   const nlohmann::json park = supervisor.handle({{"command", "pose"}, {"name", "sleep"}});
   if (park.value("ok", false)) {
-    const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(park.value("duration_s", 0.0) + 2.0);
-    const auto id = park.value("id", 0U);
-    const auto stopped = [&] {
-      const control::SafetyState s = cell->controller().state().safety;
-      return s == control::SafetyState::kFault || s == control::SafetyState::kEStop;
-    };
-    while (cell->controller().state().finished_move_id != id && std::chrono::steady_clock::now() < until && !stopped()) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    }
-    if (cell->controller().state().finished_move_id == id) log->info("at the sleep pose");
-    else log->warn("the arm did not reach its sleep pose: {}", supervisor.handle({{"command", "status"}}).value("last_transition", ""));
+    const TimePoint until = cell->now() + from_seconds(park.value("duration_s", 0.0) + 2.0);
+    const std::string failed = wait_for_move(*cell, park.value("id", 0U), until, {}, [&] { cell->advance(); });
+    if (failed.empty()) log->info("at the sleep pose");
+    else log->warn("the arm did not reach its sleep pose: {}", failed);
   } else {
     log->warn("not going to the sleep pose: {}", park.value("error", ""));
   }

@@ -172,9 +172,8 @@ class RealtimeSimCell final : public SimCell {
     cc.rate_hz = o.control_rate_hz;
     controller_ = std::make_unique<control::Controller>(cc, serial_->arm());
     if (!o.telemetry_csv.empty()) {
-      std::array<std::string, kinematics::kNumJoints> names;
-      for (std::size_t i = 0; i < names.size(); ++i) names[i] = config_.robot.joints[i].name;
-      writer_ = std::make_unique<control::TelemetryWriter>(*controller_, o.telemetry_csv, spdlog::default_logger(), names);
+      writer_ = std::make_unique<control::TelemetryWriter>(*controller_, o.telemetry_csv, spdlog::default_logger(),
+                                                           config_.robot.joint_names());
       writer_->start();
     }
     loop_ = std::make_unique<control::ControlLoop>(*controller_, control::ControlLoopOptions{o.control_rate_hz, o.realtime_scheduling, 80});

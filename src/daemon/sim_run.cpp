@@ -130,28 +130,10 @@ SimRunResult run_sim(SimCell& cell, const SimRunOptions& o) {
   };
   const TimePoint limit = cell.now() + from_seconds(o.time_limit_s);
   const SimCellConfig& config = cell.config();
-  std::array<std::string, kinematics::kNumJoints> joint_names;
-  for (std::size_t i = 0; i < joint_names.size(); ++i) joint_names[i] = config.robot.joints[i].name;
-  const auto last_transition = [&] {
-    return control::TelemetryWriter::describe(cell.controller().state().last_transition, joint_names);
-  };
   planner::CommandIds ids;
 
-  // Brakes whatever is moving to rest (retrying while the command queue is full) and waits for it.
   const auto brake = [&](const std::string& why) {
-    control::ControlCommand stop;
-    stop.kind = control::ControlCommand::Kind::kStop;
-    stop.id = ids.take();
-    const TimePoint until = cell.now() + from_seconds(3.0);
-    bool sent = false;
-    while (cell.now() < until) {
-      if (!sent) {
-        stop.issued_at = cell.now();
-        sent = cell.controller().submit(stop);
-      }
-      if (sent && cell.controller().state().safety != control::SafetyState::kMoving) break;
-      cell.advance();
-    }
+    const bool sent = brake_to_rest(cell, ids.take());
     say(why + (sent ? ": the arm brakes to rest and holds" : ": the controller took no stop command (queue full)"));
   };
   bool stopped = false;
@@ -172,7 +154,9 @@ SimRunResult run_sim(SimCell& cell, const SimRunOptions& o) {
     if (gave_up || !keep_going()) {
       result.task_ok = false;
       result.task_status = stopped ? "interrupted before the task started"
-                                   : "the controller did not come up (" + last_transition() +
+                                   : "the controller did not come up (" +
+                                         control::TelemetryWriter::describe(cell.controller().state().last_transition,
+                                                                            config.robot.joint_names()) +
                                          "): see the log and the control telemetry";
       break;
     }
@@ -257,28 +241,17 @@ SimRunResult run_sim(SimCell& cell, const SimRunOptions& o) {
     park.kind = control::ControlCommand::Kind::kMove;
     park.id = ids.take();
     park.issued_at = cell.now();
-    trajectory::JerkLimitedInput in;
-    in.current = cell.controller().state().commanded;
-    in.target_position_rad = config.robot.sleep_rad;
-    in.limits = trajectory::limits_of(config.robot);
     std::string failed;
-    if (const auto r = trajectory::plan_jerk_limited(in, park.trajectory); r != trajectory::PlanResult::kOk) {
+    if (const auto r = trajectory::plan_jerk_limited_move(config.robot, cell.controller().state().commanded,
+                                                          config.robot.sleep_rad, park.trajectory);
+        r != trajectory::PlanResult::kOk) {
       failed = std::string("cannot plan the move: ") + trajectory::to_string(r);
     } else if (!cell.controller().submit(park)) {
       failed = "the controller's command queue is full";
     } else {
       say("back to the sleep pose");
-      const TimePoint until = cell.now() + from_seconds(park.trajectory.duration_s + 2.0);
-      for (;;) {
-        const auto& state = cell.controller().state();
-        if (state.finished_move_id == park.id) break;
-        if (state.refused_command_id == park.id) failed = std::string("refused: ") + control::to_string(state.last_refusal.reason);
-        else if (state.safety == control::SafetyState::kFault || state.safety == control::SafetyState::kEStop) failed = last_transition();
-        else if (cell.now() >= until) failed = "it did not finish in time";
-        else if (!keep_going()) failed = "interrupted";
-        if (!failed.empty()) break;
-        advance();
-      }
+      failed = wait_for_move(cell, park.id, cell.now() + from_seconds(park.trajectory.duration_s + 2.0), keep_going,
+                             advance);
     }
     if (!failed.empty()) say("the arm stays where it is: going to the sleep pose failed: " + failed);
   }
@@ -298,6 +271,38 @@ SimRunResult run_sim(SimCell& cell, const SimRunOptions& o) {
   result.wall_time_s = wall.seconds();
   result.frames_written = frames.written();
   return result;
+}
+
+bool brake_to_rest(SimCell& cell, std::uint32_t command_id, double timeout_s) {
+  control::ControlCommand stop;
+  stop.kind = control::ControlCommand::Kind::kStop;
+  stop.id = command_id;
+  const TimePoint until = cell.now() + from_seconds(timeout_s);
+  bool sent = false;
+  while (cell.now() < until) {
+    if (!sent) {
+      stop.issued_at = cell.now();
+      sent = cell.controller().submit(stop);
+    }
+    if (sent && cell.controller().state().safety != control::SafetyState::kMoving) break;
+    cell.advance();
+  }
+  return sent;
+}
+
+std::string wait_for_move(SimCell& cell, std::uint32_t move_id, TimePoint until,
+                          const std::function<bool()>& keep_going, const std::function<void()>& advance) {
+  for (;;) {
+    const auto& state = cell.controller().state();
+    if (state.finished_move_id == move_id) return {};
+    if (state.refused_command_id == move_id) return std::string("refused: ") + control::to_string(state.last_refusal.reason);
+    if (state.safety == control::SafetyState::kFault || state.safety == control::SafetyState::kEStop) {
+      return control::TelemetryWriter::describe(state.last_transition, cell.config().robot.joint_names());
+    }
+    if (cell.now() >= until) return "it did not finish in time";
+    if (keep_going && !keep_going()) return "interrupted";
+    advance();
+  }
 }
 
 }  // namespace armlab::daemon

@@ -11,12 +11,6 @@ using Kind = control::ControlCommand::Kind;
 
 json error(const std::string& message) { return {{"ok", false}, {"error", message}}; }
 
-std::array<std::string, kinematics::kNumJoints> joint_names(const kinematics::RobotModel& robot) {
-  std::array<std::string, kinematics::kNumJoints> names;
-  for (std::size_t i = 0; i < names.size(); ++i) names[i] = robot.joints[i].name;
-  return names;
-}
-
 }  // namespace
 
 bool Supervisor::control_alive(Duration within) const {
@@ -25,7 +19,7 @@ bool Supervisor::control_alive(Duration within) const {
 
 json Supervisor::status() {
   const control::ControllerState s = cell_.controller().state();
-  const auto names = joint_names(cell_.config().robot);
+  const auto names = cell_.config().robot.joint_names();
   json joints = json::object();
   for (std::size_t i = 0; i < names.size(); ++i) joints[names[i]] = rad_to_deg(s.measured.position_rad[i]);
   return {{"ok", true},
@@ -54,7 +48,7 @@ std::optional<json> Supervisor::refuse_if_stopped(const char* what) {
     return std::nullopt;
   }
   return error(std::string(what) + ": the arm is in " + control::to_string(safety) + " (" +
-               control::TelemetryWriter::describe(cell_.controller().state().last_transition, joint_names(cell_.config().robot)) +
+               control::TelemetryWriter::describe(cell_.controller().state().last_transition, cell_.config().robot.joint_names()) +
                "): armlabctl reset (or enable) first");
 }
 
@@ -64,11 +58,9 @@ json Supervisor::move_to_pose(const std::string& name) {
   if (name != "home" && name != "sleep") return error("pose '" + name + "': the poses are home and sleep");
   control::ControlCommand c;
   c.kind = Kind::kMove;
-  trajectory::JerkLimitedInput in;
-  in.current = cell_.controller().state().commanded;
-  in.target_position_rad = name == "home" ? robot.home_rad : robot.sleep_rad;
-  in.limits = trajectory::limits_of(robot);
-  if (const auto r = trajectory::plan_jerk_limited(in, c.trajectory); r != trajectory::PlanResult::kOk) {
+  const kinematics::JointArray& target = name == "home" ? robot.home_rad : robot.sleep_rad;
+  if (const auto r = trajectory::plan_jerk_limited_move(robot, cell_.controller().state().commanded, target, c.trajectory);
+      r != trajectory::PlanResult::kOk) {
     return error("pose " + name + ": planning failed: " + trajectory::to_string(r));
   }
   json reply = submit(c, "pose");

@@ -123,7 +123,7 @@ int run_profile(const std::string& profile, const WaypointOptions& o, const kine
   auto controller = std::make_unique<Controller>(cfg, arm);
   RunSummary summary;
   const trajectory::JointLimitsArray limits = trajectory::limits_of(model);
-  for (std::size_t i = 0; i < kNumJoints; ++i) summary.names[i] = model.joints[i].name;
+  summary.names = model.joint_names();
   summary.limits = limits;
   const std::filesystem::path csv = std::filesystem::path(o.telemetry_dir) / ("waypoints_" + profile + ".csv");
   control::TelemetryWriter writer(*controller, csv, logger, summary.names);

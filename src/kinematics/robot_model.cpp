@@ -273,6 +273,12 @@ RobotModel read_robot_model(config::Map& root) {
   return model;
 }
 
+std::array<std::string, kNumJoints> RobotModel::joint_names() const {
+  std::array<std::string, kNumJoints> names;
+  for (std::size_t i = 0; i < kNumJoints; ++i) names[i] = joints[i].name;
+  return names;
+}
+
 RobotModel load_robot_model(const std::filesystem::path& path, config::Diagnostics& diagnostics) {
   const std::size_t before = diagnostics.size();
   auto doc = config::Document::load_file(path, diagnostics);

@@ -146,11 +146,8 @@ std::optional<ControlCommand> PickPlace::begin_leg(TimePoint now, const Controll
     return c;
   };
   const auto joint_move = [&](const Pose& to) -> std::optional<ControlCommand> {
-    trajectory::JerkLimitedInput in;
-    in.current = state.commanded;
-    in.target_position_rad = to.q_rad;
-    in.limits = trajectory::limits_of(model_);
-    if (const auto r = trajectory::plan_jerk_limited(in, c.trajectory); r != trajectory::PlanResult::kOk) {
+    if (const auto r = trajectory::plan_jerk_limited_move(model_, state.commanded, to.q_rad, c.trajectory);
+        r != trajectory::PlanResult::kOk) {
       return fail(std::string("planning the move failed: ") + trajectory::to_string(r), state);
     }
     c.kind = ControlCommand::Kind::kMove;
@@ -197,9 +194,8 @@ std::optional<ControlCommand> PickPlace::step(TimePoint now, const ControllerSta
   // Anything but idle or moving means someone else stopped the arm (a fault, an e-stop, a stop
   // from armlabctl, torque off): the task ends there and says why.
   if (state.safety != SafetyState::kIdle && state.safety != SafetyState::kMoving) {
-    std::array<std::string, kinematics::kNumJoints> names;
-    for (std::size_t i = 0; i < names.size(); ++i) names[i] = model_.joints[i].name;
-    return fail("the arm was stopped: " + control::TelemetryWriter::describe(state.last_transition, names), state);
+    return fail("the arm was stopped: " + control::TelemetryWriter::describe(state.last_transition, model_.joint_names()),
+                state);
   }
   if (state.refused_command_id == leg_command_id_) {
     return fail(std::string("the controller refused the command: ") + control::to_string(state.last_refusal.reason), state);

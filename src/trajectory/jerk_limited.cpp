@@ -129,6 +129,15 @@ PlanResult append_jerk_limited(const JerkLimitedInput& in, double t_offset_s, Tr
   return PlanResult::kOk;
 }
 
+PlanResult plan_jerk_limited_move(const kinematics::RobotModel& model, const JointState& current,
+                                  const JointArray& target_rad, Trajectory& out) {
+  JerkLimitedInput in;
+  in.current = current;
+  in.target_position_rad = target_rad;
+  in.limits = limits_of(model);
+  return plan_jerk_limited(in, out);
+}
+
 PlanResult plan_jerk_limited(const JerkLimitedInput& input, Trajectory& out, JerkLimitedReport* report) {
   return detail::plan_fresh(out, ProfileKind::kJerkLimited, [&] { return append_jerk_limited(input, 0.0, out, report); });
 }

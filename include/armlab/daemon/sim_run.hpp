@@ -61,4 +61,14 @@ planner::BlockPose block_pose(const sim::BlockState& block);
 
 SimRunResult run_sim(SimCell& cell, const SimRunOptions& options);
 
+// Brakes whatever the arm is doing to rest (resubmitting while the command queue is full) and
+// advances the cell until it no longer moves, at most `timeout_s`. False when no stop was taken.
+bool brake_to_rest(SimCell& cell, std::uint32_t command_id, double timeout_s = 3.0);
+
+// Advances the cell (with `advance`) until move `move_id` finishes, at most until `until`; returns
+// what went wrong instead ("" when it arrived): refused, a fault or e-stop, out of time, or
+// `keep_going` saying no.
+std::string wait_for_move(SimCell& cell, std::uint32_t move_id, TimePoint until,
+                          const std::function<bool()>& keep_going, const std::function<void()>& advance);
+
 }  // namespace armlab::daemon

@@ -24,6 +24,9 @@ class Supervisor {
   explicit Supervisor(SimCell& cell) : cell_(cell) {}
 
   nlohmann::json handle(const nlohmann::json& request);
+  // The IDs of every command this thread sends the controller (the shutdown's too: one source, so
+  // a new move never carries the ID of one already finished).
+  planner::CommandIds& command_ids() { return ids_; }
   // The control loop ticked recently (for the systemd watchdog).
   bool control_alive(Duration within) const;
 

@@ -114,6 +114,8 @@ struct RobotModel {
   Transform T_wrist_tool() const { return translation(Vec3(tool_length_m, 0.0, 0.0)); }
   // Whether q is inside every joint's [min, max].
   bool within_limits(const JointArray& q_rad) const;
+  // The joints' names, base to tip (for logs, telemetry headers and messages).
+  std::array<std::string, kNumJoints> joint_names() const;
 };
 
 // Reads a robot model from an rx200.yaml-shaped mapping, adding a diagnostic for every problem

@@ -16,6 +16,7 @@
 //
 // Realtime-safe: no allocation, no exceptions; about a few microseconds for five joints.
 
+#include "armlab/trajectory/limits.hpp"
 #include "armlab/trajectory/plan_result.hpp"
 #include "armlab/trajectory/trajectory.hpp"
 
@@ -43,6 +44,11 @@ struct JerkLimitedReport {
 // Plans into `out` (overwritten; kind kJerkLimited). On an error `out` is cleared. Realtime-safe.
 PlanResult plan_jerk_limited(const JerkLimitedInput& input, Trajectory& out,
                              JerkLimitedReport* report = nullptr);
+
+// The everyday move: from `current` (the goal the controller holds) to rest at `target_rad`,
+// within the model's joint limits (limits_of). Realtime-safe.
+PlanResult plan_jerk_limited_move(const kinematics::RobotModel& model, const JointState& current,
+                                  const JointArray& target_rad, Trajectory& out);
 
 // Appends the profile at local time `t_offset_s` of `out` (for sequences). Realtime-safe.
 PlanResult append_jerk_limited(const JerkLimitedInput& input, double t_offset_s, Trajectory& out,

@@ -86,6 +86,7 @@ void Controller::start_move(const Trajectory& trajectory, TimePoint start_at, st
       return;
     }
   }
+  if (active_id_ != 0 && active_id_ != id) superseded_id_ = active_id_;
   active_ = trajectory;
   active_start_ = start_at;
   active_id_ = id;
@@ -107,6 +108,7 @@ void Controller::apply(const ControlCommand& c, TimePoint now) {
       }
       const TimePoint start_at = c.start_at.count() == 0 ? now : c.start_at;
       if (start_at > now) {
+        if (has_pending_) superseded_id_ = pending_id_;
         pending_ = c.trajectory;
         pending_start_ = start_at;
         pending_id_ = c.id;
@@ -225,7 +227,12 @@ void Controller::tick(TimePoint now) {
     transition(config_.start_enabled ? SafetyState::kIdle : SafetyState::kDisabled, {Reason::kStarted}, now);
   }
 
-  // 2. Commands from the planner and the supervisor thread.
+  // 2. An e-stop request first (it never waits behind the queue), then the commands from the
+  // planner and the supervisor thread.
+  if (const std::uint64_t requested = estop_requests_.load(std::memory_order_acquire); requested != estops_taken_) {
+    estops_taken_ = requested;
+    if (safety_ != SafetyState::kEStop) enter_fault(SafetyState::kEStop, {Reason::kEStopRequested}, now);
+  }
   // Applied in place in the queue: a command carries a whole trajectory, not worth copying.
   while (commands_.read_available() > 0) {
     apply(commands_.front(), now);
@@ -320,6 +327,8 @@ void Controller::publish(TimePoint now, arm::IoResult io) {
   s.torque_enabled = torque_enabled_;
   s.active_move_id = active_id_;
   s.finished_move_id = finished_id_;
+  s.superseded_move_id = superseded_id_;
+  s.estops_taken = estops_taken_;
   s.move_elapsed_s = active_id_ ? to_seconds(now - active_start_) : 0.0;
   s.move_duration_s = active_id_ ? active_.duration_s : 0.0;
   s.gripper = gripper_;

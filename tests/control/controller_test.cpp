@@ -180,6 +180,31 @@ TEST(Controller, ANewMoveMidMotionTakesOverWithoutAJump) {
   ASSERT_TRUE(cell.move(cell.jerk_limited_move({-0.5, 0, 0.2, 0, 0}, 2)));
   EXPECT_LT(cell.max_goal_step_rad(), kPi * cell.dt());
   EXPECT_LT(cell.max_goal_velocity_change_rad_s(), 5.0 * cell.dt() * 1.05);  // acceleration limit
+  EXPECT_EQ(cell.state().superseded_move_id, 1u) << "the replaced move is reported as superseded";
+  EXPECT_EQ(cell.state().finished_move_id, 2u);
+}
+
+TEST(Controller, ARequestedEStopIsTakenOnTheNextTickEvenWithTheCommandQueueFull) {
+  LockstepArm cell;
+  cell.run_for(0.1);
+  ASSERT_TRUE(cell.submit(cell.jerk_limited_move({1.0, 0, 0, 0, 0}, 1)));
+  cell.step();
+  ASSERT_EQ(cell.state().safety, SafetyState::kMoving);
+  // Fill the queue: the e-stop must not wait behind it.
+  std::size_t queued = 0;
+  while (cell.submit(cell.simple(Kind::kGripperOpen))) ++queued;
+  EXPECT_GT(queued, 0u);
+  const std::uint64_t ticket = cell.controller().request_estop();
+  EXPECT_EQ(ticket, 1u);
+  cell.step();
+  EXPECT_EQ(cell.state().safety, SafetyState::kEStop);
+  EXPECT_EQ(cell.state().last_transition.cause.reason, Reason::kEStopRequested);
+  EXPECT_EQ(cell.state().estops_taken, ticket);
+  // A second request while in e-stop is counted, and changes nothing else.
+  EXPECT_EQ(cell.controller().request_estop(), 2u);
+  cell.step();
+  EXPECT_EQ(cell.state().estops_taken, 2u);
+  EXPECT_EQ(cell.state().safety, SafetyState::kEStop);
 }
 
 TEST(Controller, GripperClosingOnNothingEndsClosedAndOnABlockReportsHolding) {

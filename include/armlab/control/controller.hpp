@@ -11,6 +11,7 @@
 
 #include <boost/lockfree/spsc_queue.hpp>
 
+#include <atomic>
 #include <cstdint>
 #include <memory>
 
@@ -78,6 +79,8 @@ struct ControllerState {
   bool torque_enabled = false;
   std::uint32_t active_move_id = 0;
   std::uint32_t finished_move_id = 0;
+  std::uint32_t superseded_move_id = 0;  // the last move a newer one replaced before it finished
+  std::uint64_t estops_taken = 0;        // request_estop() calls the loop has acted on
   double move_elapsed_s = 0.0;
   double move_duration_s = 0.0;
   arm::GripperStatus gripper = arm::GripperStatus::idle;
@@ -118,6 +121,10 @@ class Controller {
 
   // From any one other thread (single producer). False when the queue is full.
   bool submit(const ControlCommand& command);
+  // From any thread, at any time: the next tick enters e-stop before it applies any queued
+  // command. Never blocks, never fails, never allocates: an e-stop never waits behind the queue.
+  // Returns the count to wait for in ControllerState::estops_taken.
+  std::uint64_t request_estop() noexcept { return estop_requests_.fetch_add(1, std::memory_order_acq_rel) + 1; }
   // The newest published state (single consumer).
   const ControllerState& state() { return published_.read(); }
 
@@ -157,6 +164,7 @@ class Controller {
   boost::lockfree::spsc_queue<TelemetryRecord, boost::lockfree::capacity<kTelemetryRing>> telemetry_;
   boost::lockfree::spsc_queue<ControlEvent, boost::lockfree::capacity<kEventRing>> events_;
   TripleBuffer<ControllerState> published_;
+  std::atomic<std::uint64_t> estop_requests_{0};
 
   // Loop state.
   SafetyState safety_ = SafetyState::kDisabled;
@@ -177,6 +185,8 @@ class Controller {
   TimePoint active_start_{0};
   std::uint32_t active_id_ = 0;
   std::uint32_t finished_id_ = 0;
+  std::uint32_t superseded_id_ = 0;
+  std::uint64_t estops_taken_ = 0;
   bool has_pending_ = false;
   Trajectory pending_;
   TimePoint pending_start_{0};

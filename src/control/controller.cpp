@@ -6,11 +6,14 @@
 namespace armlab::control {
 namespace {
 
-bool needs_reset(SafetyState s) { return s == SafetyState::kFault || s == SafetyState::kEStop; }
+bool needs_reset(SafetyState s) {
+  return s == SafetyState::kFault || s == SafetyState::kEStop;
+}
 
 }  // namespace
 
-ControllerConfig ControllerConfig::from(const kinematics::RobotModel& model, const arm::ArmConfig& arm) {
+ControllerConfig ControllerConfig::from(const kinematics::RobotModel& model,
+                                        const arm::ArmConfig& arm) {
   ControllerConfig c;
   for (std::size_t i = 0; i < kNumJoints; ++i) c.limits[i] = model.joints[i].limits;
   c.gripper = arm.gripper;
@@ -18,12 +21,17 @@ ControllerConfig ControllerConfig::from(const kinematics::RobotModel& model, con
 }
 
 Controller::Controller(const ControllerConfig& config, arm::ArmIo& arm)
-    : config_(config), arm_(arm), monitor_(config.safety, config.limits), gripper_monitor_(config.gripper) {
+    : config_(config),
+      arm_(arm),
+      monitor_(config.safety, config.limits),
+      gripper_monitor_(config.gripper) {
   // The gripper always runs on effort: + closes, - opens, 0 holds where it is.
   command_out_.gripper_mode = arm::GripperMode::kEffort;
 }
 
-bool Controller::submit(const ControlCommand& command) { return commands_.push(command); }
+bool Controller::submit(const ControlCommand& command) {
+  return commands_.push(command);
+}
 
 void Controller::post(const ControlEvent& event) {
   if (!events_.push(event)) ++events_dropped_;
@@ -48,40 +56,64 @@ void Controller::refuse(std::uint32_t command_id, Reason reason, TimePoint now) 
   post(e);
 }
 
-void Controller::set_torque(bool enabled, TimePoint now) {
+void Controller::set_torque(bool enabled, TimePoint now, Reason why) {
   const arm::IoResult r = arm_.set_torque(enabled);
   if (r == arm::IoResult::kOk) torque_enabled_ = enabled;
   ControlEvent e;
   e.kind = ControlEvent::Kind::kTorque;
-  e.transition.time = now;
-  e.transition.cause.value = enabled ? 1.0 : 0.0;
+  e.transition = Transition{now, safety_, safety_, Violation{why, -1, enabled ? 1.0 : 0.0, 0.0}};
   e.io = r;
   post(e);
 }
 
 // A fault or e-stop: drop every motion, brake the goal to rest (no jump in position or velocity),
-// then hold or cut torque as configured. A following error is the exception: the arm is held back
-// by something, so braking would push the goal further into it; the goal goes straight to where
-// the arm is instead, at a bounded speed.
+// then hold that goal, or cut torque as configured. The goal never follows the measured position
+// afterwards: under gravity the arm sags a little below any goal it holds, so a goal that tracked
+// it would walk the arm down to the floor. A following error is the one exception: that joint is
+// held back by something, so braking would push its goal further into it; its goal goes instead to
+// where the joint was when the fault was found, once, at a bounded speed, and stays there.
 void Controller::enter_fault(SafetyState to, const Violation& cause, TimePoint now) {
   active_.clear();
   active_id_ = 0;
   has_pending_ = false;
-  braking_ = cause.reason != Reason::kFollowingError;
-  if (!braking_) {
-    commanded_.velocity_rad_s = {};
-    commanded_.acceleration_rad_s2 = {};
+  start_brake(1.0);
+  settling_ = cause.reason == Reason::kFollowingError && cause.joint >= 0 &&
+              cause.joint < static_cast<int>(kNumJoints);
+  if (settling_) {
+    settle_joint_ = static_cast<std::size_t>(cause.joint);
+    const auto& l = config_.limits[settle_joint_];
+    settle_target_rad_ = std::clamp(measured_.position_rad[settle_joint_], l.min_rad, l.max_rad);
+    commanded_.velocity_rad_s[settle_joint_] = 0.0;
+    commanded_.acceleration_rad_s2[settle_joint_] = 0.0;
   }
-  brake_deceleration_ = config_.safety.estop_deceleration_rad_s2;
   transition(to, cause, now);
 }
 
-void Controller::start_move(const Trajectory& trajectory, TimePoint start_at, std::uint32_t id, TimePoint now) {
+void Controller::start_brake(double fraction) {
+  braking_ = true;
+  for (std::size_t i = 0; i < kNumJoints; ++i) {
+    const double joint_limit = config_.limits[i].acceleration_rad_s2;
+    const double rate = config_.safety.estop_deceleration_rad_s2;
+    brake_rate_rad_s2_[i] = fraction * (joint_limit > 0.0 ? std::min(rate, joint_limit) : rate);
+  }
+}
+
+JointArray Controller::clamped_to_limits(const JointArray& position_rad) const {
+  JointArray q = position_rad;
+  for (std::size_t i = 0; i < kNumJoints; ++i)
+    q[i] = std::clamp(q[i], config_.limits[i].min_rad, config_.limits[i].max_rad);
+  return q;
+}
+
+void Controller::start_move(const Trajectory& trajectory, TimePoint start_at, std::uint32_t id,
+                            TimePoint now) {
   JointState s;
   trajectory.sample(to_seconds(now - start_at), s);
   for (std::size_t i = 0; i < kNumJoints; ++i) {
-    if (std::abs(s.position_rad[i] - commanded_.position_rad[i]) > config_.safety.command_mismatch_rad ||
-        std::abs(s.velocity_rad_s[i] - commanded_.velocity_rad_s[i]) > 10 * config_.safety.command_mismatch_rad) {
+    if (std::abs(s.position_rad[i] - commanded_.position_rad[i]) >
+            config_.safety.command_mismatch_rad ||
+        std::abs(s.velocity_rad_s[i] - commanded_.velocity_rad_s[i]) >
+            10 * config_.safety.command_mismatch_rad) {
       refuse(id, Reason::kCommandMismatch, now);
       return;
     }
@@ -91,7 +123,8 @@ void Controller::start_move(const Trajectory& trajectory, TimePoint start_at, st
   active_start_ = start_at;
   active_id_ = id;
   braking_ = false;
-  if (safety_ != SafetyState::kMoving) transition(SafetyState::kMoving, {Reason::kMoveStarted}, now);
+  if (safety_ != SafetyState::kMoving)
+    transition(SafetyState::kMoving, {Reason::kMoveStarted}, now);
 }
 
 void Controller::apply(const ControlCommand& c, TimePoint now) {
@@ -122,17 +155,17 @@ void Controller::apply(const ControlCommand& c, TimePoint now) {
       if (safety_ == SafetyState::kMoving) {
         active_.clear();
         active_id_ = 0;
-        braking_ = true;
-        brake_deceleration_ = config_.safety.estop_deceleration_rad_s2 * 0.5;
+        start_brake(0.5);
         transition(SafetyState::kHolding, {Reason::kStopRequested}, now);
       }
       has_pending_ = false;
       return;
     case Kind::kEStop:
-      if (safety_ != SafetyState::kEStop) enter_fault(SafetyState::kEStop, {Reason::kEStopRequested}, now);
+      if (safety_ != SafetyState::kEStop)
+        enter_fault(SafetyState::kEStop, {Reason::kEStopRequested}, now);
       return;
     case Kind::kReset:
-      if (!needs_reset(safety_) || braking_) {
+      if (!needs_reset(safety_) || braking_ || settling_) {
         refuse(c.id, Reason::kCommandRefused, now);
         return;
       }
@@ -146,14 +179,21 @@ void Controller::apply(const ControlCommand& c, TimePoint now) {
         transition(SafetyState::kDisabled, {Reason::kRecovering}, now);
         return;
       }
-      rest_at(measured_.position_rad);
-      if (!torque_enabled_) set_torque(true, now);
+      // With torque on, the servos hold the braked goal: keep it (taking the measured position
+      // would lower the goal by the arm's sag at every reset). With torque off the goal starts
+      // where the arm lies. Either is clamped into the joint limits, so a joint that sagged or was
+      // pushed slightly past one can move back: write_command() and the servos' own position
+      // limits clamp every goal the same way, so the servos' goal does not change, only the
+      // controller's record of it (a joint beyond a limit by more than limit_margin faults).
+      rest_at(
+          clamped_to_limits(torque_enabled_ ? commanded_.position_rad : measured_.position_rad));
+      if (!torque_enabled_) set_torque(true, now, Reason::kReset);
       transition(SafetyState::kIdle, {Reason::kReset}, now);
       return;
     case Kind::kEnable:
       if (safety_ != SafetyState::kDisabled || recovering_) return;
-      rest_at(measured_.position_rad);
-      set_torque(true, now);
+      rest_at(clamped_to_limits(measured_.position_rad));
+      set_torque(true, now, Reason::kEnabled);
       if (torque_enabled_) transition(SafetyState::kIdle, {Reason::kEnabled}, now);
       return;
     case Kind::kDisable:
@@ -161,7 +201,8 @@ void Controller::apply(const ControlCommand& c, TimePoint now) {
       active_.clear();
       has_pending_ = false;
       braking_ = false;
-      set_torque(false, now);
+      settling_ = false;
+      set_torque(false, now, Reason::kDisabled);
       transition(SafetyState::kDisabled, {Reason::kDisabled}, now);
       return;
     case Kind::kGripperOpen:
@@ -179,14 +220,26 @@ void Controller::rest_at(const JointArray& position_rad) {
   commanded_.acceleration_rad_s2 = {};
 }
 
-void Controller::brake(double dt, double deceleration) {
+void Controller::brake(double dt) {
   bool stopped = true;
   for (std::size_t i = 0; i < kNumJoints; ++i) {
     double& v = commanded_.velocity_rad_s[i];
-    const double dv = deceleration * dt;
-    const double v_new = std::abs(v) <= dv ? 0.0 : v - std::copysign(dv, v);
+    // The deceleration eases out at the joint's jerk limit in the last moments of the brake
+    // (sqrt(2 j |v|) falls at exactly j), so the goal comes to rest without a kick.
+    const double jerk = config_.limits[i].jerk_rad_s3;
+    const double ease = jerk > 0.0 ? std::sqrt(2.0 * jerk * std::abs(v)) : brake_rate_rad_s2_[i];
+    const double dv = std::min(brake_rate_rad_s2_[i], ease) * dt;
+    double v_new = std::abs(v) <= dv ? 0.0 : v - std::copysign(dv, v);
+    double q = commanded_.position_rad[i] + 0.5 * (v + v_new) * dt;
+    // A brake from within the limits at a planned move's speed stops inside them; a goal that
+    // would still pass one stops at it (the servos clamp it there anyway).
+    const auto& l = config_.limits[i];
+    if (q < l.min_rad || q > l.max_rad) {
+      q = std::clamp(q, l.min_rad, l.max_rad);
+      v_new = 0.0;
+    }
     commanded_.acceleration_rad_s2[i] = dt > 0 ? (v_new - v) / dt : 0.0;
-    commanded_.position_rad[i] += 0.5 * (v + v_new) * dt;
+    commanded_.position_rad[i] = q;
     v = v_new;
     stopped = stopped && v == 0.0;
   }
@@ -196,15 +249,11 @@ void Controller::brake(double dt, double deceleration) {
   }
 }
 
-// Holding after a fault means holding where the arm is: the goal creeps to the measured position
-// at a bounded speed, so a blocked joint stops pushing and nothing jumps.
-void Controller::settle_toward_measured(double dt) {
+void Controller::settle(double dt) {
+  double& q = commanded_.position_rad[settle_joint_];
   const double step = config_.settle_velocity_rad_s * dt;
-  for (std::size_t i = 0; i < kNumJoints; ++i) {
-    if (measured_.stale[i]) continue;
-    const double error = measured_.position_rad[i] - commanded_.position_rad[i];
-    commanded_.position_rad[i] += std::clamp(error, -step, step);
-  }
+  q += std::clamp(settle_target_rad_ - q, -step, step);
+  if (q == settle_target_rad_) settling_ = false;
 }
 
 void Controller::tick(TimePoint now) {
@@ -224,14 +273,17 @@ void Controller::tick(TimePoint now) {
     started_ = true;
     commanded_.position_rad = measured_.position_rad;
     torque_enabled_ = config_.start_enabled;
-    transition(config_.start_enabled ? SafetyState::kIdle : SafetyState::kDisabled, {Reason::kStarted}, now);
+    transition(config_.start_enabled ? SafetyState::kIdle : SafetyState::kDisabled,
+               {Reason::kStarted}, now);
   }
 
   // 2. An e-stop request first (it never waits behind the queue), then the commands from the
   // planner and the supervisor thread.
-  if (const std::uint64_t requested = estop_requests_.load(std::memory_order_acquire); requested != estops_taken_) {
+  if (const std::uint64_t requested = estop_requests_.load(std::memory_order_acquire);
+      requested != estops_taken_) {
     estops_taken_ = requested;
-    if (safety_ != SafetyState::kEStop) enter_fault(SafetyState::kEStop, {Reason::kEStopRequested}, now);
+    if (safety_ != SafetyState::kEStop)
+      enter_fault(SafetyState::kEStop, {Reason::kEStopRequested}, now);
   }
   // Applied in place in the queue: a command carries a whole trajectory, not worth copying.
   while (commands_.read_available() > 0) {
@@ -247,10 +299,11 @@ void Controller::tick(TimePoint now) {
   if (recovering_) {
     if (now >= recovery_until_) {
       recovering_ = false;
-      set_torque(true, now);
-      const bool alert = std::any_of(measured_.alert.begin(), measured_.alert.end(), [](bool a) { return a; }) ||
-                         measured_.gripper_alert;
-      commanded_.position_rad = measured_.position_rad;
+      set_torque(true, now, Reason::kRecovering);
+      const bool alert =
+          std::any_of(measured_.alert.begin(), measured_.alert.end(), [](bool a) { return a; }) ||
+          measured_.gripper_alert;
+      rest_at(clamped_to_limits(measured_.position_rad));
       if (alert || !torque_enabled_) {
         enter_fault(SafetyState::kFault, {Reason::kRecoveryFailed}, now);
       } else {
@@ -258,8 +311,9 @@ void Controller::tick(TimePoint now) {
       }
     }
   } else if (safety_ != SafetyState::kDisabled) {
-    const Violation v = monitor_.check(measured_, io, commanded_.position_rad, commanded_.velocity_rad_s, dt,
-                                       /*check_following=*/!braking_ && !needs_reset(safety_));
+    const Violation v =
+        monitor_.check(measured_, io, commanded_.position_rad, commanded_.velocity_rad_s, dt,
+                       /*check_following=*/!braking_ && !needs_reset(safety_));
     if (v && !needs_reset(safety_)) enter_fault(SafetyState::kFault, v, now);
   }
 
@@ -280,19 +334,20 @@ void Controller::tick(TimePoint now) {
     }
     case SafetyState::kIdle:
     case SafetyState::kHolding:
-      if (braking_) brake(dt, brake_deceleration_);
+      if (braking_) brake(dt);
       break;
     case SafetyState::kFault:
     case SafetyState::kEStop: {
-      if (braking_) {
-        brake(dt, brake_deceleration_);
-        if (!braking_) {
-          const TorquePolicy policy =
-              safety_ == SafetyState::kEStop ? config_.safety.estop_policy : config_.safety.fault_policy;
-          if (policy == TorquePolicy::kTorqueOff) set_torque(false, now);
+      const bool was_stopping = braking_ || settling_;
+      if (braking_) brake(dt);
+      if (settling_) settle(dt);
+      if (was_stopping && !braking_ && !settling_) {
+        const bool estop = safety_ == SafetyState::kEStop;
+        const TorquePolicy policy =
+            estop ? config_.safety.estop_policy : config_.safety.fault_policy;
+        if (policy == TorquePolicy::kTorqueOff && torque_enabled_) {
+          set_torque(false, now, estop ? Reason::kEStopTorqueOff : Reason::kFaultTorqueOff);
         }
-      } else {
-        settle_toward_measured(dt);
       }
       break;
     }

@@ -6,38 +6,68 @@ namespace armlab::control {
 
 const char* to_string(SafetyState state) {
   switch (state) {
-    case SafetyState::kDisabled: return "disabled";
-    case SafetyState::kIdle: return "idle";
-    case SafetyState::kMoving: return "moving";
-    case SafetyState::kHolding: return "holding";
-    case SafetyState::kFault: return "fault";
-    case SafetyState::kEStop: return "e-stop";
+    case SafetyState::kDisabled:
+      return "disabled";
+    case SafetyState::kIdle:
+      return "idle";
+    case SafetyState::kMoving:
+      return "moving";
+    case SafetyState::kHolding:
+      return "holding";
+    case SafetyState::kFault:
+      return "fault";
+    case SafetyState::kEStop:
+      return "e-stop";
   }
   return "unknown";
 }
 
 const char* to_string(Reason reason) {
   switch (reason) {
-    case Reason::kNone: return "none";
-    case Reason::kStarted: return "control loop started";
-    case Reason::kEnabled: return "enabled";
-    case Reason::kDisabled: return "disabled on request";
-    case Reason::kMoveStarted: return "move started";
-    case Reason::kMoveFinished: return "move finished";
-    case Reason::kStopRequested: return "stop requested";
-    case Reason::kCommandStale: return "move refused: issued too long ago";
-    case Reason::kCommandMismatch: return "move refused: it does not start at the current goal";
-    case Reason::kCommandRefused: return "move refused: arm in fault, e-stop or disabled";
-    case Reason::kJointLimit: return "joint beyond its position limit";
-    case Reason::kCommandLimit: return "commanded position beyond its limit";
-    case Reason::kVelocityLimit: return "joint beyond its velocity limit";
-    case Reason::kFollowingError: return "following error: joint not where it was commanded (blocked?)";
-    case Reason::kHardwareError: return "servo hardware error (overload, overheating, voltage, encoder)";
-    case Reason::kBusFailure: return "servo not answering on the bus";
-    case Reason::kEStopRequested: return "e-stop";
-    case Reason::kReset: return "reset";
-    case Reason::kRecovering: return "rebooting servos after a hardware error";
-    case Reason::kRecoveryFailed: return "servos still report a hardware error after reboot";
+    case Reason::kNone:
+      return "none";
+    case Reason::kStarted:
+      return "control loop started";
+    case Reason::kEnabled:
+      return "enabled";
+    case Reason::kDisabled:
+      return "disabled on request";
+    case Reason::kMoveStarted:
+      return "move started";
+    case Reason::kMoveFinished:
+      return "move finished";
+    case Reason::kStopRequested:
+      return "stop requested";
+    case Reason::kCommandStale:
+      return "move refused: issued too long ago";
+    case Reason::kCommandMismatch:
+      return "move refused: it does not start at the current goal";
+    case Reason::kCommandRefused:
+      return "move refused: arm in fault, e-stop or disabled";
+    case Reason::kJointLimit:
+      return "joint beyond its position limit";
+    case Reason::kCommandLimit:
+      return "commanded position beyond its limit";
+    case Reason::kVelocityLimit:
+      return "joint beyond its velocity limit";
+    case Reason::kFollowingError:
+      return "following error: joint not where it was commanded (blocked?)";
+    case Reason::kHardwareError:
+      return "servo hardware error (overload, overheating, voltage, encoder)";
+    case Reason::kBusFailure:
+      return "servo not answering on the bus";
+    case Reason::kEStopRequested:
+      return "e-stop";
+    case Reason::kReset:
+      return "reset";
+    case Reason::kRecovering:
+      return "rebooting servos after a hardware error";
+    case Reason::kRecoveryFailed:
+      return "servos still report a hardware error after reboot";
+    case Reason::kEStopTorqueOff:
+      return "e-stop braked to rest, torque off (estop_policy: torque_off)";
+    case Reason::kFaultTorqueOff:
+      return "fault braked to rest, torque off (fault_policy: torque_off)";
   }
   return "unknown";
 }
@@ -48,18 +78,21 @@ SafetyConfig SafetyConfig::read(config::Map& m) {
   c.velocity_margin = m.number_or("velocity_margin", Quantity::kDimensionless, c.velocity_margin);
   c.following_error_rad = m.number_or("following_error", Quantity::kAngle, c.following_error_rad);
   c.following_lag_s = m.number_or("following_lag", Quantity::kTime, c.following_lag_s);
-  c.following_error_time_s = m.number_or("following_error_time", Quantity::kTime, c.following_error_time_s);
+  c.following_error_time_s =
+      m.number_or("following_error_time", Quantity::kTime, c.following_error_time_s);
   if (auto v = m.optional("max_consecutive_bus_failures")) {
     c.max_consecutive_bus_failures = static_cast<int>(v->integer_in(1, 1000));
   }
   c.command_stale_s = m.number_or("command_stale", Quantity::kTime, c.command_stale_s);
-  c.command_mismatch_rad = m.number_or("command_mismatch", Quantity::kAngle, c.command_mismatch_rad);
-  c.estop_deceleration_rad_s2 =
-      m.number_or("estop_deceleration", Quantity::kAngularAcceleration, c.estop_deceleration_rad_s2);
+  c.command_mismatch_rad =
+      m.number_or("command_mismatch", Quantity::kAngle, c.command_mismatch_rad);
+  c.estop_deceleration_rad_s2 = m.number_or("estop_deceleration", Quantity::kAngularAcceleration,
+                                            c.estop_deceleration_rad_s2);
   auto policy = [&](const char* key, TorquePolicy fallback) {
     auto v = m.optional(key);
     if (!v) return fallback;
-    return v->choice({"hold", "torque_off"}) == "torque_off" ? TorquePolicy::kTorqueOff : TorquePolicy::kHold;
+    return v->choice({"hold", "torque_off"}) == "torque_off" ? TorquePolicy::kTorqueOff
+                                                             : TorquePolicy::kHold;
   };
   c.fault_policy = policy("fault_policy", c.fault_policy);
   c.estop_policy = policy("estop_policy", c.estop_policy);
@@ -68,7 +101,8 @@ SafetyConfig SafetyConfig::read(config::Map& m) {
   return c;
 }
 
-SafetyMonitor::SafetyMonitor(const SafetyConfig& config, const std::array<kinematics::JointLimits, kNumJoints>& limits)
+SafetyMonitor::SafetyMonitor(const SafetyConfig& config,
+                             const std::array<kinematics::JointLimits, kNumJoints>& limits)
     : config_(config), limits_(limits) {}
 
 void SafetyMonitor::clear() {
@@ -77,8 +111,10 @@ void SafetyMonitor::clear() {
   bus_failures_.fill(0);
 }
 
-Violation SafetyMonitor::check(const arm::ArmState& state, arm::IoResult io, const JointArray& commanded_rad,
-                               const JointArray& commanded_velocity_rad_s, double dt_s, bool check_following) {
+Violation SafetyMonitor::check(const arm::ArmState& state, arm::IoResult io,
+                               const JointArray& commanded_rad,
+                               const JointArray& commanded_velocity_rad_s, double dt_s,
+                               bool check_following) {
   // Bus health first: stale values must not be judged as if they were fresh.
   for (std::size_t i = 0; i <= kNumJoints; ++i) {
     const bool stale = io == arm::IoResult::kTimeout || io == arm::IoResult::kDisconnected ||
@@ -98,18 +134,23 @@ Violation SafetyMonitor::check(const arm::ArmState& state, arm::IoResult io, con
     if (state.stale[i]) continue;
     const auto& l = limits_[i];
     const double q = state.position_rad[i];
-    if (q > l.max_rad + config_.limit_margin_rad) return {Reason::kJointLimit, static_cast<int>(i), q, l.max_rad};
-    if (q < l.min_rad - config_.limit_margin_rad) return {Reason::kJointLimit, static_cast<int>(i), q, l.min_rad};
+    if (q > l.max_rad + config_.limit_margin_rad)
+      return {Reason::kJointLimit, static_cast<int>(i), q, l.max_rad};
+    if (q < l.min_rad - config_.limit_margin_rad)
+      return {Reason::kJointLimit, static_cast<int>(i), q, l.min_rad};
     const double v_max = l.velocity_rad_s * (1.0 + config_.velocity_margin);
     if (std::abs(state.velocity_rad_s[i]) > v_max) {
       return {Reason::kVelocityLimit, static_cast<int>(i), state.velocity_rad_s[i], v_max};
     }
     // A position loop trails a moving goal by about lag x speed, and after the goal stops it
     // closes that gap over a few lag times: the allowance follows the recent peak speed.
-    const double decay = config_.following_lag_s > 0 ? std::exp(-dt_s / (3.0 * config_.following_lag_s)) : 0.0;
-    speed_envelope_[i] = std::max(std::abs(commanded_velocity_rad_s[i]), speed_envelope_[i] * decay);
+    const double decay =
+        config_.following_lag_s > 0 ? std::exp(-dt_s / (3.0 * config_.following_lag_s)) : 0.0;
+    speed_envelope_[i] =
+        std::max(std::abs(commanded_velocity_rad_s[i]), speed_envelope_[i] * decay);
     const double error = std::abs(commanded_rad[i] - q);
-    const double allowed = config_.following_error_rad + config_.following_lag_s * speed_envelope_[i];
+    const double allowed =
+        config_.following_error_rad + config_.following_lag_s * speed_envelope_[i];
     following_time_s_[i] = (check_following && error > allowed) ? following_time_s_[i] + dt_s : 0.0;
     if (following_time_s_[i] >= config_.following_error_time_s) {
       return {Reason::kFollowingError, static_cast<int>(i), error, allowed};
@@ -121,8 +162,10 @@ Violation SafetyMonitor::check(const arm::ArmState& state, arm::IoResult io, con
 Violation SafetyMonitor::check_goal(const JointArray& goal_rad) const {
   for (std::size_t i = 0; i < kNumJoints; ++i) {
     const auto& l = limits_[i];
-    if (goal_rad[i] > l.max_rad + 1e-9) return {Reason::kCommandLimit, static_cast<int>(i), goal_rad[i], l.max_rad};
-    if (goal_rad[i] < l.min_rad - 1e-9) return {Reason::kCommandLimit, static_cast<int>(i), goal_rad[i], l.min_rad};
+    if (goal_rad[i] > l.max_rad + 1e-9)
+      return {Reason::kCommandLimit, static_cast<int>(i), goal_rad[i], l.max_rad};
+    if (goal_rad[i] < l.min_rad - 1e-9)
+      return {Reason::kCommandLimit, static_cast<int>(i), goal_rad[i], l.min_rad};
   }
   return {};
 }

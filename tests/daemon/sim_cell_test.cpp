@@ -2,15 +2,16 @@
 // emulated X430 servos) driving the MuJoCo arm and blocks, with the planner's pick-and-place on
 // top, in lockstep on a virtual clock and in realtime with the servos behind a pty.
 
+#include "armlab/daemon/sim_cell.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
-
 #include <opencv2/core.hpp>
 
-#include "armlab/daemon/sim_cell.hpp"
 #include "armlab/daemon/sim_run.hpp"
 #include "armlab/planner/pick_place.hpp"
+#include "armlab/trajectory/jerk_limited.hpp"
 #include "support/property.hpp"
 
 namespace armlab::daemon {
@@ -18,7 +19,8 @@ namespace {
 
 using planner::PickPlace;
 
-SimCellConfig cell_config(const std::string& scene, std::optional<std::uint64_t> seed = std::nullopt) {
+SimCellConfig cell_config(const std::string& scene,
+                          std::optional<std::uint64_t> seed = std::nullopt) {
   return load_sim_cell_config(testing::source_path("config"), scene, seed);
 }
 
@@ -31,12 +33,14 @@ SimCellConfig with_blocks(std::vector<sim::BlockState> blocks) {
 
 sim::BlockState large(sim::BlockColour colour, double x, double y, double yaw_rad) {
   return {colour, sim::BlockSize::kLarge,
-          Transform(Eigen::Translation3d(x, y, sim::kLargeBlockSide_m / 2) * Eigen::AngleAxisd(yaw_rad, Vec3::UnitZ()))};
+          Transform(Eigen::Translation3d(x, y, sim::kLargeBlockSide_m / 2) *
+                    Eigen::AngleAxisd(yaw_rad, Vec3::UnitZ()))};
 }
 
 // Steps the cell until the controller is idle (it comes up once it has read the arm).
 void until_idle(SimCell& cell) {
-  for (int i = 0; i < 400 && cell.controller().state().safety != control::SafetyState::kIdle; ++i) cell.advance();
+  for (int i = 0; i < 400 && cell.controller().state().safety != control::SafetyState::kIdle; ++i)
+    cell.advance();
   ASSERT_EQ(cell.controller().state().safety, control::SafetyState::kIdle);
 }
 
@@ -54,7 +58,8 @@ void run(SimCell& cell, PickPlace& motion, double limit_s = 60.0) {
 }
 
 // Picks the cell's first block where it is and puts it down at `place` (centre, yaw 0).
-std::unique_ptr<PickPlace> move_first_block(SimCell& cell, planner::CommandIds& ids, const Vec3& place) {
+std::unique_ptr<PickPlace> move_first_block(SimCell& cell, planner::CommandIds& ids,
+                                            const Vec3& place) {
   auto motion = std::make_unique<PickPlace>(cell.config().robot, ids);
   planner::PickPlaceRequest request;
   request.pick = block_pose(cell.blocks()[0]);
@@ -75,7 +80,8 @@ double quarter_turn_error(double a, double b) {
 }
 
 TEST(SimCell, ALockstepPickPutsTheBlockWhereItWasAskedSquareToTheBoard) {
-  auto cell = make_lockstep_cell(with_blocks({large(sim::BlockColour::kGreen, 0.10, 0.20, deg_to_rad(30))}));
+  auto cell = make_lockstep_cell(
+      with_blocks({large(sim::BlockColour::kGreen, 0.10, 0.20, deg_to_rad(30))}));
   until_idle(*cell);
   planner::CommandIds ids;
   PickPlace motion(cell->config().robot, ids);
@@ -83,12 +89,14 @@ TEST(SimCell, ALockstepPickPutsTheBlockWhereItWasAskedSquareToTheBoard) {
   request.pick = block_pose(cell->blocks()[0]);
   request.place_centre_m = Vec3(-0.12, 0.22, sim::kLargeBlockSide_m / 2);
   request.place_yaw_rad = 0.0;
-  ASSERT_TRUE(motion.start(request, cell->controller().state().commanded.position_rad).ok()) << motion.error();
+  ASSERT_TRUE(motion.start(request, cell->controller().state().commanded.position_rad).ok())
+      << motion.error();
   run(*cell, motion);
   ASSERT_TRUE(motion.succeeded()) << motion.error();
 
   const planner::BlockPose placed = block_pose(cell->blocks()[0]);
-  EXPECT_LT((placed.centre_m - request.place_centre_m).head<2>().norm(), kPlaceTolerance_m) << placed.centre_m.transpose();
+  EXPECT_LT((placed.centre_m - request.place_centre_m).head<2>().norm(), kPlaceTolerance_m)
+      << placed.centre_m.transpose();
   EXPECT_NEAR(placed.centre_m.z(), sim::kLargeBlockSide_m / 2, 0.001) << "resting on the board";
   EXPECT_LT(quarter_turn_error(placed.yaw_rad, 0.0), deg_to_rad(3)) << rad_to_deg(placed.yaw_rad);
   const auto& state = cell->controller().state();
@@ -110,9 +118,13 @@ TEST(SimCell, AGraspOnNothingFailsSayingSoAndLeavesTheArmHoldingStill) {
   ASSERT_EQ(motion.phase(), PickPlace::Phase::kFailed);
   EXPECT_NE(motion.error().find("closed on nothing"), std::string::npos) << motion.error();
   const auto& state = cell->controller().state();
-  EXPECT_EQ(state.safety, control::SafetyState::kIdle) << "no fault: the arm holds where it stopped";
+  EXPECT_EQ(state.safety, control::SafetyState::kIdle)
+      << "no fault: the arm holds where it stopped";
   EXPECT_TRUE(state.torque_enabled);
-  EXPECT_LT((cell->blocks()[0].T_world_block.translation() - Vec3(0.10, 0.20, sim::kLargeBlockSide_m / 2)).norm(), 1e-3)
+  EXPECT_LT(
+      (cell->blocks()[0].T_world_block.translation() - Vec3(0.10, 0.20, sim::kLargeBlockSide_m / 2))
+          .norm(),
+      1e-3)
       << "the other block was not touched";
 }
 
@@ -126,8 +138,10 @@ TEST(SimCell, APlaceOutOfReachIsRefusedBeforeAnythingMoves) {
   request.place_centre_m = Vec3(0.0, 0.80, sim::kLargeBlockSide_m / 2);
   const Status started = motion.start(request, cell->controller().state().commanded.position_rad);
   ASSERT_FALSE(started.ok());
-  EXPECT_NE(started.error().message.find("cannot reach above the place"), std::string::npos) << started.error().message;
-  EXPECT_NE(started.error().message.find("800"), std::string::npos) << "names where, in mm: " << started.error().message;
+  EXPECT_NE(started.error().message.find("cannot reach above the place"), std::string::npos)
+      << started.error().message;
+  EXPECT_NE(started.error().message.find("800"), std::string::npos)
+      << "names where, in mm: " << started.error().message;
   EXPECT_FALSE(motion.step(cell->now(), cell->controller().state()).has_value());
   EXPECT_EQ(ids.next, 1u) << "no command was made";
 }
@@ -141,7 +155,9 @@ TEST(SimCell, TwoLockstepRunsOfTheSameSceneAndSeedEndWithIdenticalBlockPoses) {
   ASSERT_TRUE(runs[0].task_ok) << runs[0].task_status;
   ASSERT_EQ(runs[0].blocks.size(), runs[1].blocks.size());
   for (std::size_t i = 0; i < runs[0].blocks.size(); ++i) {
-    EXPECT_TRUE(runs[0].blocks[i].T_world_block.matrix() == runs[1].blocks[i].T_world_block.matrix()) << "block " << i;
+    EXPECT_TRUE(runs[0].blocks[i].T_world_block.matrix() ==
+                runs[1].blocks[i].T_world_block.matrix())
+        << "block " << i;
   }
   EXPECT_EQ(runs[0].sim_time_s, runs[1].sim_time_s);
   // And the run did move blocks: a stack stands.
@@ -164,7 +180,8 @@ TEST(SimCell, ASnapshotOfARunningCellShowsThatMoment) {
   const camera::Snapshot before = cell->snapshot();
   EXPECT_EQ(before.frame.time, cell->now());
   ASSERT_EQ(before.truth.blocks.size(), 1u);
-  EXPECT_TRUE(before.truth.blocks[0].T_world_block.matrix() == cell->blocks()[0].T_world_block.matrix());
+  EXPECT_TRUE(before.truth.blocks[0].T_world_block.matrix() ==
+              cell->blocks()[0].T_world_block.matrix());
 
   planner::CommandIds ids;
   const Vec3 place(-0.10, 0.18, sim::kLargeBlockSide_m / 2);
@@ -172,7 +189,8 @@ TEST(SimCell, ASnapshotOfARunningCellShowsThatMoment) {
   ASSERT_TRUE(motion->succeeded()) << motion->error();
   const camera::Snapshot after = cell->snapshot();
   EXPECT_GT(after.frame.time, before.frame.time);
-  EXPECT_LT((after.truth.blocks[0].T_world_block.translation() - place).head<2>().norm(), kPlaceTolerance_m);
+  EXPECT_LT((after.truth.blocks[0].T_world_block.translation() - place).head<2>().norm(),
+            kPlaceTolerance_m);
   // The camera saw the block go: the images differ where it was and where it is.
   cv::Mat diff;
   cv::absdiff(before.frame.color_bgr, after.frame.color_bgr, diff);
@@ -182,8 +200,10 @@ TEST(SimCell, ASnapshotOfARunningCellShowsThatMoment) {
 // The camera as vision reads it: a frame each 1/30 s of the cell's clock, showing the world then.
 void expect_frames_at_the_camera_rate(SimCell& cell) {
   camera::Frame first, next;
-  ASSERT_EQ(cell.camera().grab(cell.now(), first), camera::GrabResult::kFrame) << cell.camera().last_error();
-  EXPECT_EQ(cell.camera().grab(first.time, next), camera::GrabResult::kNotReady) << "one frame per frame time";
+  ASSERT_EQ(cell.camera().grab(cell.now(), first), camera::GrabResult::kFrame)
+      << cell.camera().last_error();
+  EXPECT_EQ(cell.camera().grab(first.time, next), camera::GrabResult::kNotReady)
+      << "one frame per frame time";
   const Duration frame_period = from_seconds(1.0 / cell.config().camera.frame_rate_hz);
   while (cell.now() < first.time + frame_period) cell.advance();
   ASSERT_EQ(cell.camera().grab(cell.now(), next), camera::GrabResult::kFrame);
@@ -198,7 +218,8 @@ TEST(SimCell, TheLockstepCameraGivesAFrameEachFramePeriodOfTheVirtualClock) {
 }
 
 TEST(RealtimeSimCell, PicksABlockWithTheServosBehindAPty) {
-  auto cell = make_realtime_cell(with_blocks({large(sim::BlockColour::kOrange, 0.08, 0.22, deg_to_rad(-20))}));
+  auto cell = make_realtime_cell(
+      with_blocks({large(sim::BlockColour::kOrange, 0.08, 0.22, deg_to_rad(-20))}));
   EXPECT_NE(cell->describe().find("/dev/pts/"), std::string::npos) << cell->describe();
   until_idle(*cell);
   planner::CommandIds ids;
@@ -212,6 +233,151 @@ TEST(RealtimeSimCell, PicksABlockWithTheServosBehindAPty) {
   const std::string report = cell->finish();
   EXPECT_NE(report.find("Hz achieved"), std::string::npos) << report;
 }
+
+// ---- e-stop: the arm holds (MuJoCo has gravity: a goal that follows the arm lets it fall)
+// ---------
+
+// A jerk-limited move from the current goal to `target`, submitted; false when it was not queued.
+bool submit_move(SimCell& cell, const arm::JointArray& target, std::uint32_t id) {
+  control::ControlCommand c;
+  c.kind = control::ControlCommand::Kind::kMove;
+  c.id = id;
+  c.issued_at = cell.now();
+  if (trajectory::plan_jerk_limited_move(cell.config().robot, cell.controller().state().commanded,
+                                         target, c.trajectory) != trajectory::PlanResult::kOk) {
+    return false;
+  }
+  return cell.controller().submit(c);
+}
+
+enum class EStopWhen { kAtRest, kMidMove };
+enum class EStopPath { kQueued, kFast };
+
+struct EStopHold {
+  double brake_s = 0.0;                // e-stop to the end of the brake (the goal at rest)
+  arm::JointArray max_moved_rad{};     // per joint, in the 5 s after the brake ended
+  arm::JointArray at_brake_end_rad{};  // measured, when the brake ended
+  control::ControllerState last;       // at the end of the 5 s
+};
+
+// Takes the arm home from its sleep pose (stopping halfway for kMidMove), e-stops it, and watches
+// the measured joints for 5 s from the end of the brake.
+EStopHold estop_and_watch(SimCell& cell, EStopWhen when, EStopPath path) {
+  EStopHold r;
+  until_idle(cell);
+  const std::uint32_t id = 41;
+  EXPECT_TRUE(submit_move(cell, cell.config().robot.home_rad, id));
+  if (when == EStopWhen::kAtRest) {
+    const TimePoint limit = cell.now() + from_seconds(10.0);
+    while (cell.controller().state().finished_move_id != id && cell.now() < limit) cell.advance();
+    EXPECT_EQ(cell.controller().state().finished_move_id, id) << "the move home finished";
+    const TimePoint settle = cell.now() + from_seconds(1.0);
+    while (cell.now() < settle) cell.advance();
+  } else {
+    const TimePoint limit = cell.now() + from_seconds(10.0);
+    auto halfway = [&] {
+      const auto& s = cell.controller().state();
+      return s.active_move_id == id && s.move_elapsed_s > 0.5 * s.move_duration_s;
+    };
+    while (!halfway() && cell.now() < limit) cell.advance();
+    EXPECT_TRUE(halfway()) << "the move home got halfway";
+  }
+  const TimePoint estop_at = cell.now();
+  if (path == EStopPath::kFast) {
+    (void)cell.controller().request_estop();
+  } else {
+    control::ControlCommand c;
+    c.kind = control::ControlCommand::Kind::kEStop;
+    c.issued_at = cell.now();
+    EXPECT_TRUE(cell.controller().submit(c));
+  }
+  auto braked = [&] {
+    const auto& s = cell.controller().state();
+    if (s.safety != control::SafetyState::kEStop) return false;
+    for (double v : s.commanded.velocity_rad_s) {
+      if (v != 0.0) return false;
+    }
+    return true;
+  };
+  const TimePoint brake_limit = cell.now() + from_seconds(3.0);
+  while (!braked() && cell.now() < brake_limit) cell.advance();
+  EXPECT_TRUE(braked()) << "the brake ended within 3 s";
+  r.brake_s = to_seconds(cell.now() - estop_at);
+  r.at_brake_end_rad = cell.controller().state().measured.position_rad;
+  const TimePoint watch_until = cell.now() + from_seconds(5.0);
+  while (cell.now() < watch_until) {
+    cell.advance();
+    const auto& s = cell.controller().state();
+    for (std::size_t j = 0; j < arm::kNumJoints; ++j) {
+      r.max_moved_rad[j] = std::max(r.max_moved_rad[j],
+                                    std::abs(s.measured.position_rad[j] - r.at_brake_end_rad[j]));
+    }
+  }
+  r.last = cell.controller().state();
+  return r;
+}
+
+void expect_held(const EStopHold& r, const SimCell& cell) {
+  const auto names = cell.config().robot.joint_names();
+  for (std::size_t j = 0; j < arm::kNumJoints; ++j) {
+    EXPECT_LT(rad_to_deg(r.max_moved_rad[j]), 0.5)
+        << names[j] << " moved " << rad_to_deg(r.max_moved_rad[j]) << " deg after the brake (from "
+        << rad_to_deg(r.at_brake_end_rad[j]) << " deg)";
+  }
+  EXPECT_EQ(r.last.safety, control::SafetyState::kEStop);
+  EXPECT_TRUE(r.last.torque_enabled) << "estop_policy hold keeps torque on";
+  EXPECT_TRUE(cell.config().robot.within_limits(r.last.commanded.position_rad))
+      << "the held goal is inside the limits";
+}
+
+// After the e-stop, a reset and a move back to the sleep pose work (the goal is where it can move
+// from).
+void expect_reset_and_move(SimCell& cell) {
+  control::ControlCommand reset;
+  reset.kind = control::ControlCommand::Kind::kReset;
+  reset.issued_at = cell.now();
+  ASSERT_TRUE(cell.controller().submit(reset));
+  for (int i = 0; i < 20; ++i) cell.advance();
+  ASSERT_EQ(cell.controller().state().safety, control::SafetyState::kIdle)
+      << control::to_string(cell.controller().state().last_refusal.reason);
+  const std::uint32_t id = 42;
+  ASSERT_TRUE(submit_move(cell, cell.config().robot.sleep_rad, id));
+  const TimePoint limit = cell.now() + from_seconds(10.0);
+  while (cell.controller().state().finished_move_id != id && cell.now() < limit) cell.advance();
+  const auto& s = cell.controller().state();
+  EXPECT_EQ(s.finished_move_id, id) << "the move after the reset: " << control::to_string(s.safety)
+                                    << ", " << control::to_string(s.last_transition.cause.reason);
+}
+
+std::string estop_case_name(const std::tuple<bool, EStopWhen, EStopPath>& p) {
+  return std::string(std::get<0>(p) ? "Realtime" : "Lockstep") +
+         (std::get<1>(p) == EStopWhen::kAtRest ? "AtRest" : "MidMove") +
+         (std::get<2>(p) == EStopPath::kFast ? "Fast" : "Queued");
+}
+
+class EStopHolds : public ::testing::TestWithParam<std::tuple<bool, EStopWhen, EStopPath>> {};
+
+TEST_P(EStopHolds, NoJointMovesHalfADegreeInTheFiveSecondsAfterTheBrake) {
+  const auto [realtime, when, path] = GetParam();
+  SimCellConfig config = with_blocks({});
+  auto cell =
+      realtime ? make_realtime_cell(std::move(config)) : make_lockstep_cell(std::move(config));
+  const EStopHold r = estop_and_watch(*cell, when, path);
+  expect_held(r, *cell);
+  RecordProperty("brake_s", std::to_string(r.brake_s));
+  RecordProperty("max_moved_deg", std::to_string(rad_to_deg(*std::max_element(
+                                      r.max_moved_rad.begin(), r.max_moved_rad.end()))));
+  expect_reset_and_move(*cell);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    BothCells, EStopHolds,
+    ::testing::Values(std::tuple{false, EStopWhen::kAtRest, EStopPath::kQueued},
+                      std::tuple{false, EStopWhen::kMidMove, EStopPath::kFast},
+                      std::tuple{false, EStopWhen::kMidMove, EStopPath::kQueued},
+                      std::tuple{true, EStopWhen::kAtRest, EStopPath::kFast},
+                      std::tuple{true, EStopWhen::kMidMove, EStopPath::kQueued}),
+    [](const auto& info) { return estop_case_name(info.param); });
 
 }  // namespace
 }  // namespace armlab::daemon

@@ -9,9 +9,8 @@
 // thread. tick() never allocates, locks, logs or does file I/O. The Controller is large (it holds
 // its queues inline); create it with std::make_unique.
 
-#include <boost/lockfree/spsc_queue.hpp>
-
 #include <atomic>
+#include <boost/lockfree/spsc_queue.hpp>
 #include <cstdint>
 #include <memory>
 
@@ -32,20 +31,30 @@ struct ControllerConfig {
   SafetyConfig safety;
   arm::GripperConfig gripper;  // geometry and stall check, as the arm layer has it
   std::array<kinematics::JointLimits, kNumJoints> limits{};
-  double settle_velocity_rad_s = 1.0;  // how fast a fault's hold goal moves to where the arm is
+  double settle_velocity_rad_s = 1.0;  // how fast a blocked joint's goal moves to where it stopped
 
   // Joint limits from the robot model, the gripper from the arm layer's config.
   static ControllerConfig from(const kinematics::RobotModel& model, const arm::ArmConfig& arm);
 };
 
 struct ControlCommand {
-  enum class Kind : std::uint8_t { kMove, kStop, kEStop, kReset, kEnable, kDisable, kGripperOpen, kGripperClose };
+  enum class Kind : std::uint8_t {
+    kMove,
+    kStop,
+    kEStop,
+    kReset,
+    kEnable,
+    kDisable,
+    kGripperOpen,
+    kGripperClose
+  };
   Kind kind = Kind::kStop;
-  std::uint32_t id = 0;       // echoed in the state so the sender can wait for its move
-  TimePoint issued_at{0};     // when the sender made it; moves older than safety.command_stale_s are refused
-  TimePoint start_at{0};      // a move takes over at this time (0: on receipt), sampled from there
+  std::uint32_t id = 0;  // echoed in the state so the sender can wait for its move
+  TimePoint issued_at{
+      0};  // when the sender made it; moves older than safety.command_stale_s are refused
+  TimePoint start_at{0};  // a move takes over at this time (0: on receipt), sampled from there
   double gripper_effort = 1.0;  // kGripperOpen/kGripperClose: fraction of the gripper's PWM limit
-  Trajectory trajectory;      // kMove
+  Trajectory trajectory;        // kMove
 };
 
 struct Transition {
@@ -59,13 +68,15 @@ struct Transition {
 struct ControlEvent {
   enum class Kind : std::uint8_t { kTransition, kRefused, kTorque, kIoError };
   Kind kind = Kind::kTransition;
-  Transition transition;   // kTransition; for kRefused: cause.reason says why, time when
+  Transition transition;  // kTransition; kRefused, kTorque: cause.reason says why (kTorque: value 1
+                          // on, 0 off)
   std::uint32_t command_id = 0;
   arm::IoResult io = arm::IoResult::kOk;
 };
 
 struct BusCounters {
-  std::uint64_t reads = 0, writes = 0, partial = 0, timeouts = 0, disconnected = 0, write_errors = 0;
+  std::uint64_t reads = 0, writes = 0, partial = 0, timeouts = 0, disconnected = 0,
+                write_errors = 0;
 };
 
 struct ControllerState {
@@ -75,7 +86,7 @@ struct ControllerState {
   Violation last_refusal;
   std::uint32_t refused_command_id = 0;  // the command last_refusal was for
   arm::ArmState measured;
-  JointState commanded;          // the goal written this tick, with its velocity and acceleration
+  JointState commanded;  // the goal written this tick, with its velocity and acceleration
   bool torque_enabled = false;
   std::uint32_t active_move_id = 0;
   std::uint32_t finished_move_id = 0;
@@ -124,15 +135,20 @@ class Controller {
   // From any thread, at any time: the next tick enters e-stop before it applies any queued
   // command. Never blocks, never fails, never allocates: an e-stop never waits behind the queue.
   // Returns the count to wait for in ControllerState::estops_taken.
-  std::uint64_t request_estop() noexcept { return estop_requests_.fetch_add(1, std::memory_order_acq_rel) + 1; }
+  std::uint64_t request_estop() noexcept {
+    return estop_requests_.fetch_add(1, std::memory_order_acq_rel) + 1;
+  }
   // The newest published state (single consumer).
   const ControllerState& state() { return published_.read(); }
 
   // Drained by the writer thread (single consumer each).
-  boost::lockfree::spsc_queue<TelemetryRecord, boost::lockfree::capacity<kTelemetryRing>>& telemetry() {
+  boost::lockfree::spsc_queue<TelemetryRecord, boost::lockfree::capacity<kTelemetryRing>>&
+  telemetry() {
     return telemetry_;
   }
-  boost::lockfree::spsc_queue<ControlEvent, boost::lockfree::capacity<kEventRing>>& events() { return events_; }
+  boost::lockfree::spsc_queue<ControlEvent, boost::lockfree::capacity<kEventRing>>& events() {
+    return events_;
+  }
 
   // Timing of the previous cycle, recorded into the next telemetry record (ControlLoop calls it).
   void note_timing(Duration cycle, Duration wake) {
@@ -144,15 +160,21 @@ class Controller {
 
  private:
   void apply(const ControlCommand& command, TimePoint now);
-  void start_move(const Trajectory& trajectory, TimePoint start_at, std::uint32_t id, TimePoint now);
+  void start_move(const Trajectory& trajectory, TimePoint start_at, std::uint32_t id,
+                  TimePoint now);
   void transition(SafetyState to, const Violation& cause, TimePoint now);
   void enter_fault(SafetyState to, const Violation& cause, TimePoint now);
   void refuse(std::uint32_t command_id, Reason reason, TimePoint now);
   // The goal at rest at `position_rad` (zero velocity and acceleration).
   void rest_at(const JointArray& position_rad);
-  void brake(double dt, double deceleration);
-  void settle_toward_measured(double dt);
-  void set_torque(bool enabled, TimePoint now);
+  // Brakes every joint at `fraction` of its brake rate (SafetyConfig::estop_deceleration_rad_s2,
+  // capped at the joint's acceleration limit).
+  void start_brake(double fraction);
+  void brake(double dt);
+  // A blocked joint's goal to where it stopped (following-error faults only).
+  void settle(double dt);
+  JointArray clamped_to_limits(const JointArray& position_rad) const;
+  void set_torque(bool enabled, TimePoint now, Reason why);
   void post(const ControlEvent& event);
   void publish(TimePoint now, arm::IoResult io);
 
@@ -161,7 +183,8 @@ class Controller {
   SafetyMonitor monitor_;
 
   boost::lockfree::spsc_queue<ControlCommand, boost::lockfree::capacity<kCommandQueue>> commands_;
-  boost::lockfree::spsc_queue<TelemetryRecord, boost::lockfree::capacity<kTelemetryRing>> telemetry_;
+  boost::lockfree::spsc_queue<TelemetryRecord, boost::lockfree::capacity<kTelemetryRing>>
+      telemetry_;
   boost::lockfree::spsc_queue<ControlEvent, boost::lockfree::capacity<kEventRing>> events_;
   TripleBuffer<ControllerState> published_;
   std::atomic<std::uint64_t> estop_requests_{0};
@@ -176,7 +199,10 @@ class Controller {
   bool started_ = false;
   bool torque_enabled_ = false;
   bool braking_ = false;
-  double brake_deceleration_ = 0.0;
+  JointArray brake_rate_rad_s2_{};
+  bool settling_ = false;
+  std::size_t settle_joint_ = 0;
+  double settle_target_rad_ = 0.0;
   TimePoint last_tick_{0};
   TimePoint recovery_until_{0};
   bool recovering_ = false;

@@ -27,25 +27,27 @@ enum class SafetyState : std::uint8_t {
 
 enum class Reason : std::uint8_t {
   kNone,
-  kStarted,           // the loop began, holding where the arm is
+  kStarted,  // the loop began, holding where the arm is
   kEnabled,
   kDisabled,
   kMoveStarted,
   kMoveFinished,
   kStopRequested,
-  kCommandStale,      // a move issued too long ago (its start state is out of date)
-  kCommandMismatch,   // a move that does not start where the arm is commanded now
-  kCommandRefused,    // a move while in fault, e-stop or disabled
-  kJointLimit,        // measured position beyond a limit (plus margin)
-  kCommandLimit,      // a trajectory sample beyond a limit: a planner bug caught here
+  kCommandStale,     // a move issued too long ago (its start state is out of date)
+  kCommandMismatch,  // a move that does not start where the arm is commanded now
+  kCommandRefused,   // a move while in fault, e-stop or disabled
+  kJointLimit,       // measured position beyond a limit (plus margin)
+  kCommandLimit,     // a trajectory sample beyond a limit: a planner bug caught here
   kVelocityLimit,
-  kFollowingError,    // commanded and measured apart beyond the threshold for too long
-  kHardwareError,     // a servo reported a latched hardware error (Alert bit)
-  kBusFailure,        // too many consecutive failed reads of a servo
+  kFollowingError,  // commanded and measured apart beyond the threshold for too long
+  kHardwareError,   // a servo reported a latched hardware error (Alert bit)
+  kBusFailure,      // too many consecutive failed reads of a servo
   kEStopRequested,
   kReset,
-  kRecovering,        // reset after a hardware error: servos rebooting
-  kRecoveryFailed,    // the rebooted servos did not come back clean
+  kRecovering,      // reset after a hardware error: servos rebooting
+  kRecoveryFailed,  // the rebooted servos did not come back clean
+  kEStopTorqueOff,  // torque cut once an e-stop's brake ended (estop_policy: torque_off)
+  kFaultTorqueOff,  // torque cut once a fault's brake ended (fault_policy: torque_off)
 };
 
 const char* to_string(SafetyState state);
@@ -55,19 +57,22 @@ const char* to_string(Reason reason);
 enum class TorquePolicy : std::uint8_t { kHold, kTorqueOff };
 
 struct SafetyConfig {
-  double limit_margin_rad = 0.035;           // tolerated overshoot of a position limit
-  double velocity_margin = 0.25;             // fraction above the velocity limit tolerated
-  double following_error_rad = 0.15;         // commanded vs measured, at rest
-  double following_lag_s = 0.1;              // ... plus this much of the recent peak commanded speed:
-                                             // a servo's position loop trails a moving goal
-  double following_error_time_s = 0.15;      // ... for at least this long
-  int max_consecutive_bus_failures = 5;      // per servo
-  double command_stale_s = 0.25;             // a move older than this is refused
-  double command_mismatch_rad = 0.02;        // a move must start within this of the current goal
-  double estop_deceleration_rad_s2 = 8.0;    // braking rate of an e-stop or fault
+  double limit_margin_rad = 0.035;       // tolerated overshoot of a position limit
+  double velocity_margin = 0.25;         // fraction above the velocity limit tolerated
+  double following_error_rad = 0.15;     // commanded vs measured, at rest
+  double following_lag_s = 0.1;          // ... plus this much of the recent peak commanded speed:
+                                         // a servo's position loop trails a moving goal
+  double following_error_time_s = 0.15;  // ... for at least this long
+  int max_consecutive_bus_failures = 5;  // per servo
+  double command_stale_s = 0.25;         // a move older than this is refused
+  double command_mismatch_rad = 0.02;    // a move must start within this of the current goal
+  // Braking rate of an e-stop or fault (a stop request brakes at half of it), per joint capped at
+  // that joint's acceleration limit in rx200.yaml: a brake never asks a joint for more than a
+  // planned move may, so the servos can follow the braking goal (docs/safety.md).
+  double estop_deceleration_rad_s2 = 8.0;
   TorquePolicy fault_policy = TorquePolicy::kHold;
   TorquePolicy estop_policy = TorquePolicy::kHold;
-  double reboot_wait_s = 1.5;                // after Reboot before torque comes back
+  double reboot_wait_s = 1.5;  // after Reboot before torque comes back
 
   // Reads the `safety:` mapping of armlabd.yaml; every key optional.
   static SafetyConfig read(config::Map& map);
@@ -76,16 +81,17 @@ struct SafetyConfig {
 // One finding of the monitor.
 struct Violation {
   Reason reason = Reason::kNone;
-  int joint = -1;        // 0..4, 5 the gripper, -1 none
-  double value = 0.0;    // what was seen (SI)
-  double limit = 0.0;    // what it broke (SI)
+  int joint = -1;      // 0..4, 5 the gripper, -1 none
+  double value = 0.0;  // what was seen (SI)
+  double limit = 0.0;  // what it broke (SI)
   explicit operator bool() const { return reason != Reason::kNone; }
 };
 
 // The checks, with the little memory they need (timers, failure counts). Realtime-safe.
 class SafetyMonitor {
  public:
-  SafetyMonitor(const SafetyConfig& config, const std::array<kinematics::JointLimits, kNumJoints>& limits);
+  SafetyMonitor(const SafetyConfig& config,
+                const std::array<kinematics::JointLimits, kNumJoints>& limits);
 
   // Checks one reading against the goal written on the previous tick (`commanded_rad`, moving at
   // `commanded_velocity_rad_s`), dt after the previous check. `check_following` is false while

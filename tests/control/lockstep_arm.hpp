@@ -14,16 +14,46 @@
 namespace armlab::control::test {
 
 inline const kinematics::RobotModel& rx200() {
-  static const auto m = kinematics::load_robot_model(armlab::testing::source_path("config/rx200.yaml"));
+  static const auto m =
+      kinematics::load_robot_model(armlab::testing::source_path("config/rx200.yaml"));
   return m;
 }
 
-inline trajectory::JointLimitsArray trajectory_limits() { return trajectory::limits_of(rx200()); }
+inline trajectory::JointLimitsArray trajectory_limits() {
+  return trajectory::limits_of(rx200());
+}
+
+// A servo under a steady load (an arm's weight): its own motor model, settling `sag_rad` short of
+// every goal, as a position loop without integral action does.
+class SaggingPlant final : public sim::ServoPlant {
+ public:
+  SaggingPlant(sim::Model model, double sag_rad)
+      : motor_(sim::MotorPlantConfig::for_model(model)), sag_rad_(sag_rad) {}
+  void step(const sim::PlantCommand& command, double dt_s) override {
+    sim::PlantCommand loaded = command;
+    loaded.position_rad -= sag_rad_;
+    motor_.step(loaded, dt_s);
+  }
+  sim::PlantState state() const override { return motor_.state(); }
+
+ private:
+  sim::MotorPlant motor_;
+  double sag_rad_;
+};
+
+struct LockstepOptions {
+  sim::FaultConfig faults;
+  double sag_rad =
+      0.0;  // every joint servo sags this far below its goal (0: the plain motor model)
+  std::function<void(ControllerConfig&)> configure;
+};
 
 // The lockstep stack with what the tests measure on every tick.
 class LockstepArm {
  public:
   explicit LockstepArm(const sim::FaultConfig& faults = {}) : stack_(rx200(), faults) {}
+  explicit LockstepArm(const LockstepOptions& o)
+      : stack_(rx200(), o.faults, 0.005, sagging_plants(o.sag_rad), o.configure) {}
 
   void step() {
     stack_.step();
@@ -77,15 +107,19 @@ class LockstepArm {
   // Submits a move and runs until it finished; false if it never did.
   bool move(const ControlCommand& c, double timeout_s = 20.0) {
     EXPECT_TRUE(submit(c));
-    const bool done = run_until([&](const ControllerState& s) {
-      return s.finished_move_id == c.id || s.safety == SafetyState::kFault || s.safety == SafetyState::kEStop;
-    }, timeout_s);
+    const bool done = run_until(
+        [&](const ControllerState& s) {
+          return s.finished_move_id == c.id || s.safety == SafetyState::kFault ||
+                 s.safety == SafetyState::kEStop;
+        },
+        timeout_s);
     const ControllerState& s = state();
     if (done && s.finished_move_id == c.id) return true;
     ADD_FAILURE() << "move " << c.id << " did not finish: " << to_string(s.safety) << ", "
-                  << to_string(s.last_transition.cause.reason) << " (joint " << s.last_transition.cause.joint
-                  << ", value " << s.last_transition.cause.value << ", limit " << s.last_transition.cause.limit
-                  << "), last refusal " << to_string(s.last_refusal.reason);
+                  << to_string(s.last_transition.cause.reason) << " (joint "
+                  << s.last_transition.cause.joint << ", value " << s.last_transition.cause.value
+                  << ", limit " << s.last_transition.cause.limit << "), last refusal "
+                  << to_string(s.last_refusal.reason);
     return false;
   }
 
@@ -116,18 +150,30 @@ class LockstepArm {
     const ControllerState& s = controller().state();
     if (have_previous_) {
       for (std::size_t i = 0; i < kNumJoints; ++i) {
-        max_goal_step_ = std::max(max_goal_step_, std::abs(s.commanded.position_rad[i] - previous_.position_rad[i]));
-        max_velocity_step_ =
-            std::max(max_velocity_step_, std::abs(s.commanded.velocity_rad_s[i] - previous_.velocity_rad_s[i]));
+        max_goal_step_ = std::max(
+            max_goal_step_, std::abs(s.commanded.position_rad[i] - previous_.position_rad[i]));
+        max_velocity_step_ = std::max(max_velocity_step_, std::abs(s.commanded.velocity_rad_s[i] -
+                                                                   previous_.velocity_rad_s[i]));
         if (!s.measured.stale[i]) {
           // Against the goal of the previous tick, less the lag a position loop has at that speed.
           const double lag = rx200_lag_s() * std::abs(previous_.velocity_rad_s[i]);
-          max_following_ = std::max(max_following_, std::abs(previous_.position_rad[i] - s.measured.position_rad[i]) - lag);
+          max_following_ =
+              std::max(max_following_,
+                       std::abs(previous_.position_rad[i] - s.measured.position_rad[i]) - lag);
         }
       }
     }
     previous_ = s.commanded;
     have_previous_ = true;
+  }
+
+  static sim::PlantFactory sagging_plants(double sag_rad) {
+    if (sag_rad == 0.0) return {};
+    return [sag_rad](const sim::ServoConfig& c) -> std::unique_ptr<sim::ServoPlant> {
+      if (c.id == rx200().gripper.servo.id)
+        return std::make_unique<sim::MotorPlant>(sim::MotorPlantConfig::for_model(c.model));
+      return std::make_unique<SaggingPlant>(c.model, sag_rad);
+    };
   }
 
   daemon::LockstepArm stack_;

@@ -8,6 +8,7 @@
 //
 // Set-up throws arm::ArmStartupError when the emulated arm does not start. Not thread-safe.
 
+#include <functional>
 #include <map>
 #include <memory>
 
@@ -24,8 +25,10 @@ namespace armlab::daemon {
 
 class LockstepArm {
  public:
-  explicit LockstepArm(const kinematics::RobotModel& model, const sim::FaultConfig& faults = {}, double dt_s = 0.005,
-                       const sim::PlantFactory& plant_for = {})
+  // `configure` edits the controller's config (safety policies, rates) before it is built.
+  explicit LockstepArm(const kinematics::RobotModel& model, const sim::FaultConfig& faults = {},
+                       double dt_s = 0.005, const sim::PlantFactory& plant_for = {},
+                       const std::function<void(control::ControllerConfig&)>& configure = {})
       : servos_(faults),
         link_(clock_, static_cast<std::uint32_t>(model.bus.baud)),
         served_(servos_, link_.device),
@@ -33,14 +36,18 @@ class LockstepArm {
         arm_(bus_, arm::arm_config_from(model)),
         dt_s_(dt_s) {
     // The kit's servos as they come: IDs and baud set, the rest for the arm's start-up to set.
-    sim::add_arm_servos(servos_, model, [this, &plant_for](const sim::ServoConfig& c) -> std::unique_ptr<sim::ServoPlant> {
-      if (plant_for) return plant_for(c);
-      auto plant = std::make_unique<sim::MotorPlant>(sim::MotorPlantConfig::for_model(c.model));
-      plants_[c.id] = plant.get();
-      return plant;
-    });
+    sim::add_arm_servos(
+        servos_, model,
+        [this, &plant_for](const sim::ServoConfig& c) -> std::unique_ptr<sim::ServoPlant> {
+          if (plant_for) return plant_for(c);
+          auto plant = std::make_unique<sim::MotorPlant>(sim::MotorPlantConfig::for_model(c.model));
+          plants_[c.id] = plant.get();
+          return plant;
+        });
     report_ = arm_.start_or_throw(clock_.now());
-    controller_ = std::make_unique<control::Controller>(control::ControllerConfig::from(model, arm_.config()), arm_);
+    control::ControllerConfig config = control::ControllerConfig::from(model, arm_.config());
+    if (configure) configure(config);
+    controller_ = std::make_unique<control::Controller>(config, arm_);
   }
 
   // One lockstep cycle: the controller ticks at now, then the servos advance by dt.

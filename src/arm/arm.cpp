@@ -14,6 +14,34 @@ using dx::BusResult;
 
 constexpr std::uint16_t kSnapshotLength = 72;  // addresses 0..71: EEPROM, torque, errors
 
+// Off the tick (start-up, recovery), a transaction whose reply was lost or garbled is asked
+// again: on a noisy bus one lost reply in a hundred would otherwise refuse the arm. Every
+// start-up transaction is a ping, a read or a register write, so asking twice does no harm. An
+// answer that is an error (a refused write, a wrong model) is final.
+constexpr int kStartupAttempts = 4;
+
+bool lost_or_garbled(const BusResult& r) {
+  switch (r.error) {
+    case BusError::timeout:
+    case BusError::crc:
+    case BusError::wrong_id:
+    case BusError::bad_reply:
+      return true;
+    case BusError::servo_error:
+      return r.servo_error() == dx::ServoError::crc;  // our request was garbled on the way
+    default:
+      return false;
+  }
+}
+
+template <class Transaction>
+BusResult with_retries(Transaction&& transaction) {
+  BusResult r = transaction();
+  for (int attempt = 1; attempt < kStartupAttempts && lost_or_garbled(r); ++attempt)
+    r = transaction();
+  return r;
+}
+
 std::string hex8(unsigned v) {
   static const char* digits = "0123456789ABCDEF";
   return std::string("0x") + digits[(v >> 4) & 0xF] + digits[v & 0xF];
@@ -228,9 +256,8 @@ StartupReport Arm::start(TimePoint now) {
     r.name = spec.name;
     r.id = spec.id;
     dx::PingReply ping;
-    // A lost reply is not a missing servo: ask up to three times before naming it.
-    BusResult res = bus_.ping(spec.id, &ping);
-    for (int attempt = 1; !res.ok() && attempt < 3; ++attempt) res = bus_.ping(spec.id, &ping);
+    // A lost reply is not a missing servo: ask a few times before naming it.
+    const BusResult res = with_retries([&] { return bus_.ping(spec.id, &ping); });
     if (!res.ok()) {
       all_found = false;
       r.problems.push_back(servo_label(spec) + " does not answer a ping at " +
@@ -278,7 +305,8 @@ StartupReport Arm::start(TimePoint now) {
   }
   for (std::size_t i = 0; ok && i < config_.servos.size(); ++i) {
     const ServoSpec& spec = config_.servos[i];
-    const BusResult r = bus_.write_value(spec.id, reg::kTorqueEnable, 1, 1);
+    const BusResult r =
+        with_retries([&] { return bus_.write_value(spec.id, reg::kTorqueEnable, 1, 1); });
     if (!r.ok()) {
       report.servos[i].problems.push_back("could not turn torque on for " + servo_label(spec) +
                                           ": " + describe(r));
@@ -292,7 +320,12 @@ StartupReport Arm::start(TimePoint now) {
     return report;
   }
   // 6. The state, as the control loop will see it.
-  const IoResult io = read_state(now, report.state);
+  IoResult io = read_state(now, report.state);
+  for (int attempt = 1;
+       attempt < kStartupAttempts && io != IoResult::kOk && io != IoResult::kDisconnected;
+       ++attempt) {
+    io = read_state(now, report.state);
+  }
   if (io != IoResult::kOk) {
     for (std::size_t k = 0; k < state_count_; ++k) {
       if (state_results_[k].ok()) continue;
@@ -311,7 +344,8 @@ StartupReport Arm::start(TimePoint now) {
 
 bool Arm::configure(const ServoSpec& spec, ServoReport& report, int& eeprom_writes) {
   std::array<std::uint8_t, kSnapshotLength> table{};
-  BusResult r = bus_.read(spec.id, 0, table);
+  auto read_table = [&] { return with_retries([&] { return bus_.read(spec.id, 0, table); }); };
+  BusResult r = read_table();
   if (r.ok() && table[reg::kHardwareErrorStatus] != 0) {
     const std::uint8_t bits = table[reg::kHardwareErrorStatus];
     if (!reboot_and_wait(spec)) {
@@ -320,7 +354,7 @@ bool Arm::configure(const ServoSpec& spec, ServoReport& report, int& eeprom_writ
       return false;
     }
     report.changes.push_back("rebooted: " + hardware_errors(bits));
-    r = bus_.read(spec.id, 0, table);
+    r = read_table();
   }
   if (!r.ok()) {
     report.problems.push_back("could not read the control table of " + servo_label(spec) + ": " +
@@ -352,7 +386,8 @@ bool Arm::configure(const ServoSpec& spec, ServoReport& report, int& eeprom_writ
     const std::int64_t current = dx::get_le(&table[w.address], w.size, item && item->is_signed);
     if (current == w.value) continue;
     if (torque_on) {
-      const BusResult off = bus_.write_value(spec.id, reg::kTorqueEnable, 1, 0);
+      const BusResult off =
+          with_retries([&] { return bus_.write_value(spec.id, reg::kTorqueEnable, 1, 0); });
       if (!off.ok()) {
         report.problems.push_back("could not turn torque off on " + servo_label(spec) +
                                   " to change its EEPROM: " + describe(off));
@@ -361,8 +396,9 @@ bool Arm::configure(const ServoSpec& spec, ServoReport& report, int& eeprom_writ
       report.changes.push_back("torque off for EEPROM writes");
       torque_on = false;
     }
-    const BusResult wr =
-        bus_.write_value(spec.id, w.address, w.size, static_cast<std::uint32_t>(w.value));
+    const BusResult wr = with_retries([&] {
+      return bus_.write_value(spec.id, w.address, w.size, static_cast<std::uint32_t>(w.value));
+    });
     const std::string what = std::string(item ? item->name : "register") + " " +
                              std::to_string(current) + " -> " + std::to_string(w.value);
     if (!wr.ok()) {
@@ -383,17 +419,21 @@ bool Arm::hold_and_profile(const ServoSpec& spec, ServoReport& report) {
     return false;
   };
   const bool profile = config_.use_servo_profile && spec.role != ServoRole::gripper;
-  BusResult r = bus_.write_value(spec.id, reg::kProfileAcceleration, 4,
-                                 profile ? spec.profile_acceleration : 0);
+  auto write = [&](std::uint16_t address, std::int64_t value) {
+    return with_retries(
+        [&] { return bus_.write_value(spec.id, address, 4, static_cast<std::uint32_t>(value)); });
+  };
+  BusResult r = write(reg::kProfileAcceleration, profile ? spec.profile_acceleration : 0);
   if (!r.ok()) return fail("set Profile Acceleration", r);
-  r = bus_.write_value(spec.id, reg::kProfileVelocity, 4, profile ? spec.profile_velocity : 0);
+  r = write(reg::kProfileVelocity, profile ? spec.profile_velocity : 0);
   if (!r.ok()) return fail("set Profile Velocity", r);
   std::int64_t present = 0;
-  r = bus_.read_value(spec.id, reg::kPresentPosition, 4, present, true);
+  r = with_retries(
+      [&] { return bus_.read_value(spec.id, reg::kPresentPosition, 4, present, true); });
   if (!r.ok()) return fail("read Present Position", r);
   const std::int64_t goal =
       std::clamp<std::int64_t>(present, spec.min_position_counts, spec.max_position_counts);
-  r = bus_.write_value(spec.id, reg::kGoalPosition, 4, static_cast<std::uint32_t>(goal));
+  r = write(reg::kGoalPosition, goal);
   return r.ok() || fail("hold Present Position", r);
 }
 
@@ -533,7 +573,8 @@ std::vector<std::string> Arm::recover() {
   std::vector<std::string> lines;
   for (const ServoSpec& spec : config_.servos) {
     std::int64_t bits = 0;
-    const BusResult r = bus_.read_value(spec.id, reg::kHardwareErrorStatus, 1, bits);
+    const BusResult r =
+        with_retries([&] { return bus_.read_value(spec.id, reg::kHardwareErrorStatus, 1, bits); });
     if (!r.ok()) {
       lines.push_back(servo_label(spec) + ": cannot read Hardware Error Status (" + describe(r) +
                       ")");
@@ -548,7 +589,8 @@ std::vector<std::string> Arm::recover() {
     ServoReport scratch;
     bool back = hold_and_profile(spec, scratch);
     if (back) {
-      const BusResult on = bus_.write_value(spec.id, reg::kTorqueEnable, 1, 1);
+      const BusResult on =
+          with_retries([&] { return bus_.write_value(spec.id, reg::kTorqueEnable, 1, 1); });
       if (!on.ok()) scratch.problems.push_back("torque on: " + describe(on));
       back = on.ok();
     }

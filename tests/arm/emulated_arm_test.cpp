@@ -88,6 +88,44 @@ TEST_F(EmulatedArm, StartsFactoryServosAndWritesEepromOnlyWhenItDiffers) {
   }
 }
 
+// The factory servos on a bus that loses and garbles replies, and the arm on it.
+struct FaultyBus {
+  explicit FaultyBus(const kinematics::RobotModel& model, const sim::FaultConfig& faults)
+      : servos(faults) {
+    for (const sim::ServoConfig& c : sim::arm_servo_configs(model)) servos.add(c);
+  }
+  VirtualClock clock;
+  dx::MemoryLink link{clock, 1'000'000};
+  sim::ServoBus servos;
+  sim::MemoryServoLink emulator{servos, link.device};
+  dx::Bus host{link.host};
+};
+
+// A lost or garbled reply is not a broken arm: start-up asks again, transaction by transaction.
+TEST_F(EmulatedArm, StartsOverABusThatDropsAndCorruptsRepliesWhateverTheSeed) {
+  const std::uint64_t seed = armlab::testing::property_seed(1);
+  const std::uint64_t count = armlab::testing::property_count(10);
+  int started = 0;
+  for (std::uint64_t k = 0; k < count; ++k) {
+    sim::FaultConfig faults;
+    faults.seed = seed + k;
+    faults.drop_reply_fraction = 0.01;
+    faults.corrupt_byte_fraction = 0.001;
+    FaultyBus bus(model_, faults);
+    Arm arm(bus.host, arm_config_from(model_));
+    const StartupReport report = arm.start(bus.clock.now());
+    EXPECT_TRUE(report.ok) << "fault seed " << faults.seed << "\n" << report.str();
+    started += report.ok ? 1 : 0;
+    for (std::uint8_t id = 1; id <= 7; ++id) {
+      EXPECT_TRUE(bus.servos.servo(id)->torque_enabled())
+          << "fault seed " << faults.seed << ", ID " << int(id);
+      EXPECT_EQ(bus.servos.servo(id)->value(reg::kReturnDelayTime), 0)
+          << "fault seed " << faults.seed;
+    }
+  }
+  RecordProperty("started", std::to_string(started) + " of " + std::to_string(count));
+}
+
 TEST_F(EmulatedArm, TheServosOwnProfileComesFromTheJointLimitsWhenAskedFor) {
   build({}, true);
   ASSERT_TRUE(arm_->start(clock_.now()).ok);

@@ -171,11 +171,11 @@ class RealtimeSimCell final : public SimCell {
     control::ControllerConfig cc = control::ControllerConfig::from(config_.robot, serial_->arm().config());
     cc.rate_hz = o.control_rate_hz;
     controller_ = std::make_unique<control::Controller>(cc, serial_->arm());
-    if (!o.telemetry_csv.empty()) {
-      writer_ = std::make_unique<control::TelemetryWriter>(*controller_, o.telemetry_csv, spdlog::default_logger(),
-                                                           config_.robot.joint_names());
-      writer_->start();
-    }
+    // Always: the loop posts its safety transitions to a ring; the writer's thread logs them.
+    writer_ = std::make_unique<control::TelemetryWriter>(
+        *controller_, o.telemetry_csv, o.logger ? o.logger : spdlog::default_logger(),
+        config_.robot.joint_names());
+    writer_->start();
     loop_ = std::make_unique<control::ControlLoop>(*controller_, control::ControlLoopOptions{o.control_rate_hz, o.realtime_scheduling, 80});
     loop_status_ = loop_->start();
     next_ = clock_.now();

@@ -5,6 +5,7 @@
 #include "armlab/daemon/sim_cell.hpp"
 
 #include <gtest/gtest.h>
+#include <spdlog/sinks/ringbuffer_sink.h>
 
 #include <cmath>
 #include <opencv2/core.hpp>
@@ -232,6 +233,36 @@ TEST(RealtimeSimCell, PicksABlockWithTheServosBehindAPty) {
   expect_frames_at_the_camera_rate(*cell);
   const std::string report = cell->finish();
   EXPECT_NE(report.find("Hz achieved"), std::string::npos) << report;
+}
+
+// Every safety transition of the realtime cell reaches its log, from the event ring, with the
+// states and the reason.
+TEST(RealtimeSimCell, LogsEachSafetyTransitionWithItsReason) {
+  auto sink = std::make_shared<spdlog::sinks::ringbuffer_sink_mt>(64);
+  SimCellOptions options;
+  options.logger = std::make_shared<spdlog::logger>("cell", sink);
+  auto cell = make_realtime_cell(with_blocks({}), options);
+  until_idle(*cell);
+  (void)cell->controller().request_estop();
+  for (int i = 0; i < 20; ++i) cell->advance();
+  control::ControlCommand reset;
+  reset.kind = control::ControlCommand::Kind::kReset;
+  reset.issued_at = cell->now();
+  ASSERT_TRUE(cell->controller().submit(reset));
+  auto logged = [&](const std::string& text) {
+    for (const std::string& line : sink->last_formatted()) {
+      if (line.find(text) != std::string::npos) return true;
+    }
+    return false;
+  };
+  // The writer drains every 20 ms: give it a few.
+  for (int i = 0; i < 100 && !logged("e-stop -> idle: reset"); ++i) cell->advance();
+  std::string all;
+  for (const std::string& line : sink->last_formatted()) all += line;
+  EXPECT_TRUE(logged("disabled -> idle: control loop started")) << all;
+  EXPECT_TRUE(logged("idle -> e-stop: e-stop")) << all;
+  EXPECT_TRUE(logged("e-stop -> idle: reset")) << all;
+  EXPECT_EQ(cell->controller().state().events_dropped, 0u);
 }
 
 // ---- e-stop: the arm holds (MuJoCo has gravity: a goal that follows the arm lets it fall)

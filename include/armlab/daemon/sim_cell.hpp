@@ -16,6 +16,8 @@
 // Set-up throws (ConfigError, ArmlabError, arm::ArmStartupError when the emulated arm does not
 // start). One thread drives a cell; the realtime cell's own threads are internal.
 
+#include <spdlog/logger.h>
+
 #include <filesystem>
 #include <memory>
 #include <optional>
@@ -49,6 +51,9 @@ struct SimCellOptions {
   bool realtime_scheduling = false;   // SCHED_FIFO and mlockall for the control thread, if allowed
   int emulator_margin_ms = 8;         // reply timeout slack for the emulator thread on a busy host
   std::filesystem::path telemetry_csv;  // the control loop's telemetry (empty: none)
+  // Where the control loop's events (every safety transition with its reason, joint, value and
+  // limit; refusals; torque) become log lines, on a writer thread (null: spdlog's default logger).
+  std::shared_ptr<spdlog::logger> logger;
 };
 
 class SimCell {

@@ -265,6 +265,24 @@ TEST(RealtimeSimCell, LogsEachSafetyTransitionWithItsReason) {
   EXPECT_EQ(cell->controller().state().events_dropped, 0u);
 }
 
+// The arm starts over the pty on a bus that loses and garbles replies (start-up asks again).
+TEST(RealtimeSimCell, StartsOnANoisyBusWhateverTheSeed) {
+  for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+    SimCellOptions options;
+    options.faults.seed = seed;
+    options.faults.drop_reply_fraction = 0.01;
+    options.faults.corrupt_byte_fraction = 0.001;
+    std::unique_ptr<SimCell> cell;
+    try {
+      cell = make_realtime_cell(with_blocks({}), options);
+    } catch (const std::exception& e) {
+      ADD_FAILURE() << "fault seed " << seed << ": " << e.what();
+      continue;
+    }
+    until_idle(*cell);
+  }
+}
+
 // ---- e-stop: the arm holds (MuJoCo has gravity: a goal that follows the arm lets it fall)
 // ---------
 

@@ -22,8 +22,11 @@ Transform fk_pox(const RobotModel& model, const JointArray& q_rad) {
   Rigid acc;
   const auto sc = detail::joint_sincos(q_rad);
   for (std::size_t i = 0; i < kNumJoints; ++i) acc.then_screw(model.pox.screws[i], sc[i]);
-  acc.then(model.pox.M_base_wrist);
-  acc.then_translation(Vec3(model.tool_length_m, 0, 0));
+  // M then the tool offset along the wrist x axis, in one translation; M's rotation is the
+  // identity on the RX200, so its product is skipped there.
+  const Transform& M = model.pox.M_base_wrist;
+  acc.then_translation(M.translation() + model.tool_length_m * M.linear().col(0));
+  if (!(M.linear().array() == Mat3::Identity().array()).all()) acc.R = (acc.R * M.linear()).eval();
   return acc.transform();
 }
 
@@ -35,7 +38,8 @@ Transform fk_dh(const RobotModel& model, const JointArray& q_rad) {
     alpha[i] = model.dh.rows[i].alpha_rad;
   }
   const auto theta = detail::joint_sincos(q_rad, offset), twist = detail::joint_sincos(alpha);
-  for (std::size_t i = 0; i < kNumJoints; ++i) acc.then_dh(model.dh.rows[i].d_m, model.dh.rows[i].a_m, theta[i], twist[i]);
+  for (std::size_t i = 0; i < kNumJoints; ++i)
+    acc.then_dh(model.dh.rows[i].d_m, model.dh.rows[i].a_m, theta[i], twist[i]);
   acc.then(model.dh.T_dh_wrist);
   acc.then_translation(Vec3(model.tool_length_m, 0, 0));
   return acc.transform();

@@ -10,7 +10,8 @@
 namespace armlab::kinematics::detail {
 
 // All joints' sines and cosines first: independent, so the loop vectorises.
-inline std::array<SinCos, kNumJoints> joint_sincos(const JointArray& q, const JointArray& offset = {}) {
+inline std::array<SinCos, kNumJoints> joint_sincos(const JointArray& q,
+                                                   const JointArray& offset = {}) {
   std::array<SinCos, kNumJoints> out;
   for (std::size_t i = 0; i < kNumJoints; ++i) out[i] = fast_sincos(q[i] + offset[i]);
   return out;
@@ -21,6 +22,16 @@ struct Rigid {
   Vec3 p = Vec3::Zero();
 
   Transform transform() const { return make_transform(R, p); }
+
+  // k if w is +-e_k, else -1.
+  static int coordinate_axis(const Vec3& w) {
+    for (int k = 0; k < 3; ++k) {
+      const int a = (k + 1) % 3;
+      const int b = (k + 2) % 3;
+      if (w[a] == 0.0 && w[b] == 0.0 && (w[k] == 1.0 || w[k] == -1.0)) return k;
+    }
+    return -1;
+  }
 
   // R <- R * rot(w, theta), w a unit vector.
   void rotate_local(const Vec3& w, SinCos sc) {
@@ -43,6 +54,25 @@ struct Rigid {
 
   // this <- this * exp([S] theta) for a revolute screw (w unit, v = -w x q).
   void then_screw(const Screw& screw, SinCos sc) {
+    const int k = coordinate_axis(screw.w);
+    if (k >= 0) {
+      // About +-e_k: only columns a and b turn, and p gains (R_old - R_new) q, which involves only
+      // q's components a and b (q = w x v: sign * (-v_b, v_a)).
+      const int a = (k + 1) % 3;
+      const int b = (k + 2) % 3;
+      const double sign = screw.w[k];
+      const double c = sc.cos;
+      const double s = sign * sc.sin;
+      const double qa = -sign * screw.v[b];
+      const double qb = sign * screw.v[a];
+      const Vec3 ca = R.col(a);
+      const Vec3 cb = R.col(b);
+      const double one_c = 1.0 - c;
+      p += (one_c * qa + s * qb) * ca + (one_c * qb - s * qa) * cb;
+      R.col(a) = c * ca + s * cb;
+      R.col(b) = c * cb - s * ca;
+      return;
+    }
     const Vec3 q = screw.point();
     const Vec3 Rq = R * q;
     rotate_local(screw.w, sc);

@@ -14,11 +14,13 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kZeroGap = 1e-12;
 // Two durations closer than this (s) are the same duration.
 constexpr double kTimeTol = 1e-10;
-constexpr int kSubdivisions = 3;  // extra samples of g inside each smooth piece, to catch twin roots
+constexpr int kSubdivisions =
+    3;  // extra samples of g inside each smooth piece, to catch twin roots
 
 }  // namespace
 
-void JointProblem::setup(double p0, double v0, double a0, double pf, double vf, const Limits1& limits) {
+void JointProblem::setup(double p0, double v0, double a0, double pf, double vf,
+                         const Limits1& limits) {
   lim_ = limits;
   const double j = lim_.j_max;
   x_plateau_ = lim_.a_max * lim_.a_max / j;
@@ -26,20 +28,10 @@ void JointProblem::setup(double p0, double v0, double a0, double pf, double vf, 
   inv_a_ = 1.0 / lim_.a_max;
   a_over_j_ = lim_.a_max / j;
 
-  t_pre_ = 0.0;
-  jerk_pre_ = 0.0;
   double p = p0;
   double v = v0;
   double a = a0;
-  if (std::fabs(a0) > lim_.a_max) {
-    const double s = a0 > 0.0 ? 1.0 : -1.0;
-    t_pre_ = (std::fabs(a0) - lim_.a_max) / j;
-    jerk_pre_ = -s * j;
-    const double t = t_pre_;
-    p += v * t + a * t * t / 2.0 + jerk_pre_ * t * t * t / 6.0;
-    v += a * t + jerk_pre_ * t * t / 2.0;
-    a = s * lim_.a_max;
-  }
+  recover(p, v, a);
   v0_ = v;
   a0_ = a;
   d_ = pf - p;
@@ -53,7 +45,51 @@ void JointProblem::setup(double p0, double v0, double a0, double pf, double vf, 
   w_minus_ = v + half_a2_j;
   tau_minus_ = -a / j;
   skip_minus_ = w_minus_ * tau_minus_ - j * tau_minus_ * tau_minus_ * tau_minus_ / 6.0;
+  // The dip family needs the change after the dip to continue in a0's direction.
+  dip_max_ = 0.0;
+  if ((a > 0.0 && vf_ >= v_stop_) || (a < 0.0 && vf_ <= v_stop_)) dip_max_ = std::fabs(a) / j;
   analyse();
+}
+
+void JointProblem::add_pre(double duration, double jerk, double& p, double& v, double& a) {
+  if (duration <= 0.0) return;
+  pre_[pre_count_++] = {duration, jerk};
+  t_pre_ += duration;
+  const double t = duration;
+  p += v * t + a * t * t / 2.0 + jerk * t * t * t / 6.0;
+  v += a * t + jerk * t * t / 2.0;
+  a += jerk * t;
+}
+
+void JointProblem::recover(double& p, double& v, double& a) {
+  const double j = lim_.j_max;
+  const double amax = lim_.a_max;
+  const double vmax = lim_.v_max;
+  pre_count_ = 0;
+  t_pre_ = 0.0;
+  if (std::fabs(a) > amax) {
+    const double s = a > 0.0 ? 1.0 : -1.0;
+    add_pre((std::fabs(a) - amax) / j, -s * j, p, v, a);
+    a = s * amax;  // exactly at the limit, not a rounding off it
+  }
+  // Braking the acceleration alone ends at v_stop; past the limit, brake harder (in the frame
+  // where the overshoot is upwards): jerk -j until the velocity is back at the limit or the
+  // deceleration reaches the limit, then hold it until the velocity is back.
+  const double v_stop = v + a * std::fabs(a) / (2.0 * j);
+  if (std::fabs(v_stop) <= vmax) return;
+  const double s = v_stop > 0.0 ? 1.0 : -1.0;
+  const double vs = s * v;
+  const double as = s * a;
+  const double t_cross = (as + std::sqrt(std::max(0.0, as * as + 2.0 * j * (vs - vmax)))) / j;
+  const double t_ramp = (as + amax) / j;
+  if (t_cross <= t_ramp) {
+    add_pre(t_cross, -s * j, p, v, a);
+  } else {
+    add_pre(t_ramp, -s * j, p, v, a);
+    a = -s * amax;
+    add_pre((s * v - vmax) / amax, 0.0, p, v, a);
+  }
+  v = s * vmax;  // on the limit (rounding could leave it a hair above)
 }
 
 // Time of a symmetric velocity change by x >= 0 from zero to zero acceleration.
@@ -92,8 +128,15 @@ void JointProblem::analyse() {
   // Breakpoints of S: where a velocity change switches direction or reaches the acceleration limit.
   std::array<double, 10> bp{};
   int nb = 0;
-  const double candidates[] = {-vmax, vmax, 0.0, v_stop_, w_plus_ + x_plateau_, w_minus_ - x_plateau_,
-                               vf_ - x_plateau_, vf_, vf_ + x_plateau_};
+  const double candidates[] = {-vmax,
+                               vmax,
+                               0.0,
+                               v_stop_,
+                               w_plus_ + x_plateau_,
+                               w_minus_ - x_plateau_,
+                               vf_ - x_plateau_,
+                               vf_,
+                               vf_ + x_plateau_};
   for (double c : candidates) {
     // 0 must stay exactly 0 (it splits the components), so drop breakpoints that round to it.
     if (c >= -vmax && c <= vmax && (c == 0.0 || std::fabs(c) > 1e-12)) bp[nb++] = c;
@@ -133,9 +176,10 @@ void JointProblem::analyse() {
   };
   for (int i = 0; i + 1 < nb; ++i) {
     for (int k = 1; k <= kSubdivisions + 1; ++k) {
-      const double v = k == kSubdivisions + 1
-                           ? bp[i + 1]
-                           : bp[i] + (bp[i + 1] - bp[i]) * static_cast<double>(k) / (kSubdivisions + 1);
+      const double v =
+          k == kSubdivisions + 1
+              ? bp[i + 1]
+              : bp[i] + (bp[i + 1] - bp[i]) * static_cast<double>(k) / (kSubdivisions + 1);
       const double gv = v == 0.0 ? g0 : gap(v);
       if (g_prev == 0.0) {
         add_bound(v_prev, sign_of(gv));
@@ -183,14 +227,117 @@ void JointProblem::analyse() {
       hi = std::max(hi, t);
     }
     if (lo > hi) continue;
-    push({lo + t_pre_, hi + t_pre_, l, r, false});
+    push({lo + t_pre_, hi + t_pre_, l, r, false, false});
   }
-  if (zero_gap) push({eval(0.0).tp + t_pre_, kInf, 0.0, 0.0, true});
+  if (zero_gap) push({eval(0.0).tp + t_pre_, kInf, 0.0, 0.0, true, false});
+  add_dip_roots();
+  fill_gaps();
+}
+
+double JointProblem::miss(double vc, double t) const {
+  const Eval e = eval(vc);
+  return vc * (t - e.tp) - (d_ - e.s);
+}
+
+JointProblem::Eval JointProblem::dip_eval(double tau) const {
+  const double j = lim_.j_max;
+  const double sd = a0_ > 0.0 ? -1.0 : 1.0;
+  const double a = a0_ + sd * j * tau;
+  const double v = v0_ + a0_ * tau + sd * j * tau * tau / 2.0;
+  const double s_dip = v0_ * tau + a0_ * tau * tau / 2.0 + sd * j * tau * tau * tau / 6.0;
+  // The rest of a symmetric change from w at zero acceleration, entered tau_in into its ramp.
+  const double half_a2_j = a * a / (2.0 * j);
+  const double w = a >= 0.0 ? v - half_a2_j : v + half_a2_j;
+  const double tau_in = std::fabs(a) / j;
+  const double skip = a >= 0.0 ? w * tau_in + j * tau_in * tau_in * tau_in / 6.0
+                               : w * tau_in - j * tau_in * tau_in * tau_in / 6.0;
+  const double f = change_time(std::fabs(vf_ - w));
+  return {s_dip + 0.5 * (w + vf_) * f - skip, tau + f - tau_in};
+}
+
+void JointProblem::add_dip_roots() {
+  if (!has_dip()) return;
+  constexpr int kSamples = 8;
+  double t_prev = 0.0;
+  double g_prev = d_ - dip_eval(0.0).s;
+  for (int k = 1; k <= kSamples; ++k) {
+    const double tau = dip_max_ * k / kSamples;
+    const double g = d_ - dip_eval(tau).s;
+    double root = -1.0;
+    if (g == 0.0) {
+      root = tau;
+    } else if ((g < 0.0) != (g_prev < 0.0) && g_prev != 0.0) {
+      root =
+          bracketed_root([this](double x) { return d_ - dip_eval(x).s; }, t_prev, g_prev, tau, g);
+    }
+    if (root >= 0.0 && interval_count_ < kMaxIntervals) {
+      const double t = dip_eval(root).tp + t_pre_;
+      intervals_[interval_count_++] = {t, t, root, root, false, false, true};
+      min_duration_ = std::min(min_duration_, t);
+    }
+    t_prev = tau;
+    g_prev = g;
+  }
+}
+
+int JointProblem::representatives(double t, std::array<Representative, 12>& out) const {
+  int n = 0;
+  for (double vc : {v_stop_, vf_}) {
+    if (eval(vc).tp <= t) out[n++] = {false, vc, miss(vc, t)};
+  }
+  if (has_dip()) {
+    constexpr int kSamples = 8;
+    for (int k = 1; k <= kSamples && n < static_cast<int>(out.size()); ++k) {
+      const double tau = dip_max_ * k / kSamples;
+      const Eval e = dip_eval(tau);
+      if (e.tp <= t) out[n++] = {true, tau, e.s + vf_ * (t - e.tp) - d_};
+    }
+  }
+  return n;
+}
+
+void JointProblem::build_representative(const Representative& r, double t, Profile1& out) const {
+  if (r.dip) {
+    dip_member(r.param, std::max(0.0, t - dip_eval(r.param).tp), out);
+  } else {
+    member(r.param, std::max(0.0, t - eval(r.param).tp), out);
+  }
+}
+
+void JointProblem::fill_gaps() {
+  // Candidate durations: the ends of the intervals met exactly. Between two of them, test the
+  // midpoint: representatives on either side of the target fill that stretch.
+  std::array<double, 2 * kMaxIntervals> cuts{};
+  int n = 0;
+  for (int i = 0; i < interval_count_; ++i) {
+    cuts[n++] = intervals_[i].lo - t_pre_;
+    if (std::isfinite(intervals_[i].hi)) cuts[n++] = intervals_[i].hi - t_pre_;
+  }
+  std::sort(cuts.begin(), cuts.begin() + n);
+  std::array<Representative, 12> reps{};
+  for (int i = 0; i + 1 < n; ++i) {
+    const double lo = cuts[i];
+    const double hi = cuts[i + 1];
+    if (hi - lo <= kTimeTol) continue;
+    const double mid = 0.5 * (lo + hi);
+    if (can_meet(mid + t_pre_)) continue;
+    const int count = representatives(mid, reps);
+    bool above = false;
+    bool below = false;
+    for (int k = 0; k < count; ++k) {
+      above = above || reps[k].miss > 0.0;
+      below = below || reps[k].miss < 0.0;
+    }
+    if (above && below && interval_count_ < kMaxIntervals) {
+      intervals_[interval_count_++] = {lo + t_pre_, hi + t_pre_, 0.0, 0.0, false, true, false};
+    }
+  }
 }
 
 bool JointProblem::can_meet(double duration_s) const {
   for (int i = 0; i < interval_count_; ++i) {
-    if (duration_s >= intervals_[i].lo - kTimeTol && duration_s <= intervals_[i].hi + kTimeTol) return true;
+    if (duration_s >= intervals_[i].lo - kTimeTol && duration_s <= intervals_[i].hi + kTimeTol)
+      return true;
   }
   return false;
 }
@@ -246,20 +393,9 @@ static inline void push_change(Profile1& out, double s, double x, double tau, co
   push_piece(out, ramp, -s * lim.j_max);
 }
 
-bool JointProblem::build(double duration_s, Profile1& out) const {
+void JointProblem::member(double vc, double cruise, Profile1& out) const {
   out = Profile1{};
-  double vc = 0.0;
-  bool found = false;
-  for (int i = 0; i < interval_count_ && !found; ++i) {
-    const DurationInterval& iv = intervals_[i];
-    if (duration_s >= iv.lo - kTimeTol && duration_s <= iv.hi + kTimeTol) found = solve_for(iv, duration_s - t_pre_, vc);
-  }
-  if (!found) return false;
-  const Eval e = eval(vc);
-  const double cruise = duration_s - t_pre_ - e.tp;
-  if (cruise < -1e-9) return false;
-
-  push_piece(out, t_pre_, jerk_pre_);
+  for (int i = 0; i < pre_count_; ++i) push_piece(out, pre_[i].duration_s, pre_[i].jerk);
   if (vc >= v_stop_) {
     push_change(out, 1.0, std::max(0.0, vc - w_plus_), tau_plus_, lim_, x_plateau_);
   } else {
@@ -267,10 +403,81 @@ bool JointProblem::build(double duration_s, Profile1& out) const {
   }
   push_piece(out, cruise, 0.0);
   push_change(out, vf_ >= vc ? 1.0 : -1.0, std::fabs(vf_ - vc), 0.0, lim_, x_plateau_);
-  return true;
 }
 
-bool append_pieces(const Profile1& profile, double t0_s, double& p, double& v, double& a, JointTrack& track) {
+void JointProblem::dip_member(double tau, double cruise, Profile1& out) const {
+  out = Profile1{};
+  for (int i = 0; i < pre_count_; ++i) push_piece(out, pre_[i].duration_s, pre_[i].jerk);
+  const double j = lim_.j_max;
+  const double sd = a0_ > 0.0 ? -1.0 : 1.0;
+  push_piece(out, tau, sd * j);
+  const double a = a0_ + sd * j * tau;
+  const double v = v0_ + a0_ * tau + sd * j * tau * tau / 2.0;
+  const double half_a2_j = a * a / (2.0 * j);
+  const double w = a >= 0.0 ? v - half_a2_j : v + half_a2_j;
+  const double dir = a0_ > 0.0 ? 1.0 : -1.0;
+  push_change(out, dir, std::fabs(vf_ - w), std::fabs(a) / j, lim_, x_plateau_);
+  push_piece(out, cruise, 0.0);
+}
+
+// lambda * x + (1 - lambda) * y, piece by piece over the union of their breakpoints (same total
+// duration): the state is linear in the jerk, so the blend starts where both start and ends
+// between their ends.
+static void blend(const Profile1& x, const Profile1& y, double lambda, Profile1& out) {
+  out = Profile1{};
+  int ix = 0;
+  int iy = 0;
+  double left_x = x.count > 0 ? x.pieces[0].duration_s : 0.0;
+  double left_y = y.count > 0 ? y.pieces[0].duration_s : 0.0;
+  while (ix < x.count && iy < y.count) {
+    const double d = std::min(left_x, left_y);
+    push_piece(out, d, lambda * x.pieces[ix].jerk + (1.0 - lambda) * y.pieces[iy].jerk);
+    left_x -= d;
+    left_y -= d;
+    if (left_x <= 1e-15 && ++ix < x.count) left_x += x.pieces[ix].duration_s;
+    if (left_y <= 1e-15 && ++iy < y.count) left_y += y.pieces[iy].duration_s;
+  }
+}
+
+bool JointProblem::build(double duration_s, Profile1& out) const {
+  out = Profile1{};
+  const double t = duration_s - t_pre_;
+  for (int i = 0; i < interval_count_; ++i) {
+    const DurationInterval& iv = intervals_[i];
+    if (duration_s < iv.lo - kTimeTol || duration_s > iv.hi + kTimeTol) continue;
+    if (iv.dip) {
+      dip_member(iv.v_lo, 0.0, out);
+      return true;
+    }
+    if (iv.blend) {
+      std::array<Representative, 12> reps{};
+      const int count = representatives(t, reps);
+      int above = -1;
+      int below = -1;
+      for (int k = 0; k < count; ++k) {
+        if (reps[k].miss > 0.0 && (above < 0 || reps[k].miss < reps[above].miss)) above = k;
+        if (reps[k].miss < 0.0 && (below < 0 || reps[k].miss > reps[below].miss)) below = k;
+      }
+      if (above < 0 || below < 0) continue;
+      Profile1 x;
+      Profile1 y;
+      build_representative(reps[above], t, x);
+      build_representative(reps[below], t, y);
+      blend(x, y, reps[below].miss / (reps[below].miss - reps[above].miss), out);
+      return true;
+    }
+    double vc = 0.0;
+    if (!solve_for(iv, t, vc)) continue;
+    const double cruise = t - eval(vc).tp;
+    if (cruise < -1e-9) return false;
+    member(vc, std::max(0.0, cruise), out);
+    return true;
+  }
+  return false;
+}
+
+bool append_pieces(const Profile1& profile, double t0_s, double& p, double& v, double& a,
+                   JointTrack& track) {
   double t = t0_s;
   for (int i = 0; i < profile.count; ++i) {
     if (track.count >= kMaxSegments) return false;

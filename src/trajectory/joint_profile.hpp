@@ -1,17 +1,35 @@
 #pragma once
 // One joint's jerk-limited motion: the analysis behind plan_jerk_limited (internal to the module).
 //
+// Recovery first: an acceleration beyond the limit is ramped back at full jerk, and a state that
+// must overshoot the velocity limit (braking the acceleration alone would pass it) brakes at full
+// jerk, then at full deceleration, until the velocity is back at the limit: the shortest time above
+// it. The rest starts inside the limits.
+//
 // The family: from (p0, v0, a0) change velocity as fast as the limits allow to a cruise velocity vc
 // (acceleration back to zero), cruise for tc >= 0, then change to the target velocity vf, also as
-// fast as allowed. Each velocity change is at most jerk / hold / jerk. Every 7-segment profile with a
-// zero-acceleration point between its two halves is a member, so the time-optimal one is too: it
-// either cruises at +-v_max or has tc = 0, i.e. vc is a root of g(vc) = D - S(vc), where S is the
-// distance the two velocity changes cover. Longer durations come from a lower |vc| with a cruise.
+// fast as allowed. Each velocity change is at most jerk / hold / jerk. The time-optimal profile is
+// a member: it either cruises at +-v_max or has tc = 0, i.e. vc is a root of g(vc) = D - S(vc),
+// where S is the distance the two velocity changes cover.
 //
 // For a given vc the duration is T(vc) = Tp(vc) + g(vc)/vc (Tp: the two changes' time), valid when
 // g(vc)/vc >= 0. The valid vc form a few intervals ("components") split by the roots of g and by 0;
-// T over each is continuous, so the durations a joint can meet are the union of the T-ranges of its
-// components; gaps in that union are the blocked intervals.
+// T over each is continuous, so the durations the family meets are the union of the T-ranges of its
+// components.
+//
+// A second family covers the time-optimal profiles whose halves do not pass through zero
+// acceleration: from a0 != 0, a "dip" (jerk against a0 for tau <= |a0|/j, the start of braking the
+// acceleration, which leaves v_stop unchanged), then the direct velocity change on to vf in a0's
+// direction, then a cruise at vf. Its zero-cruise members that end on the target are candidates
+// for the shortest duration.
+//
+// Durations neither family meets exactly are filled by convexity: for a fixed duration T, the
+// motions within the limits from the start state to (vf, 0) form a convex set, so the end positions
+// they reach form an interval. Members of duration T that end on either side of the target (the
+// representatives: cruise members at v_stop and vf, dip members with a final cruise) are blended,
+// jerk by jerk, into one that ends on it (the jerks stay within the limit; the profile has more
+// pieces, with jerks between the limits). Between consecutive candidate durations the sides do not
+// change, so one test at the midpoint decides; gaps with all members on one side stay blocked.
 
 #include <array>
 
@@ -31,7 +49,8 @@ struct Piece {
   double jerk = 0.0;
 };
 
-inline constexpr int kMaxPieces = 8;
+inline constexpr int kMaxPrePieces = 3;
+inline constexpr int kMaxPieces = 16;  // recovery, then up to 13 for a blend of two 7-piece members
 inline constexpr int kMaxIntervals = 12;
 
 struct Profile1 {
@@ -46,7 +65,9 @@ struct DurationInterval {
   double hi = 0.0;
   double v_lo = 0.0;  // the component's cruise-velocity bounds, for solving T(vc) = T
   double v_hi = 0.0;
-  bool wait = false;  // vc = 0 with g(0) = 0: stop, wait, go
+  bool wait = false;   // vc = 0 with g(0) = 0: stop, wait, go
+  bool blend = false;  // met by blending two representatives that end on either side
+  bool dip = false;    // a zero-cruise dip member; v_lo holds its tau
 };
 
 class JointProblem {
@@ -66,6 +87,7 @@ class JointProblem {
   bool build(double duration_s, Profile1& out) const;
 
   // Internals exposed for tests: the distance and time of the two velocity changes for cruise vc.
+  // (After the recovery, from the state it leaves.)
   struct Eval {
     double s = 0.0;
     double tp = 0.0;
@@ -77,6 +99,24 @@ class JointProblem {
 
  private:
   double change_time(double x) const;
+  void recover(double& p, double& v, double& a);
+  void add_pre(double duration, double jerk, double& p, double& v, double& a);
+  double miss(double vc, double t) const;  // end position minus target for cruise vc, duration t
+  void member(double vc, double cruise, Profile1& out) const;
+  // The dip family (see above): time and distance of the zero-cruise member with dip tau.
+  bool has_dip() const { return dip_max_ > 0.0; }
+  Eval dip_eval(double tau) const;
+  void dip_member(double tau, double cruise, Profile1& out) const;
+  void add_dip_roots();
+  // A member of duration t (excluding the recovery) ending `miss` past the target.
+  struct Representative {
+    bool dip = false;
+    double param = 0.0;  // vc, or the dip's tau
+    double miss = 0.0;
+  };
+  int representatives(double t, std::array<Representative, 12>& out) const;
+  void build_representative(const Representative& r, double t, Profile1& out) const;
+  void fill_gaps();
   double duration_at(double vc) const;  // T(vc) excluding the recovery, for a valid vc != 0
   double solve_root(double lo, double glo, double hi, double ghi) const;
   bool solve_for(const DurationInterval& iv, double t, double& vc) const;
@@ -87,9 +127,10 @@ class JointProblem {
   double inv_j_ = 0.0;
   double inv_a_ = 0.0;
   double a_over_j_ = 0.0;
-  // Acceleration recovery when |a0| > a_max: jerk -sign(a0) j_max for t_pre_.
+  // Recovery pieces (acceleration ramp, velocity brake ramp and hold) and their total time.
+  std::array<Piece, kMaxPrePieces> pre_{};
+  int pre_count_ = 0;
   double t_pre_ = 0.0;
-  double jerk_pre_ = 0.0;
   // State after the recovery, and the remaining displacement.
   double v0_ = 0.0;
   double a0_ = 0.0;
@@ -104,6 +145,7 @@ class JointProblem {
   double tau_minus_ = 0.0;
   double skip_plus_ = 0.0;  // distance of the part of the symmetric change not travelled
   double skip_minus_ = 0.0;
+  double dip_max_ = 0.0;  // the longest dip (0: no dip family)
 
   double min_duration_ = 0.0;
   std::array<DurationInterval, kMaxIntervals> intervals_{};
@@ -112,7 +154,8 @@ class JointProblem {
 
 // Appends the pieces of `profile`, started at `t0_s` from (p, v, a), to `track`; returns false on
 // overflow. Updates (p, v, a) to the state at the end.
-bool append_pieces(const Profile1& profile, double t0_s, double& p, double& v, double& a, JointTrack& track);
+bool append_pieces(const Profile1& profile, double t0_s, double& p, double& v, double& a,
+                   JointTrack& track);
 
 // Extremes of the position over `track`'s segments from index `first` on; false if a NaN shows up.
 void position_range(const JointTrack& track, int first, double end_s, double& lo, double& hi);

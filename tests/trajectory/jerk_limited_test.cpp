@@ -49,7 +49,8 @@ TEST(JerkLimited, RestToRestTakesTheTextbookTimeOfTheSlowestJoint) {
   double expected = 0.0;
   for (std::size_t i = 0; i < kJoints; ++i) {
     const JointLimits& l = in.limits[i];
-    const double t = rest_to_rest_time(in.target_position_rad[i], l.velocity_rad_s, l.acceleration_rad_s2, l.jerk_rad_s3);
+    const double t = rest_to_rest_time(in.target_position_rad[i], l.velocity_rad_s,
+                                       l.acceleration_rad_s2, l.jerk_rad_s3);
     EXPECT_NEAR(report.min_duration_s[i], t, 1e-9) << "joint " << i;
     expected = std::max(expected, t);
   }
@@ -112,8 +113,10 @@ TEST(JerkLimited, ReplanningMidMotionIsContinuousInPositionVelocityAndAccelerati
     b.sample(dt, new_next);
     for (std::size_t i = 0; i < kJoints; ++i) {
       const double j2 = 2.0 * first.limits[i].jerk_rad_s3;
-      EXPECT_LE(std::fabs(new_next.acceleration_rad_s2[i] - old_next.acceleration_rad_s2[i]), j2 * dt + 1e-9);
-      EXPECT_LE(std::fabs(new_next.velocity_rad_s[i] - old_next.velocity_rad_s[i]), j2 * dt * dt / 2 + 1e-9);
+      EXPECT_LE(std::fabs(new_next.acceleration_rad_s2[i] - old_next.acceleration_rad_s2[i]),
+                j2 * dt + 1e-9);
+      EXPECT_LE(std::fabs(new_next.velocity_rad_s[i] - old_next.velocity_rad_s[i]),
+                j2 * dt * dt / 2 + 1e-9);
     }
     EXPECT_LT(testing::largest_step(b), 1e-9);
     EXPECT_TRUE(respects_limits(b, second.limits));
@@ -196,42 +199,139 @@ TEST(JerkLimited, VerySmallMovesAreExactAndWithinLimits) {
   }
 }
 
-TEST(JerkLimited, ABlockedIntervalOfOneJointExtendsTheCommonDuration) {
-  // Joint 0 rushes at 3 rad/s at a target 1.2 rad away (braking alone takes 1.05 rad): it can brake
-  // hard, overshoot a little and be there quickly, or brake early and creep up, but durations
-  // between those two are out of its reach. A shoulder move whose own time falls in that gap must
-  // wait for the creeping solution.
-  JerkLimitedInput in = rest_to({0, 0, 0, 0, 0}, {1.2, 0, 0, 0, 0});
-  in.current.velocity_rad_s[0] = 3.0;
-  detail::JointProblem p0;
-  p0.setup(0.0, 3.0, 0.0, 1.2, 0.0, {3.14, 5.0, 50.0});
-  ASSERT_EQ(p0.interval_count(), 2) << "joint 0 should have one blocked interval";
-  const detail::DurationInterval fast = p0.interval(0).lo < p0.interval(1).lo ? p0.interval(0) : p0.interval(1);
-  const detail::DurationInterval slow = p0.interval(0).lo < p0.interval(1).lo ? p0.interval(1) : p0.interval(0);
-  ASSERT_LT(fast.hi + 0.01, slow.lo);
-  EXPECT_TRUE(p0.can_meet(fast.lo));
-  EXPECT_FALSE(p0.can_meet(0.5 * (fast.hi + slow.lo)));
-  EXPECT_TRUE(p0.can_meet(slow.lo + 1.0));
-  // A shoulder move taking the middle of the gap on its own.
-  const double t_mid = 0.5 * (fast.hi + slow.lo);
+// How long a joint starting at (v, a) stays above its velocity limit under a full-jerk brake (jerk
+// against the overshoot until the deceleration limit, then hold it), simulated finely: the least
+// time above the limit any profile can take.
+double full_jerk_brake_time_above(double v, double a, const JointLimits& l) {
+  const double s = v + a * std::fabs(a) / (2.0 * l.jerk_rad_s3) > 0.0 ? 1.0 : -1.0;
+  const double dt = 1e-6;
+  double t = 0.0;
+  double above = 0.0;
+  while (t < 10.0) {
+    if (std::fabs(v) > l.velocity_rad_s)
+      above = t + dt;
+    else if (s * a < 0.0)
+      break;
+    a -= s * l.jerk_rad_s3 * dt;
+    if (s * a < -l.acceleration_rad_s2) a = -s * l.acceleration_rad_s2;
+    v += a * dt;
+    t += dt;
+  }
+  return above;
+}
+
+// The time `traj` spends with joint i above its velocity limit, sampled finely.
+double time_above(const Trajectory& traj, std::size_t i, double v_max) {
+  JointState s;
+  double above = 0.0;
+  const double dt = 1e-5;
+  for (double t = 0.0; t <= traj.duration_s; t += dt) {
+    traj.sample(t, s);
+    if (std::fabs(s.velocity_rad_s[i]) > v_max + 1e-9) above = t + dt;
+  }
+  return above;
+}
+
+// Rest-to-rest distance for the shoulder (1 rad/s, 5 rad/s^2, 50 rad/s^3) that takes `t` on its
+// own.
+double shoulder_distance_taking(double t) {
   double lo = 0.0;
   double hi = 1.0;
   for (int i = 0; i < 100; ++i) {
     const double mid = 0.5 * (lo + hi);
-    (rest_to_rest_time(mid, 1.0, 5.0, 50.0) < t_mid ? lo : hi) = mid;
+    (rest_to_rest_time(mid, 1.0, 5.0, 50.0) < t ? lo : hi) = mid;
   }
-  in.target_position_rad[1] = lo;
+  return lo;
+}
+
+TEST(JerkLimited, DurationsBetweenTwoCruiseMembersAreMetByBlendingThemSoNoJointWaits) {
+  // Joint 0 rushes at 3 rad/s at a target 1.2 rad away (braking alone takes 1.05 rad). Cruise
+  // members exist for the fast and the slow durations, none in between (splitting the braking into
+  // two changes overshoots); the motions in between exist (the set of motions of a fixed duration
+  // is convex), and a shoulder move taking such a time on its own must not be slowed.
+  JerkLimitedInput in = rest_to({0, 0, 0, 0, 0}, {1.2, 0, 0, 0, 0});
+  in.current.velocity_rad_s[0] = 3.0;
+  const double t_mid = 0.775;
+  detail::JointProblem p0;
+  p0.setup(0.0, 3.0, 0.0, 1.2, 0.0, {3.14, 5.0, 50.0});
+  EXPECT_TRUE(p0.can_meet(t_mid));
+  in.target_position_rad[1] = shoulder_distance_taking(t_mid);
   Trajectory traj;
   JerkLimitedReport report;
   ASSERT_EQ(plan_jerk_limited(in, traj, &report), PlanResult::kOk);
-  EXPECT_TRUE(report.blocked);
+  EXPECT_FALSE(report.blocked);
   EXPECT_EQ(report.limiting_joint, 1);
-  EXPECT_NEAR(report.min_duration_s[1], t_mid, 1e-9);
-  EXPECT_NEAR(traj.duration_s, slow.lo, 1e-9);
+  EXPECT_NEAR(traj.duration_s, t_mid, 1e-9);
   EXPECT_TRUE(respects_limits(traj, in.limits));
   EXPECT_EQ(traj.end_state().position_rad[0], 1.2);
-  EXPECT_EQ(traj.end_state().position_rad[1], lo);
   EXPECT_LT(testing::largest_step(traj), 1e-9);
+}
+
+// The issue's first worked case: joint 3 from rest at 0.744673 rad to -0.420817 rad arriving at
+// -3.084701 rad/s. On its own it is fast (0.7362 s), but its cruise members then jump to 0.8169 s;
+// synchronised with a joint taking 0.743851 s, the reference finishes both in 0.743851 s.
+TEST(JerkLimited, IssueCaseJointThreeArrivingFastKeepsPaceWithASlowerJoint) {
+  JerkLimitedInput in = rest_to({0, 0, 0, 0.744673, 0}, {0, 0, 0, -0.420817, 0});
+  in.target_velocity_rad_s[3] = -3.084701;
+  in.target_position_rad[1] = shoulder_distance_taking(0.743851);
+  Trajectory traj;
+  JerkLimitedReport report;
+  ASSERT_EQ(plan_jerk_limited(in, traj, &report), PlanResult::kOk);
+  EXPECT_NEAR(traj.duration_s, 0.743851, 1e-6);
+  EXPECT_LT(report.min_duration_s[3], 0.743851);
+  const JointState end = traj.end_state();
+  EXPECT_EQ(end.position_rad[3], -0.420817);
+  EXPECT_EQ(end.velocity_rad_s[3], -3.084701);
+  EXPECT_TRUE(respects_limits(traj, in.limits));
+  EXPECT_LT(testing::largest_step(traj), 1e-9);
+}
+
+// The issue's second worked case: joint 4 from 2.447274 rad, -2.962810 rad/s, -4.564621 rad/s^2
+// (it must overshoot -3.14 rad/s) to 1.567754 rad at 2.206055 rad/s: 1.276197 s in the reference.
+// Its fastest profile never passes through zero acceleration between the brake and the arrival.
+TEST(JerkLimited, IssueCaseJointFourFromAMovingStartTakesTheReferenceTime) {
+  JerkLimitedInput in = rest_to({0, 0, 0, 0, 2.447274}, {0, 0, 0, 0, 1.567754});
+  in.current.velocity_rad_s[4] = -2.962810;
+  in.current.acceleration_rad_s2[4] = -4.564621;
+  in.target_velocity_rad_s[4] = 2.206055;
+  Trajectory traj;
+  JerkLimitedReport report;
+  ASSERT_EQ(plan_jerk_limited(in, traj, &report), PlanResult::kOk);
+  EXPECT_NEAR(report.min_duration_s[4], 1.276197, 1e-6);
+  EXPECT_NEAR(traj.duration_s, 1.276197, 1e-6);
+  const JointState end = traj.end_state();
+  EXPECT_EQ(end.position_rad[4], 1.567754);
+  EXPECT_EQ(end.velocity_rad_s[4], 2.206055);
+  testing::Allowance allow;
+  allow.velocity_rad_s[4] = 3.172;
+  EXPECT_TRUE(respects_limits(traj, in.limits, allow));
+  EXPECT_LT(testing::largest_step(traj), 1e-9);
+}
+
+TEST(JerkLimited,
+     AStartThatMustOvershootTheVelocityLimitIsBackUnderItAsSoonAsAFullJerkBrakeAllows) {
+  const JointLimits l = rx200_limits()[0];
+  struct Start {
+    double v;
+    double a;
+  };
+  for (const Start st : {Start{3.0, 4.0}, Start{3.1, 2.0}, Start{3.3, 0.0}, Start{3.3, 3.0},
+                         Start{-3.0, -4.5}, Start{-3.5, 1.0}, Start{2.9, 7.0}}) {
+    for (double target : {-2.0, 0.5, 2.5}) {
+      JerkLimitedInput in = rest_to({0, 0, 0, 0, 0}, {target, 0, 0, 0, 0});
+      in.current.velocity_rad_s[0] = st.v;
+      in.current.acceleration_rad_s2[0] = st.a;
+      in.limits[0].min_rad = -20.0;
+      in.limits[0].max_rad = 20.0;
+      Trajectory traj;
+      ASSERT_EQ(plan_jerk_limited(in, traj), PlanResult::kOk)
+          << st.v << " " << st.a << " " << target;
+      const double brake = full_jerk_brake_time_above(st.v, st.a, l);
+      EXPECT_LE(time_above(traj, 0, l.velocity_rad_s), brake + 2e-5)
+          << st.v << " " << st.a << " " << target;
+      EXPECT_EQ(traj.end_state().position_rad[0], target);
+    }
+  }
 }
 
 TEST(JerkLimited, ReachesANonzeroTargetVelocity) {
@@ -263,7 +363,8 @@ TEST(JerkLimited, BadInputIsRejectedWithAMessageNamingFieldJointAndLimit) {
   EXPECT_EQ(plan_jerk_limited(in, traj), PlanResult::kErrorInvalidInput);
   const Status s = in.validate();
   ASSERT_FALSE(s.ok());
-  EXPECT_NE(s.error().message.find("target_position_rad[1]"), std::string::npos) << s.error().message;
+  EXPECT_NE(s.error().message.find("target_position_rad[1]"), std::string::npos)
+      << s.error().message;
   EXPECT_NE(s.error().message.find("1.97"), std::string::npos) << s.error().message;
   in.target_position_rad[1] = 0.0;
   in.limits[3].jerk_rad_s3 = 0.0;
@@ -311,24 +412,30 @@ TEST(JerkLimitedProperty, RandomTargetsAndInitialStatesAlwaysGiveAValidProfile) 
   for (std::uint64_t n = 0; n < count; ++n) {
     JerkLimitedInput in;
     in.limits = limits;
-    const bool moving = n % 4 != 0;  // a quarter start from rest
-    const bool via = n % 3 == 0;     // a third end at a nonzero velocity
+    const bool moving = n % 4 != 0;   // a quarter start from rest
+    const bool via = n % 3 == 0;      // a third end at a nonzero velocity
     const bool lattice = n % 5 == 0;  // a fifth on a coarse lattice, where coincidences happen
     for (std::size_t i = 0; i < kJoints; ++i) {
       in.current.position_rad[i] = pos(rng);
       in.target_position_rad[i] = unit(rng) < 0.05 ? in.current.position_rad[i] : pos(rng);
-      if (moving) random_state(rng, limits[i], in.current.velocity_rad_s[i], in.current.acceleration_rad_s2[i]);
+      if (moving)
+        random_state(rng, limits[i], in.current.velocity_rad_s[i],
+                     in.current.acceleration_rad_s2[i]);
       if (via) in.target_velocity_rad_s[i] = limits[i].velocity_rad_s * (2.0 * unit(rng) - 1.0);
       if (lattice) {
         auto snap = [](double x, double step) { return std::round(x / step) * step; };
         in.current.position_rad[i] = snap(in.current.position_rad[i], 0.25);
         in.target_position_rad[i] = snap(in.target_position_rad[i], 0.25);
-        in.current.velocity_rad_s[i] = snap(in.current.velocity_rad_s[i], 0.25 * limits[i].velocity_rad_s);
-        in.current.acceleration_rad_s2[i] = snap(in.current.acceleration_rad_s2[i], 0.5 * limits[i].acceleration_rad_s2);
-        in.target_velocity_rad_s[i] = snap(in.target_velocity_rad_s[i], 0.5 * limits[i].velocity_rad_s);
+        in.current.velocity_rad_s[i] =
+            snap(in.current.velocity_rad_s[i], 0.25 * limits[i].velocity_rad_s);
+        in.current.acceleration_rad_s2[i] =
+            snap(in.current.acceleration_rad_s2[i], 0.5 * limits[i].acceleration_rad_s2);
+        in.target_velocity_rad_s[i] =
+            snap(in.target_velocity_rad_s[i], 0.5 * limits[i].velocity_rad_s);
         const JointLimits& l = limits[i];
         const double a0 = in.current.acceleration_rad_s2[i];
-        if (std::fabs(in.current.velocity_rad_s[i] + a0 * std::fabs(a0) / (2.0 * l.jerk_rad_s3)) > l.velocity_rad_s) {
+        if (std::fabs(in.current.velocity_rad_s[i] + a0 * std::fabs(a0) / (2.0 * l.jerk_rad_s3)) >
+            l.velocity_rad_s) {
           in.current.acceleration_rad_s2[i] = 0.0;
         }
       }
@@ -385,7 +492,8 @@ TEST(JerkLimitedProperty, TheMinimumDurationIsTheFastestOfTheWholeFamily) {
       const double cruise = (pf - e.s) / vc;
       if (cruise < 0.0) continue;
       ASSERT_GE(e.tp + cruise, p.min_duration() - 1e-9)
-          << "case " << n << " seed " << seed << ": v0 " << v0 << " a0 " << a0 << " pf " << pf << " vf " << vf;
+          << "case " << n << " seed " << seed << ": v0 " << v0 << " a0 " << a0 << " pf " << pf
+          << " vf " << vf;
     }
   }
 }

@@ -1,20 +1,25 @@
 #pragma once
 // The jerk-limited, time-optimal, synchronised joint-space profile (the model is Ruckig's offline
 // `calculate`): from any current position, velocity and acceleration to a target position and
-// velocity (zero acceleration) for all five joints. Per joint the motion is at most 8 constant-jerk
-// pieces: an optional acceleration recovery (when |a0| is above the limit), a velocity change to a
-// cruise velocity, a cruise, and a velocity change to the target velocity. The slowest joint takes
-// the shortest time its limits allow; the others are slowed to the same duration by lowering their
-// cruise velocity. Durations a joint cannot meet (blocked intervals, e.g. a joint moving fast
-// towards a near target that can either stop short and return or overshoot) are skipped: the common
+// velocity (zero acceleration) for all five joints. Per joint: a recovery when the start is beyond
+// the limits (below), then constant-jerk pieces. The slowest joint takes the shortest time its
+// limits allow, found among every profile of up to 7 pieces of jerk +-j / 0: a velocity change to a
+// cruise velocity, a cruise and a change to the target velocity, or (from a moving start) a profile
+// whose acceleration never passes zero between the start and the arrival. The other joints meet
+// that duration: with a slower cruise, or, where no such member has exactly that duration, with a
+// blend of two motions of that duration ending either side of the target (the motions of a fixed
+// duration within the limits form a convex set; the blend has up to 13 pieces, its jerks between
+// the limits). Durations a joint cannot meet at all (blocked intervals) are skipped: the common
 // duration is the smallest that every joint can meet.
 //
 // Limits: |v| <= velocity_rad_s, |a| <= acceleration_rad_s2, |j| <= jerk_rad_s3 throughout, except
-// while recovering from an initial state that is already beyond them (|a0| over the limit, or a
-// velocity that must overshoot because braking takes time): then the profile brakes at full jerk.
+// while recovering from an initial state that is already beyond them: |a0| over the limit is ramped
+// back at full jerk, and a velocity that must overshoot (braking the acceleration alone would pass
+// the limit) is braked at full jerk and then full deceleration, back under the limit in the
+// shortest time possible.
 // Positions stay in [min_rad, max_rad] or planning fails with kErrorPositionLimit.
 //
-// Realtime-safe: no allocation, no exceptions; about a few microseconds for five joints.
+// Realtime-safe: no allocation, no exceptions; a few microseconds for five joints.
 
 #include "armlab/trajectory/limits.hpp"
 #include "armlab/trajectory/plan_result.hpp"

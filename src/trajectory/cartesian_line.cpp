@@ -27,12 +27,14 @@ double largest_difference(const JointArray& a, const JointArray& b) {
 // The IK target that reproduces q, and which side the waist is on (forward or reaching back).
 bool start_target(const RobotModel& model, const JointArray& q, IkTarget& target, bool& forward) {
   const Vec3 p = kinematics::fk_pox(model, q).translation();
-  const double pitch = q[kinematics::kShoulder] + q[kinematics::kElbow] + q[kinematics::kWristAngle];
+  const double pitch =
+      q[kinematics::kShoulder] + q[kinematics::kElbow] + q[kinematics::kWristAngle];
   for (int side = 0; side < 2; ++side) {
     IkTarget t;
     t.position_m = p;
     t.psi_rad = side == 0 ? pitch : kPi - pitch;
-    t.wrist_rotate_rad = side == 0 ? q[kinematics::kWristRotate] : wrap_angle(q[kinematics::kWristRotate] - kPi);
+    t.wrist_rotate_rad =
+        side == 0 ? q[kinematics::kWristRotate] : wrap_angle(q[kinematics::kWristRotate] - kPi);
     const kinematics::IkSolutions solutions = kinematics::solve_ik(model, t);
     for (const IkSolution& s : solutions.solutions) {
       if (s.reachable && largest_difference(s.q_rad, q) < 1e-6) {
@@ -49,8 +51,8 @@ enum class IkStatus { kOk, kUnreachable, kLimit };
 
 // The solution on the start's waist side nearest `previous` (the elbow label can flip when the
 // wrist passes over the shoulder, so nearness, not the label, follows the branch).
-IkStatus solve_near(const RobotModel& model, const IkTarget& target, bool forward, const JointArray& previous,
-                    JointArray& q, int& bad_joint) {
+IkStatus solve_near(const RobotModel& model, const IkTarget& target, bool forward,
+                    const JointArray& previous, JointArray& q, int& bad_joint) {
   const kinematics::IkSolutions solutions = kinematics::solve_ik(model, target);
   const IkSolution* best = nullptr;
   double best_distance = 0.0;
@@ -79,7 +81,8 @@ struct Line {
     IkTarget t;
     t.position_m = start.position_m + u * (goal.position_m - start.position_m);
     t.psi_rad = start.psi_rad + u * (goal.psi_rad - start.psi_rad);
-    t.wrist_rotate_rad = start.wrist_rotate_rad + u * (goal.wrist_rotate_rad - start.wrist_rotate_rad);
+    t.wrist_rotate_rad =
+        start.wrist_rotate_rad + u * (goal.wrist_rotate_rad - start.wrist_rotate_rad);
     return t;
   }
   double distance_to(const Vec3& p) const {
@@ -91,7 +94,8 @@ struct Line {
 
 detail::InputProblem check(const CartesianLineInput& in) {
   if (auto p = detail::check_finite("start_rad", in.start_rad); !p.ok) return p;
-  if (!in.goal_position_m.allFinite()) return {false, "goal_position_m", -1, 0.0, 0.0, "must be finite"};
+  if (!in.goal_position_m.allFinite())
+    return {false, "goal_position_m", -1, 0.0, 0.0, "must be finite"};
   const struct {
     const char* name;
     double value;
@@ -102,7 +106,8 @@ detail::InputProblem check(const CartesianLineInput& in) {
                   {"max_joint_step_rad", in.max_joint_step_rad},
                   {"path_tolerance_m", in.path_tolerance_m}};
   for (const auto& f : positive) {
-    if (!(f.value > 0.0) || !std::isfinite(f.value)) return {false, f.name, -1, f.value, 0.0, "must be positive and finite"};
+    if (!(f.value > 0.0) || !std::isfinite(f.value))
+      return {false, f.name, -1, f.value, 0.0, "must be positive and finite"};
   }
   if (!std::isfinite(in.goal_psi_rad) || !std::isfinite(in.goal_wrist_rotate_rad)) {
     return {false, "goal_psi_rad / goal_wrist_rotate_rad", -1, 0.0, 0.0, "must be finite"};
@@ -111,7 +116,8 @@ detail::InputProblem check(const CartesianLineInput& in) {
 }
 
 // Second derivatives of the clamped cubic spline through q[0..n] at spacing h, zero end slopes.
-void clamped_spline(const std::array<double, kMaxSegments>& q, int n, double h, std::array<double, kMaxSegments>& m) {
+void clamped_spline(const std::array<double, kMaxSegments>& q, int n, double h,
+                    std::array<double, kMaxSegments>& m) {
   std::array<double, kMaxSegments> c{};  // modified super-diagonal (Thomas algorithm)
   std::array<double, kMaxSegments> d{};
   auto rhs = [&](int k) {
@@ -142,22 +148,25 @@ Vec3 point_along_tool_axis(const RobotModel& model, const JointArray& q_rad, dou
   return T.translation() + distance_m * T.linear().col(0);
 }
 
-PlanResult plan_cartesian_line(const RobotModel& model, const CartesianLineInput& in, Trajectory& out,
-                               CartesianLineReport* report_out) {
+PlanResult plan_cartesian_line(const RobotModel& model, const CartesianLineInput& in,
+                               Trajectory& out, CartesianLineReport* report_out) {
   CartesianLineReport local;
   CartesianLineReport& report = report_out != nullptr ? *report_out : local;
   report = CartesianLineReport{};
   return detail::plan_fresh(out, ProfileKind::kCartesianLine, [&]() -> PlanResult {
     const JointLimitsArray limits = limits_of(model);
     if (!check(in).ok || !limits_ok(limits)) return PlanResult::kErrorInvalidInput;
-    if (!detail::check_in_position_limits("start_rad", in.start_rad, limits).ok) return PlanResult::kErrorInvalidInput;
+    if (!detail::check_in_position_limits("start_rad", in.start_rad, limits).ok)
+      return PlanResult::kErrorInvalidInput;
 
     Line line;
     bool forward = true;
-    if (!start_target(model, in.start_rad, line.start, forward)) return PlanResult::kErrorUnreachable;
+    if (!start_target(model, in.start_rad, line.start, forward))
+      return PlanResult::kErrorUnreachable;
     line.goal.position_m = in.goal_position_m;
     line.goal.psi_rad = in.keep_orientation ? line.start.psi_rad : in.goal_psi_rad;
-    line.goal.wrist_rotate_rad = in.keep_orientation ? line.start.wrist_rotate_rad : in.goal_wrist_rotate_rad;
+    line.goal.wrist_rotate_rad =
+        in.keep_orientation ? line.start.wrist_rotate_rad : in.goal_wrist_rotate_rad;
     line.length_m = (line.goal.position_m - line.start.position_m).norm();
     report.length_m = line.length_m;
     // A line needs a length; an orientation change on the spot is a joint-space move.
@@ -169,7 +178,8 @@ PlanResult plan_cartesian_line(const RobotModel& model, const CartesianLineInput
     for (int k = 1; k <= checks; ++k) {
       const double u = static_cast<double>(k) / checks;
       JointArray q{};
-      const IkStatus status = solve_near(model, line.at(u), forward, previous, q, report.fail_joint);
+      const IkStatus status =
+          solve_near(model, line.at(u), forward, previous, q, report.fail_joint);
       ++report.checked_points;
       if (status != IkStatus::kOk || largest_difference(q, previous) > in.max_joint_step_rad) {
         report.fail_distance_m = u * line.length_m;
@@ -183,7 +193,8 @@ PlanResult plan_cartesian_line(const RobotModel& model, const CartesianLineInput
           const IkStatus sr = solve_near(model, line.at(ur), forward, q, qr, report.fail_joint);
           if (sr == IkStatus::kOk) continue;
           report.fail_distance_m = ur * line.length_m;
-          return sr == IkStatus::kUnreachable ? PlanResult::kErrorUnreachable : PlanResult::kErrorPositionLimit;
+          return sr == IkStatus::kUnreachable ? PlanResult::kErrorUnreachable
+                                              : PlanResult::kErrorPositionLimit;
         }
         report.fail_joint = -1;
         return PlanResult::kErrorJointJump;
@@ -205,7 +216,8 @@ PlanResult plan_cartesian_line(const RobotModel& model, const CartesianLineInput
     s_track.end_s = profile.duration_s;
     s_track.end_position_rad = line.length_m;
     const double duration = profile.duration_s;
-    const int n = std::clamp(static_cast<int>(std::ceil(duration / kKnotSpacing_s)), 4, kMaxSegments - 1);
+    const int n =
+        std::clamp(static_cast<int>(std::ceil(duration / kKnotSpacing_s)), 4, kMaxSegments - 1);
     const double h = duration / n;
 
     std::array<std::array<double, kMaxSegments>, kJoints> knots{};
@@ -218,7 +230,8 @@ PlanResult plan_cartesian_line(const RobotModel& model, const CartesianLineInput
         double unused_a = 0.0;
         detail::sample_track(s_track, k * h, s_k, unused_v, unused_a);
         const double u = k == n ? 1.0 : std::clamp(s_k / line.length_m, 0.0, 1.0);
-        if (solve_near(model, line.at(u), forward, previous, q, report.fail_joint) != IkStatus::kOk) {
+        if (solve_near(model, line.at(u), forward, previous, q, report.fail_joint) !=
+            IkStatus::kOk) {
           report.fail_distance_m = u * line.length_m;
           return PlanResult::kErrorUnreachable;
         }
@@ -249,7 +262,8 @@ PlanResult plan_cartesian_line(const RobotModel& model, const CartesianLineInput
         v_peak = std::max(v_peak, std::fabs(v1));
         if (jerk != 0.0) {
           const double tau = -m[k] / jerk;
-          if (tau > 0.0 && tau < h) v_peak = std::max(v_peak, std::fabs(v0 + m[k] * tau + jerk * tau * tau / 2.0));
+          if (tau > 0.0 && tau < h)
+            v_peak = std::max(v_peak, std::fabs(v0 + m[k] * tau + jerk * tau * tau / 2.0));
         }
       }
       track.count = n;
@@ -287,11 +301,18 @@ PlanResult plan_cartesian_line(const RobotModel& model, const CartesianLineInput
         return PlanResult::kErrorPositionLimit;
       }
     }
-    JointState state;
+    // Knot k starts segment k of every joint: evaluate the cubics there directly (no search).
+    JointArray q{};
     for (int k = 0; k < n; ++k) {
       for (double f : {0.25, 0.5, 0.75}) {
-        out.sample((k + f) * h * scale, state);
-        const Vec3 p = kinematics::fk_pox(model, state.position_rad).translation();
+        const double tau = f * h * scale;
+        for (std::size_t i = 0; i < kJoints; ++i) {
+          const Segment& seg = out.joints[i].segments[k];
+          q[i] = seg.position_rad +
+                 tau * (seg.velocity_rad_s +
+                        tau * (seg.acceleration_rad_s2 / 2.0 + tau * seg.jerk_rad_s3 / 6.0));
+        }
+        const Vec3 p = kinematics::fk_pox(model, q).translation();
         report.max_path_error_m = std::max(report.max_path_error_m, line.distance_to(p));
       }
     }

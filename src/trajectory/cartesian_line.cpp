@@ -172,37 +172,7 @@ PlanResult plan_cartesian_line(const RobotModel& model, const CartesianLineInput
     // A line needs a length; an orientation change on the spot is a joint-space move.
     if (line.length_m < 1e-9) return PlanResult::kErrorInvalidInput;
 
-    // 1. Every point of the line, densely, before anything moves.
-    const int checks = std::max(1, static_cast<int>(std::ceil(line.length_m / in.check_step_m)));
-    JointArray previous = in.start_rad;
-    for (int k = 1; k <= checks; ++k) {
-      const double u = static_cast<double>(k) / checks;
-      JointArray q{};
-      const IkStatus status =
-          solve_near(model, line.at(u), forward, previous, q, report.fail_joint);
-      ++report.checked_points;
-      if (status != IkStatus::kOk || largest_difference(q, previous) > in.max_joint_step_rad) {
-        report.fail_distance_m = u * line.length_m;
-        if (status == IkStatus::kUnreachable) return PlanResult::kErrorUnreachable;
-        if (status == IkStatus::kLimit) return PlanResult::kErrorPositionLimit;
-        // A jump is often the singular stretch just before the edge of the reach or a joint limit:
-        // report that edge if the rest of the line has one, it says more.
-        for (int rest = k + 1; rest <= checks; ++rest) {
-          const double ur = static_cast<double>(rest) / checks;
-          JointArray qr{};
-          const IkStatus sr = solve_near(model, line.at(ur), forward, q, qr, report.fail_joint);
-          if (sr == IkStatus::kOk) continue;
-          report.fail_distance_m = ur * line.length_m;
-          return sr == IkStatus::kUnreachable ? PlanResult::kErrorUnreachable
-                                              : PlanResult::kErrorPositionLimit;
-        }
-        report.fail_joint = -1;
-        return PlanResult::kErrorJointJump;
-      }
-      previous = q;
-    }
-
-    // 2. The speed profile along the line, and the joints at knots evenly spaced in time.
+    // 1. The speed profile along the line, and knots evenly spaced in time.
     detail::JointProblem along;
     along.setup(0.0, 0.0, 0.0, line.length_m, 0.0,
                 {in.limits.speed_m_s, in.limits.acceleration_m_s2, in.limits.jerk_m_s3});
@@ -219,26 +189,69 @@ PlanResult plan_cartesian_line(const RobotModel& model, const CartesianLineInput
     const int n =
         std::clamp(static_cast<int>(std::ceil(duration / kKnotSpacing_s)), 4, kMaxSegments - 1);
     const double h = duration / n;
+    std::array<double, kMaxSegments> knot_u{};
+    double widest_step_m = 0.0;
+    for (int k = 1; k <= n; ++k) {
+      double s_k = 0.0;
+      double unused_v = 0.0;
+      double unused_a = 0.0;
+      detail::sample_track(s_track, k * h, s_k, unused_v, unused_a);
+      knot_u[k] = k == n ? 1.0 : std::clamp(s_k / line.length_m, 0.0, 1.0);
+      widest_step_m = std::max(widest_step_m, (knot_u[k] - knot_u[k - 1]) * line.length_m);
+    }
 
+    // 2. Every point of the line, densely, before anything moves: the knots themselves when they
+    // are that dense (the usual case: one IK solve a point), else a separate walk first. A point
+    // that is unreachable, outside the joint limits, or a jump from its neighbour fails the plan.
     std::array<std::array<double, kMaxSegments>, kJoints> knots{};
-    previous = in.start_rad;
-    for (int k = 0; k <= n; ++k) {
-      JointArray q = in.start_rad;
-      if (k > 0) {
-        double s_k = 0.0;
-        double unused_v = 0.0;
-        double unused_a = 0.0;
-        detail::sample_track(s_track, k * h, s_k, unused_v, unused_a);
-        const double u = k == n ? 1.0 : std::clamp(s_k / line.length_m, 0.0, 1.0);
-        if (solve_near(model, line.at(u), forward, previous, q, report.fail_joint) !=
-            IkStatus::kOk) {
-          report.fail_distance_m = u * line.length_m;
-          return PlanResult::kErrorUnreachable;
-        }
+    // `keep`: store the solutions as knots (then the knots may be sparser than the check step, and
+    // only a dense walk judges jumps).
+    auto walk = [&](int count, auto&& u_of, bool keep, bool judge_jumps) -> PlanResult {
+      JointArray previous = in.start_rad;
+      for (int k = 1; k <= count; ++k) {
+        const double u = u_of(k);
+        JointArray q{};
+        const IkStatus status =
+            solve_near(model, line.at(u), forward, previous, q, report.fail_joint);
         ++report.checked_points;
+        if (status != IkStatus::kOk ||
+            (judge_jumps && largest_difference(q, previous) > in.max_joint_step_rad)) {
+          report.fail_distance_m = u * line.length_m;
+          if (status == IkStatus::kUnreachable) return PlanResult::kErrorUnreachable;
+          if (status == IkStatus::kLimit) return PlanResult::kErrorPositionLimit;
+          // A jump is often the singular stretch just before the edge of the reach or a joint
+          // limit: report that edge if the rest of the line has one, it says more.
+          for (int rest = k + 1; rest <= count; ++rest) {
+            const double ur = u_of(rest);
+            JointArray qr{};
+            const IkStatus sr = solve_near(model, line.at(ur), forward, q, qr, report.fail_joint);
+            if (sr == IkStatus::kOk) continue;
+            report.fail_distance_m = ur * line.length_m;
+            return sr == IkStatus::kUnreachable ? PlanResult::kErrorUnreachable
+                                                : PlanResult::kErrorPositionLimit;
+          }
+          report.fail_joint = -1;
+          return PlanResult::kErrorJointJump;
+        }
+        if (keep) {
+          for (std::size_t i = 0; i < kJoints; ++i) knots[i][k] = q[i];
+        }
+        previous = q;
       }
-      for (std::size_t i = 0; i < kJoints; ++i) knots[i][k] = q[i];
-      previous = q;
+      return PlanResult::kOk;
+    };
+    for (std::size_t i = 0; i < kJoints; ++i) knots[i][0] = in.start_rad[i];
+    const bool knots_dense = widest_step_m <= in.check_step_m;
+    if (!knots_dense) {
+      const int checks = std::max(1, static_cast<int>(std::ceil(line.length_m / in.check_step_m)));
+      const PlanResult r = walk(
+          checks, [checks](int k) { return static_cast<double>(k) / checks; }, false, true);
+      if (r != PlanResult::kOk) return r;
+    }
+    if (const PlanResult r = walk(
+            n, [&knot_u](int k) { return knot_u[k]; }, true, knots_dense);
+        r != PlanResult::kOk) {
+      return r;
     }
 
     // 3. A clamped cubic spline per joint; slow the whole move down if a joint limit needs it.

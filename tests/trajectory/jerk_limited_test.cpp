@@ -412,8 +412,9 @@ TEST(JerkLimitedProperty, RandomTargetsAndInitialStatesAlwaysGiveAValidProfile) 
   for (std::uint64_t n = 0; n < count; ++n) {
     JerkLimitedInput in;
     in.limits = limits;
-    const bool moving = n % 4 != 0;   // a quarter start from rest
-    const bool via = n % 3 == 0;      // a third end at a nonzero velocity
+    // The four families in turn: start at rest or moving, target at rest or moving.
+    const bool moving = n % 2 == 1;
+    const bool via = n / 2 % 2 == 1;
     const bool lattice = n % 5 == 0;  // a fifth on a coarse lattice, where coincidences happen
     for (std::size_t i = 0; i < kJoints; ++i) {
       in.current.position_rad[i] = pos(rng);

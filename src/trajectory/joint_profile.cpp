@@ -123,6 +123,52 @@ double JointProblem::solve_root(double lo, double glo, double hi, double ghi) co
   return bracketed_root([this](double v) { return gap(v); }, lo, glo, hi, ghi);
 }
 
+bool JointProblem::twin_roots(double x0, double g0, double x1, double g1, double x2, double g2,
+                              std::array<double, 2>& roots) const {
+  if (g0 == 0.0 || g1 == 0.0 || g2 == 0.0 || (g0 < 0.0) != (g1 < 0.0) || (g1 < 0.0) != (g2 < 0.0))
+    return false;
+  const double s = g1 > 0.0 ? 1.0 : -1.0;
+  // The parabola through the samples: only a dip towards zero (s * g convex, its vertex inside,
+  // well below the middle sample) is worth a search.
+  const double f01 = (g1 - g0) / (x1 - x0);
+  const double f12 = (g2 - g1) / (x2 - x1);
+  const double f012 = (f12 - f01) / (x2 - x0);
+  if (!(s * f012 > 0.0)) return false;
+  const double xv = 0.5 * (x0 + x1) - f01 / (2.0 * f012);
+  if (!(xv > x0 && xv < x2)) return false;
+  const double pv = g0 + f01 * (xv - x0) + f012 * (xv - x0) * (xv - x1);
+  if (!(s * pv < 0.5 * s * g1)) return false;
+  // Golden-section search for the minimum of s * g; a sign change there brackets both roots.
+  constexpr double kInvPhi = 0.6180339887498949;
+  double a = x0;
+  double b = x2;
+  double c = b - kInvPhi * (b - a);
+  double d = a + kInvPhi * (b - a);
+  double gc = s * gap(c);
+  double gd = s * gap(d);
+  for (int it = 0; it < 60 && std::min(gc, gd) > 0.0 && b - a > 1e-13; ++it) {
+    if (gc < gd) {
+      b = d;
+      d = c;
+      gd = gc;
+      c = b - kInvPhi * (b - a);
+      gc = s * gap(c);
+    } else {
+      a = c;
+      c = d;
+      gc = gd;
+      d = a + kInvPhi * (b - a);
+      gd = s * gap(d);
+    }
+  }
+  const double xm = gc < gd ? c : d;
+  const double gm = gap(xm);
+  if (!(s * gm < 0.0)) return false;
+  roots[0] = solve_root(x0, g0, xm, gm);
+  roots[1] = solve_root(xm, gm, x2, g2);
+  return true;
+}
+
 void JointProblem::analyse() {
   const double vmax = lim_.v_max;
   // Breakpoints of S: where a velocity change switches direction or reaches the acceleration limit.
@@ -174,6 +220,10 @@ void JointProblem::analyse() {
       bound_sign[n_bound - 1] = sign_after;
     }
   };
+  double v_pp = v_prev;
+  double g_pp = g_prev;
+  bool have_pp = false;
+  std::array<double, 2> twin{};
   for (int i = 0; i + 1 < nb; ++i) {
     for (int k = 1; k <= kSubdivisions + 1; ++k) {
       const double v =
@@ -185,10 +235,18 @@ void JointProblem::analyse() {
         add_bound(v_prev, sign_of(gv));
       } else if ((g_prev < 0.0) != (gv < 0.0) && gv != 0.0) {
         add_bound(solve_root(v_prev, g_prev, v, gv), sign_of(gv));
+      } else if (have_pp && !(v_pp < 0.0 && v > 0.0) &&
+                 twin_roots(v_pp, g_pp, v_prev, g_prev, v, gv, twin)) {
+        add_bound(twin[0], static_cast<signed char>(-sign_of(gv)));
+        add_bound(twin[1], sign_of(gv));
       } else if (bound_sign[n_bound - 1] == 0) {
         bound_sign[n_bound - 1] = sign_of(gv);
       }
       if (v == 0.0) add_bound(0.0, sign_of(gv));
+      // Three samples of one sign, not across 0, can hide a pair of roots between them.
+      have_pp = true;
+      v_pp = v_prev;
+      g_pp = g_prev;
       v_prev = v;
       g_prev = gv;
     }
@@ -280,20 +338,47 @@ void JointProblem::add_dip_roots() {
   }
 }
 
-int JointProblem::representatives(double t, std::array<Representative, 12>& out) const {
+int JointProblem::representatives(double t, Representatives& out) const {
   int n = 0;
-  for (double vc : {v_stop_, vf_}) {
-    if (eval(vc).tp <= t) out[n++] = {false, vc, miss(vc, t)};
+  const int cap = static_cast<int>(out.size());
+  auto cruise_member = [&](double vc) {
+    if (n < cap && eval(vc).tp <= t) out[n++] = {false, vc, miss(vc, t)};
+  };
+  auto dip = [&](double tau) {
+    const Eval e = dip_eval(tau);
+    if (n < cap && e.tp <= t) out[n++] = {true, tau, e.s + vf_ * (t - e.tp) - d_};
+  };
+  cruise_member(v_stop_);
+  cruise_member(vf_);
+  // The members that meet the target exactly at the ends of the exact intervals, with the rest of
+  // t as cruise: they stay close to it just past those ends.
+  for (int i = 0; i < interval_count_; ++i) {
+    const DurationInterval& iv = intervals_[i];
+    if (iv.blend || iv.wait) continue;
+    if (iv.dip) {
+      dip(iv.v_lo);
+      continue;
+    }
+    if (iv.v_lo != 0.0) cruise_member(iv.v_lo);
+    if (iv.v_hi != 0.0) cruise_member(iv.v_hi);
   }
   if (has_dip()) {
     constexpr int kSamples = 8;
-    for (int k = 1; k <= kSamples && n < static_cast<int>(out.size()); ++k) {
-      const double tau = dip_max_ * k / kSamples;
-      const Eval e = dip_eval(tau);
-      if (e.tp <= t) out[n++] = {true, tau, e.s + vf_ * (t - e.tp) - d_};
-    }
+    for (int k = 1; k <= kSamples; ++k) dip(dip_max_ * k / kSamples);
   }
   return n;
+}
+
+bool JointProblem::straddles(double t) const {
+  Representatives reps{};
+  const int count = representatives(t, reps);
+  bool above = false;
+  bool below = false;
+  for (int k = 0; k < count; ++k) {
+    above = above || reps[k].miss > 0.0;
+    below = below || reps[k].miss < 0.0;
+  }
+  return above && below;
 }
 
 void JointProblem::build_representative(const Representative& r, double t, Profile1& out) const {
@@ -314,22 +399,28 @@ void JointProblem::fill_gaps() {
     if (std::isfinite(intervals_[i].hi)) cuts[n++] = intervals_[i].hi - t_pre_;
   }
   std::sort(cuts.begin(), cuts.begin() + n);
-  std::array<Representative, 12> reps{};
   for (int i = 0; i + 1 < n; ++i) {
     const double lo = cuts[i];
     const double hi = cuts[i + 1];
     if (hi - lo <= kTimeTol) continue;
     const double mid = 0.5 * (lo + hi);
-    if (can_meet(mid + t_pre_)) continue;
-    const int count = representatives(mid, reps);
-    bool above = false;
-    bool below = false;
-    for (int k = 0; k < count; ++k) {
-      above = above || reps[k].miss > 0.0;
-      below = below || reps[k].miss < 0.0;
-    }
-    if (above && below && interval_count_ < kMaxIntervals) {
-      intervals_[interval_count_++] = {lo + t_pre_, hi + t_pre_, 0.0, 0.0, false, true, false};
+    if (can_meet(mid + t_pre_) || !straddles(mid)) continue;
+    // Met from the midpoint out as far as representatives straddle the target (near an end they
+    // may run out): bisect each end that does not.
+    auto reach = [this](double from, double to) {
+      if (straddles(to)) return to;
+      double ok = from;
+      double bad = to;
+      for (int it = 0; it < 24; ++it) {
+        const double m = 0.5 * (ok + bad);
+        (straddles(m) ? ok : bad) = m;
+      }
+      return ok;
+    };
+    const double first = reach(mid, lo + 1e-12);
+    const double last = reach(mid, hi - 1e-12);
+    if (interval_count_ < kMaxIntervals) {
+      intervals_[interval_count_++] = {first + t_pre_, last + t_pre_, 0.0, 0.0, false, true, false};
     }
   }
 }
@@ -439,41 +530,50 @@ static void blend(const Profile1& x, const Profile1& y, double lambda, Profile1&
   }
 }
 
+bool JointProblem::build_blend(double t, Profile1& out) const {
+  Representatives reps{};
+  const int count = representatives(t, reps);
+  int above = -1;
+  int below = -1;
+  for (int k = 0; k < count; ++k) {
+    if (reps[k].miss > 0.0 && (above < 0 || reps[k].miss < reps[above].miss)) above = k;
+    if (reps[k].miss < 0.0 && (below < 0 || reps[k].miss > reps[below].miss)) below = k;
+  }
+  if (above < 0 || below < 0) return false;
+  Profile1 x;
+  Profile1 y;
+  build_representative(reps[above], t, x);
+  build_representative(reps[below], t, y);
+  blend(x, y, reps[below].miss / (reps[below].miss - reps[above].miss), out);
+  return true;
+}
+
 bool JointProblem::build(double duration_s, Profile1& out) const {
   out = Profile1{};
   const double t = duration_s - t_pre_;
+  bool in_some = false;
   for (int i = 0; i < interval_count_; ++i) {
     const DurationInterval& iv = intervals_[i];
     if (duration_s < iv.lo - kTimeTol || duration_s > iv.hi + kTimeTol) continue;
+    in_some = true;
     if (iv.dip) {
       dip_member(iv.v_lo, 0.0, out);
       return true;
     }
     if (iv.blend) {
-      std::array<Representative, 12> reps{};
-      const int count = representatives(t, reps);
-      int above = -1;
-      int below = -1;
-      for (int k = 0; k < count; ++k) {
-        if (reps[k].miss > 0.0 && (above < 0 || reps[k].miss < reps[above].miss)) above = k;
-        if (reps[k].miss < 0.0 && (below < 0 || reps[k].miss > reps[below].miss)) below = k;
-      }
-      if (above < 0 || below < 0) continue;
-      Profile1 x;
-      Profile1 y;
-      build_representative(reps[above], t, x);
-      build_representative(reps[below], t, y);
-      blend(x, y, reps[below].miss / (reps[below].miss - reps[above].miss), out);
-      return true;
+      if (build_blend(t, out)) return true;
+      continue;
     }
     double vc = 0.0;
     if (!solve_for(iv, t, vc)) continue;
     const double cruise = t - eval(vc).tp;
-    if (cruise < -1e-9) return false;
+    if (cruise < -1e-9) continue;
     member(vc, std::max(0.0, cruise), out);
     return true;
   }
-  return false;
+  // A component whose duration is not monotone in vc can hide its member from the bracket; two
+  // motions either side of the target still give one.
+  return in_some && build_blend(t, out);
 }
 
 bool append_pieces(const Profile1& profile, double t0_s, double& p, double& v, double& a,

@@ -114,11 +114,17 @@ class JointProblem {
     double param = 0.0;  // vc, or the dip's tau
     double miss = 0.0;
   };
-  int representatives(double t, std::array<Representative, 12>& out) const;
+  using Representatives = std::array<Representative, 2 * kMaxIntervals + 10>;
+  int representatives(double t, Representatives& out) const;
+  bool straddles(double t) const;
   void build_representative(const Representative& r, double t, Profile1& out) const;
+  bool build_blend(double t, Profile1& out) const;
   void fill_gaps();
   double duration_at(double vc) const;  // T(vc) excluding the recovery, for a valid vc != 0
   double solve_root(double lo, double glo, double hi, double ghi) const;
+  // Two roots of g hidden between three samples of one sign (a dip through zero), if any.
+  bool twin_roots(double x0, double g0, double x1, double g1, double x2, double g2,
+                  std::array<double, 2>& roots) const;
   bool solve_for(const DurationInterval& iv, double t, double& vc) const;
   void analyse();
 

@@ -9,6 +9,7 @@
 #include "armlab/trajectory/jerk_limited.hpp"
 #include "brute_force.hpp"
 #include "support/property.hpp"
+#include "trajectory/joint_profile.hpp"
 #include "trajectory_check.hpp"
 
 namespace armlab::trajectory {
@@ -64,6 +65,61 @@ TEST(JerkLimitedOptimality, EveryShortestDurationIsWithinATenthOfAPercentOfTheBr
   // How often the search missed the optimum by more than 0.1 % (the planner's profile is valid, so
   // then the search is what fell short).
   RecordProperty("brute_force_worse", brute_force_worse);
+}
+
+// Every duration a joint says it can meet (the synchronisation relies on it) builds into a profile
+// of exactly that duration, ending exactly on the target and within the limits: members, dip
+// members and blends alike.
+TEST(JerkLimitedOptimality, EveryDurationAJointCanMeetBuildsExactlyAndWithinTheLimits) {
+  const std::uint64_t seed = armlab::testing::property_seed();
+  const std::uint64_t count = armlab::testing::property_count(4000);
+  std::mt19937_64 rng(seed + 3);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  const JointLimits l{-50.0, 50.0, 3.14, 5.0, 50.0};
+  JointLimitsArray limits = testing::rx200_limits();
+  limits[0] = l;
+  int unmet = 0;
+  for (std::uint64_t n = 0; n < count; ++n) {
+    const bool moving = n % 2 == 1;
+    const bool via = n / 2 % 2 == 1;
+    double v0 = 0.0;
+    double a0 = 0.0;
+    while (moving) {
+      v0 = l.velocity_rad_s * unit(rng);
+      a0 = l.acceleration_rad_s2 * unit(rng);
+      if (std::fabs(v0 + a0 * std::fabs(a0) / (2.0 * l.jerk_rad_s3)) <= l.velocity_rad_s) break;
+    }
+    const double pf = 2.0 * unit(rng);
+    const double vf = via ? l.velocity_rad_s * unit(rng) : 0.0;
+    detail::JointProblem problem;
+    problem.setup(0.0, v0, a0, pf, vf, {l.velocity_rad_s, l.acceleration_rad_s2, l.jerk_rad_s3});
+    const double t = problem.min_duration() + 0.75 * (unit(rng) + 1.0);
+    if (!problem.can_meet(t)) {
+      ++unmet;
+      continue;
+    }
+    std::ostringstream where;
+    where.precision(17);
+    where << "case " << n << " seed " << seed << ": v0 " << v0 << " a0 " << a0 << " pf " << pf
+          << " vf " << vf << " t " << t;
+    detail::Profile1 profile;
+    ASSERT_TRUE(problem.build(t, profile)) << where.str();
+    Trajectory traj;
+    traj.kind = ProfileKind::kJerkLimited;
+    double p = 0.0;
+    double v = v0;
+    double a = a0;
+    ASSERT_TRUE(detail::append_pieces(profile, 0.0, p, v, a, traj.joints[0]));
+    traj.joints[0].end_s = traj.duration_s = t;
+    traj.joints[0].end_position_rad = pf;
+    traj.joints[0].end_velocity_rad_s = vf;
+    ASSERT_NEAR(profile.duration_s, t, 1e-9) << where.str();
+    ASSERT_NEAR(p, pf, 1e-8) << where.str();
+    ASSERT_NEAR(v, vf, 1e-8) << where.str();
+    ASSERT_NEAR(a, 0.0, 1e-8) << where.str();
+    ASSERT_TRUE(testing::respects_limits(traj, limits)) << where.str();
+  }
+  RecordProperty("unmet", unmet);
 }
 
 }  // namespace

@@ -14,7 +14,9 @@
 
 namespace armlab::trajectory {
 
-// Enough for a 16-waypoint jerk-limited sequence (8 pieces a leg) or a 127-piece Cartesian line.
+// Enough for a 16-waypoint jerk-limited sequence (up to 7 pieces a leg, more after a recovery or
+// for a leg met by a blend, up to 16: a long run of those ends in kErrorCapacity) or a 127-piece
+// Cartesian line.
 inline constexpr int kMaxSegments = 128;
 
 // One piece of a joint's motion, starting at `start_s`: with tau = t - start_s,

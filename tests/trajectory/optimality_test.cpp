@@ -15,6 +15,16 @@
 namespace armlab::trajectory {
 namespace {
 
+// A moving start the limits allow: braking the acceleration alone stays within |v| <= v_max.
+void moving_start(std::mt19937_64& rng, const JointLimits& l, double& v0, double& a0) {
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  for (;;) {
+    v0 = l.velocity_rad_s * unit(rng);
+    a0 = l.acceleration_rad_s2 * unit(rng);
+    if (std::fabs(v0 + a0 * std::fabs(a0) / (2.0 * l.jerk_rad_s3)) <= l.velocity_rad_s) return;
+  }
+}
+
 TEST(JerkLimitedOptimality, EveryShortestDurationIsWithinATenthOfAPercentOfTheBruteForceOptimum) {
   const std::uint64_t seed = armlab::testing::property_seed();
   const std::uint64_t count = armlab::testing::property_count(40);
@@ -33,12 +43,7 @@ TEST(JerkLimitedOptimality, EveryShortestDurationIsWithinATenthOfAPercentOfTheBr
     in.limits[0] = l;
     double v0 = 0.0;
     double a0 = 0.0;
-    // A moving start the limits allow: braking the acceleration alone stays within |v| <= v_max.
-    while (moving) {
-      v0 = l.velocity_rad_s * unit(rng);
-      a0 = l.acceleration_rad_s2 * unit(rng);
-      if (std::fabs(v0 + a0 * std::fabs(a0) / (2.0 * l.jerk_rad_s3)) <= l.velocity_rad_s) break;
-    }
+    if (moving) moving_start(rng, l, v0, a0);
     in.current.velocity_rad_s[0] = v0;
     in.current.acceleration_rad_s2[0] = a0;
     in.target_position_rad[0] = unit(rng);
@@ -84,11 +89,7 @@ TEST(JerkLimitedOptimality, EveryDurationAJointCanMeetBuildsExactlyAndWithinTheL
     const bool via = n / 2 % 2 == 1;
     double v0 = 0.0;
     double a0 = 0.0;
-    while (moving) {
-      v0 = l.velocity_rad_s * unit(rng);
-      a0 = l.acceleration_rad_s2 * unit(rng);
-      if (std::fabs(v0 + a0 * std::fabs(a0) / (2.0 * l.jerk_rad_s3)) <= l.velocity_rad_s) break;
-    }
+    if (moving) moving_start(rng, l, v0, a0);
     const double pf = 2.0 * unit(rng);
     const double vf = via ? l.velocity_rad_s * unit(rng) : 0.0;
     detail::JointProblem problem;

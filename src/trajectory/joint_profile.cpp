@@ -129,7 +129,7 @@ bool JointProblem::twin_roots(double x0, double g0, double x1, double g1, double
     return false;
   const double s = g1 > 0.0 ? 1.0 : -1.0;
   // The parabola through the samples: only a dip towards zero (s * g convex, its vertex inside,
-  // well below the middle sample) is worth a search.
+  // at most half the smallest sample) is worth a search.
   const double f01 = (g1 - g0) / (x1 - x0);
   const double f12 = (g2 - g1) / (x2 - x1);
   const double f012 = (f12 - f01) / (x2 - x0);
@@ -137,32 +137,39 @@ bool JointProblem::twin_roots(double x0, double g0, double x1, double g1, double
   const double xv = 0.5 * (x0 + x1) - f01 / (2.0 * f012);
   if (!(xv > x0 && xv < x2)) return false;
   const double pv = g0 + f01 * (xv - x0) + f012 * (xv - x0) * (xv - x1);
-  if (!(s * pv < 0.5 * s * g1)) return false;
-  // Golden-section search for the minimum of s * g; a sign change there brackets both roots.
-  constexpr double kInvPhi = 0.6180339887498949;
-  double a = x0;
-  double b = x2;
-  double c = b - kInvPhi * (b - a);
-  double d = a + kInvPhi * (b - a);
-  double gc = s * gap(c);
-  double gd = s * gap(d);
-  for (int it = 0; it < 60 && std::min(gc, gd) > 0.0 && b - a > 1e-13; ++it) {
-    if (gc < gd) {
-      b = d;
-      d = c;
-      gd = gc;
-      c = b - kInvPhi * (b - a);
-      gc = s * gap(c);
-    } else {
-      a = c;
-      c = d;
-      gc = gd;
-      d = a + kInvPhi * (b - a);
-      gd = s * gap(d);
+  const double smallest = std::min({s * g0, s * g1, s * g2});
+  if (!(s * pv < 0.5 * smallest)) return false;
+  // g at the vertex usually settles it; only a near miss there is worth a golden-section search
+  // for the minimum of s * g.
+  double xm = xv;
+  double gm = gap(xv);
+  if (s * gm > 0.0) {
+    if (!(s * gm < 0.25 * smallest)) return false;
+    constexpr double kInvPhi = 0.6180339887498949;
+    double a = x0;
+    double b = x2;
+    double c = b - kInvPhi * (b - a);
+    double d = a + kInvPhi * (b - a);
+    double gc = s * gap(c);
+    double gd = s * gap(d);
+    for (int it = 0; it < 48 && std::min(gc, gd) > 0.0 && b - a > 1e-13; ++it) {
+      if (gc < gd) {
+        b = d;
+        d = c;
+        gd = gc;
+        c = b - kInvPhi * (b - a);
+        gc = s * gap(c);
+      } else {
+        a = c;
+        c = d;
+        gc = gd;
+        d = a + kInvPhi * (b - a);
+        gd = s * gap(d);
+      }
     }
+    xm = gc < gd ? c : d;
+    gm = gap(xm);
   }
-  const double xm = gc < gd ? c : d;
-  const double gm = gap(xm);
   if (!(s * gm < 0.0)) return false;
   roots[0] = solve_root(x0, g0, xm, gm);
   roots[1] = solve_root(xm, gm, x2, g2);

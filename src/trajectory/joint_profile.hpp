@@ -13,10 +13,11 @@
 // where S is the distance the two velocity changes cover.
 //
 // For a given vc the duration is T(vc) = Tp(vc) + g(vc)/vc (Tp: the two changes' time), valid when
-// g(vc)/vc >= 0. The valid vc form a few intervals ("components") split by the roots of g and by 0;
-// T over each is continuous, so the durations the family meets are the union of the T-ranges of its
-// components.
-//
+// g(vc)/vc >= 0. The valid vc form a few intervals ("components") split by the roots of g and by 0
+// (found on samples between the breakpoints of S; a pair of roots between three samples of one
+// sign is caught from the parabola through them); T over each is continuous, so the durations the
+// family meets are the union of the T-ranges of its components.
+
 // A second family covers the time-optimal profiles whose halves do not pass through zero
 // acceleration: from a0 != 0, a "dip" (jerk against a0 for tau <= |a0|/j, the start of braking the
 // acceleration, which leaves v_stop unchanged), then the direct velocity change on to vf in a0's
@@ -26,10 +27,13 @@
 // Durations neither family meets exactly are filled by convexity: for a fixed duration T, the
 // motions within the limits from the start state to (vf, 0) form a convex set, so the end positions
 // they reach form an interval. Members of duration T that end on either side of the target (the
-// representatives: cruise members at v_stop and vf, dip members with a final cruise) are blended,
-// jerk by jerk, into one that ends on it (the jerks stay within the limit; the profile has more
-// pieces, with jerks between the limits). Between consecutive candidate durations the sides do not
-// change, so one test at the midpoint decides; gaps with all members on one side stay blocked.
+// representatives: cruise members at v_stop, vf and the exact intervals' ends, dip members, each
+// with the rest of T as cruise) are blended, jerk by jerk, into one that ends on it (the jerks stay
+// within the limit; the profile has more pieces, with jerks between the limits). Between
+// consecutive ends of exact intervals, a stretch is met from its midpoint out as far as
+// representatives straddle the target; the rest stays blocked. So every duration can_meet accepts
+// is one build makes (the property tests check it); the blocked stretches may hide a few
+// durations the convex set would allow.
 
 #include <array>
 

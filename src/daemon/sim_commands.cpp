@@ -24,7 +24,7 @@ struct SimServosOptions {
   std::string config;
   std::string faults;
   std::string link;
-  bool wire_time = false;
+  bool wire_time = true;
 };
 
 int run_sim_servos(const SimServosOptions& o) {
@@ -81,10 +81,13 @@ void add_sim_commands(CLI::App& app, int& exit_code) {
   servos->add_option("--config", opts->config, "config directory holding rx200.yaml");
   servos->add_option("--faults", opts->faults,
                      "faults to inject, e.g. drop=1%,corrupt=1%,delay=2%:5ms,hwerror=7:overload@3s,"
-                     "unplug=10s:2s,seed=7");
+                     "unplug=10s:2s,seed=7. drop and corrupt are per reply (corrupt flips one bit of "
+                     "the reply); corrupt_byte=P flips each reply byte with chance P, "
+                     "corrupt_requests=P each instruction byte");
   servos->add_option("--link", opts->link, "also make this path a symlink to the pty (kept across unplugs)");
-  servos->add_flag("--wire-time", opts->wire_time,
-                   "also hold each reply for the time a real line would take (needs an idle host)");
+  servos->add_flag("--wire-time,!--no-wire-time", opts->wire_time,
+                   "hold each reply for the time a real line would take (default on; --no-wire-time "
+                   "answers as soon as the Return Delay Time allows)");
   servos->callback([opts, &exit_code] { exit_code = run_sim_servos(*opts); });
   add_sim_snapshot_command(*sim, exit_code);
   add_sim_run_command(*sim, exit_code);

@@ -168,12 +168,12 @@ Encoded encode_status(std::uint8_t id, ErrorByte error, std::span<const std::uin
 Encoded encode_fast_sync_status(std::span<const FastStatusPart> parts,
                                 std::span<std::uint8_t> out) {
   if (parts.empty()) return {0, EncodeError::invalid_argument};
-  const std::size_t length = parts[0].data.size();
   std::size_t region = 1;
   for (std::size_t i = 0; i < parts.size(); ++i) {
     if (!valid_unicast(parts[i].id)) return {0, EncodeError::invalid_id};
-    if (parts[i].data.size() != length || length == 0) return {0, EncodeError::invalid_argument};
-    region += 2 + length + (i + 1 < parts.size() ? 2 : 0);
+    // Fast bulk read: each part carries its own servo's length.
+    if (parts[i].data.empty()) return {0, EncodeError::invalid_argument};
+    region += 2 + parts[i].data.size() + (i + 1 < parts.size() ? 2 : 0);
   }
   if (kPrefixBytes + region + 2 > kMaxFrameBytes) return {0, EncodeError::too_large};
   FrameWriter w(out, kBroadcastId, /*stuffing=*/false);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <utility>
 
 #include "armlab/dynamixel/protocol.hpp"
 
@@ -15,9 +16,11 @@ constexpr Access RO = Access::read_only;
 constexpr bool S = true;   // signed
 constexpr bool U = false;  // unsigned
 
-// From the X430 control tables (facts/dynamixel.md).
-constexpr ControlItem kItems[] = {
+// From the X430 control tables (facts/dynamixel.md and the e-Manual's XM430-W350 / XL430-W250
+// pages), up to Backup Ready; the indirect items follow (kIndirect* below).
+constexpr ControlItem kDirectItems[] = {
     {0, 2, E, RO, U, kAllX430, "Model Number", ""},
+    {2, 4, E, RO, U, kAllX430, "Model Information", ""},
     {6, 1, E, RO, U, kAllX430, "Firmware Version", ""},
     {7, 1, E, RW, U, kAllX430, "ID", ""},
     {8, 1, E, RW, U, kAllX430, "Baud Rate", "register code"},
@@ -25,7 +28,9 @@ constexpr ControlItem kItems[] = {
     {10, 1, E, RW, U, kAllX430, "Drive Mode", "bits"},
     {11, 1, E, RW, U, kAllX430, "Operating Mode", "mode"},
     {12, 1, E, RW, U, kAllX430, "Secondary ID", ""},
+    {13, 1, E, RW, U, kAllX430, "Protocol Type", ""},
     {20, 4, E, RW, S, kAllX430, "Homing Offset", "counts"},
+    {24, 4, E, RW, U, kAllX430, "Moving Threshold", "0.229 rpm"},
     {31, 1, E, RW, U, kAllX430, "Temperature Limit", "deg C"},
     {32, 2, E, RW, U, kAllX430, "Max Voltage Limit", "0.1 V"},
     {34, 2, E, RW, U, kAllX430, "Min Voltage Limit", "0.1 V"},
@@ -38,12 +43,15 @@ constexpr ControlItem kItems[] = {
     {64, 1, R, RW, U, kAllX430, "Torque Enable", ""},
     {65, 1, R, RW, U, kAllX430, "LED", ""},
     {68, 1, R, RW, U, kAllX430, "Status Return Level", ""},
+    {69, 1, R, RO, U, kAllX430, "Registered Instruction", ""},
     {70, 1, R, RO, U, kAllX430, "Hardware Error Status", "bits"},
     {76, 2, R, RW, U, kAllX430, "Velocity I Gain", ""},
     {78, 2, R, RW, U, kAllX430, "Velocity P Gain", ""},
     {80, 2, R, RW, U, kAllX430, "Position D Gain", ""},
     {82, 2, R, RW, U, kAllX430, "Position I Gain", ""},
     {84, 2, R, RW, U, kAllX430, "Position P Gain", ""},
+    {88, 2, R, RW, U, kAllX430, "Feedforward 2nd Gain", ""},
+    {90, 2, R, RW, U, kAllX430, "Feedforward 1st Gain", ""},
     {98, 1, R, RW, S, kAllX430, "Bus Watchdog", "20 ms"},
     {100, 2, R, RW, S, kAllX430, "Goal PWM", "1/885"},
     {102, 2, R, RW, S, kXm430, "Goal Current", "2.69 mA"},
@@ -63,7 +71,68 @@ constexpr ControlItem kItems[] = {
     {140, 4, R, RO, S, kAllX430, "Position Trajectory", "counts"},
     {144, 2, R, RO, U, kAllX430, "Present Input Voltage", "0.1 V"},
     {146, 1, R, RO, U, kAllX430, "Present Temperature", "deg C"},
+    {147, 1, R, RO, U, kAllX430, "Backup Ready", ""},
 };
+
+// "Indirect Address 1" .. "Indirect Address 56", "Indirect Data 1" .. "Indirect Data 56".
+struct ItemName {
+  std::array<char, 24> text{};
+  std::size_t size = 0;
+};
+constexpr ItemName indexed_name(std::string_view stem, std::size_t n) {
+  ItemName out;
+  for (char c : stem) out.text[out.size++] = c;
+  if (n >= 10) out.text[out.size++] = static_cast<char>('0' + n / 10);
+  out.text[out.size++] = static_cast<char>('0' + n % 10);
+  return out;
+}
+template <std::size_t... I>
+constexpr std::array<ItemName, sizeof...(I)> indexed_names(std::string_view stem,
+                                                           std::index_sequence<I...>) {
+  return {indexed_name(stem, I + 1)...};
+}
+constexpr auto kIndirectAddressNames =
+    indexed_names("Indirect Address ", std::make_index_sequence<reg::kIndirectCount>{});
+constexpr auto kIndirectDataNames =
+    indexed_names("Indirect Data ", std::make_index_sequence<reg::kIndirectCount>{});
+
+constexpr std::size_t kItemCount = std::size(kDirectItems) + 2 * reg::kIndirectCount;
+
+// Address order: the direct items, Indirect Address 1-28, Indirect Data 1-28, Address 29-56, Data
+// 29-56.
+constexpr std::array<ControlItem, kItemCount> all_items() {
+  std::array<ControlItem, kItemCount> out{};
+  std::size_t k = 0;
+  for (const ControlItem& item : kDirectItems) out[k++] = item;
+  const auto add_block = [&](std::size_t first, std::size_t last) {
+    for (std::size_t i = first; i < last; ++i) {
+      const ItemName& name = kIndirectAddressNames[i];
+      out[k++] = {reg::indirect_address(i),
+                  2,
+                  R,
+                  RW,
+                  U,
+                  kAllX430,
+                  std::string_view(name.text.data(), name.size),
+                  "address"};
+    }
+    for (std::size_t i = first; i < last; ++i) {
+      const ItemName& name = kIndirectDataNames[i];
+      out[k++] = {reg::indirect_data(i),
+                  1,
+                  R,
+                  RW,
+                  U,
+                  kAllX430,
+                  std::string_view(name.text.data(), name.size),
+                  ""};
+    }
+  };
+  add_block(0, reg::kIndirectCount / 2);
+  add_block(reg::kIndirectCount / 2, reg::kIndirectCount);
+  return out;
+}
+constexpr std::array<ControlItem, kItemCount> kItems = all_items();
 
 constexpr bool table_is_consistent() {
   for (const auto& item : kItems) {

@@ -16,10 +16,22 @@ struct NamedError {
   std::uint8_t bits;
 };
 constexpr NamedError kHardwareErrors[] = {
-    {"overload", dynamixel::kHwOverload},       {"overheating", dynamixel::kHwOverheating},
-    {"voltage", dynamixel::kHwInputVoltage},    {"encoder", dynamixel::kHwEncoder},
+    {"overload", dynamixel::kHwOverload},     {"overheating", dynamixel::kHwOverheating},
+    {"voltage", dynamixel::kHwInputVoltage},  {"encoder", dynamixel::kHwEncoder},
     {"shock", dynamixel::kHwElectricalShock},
 };
+
+constexpr std::string_view kKeys =
+    "drop, corrupt, corrupt_byte, corrupt_requests, delay, hwerror, unplug, seed";
+
+// The fraction a key sets, or nullptr for a key that is not a plain fraction.
+double* fraction_field(FaultConfig& c, std::string_view key) {
+  if (key == "drop") return &c.drop_reply_fraction;
+  if (key == "corrupt") return &c.corrupt_reply_fraction;
+  if (key == "corrupt_byte") return &c.corrupt_byte_fraction;
+  if (key == "corrupt_requests") return &c.corrupt_request_byte_fraction;
+  return nullptr;
+}
 
 std::string_view trim(std::string_view s) {
   while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
@@ -35,11 +47,13 @@ Result<double> fraction(std::string_view key, std::string_view text) {
     text.remove_suffix(1);
   }
   Result<double> number = parse_quantity(text, Quantity::kDimensionless);
-  if (!number) return make_error("--faults " + std::string(key) + ": '" + std::string(text) +
-                                 "' is not a fraction; write 0.01 or 1%");
+  if (!number)
+    return make_error("--faults " + std::string(key) + ": '" + std::string(text) +
+                      "' is not a fraction; write 0.01 or 1%");
   const double v = percent ? *number / 100.0 : *number;
   if (v < 0.0 || v > 1.0) {
-    return make_error("--faults " + std::string(key) + ": " + std::to_string(v) + " is outside 0..1 (0%..100%)");
+    return make_error("--faults " + std::string(key) + ": " + std::to_string(v) +
+                      " is outside 0..1 (0%..100%)");
   }
   return v;
 }
@@ -66,20 +80,21 @@ std::string millis(double s) {
 }  // namespace
 
 bool FaultConfig::any() const {
-  return drop_reply_fraction > 0.0 || corrupt_byte_fraction > 0.0 || corrupt_request_byte_fraction > 0.0 ||
-         (delay_reply_fraction > 0.0 && delay_s > 0.0) || hardware_error.has_value() || unplug.has_value();
+  return drop_reply_fraction > 0.0 || corrupt_reply_fraction > 0.0 || corrupt_byte_fraction > 0.0 ||
+         corrupt_request_byte_fraction > 0.0 || (delay_reply_fraction > 0.0 && delay_s > 0.0) ||
+         hardware_error.has_value() || unplug.has_value();
 }
 
 Status FaultConfig::validate() const {
   const std::pair<const char*, double> fractions[] = {
-      {"drop", drop_reply_fraction},
-      {"corrupt", corrupt_byte_fraction},
-      {"corrupt_requests", corrupt_request_byte_fraction},
+      {"drop", drop_reply_fraction},           {"corrupt", corrupt_reply_fraction},
+      {"corrupt_byte", corrupt_byte_fraction}, {"corrupt_requests", corrupt_request_byte_fraction},
       {"delay", delay_reply_fraction},
   };
   for (const auto& [name, value] : fractions) {
     if (!(value >= 0.0 && value <= 1.0)) {
-      return make_error(std::string("faults.") + name + " = " + std::to_string(value) + " is outside 0..1");
+      return make_error(std::string("faults.") + name + " = " + std::to_string(value) +
+                        " is outside 0..1");
     }
   }
   if (delay_s < 0.0) return make_error("faults.delay time is negative");
@@ -95,17 +110,21 @@ Status FaultConfig::validate() const {
 std::string FaultConfig::describe() const {
   std::vector<std::string> parts;
   if (drop_reply_fraction > 0.0) parts.push_back("drop=" + percent(drop_reply_fraction));
-  if (corrupt_byte_fraction > 0.0) parts.push_back("corrupt=" + percent(corrupt_byte_fraction));
+  if (corrupt_reply_fraction > 0.0) parts.push_back("corrupt=" + percent(corrupt_reply_fraction));
+  if (corrupt_byte_fraction > 0.0)
+    parts.push_back("corrupt_byte=" + percent(corrupt_byte_fraction));
   if (corrupt_request_byte_fraction > 0.0) {
     parts.push_back("corrupt_requests=" + percent(corrupt_request_byte_fraction));
   }
-  if (delay_reply_fraction > 0.0) parts.push_back("delay=" + percent(delay_reply_fraction) + ":" + millis(delay_s));
+  if (delay_reply_fraction > 0.0)
+    parts.push_back("delay=" + percent(delay_reply_fraction) + ":" + millis(delay_s));
   if (hardware_error) {
     std::string name = "0x" + std::to_string(hardware_error->bits);
     for (const auto& e : kHardwareErrors) {
       if (e.bits == hardware_error->bits) name = std::string(e.name);
     }
-    parts.push_back("hwerror=" + std::to_string(hardware_error->id) + ":" + name + "@" + millis(hardware_error->at_s));
+    parts.push_back("hwerror=" + std::to_string(hardware_error->id) + ":" + name + "@" +
+                    millis(hardware_error->at_s));
   }
   if (unplug) parts.push_back("unplug=" + millis(unplug->at_s) + ":" + millis(unplug->duration_s));
   if (parts.empty()) return "none";
@@ -123,19 +142,18 @@ Result<FaultConfig> parse_faults(std::string_view text) {
     const std::size_t eq = item.find('=');
     if (eq == std::string_view::npos) {
       return make_error("--faults: '" + std::string(item) +
-                        "' needs the form key=value (keys: drop, corrupt, corrupt_requests, delay, hwerror, "
-                        "unplug, seed)");
+                        "' needs the form key=value (keys: " + std::string(kKeys) + ")");
     }
     const std::string_view key = trim(item.substr(0, eq));
     const std::string_view value = trim(item.substr(eq + 1));
-    if (key == "drop" || key == "corrupt" || key == "corrupt_requests") {
+    if (double* target = fraction_field(c, key)) {
       Result<double> f = fraction(key, value);
       if (!f) return f.error();
-      (key == "drop" ? c.drop_reply_fraction
-                     : key == "corrupt" ? c.corrupt_byte_fraction : c.corrupt_request_byte_fraction) = *f;
+      *target = *f;
     } else if (key == "delay") {
       const std::size_t colon = value.find(':');
-      if (colon == std::string_view::npos) return make_error("--faults delay: write delay=FRACTION:TIME, e.g. 2%:5ms");
+      if (colon == std::string_view::npos)
+        return make_error("--faults delay: write delay=FRACTION:TIME, e.g. 2%:5ms");
       Result<double> f = fraction(key, value.substr(0, colon));
       if (!f) return f.error();
       Result<double> t = seconds(key, value.substr(colon + 1));
@@ -153,16 +171,19 @@ Result<FaultConfig> parse_faults(std::string_view text) {
       unsigned id = 0;
       const auto [ptr, ec] = std::from_chars(id_text.data(), id_text.data() + id_text.size(), id);
       if (ec != std::errc() || ptr != id_text.data() + id_text.size() || id > 252) {
-        return make_error("--faults hwerror: '" + std::string(id_text) + "' is not a servo ID 0..252");
+        return make_error("--faults hwerror: '" + std::string(id_text) +
+                          "' is not a servo ID 0..252");
       }
       h.id = static_cast<std::uint8_t>(id);
-      const std::string_view name = trim(value.substr(colon + 1, at == std::string_view::npos ? at : at - colon - 1));
+      const std::string_view name =
+          trim(value.substr(colon + 1, at == std::string_view::npos ? at : at - colon - 1));
       for (const auto& e : kHardwareErrors) {
         if (e.name == name) h.bits = e.bits;
       }
       if (h.bits == 0) {
-        return make_error("--faults hwerror: '" + std::string(name) +
-                          "' is not a hardware error; use overload, overheating, voltage, encoder or shock");
+        return make_error(
+            "--faults hwerror: '" + std::string(name) +
+            "' is not a hardware error; use overload, overheating, voltage, encoder or shock");
       }
       if (at != std::string_view::npos) {
         Result<double> t = seconds(key, value.substr(at + 1));
@@ -172,7 +193,8 @@ Result<FaultConfig> parse_faults(std::string_view text) {
       c.hardware_error = h;
     } else if (key == "unplug") {
       const std::size_t colon = value.find(':');
-      if (colon == std::string_view::npos) return make_error("--faults unplug: write unplug=AT:FOR, e.g. 10s:2s");
+      if (colon == std::string_view::npos)
+        return make_error("--faults unplug: write unplug=AT:FOR, e.g. 10s:2s");
       Result<double> at = seconds(key, value.substr(0, colon));
       if (!at) return at.error();
       Result<double> duration = seconds(key, value.substr(colon + 1));
@@ -186,8 +208,8 @@ Result<FaultConfig> parse_faults(std::string_view text) {
       }
       c.seed = seed;
     } else {
-      return make_error("--faults: unknown key '" + std::string(key) +
-                        "'; keys are drop, corrupt, corrupt_requests, delay, hwerror, unplug, seed");
+      return make_error("--faults: unknown key '" + std::string(key) + "'; keys are " +
+                        std::string(kKeys));
     }
   }
   if (Status s = c.validate(); !s) return s.error();

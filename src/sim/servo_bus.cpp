@@ -19,7 +19,9 @@ constexpr std::size_t kOutboxSlots = 64;
 constexpr std::size_t kStatusOverhead = 11;  // header 4, ID, LEN 2, 0x55, ERR, CRC 2
 
 // Frame size of a packet as it went over the wire (before stuffing, which is rare).
-std::size_t frame_bytes(const Packet& p) { return dynamixel::kPrefixBytes + 1 + p.param_count + 2; }
+std::size_t frame_bytes(const Packet& p) {
+  return dynamixel::kPrefixBytes + 1 + p.param_count + 2;
+}
 
 }  // namespace
 
@@ -31,7 +33,8 @@ ServoBus::ServoBus(const FaultConfig& faults, ReplyTiming timing)
 
 X430Servo& ServoBus::add(const ServoConfig& config, std::unique_ptr<ServoPlant> plant) {
   if (servos_.size() == kMaxServos) {
-    throw ArmlabError("servo bus: more than " + std::to_string(kMaxServos) + " servos on one emulated bus");
+    throw ArmlabError("servo bus: more than " + std::to_string(kMaxServos) +
+                      " servos on one emulated bus");
   }
   for (const auto& s : servos_) {
     if (s->id() == config.id) {
@@ -42,7 +45,8 @@ X430Servo& ServoBus::add(const ServoConfig& config, std::unique_ptr<ServoPlant> 
   auto servo = std::make_unique<X430Servo>(config, std::move(plant));
   X430Servo& ref = *servo;
   servos_.push_back(std::move(servo));
-  std::sort(servos_.begin(), servos_.end(), [](const auto& a, const auto& b) { return a->id() < b->id(); });
+  std::sort(servos_.begin(), servos_.end(),
+            [](const auto& a, const auto& b) { return a->id() < b->id(); });
   return ref;
 }
 
@@ -53,15 +57,19 @@ X430Servo* ServoBus::servo(std::uint8_t id) {
   return nullptr;
 }
 
+bool ServoBus::listens(const X430Servo& s) const {
+  return s.baud_bps() == line_baud_ && s.protocol_type() == kProtocol2;
+}
+
 X430Servo* ServoBus::hearing(std::uint8_t id) {
   X430Servo* s = servo(id);
-  return (s != nullptr && s->baud_bps() == line_baud_) ? s : nullptr;
+  return (s != nullptr && listens(*s)) ? s : nullptr;
 }
 
 std::size_t ServoBus::targets(std::uint8_t id, std::array<Target, kMaxServos>& out) {
   std::size_t n = 0;
   for (const auto& s : servos_) {
-    if (s->baud_bps() != line_baud_) continue;
+    if (!listens(*s)) continue;
     if (id == kBroadcastId) {
       out[n++] = {s.get(), false};
     } else if (s->id() == id) {
@@ -73,9 +81,12 @@ std::size_t ServoBus::targets(std::uint8_t id, std::array<Target, kMaxServos>& o
   return n;
 }
 
-double ServoBus::uniform() { return static_cast<double>(rng_() >> 11) * 0x1.0p-53; }
+double ServoBus::uniform() {
+  return static_cast<double>(rng_() >> 11) * 0x1.0p-53;
+}
 
-void ServoBus::receive(std::span<const std::uint8_t> bytes, std::uint32_t line_baud, TimePoint now) {
+void ServoBus::receive(std::span<const std::uint8_t> bytes, std::uint32_t line_baud,
+                       TimePoint now) {
   stats_.bytes_received += bytes.size();
   const bool anyone = std::any_of(servos_.begin(), servos_.end(),
                                   [&](const auto& s) { return s->baud_bps() == line_baud; });
@@ -110,7 +121,8 @@ void ServoBus::receive(std::span<const std::uint8_t> bytes, std::uint32_t line_b
           }
         } else {
           ++stats_.bad_frames;
-          if (event == dynamixel::ParseEvent::bad_crc) answer_bad_crc(parser_.last_bad_crc_id(), now);
+          if (event == dynamixel::ParseEvent::bad_crc)
+            answer_bad_crc(parser_.last_bad_crc_id(), now);
         }
       }
     }
@@ -120,7 +132,7 @@ void ServoBus::receive(std::span<const std::uint8_t> bytes, std::uint32_t line_b
 void ServoBus::answer_bad_crc(std::uint8_t id, TimePoint now) {
   X430Servo* s = hearing(id);
   if (s == nullptr) return;
-  transaction_start_ = transaction_cursor_ = now;
+  request_start_ = transaction_start_ = transaction_cursor_ = now;
   ++stats_.crc_error_replies;
   reply(*s, ReplyKind::other, ServoError::crc, {}, s->alert(), s->id(), s->status_return_level());
 }
@@ -129,14 +141,17 @@ TimePoint ServoBus::reply_due(const X430Servo& servo, std::size_t frame_size) {
   if (!timing_.return_delay && !timing_.wire_time) return transaction_start_;
   const Duration delay = timing_.return_delay ? from_seconds(servo.return_delay_s()) : Duration{0};
   const TimePoint due = std::max(transaction_cursor_, transaction_start_) + delay;
-  transaction_cursor_ = due + (timing_.wire_time ? dynamixel::wire_time(line_baud_, frame_size) : Duration{0});
+  transaction_cursor_ =
+      due + (timing_.wire_time ? dynamixel::wire_time(line_baud_, frame_size) : Duration{0});
   return due;
 }
 
-void ServoBus::reply(X430Servo& servo, ReplyKind kind, ServoError error, std::span<const std::uint8_t> data,
-                     bool alert, std::uint8_t id, std::uint8_t level) {
+void ServoBus::reply(X430Servo& servo, ReplyKind kind, ServoError error,
+                     std::span<const std::uint8_t> data, bool alert, std::uint8_t id,
+                     std::uint8_t level) {
   if ((kind == ReplyKind::read && level < 1) || (kind == ReplyKind::other && level < 2)) return;
-  const dynamixel::Encoded e = dynamixel::encode_status(id, ErrorByte::make(error, alert), data, frame_);
+  const dynamixel::Encoded e =
+      dynamixel::encode_status(id, ErrorByte::make(error, alert), data, frame_);
   if (!e.ok()) return;
   enqueue(std::span(frame_.data(), e.size), reply_due(servo, e.size));
 }
@@ -147,7 +162,8 @@ void ServoBus::enqueue(std::span<const std::uint8_t> frame, TimePoint due) {
     ++stats_.replies_dropped;
     return;
   }
-  auto slot = std::find_if(outbox_.begin(), outbox_.end(), [](const Pending& p) { return p.size == 0; });
+  auto slot =
+      std::find_if(outbox_.begin(), outbox_.end(), [](const Pending& p) { return p.size == 0; });
   if (slot == outbox_.end()) {
     ++stats_.outbox_overflows;
     return;
@@ -155,6 +171,11 @@ void ServoBus::enqueue(std::span<const std::uint8_t> frame, TimePoint due) {
   std::copy(frame.begin(), frame.end(), slot->bytes.begin());
   slot->size = static_cast<std::uint16_t>(frame.size());
   slot->order = next_order_++;
+  if (faults_.corrupt_reply_fraction > 0.0 && uniform() < faults_.corrupt_reply_fraction) {
+    slot->bytes[rng_() % frame.size()] ^= static_cast<std::uint8_t>(1u << (rng_() % 8));
+    ++stats_.bytes_corrupted;
+    ++stats_.replies_corrupted;
+  }
   if (faults_.corrupt_byte_fraction > 0.0) {
     bool corrupted = false;
     for (std::size_t i = 0; i < frame.size(); ++i) {
@@ -179,10 +200,12 @@ std::size_t ServoBus::transmit(std::span<std::uint8_t> out, TimePoint now) {
     Pending* next = nullptr;
     for (Pending& p : outbox_) {
       if (p.size == 0 || p.due > now) continue;
-      if (next == nullptr || p.due < next->due || (p.due == next->due && p.order < next->order)) next = &p;
+      if (next == nullptr || p.due < next->due || (p.due == next->due && p.order < next->order))
+        next = &p;
     }
     if (next == nullptr || written + next->size > out.size()) break;
-    std::copy_n(next->bytes.begin(), next->size, out.begin() + static_cast<std::ptrdiff_t>(written));
+    std::copy_n(next->bytes.begin(), next->size,
+                out.begin() + static_cast<std::ptrdiff_t>(written));
     written += next->size;
     next->size = 0;
   }
@@ -216,7 +239,9 @@ void ServoBus::step(double dt_s) {
 }
 
 void ServoBus::process(const Packet& p, TimePoint now) {
-  transaction_start_ = now + (timing_.wire_time ? dynamixel::wire_time(line_baud_, frame_bytes(p)) : Duration{0});
+  request_start_ = now;
+  transaction_start_ =
+      now + (timing_.wire_time ? dynamixel::wire_time(line_baud_, frame_bytes(p)) : Duration{0});
   transaction_cursor_ = transaction_start_;
   std::array<Target, kMaxServos> found{};
   std::array<std::uint8_t, X430Servo::kTableSize> data{};
@@ -230,10 +255,11 @@ void ServoBus::process(const Packet& p, TimePoint now) {
         s.feed_watchdog();
         if (!found[i].answers && p.id != kBroadcastId) continue;  // secondary: silent
         const auto model = static_cast<std::uint16_t>(s.value(dynamixel::reg::kModelNumber));
-        const std::array<std::uint8_t, 3> reply_data{static_cast<std::uint8_t>(model & 0xFF),
-                                                     static_cast<std::uint8_t>(model >> 8),
-                                                     static_cast<std::uint8_t>(s.value(dynamixel::reg::kFirmwareVersion))};
-        reply(s, ReplyKind::ping, ServoError::none, reply_data, s.alert(), s.id(), s.status_return_level());
+        const std::array<std::uint8_t, 3> reply_data{
+            static_cast<std::uint8_t>(model & 0xFF), static_cast<std::uint8_t>(model >> 8),
+            static_cast<std::uint8_t>(s.value(dynamixel::reg::kFirmwareVersion))};
+        reply(s, ReplyKind::ping, ServoError::none, reply_data, s.alert(), s.id(),
+              s.status_return_level());
       }
       return;
     }
@@ -242,11 +268,14 @@ void ServoBus::process(const Packet& p, TimePoint now) {
     case Instruction::bulk_read:
     case Instruction::fast_bulk_read: {
       if (p.id != kBroadcastId) return;
-      const bool fast = instruction == Instruction::fast_sync_read || instruction == Instruction::fast_bulk_read;
-      const bool bulk = instruction == Instruction::bulk_read || instruction == Instruction::fast_bulk_read;
+      const bool fast =
+          instruction == Instruction::fast_sync_read || instruction == Instruction::fast_bulk_read;
+      const bool bulk =
+          instruction == Instruction::bulk_read || instruction == Instruction::fast_bulk_read;
       dynamixel::SyncReadParams sync{};
       dynamixel::BulkReadParams bulk_params{};
-      if (bulk ? !dynamixel::parse_bulk_read(p, bulk_params) : !dynamixel::parse_sync_read(p, sync)) return;
+      if (bulk ? !dynamixel::parse_bulk_read(p, bulk_params) : !dynamixel::parse_sync_read(p, sync))
+        return;
       const std::size_t count = bulk ? bulk_params.count() : sync.ids.size();
       std::array<dynamixel::FastStatusPart, kMaxServos> parts{};
       std::size_t part_count = 0;
@@ -254,20 +283,24 @@ void ServoBus::process(const Packet& p, TimePoint now) {
       X430Servo* first = nullptr;
       for (std::size_t i = 0; i < count; ++i) {
         const dynamixel::BulkReadItem item =
-            bulk ? bulk_params.item(i) : dynamixel::BulkReadItem{sync.ids[i], sync.address, sync.length};
+            bulk ? bulk_params.item(i)
+                 : dynamixel::BulkReadItem{sync.ids[i], sync.address, sync.length};
         X430Servo* s = hearing(item.id);
         if (s == nullptr) continue;
         s->feed_watchdog();
         if (item.length == 0 || used + item.length > data.size()) {
-          if (!fast) reply(*s, ReplyKind::read, ServoError::data_length, {}, s->alert(), item.id, s->status_return_level());
+          if (!fast)
+            reply(*s, ReplyKind::read, ServoError::data_length, {}, s->alert(), item.id,
+                  s->status_return_level());
           continue;
         }
         const std::span<std::uint8_t> out(data.data() + used, item.length);
         const ServoError err = s->read(item.address, out);
         if (err != ServoError::none) std::fill(out.begin(), out.end(), std::uint8_t{0});
         if (!fast) {
-          reply(*s, ReplyKind::read, err, err == ServoError::none ? std::span<const std::uint8_t>(out)
-                                                                  : std::span<const std::uint8_t>(),
+          reply(*s, ReplyKind::read, err,
+                err == ServoError::none ? std::span<const std::uint8_t>(out)
+                                        : std::span<const std::uint8_t>(),
                 s->alert(), item.id, s->status_return_level());
           continue;
         }
@@ -287,9 +320,10 @@ void ServoBus::process(const Packet& p, TimePoint now) {
       dynamixel::SyncWriteParams params{};
       if (p.id != kBroadcastId || !dynamixel::parse_sync_write(p, params)) return;
       for (const auto& s : servos_) {
-        if (s->baud_bps() != line_baud_) continue;
+        if (!listens(*s)) continue;
         std::span<const std::uint8_t> block = params.find(s->id());
-        if (block.empty() && s->secondary_id() <= dynamixel::kMaxServoId) block = params.find(s->secondary_id());
+        if (block.empty() && s->secondary_id() <= dynamixel::kMaxServoId)
+          block = params.find(s->secondary_id());
         if (block.empty()) continue;
         s->feed_watchdog();
         (void)s->write(params.address, block);  // sync write has no status to carry an error
@@ -302,7 +336,7 @@ void ServoBus::process(const Packet& p, TimePoint now) {
       dynamixel::BulkWriteItem item{};
       while (reader.next(item)) {
         for (const auto& s : servos_) {
-          if (s->baud_bps() != line_baud_ || (s->id() != item.id && s->secondary_id() != item.id)) continue;
+          if (!listens(*s) || (s->id() != item.id && s->secondary_id() != item.id)) continue;
           s->feed_watchdog();
           (void)s->write(item.address, item.data);
         }
@@ -325,7 +359,8 @@ void ServoBus::process(const Packet& p, TimePoint now) {
     // Answered as the servo was when the packet came: a write that changes Status Return Level
     // (or the ID) still gets its status.
     const std::uint8_t level = s.status_return_level();
-    auto respond = [&](ReplyKind kind, ServoError err, std::span<const std::uint8_t> reply_data = {}) {
+    auto respond = [&](ReplyKind kind, ServoError err,
+                       std::span<const std::uint8_t> reply_data = {}) {
       if (answers) reply(s, kind, err, reply_data, alert, p.id, level);
     };
     switch (instruction) {
@@ -339,8 +374,9 @@ void ServoBus::process(const Packet& p, TimePoint now) {
         } else {
           const std::span<std::uint8_t> out(data.data(), params.length);
           const ServoError err = s.read(params.address, out);
-          respond(ReplyKind::read, err, err == ServoError::none ? std::span<const std::uint8_t>(out)
-                                                                : std::span<const std::uint8_t>());
+          respond(ReplyKind::read, err,
+                  err == ServoError::none ? std::span<const std::uint8_t>(out)
+                                          : std::span<const std::uint8_t>());
         }
         break;
       }
@@ -350,8 +386,9 @@ void ServoBus::process(const Packet& p, TimePoint now) {
         if (!dynamixel::parse_write(p, params)) {
           respond(ReplyKind::other, ServoError::instruction);
         } else {
-          const ServoError err = instruction == Instruction::write ? s.write(params.address, params.data)
-                                                                   : s.reg_write(params.address, params.data);
+          const ServoError err = instruction == Instruction::write
+                                     ? s.write(params.address, params.data)
+                                     : s.reg_write(params.address, params.data);
           respond(ReplyKind::other, err);
         }
         break;
@@ -379,6 +416,9 @@ void ServoBus::process(const Packet& p, TimePoint now) {
         break;
       case Instruction::clear:
         respond(ReplyKind::other, s.clear(p.params()));
+        break;
+      case Instruction::control_table_backup:
+        respond(ReplyKind::other, s.control_table_backup(p.params()));
         break;
       default:
         respond(ReplyKind::other, ServoError::instruction);

@@ -20,6 +20,12 @@ struct ItemRule {
 const ItemRule& rule(std::uint16_t address);
 std::int64_t factory_default(std::uint16_t address, dynamixel::Model model);
 
+// Indirect Data n at `data_address`: n - 1 (0..55), or -1 when the address is not Indirect Data.
+int indirect_index(std::uint16_t data_address);
+// Lowest address an Indirect Address may hold: the RAM area (64..661); EEPROM items are not
+// reachable indirectly (*: my reading of the e-Manual's range).
+inline constexpr std::int64_t kIndirectTargetMin = 64;
+
 // The item covering `address` on `model` (which may be inside a multi-byte item), or nullptr.
 const dynamixel::ControlItem* item_covering(std::uint16_t address, dynamixel::Model model);
 

@@ -16,13 +16,15 @@ namespace reg = dynamixel::reg;
 using dynamixel::ControlItem;
 using dynamixel::OperatingMode;
 
-constexpr std::uint8_t mode_value(OperatingMode m) { return static_cast<std::uint8_t>(m); }
-constexpr std::uint8_t kKnownDriveBits =
-    dynamixel::kDriveReverse | dynamixel::kDriveTimeBasedProfile | dynamixel::kDriveTorqueOnByGoalUpdate;
-constexpr std::int64_t kMovingThreshold = 10;  // velocity units; the factory Moving Threshold
+constexpr std::uint8_t mode_value(OperatingMode m) {
+  return static_cast<std::uint8_t>(m);
+}
+constexpr std::uint8_t kKnownDriveBits = dynamixel::kDriveReverse |
+                                         dynamixel::kDriveTimeBasedProfile |
+                                         dynamixel::kDriveTorqueOnByGoalUpdate;
 
 constexpr double kOverloadContinuousFraction = 0.5;  // of stall torque, sustainable forever
-constexpr double kStallTemperatureRiseC = 100.0;      // steady-state rise at stall torque
+constexpr double kStallTemperatureRiseC = 100.0;     // steady-state rise at stall torque
 constexpr double kThermalTimeConstantS = 240.0;
 constexpr double kOpenLoopLeadRad = 1.0;  // PWM/current modes: reference this far ahead
 constexpr double kOpenLoopGainPerRad = 100.0;
@@ -34,8 +36,8 @@ std::int64_t decode(std::span<const std::uint8_t> bytes, bool is_signed) {
 }
 
 bool is_goal(std::uint16_t address) {
-  return address == reg::kGoalPwm || address == reg::kGoalCurrent || address == reg::kGoalVelocity ||
-         address == reg::kGoalPosition;
+  return address == reg::kGoalPwm || address == reg::kGoalCurrent ||
+         address == reg::kGoalVelocity || address == reg::kGoalPosition;
 }
 
 }  // namespace
@@ -43,15 +45,17 @@ bool is_goal(std::uint16_t address) {
 X430Servo::X430Servo(const ServoConfig& config, std::unique_ptr<ServoPlant> plant)
     : config_(config), spec_(model_spec(config.model)), plant_(std::move(plant)) {
   if (!plant_) {
-    plant_ = std::make_unique<MotorPlant>(MotorPlantConfig::for_model(config.model, config.supply_voltage_v));
+    plant_ = std::make_unique<MotorPlant>(
+        MotorPlantConfig::for_model(config.model, config.supply_voltage_v));
   }
   load_defaults(true, false, false);
   const auto configure = [this](std::uint16_t address, std::int64_t value, const char* field) {
     const ControlItem* item = dynamixel::find_item(address, config_.model);
     if (check_item(*item, value) != ServoError::none) {
-      throw ArmlabError("emulated servo ID " + std::to_string(config_.id) + " (" + std::string(dynamixel::model_name(config_.model)) +
-                        "): " + field + " = " + std::to_string(value) + " is not a valid " +
-                        std::string(item->name) + " for this model; see the X430 control table");
+      throw ArmlabError("emulated servo ID " + std::to_string(config_.id) + " (" +
+                        std::string(dynamixel::model_name(config_.model)) + "): " + field + " = " +
+                        std::to_string(value) + " is not a valid " + std::string(item->name) +
+                        " for this model; see the X430 control table");
     }
     set(*item, value);
   };
@@ -89,12 +93,14 @@ void X430Servo::load_defaults(bool eeprom, bool keep_id, bool keep_baud) {
 }
 
 std::int64_t X430Servo::get(const ControlItem& item) const {
-  return decode(std::span<const std::uint8_t>(mem_.data() + item.address, item.size), item.is_signed);
+  return decode(std::span<const std::uint8_t>(mem_.data() + item.address, item.size),
+                item.is_signed);
 }
 
 void X430Servo::set(const ControlItem& item, std::int64_t value) {
   const auto raw = static_cast<std::uint64_t>(value);
-  for (std::size_t i = 0; i < item.size; ++i) mem_[item.address + i] = static_cast<std::uint8_t>(raw >> (8 * i));
+  for (std::size_t i = 0; i < item.size; ++i)
+    mem_[item.address + i] = static_cast<std::uint8_t>(raw >> (8 * i));
 }
 
 void X430Servo::set(std::uint16_t address, std::int64_t value) {
@@ -108,7 +114,9 @@ std::int64_t X430Servo::value(std::uint16_t address) const {
 
 bool X430Servo::position_mode() const {
   const std::uint8_t m = mem_[reg::kOperatingMode];
-  return m == mode_value(OperatingMode::position) || m == mode_value(OperatingMode::extended_position) || m == mode_value(OperatingMode::current_based_position);
+  return m == mode_value(OperatingMode::position) ||
+         m == mode_value(OperatingMode::extended_position) ||
+         m == mode_value(OperatingMode::current_based_position);
 }
 
 double X430Servo::internal_counts(double shaft) const {
@@ -120,10 +128,18 @@ double X430Servo::shaft_rad(double counts) const {
   return reversed() ? -rad : rad;
 }
 
+std::uint16_t X430Servo::resolve(std::uint16_t address) const {
+  const int n = firmware::indirect_index(address);
+  return n < 0 ? address
+               : static_cast<std::uint16_t>(
+                     value(reg::indirect_address(static_cast<std::size_t>(n))));
+}
+
 ServoError X430Servo::read(std::uint16_t address, std::span<std::uint8_t> out) const {
   if (out.empty()) return ServoError::data_length;
   if (address + out.size() > kTableSize) return ServoError::data_range;
-  std::copy_n(mem_.begin() + address, out.size(), out.begin());
+  for (std::size_t i = 0; i < out.size(); ++i)
+    out[i] = mem_[resolve(static_cast<std::uint16_t>(address + i))];
   return ServoError::none;
 }
 
@@ -136,8 +152,9 @@ ServoError X430Servo::check_item(const ControlItem& item, std::int64_t v) const 
   if (v < rule.min || v > rule.max) return ServoError::data_range;
   switch (item.address) {
     case reg::kOperatingMode:
-      return dynamixel::mode_available(static_cast<OperatingMode>(v), config_.model) ? ServoError::none
-                                                                                    : ServoError::data_range;
+      return dynamixel::mode_available(static_cast<OperatingMode>(v), config_.model)
+                 ? ServoError::none
+                 : ServoError::data_range;
     case reg::kDriveMode:
       return (v & ~std::int64_t{kKnownDriveBits}) ? ServoError::data_range : ServoError::none;
     case reg::kSecondaryId:
@@ -170,35 +187,68 @@ ServoError X430Servo::check_item(const ControlItem& item, std::int64_t v) const 
   return ServoError::none;
 }
 
-ServoError X430Servo::check_write(std::uint16_t address, std::span<const std::uint8_t> data) const {
+ServoError X430Servo::stage(std::uint16_t address, std::span<const std::uint8_t> data,
+                            StagedWrite& out) const {
   if (data.empty()) return ServoError::data_length;
   const std::size_t end = address + data.size();
   if (end > kTableSize) return ServoError::data_range;
-  for (std::size_t pos = address; pos < end;) {
-    const ControlItem* item = firmware::item_covering(static_cast<std::uint16_t>(pos), config_.model);
-    if (item == nullptr) return ServoError::access;
-    if (item->address < pos || item->end() > end) return ServoError::data_length;
+  out.bytes = mem_;
+  out.touched.reset();
+  for (std::size_t i = 0; i < data.size(); ++i) {
+    const std::uint16_t target = resolve(static_cast<std::uint16_t>(address + i));
+    out.bytes[target] = data[i];
+    out.touched.set(target);
+  }
+  // Item by item in address order (an indirect write may reach items in any order and spread):
+  // every item reached must be reached whole, writable, and given a value its rules accept.
+  for (std::size_t pos = 0; pos < kTableSize;) {
+    if (!out.touched.test(pos)) {
+      ++pos;
+      continue;
+    }
+    const ControlItem* item =
+        firmware::item_covering(static_cast<std::uint16_t>(pos), config_.model);
+    if (item == nullptr) return ServoError::access;  // a reserved address
+    for (std::size_t b = item->address; b < item->end(); ++b) {
+      if (!out.touched.test(b)) return ServoError::data_length;
+    }
     if (!item->writable()) return ServoError::access;
     if ((item->area == dynamixel::Area::eeprom) && torque_enabled()) return ServoError::access;
-    const auto bytes = data.subspan(pos - address, item->size);
-    if (const ServoError e = check_item(*item, decode(bytes, item->is_signed)); e != ServoError::none) return e;
-    pos += item->size;
+    const auto bytes = std::span<const std::uint8_t>(out.bytes.data() + item->address, item->size);
+    if (const ServoError e = check_item(*item, decode(bytes, item->is_signed));
+        e != ServoError::none)
+      return e;
+    pos = item->end();
   }
   return ServoError::none;
 }
 
+ServoError X430Servo::check_write(std::uint16_t address, std::span<const std::uint8_t> data) const {
+  StagedWrite staged;
+  return stage(address, data, staged);
+}
+
 ServoError X430Servo::write(std::uint16_t address, std::span<const std::uint8_t> data) {
-  if (const ServoError e = check_write(address, data); e != ServoError::none) return e;
-  const std::size_t end = address + data.size();
-  for (std::size_t pos = address; pos < end;) {
-    const ControlItem& item = *firmware::item_covering(static_cast<std::uint16_t>(pos), config_.model);
+  StagedWrite staged;
+  if (const ServoError e = stage(address, data, staged); e != ServoError::none) return e;
+  commit(staged);
+  return ServoError::none;
+}
+
+void X430Servo::commit(const StagedWrite& staged) {
+  for (std::size_t pos = 0; pos < kTableSize;) {
+    if (!staged.touched.test(pos)) {
+      ++pos;
+      continue;
+    }
+    const ControlItem& item =
+        *firmware::item_covering(static_cast<std::uint16_t>(pos), config_.model);
     const std::int64_t old = get(item);
-    set(item, decode(data.subspan(pos - address, item.size), item.is_signed));
+    std::copy_n(staged.bytes.begin() + item.address, item.size, mem_.begin() + item.address);
     on_written(item, old);
-    pos += item.size;
+    pos = item.end();
   }
   update_present();
-  return ServoError::none;
 }
 
 void X430Servo::on_written(const ControlItem& item, std::int64_t old_value) {
@@ -229,7 +279,9 @@ void X430Servo::on_written(const ControlItem& item, std::int64_t old_value) {
     case reg::kGoalCurrent:
     case reg::kGoalVelocity:
     case reg::kGoalPosition:
-      if (!torque_enabled() && (mem_[reg::kDriveMode] & dynamixel::kDriveTorqueOnByGoalUpdate) != 0 && hardware_error() == 0) {
+      if (!torque_enabled() &&
+          (mem_[reg::kDriveMode] & dynamixel::kDriveTorqueOnByGoalUpdate) != 0 &&
+          hardware_error() == 0) {
         set(reg::kTorqueEnable, 1);
         hold_present();
       }
@@ -253,23 +305,28 @@ void X430Servo::start_goal() {
     } else {
       const double limit = static_cast<double>(value(reg::kVelocityLimit));
       const double v = limit > 0.0 ? std::min(velocity_register, limit) : velocity_register;
-      profile_.plan_velocity_based(goal, v * kCountsPerSPerVelocityUnit, accel_register * kCountsPerS2PerAccelUnit);
+      profile_.plan_velocity_based(goal, v * kCountsPerSPerVelocityUnit,
+                                   accel_register * kCountsPerS2PerAccelUnit);
     }
   } else if (m == mode_value(OperatingMode::velocity)) {
-    profile_.plan_velocity(static_cast<double>(value(reg::kGoalVelocity)) * kCountsPerSPerVelocityUnit,
-                           accel_register * kCountsPerS2PerAccelUnit);
+    profile_.plan_velocity(
+        static_cast<double>(value(reg::kGoalVelocity)) * kCountsPerSPerVelocityUnit,
+        accel_register * kCountsPerS2PerAccelUnit);
   } else {
     hold_present();
   }
 }
 
-void X430Servo::hold_present() { profile_.hold(internal_counts(plant_->state().position_rad)); }
+void X430Servo::hold_present() {
+  profile_.hold(internal_counts(plant_->state().position_rad));
+}
 
 ServoError X430Servo::reg_write(std::uint16_t address, std::span<const std::uint8_t> data) {
   if (const ServoError e = check_write(address, data); e != ServoError::none) return e;
   std::copy(data.begin(), data.end(), registered_.begin());
   registered_address_ = address;
   registered_length_ = static_cast<std::uint16_t>(data.size());
+  mem_[reg::kRegisteredInstruction] = 1;
   return ServoError::none;
 }
 
@@ -277,17 +334,69 @@ ServoError X430Servo::action() {
   if (registered_length_ == 0) return ServoError::instruction;
   const std::uint16_t length = registered_length_;
   registered_length_ = 0;
+  mem_[reg::kRegisteredInstruction] = 0;
   return write(registered_address_, std::span<const std::uint8_t>(registered_.data(), length));
+}
+
+bool X430Servo::backed_up(const ControlItem& item) {
+  switch (item.address) {
+    case reg::kVelocityIGain:
+    case reg::kVelocityPGain:
+    case reg::kPositionDGain:
+    case reg::kPositionIGain:
+    case reg::kPositionPGain:
+    case reg::kFeedforward2ndGain:
+    case reg::kFeedforward1stGain:
+    case reg::kProfileAcceleration:
+    case reg::kProfileVelocity:
+      return true;
+    default:
+      break;
+  }
+  if (item.area == dynamixel::Area::eeprom) return item.writable();
+  return item.address >= reg::indirect_address(0) && firmware::indirect_index(item.address) < 0;
+}
+
+ServoError X430Servo::check_control_table_backup(std::span<const std::uint8_t> params) const {
+  if (params.size() != kBackupKey.size() + 1) return ServoError::instruction;
+  const std::uint8_t option = params[0];
+  if ((option != kBackupStore && option != kBackupRestore) ||
+      !std::equal(kBackupKey.begin(), kBackupKey.end(), params.begin() + 1)) {
+    return ServoError::data_range;
+  }
+  if (torque_enabled()) return ServoError::access;
+  if (option == kBackupRestore && !backup_valid_) return ServoError::result_fail;
+  return ServoError::none;
+}
+
+ServoError X430Servo::control_table_backup(std::span<const std::uint8_t> params) {
+  if (const ServoError e = check_control_table_backup(params); e != ServoError::none) return e;
+  if (params[0] == kBackupStore) {
+    backup_ = mem_;
+    backup_valid_ = true;
+    update_present();
+    return ServoError::none;
+  }
+  StagedWrite staged;
+  staged.bytes = mem_;
+  for (const ControlItem& item : dynamixel::control_table()) {
+    if (!item.available_on(config_.model) || !backed_up(item)) continue;
+    std::copy_n(backup_.begin() + item.address, item.size, staged.bytes.begin() + item.address);
+    for (std::size_t b = item.address; b < item.end(); ++b) staged.touched.set(b);
+  }
+  commit(staged);
+  return ServoError::none;
 }
 
 void X430Servo::reboot() {
   load_defaults(false, false, false);
-  registered_length_ = 0;
+  registered_length_ = 0;  // Registered Instruction (RAM) is back to 0 with the defaults
   time_s_ = 0.0;
   since_instruction_s_ = 0.0;
   watchdog_tripped_ = false;
   overload_s_ = 0.0;
-  if (position_mode() && mem_[reg::kOperatingMode] != mode_value(OperatingMode::extended_position)) {
+  if (position_mode() &&
+      mem_[reg::kOperatingMode] != mode_value(OperatingMode::extended_position)) {
     const double c = internal_counts(plant_->state().position_rad);
     turn_offset_counts_ -= std::floor(c / kCountsPerRev) * kCountsPerRev;
   }
@@ -310,7 +419,8 @@ ServoError X430Servo::factory_reset(std::uint8_t option) {
 }
 
 ServoError X430Servo::clear(std::span<const std::uint8_t> params) {
-  if (!std::equal(params.begin(), params.end(), dynamixel::kClearMultiTurnParams.begin(), dynamixel::kClearMultiTurnParams.end())) {
+  if (!std::equal(params.begin(), params.end(), dynamixel::kClearMultiTurnParams.begin(),
+                  dynamixel::kClearMultiTurnParams.end())) {
     return ServoError::data_range;
   }
   if (mem_[reg::kMoving] != 0) return ServoError::result_fail;
@@ -338,7 +448,8 @@ void X430Servo::step(double dt_s) {
   time_s_ += dt_s;
   since_instruction_s_ += dt_s;
   const auto watchdog = value(reg::kBusWatchdog);
-  if (watchdog > 0 && !watchdog_tripped_ && since_instruction_s_ >= static_cast<double>(watchdog) * 0.020) {
+  if (watchdog > 0 && !watchdog_tripped_ &&
+      since_instruction_s_ >= static_cast<double>(watchdog) * 0.020) {
     watchdog_tripped_ = true;
     set(reg::kBusWatchdog, -1);
     profile_.hold(profile_.position());
@@ -357,26 +468,31 @@ void X430Servo::step(double dt_s) {
   PlantCommand command;
   command.torque_enabled = torque_enabled();
   command.kp_per_rad = static_cast<double>(value(reg::kPositionPGain)) / 128.0 * counts_to_drive;
-  command.ki_per_rad_s = static_cast<double>(value(reg::kPositionIGain)) / 65536.0 * 1000.0 * counts_to_drive;
-  command.kd_per_rad_per_s = static_cast<double>(value(reg::kPositionDGain)) / 16.0 * 0.001 * counts_to_drive;
+  command.ki_per_rad_s =
+      static_cast<double>(value(reg::kPositionIGain)) / 65536.0 * 1000.0 * counts_to_drive;
+  command.kd_per_rad_per_s =
+      static_cast<double>(value(reg::kPositionDGain)) / 16.0 * 0.001 * counts_to_drive;
   command.position_rad = shaft_rad(profile_.position());
   command.velocity_rad_s = direction * profile_.velocity() / kCountsPerRad;
   command.effort_limit = pwm_limit;
-  const double current_fraction =
-      spec_.has_current_control
-          ? static_cast<double>(std::abs(value(reg::kGoalCurrent))) * kAmpsPerCurrentUnit / spec_.stall_current_a
-          : 1.0;
-  if (m == mode_value(OperatingMode::current_based_position)) command.effort_limit = std::min(pwm_limit, current_fraction);
+  const double current_fraction = spec_.has_current_control
+                                      ? static_cast<double>(std::abs(value(reg::kGoalCurrent))) *
+                                            kAmpsPerCurrentUnit / spec_.stall_current_a
+                                      : 1.0;
+  if (m == mode_value(OperatingMode::current_based_position))
+    command.effort_limit = std::min(pwm_limit, current_fraction);
   if (m == mode_value(OperatingMode::pwm) || m == mode_value(OperatingMode::current)) {
-    const double goal = static_cast<double>(m == mode_value(OperatingMode::pwm) ? value(reg::kGoalPwm) : value(reg::kGoalCurrent));
+    const double goal = static_cast<double>(
+        m == mode_value(OperatingMode::pwm) ? value(reg::kGoalPwm) : value(reg::kGoalCurrent));
     const double sense = goal > 0.0 ? 1.0 : (goal < 0.0 ? -1.0 : 0.0);
     command.position_rad = shaft + direction * sense * kOpenLoopLeadRad;
     command.velocity_rad_s = 0.0;
     command.kp_per_rad = kOpenLoopGainPerRad;
     command.ki_per_rad_s = 0.0;
     command.kd_per_rad_per_s = 0.0;
-    command.effort_limit = m == mode_value(OperatingMode::pwm) ? std::min(pwm_limit, std::abs(goal) / kPwmFull)
-                                           : std::min(pwm_limit, current_fraction);
+    command.effort_limit = m == mode_value(OperatingMode::pwm)
+                               ? std::min(pwm_limit, std::abs(goal) / kPwmFull)
+                               : std::min(pwm_limit, current_fraction);
     if (watchdog_tripped_) command.effort_limit = 0.0;
   }
   plant_->step(command, dt_s);
@@ -385,11 +501,13 @@ void X430Servo::step(double dt_s) {
   const double load = std::abs(s.torque_nm) / spec_.stall_torque_nm;
   const double c2 = kOverloadContinuousFraction * kOverloadContinuousFraction;
   overload_s_ = std::max(0.0, overload_s_ + (load * load - c2) / (1.0 - c2) * dt_s);
-  temperature_c_ += (config_.ambient_temperature_c + kStallTemperatureRiseC * load * load - temperature_c_) *
-                    std::min(1.0, dt_s / kThermalTimeConstantS);
+  temperature_c_ +=
+      (config_.ambient_temperature_c + kStallTemperatureRiseC * load * load - temperature_c_) *
+      std::min(1.0, dt_s / kThermalTimeConstantS);
   std::uint8_t detected = 0;
   if (overload_s_ >= config_.overload_trip_s) detected |= dynamixel::kHwOverload;
-  if (temperature_c_ >= static_cast<double>(value(reg::kTemperatureLimit))) detected |= dynamixel::kHwOverheating;
+  if (temperature_c_ >= static_cast<double>(value(reg::kTemperatureLimit)))
+    detected |= dynamixel::kHwOverheating;
   const double volts_register = supply_voltage_v_ / kVoltsPerVoltageUnit;
   if (volts_register < static_cast<double>(value(reg::kMinVoltageLimit)) ||
       volts_register > static_cast<double>(value(reg::kMaxVoltageLimit))) {
@@ -404,7 +522,8 @@ void X430Servo::update_present() {
   const double direction = reversed() ? -1.0 : 1.0;
   const std::int64_t homing = value(reg::kHomingOffset);
   const std::int64_t present = std::llround(internal_counts(s.position_rad)) + homing;
-  const std::int64_t velocity = std::llround(direction * s.velocity_rad_s / kRadPerSPerVelocityUnit);
+  const std::int64_t velocity =
+      std::llround(direction * s.velocity_rad_s / kRadPerSPerVelocityUnit);
   const double torque = direction * s.torque_nm;
   double current = 0.0;
   if (spec_.has_current_control) {
@@ -414,7 +533,9 @@ void X430Servo::update_present() {
   }
   double pwm = 0.0;
   if (torque_enabled()) {
-    pwm = (torque / spec_.stall_torque_nm + direction * s.velocity_rad_s / spec_.no_load_speed_rad_s) * kPwmFull;
+    pwm = (torque / spec_.stall_torque_nm +
+           direction * s.velocity_rad_s / spec_.no_load_speed_rad_s) *
+          kPwmFull;
   }
   set(reg::kPresentPosition, present);
   set(reg::kPresentVelocity, velocity);
@@ -422,18 +543,21 @@ void X430Servo::update_present() {
   set(reg::kPresentPwm, std::clamp<std::int64_t>(std::llround(pwm), -885, 885));
   set(reg::kVelocityTrajectory, std::llround(profile_.velocity() / kCountsPerSPerVelocityUnit));
   set(reg::kPositionTrajectory, std::llround(profile_.position()) + homing);
-  const bool moving = profile_.in_progress() || std::abs(velocity) > kMovingThreshold;
+  const bool moving = profile_.in_progress() || std::abs(velocity) > value(reg::kMovingThreshold);
   mem_[reg::kMoving] = moving ? 1 : 0;
   std::uint8_t status = static_cast<std::uint8_t>(static_cast<std::uint8_t>(profile_.type()) << 4);
-  if (position_mode() && std::abs(value(reg::kGoalPosition) - present) <= kInPositionCounts) status |= 0x01;
+  if (position_mode() && std::abs(value(reg::kGoalPosition) - present) <= kInPositionCounts)
+    status |= 0x01;
   if (profile_.in_progress()) status |= 0x02;
-  if (torque_enabled() && std::abs(value(reg::kPositionTrajectory) - present) > kFollowingErrorCounts) {
+  if (torque_enabled() &&
+      std::abs(value(reg::kPositionTrajectory) - present) > kFollowingErrorCounts) {
     status |= 0x08;
   }
   mem_[reg::kMovingStatus] = status;
   set(reg::kRealtimeTick, static_cast<std::int64_t>(time_s_ * 1000.0) % 32768);
   set(reg::kPresentInputVoltage, std::llround(supply_voltage_v_ / kVoltsPerVoltageUnit));
   set(reg::kPresentTemperature, std::clamp<std::int64_t>(std::llround(temperature_c_), 0, 255));
+  mem_[reg::kBackupReady] = backup_valid_ ? 1 : 0;
 }
 
 }  // namespace armlab::sim

@@ -8,12 +8,15 @@ namespace armlab::sim {
 namespace {
 
 TEST(Faults, ParsesEveryKey) {
-  const Result<FaultConfig> r =
-      parse_faults("drop=1%, corrupt=0.02,corrupt_requests=0.5%,delay=2%:5ms,hwerror=7:overload@3s,unplug=10s:1.5s,seed=9");
+  const Result<FaultConfig> r = parse_faults(
+      "drop=1%, "
+      "corrupt=0.02,corrupt_byte=0.3%,corrupt_requests=0.5%,delay=2%:5ms,hwerror=7:overload@3s,"
+      "unplug=10s:1.5s,seed=9");
   ASSERT_TRUE(r.ok()) << r.error().message;
   const FaultConfig& f = *r;
   EXPECT_DOUBLE_EQ(f.drop_reply_fraction, 0.01);
-  EXPECT_DOUBLE_EQ(f.corrupt_byte_fraction, 0.02);
+  EXPECT_DOUBLE_EQ(f.corrupt_reply_fraction, 0.02);
+  EXPECT_DOUBLE_EQ(f.corrupt_byte_fraction, 0.003);
   EXPECT_DOUBLE_EQ(f.corrupt_request_byte_fraction, 0.005);
   EXPECT_DOUBLE_EQ(f.delay_reply_fraction, 0.02);
   EXPECT_DOUBLE_EQ(f.delay_s, 0.005);

@@ -103,7 +103,7 @@ TEST(ServoBus, ErrorRepliesCarryTheServosErrorNumber) {
   r = t.host.write_value(1, reg::kPresentPosition, 4, 0);
   EXPECT_EQ(r.servo_error(), dxl::ServoError::access);
   std::array<std::uint8_t, 8> out{};
-  r = t.host.read(1, 143, out);
+  r = t.host.read(1, reg::kTableEnd - 4, out);  // runs past Indirect Data 56
   EXPECT_EQ(r.servo_error(), dxl::ServoError::data_range);
 }
 
@@ -112,7 +112,7 @@ TEST(ServoBus, StatusReturnLevelDecidesWhatIsAnswered) {
   t.bus.add(servo_at(1));
   ASSERT_TRUE(t.host.write_value(1, reg::kStatusReturnLevel, 1, 1).ok());
   EXPECT_EQ(t.host.write_value(1, reg::kLed, 1, 1).error, BusError::timeout);  // no status any more
-  EXPECT_EQ(t.bus.servo(1)->value(reg::kLed), 1);                             // but it was written
+  EXPECT_EQ(t.bus.servo(1)->value(reg::kLed), 1);                              // but it was written
   EXPECT_EQ(read_register(t.host, 1, reg::kLed, 1), 1);
   dxl::BusOptions level1;
   level1.status_return_level = 1;
@@ -139,7 +139,8 @@ TEST(ServoBus, TheShadowFollowsWritesToItsSecondaryIdAndNeverAnswers) {
   EXPECT_EQ(t.bus.servo(3)->value(reg::kGoalPosition), 2560);
   t.run(1.0);
   // Both at 2560 in their own sense: the reversed shadow turned its shaft the other way.
-  EXPECT_NEAR(t.bus.servo(2)->plant().state().position_rad, -t.bus.servo(3)->plant().state().position_rad, 1e-3);
+  EXPECT_NEAR(t.bus.servo(2)->plant().state().position_rad,
+              -t.bus.servo(3)->plant().state().position_rad, 1e-3);
   EXPECT_GT(t.bus.servo(2)->plant().state().position_rad, 0.7);
   // One status for the write to ID 2, from ID 2.
   std::array<std::uint8_t, 32> frame{};
@@ -174,7 +175,8 @@ TEST(ServoBus, RebootIsTheOnlyWayOutOfAHardwareError) {
   EXPECT_TRUE(r.ok());
   EXPECT_TRUE(r.alert());
   EXPECT_EQ(read_register(t.host, 1, reg::kHardwareErrorStatus, 1), dxl::kHwOverheating);
-  EXPECT_EQ(t.host.write_value(1, reg::kTorqueEnable, 1, 1).servo_error(), dxl::ServoError::result_fail);
+  EXPECT_EQ(t.host.write_value(1, reg::kTorqueEnable, 1, 1).servo_error(),
+            dxl::ServoError::result_fail);
   ASSERT_TRUE(t.host.reboot(1).ok());
   const dxl::BusResult after = t.host.write_value(1, reg::kTorqueEnable, 1, 1);
   EXPECT_TRUE(after.ok());
@@ -184,7 +186,8 @@ TEST(ServoBus, RebootIsTheOnlyWayOutOfAHardwareError) {
 TEST(ServoBus, FactoryResetAnswersThenForgetsIdAndBaud) {
   Lockstep t;
   t.bus.add(servo_at(6));
-  ASSERT_TRUE(t.host.factory_reset(6, dxl::ResetScope::everything, dxl::FactoryReset::allowed).ok());
+  ASSERT_TRUE(
+      t.host.factory_reset(6, dxl::ResetScope::everything, dxl::FactoryReset::allowed).ok());
   EXPECT_EQ(t.host.ping(6).error, BusError::timeout);
   EXPECT_EQ(t.host.ping(1).error, BusError::timeout);  // at 57600 now
   t.link.host.set_baud(57600);
@@ -223,7 +226,8 @@ TEST(ServoBus, SyncReadOfTheStateReturnsEveryServoInOrder) {
   t.run(1.5);
   std::array<std::uint8_t, 60> data{};
   std::array<dxl::BusResult, 6> results{};
-  const dxl::SyncResult s = t.host.sync_read(reg::kStateReadAddress, reg::kStateReadLength, ids, data, results);
+  const dxl::SyncResult s =
+      t.host.sync_read(reg::kStateReadAddress, reg::kStateReadLength, ids, data, results);
   ASSERT_TRUE(s.ok()) << dxl::to_string(s.error);
   for (std::size_t i = 0; i < ids.size(); ++i) {
     const std::int64_t position = dxl::get_le(data.data() + 10 * i + 6, 4, true);
@@ -266,8 +270,9 @@ TEST(ServoBus, BulkReadAndBulkWriteEachTheirOwnRange) {
   t.bus.add(servo_at(2, Model::xl430_w250));
   const std::array<std::uint8_t, 1> led{1};
   const std::array<std::uint8_t, 4> velocity{0x40, 0x01, 0, 0};
-  const std::array<dxl::BulkWriteItem, 2> writes{dxl::BulkWriteItem{1, reg::kLed, led},
-                                                 dxl::BulkWriteItem{2, reg::kProfileVelocity, velocity}};
+  const std::array<dxl::BulkWriteItem, 2> writes{
+      dxl::BulkWriteItem{1, reg::kLed, led},
+      dxl::BulkWriteItem{2, reg::kProfileVelocity, velocity}};
   ASSERT_TRUE(t.host.bulk_write(writes).ok());
   const std::array<dxl::BulkReadItem, 2> reads{dxl::BulkReadItem{1, reg::kModelNumber, 2},
                                                dxl::BulkReadItem{2, reg::kProfileVelocity, 4}};
@@ -287,9 +292,11 @@ TEST(ServoBus, ClearResetsTheTurnCount) {
   ASSERT_TRUE(t.host.write_value(1, reg::kTorqueEnable, 1, 1).ok());
   ASSERT_TRUE(t.host.write_value(1, reg::kGoalPosition, 4, 2048 + 4096).ok());
   t.run(2.5);
-  EXPECT_NEAR(static_cast<double>(read_register(t.host, 1, reg::kPresentPosition, 4, true)), 6144.0, 5.0);
+  EXPECT_NEAR(static_cast<double>(read_register(t.host, 1, reg::kPresentPosition, 4, true)), 6144.0,
+              5.0);
   ASSERT_TRUE(t.host.clear(1).ok());
-  EXPECT_NEAR(static_cast<double>(read_register(t.host, 1, reg::kPresentPosition, 4, true)), 2048.0, 5.0);
+  EXPECT_NEAR(static_cast<double>(read_register(t.host, 1, reg::kPresentPosition, 4, true)), 2048.0,
+              5.0);
 }
 
 TEST(ServoBus, ACorruptedInstructionIsAnsweredWithACrcError) {
@@ -332,7 +339,8 @@ TEST(ServoBus, RepliesAreByteStuffedAndUnstuffed) {
   c.operating_mode = static_cast<std::uint8_t>(dxl::OperatingMode::extended_position);
   t.bus.add(c);
   // -131073 is FF FF FD FF little-endian: the reply's params must be stuffed.
-  ASSERT_TRUE(t.host.write_value(1, reg::kGoalPosition, 4, static_cast<std::uint32_t>(-131073)).ok());
+  ASSERT_TRUE(
+      t.host.write_value(1, reg::kGoalPosition, 4, static_cast<std::uint32_t>(-131073)).ok());
   EXPECT_EQ(read_register(t.host, 1, reg::kGoalPosition, 4, true), -131073);
   std::array<std::uint8_t, 32> frame{};
   const auto e = dxl::encode_read(1, reg::kGoalPosition, 4, frame);
@@ -341,7 +349,8 @@ TEST(ServoBus, RepliesAreByteStuffedAndUnstuffed) {
   const dxl::ReadResult r = t.link.host.read(raw, t.clock.now());
   ASSERT_EQ(r.size, 16u);  // 15 + one stuffing byte
   const std::array<std::uint8_t, 4> stuffed{0xFF, 0xFF, 0xFD, 0xFD};
-  EXPECT_TRUE(std::search(raw.begin() + 7, raw.begin() + 16, stuffed.begin(), stuffed.end()) != raw.begin() + 16);
+  EXPECT_TRUE(std::search(raw.begin() + 7, raw.begin() + 16, stuffed.begin(), stuffed.end()) !=
+              raw.begin() + 16);
 }
 
 TEST(ServoBus, BusTrafficFeedsTheWatchdog) {
@@ -356,7 +365,8 @@ TEST(ServoBus, BusTrafficFeedsTheWatchdog) {
   EXPECT_EQ(read_register(t.host, 1, reg::kBusWatchdog, 1, true), 3);
   t.run(0.07);
   EXPECT_EQ(read_register(t.host, 1, reg::kBusWatchdog, 1, true), -1);
-  EXPECT_EQ(t.host.write_value(1, reg::kGoalPosition, 4, 2100).servo_error(), dxl::ServoError::data_range);
+  EXPECT_EQ(t.host.write_value(1, reg::kGoalPosition, 4, 2100).servo_error(),
+            dxl::ServoError::data_range);
   ASSERT_TRUE(t.host.write_value(1, reg::kBusWatchdog, 1, 0).ok());
   EXPECT_TRUE(t.host.write_value(1, reg::kGoalPosition, 4, 2100).ok());
 }
@@ -416,8 +426,32 @@ TEST(ServoBus, DroppedCorruptedAndDelayedRepliesAreCountedAndSeeded) {
   Lockstep t(delayed);
   t.bus.add(servo_at(1));
   EXPECT_EQ(t.host.ping(1).error, BusError::timeout);
-  t.run(0.003);
+  t.run(0.002);
+  EXPECT_EQ(t.link.host.available(), 0u);   // still held back
+  t.run(0.002);                             // 3 ms after the 0.1 ms the ping takes on the wire
   EXPECT_EQ(t.link.host.available(), 14u);  // the late reply arrived after its transaction
+}
+
+// corrupt=P is a chance per reply, as drop=P is; corrupt_byte=P a chance per byte, so a 14-byte
+// ping reply at 5 % per byte is corrupted 1 - 0.95^14 = 51 % of the time.
+TEST(ServoBus, CorruptIsAChancePerReplyAndCorruptByteAChancePerByte) {
+  auto corrupted = [](const FaultConfig& f) {
+    Lockstep t(f);
+    t.bus.add(servo_at(1));
+    for (int i = 0; i < 2000; ++i) (void)t.host.ping(1);
+    EXPECT_EQ(t.bus.stats().replies, 2000u);
+    return t.bus.stats().replies_corrupted;
+  };
+  FaultConfig per_reply;
+  per_reply.corrupt_reply_fraction = 0.05;
+  const std::uint64_t replies = corrupted(per_reply);
+  EXPECT_GT(replies, 70u);  // 100 expected
+  EXPECT_LT(replies, 130u);
+  FaultConfig per_byte;
+  per_byte.corrupt_byte_fraction = 0.05;
+  const std::uint64_t bytes = corrupted(per_byte);
+  EXPECT_GT(bytes, 950u);  // 1025 expected
+  EXPECT_LT(bytes, 1100u);
 }
 
 TEST(ServoBus, InjectedHardwareErrorLatchesOnScheduleAndRaisesAlert) {

@@ -16,16 +16,25 @@ namespace reg = dynamixel::reg;
 using dynamixel::OperatingMode;
 
 constexpr double kDt = 0.001;
-constexpr std::uint8_t mode(OperatingMode m) { return static_cast<std::uint8_t>(m); }
+constexpr std::uint8_t mode(OperatingMode m) {
+  return static_cast<std::uint8_t>(m);
+}
 
 ServoError write_value(X430Servo& s, std::uint16_t address, std::int64_t value, std::size_t size) {
   std::array<std::uint8_t, 4> bytes{};
-  for (std::size_t i = 0; i < size; ++i) bytes[i] = static_cast<std::uint8_t>(static_cast<std::uint64_t>(value) >> (8 * i));
+  for (std::size_t i = 0; i < size; ++i)
+    bytes[i] = static_cast<std::uint8_t>(static_cast<std::uint64_t>(value) >> (8 * i));
   return s.write(address, std::span<const std::uint8_t>(bytes.data(), size));
 }
-ServoError write1(X430Servo& s, std::uint16_t a, std::int64_t v) { return write_value(s, a, v, 1); }
-ServoError write2(X430Servo& s, std::uint16_t a, std::int64_t v) { return write_value(s, a, v, 2); }
-ServoError write4(X430Servo& s, std::uint16_t a, std::int64_t v) { return write_value(s, a, v, 4); }
+ServoError write1(X430Servo& s, std::uint16_t a, std::int64_t v) {
+  return write_value(s, a, v, 1);
+}
+ServoError write2(X430Servo& s, std::uint16_t a, std::int64_t v) {
+  return write_value(s, a, v, 2);
+}
+ServoError write4(X430Servo& s, std::uint16_t a, std::int64_t v) {
+  return write_value(s, a, v, 4);
+}
 
 void run(X430Servo& s, double seconds) {
   for (int i = 0, n = static_cast<int>(std::lround(seconds / kDt)); i < n; ++i) s.step(kDt);
@@ -93,7 +102,7 @@ TEST(X430Servo, ReadOnlyGapsPartialItemsAndRangesAreRefused) {
   EXPECT_EQ(write2(s, reg::kModelNumber, 1), ServoError::access);
   EXPECT_EQ(write4(s, reg::kPresentPosition, 0), ServoError::access);
   EXPECT_EQ(write1(s, reg::kHardwareErrorStatus, 0), ServoError::access);
-  EXPECT_EQ(write1(s, 14, 0), ServoError::access);                       // a gap
+  EXPECT_EQ(write1(s, 14, 0), ServoError::access);                         // a gap
   EXPECT_EQ(write2(s, reg::kGoalPosition, 100), ServoError::data_length);  // half an item
   EXPECT_EQ(write1(s, reg::kGoalPosition + 1, 0), ServoError::data_length);
   EXPECT_EQ(write1(s, reg::kId, 253), ServoError::data_range);
@@ -104,7 +113,7 @@ TEST(X430Servo, ReadOnlyGapsPartialItemsAndRangesAreRefused) {
   EXPECT_EQ(write4(s, reg::kGoalPosition, 5000), ServoError::data_limit);
   EXPECT_EQ(write4(s, reg::kGoalVelocity, 201), ServoError::data_limit);
   std::array<std::uint8_t, 4> out{};
-  EXPECT_EQ(s.read(145, out), ServoError::data_range);
+  EXPECT_EQ(s.read(reg::kTableEnd - 2, out), ServoError::data_range);  // past Indirect Data 56
   EXPECT_EQ(s.read(0, std::span<std::uint8_t>()), ServoError::data_length);
   EXPECT_EQ(s.read(reg::kPresentPosition + 1, std::span(out).first(2)), ServoError::none);
 }
@@ -123,28 +132,32 @@ TEST(X430Servo, CurrentItemsAndModesExistOnlyOnTheXm) {
   EXPECT_EQ(write2(l, reg::kGoalCurrent, 10), ServoError::access);
   EXPECT_EQ(write2(l, reg::kCurrentLimit, 10), ServoError::access);
   EXPECT_EQ(write1(l, reg::kOperatingMode, mode(OperatingMode::current)), ServoError::data_range);
-  EXPECT_EQ(write1(l, reg::kOperatingMode, mode(OperatingMode::current_based_position)), ServoError::data_range);
+  EXPECT_EQ(write1(l, reg::kOperatingMode, mode(OperatingMode::current_based_position)),
+            ServoError::data_range);
   EXPECT_EQ(write1(l, reg::kOperatingMode, mode(OperatingMode::pwm)), ServoError::none);
   X430Servo m(xm());
   EXPECT_EQ(write2(m, reg::kGoalCurrent, 10), ServoError::none);
-  EXPECT_EQ(write1(m, reg::kOperatingMode, mode(OperatingMode::current_based_position)), ServoError::none);
+  EXPECT_EQ(write1(m, reg::kOperatingMode, mode(OperatingMode::current_based_position)),
+            ServoError::none);
 }
 
 TEST(X430Servo, ChangingOperatingModeResetsTheProfile) {
   X430Servo s(xm());
   ASSERT_EQ(write4(s, reg::kProfileVelocity, 100), ServoError::none);
   ASSERT_EQ(write4(s, reg::kProfileAcceleration, 20), ServoError::none);
-  ASSERT_EQ(write1(s, reg::kOperatingMode, mode(OperatingMode::extended_position)), ServoError::none);
+  ASSERT_EQ(write1(s, reg::kOperatingMode, mode(OperatingMode::extended_position)),
+            ServoError::none);
   EXPECT_EQ(s.value(reg::kProfileVelocity), 0);
   EXPECT_EQ(s.value(reg::kProfileAcceleration), 0);
   ASSERT_EQ(write4(s, reg::kProfileVelocity, 100), ServoError::none);
-  ASSERT_EQ(write1(s, reg::kOperatingMode, mode(OperatingMode::extended_position)), ServoError::none);
+  ASSERT_EQ(write1(s, reg::kOperatingMode, mode(OperatingMode::extended_position)),
+            ServoError::none);
   EXPECT_EQ(s.value(reg::kProfileVelocity), 100);  // same mode: no change
 }
 
 TEST(X430Servo, AQuarterTurnWithAVelocityProfileTakesThePredictedTime) {
   X430Servo s(xm());
-  ASSERT_EQ(write4(s, reg::kProfileVelocity, 60), ServoError::none);   // 13.7 rpm, below 46 no-load
+  ASSERT_EQ(write4(s, reg::kProfileVelocity, 60), ServoError::none);  // 13.7 rpm, below 46 no-load
   ASSERT_EQ(write4(s, reg::kProfileAcceleration, 15), ServoError::none);
   ASSERT_EQ(write1(s, reg::kTorqueEnable, 1), ServoError::none);
   ASSERT_EQ(write4(s, reg::kGoalPosition, 2048 + 1024), ServoError::none);
@@ -455,7 +468,8 @@ TEST(X430Servo, TheSameInputsGiveTheSameState) {
     EXPECT_EQ(write1(s, reg::kTorqueEnable, 1), ServoError::none);
     EXPECT_EQ(write4(s, reg::kGoalPosition, 3333), ServoError::none);
     run(s, 0.777);
-    return std::array<std::int64_t, 3>{s.value(reg::kPresentPosition), s.value(reg::kPresentVelocity),
+    return std::array<std::int64_t, 3>{s.value(reg::kPresentPosition),
+                                       s.value(reg::kPresentVelocity),
                                        s.value(reg::kPresentCurrent)};
   };
   EXPECT_EQ(run_once(), run_once());

@@ -39,13 +39,14 @@ Encoded encode_instruction(std::uint8_t id, Instruction instruction,
 Encoded encode_status(std::uint8_t id, ErrorByte error, std::span<const std::uint8_t> params,
                       std::span<std::uint8_t> out);
 
-// One servo's part of a fast sync read reply.
+// One servo's part of a fast sync read or fast bulk read reply.
 struct FastStatusPart {
   std::uint8_t id = 0;
   ErrorByte error{};
-  std::span<const std::uint8_t> data{};  // exactly the requested length
+  std::span<const std::uint8_t> data{};  // exactly the length requested from this servo
 };
-// The single reply to a fast sync read, from the broadcast ID, not stuffed:
+// The single reply to a fast sync read or fast bulk read, from the broadcast ID, not stuffed
+// (parts of a fast bulk read may differ in length; none may be empty):
 //   FF FF FD 00 FE LEN LEN 55 | ERR1 ID1 DATA1 CRC1 | ERR2 ID2 DATA2 CRC2 | ... | ERRn IDn DATAn
 //   CRC
 // Each servo appends its part to the chain; CRCk (k < n) is the running CRC of every byte from

@@ -53,6 +53,7 @@ struct ControlItem {
 // Addresses, for code that needs one item without a lookup.
 namespace reg {
 inline constexpr std::uint16_t kModelNumber = 0;
+inline constexpr std::uint16_t kModelInformation = 2;
 inline constexpr std::uint16_t kFirmwareVersion = 6;
 inline constexpr std::uint16_t kId = 7;
 inline constexpr std::uint16_t kBaudRate = 8;
@@ -60,7 +61,9 @@ inline constexpr std::uint16_t kReturnDelayTime = 9;
 inline constexpr std::uint16_t kDriveMode = 10;
 inline constexpr std::uint16_t kOperatingMode = 11;
 inline constexpr std::uint16_t kSecondaryId = 12;
+inline constexpr std::uint16_t kProtocolType = 13;
 inline constexpr std::uint16_t kHomingOffset = 20;
+inline constexpr std::uint16_t kMovingThreshold = 24;
 inline constexpr std::uint16_t kTemperatureLimit = 31;
 inline constexpr std::uint16_t kMaxVoltageLimit = 32;
 inline constexpr std::uint16_t kMinVoltageLimit = 34;
@@ -73,12 +76,15 @@ inline constexpr std::uint16_t kShutdown = 63;
 inline constexpr std::uint16_t kTorqueEnable = 64;
 inline constexpr std::uint16_t kLed = 65;
 inline constexpr std::uint16_t kStatusReturnLevel = 68;
+inline constexpr std::uint16_t kRegisteredInstruction = 69;
 inline constexpr std::uint16_t kHardwareErrorStatus = 70;
 inline constexpr std::uint16_t kVelocityIGain = 76;
 inline constexpr std::uint16_t kVelocityPGain = 78;
 inline constexpr std::uint16_t kPositionDGain = 80;
 inline constexpr std::uint16_t kPositionIGain = 82;
 inline constexpr std::uint16_t kPositionPGain = 84;
+inline constexpr std::uint16_t kFeedforward2ndGain = 88;
+inline constexpr std::uint16_t kFeedforward1stGain = 90;
 inline constexpr std::uint16_t kBusWatchdog = 98;
 inline constexpr std::uint16_t kGoalPwm = 100;
 inline constexpr std::uint16_t kGoalCurrent = 102;
@@ -97,6 +103,17 @@ inline constexpr std::uint16_t kVelocityTrajectory = 136;
 inline constexpr std::uint16_t kPositionTrajectory = 140;
 inline constexpr std::uint16_t kPresentInputVoltage = 144;
 inline constexpr std::uint16_t kPresentTemperature = 146;
+inline constexpr std::uint16_t kBackupReady = 147;
+// Indirect Address n (2 bytes) holds the address that Indirect Data n (1 byte) reads and writes:
+// 1-28 at 168 / 224, 29-56 at 578 / 634. `index` counts from 0 (index 0 is item 1).
+inline constexpr std::size_t kIndirectCount = 56;
+constexpr std::uint16_t indirect_address(std::size_t index) {
+  return static_cast<std::uint16_t>(index < 28 ? 168 + 2 * index : 578 + 2 * (index - 28));
+}
+constexpr std::uint16_t indirect_data(std::size_t index) {
+  return static_cast<std::uint16_t>(index < 28 ? 224 + index : 634 + (index - 28));
+}
+inline constexpr std::uint16_t kTableEnd = 662;  // one past Indirect Data 56
 // The control loop's one read: current/load, velocity, position (126..135).
 inline constexpr std::uint16_t kStateReadAddress = kPresentCurrent;
 inline constexpr std::uint16_t kStateReadLength = 10;
@@ -126,7 +143,8 @@ std::optional<std::uint8_t> baud_register(std::uint32_t bits_per_second);
 inline constexpr std::array<std::uint32_t, 8> kBaudRates{9600,    57600,   115200,  1000000,
                                                          2000000, 3000000, 4000000, 4500000};
 
-// Every item, in address order. Address 126 appears twice: Present Current (XM), Present Load (XL).
+// Every item, in address order (Model Number .. Backup Ready, then the indirect items). Address 126
+// appears twice: Present Current (XM), Present Load (XL). Addresses between items are reserved.
 std::span<const ControlItem> control_table();
 
 // The item named `name` on `model`. Case-insensitive; spaces, '_' and '-' are interchangeable

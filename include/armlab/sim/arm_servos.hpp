@@ -20,9 +20,12 @@ namespace armlab::sim {
 std::vector<ServoConfig> arm_servo_configs(const kinematics::RobotModel& model);
 
 // Adds the arm's servos to `bus`. `plant_for(config)` gives each servo its plant (a MuJoCo joint,
-// say); without it, or when it returns nullptr, the servo drives its built-in motor model.
+// say); without it, or when it returns nullptr, the servo drives its built-in motor model, and a
+// joint's servo and its shadow drive one SharedShaft (motor_plant.hpp): commanding one alone
+// makes them fight, as on the arm.
 using PlantFactory = std::function<std::unique_ptr<ServoPlant>(const ServoConfig& config)>;
-void add_arm_servos(ServoBus& bus, const kinematics::RobotModel& model, const PlantFactory& plant_for = {});
+void add_arm_servos(ServoBus& bus, const kinematics::RobotModel& model,
+                    const PlantFactory& plant_for = {});
 
 // A plant owned elsewhere (the world keeps its joints' plants), handed to a servo that takes
 // ownership of what it drives. `plant` must outlive the servo.

@@ -4,7 +4,10 @@
 //   --faults "drop=1%,corrupt=1%,delay=2%:5ms,hwerror=7:overload@3s,unplug=10s:2s,seed=7"
 //
 // drop      fraction of status packets never sent
-// corrupt   fraction of reply bytes with one bit flipped (the host must catch them by CRC)
+// corrupt   fraction of status packets with one bit flipped in one byte (the host must catch
+//           them by CRC); per reply, like drop
+// corrupt_byte      fraction of reply bytes with one bit flipped (per byte: a 20-byte reply at
+//           1% is corrupted 18% of the time)
 // corrupt_requests  fraction of instruction bytes flipped on the way in (servos answer CRC Error)
 // delay     fraction of replies held back, and by how long
 // hwerror   a servo ID, the hardware error (overload, overheating, voltage, encoder, shock) and
@@ -37,7 +40,8 @@ struct UnplugFault {
 struct FaultConfig {
   std::uint64_t seed = 1;
   double drop_reply_fraction = 0.0;
-  double corrupt_byte_fraction = 0.0;
+  double corrupt_reply_fraction = 0.0;  // per status packet
+  double corrupt_byte_fraction = 0.0;   // per status byte
   double corrupt_request_byte_fraction = 0.0;
   double delay_reply_fraction = 0.0;
   double delay_s = 0.0;

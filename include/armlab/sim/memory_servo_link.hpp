@@ -1,7 +1,9 @@
 #pragma once
 // Serves an emulated servo bus on the device end of a dynamixel::MemoryLink, for lockstep runs:
-// the host's write() is answered inside the call (replies due at once are delivered before it
-// returns), and step(dt) advances the servos and delivers replies a fault delayed. The line
+// the host's write() is answered inside the call (every reply of the transaction is delivered
+// before it returns, as if the host had waited out the wire time the bus models; ServoBus::
+// last_transaction() says how long), and step(dt) advances the servos and delivers replies a
+// fault delayed. The line
 // rate is the host end's baud(), so a servo at another baud rate stays silent as on a real bus.
 //
 // Realtime-safe after construction. Not thread-safe: lockstep runs use one thread.
@@ -26,7 +28,7 @@ class MemoryServoLink final : public dynamixel::MemoryListener {
   void step(double dt_s);
 
  private:
-  void flush();
+  void flush(TimePoint now);
   std::uint32_t line_baud() const;
 
   ServoBus& bus_;

@@ -4,7 +4,7 @@
 // SDK, a Python script. The line rate is whatever the client set on the tty (termios), and only
 // servos at that baud rate answer. One thread polls the pty, feeds the bus, steps the servos on
 // the given clock in fixed steps, and writes each reply when it is due (after the servo's Return
-// Delay Time; wire time too if asked for, see ReplyTiming in servo_bus.hpp).
+// Delay Time and the wire time at the tty's line rate, see ReplyTiming in servo_bus.hpp).
 //
 // unplug() closes the pty as a pulled USB cable would (clients see a hang-up); plug() opens a new
 // one. The kernel picks a new /dev/pts/N each time; give `link_path` for a stable name, a symlink
@@ -25,9 +25,9 @@
 namespace armlab::sim {
 
 struct PtyServerOptions {
-  std::string link_path;                               // optional stable symlink to the pty
-  Duration step = std::chrono::milliseconds(1);        // servo step (also the poll period)
-  ReplyTiming timing{true, false};                     // Return Delay Time, no wire time
+  std::string link_path;                         // optional stable symlink to the pty
+  Duration step = std::chrono::milliseconds(1);  // servo step (also the poll period)
+  ReplyTiming timing{};  // wire time and Return Delay Time; ReplyTiming::instant() for neither
   // Runs on the server thread after every servo step, with the step: what the servos drive (the
   // MuJoCo world) advances here, in step with them. It runs under the server's lock (with_bus()
   // holds it off, and calling with_bus() from it would deadlock), its time delays every reply, and

@@ -8,14 +8,16 @@
 // - Status Return Level (0: ping only, 1: ping and reads, 2: everything), the Alert bit while a
 //   hardware error is latched, Secondary ID (the servo acts on packets to that ID, never answers),
 //   the servo's baud rate (a servo whose Baud Rate differs from the line hears nothing);
-// - a corrupted instruction whose ID field names a servo answers CRC Error (at level 2), a broadcast
+// - a corrupted instruction whose ID field names a servo answers CRC Error (at level 2), a
+// broadcast
 //   one is ignored; byte stuffing both ways (the codec's);
-// - reply timing (ReplyTiming): in realtime runs behind the pty each reply waits for its servo's
-//   Return Delay Time after the one before it; optionally also for the wire time of the request and
-//   of the replies before it at the line rate. In lockstep runs replies are due at once.
-//   Wire time is off by default behind the pty: each staggered reply needs its own wake-up of the
-//   emulator thread, and on a loaded host a late wake-up delays every reply after it, past the
-//   host's deadline and into its next transaction, where nothing tells it from the right reply.
+// - reply timing (ReplyTiming), on by default: a servo starts its reply when the request has
+//   crossed the wire (10 bits a byte at the line rate), the reply before it has, and its Return
+//   Delay Time has passed; so a 7-ID sync read of 4 bytes at 1 Mbps ends 1.26 ms after the
+//   request starts, as on the real line. ReplyTiming::instant() answers at once (tests that want
+//   it). Behind the pty each reply is written when it is due; in lockstep (MemoryServoLink) the
+//   host's read cannot wait, so the link delivers a transaction's replies when it arrives and
+//   last_transaction() says how long the line would have been busy.
 // Faults (faults.hpp) are drawn from one seeded generator: the same bytes give the same replies.
 //
 // Time: receive/transmit take the caller's clock reading; step(dt) advances servos and timed
@@ -39,24 +41,26 @@ namespace armlab::sim {
 
 struct BusStats {
   std::uint64_t bytes_received = 0;
-  std::uint64_t bytes_ignored = 0;       // arrived at a baud no servo listens at
-  std::uint64_t instructions = 0;        // good instruction packets
-  std::uint64_t bad_frames = 0;          // bad CRC, length or ID
-  std::uint64_t crc_error_replies = 0;   // CRC Error statuses answered
-  std::uint64_t replies = 0;             // status packets made (before faults)
+  std::uint64_t bytes_ignored = 0;      // arrived at a baud no servo listens at
+  std::uint64_t instructions = 0;       // good instruction packets
+  std::uint64_t bad_frames = 0;         // bad CRC, length or ID
+  std::uint64_t crc_error_replies = 0;  // CRC Error statuses answered
+  std::uint64_t replies = 0;            // status packets made (before faults)
   std::uint64_t bytes_sent = 0;
-  std::uint64_t replies_dropped = 0;     // faults
+  std::uint64_t replies_dropped = 0;  // faults
   std::uint64_t replies_corrupted = 0;
   std::uint64_t bytes_corrupted = 0;
   std::uint64_t replies_delayed = 0;
   std::uint64_t request_bytes_corrupted = 0;
   std::uint64_t hardware_errors_injected = 0;
-  std::uint64_t outbox_overflows = 0;    // replies lost because nobody took the earlier ones
+  std::uint64_t outbox_overflows = 0;  // replies lost because nobody took the earlier ones
 };
 
 struct ReplyTiming {
-  bool return_delay = false;  // each servo waits its Return Delay Time (register 9)
-  bool wire_time = false;     // and the request and the replies before it take their line time
+  bool return_delay = true;  // each servo waits its Return Delay Time (register 9)
+  bool wire_time = true;     // and the request and the replies before it take their line time
+  // Replies due the moment the request arrives (no line, no Return Delay Time).
+  static constexpr ReplyTiming instant() { return {false, false}; }
 };
 
 class ServoBus {
@@ -76,10 +80,15 @@ class ServoBus {
 
   // Bytes from the host on a line running at `line_baud` bps, arriving at `now`.
   void receive(std::span<const std::uint8_t> bytes, std::uint32_t line_baud, TimePoint now);
-  // Moves the status bytes due by `now` into `out` (whole packets, in due order); returns the count.
+  // Moves the status bytes due by `now` into `out` (whole packets, in due order); returns the
+  // count.
   std::size_t transmit(std::span<std::uint8_t> out, TimePoint now);
   // When the next queued reply is due, if any.
   std::optional<TimePoint> next_due() const;
+  // When the last reply of the latest transaction has left the wire (before faults delay any),
+  // and how long that transaction kept the line busy from the request's first byte.
+  TimePoint transaction_end() const { return transaction_cursor_; }
+  Duration last_transaction() const { return transaction_cursor_ - request_start_; }
   // Forgets queued replies and half-received bytes (the line was cut).
   void disconnect();
 
@@ -110,6 +119,9 @@ class ServoBus {
   // The servos that hear and act on a packet to `id` (primary, secondary, or all for broadcast).
   std::size_t targets(std::uint8_t id, std::array<Target, kMaxServos>& out);
   X430Servo* hearing(std::uint8_t id);
+  // Whether `s` hears the line: its baud rate, and Protocol Type 2 (the only protocol emulated).
+  bool listens(const X430Servo& s) const;
+  static constexpr std::uint8_t kProtocol2 = 2;
   void reply(X430Servo& servo, ReplyKind kind, ServoError error, std::span<const std::uint8_t> data,
              bool alert, std::uint8_t id, std::uint8_t level);
   void enqueue(std::span<const std::uint8_t> frame, TimePoint due);
@@ -122,6 +134,7 @@ class ServoBus {
   dynamixel::PacketParser parser_;
   dynamixel::Packet packet_;
   std::uint32_t line_baud_ = 0;
+  TimePoint request_start_{0};
   TimePoint transaction_start_{0};
   TimePoint transaction_cursor_{0};
   std::vector<Pending> outbox_;  // fixed size, allocated at construction

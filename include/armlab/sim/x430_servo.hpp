@@ -10,10 +10,23 @@
 //   model lacks, a Drive Mode with unknown bits, a Secondary ID of 253/254 -> Data Range; a goal
 //   beyond its limit register (Goal Position outside the position limits in position mode, Goal
 //   Velocity above Velocity Limit, Goal PWM above PWM Limit, Goal Current above Current Limit) ->
-//   Data Limit *; any goal while the bus watchdog has tripped -> Data Range; Torque Enable = 1 while
-//   a shutdown error is latched -> Result Fail *. A write that fails changes nothing.
+//   Data Limit *; any goal while the bus watchdog has tripped -> Data Range; Torque Enable = 1
+//   while a shutdown error is latched -> Result Fail *. A write that fails changes nothing.
 // - Action with nothing registered -> Instruction Error.
-// - Reads may start and end anywhere inside the table; gaps read 0.
+// - Reads may start and end anywhere inside the table (0..661); reserved addresses between items
+//   read 0 (the e-Manual's block reads return 0 there *). Registered Instruction (69) reads 1 from
+//   a Reg Write until Action (or reboot).
+// - Indirect Address n (168.., 578..) holds an address 64..661; Indirect Data n (224.., 634..)
+//   reads and writes the byte there. A write through indirect data must reach whole items, and
+//   obeys their rules as a direct write does; the items are checked and applied in address order.
+// - Control Table Backup (0x20, option 0x01 store / 0x02 restore, then "CTRL"): torque off or
+//   Access Error; it keeps the EEPROM items, the gains, the profile registers and the indirect
+//   addresses in a backup area that survives reboot and factory reset *; Backup Ready (147) reads
+//   1 while it holds data; restore without one -> Result Fail *; a wrong option or key -> Data
+//   Range *.
+// - Protocol Type (13) takes 1 or 2; at 1 the servo listens for Protocol 1.0 only, so the bus
+//   (which speaks 2.0) never reaches it again until the line speaks 1.0 *.
+// - Moving (122) is 1 while a profile runs or |Present Velocity| > Moving Threshold (24).
 // - Torque on holds the present position (Goal Position := Present Position) *. Changing Operating
 //   Mode zeroes Profile Acceleration and Profile Velocity. Drive Mode bit 3 turns torque on when a
 //   goal is written with torque off.
@@ -33,6 +46,7 @@
 // Realtime-safe after construction: read, write, step and the instruction calls never allocate.
 
 #include <array>
+#include <bitset>
 #include <cstdint>
 #include <memory>
 #include <span>
@@ -53,23 +67,27 @@ struct ServoConfig {
   Model model = Model::xm430_w350;
   std::uint8_t id = 1;
   std::uint8_t firmware_version = 46;
-  std::uint8_t baud_rate = 1;          // Baud Rate register: 1 = 57600 (factory), 3 = 1 Mbps
+  std::uint8_t baud_rate = 1;            // Baud Rate register: 1 = 57600 (factory), 3 = 1 Mbps
   std::uint8_t return_delay_time = 250;  // 2 us units
   std::uint8_t drive_mode = 0;
-  std::uint8_t operating_mode = 3;   // position
-  std::uint8_t secondary_id = 255;     // 255 = none
+  std::uint8_t operating_mode = 3;  // position
+  std::uint8_t secondary_id = 255;  // 255 = none
   std::int32_t min_position_limit = 0;
   std::int32_t max_position_limit = 4095;
   double supply_voltage_v = 12.0;
   double ambient_temperature_c = 25.0;
-  double overload_trip_s = 2.0;        // time at stall torque until Overload trips
+  double overload_trip_s = 2.0;  // time at stall torque until Overload trips
 };
 
 class X430Servo {
  public:
-  // Bytes of control table modelled: 0..146. Beyond it reads and writes answer Data Range; the
-  // gaps between items read 0 and refuse writes (Access Error).
-  static constexpr std::uint16_t kTableSize = 147;
+  // Bytes of control table modelled: 0..661 (Indirect Data 56). Beyond it reads and writes answer
+  // Data Range; the gaps between items read 0 and refuse writes (Access Error).
+  static constexpr std::uint16_t kTableSize = dynamixel::reg::kTableEnd;
+  // Control Table Backup parameters: the option, then the key.
+  static constexpr std::uint8_t kBackupStore = 0x01;
+  static constexpr std::uint8_t kBackupRestore = 0x02;
+  static constexpr std::array<std::uint8_t, 4> kBackupKey{'C', 'T', 'R', 'L'};
 
   // Drives `plant`; with no plant, the default MotorPlant of the model at the supply voltage.
   explicit X430Servo(const ServoConfig& config, std::unique_ptr<ServoPlant> plant = nullptr);
@@ -78,7 +96,8 @@ class X430Servo {
   [[nodiscard]] ServoError read(std::uint16_t address, std::span<std::uint8_t> out) const;
   [[nodiscard]] ServoError write(std::uint16_t address, std::span<const std::uint8_t> data);
   // What write() would answer, without writing.
-  [[nodiscard]] ServoError check_write(std::uint16_t address, std::span<const std::uint8_t> data) const;
+  [[nodiscard]] ServoError check_write(std::uint16_t address,
+                                       std::span<const std::uint8_t> data) const;
 
   // --- The other instructions.
   [[nodiscard]] ServoError reg_write(std::uint16_t address, std::span<const std::uint8_t> data);
@@ -89,6 +108,9 @@ class X430Servo {
   [[nodiscard]] ServoError check_factory_reset(std::uint8_t option) const;
   // Clear option 0x01 (multi-turn reset): Present Position back into one turn; only at rest.
   [[nodiscard]] ServoError clear(std::span<const std::uint8_t> params);
+  // Control Table Backup with its parameters (option and key); see the rules above.
+  [[nodiscard]] ServoError control_table_backup(std::span<const std::uint8_t> params);
+  [[nodiscard]] ServoError check_control_table_backup(std::span<const std::uint8_t> params) const;
   // Every instruction packet this servo accepts feeds the bus watchdog.
   void feed_watchdog() { since_instruction_s_ = 0.0; }
 
@@ -99,11 +121,14 @@ class X430Servo {
   std::uint8_t id() const { return mem_[dynamixel::reg::kId]; }
   std::uint8_t secondary_id() const { return mem_[dynamixel::reg::kSecondaryId]; }
   std::uint8_t status_return_level() const { return mem_[dynamixel::reg::kStatusReturnLevel]; }
-  std::uint32_t baud_bps() const { return dynamixel::baud_from_register(mem_[dynamixel::reg::kBaudRate]); }
+  std::uint32_t baud_bps() const {
+    return dynamixel::baud_from_register(mem_[dynamixel::reg::kBaudRate]);
+  }
   double return_delay_s() const { return mem_[dynamixel::reg::kReturnDelayTime] * 2e-6; }
   std::uint8_t hardware_error() const { return mem_[dynamixel::reg::kHardwareErrorStatus]; }
   bool alert() const { return hardware_error() != 0; }
   bool torque_enabled() const { return mem_[dynamixel::reg::kTorqueEnable] != 0; }
+  std::uint8_t protocol_type() const { return mem_[dynamixel::reg::kProtocolType]; }
   Model model() const { return config_.model; }
   // Any register, signed or not as the item is; 0 for a gap.
   std::int64_t value(std::uint16_t address) const;
@@ -116,6 +141,17 @@ class X430Servo {
   const ServoPlant& plant() const { return *plant_; }
 
  private:
+  // A write as it would land: the table with the new bytes in, and which bytes they are.
+  struct StagedWrite {
+    std::array<std::uint8_t, kTableSize> bytes{};
+    std::bitset<kTableSize> touched;
+  };
+  ServoError stage(std::uint16_t address, std::span<const std::uint8_t> data,
+                   StagedWrite& out) const;
+  void commit(const StagedWrite& staged);
+  // The address a byte of the table shows: Indirect Data's target, every other byte its own.
+  std::uint16_t resolve(std::uint16_t address) const;
+  static bool backed_up(const dynamixel::ControlItem& item);
   std::int64_t get(const dynamixel::ControlItem& item) const;
   void set(const dynamixel::ControlItem& item, std::int64_t value);
   void set(std::uint16_t address, std::int64_t value);
@@ -129,7 +165,9 @@ class X430Servo {
   double internal_counts(double shaft_rad) const;
   double shaft_rad(double internal_counts) const;
   bool position_mode() const;
-  bool reversed() const { return (mem_[dynamixel::reg::kDriveMode] & dynamixel::kDriveReverse) != 0; }
+  bool reversed() const {
+    return (mem_[dynamixel::reg::kDriveMode] & dynamixel::kDriveReverse) != 0;
+  }
 
   ServoConfig config_;
   ServoModelSpec spec_;
@@ -139,6 +177,8 @@ class X430Servo {
   std::array<std::uint8_t, kTableSize> registered_{};
   std::uint16_t registered_address_ = 0;
   std::uint16_t registered_length_ = 0;
+  std::array<std::uint8_t, kTableSize> backup_{};  // the backup area (flash on the servo)
+  bool backup_valid_ = false;
   double turn_offset_counts_ = 0.0;
   double time_s_ = 0.0;
   double since_instruction_s_ = 0.0;

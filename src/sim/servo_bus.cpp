@@ -140,10 +140,11 @@ void ServoBus::answer_bad_crc(std::uint8_t id, TimePoint now) {
 TimePoint ServoBus::reply_due(const X430Servo& servo, std::size_t frame_size) {
   if (!timing_.return_delay && !timing_.wire_time) return transaction_start_;
   const Duration delay = timing_.return_delay ? from_seconds(servo.return_delay_s()) : Duration{0};
-  const TimePoint due = std::max(transaction_cursor_, transaction_start_) + delay;
-  transaction_cursor_ =
-      due + (timing_.wire_time ? dynamixel::wire_time(line_baud_, frame_size) : Duration{0});
-  return due;
+  const TimePoint start = std::max(transaction_cursor_, transaction_start_) + delay;
+  if (!timing_.wire_time) return transaction_cursor_ = start;
+  // The host has a reply when its last byte has crossed the line.
+  transaction_cursor_ = start + dynamixel::wire_time(line_baud_, frame_size);
+  return transaction_cursor_;
 }
 
 void ServoBus::reply(X430Servo& servo, ReplyKind kind, ServoError error,

@@ -5,7 +5,7 @@ armlab_test(NAME sim_world_test
   SOURCES scene_test.cpp scoring_test.cpp physics_test.cpp arm_test.cpp emulated_arm_test.cpp
   DEPS armlab::sim armlab::kinematics)
 armlab_test(NAME sim_pty_test
-  SOURCES pty_test.cpp
+  SOURCES pty_test.cpp independent_client_test.cpp
   DEPS armlab::sim)
 armlab_test(NAME sim_soak_test
   SOURCES soak_test.cpp

@@ -384,12 +384,32 @@ TEST(ServoBus, TimedRepliesWaitForWireTimeAndReturnDelay) {
   bus.receive(std::span(frame.data(), e.size), 1'000'000, TimePoint{0});
   std::array<std::uint8_t, 128> out{};
   const Duration request = dxl::wire_time(1'000'000, e.size);  // 14 bytes: 140 us
-  EXPECT_EQ(bus.transmit(out, request + std::chrono::microseconds(499)), 0u);
-  EXPECT_EQ(bus.transmit(out, request + std::chrono::microseconds(500)), 15u);
-  // ID 2 (no delay of its own) follows the 15 bytes of ID 1's reply: 150 us later.
+  // ID 1 waits 500 us, then its 15 bytes take 150 us: the host has the whole reply at 650 us.
   EXPECT_EQ(bus.transmit(out, request + std::chrono::microseconds(649)), 0u);
   EXPECT_EQ(bus.transmit(out, request + std::chrono::microseconds(650)), 15u);
+  // ID 2 (no delay of its own) follows ID 1's reply: its 15 bytes are in 150 us later.
+  EXPECT_EQ(bus.transmit(out, request + std::chrono::microseconds(799)), 0u);
+  EXPECT_EQ(bus.transmit(out, request + std::chrono::microseconds(800)), 15u);
+  EXPECT_EQ(bus.last_transaction(), request + std::chrono::microseconds(800));
   EXPECT_FALSE(bus.next_due().has_value());
+}
+
+// Lockstep models the line too (the link hands the host the replies at once, as if it had waited):
+// 21 request bytes and seven 15-byte replies at 1 Mbps keep the line busy 1.26 ms; instant()
+// timing answers in no time, for tests that want it.
+TEST(ServoBus, ASevenIdSyncReadKeepsTheLineBusy1260UsInLockstep) {
+  Lockstep t;
+  std::array<std::uint8_t, 7> ids{1, 2, 3, 4, 5, 6, 7};
+  for (std::uint8_t id : ids) t.bus.add(servo_at(id));
+  std::array<std::uint8_t, 28> data{};
+  std::array<dxl::BusResult, 7> results{};
+  ASSERT_TRUE(t.host.sync_read(reg::kPresentPosition, 4, ids, data, results).ok());
+  EXPECT_EQ(t.bus.last_transaction(), std::chrono::microseconds(1260));
+  ASSERT_TRUE(t.host.fast_sync_read(reg::kPresentPosition, 4, ids, data, results).ok());
+  EXPECT_EQ(t.bus.last_transaction(), std::chrono::microseconds(850));
+  t.bus.set_timing(ReplyTiming::instant());
+  ASSERT_TRUE(t.host.sync_read(reg::kPresentPosition, 4, ids, data, results).ok());
+  EXPECT_EQ(t.bus.last_transaction(), Duration{0});
 }
 
 TEST(ServoBus, DroppedCorruptedAndDelayedRepliesAreCountedAndSeeded) {

@@ -2,7 +2,9 @@
 
 #include <fcntl.h>
 #include <poll.h>
+#include <pthread.h>
 #include <pty.h>
+#include <sched.h>
 #include <termios.h>
 #include <unistd.h>
 
@@ -11,9 +13,6 @@
 #include <cstring>
 #include <filesystem>
 #include <mutex>
-
-#include <pthread.h>
-#include <sched.h>
 #include <string>
 #include <thread>
 
@@ -50,7 +49,9 @@ class Fd {
   int fd_ = -1;
 };
 
-std::string errno_text() { return std::strerror(errno); }
+std::string errno_text() {
+  return std::strerror(errno);
+}
 
 }  // namespace
 
@@ -96,8 +97,8 @@ struct PtyServer::Impl {
       std::filesystem::create_symlink(device, tmp, ec);
       if (!ec) std::filesystem::rename(tmp, options.link_path, ec);
       if (ec) {
-        throw ArmlabError("servo emulator: cannot point " + options.link_path + " at " + device + " (" +
-                          ec.message() + "); choose a link path in a writable directory");
+        throw ArmlabError("servo emulator: cannot point " + options.link_path + " at " + device +
+                          " (" + ec.message() + "); choose a link path in a writable directory");
       }
     }
   }
@@ -124,7 +125,11 @@ struct PtyServer::Impl {
       {
         std::lock_guard lock(mutex);
         const TimePoint now = clock.now();
-        if (const auto due = bus->next_due()) wait = std::clamp(*due - now, Duration{0}, wait);
+        // One wake-up for a transaction's replies: they go out together when the last is due
+        // (a USB adapter hands the host its bytes in chunks too), never before.
+        if (const auto due = bus->next_due()) {
+          wait = std::clamp(std::max(*due, bus->transaction_end()) - now, Duration{0}, wait);
+        }
         fd = master.get();
       }
       const timespec ts{static_cast<time_t>(wait.count() / 1'000'000'000),
@@ -138,6 +143,7 @@ struct PtyServer::Impl {
 
       std::lock_guard lock(mutex);
       const TimePoint now = clock.now();
+      send_due(out, now);  // before the servo steps, whose physics would hold them up
       if (now - last > std::chrono::seconds(1)) {
         stats.steps_skipped += static_cast<std::uint64_t>((now - last) / options.step);
         last = now - options.step;
@@ -153,15 +159,22 @@ struct PtyServer::Impl {
         for (;;) {
           const ssize_t n = ::read(master.get(), in.data(), in.size());
           if (n <= 0) break;
-          bus->receive(std::span(in.data(), static_cast<std::size_t>(n)), tty_line_baud(slave.get()), now);
+          bus->receive(std::span(in.data(), static_cast<std::size_t>(n)),
+                       tty_line_baud(slave.get()), now);
         }
       }
-      for (;;) {
-        const std::size_t n = bus->transmit(out, now);
-        if (n == 0) break;
-        const ssize_t w = ::write(master.get(), out.data(), n);
-        if (w < static_cast<ssize_t>(n)) stats.bytes_dropped += n - static_cast<std::size_t>(std::max<ssize_t>(w, 0));
-      }
+      send_due(out, now);
+    }
+  }
+
+  void send_due(std::span<std::uint8_t> out, TimePoint now) {
+    if (!master) return;
+    for (;;) {
+      const std::size_t n = bus->transmit(out, now);
+      if (n == 0) break;
+      const ssize_t w = ::write(master.get(), out.data(), n);
+      if (w < static_cast<ssize_t>(n))
+        stats.bytes_dropped += n - static_cast<std::size_t>(std::max<ssize_t>(w, 0));
     }
   }
 
@@ -189,7 +202,8 @@ PtyServer::PtyServer(std::unique_ptr<ServoBus> bus, const Clock& clock, PtyServe
   if (impl_->options.realtime_priority > 0) {
     sched_param p{};
     p.sched_priority = impl_->options.realtime_priority;
-    (void)pthread_setschedparam(impl_->thread.native_handle(), SCHED_FIFO, &p);  // best effort, like the loop's
+    (void)pthread_setschedparam(impl_->thread.native_handle(), SCHED_FIFO,
+                                &p);  // best effort, like the loop's
   }
 }
 

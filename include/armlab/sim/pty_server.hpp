@@ -3,8 +3,10 @@
 // path (/dev/pts/N) exactly as it opens /dev/ttyUSB0: the project's serial transport, the vendor
 // SDK, a Python script. The line rate is whatever the client set on the tty (termios), and only
 // servos at that baud rate answer. One thread polls the pty, feeds the bus, steps the servos on
-// the given clock in fixed steps, and writes each reply when it is due (after the servo's Return
-// Delay Time and the wire time at the tty's line rate, see ReplyTiming in servo_bus.hpp).
+// the given clock in fixed steps, and writes a transaction's replies when the last of them is due
+// (after each servo's Return Delay Time and the wire time at the tty's line rate, see ReplyTiming
+// in servo_bus.hpp): one wake-up per transaction, the way a USB adapter hands over its bytes in
+// chunks, and never earlier than the line could carry them.
 //
 // unplug() closes the pty as a pulled USB cable would (clients see a hang-up); plug() opens a new
 // one. The kernel picks a new /dev/pts/N each time; give `link_path` for a stable name, a symlink

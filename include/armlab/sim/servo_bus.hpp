@@ -15,7 +15,7 @@
 //   crossed the wire (10 bits a byte at the line rate), the reply before it has, and its Return
 //   Delay Time has passed; so a 7-ID sync read of 4 bytes at 1 Mbps ends 1.26 ms after the
 //   request starts, as on the real line. ReplyTiming::instant() answers at once (tests that want
-//   it). Behind the pty each reply is written when it is due; in lockstep (MemoryServoLink) the
+//   it). Behind the pty a transaction's replies are written when the last is due; in lockstep the
 //   host's read cannot wait, so the link delivers a transaction's replies when it arrives and
 //   last_transaction() says how long the line would have been busy.
 // Faults (faults.hpp) are drawn from one seeded generator: the same bytes give the same replies.

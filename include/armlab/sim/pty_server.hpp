@@ -36,8 +36,10 @@ struct PtyServerOptions {
   // it must not throw (the server thread would end the process).
   std::function<void(Duration)> after_step;
   // > 0: run the server thread SCHED_FIFO at this priority, if the system allows (a realtime
-  // control thread must not starve the emulated servos, which on the arm have their own MCUs).
-  int realtime_priority = 0;
+  // control thread must not starve the emulated servos, which on the arm have their own MCUs;
+  // and with wire time on, a reply is due at a set time, which a busy host's normal scheduling
+  // misses by milliseconds). On by default, above a control loop's usual 80; 0: normal threads.
+  int realtime_priority = 81;
 };
 
 struct PtyStats {

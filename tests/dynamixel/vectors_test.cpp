@@ -282,6 +282,27 @@ TEST_F(Vectors, FastSyncReplyRoundTripsWithRunningCrcs) {
   EXPECT_EQ(FastStatusReader(p, 5).count(), 0u);
 }
 
+// Fast bulk read: each part is as long as its own servo's request.
+TEST_F(Vectors, FastBulkReplyCarriesEachPartsOwnLength) {
+  const std::uint8_t d1[] = {0xA6, 0, 0, 0};
+  const std::uint8_t d2[] = {0x2A};
+  const std::uint8_t d5[] = {1, 2, 3, 4, 5, 6, 7, 8, 9, 10};
+  const FastStatusPart parts[] = {{1, ErrorByte{}, d1}, {2, ErrorByte{}, d2}, {5, ErrorByte{}, d5}};
+  const Encoded e = encode_fast_sync_status(parts, out());
+  ASSERT_TRUE(e.ok());
+  // 7 prefix + 55 + (ERR ID 4 data CRC) + (ERR ID 1 data CRC) + (ERR ID 10 data) + CRC
+  EXPECT_EQ(e.size, 7u + 1 + 8 + 5 + 12 + 2);
+  const auto frame = std::span<const std::uint8_t>(buf_.data(), e.size);
+  const std::size_t second_crc_at = kPrefixBytes + 1 + 8 + 3;
+  EXPECT_EQ(frame[second_crc_at - 2], 2);     // ID 2
+  EXPECT_EQ(frame[second_crc_at - 1], 0x2A);  // its one byte
+  EXPECT_EQ(get_u16(&frame[second_crc_at]), crc16(frame.first(second_crc_at)));
+  Packet p;
+  EXPECT_EQ(decode_packet(frame, p), DecodeStatus::ok);
+  const FastStatusPart empty[] = {{1, ErrorByte{}, d1}, {2, ErrorByte{}, {}}};
+  EXPECT_EQ(encode_fast_sync_status(empty, out()).error, EncodeError::invalid_argument);
+}
+
 TEST_F(Vectors, BulkReadAndBulkWriteRoundTrip) {
   const BulkReadItem reads[] = {{1, 132, 4}, {7, 126, 10}};
   Encoded e = encode_bulk_read(reads, out());

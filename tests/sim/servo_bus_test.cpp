@@ -412,6 +412,20 @@ TEST(ServoBus, ASevenIdSyncReadKeepsTheLineBusy1260UsInLockstep) {
   EXPECT_EQ(t.bus.last_transaction(), Duration{0});
 }
 
+// Protocol Type (13) is 2 from the factory; 1 switches the servo to Protocol 1.0, where this bus
+// can no longer reach it. Nothing else is a protocol.
+TEST(ServoBus, AServoSwitchedToProtocol1HearsNothingOf2) {
+  Lockstep t;
+  t.bus.add(servo_at(1));
+  t.bus.add(servo_at(2));
+  EXPECT_EQ(read_register(t.host, 1, reg::kProtocolType, 1), 2);
+  EXPECT_EQ(t.host.write_value(1, reg::kProtocolType, 1, 3).servo_error(),
+            dxl::ServoError::data_range);
+  ASSERT_TRUE(t.host.write_value(1, reg::kProtocolType, 1, 1).ok());
+  EXPECT_EQ(t.host.ping(1).error, BusError::timeout);
+  EXPECT_TRUE(t.host.ping(2).ok());
+}
+
 TEST(ServoBus, DroppedCorruptedAndDelayedRepliesAreCountedAndSeeded) {
   auto run = [](const FaultConfig& f) {
     Lockstep t(f);

@@ -2,15 +2,16 @@
 // The emulated Dynamixel bus: X430 servos sharing one half-duplex line. Instruction bytes go in
 // (any split, any noise), status bytes come out, as the real servos would send them:
 // - every Protocol 2.0 instruction: ping (unicast and broadcast), read, write, reg write, action,
-//   reboot, factory reset (unicast only), clear, sync read/write, bulk read/write, fast sync read,
-//   fast bulk read; anything else addressed to a servo answers Instruction Error, as does a packet
-//   whose parameters do not fit its instruction;
+//   reboot, factory reset (unicast only), clear, control table backup, sync read/write, bulk
+//   read/write, fast sync read, fast bulk read (each part as long as its servo's request);
+//   anything else addressed to a servo answers Instruction Error, as does a packet whose
+//   parameters do not fit its instruction;
 // - Status Return Level (0: ping only, 1: ping and reads, 2: everything), the Alert bit while a
 //   hardware error is latched, Secondary ID (the servo acts on packets to that ID, never answers),
-//   the servo's baud rate (a servo whose Baud Rate differs from the line hears nothing);
+//   the servo's baud rate (a servo whose Baud Rate differs from the line hears nothing) and
+//   Protocol Type (a servo set to 1, Protocol 1.0, hears nothing of this 2.0 bus);
 // - a corrupted instruction whose ID field names a servo answers CRC Error (at level 2), a
-// broadcast
-//   one is ignored; byte stuffing both ways (the codec's);
+//   broadcast one is ignored; byte stuffing both ways (the codec's);
 // - reply timing (ReplyTiming), on by default: a servo starts its reply when the request has
 //   crossed the wire (10 bits a byte at the line rate), the reply before it has, and its Return
 //   Delay Time has passed; so a 7-ID sync read of 4 bytes at 1 Mbps ends 1.26 ms after the

@@ -155,16 +155,32 @@ struct PtyServer::Impl {
       }
       scheduled_faults();
       if (!master) continue;
+      bool received = false;
       if ((pfd.revents & POLLIN) != 0) {
         for (;;) {
           const ssize_t n = ::read(master.get(), in.data(), in.size());
           if (n <= 0) break;
           bus->receive(std::span(in.data(), static_cast<std::size_t>(n)),
                        tty_line_baud(slave.get()), now);
+          received = true;
         }
       }
-      send_due(out, now);
+      if (received) {
+        finish_transaction(out);
+      } else {
+        send_due(out, now);
+      }
     }
+  }
+
+  // The replies to a request go out from the same hold of the lock that took the request in, so
+  // a with_bus() caller (a camera frame rendering the world) cannot come between them and make
+  // them late. Holds it at most kMaxHold; a longer transaction is left to the poll's wait.
+  void finish_transaction(std::span<std::uint8_t> out) {
+    static constexpr Duration kMaxHold = std::chrono::milliseconds(20);
+    const Duration left = bus->transaction_end() - clock.now();
+    if (left > Duration{0} && left <= kMaxHold) std::this_thread::sleep_for(left);
+    send_due(out, clock.now());
   }
 
   void send_due(std::span<std::uint8_t> out, TimePoint now) {

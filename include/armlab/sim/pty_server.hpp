@@ -3,8 +3,10 @@
 // path (/dev/pts/N) exactly as it opens /dev/ttyUSB0: the project's serial transport, the vendor
 // SDK, a Python script. The line rate is whatever the client set on the tty (termios), and only
 // servos at that baud rate answer. One thread polls the pty, feeds the bus, steps the servos on
-// the given clock in fixed steps, and writes each reply when it is due (after the servo's Return
-// Delay Time; wire time too if asked for, see ReplyTiming in servo_bus.hpp).
+// the given clock in fixed steps, and writes a transaction's replies when the last of them is due
+// (after each servo's Return Delay Time and the wire time at the tty's line rate, see ReplyTiming
+// in servo_bus.hpp): one wake-up per transaction, the way a USB adapter hands over its bytes in
+// chunks, and never earlier than the line could carry them.
 //
 // unplug() closes the pty as a pulled USB cable would (clients see a hang-up); plug() opens a new
 // one. The kernel picks a new /dev/pts/N each time; give `link_path` for a stable name, a symlink
@@ -25,17 +27,19 @@
 namespace armlab::sim {
 
 struct PtyServerOptions {
-  std::string link_path;                               // optional stable symlink to the pty
-  Duration step = std::chrono::milliseconds(1);        // servo step (also the poll period)
-  ReplyTiming timing{true, false};                     // Return Delay Time, no wire time
+  std::string link_path;                         // optional stable symlink to the pty
+  Duration step = std::chrono::milliseconds(1);  // servo step (also the poll period)
+  ReplyTiming timing{};  // wire time and Return Delay Time; ReplyTiming::instant() for neither
   // Runs on the server thread after every servo step, with the step: what the servos drive (the
   // MuJoCo world) advances here, in step with them. It runs under the server's lock (with_bus()
   // holds it off, and calling with_bus() from it would deadlock), its time delays every reply, and
   // it must not throw (the server thread would end the process).
   std::function<void(Duration)> after_step;
   // > 0: run the server thread SCHED_FIFO at this priority, if the system allows (a realtime
-  // control thread must not starve the emulated servos, which on the arm have their own MCUs).
-  int realtime_priority = 0;
+  // control thread must not starve the emulated servos, which on the arm have their own MCUs;
+  // and with wire time on, a reply is due at a set time, which a busy host's normal scheduling
+  // misses by milliseconds). On by default, above a control loop's usual 80; 0: normal threads.
+  int realtime_priority = 81;
 };
 
 struct PtyStats {

@@ -1,9 +1,13 @@
 #include "armlab/core/config.hpp"
 
+#include <yaml-cpp/eventhandler.h>
+#include <yaml-cpp/parser.h>
+
 #include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <limits>
+#include <map>
 #include <sstream>
 
 namespace armlab::config {
@@ -21,7 +25,10 @@ void Diagnostics::throw_if_any() const {
 // Value
 
 Value::Value(YAML::Node node, std::string path, std::shared_ptr<Context> context, bool missing)
-    : node_(std::move(node)), path_(std::move(path)), context_(std::move(context)), missing_(missing) {}
+    : node_(std::move(node)),
+      path_(std::move(path)),
+      context_(std::move(context)),
+      missing_(missing) {}
 
 int Value::line() const {
   if (missing_ || !node_.IsDefined()) return 0;
@@ -105,7 +112,8 @@ std::int64_t Value::integer() const {
 std::int64_t Value::integer_in(std::int64_t min, std::int64_t max) const {
   const std::int64_t v = integer();
   if (!missing_ && (v < min || v > max)) {
-    error(std::to_string(v) + " is out of range [" + std::to_string(min) + ", " + std::to_string(max) + "]");
+    error(std::to_string(v) + " is out of range [" + std::to_string(min) + ", " +
+          std::to_string(max) + "]");
   }
   return v;
 }
@@ -146,7 +154,8 @@ std::vector<double> Value::numbers(Quantity quantity, std::size_t count) const {
   std::vector<double> out;
   if (missing_) return std::vector<double>(count, 0.0);
   if (!node_.IsSequence()) {
-    type_error(count ? "a list of " + std::to_string(count) + " numbers" : std::string("a list of numbers"));
+    type_error(count ? "a list of " + std::to_string(count) + " numbers"
+                     : std::string("a list of numbers"));
     return std::vector<double>(count, 0.0);
   }
   if (count != 0 && node_.size() != count) {
@@ -237,8 +246,8 @@ void Map::finish() const {
     const std::string near = nearest(key, known_);
     if (!near.empty()) msg += " (did you mean '" + near + "'?)";
     const auto mark = entry.first.Mark();
-    self_.context_->diagnostics->add(ConfigDiagnostic{self_.context_->file, mark.line + 1, mark.column + 1,
-                                                      child_path(self_.path_, key), msg});
+    self_.context_->diagnostics->add(ConfigDiagnostic{
+        self_.context_->file, mark.line + 1, mark.column + 1, child_path(self_.path_, key), msg});
   }
 }
 
@@ -248,12 +257,113 @@ void Map::finish() const {
 Document::Document(YAML::Node node, std::shared_ptr<Value::Context> context, bool parsed)
     : node_(std::move(node)), context_(std::move(context)), parsed_(parsed) {}
 
-const std::string& Document::name() const { return context_->file; }
+const std::string& Document::name() const {
+  return context_->file;
+}
+
+namespace {
+
+// Walks the parse events of a document and reports every mapping key written twice. yaml-cpp keeps
+// both and a lookup takes one of them, so a repeated key would silently win or lose; the events
+// still carry both marks, and walking events (not nodes) cannot loop on aliases.
+const std::string kNullKey = "~";
+
+class DuplicateKeyFinder final : public YAML::EventHandler {
+ public:
+  DuplicateKeyFinder(const std::string& file, Diagnostics& diagnostics)
+      : file_(file), diagnostics_(diagnostics) {}
+
+  void OnDocumentStart(const YAML::Mark&) override {}
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark& mark, YAML::anchor_t) override { leaf(mark, &kNullKey); }
+  void OnAlias(const YAML::Mark& mark, YAML::anchor_t) override { leaf(mark, nullptr); }
+  void OnScalar(const YAML::Mark& mark, const std::string&, YAML::anchor_t,
+                const std::string& value) override {
+    leaf(mark, &value);
+  }
+  void OnSequenceStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t,
+                       YAML::EmitterStyle::value) override {
+    open(mark, false);
+  }
+  void OnSequenceEnd() override { stack_.pop_back(); }
+  void OnMapStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t,
+                  YAML::EmitterStyle::value) override {
+    open(mark, true);
+  }
+  void OnMapEnd() override { stack_.pop_back(); }
+
+ private:
+  struct Container {
+    bool is_map = false;
+    std::string path;
+    bool expect_key = true;   // maps: the next node is a key
+    std::size_t index = 0;    // lists: the next item's index
+    std::string pending_key;  // maps: the key whose value comes next
+    std::map<std::string, YAML::Mark> keys;
+  };
+
+  // The key path of the node about to start in the innermost container, and moves past it.
+  std::string next_child_path() {
+    if (stack_.empty()) return {};
+    Container& c = stack_.back();
+    if (!c.is_map) return c.path + "[" + std::to_string(c.index++) + "]";
+    if (c.expect_key) {  // a complex (non-scalar) key: nothing to compare, no path of its own
+      c.expect_key = false;
+      c.pending_key.clear();
+      return c.path;
+    }
+    c.expect_key = true;
+    return c.path.empty() ? c.pending_key : c.path + "." + c.pending_key;
+  }
+
+  // A node without children; `key` is its text when it can be compared as a key (not an alias).
+  void leaf(const YAML::Mark& mark, const std::string* key) {
+    if (stack_.empty() || !stack_.back().is_map || !stack_.back().expect_key || key == nullptr) {
+      (void)next_child_path();
+      return;
+    }
+    Container& c = stack_.back();
+    c.expect_key = false;
+    c.pending_key = *key;
+    const auto [first, inserted] = c.keys.emplace(c.pending_key, mark);
+    if (inserted) return;
+    const std::string path = c.path.empty() ? c.pending_key : c.path + "." + c.pending_key;
+    diagnostics_.add(
+        ConfigDiagnostic{file_, mark.line + 1, mark.column + 1, path,
+                         "duplicate key '" + c.pending_key + "' (first at line " +
+                             std::to_string(first->second.line + 1) + ", column " +
+                             std::to_string(first->second.column + 1) +
+                             "): a key may appear once in a mapping; remove one of them"});
+  }
+
+  void open(const YAML::Mark&, bool is_map) {
+    Container c;
+    c.is_map = is_map;
+    c.path = next_child_path();
+    stack_.push_back(std::move(c));
+  }
+
+  const std::string& file_;
+  Diagnostics& diagnostics_;
+  std::vector<Container> stack_;
+};
+
+void report_duplicate_keys(const std::string& text, const std::string& file,
+                           Diagnostics& diagnostics) {
+  std::istringstream in(text);
+  YAML::Parser parser(in);
+  DuplicateKeyFinder finder(file, diagnostics);
+  parser.HandleNextDocument(finder);
+}
+
+}  // namespace
 
 Document Document::parse(const std::string& text, std::string name, Diagnostics& diagnostics) {
   auto context = std::make_shared<Value::Context>(Value::Context{std::move(name), &diagnostics});
   try {
-    return Document(YAML::Load(text), context, true);
+    YAML::Node node = YAML::Load(text);
+    report_duplicate_keys(text, context->file, diagnostics);
+    return Document(std::move(node), context, true);
   } catch (const YAML::Exception& e) {
     diagnostics.add(ConfigDiagnostic{context->file, e.mark.line >= 0 ? e.mark.line + 1 : 0,
                                      e.mark.column >= 0 ? e.mark.column + 1 : 0, "",
@@ -279,8 +389,8 @@ Map Document::root() const {
   const bool missing = !parsed_;
   Value v(node_, "", context_, missing);
   if (parsed_ && !node_.IsMap()) {
-    context_->diagnostics->add(
-        ConfigDiagnostic{context_->file, 1, 1, "", "the document must be a mapping of key: value lines"});
+    context_->diagnostics->add(ConfigDiagnostic{
+        context_->file, 1, 1, "", "the document must be a mapping of key: value lines"});
     return Map(Value(YAML::Node(), "", context_, true));
   }
   return Map(v);

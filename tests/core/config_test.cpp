@@ -1,6 +1,6 @@
-#include <gtest/gtest.h>
-
 #include "armlab/core/config.hpp"
+
+#include <gtest/gtest.h>
 
 namespace armlab::config {
 namespace {
@@ -38,7 +38,9 @@ TEST(Config, UnknownKeyIsReportedWithLineColumnAndNearestKnownKey) {
     root.finish();
   });
   ASSERT_EQ(errors.size(), 1u);
-  EXPECT_EQ(errors[0], "test.yaml:2:1: velocty_limit: unknown key 'velocty_limit' (did you mean 'velocity_limit'?)");
+  EXPECT_EQ(
+      errors[0],
+      "test.yaml:2:1: velocty_limit: unknown key 'velocty_limit' (did you mean 'velocity_limit'?)");
 }
 
 TEST(Config, MissingKeyNamesTheKeyAndTheMappingItBelongsIn) {
@@ -71,7 +73,8 @@ TEST(Config, OutOfRangeValueNamesTheLimit) {
 }
 
 TEST(Config, WrongUnitIsAnErrorAtTheValue) {
-  auto errors = diagnose("size: 90 deg\n", [](Map& root) { (void)root.required("size").number(Quantity::kLength); });
+  auto errors = diagnose("size: 90 deg\n",
+                         [](Map& root) { (void)root.required("size").number(Quantity::kLength); });
   ASSERT_EQ(errors.size(), 1u);
   EXPECT_NE(errors[0].find("test.yaml:1:7: size: unit 'deg' does not fit here"), std::string::npos);
 }
@@ -124,13 +127,62 @@ TEST(Config, MissingFileIsADiagnosticNotACrash) {
 
 TEST(Config, ReadsTransformsWithUnits) {
   Diagnostics diag;
-  auto doc = Document::parse("T: {translation: [0, 150 mm, 1.0], rpy: [180 deg, 0, 90 deg]}\n", "t.yaml", diag);
+  auto doc = Document::parse("T: {translation: [0, 150 mm, 1.0], rpy: [180 deg, 0, 90 deg]}\n",
+                             "t.yaml", diag);
   Map root = doc.root();
   Transform T = read_transform(root.required("T"));
   EXPECT_TRUE(diag.empty());
   EXPECT_NEAR(T.translation().y(), 0.15, 1e-12);
-  EXPECT_NEAR((T.linear() * Vec3::UnitX()).y(), 1.0, 1e-12);  // yaw 90 deg takes x to y
+  EXPECT_NEAR((T.linear() * Vec3::UnitX()).y(), 1.0, 1e-12);   // yaw 90 deg takes x to y
   EXPECT_NEAR((T.linear() * Vec3::UnitZ()).z(), -1.0, 1e-12);  // roll 180 deg flips z
+}
+
+TEST(Config, ADuplicateKeyIsReportedAtTheSecondWithWhereTheFirstWas) {
+  auto errors = diagnose("name: rx200\ntool_length: 0.1\nname: other\n", [](Map& root) {
+    (void)root.required("name").string();
+    (void)root.required("tool_length").number(Quantity::kLength);
+    root.finish();
+  });
+  ASSERT_EQ(errors.size(), 1u);
+  EXPECT_EQ(errors[0],
+            "test.yaml:3:1: name: duplicate key 'name' (first at line 1, column 1): a key may "
+            "appear once in a "
+            "mapping; remove one of them");
+}
+
+TEST(Config, DuplicateKeysAreFoundInNestedFlowMapsAndListItems) {
+  const std::string text =
+      "joints:\n"
+      "  - name: waist\n"
+      "    servo: {id: 1, model: XL430-W250, id: 2}\n"
+      "  - name: shoulder\n"
+      "    limits:\n"
+      "      min: -1\n"
+      "      min: -2\n";
+  Diagnostics diag;
+  const Document doc = Document::parse(text, "arm.yaml", diag);
+  EXPECT_TRUE(doc.parsed());
+  std::vector<std::string> errors;
+  for (const auto& d : diag.items()) errors.push_back(d.str());
+  ASSERT_EQ(errors.size(), 2u) << ::testing::PrintToString(errors);
+  EXPECT_EQ(
+      errors[0].rfind(
+          "arm.yaml:3:39: joints[0].servo.id: duplicate key 'id' (first at line 3, column 13)", 0),
+      0u)
+      << errors[0];
+  EXPECT_EQ(
+      errors[1].rfind(
+          "arm.yaml:7:7: joints[1].limits.min: duplicate key 'min' (first at line 6, column 7)", 0),
+      0u)
+      << errors[1];
+}
+
+TEST(Config, TheSameKeyInDifferentMappingsIsNotADuplicate) {
+  Diagnostics diag;
+  (void)Document::parse(
+      "a: {x: 1, y: 2}\nb: {x: 3}\nlist: [{x: 1}, {x: 2}]\nanchored: &p {x: 1}\nagain: *p\n",
+      "t.yaml", diag);
+  for (const auto& d : diag.items()) ADD_FAILURE() << d.str();
 }
 
 TEST(EditDistance, CountsInsertionsDeletionsAndSubstitutions) {

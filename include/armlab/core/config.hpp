@@ -1,8 +1,9 @@
 #pragma once
 // The validation layer every config and task file goes through. A reader asks for the keys it
 // knows; every problem (a YAML syntax error, a wrong type, a missing key, an unknown key with the
-// nearest known one suggested, a value out of range) becomes a diagnostic
-// "file:line:column: key.path: what is wrong", and reading goes on so one run reports them all.
+// nearest known one suggested, a key written twice in one mapping, a value out of range) becomes a
+// diagnostic "file:line:column: key.path: what is wrong", and reading goes on so one run reports
+// them all.
 //
 //   config::Diagnostics diag;
 //   auto doc = config::Document::load_file("config/rx200.yaml", diag);
@@ -45,7 +46,8 @@ class Diagnostics {
 class Map;
 
 // One node of a document, with the key path that led to it ("joints[2].limits.velocity").
-// A missing value reads as a default and adds no further diagnostics, so one mistake is reported once.
+// A missing value reads as a default and adds no further diagnostics, so one mistake is reported
+// once.
 class Value {
  public:
   const std::string& path() const { return path_; }

@@ -14,7 +14,7 @@ using config::Value;
 
 const std::vector<std::string> kServoModels{"XM430-W350", "XL430-W250"};
 const std::array<const char*, kNumJoints> kJointNames{"waist", "shoulder", "elbow", "wrist_angle",
-                                                       "wrist_rotate"};
+                                                      "wrist_rotate"};
 
 ServoRef read_servo(const Value& value) {
   Map m = value.map();
@@ -32,7 +32,8 @@ JointLimits read_limits(const Value& value) {
   l.min_rad = m.required("min").number_in(Quantity::kAngle, -2 * kPi, 2 * kPi);
   l.max_rad = m.required("max").number_in(Quantity::kAngle, -2 * kPi, 2 * kPi);
   l.velocity_rad_s = m.required("velocity").number_in(Quantity::kAngularVelocity, 1e-3, 20.0);
-  l.acceleration_rad_s2 = m.required("acceleration").number_in(Quantity::kAngularAcceleration, 1e-3, 200.0);
+  l.acceleration_rad_s2 =
+      m.required("acceleration").number_in(Quantity::kAngularAcceleration, 1e-3, 200.0);
   l.jerk_rad_s3 = m.required("jerk").number_in(Quantity::kAngularJerk, 1e-3, 10000.0);
   if (l.min_rad >= l.max_rad) value.error("min must be below max");
   m.finish();
@@ -62,7 +63,8 @@ JointSpec read_joint(const Value& value) {
   }
   const auto direction = m.optional("direction");
   j.direction = direction ? static_cast<int>(direction->integer()) : 1;
-  if (direction && j.direction != 1 && j.direction != -1) direction->error("direction must be 1 or -1");
+  if (direction && j.direction != 1 && j.direction != -1)
+    direction->error("direction must be 1 or -1");
   j.zero_offset_rad = m.number_or("zero_offset", Quantity::kAngle, 0.0);
   j.limits = read_limits(m.required("limits"));
   m.finish();
@@ -78,7 +80,8 @@ GripperSpec read_gripper(const Value& value) {
   g.finger_min_m = m.required("finger_min").number_in(Quantity::kLength, 0.0, 0.1);
   g.finger_max_m = m.required("finger_max").number_in(Quantity::kLength, 0.0, 0.1);
   g.grasp_pwm = static_cast<int>(m.required("grasp_pwm").integer_in(1, 885));
-  g.stall_velocity_rad_s = m.required("stall_velocity").number_in(Quantity::kAngularVelocity, 0.0, 10.0);
+  g.stall_velocity_rad_s =
+      m.required("stall_velocity").number_in(Quantity::kAngularVelocity, 0.0, 10.0);
   if (g.finger_min_m >= g.finger_max_m) value.error("finger_min must be below finger_max");
   if (g.link_length_m <= g.horn_radius_m) value.error("link_length must exceed horn_radius");
   m.finish();
@@ -99,7 +102,8 @@ PoxModel read_pox(const Value& value) {
   const Value screws = m.required("screws");
   const auto list = screws.list();
   if (screws.is_list() && list.size() != kNumJoints) {
-    screws.error("expected " + std::to_string(kNumJoints) + " screw axes, got " + std::to_string(list.size()));
+    screws.error("expected " + std::to_string(kNumJoints) + " screw axes, got " +
+                 std::to_string(list.size()));
   }
   for (std::size_t i = 0; i < list.size() && i < kNumJoints; ++i) {
     const auto s = list[i].numbers(Quantity::kDimensionless, 6);
@@ -120,7 +124,8 @@ DhModel read_dh(const Value& dh_value, const Value& wrist_value) {
   DhModel dh;
   const auto rows = dh_value.list();
   if (dh_value.is_list() && rows.size() != kNumJoints) {
-    dh_value.error("expected " + std::to_string(kNumJoints) + " DH rows, got " + std::to_string(rows.size()));
+    dh_value.error("expected " + std::to_string(kNumJoints) + " DH rows, got " +
+                   std::to_string(rows.size()));
   }
   for (std::size_t i = 0; i < rows.size() && i < kNumJoints; ++i) {
     Map r = rows[i].map();
@@ -147,7 +152,8 @@ bool derive_chain(const PoxModel& pox, PlanarChain& chain, std::string& why) {
   if ((s[4].w - x).norm() > kTol) return why = "the wrist-rotate axis must be +x", false;
   const Vec3 shoulder = s[1].point(), elbow = s[2].point(), wrist_rotate = s[4].point();
   const Vec3 wrist = pox.M_base_wrist.translation();
-  if (std::hypot(shoulder.x(), shoulder.y()) > kTol) return why = "the shoulder axis must cross the waist axis", false;
+  if (std::hypot(shoulder.x(), shoulder.y()) > kTol)
+    return why = "the shoulder axis must cross the waist axis", false;
   if (std::abs(s[0].point().x()) > kTol || std::abs(s[0].point().y()) > kTol) {
     return why = "the waist axis must pass through the base origin", false;
   }
@@ -157,7 +163,8 @@ bool derive_chain(const PoxModel& pox, PlanarChain& chain, std::string& why) {
   if (std::abs(wrist_rotate.y()) > kTol || std::abs(wrist_rotate.z() - wrist.z()) > kTol) {
     return why = "the wrist-rotate axis must pass through the wrist point", false;
   }
-  if (!pox.M_base_wrist.linear().isIdentity(kTol)) return why = "M's rotation must be identity", false;
+  if (!pox.M_base_wrist.linear().isIdentity(kTol))
+    return why = "M's rotation must be identity", false;
   const double ur = elbow.x() - shoulder.x(), uz = elbow.z() - shoulder.z();
   const double fr = wrist.x() - elbow.x(), fz = wrist.z() - elbow.z();
   chain.shoulder_z_m = shoulder.z();
@@ -165,7 +172,8 @@ bool derive_chain(const PoxModel& pox, PlanarChain& chain, std::string& why) {
   chain.upper_angle_rad = std::atan2(uz, ur);
   chain.fore_length_m = std::hypot(fr, fz);
   chain.fore_angle_rad = std::atan2(fz, fr);
-  if (chain.upper_length_m < 1e-3 || chain.fore_length_m < 1e-3) return why = "links must be longer than 1 mm", false;
+  if (chain.upper_length_m < 1e-3 || chain.fore_length_m < 1e-3)
+    return why = "links must be longer than 1 mm", false;
   return true;
 }
 
@@ -182,12 +190,36 @@ void check_forms_agree(const RobotModel& model, const Value& where) {
     const double dr = Eigen::AngleAxisd(a.linear().transpose() * b.linear()).angle();
     if (dp > 1e-6 || dr > 1e-6) {
       std::ostringstream msg;
-      msg << "the DH table and the PoX model disagree: at q = [" << q[0] << ", " << q[1] << ", " << q[2] << ", "
-          << q[3] << ", " << q[4] << "] rad the tool differs by " << dp * 1e3 << " mm and " << rad_to_deg(dr)
-          << " deg; fix one of them";
+      msg << "the DH table and the PoX model disagree: at q = [" << q[0] << ", " << q[1] << ", "
+          << q[2] << ", " << q[3] << ", " << q[4] << "] rad the tool differs by " << dp * 1e3
+          << " mm and " << rad_to_deg(dr) << " deg; fix one of them";
       where.error(msg.str());
       return;
     }
+  }
+}
+
+// A named pose outside a joint's limits would start the daemon in a fault and fail its park: each
+// joint is reported at its own number, with the limit it breaks.
+void check_pose_within_limits(const RobotModel& model, const Value& pose) {
+  const auto items = pose.list();
+  if (items.size() != kNumJoints) return;  // the length error is already reported
+  for (std::size_t i = 0; i < kNumJoints; ++i) {
+    const JointSpec& joint = model.joints[i];
+    const JointLimits& limits = joint.limits;
+    if (limits.min_rad >= limits.max_rad) continue;  // bad limits are reported at the limits
+    const auto q =
+        parse_quantity(items[i].is_scalar() ? items[i].string() : std::string(), Quantity::kAngle);
+    if (!q || (*q >= limits.min_rad && *q <= limits.max_rad)) continue;
+    const bool below = *q < limits.min_rad;
+    std::ostringstream msg;
+    msg.setf(std::ios::fixed);
+    msg.precision(1);
+    msg << joint.name << " " << rad_to_deg(*q) << " deg is "
+        << (below ? "below its min " : "above its max ")
+        << rad_to_deg(below ? limits.min_rad : limits.max_rad) << " deg (joints[" << i
+        << "].limits); move the pose inside the limits, or widen them if the arm really reaches it";
+    items[i].error(msg.str());
   }
 }
 
@@ -213,8 +245,10 @@ RobotModel read_robot_model(config::Map& root) {
   const Value joints = root.required("joints");
   const auto list = joints.list();
   if (joints.is_list() && list.size() != kNumJoints) {
-    joints.error("expected " + std::to_string(kNumJoints) + " joints (waist, shoulder, elbow, wrist_angle, "
-                 "wrist_rotate), got " + std::to_string(list.size()));
+    joints.error("expected " + std::to_string(kNumJoints) +
+                 " joints (waist, shoulder, elbow, wrist_angle, "
+                 "wrist_rotate), got " +
+                 std::to_string(list.size()));
   }
   for (std::size_t i = 0; i < list.size() && i < kNumJoints; ++i) {
     model.joints[i] = read_joint(list[i]);
@@ -249,13 +283,21 @@ RobotModel read_robot_model(config::Map& root) {
   model.T_world_base = config::read_transform(root.required("T_world_base"));
   if (auto poses = root.optional("poses")) {
     Map p = poses->map();
-    model.home_rad = read_joint_array(p.required("home"));
-    model.sleep_rad = read_joint_array(p.required("sleep"));
+    const Value home = p.required("home");
+    const Value sleep = p.required("sleep");
+    model.home_rad = read_joint_array(home);
+    model.sleep_rad = read_joint_array(sleep);
     p.finish();
+    if (joints.is_list() && list.size() == kNumJoints) {
+      check_pose_within_limits(model, home);
+      check_pose_within_limits(model, sleep);
+    }
   }
   if (auto masses = root.optional("masses")) {
     Map m = masses->map();
-    auto mass = [&](const char* key) { return m.required(key).number_in(Quantity::kMass, 0.0, 10.0); };
+    auto mass = [&](const char* key) {
+      return m.required(key).number_in(Quantity::kMass, 0.0, 10.0);
+    };
     model.masses = LinkMasses{mass("base"),  mass("shoulder"), mass("upper_arm"),   mass("forearm"),
                               mass("wrist"), mass("gripper"),  mass("gripper_bar"), mass("finger")};
     m.finish();
@@ -265,7 +307,8 @@ RobotModel read_robot_model(config::Map& root) {
   if (!kin_value.is_missing()) {
     std::string why;
     if (!derive_chain(model.pox, model.chain, why)) {
-      kin_value.error("kinematics.pox does not have the RX200's structure the analytic IK solves: " + why);
+      kin_value.error(
+          "kinematics.pox does not have the RX200's structure the analytic IK solves: " + why);
     } else {
       check_forms_agree(model, dh_value);
     }

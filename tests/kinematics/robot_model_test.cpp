@@ -1,9 +1,11 @@
+#include "armlab/kinematics/robot_model.hpp"
+
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
 #include <sstream>
 
-#include "armlab/kinematics/robot_model.hpp"
 #include "model_fixture.hpp"
 
 namespace armlab::kinematics {
@@ -31,6 +33,36 @@ std::vector<std::string> diagnostics_after_edit(const std::string& from, const s
   return out;
 }
 
+TEST(RobotModel, ASleepPoseOutsideTheJointLimitsIsReportedAtTheJoint) {
+  const auto errors =
+      diagnostics_after_edit("sleep: [0, -1.80, 1.55, 0.8, 0]", "sleep: [0, -1.90, 1.55, 0.8, 0]");
+  ASSERT_EQ(errors.size(), 1u) << ::testing::PrintToString(errors);
+  const std::string text = read_text(armlab::testing::source_path("config/rx200.yaml"));
+  const std::size_t at = text.find("sleep: [0, -1.80");
+  const int line = static_cast<int>(std::count(
+                       text.begin(), text.begin() + static_cast<std::ptrdiff_t>(at), '\n')) +
+                   1;
+  EXPECT_EQ(
+      errors[0],
+      "rx200.yaml:" + std::to_string(line) +
+          ":14: poses.sleep[1]: shoulder -108.9 deg is below its min -108.0 deg "
+          "(joints[1].limits); move the pose inside the limits, or widen them if the arm really "
+          "reaches it");
+}
+
+TEST(RobotModel, EveryNamedPoseIsCheckedAgainstEveryJointsLimits) {
+  const auto errors = diagnostics_after_edit(
+      "home: [0, 0, 0, 0, 0]\n  sleep: [0, -1.80, 1.55, 0.8, 0]",
+      "home: [0, 0, 100 deg, 0, 0]\n  sleep: [0, -1.80, 1.55, 0.8, 190 deg]");
+  ASSERT_EQ(errors.size(), 2u) << ::testing::PrintToString(errors);
+  EXPECT_NE(errors[0].find("poses.home[2]: elbow 100.0 deg is above its max 93.0 deg"),
+            std::string::npos)
+      << errors[0];
+  EXPECT_NE(errors[1].find("poses.sleep[4]: wrist_rotate 190.0 deg is above its max 180.0 deg"),
+            std::string::npos)
+      << errors[1];
+}
+
 TEST(RobotModel, ShippedConfigLoadsWithoutDiagnostics) {
   config::Diagnostics diag;
   const RobotModel m = load_robot_model(armlab::testing::source_path("config/rx200.yaml"), diag);
@@ -52,14 +84,16 @@ TEST(RobotModel, ADhTableThatDisagreesWithPoxIsAConfigErrorAtTheTable) {
   auto errors = diagnostics_after_edit("{a: 0.2, alpha: 0, d: 0,", "{a: 0.21, alpha: 0, d: 0,");
   ASSERT_EQ(errors.size(), 1u);
   EXPECT_NE(errors[0].find("rx200.yaml:"), std::string::npos);
-  EXPECT_NE(errors[0].find("kinematics.dh: the DH table and the PoX model disagree"), std::string::npos);
+  EXPECT_NE(errors[0].find("kinematics.dh: the DH table and the PoX model disagree"),
+            std::string::npos);
 }
 
 TEST(RobotModel, UnknownJointKeyIsSuggested) {
   auto errors = diagnostics_after_edit("    zero_offset: 0 rad\n    limits: {min: -1.8850",
                                        "    zero_ofset: 0 rad\n    limits: {min: -1.8850");
   ASSERT_EQ(errors.size(), 1u);
-  EXPECT_NE(errors[0].find("joints[1].zero_ofset: unknown key 'zero_ofset' (did you mean 'zero_offset'?)"),
+  EXPECT_NE(errors[0].find(
+                "joints[1].zero_ofset: unknown key 'zero_ofset' (did you mean 'zero_offset'?)"),
             std::string::npos);
 }
 
@@ -70,13 +104,15 @@ TEST(RobotModel, DuplicateServoIdsAreRefused) {
 }
 
 TEST(RobotModel, WrongServoModelListsTheKnownOnes) {
-  auto errors = diagnostics_after_edit("servo: {id: 4, model: XM430-W350", "servo: {id: 4, model: XM430-W250");
+  auto errors = diagnostics_after_edit("servo: {id: 4, model: XM430-W350",
+                                       "servo: {id: 4, model: XM430-W250");
   ASSERT_EQ(errors.size(), 1u);
   EXPECT_NE(errors[0].find("joints[2].servo.model: 'XM430-W250' is not one of"), std::string::npos);
 }
 
 TEST(RobotModel, InvertedLimitsAreRefused) {
-  auto errors = diagnostics_after_edit("limits: {min: -1.8850, max: 1.6232", "limits: {min: 1.8850, max: 1.6232");
+  auto errors = diagnostics_after_edit("limits: {min: -1.8850, max: 1.6232",
+                                       "limits: {min: 1.8850, max: 1.6232");
   ASSERT_EQ(errors.size(), 1u);
   EXPECT_NE(errors[0].find("joints[2].limits: min must be below max"), std::string::npos);
 }

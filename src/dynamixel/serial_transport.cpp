@@ -24,7 +24,62 @@
 
 namespace armlab::dynamixel {
 
+namespace {
+
+// libserial's Close() restores the settings it saved and throws when it cannot; from a destructor
+// that throw would end the process.
+void close_quietly(LibSerial::SerialPort& port) {
+  if (!port.IsOpen()) return;
+  const int fd = port.GetFileDescriptor();
+  try {
+    port.Close();
+    return;
+  } catch (const std::exception&) {
+    // After a hang-up (adapter unplugged, pty closed) libserial cannot restore the old settings,
+    // throws, and keeps the descriptor, so its own destructor would throw again. Put a live
+    // terminal under that descriptor number so the restore succeeds and the close goes through.
+  }
+  int master = -1;
+  int slave = -1;
+  if (openpty(&master, &slave, nullptr, nullptr, nullptr) == 0) {
+    dup2(slave, fd);
+    ::close(slave);
+    try {
+      port.Close();
+    } catch (const std::exception&) {
+      // Nothing more can be done about a port that cannot be closed.
+    }
+    ::close(master);
+  }
+}
+
+// A serial port is a terminal: anything else (/dev/null, a regular file, a directory) fails the
+// first termios ioctl inside libserial, which then cannot close what it opened. Found here first.
+void check_is_terminal(const std::string& path) {
+  const int fd = ::open(path.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
+  const int open_error = errno;
+  if (fd < 0 && open_error != EISDIR) {
+    throw TransportError(
+        path, std::string("cannot open: ") + std::strerror(open_error) +
+                  " (is the adapter plugged in, and is your user in the dialout group?)");
+  }
+  const bool terminal = fd >= 0 && ::isatty(fd) == 1;
+  const int error = fd >= 0 ? errno : open_error;
+  if (fd >= 0) ::close(fd);
+  if (!terminal) {
+    throw TransportError(path, std::string("not a serial port (") + std::strerror(error) +
+                                   "): give the servo adapter's tty, e.g. /dev/ttyUSB0, or the pty "
+                                   "path `armlabd sim servos` prints");
+  }
+}
+
+}  // namespace
+
 struct SerialTransport::Port {
+  Port() = default;
+  Port(const Port&) = delete;
+  Port& operator=(const Port&) = delete;
+  ~Port() { close_quietly(port); }
   LibSerial::SerialPort port;
   int fd = -1;
 };
@@ -95,6 +150,7 @@ SerialTransport::SerialTransport(const std::string& path, SerialOptions options,
                          "permission denied (add your user to the dialout group: "
                          "`sudo usermod -aG dialout $USER`, then log in again)");
   }
+  check_is_terminal(path);
   try {
     port_->port.Open(path);
     port_->port.SetCharacterSize(LibSerial::CharacterSize::CHAR_SIZE_8);
@@ -154,28 +210,7 @@ SerialTransport::SerialTransport(const std::string& path, SerialOptions options,
   discard_input();
 }
 
-SerialTransport::~SerialTransport() {
-  try {
-    port_->port.Close();
-    return;
-  } catch (const std::exception&) {
-    // After a hang-up (adapter unplugged, pty closed) libserial cannot restore the old settings,
-    // throws, and keeps the descriptor, so its own destructor would throw again. Put a live
-    // terminal under that descriptor number so the restore succeeds and the close goes through.
-  }
-  int master = -1;
-  int slave = -1;
-  if (openpty(&master, &slave, nullptr, nullptr, nullptr) == 0) {
-    dup2(slave, port_->fd);
-    ::close(slave);
-    try {
-      port_->port.Close();
-    } catch (const std::exception&) {
-      // Nothing more can be done about a port that cannot be closed.
-    }
-    ::close(master);
-  }
-}
+SerialTransport::~SerialTransport() = default;
 
 void SerialTransport::set_baud(std::uint32_t baud) {
   if (!baud_register(baud)) {

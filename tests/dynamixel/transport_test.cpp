@@ -250,5 +250,27 @@ TEST(SerialTransportTest, AMissingDeviceThrowsWithThePath) {
   }
 }
 
+// /dev/null, a regular file and a folder are not ttys: each is refused with the path and the
+// reason, where libserial's own failure used to end the process.
+TEST(SerialTransportTest, APathThatIsNotATerminalIsRefusedAsNotASerialPort) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("armlab_not_a_tty_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string file = (dir / "plain").string();
+  std::ofstream(file) << "not a tty\n";
+  MonotonicClock clock;
+  for (const std::string& path :
+       {std::string("/dev/null"), std::string("/dev/zero"), file, dir.string()}) {
+    try {
+      SerialTransport port(path, SerialOptions{}, clock);
+      ADD_FAILURE() << "opened " << path << " as a serial port";
+    } catch (const TransportError& e) {
+      EXPECT_EQ(e.path(), path);
+      EXPECT_EQ(std::string(e.what()).rfind(path + ": not a serial port (", 0), 0u) << e.what();
+    }
+  }
+  std::filesystem::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace armlab::dynamixel

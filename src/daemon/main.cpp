@@ -29,6 +29,11 @@ int main(int argc, char** argv) {
   } catch (const armlab::ArmlabError& e) {
     std::cerr << "armlabd: " << e.what() << "\n";
     return armlab::daemon::kExitFailure;
+  } catch (const std::exception& e) {
+    // Anything else is a defect, but it still ends with a message and an exit code, not an abort.
+    std::cerr << "armlabd: internal error: " << e.what()
+              << " (please report it with the command line)\n";
+    return armlab::daemon::kExitFailure;
   }
   return exit_code;
 }

@@ -270,9 +270,12 @@ fs::path find_scene(const fs::path& config_dir, const std::string& scene) {
 
 SimCellConfig load_sim_cell_config(const fs::path& config_dir, const std::string& scene,
                                    std::optional<std::uint64_t> seed) {
-  SimCellConfig c{kinematics::load_robot_model(config_dir / "rx200.yaml"), {},
-                  camera::load_camera_config(config_dir / "camera.yaml"),
-                  camera::load_board_config(config_dir / "board.yaml")};
+  // Member by member: GCC 12 destroys the members already built twice when a later initialiser of
+  // a braced aggregate throws (GCC bug 66139), which turned a config error into a double free.
+  SimCellConfig c;
+  c.robot = kinematics::load_robot_model(config_dir / "rx200.yaml");
+  c.camera = camera::load_camera_config(config_dir / "camera.yaml");
+  c.board = camera::load_board_config(config_dir / "board.yaml");
   config::Diagnostics diagnostics;
   c.scene = sim::load_scene(find_scene(config_dir, scene), seed, diagnostics);
   diagnostics.throw_if_any();

@@ -3,8 +3,10 @@
 // exit_code when it runs; main returns it.
 
 #include <CLI/CLI.hpp>
-
+#include <charconv>
+#include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 
 namespace armlab::daemon {
@@ -13,7 +15,31 @@ namespace armlab::daemon {
 inline constexpr int kExitOk = 0;
 inline constexpr int kExitFailure = 1;
 inline constexpr int kExitUsage = 64;
+inline constexpr int kExitCantCreate = 73;  // EX_CANTCREAT: an output folder or file cannot be made
 inline constexpr int kExitConfig = 78;  // EX_CONFIG: systemd's RestartPreventExitStatus stops here
+
+// Adds `--seed` to a command: a whole number 0 .. 2^64-1, unset when not given. A negative number,
+// a fraction or one past 2^64-1 is a usage error naming the option, never wrapped or clamped.
+inline CLI::Option* add_seed_option(CLI::App& cmd, std::optional<std::uint64_t>& seed,
+                                    const std::string& help) {
+  return cmd
+      .add_option_function<std::string>(
+          "--seed",
+          [&seed](const std::string& text) {
+            std::uint64_t value = 0;
+            const char* end = text.data() + text.size();
+            const auto [at, ec] = std::from_chars(text.data(), end, value);
+            if (text.empty() || text.front() == '-' || ec != std::errc{} || at != end) {
+              throw CLI::ValidationError(
+                  "--seed",
+                  "'" + text +
+                      "' is not a seed: give a whole number from 0 to 18446744073709551615");
+            }
+            seed = value;
+          },
+          help)
+      ->type_name("UINT64");
+}
 
 // The config directory: --config if given, else $ARMLABD_CONFIG_DIR, else /etc/armlabd if it
 // exists, else the source tree's config/ (a developer's checkout).

@@ -33,7 +33,7 @@ namespace {
 struct RunOptions {
   std::string config;
   std::string scene = "pick_n_stack";
-  std::int64_t seed = -1;
+  std::optional<std::uint64_t> seed;
   std::string socket;
   std::string port;
   bool realtime_scheduling = true;
@@ -58,9 +58,7 @@ int run_daemon(const RunOptions& o) {
                  "not wired yet); for the real arm use `armlabd waypoints --port " << o.port << "` or `armlabd servo`\n";
     return kExitUsage;
   }
-  const std::optional<std::uint64_t> seed =
-      o.seed >= 0 ? std::optional<std::uint64_t>(static_cast<std::uint64_t>(o.seed)) : std::nullopt;
-  SimCellConfig config = load_sim_cell_config(config_dir(o.config), o.scene, seed);
+  SimCellConfig config = load_sim_cell_config(config_dir(o.config), o.scene, o.seed);
   const std::filesystem::path socket_path = o.socket.empty() ? default_socket_path() : std::filesystem::path(o.socket);
 
   BlockedSignals signals{SIGTERM, SIGINT, SIGHUP};
@@ -117,7 +115,7 @@ void add_run_command(CLI::App& app, int& exit_code) {
   auto o = std::make_shared<RunOptions>();
   auto* cmd = app.add_subcommand("run", "run the daemon: the cell, the control socket (armlabctl), systemd notify");
   cmd->add_option("--scene", o->scene, "the simulated cell's scene (a name in <config>/sim/ or a file)");
-  cmd->add_option("--seed", o->seed, "seed for the scene's random blocks (default: the scene's)");
+  add_seed_option(*cmd, o->seed, "seed for the scene's random blocks (default: the scene's)");
   cmd->add_option("--socket", o->socket, "control socket path (default: $ARMLABD_SOCKET, $RUNTIME_DIRECTORY, /run/armlabd, /tmp)");
   cmd->add_option("--port", o->port, "serial port of a real arm (not yet: the daemon runs the simulated cell)");
   cmd->add_flag("--realtime,!--no-realtime", o->realtime_scheduling, "try SCHED_FIFO and mlockall for the control thread");

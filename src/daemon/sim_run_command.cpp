@@ -11,10 +11,14 @@
 // Until the vision module lands, where the blocks are comes from the ground truth (the camera
 // still renders every frame asked for, and the locator is the one seam vision will fill).
 
+#include <unistd.h>
+
+#include <cerrno>
 #include <chrono>
-#include <csignal>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <iostream>
 #include <memory>
@@ -34,7 +38,7 @@ namespace {
 struct RunCommandOptions {
   std::string config;
   std::string scene = "pick_n_stack";
-  std::int64_t seed = -1;
+  std::optional<std::uint64_t> seed;
   bool realtime = false;
   std::string motion = "stack";
   std::string time_limit = "600 s";
@@ -56,25 +60,36 @@ std::optional<double> seconds_option(const char* name, const std::string& text) 
   return *value;
 }
 
+// Makes `dir` (and its parents) and checks it takes files, so a run never finds out halfway that
+// its frames have nowhere to go. Empty when fine, else what went wrong.
+std::string prepare_output_folder(const fs::path& dir) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) return ec.message();
+  if (!fs::is_directory(dir, ec)) return "it is not a folder";
+  if (::access(dir.c_str(), W_OK | X_OK) != 0) return std::strerror(errno);
+  return {};
+}
+
 int run_command(const RunCommandOptions& o) {
   const auto limit = seconds_option("--time-limit", o.time_limit);
   const auto hold = seconds_option("--hold", o.hold);
   const auto frame_period = seconds_option("--frame-period", o.frame_period);
   if (!limit || !hold || !frame_period) return kExitUsage;
-  const std::optional<std::uint64_t> seed =
-      o.seed >= 0 ? std::optional<std::uint64_t>(static_cast<std::uint64_t>(o.seed)) : std::nullopt;
-  SimCellConfig config = load_sim_cell_config(config_dir(o.config), o.scene, seed);
+  for (const auto& [option, dir] :
+       {std::pair{"--frames", o.frames}, std::pair{"--telemetry", o.realtime ? o.telemetry : ""}}) {
+    if (dir.empty()) continue;
+    if (const std::string why = prepare_output_folder(dir); !why.empty()) {
+      std::cerr << "armlabd sim run: " << option << " " << dir << ": cannot write there: " << why
+                << "; choose a folder you may write to\n";
+      return kExitCantCreate;
+    }
+  }
+  SimCellConfig config = load_sim_cell_config(config_dir(o.config), o.scene, o.seed);
 
   SimCellOptions cell_options;
   cell_options.sensor_noise = !o.no_noise;
   if (o.realtime) {
-    std::error_code ec;
-    fs::create_directories(o.telemetry, ec);
-    if (ec) {
-      std::cerr << "armlabd sim run: cannot create --telemetry " << o.telemetry << ": " << ec.message()
-                << "; choose a folder you may write to\n";
-      return kExitUsage;
-    }
     cell_options.telemetry_csv = fs::path(o.telemetry) / ("sim_run_" + config.scene.name + ".csv");
   }
   BlockedSignals usr1{SIGUSR1};
@@ -104,13 +119,15 @@ int run_command(const RunCommandOptions& o) {
   const SimRunResult result = run_sim(*cell, run);
 
   std::printf("\n%s\n%s", sim::format_table(result.score).c_str(), cell->finish().c_str());
-  std::printf("summary: %s; %s, %.0f of %.0f points; %.1f s simulated in %.1f s of wall time (%.1fx)%s\n",
-              result.task_ok ? "task done" : ("task FAILED: " + result.task_status).c_str(),
-              result.score.success ? "event succeeded" : "event not met", result.score.points,
-              result.score.max_points, result.sim_time_s, result.wall_time_s,
-              result.wall_time_s > 0 ? result.sim_time_s / result.wall_time_s : 0.0,
-              result.frames_written ? (", " + std::to_string(result.frames_written) + " frames in " + o.frames).c_str()
-                                    : "");
+  std::printf(
+      "summary: %s; %s, %.0f of %.0f points; %.1f s simulated in %.1f s of wall time (%.1fx)%s\n",
+      result.task_ok ? "task done" : ("task FAILED: " + result.task_status).c_str(),
+      result.score.success ? "event succeeded" : "event not met", result.score.points,
+      result.score.max_points, result.sim_time_s, result.wall_time_s,
+      result.wall_time_s > 0 ? result.sim_time_s / result.wall_time_s : 0.0,
+      result.frames_written
+          ? (", " + std::to_string(result.frames_written) + " frames in " + o.frames).c_str()
+          : "");
   std::fflush(stdout);
   if (!o.json.empty()) {
     std::ofstream out(o.json);
@@ -129,20 +146,29 @@ void add_sim_run_command(CLI::App& sim, int& exit_code) {
   auto o = std::make_shared<RunCommandOptions>();
   CLI::App* cmd = sim.add_subcommand(
       "run", "run the simulated cell: the arm stacks the scene's blocks, then the event is scored");
-  cmd->add_option("--scene", o->scene, "scene file, or its name in <config>/sim/ (default pick_n_stack)");
-  cmd->add_option("--seed", o->seed, "seed for random block placement and sensor noise (default: the scene's)");
-  cmd->add_flag("--realtime", o->realtime,
-                "threads on the real clock, the servos behind a pty (default: lockstep on a virtual clock)");
-  cmd->add_option("--motion", o->motion, "stack (stack the large blocks 3 high on tags) or hold (keep still)")
+  cmd->add_option("--scene", o->scene,
+                  "scene file, or its name in <config>/sim/ (default pick_n_stack)");
+  add_seed_option(*cmd, o->seed,
+                  "seed for random block placement and sensor noise (default: the scene's)");
+  cmd->add_flag(
+      "--realtime", o->realtime,
+      "threads on the real clock, the servos behind a pty (default: lockstep on a virtual clock)");
+  cmd->add_option("--motion", o->motion,
+                  "stack (stack the large blocks 3 high on tags) or hold (keep still)")
       ->check(CLI::IsMember({"stack", "hold"}));
   cmd->add_option("--hold", o->hold, "with --motion hold: how long, e.g. '5 s'");
-  cmd->add_option("--time-limit", o->time_limit, "give up after this much simulated time (default '600 s')");
-  cmd->add_option("--frames", o->frames, "write an image sequence here: one snapshot folder per frame");
-  cmd->add_option("--frame-period", o->frame_period, "time between frames of --frames (default '0.5 s')");
+  cmd->add_option("--time-limit", o->time_limit,
+                  "give up after this much simulated time (default '600 s')");
+  cmd->add_option("--frames", o->frames,
+                  "write an image sequence here: one snapshot folder per frame");
+  cmd->add_option("--frame-period", o->frame_period,
+                  "time between frames of --frames (default '0.5 s')");
   cmd->add_option("--json", o->json, "also write the score as JSON to this file");
-  cmd->add_option("--telemetry", o->telemetry, "with --realtime: folder for the control telemetry CSV (default runs/)");
+  cmd->add_option("--telemetry", o->telemetry,
+                  "with --realtime: folder for the control telemetry CSV (default runs/)");
   cmd->add_flag("--no-noise", o->no_noise, "exact colour and depth in the frames");
-  cmd->add_option("--config", o->config, "config directory (default: $ARMLABD_CONFIG_DIR, /etc/armlabd, config/)");
+  cmd->add_option("--config", o->config,
+                  "config directory (default: $ARMLABD_CONFIG_DIR, /etc/armlabd, config/)");
   cmd->callback([o, &exit_code] { exit_code = run_command(*o); });
 }
 

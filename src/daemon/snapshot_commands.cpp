@@ -20,7 +20,7 @@ struct SnapshotOptions {
   std::string scene;
   std::string out;
   std::string settle = "0 s";
-  std::int64_t seed = -1;
+  std::optional<std::uint64_t> seed;
   bool no_noise = false;
 };
 
@@ -37,9 +37,7 @@ int run_snapshot(const SnapshotOptions& o) {
   const camera::BoardConfig board = camera::load_board_config(dir / "board.yaml");
   const fs::path scene_path = find_scene(dir, o.scene);
   config::Diagnostics diag;
-  const std::optional<std::uint64_t> seed =
-      o.seed >= 0 ? std::optional<std::uint64_t>(static_cast<std::uint64_t>(o.seed)) : std::nullopt;
-  const sim::Scene scene = sim::load_scene(scene_path, seed, diag);
+  const sim::Scene scene = sim::load_scene(scene_path, o.seed, diag);
   diag.throw_if_any();
 
   sim::SceneSnapshotOptions options;
@@ -66,7 +64,7 @@ void add_sim_snapshot_command(CLI::App& sim, int& exit_code) {
   snap->add_option("--scene", options->scene, "scene file, or its name in <config>/sim/ (e.g. pick_n_sort)")
       ->required();
   snap->add_option("--out", options->out, "directory to write the snapshot into (created if missing)")->required();
-  snap->add_option("--seed", options->seed, "seed for random block placement and sensor noise (default: the scene's)");
+  add_seed_option(*snap, options->seed, "seed for random block placement and sensor noise (default: the scene's)");
   snap->add_option("--settle", options->settle,
                    "physics time to run before the picture, e.g. '0.5 s' (no servos drive the arm: it sags)");
   snap->add_flag("--no-noise", options->no_noise, "exact colour and depth: no sensor noise, no depth holes");

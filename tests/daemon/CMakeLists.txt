@@ -21,3 +21,8 @@ armlab_test(NAME daemon_run_test
   SERIAL)
 target_compile_definitions(daemon_run_test PRIVATE ARMLABD_PATH="$<TARGET_FILE:armlabd>" ARMLABCTL_PATH="$<TARGET_FILE:armlabctl>")
 add_dependencies(daemon_run_test armlabd armlabctl)
+
+# Config errors, ports and command-line values as people give them (helper "inputs").
+armlab_test(NAME daemon_inputs_test SOURCES inputs_test.cpp TIMEOUT 900)
+target_compile_definitions(daemon_inputs_test PRIVATE ARMLABD_PATH="$<TARGET_FILE:armlabd>")
+add_dependencies(daemon_inputs_test armlabd)

@@ -3,19 +3,20 @@
 // or as the daemon's JSON with --json.
 //
 // Exit codes: 0 done, 1 the daemon refused (its message is printed), 69 (EX_UNAVAILABLE) no
-// daemon on the socket, 64 usage.
+// daemon on the socket or no permission to use it, 64 usage.
 
+#include <grp.h>
 #include <sys/socket.h>
+#include <sys/stat.h>
 #include <sys/un.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
-#include <nlohmann/json.hpp>
-
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
 #include <iostream>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 
@@ -29,6 +30,19 @@ constexpr int kExitRefused = 1;
 constexpr int kExitUsage = 64;
 constexpr int kExitUnavailable = 69;
 
+// The socket is there but this user may not use it: name its group, which is the usual fix.
+std::string permission_denied(const std::string& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) {
+    return "permission denied on " + path +
+           " (the folder it is in may not be open to you): ask the admin";
+  }
+  const group* g = ::getgrgid(st.st_gid);
+  const std::string name = g ? g->gr_name : std::to_string(st.st_gid);
+  return "permission denied on " + path + ": are you in group " + name + "? (sudo usermod -aG " +
+         name + " $USER, then log in again)";
+}
+
 // Sends one request and reads one reply line; nothing when there is no daemon (error says why).
 std::optional<json> ask(const std::string& path, const json& request, std::string& error) {
   const int fd = ::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
@@ -41,9 +55,15 @@ std::optional<json> ask(const std::string& path, const json& request, std::strin
   }
   std::memcpy(a.sun_path, path.c_str(), path.size() + 1);
   if (::connect(fd, reinterpret_cast<const sockaddr*>(&a), sizeof a) != 0) {
-    error = "no armlabd on " + path + " (" + std::strerror(errno) +
-            "): is it running (systemctl status armlabd)? --socket or $ARMLABD_SOCKET picks another path";
+    const int err = errno;
     ::close(fd);
+    if (err == EACCES || err == EPERM) {
+      error = permission_denied(path);
+      return std::nullopt;
+    }
+    error = "no armlabd on " + path + " (" + std::strerror(err) +
+            "): is it running (systemctl status armlabd)? --socket or $ARMLABD_SOCKET picks "
+            "another path";
     return std::nullopt;
   }
   const std::string line = request.dump() + "\n";
@@ -73,22 +93,42 @@ void print_status(const json& s) {
   std::printf("%s\nsafety     %s%s\n", s.value("cell", "").c_str(), s.value("safety", "?").c_str(),
               s.value("torque", false) ? "" : " (torque off)");
   std::printf("joints     ");
-  for (const auto& [name, deg] : s.at("joints_deg").items()) std::printf("%s %.1f  ", name.c_str(), deg.get<double>());
-  std::printf("(deg)\ngripper    %s\nlast       %s\nbus        %llu reads, %llu timeouts, %llu write errors; %llu ticks\n",
-              s.value("gripper", "?").c_str(), s.value("last_transition", "").c_str(),
-              s["bus"].value("reads", 0ULL), s["bus"].value("timeouts", 0ULL), s["bus"].value("write_errors", 0ULL),
-              s.value("ticks", 0ULL));
+  for (const auto& [name, deg] : s.at("joints_deg").items())
+    std::printf("%s %.1f  ", name.c_str(), deg.get<double>());
+  std::printf(
+      "(deg)\ngripper    %s\nlast       %s\nbus        %llu reads, %llu timeouts, %llu write "
+      "errors; %llu ticks\n",
+      s.value("gripper", "?").c_str(), s.value("last_transition", "").c_str(),
+      s["bus"].value("reads", 0ULL), s["bus"].value("timeouts", 0ULL),
+      s["bus"].value("write_errors", 0ULL), s.value("ticks", 0ULL));
+}
+
+// "ok" and what the daemon says happened: the new state, a move's length, the move it replaced,
+// how soon an e-stop was taken.
+void print_done(const json& r) {
+  std::string line = "ok";
+  if (r.contains("safety")) line += ": " + r.value("safety", "");
+  if (r.contains("duration_s")) line += " (" + std::to_string(r.value("duration_s", 0.0)) + " s)";
+  if (r.contains("replaces"))
+    line += ", replaces move " + std::to_string(r.value("replaces", 0U)) + " (superseded)";
+  if (r.contains("latency_ms"))
+    line += ", taken " + std::to_string(r.value("latency_ms", 0.0)) + " ms after it arrived";
+  if (r.contains("note")) line += "; " + r.value("note", "");
+  std::printf("%s\n", line.c_str());
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"armlabctl: talk to a running armlabd (status, stop, e-stop, poses, gripper, snapshots)"};
+  CLI::App app{
+      "armlabctl: talk to a running armlabd (status, stop, e-stop, poses, gripper, snapshots)"};
   app.require_subcommand(1);
   std::string socket = armlab::default_socket_path().string();
   bool as_json = false;
   app.add_option("--socket", socket, "armlabd's control socket (default: " + socket + ")");
   app.add_flag("--json", as_json, "print the daemon's reply as JSON");
+  // Options go before or after the subcommand alike (`armlabctl status --json`).
+  app.fallthrough();
 
   json request;
   const auto simple = [&](const char* name, const char* help) {
@@ -103,18 +143,26 @@ int main(int argc, char** argv) {
   simple("blocks", "the simulated blocks' ground truth");
   std::string pose, action, dir;
   app.add_subcommand("pose", "move to a named pose")
-      ->callback([&] { request = {{"command", "pose"}, {"name", pose}}; })
+      ->callback([&] {
+        request = {{"command", "pose"}, {"name", pose}};
+      })
       ->add_option("name", pose, "home or sleep")
       ->required()
       ->check(CLI::IsMember({"home", "sleep"}));
   app.add_subcommand("gripper", "open or close the gripper")
-      ->callback([&] { request = {{"command", "gripper"}, {"action", action}}; })
+      ->callback([&] {
+        request = {{"command", "gripper"}, {"action", action}};
+      })
       ->add_option("action", action, "open or close")
       ->required()
       ->check(CLI::IsMember({"open", "close"}));
-  app.add_subcommand("snapshot", "write what the camera sees now (with the ground truth in the simulator)")
-      ->callback([&] { request = {{"command", "snapshot"}, {"dir", std::filesystem::absolute(dir).string()}}; })
-      ->add_option("dir", dir, "folder to write color.png, depth.png, intrinsics.yaml, truth.json into")
+  app.add_subcommand("snapshot",
+                     "write what the camera sees now (with the ground truth in the simulator)")
+      ->callback([&] {
+        request = {{"command", "snapshot"}, {"dir", std::filesystem::absolute(dir).string()}};
+      })
+      ->add_option("dir", dir,
+                   "folder to write color.png, depth.png, intrinsics.yaml, truth.json into")
       ->required();
   try {
     app.parse(argc, argv);
@@ -138,13 +186,12 @@ int main(int argc, char** argv) {
   } else if (request["command"] == "blocks") {
     for (const auto& b : reply->at("blocks")) {
       const auto& p = b.at("position_mm");
-      std::printf("%-7s %-6s at (%.1f, %.1f, %.1f) mm\n", b.value("colour", "").c_str(), b.value("size", "").c_str(),
-                  p[0].get<double>(), p[1].get<double>(), p[2].get<double>());
+      std::printf("%-7s %-6s at (%.1f, %.1f, %.1f) mm\n", b.value("colour", "").c_str(),
+                  b.value("size", "").c_str(), p[0].get<double>(), p[1].get<double>(),
+                  p[2].get<double>());
     }
   } else {
-    std::printf("ok%s\n", reply->contains("duration_s")
-                              ? (" (" + std::to_string(reply->at("duration_s").get<double>()) + " s)").c_str()
-                              : "");
+    print_done(*reply);
   }
   return reply->value("ok", false) ? 0 : kExitRefused;
 }

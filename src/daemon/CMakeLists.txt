@@ -2,7 +2,7 @@
 # tests drive it directly; the armlabd executable adds the subcommands.
 pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
 armlab_module(NAME daemon
-  SOURCES sim_cell.cpp sim_run.cpp camera_thread.cpp control_server.cpp supervisor.cpp
+  SOURCES sim_cell.cpp sim_run.cpp camera_thread.cpp request.cpp control_server.cpp supervisor.cpp
   DEPS armlab::sim armlab::planner armlab::vision armlab::control armlab::arm armlab::camera armlab::kinematics
        spdlog::spdlog nlohmann_json::nlohmann_json)
 

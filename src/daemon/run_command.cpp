@@ -2,24 +2,25 @@
 // servos on a pty, the control loop as a realtime thread), serves the control socket that
 // armlabctl talks to, tells systemd when it is ready and pings its watchdog only while the control
 // loop is ticking, and turns SIGTERM or Ctrl-C into a controlled stop: the arm brakes to rest, lies
-// down at its sleep pose, the torque goes off, the socket file goes away, exit 0.
+// down at its sleep pose, the torque goes off, the socket file goes away, exit 0. SIGUSR1 writes a
+// snapshot of the cell (as in `sim run`); SIGHUP is logged and ignored until reload exists.
 //
 // Logs go to journald when systemd runs it (JOURNAL_STREAM set), to the console otherwise.
-
-#include <systemd/sd-daemon.h>
-
-#include <cstring>
 
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/sinks/systemd_sink.h>
 #include <spdlog/spdlog.h>
+#include <systemd/sd-daemon.h>
 
 #include <chrono>
 #include <cstdlib>
+#include <cstring>
 #include <iostream>
 #include <memory>
 
+#include "armlab/camera/snapshot.hpp"
 #include "armlab/core/errors.hpp"
+#include "armlab/core/paths.hpp"
 #include "armlab/daemon/control_server.hpp"
 #include "armlab/daemon/sim_cell.hpp"
 #include "armlab/daemon/sim_run.hpp"
@@ -36,6 +37,8 @@ struct RunOptions {
   std::int64_t seed = -1;
   std::string socket;
   std::string port;
+  std::string snapshots = "runs";
+  std::size_t max_clients = ControlServerOptions{}.max_clients;
   bool realtime_scheduling = true;
 };
 
@@ -48,6 +51,21 @@ std::shared_ptr<spdlog::logger> make_logger() {
   }
   spdlog::set_default_logger(logger);
   return logger;
+}
+
+// SIGUSR1, as in `sim run`: the running cell as the camera sees it, with the ground truth, into
+// dir/snapshot_NNN. Returns the count written so far.
+std::size_t write_signal_snapshot(SimCell& cell, const std::filesystem::path& dir,
+                                  std::size_t written, spdlog::logger& log) {
+  char name[32];
+  std::snprintf(name, sizeof name, "snapshot_%03zu", written);
+  const std::filesystem::path to = dir / name;
+  if (const Status st = camera::write_snapshot(to, cell.snapshot()); !st) {
+    log.error("SIGUSR1: snapshot failed: {} (--snapshots chooses the folder)", st.error().message);
+    return written;
+  }
+  log.info("SIGUSR1: snapshot written to {}", to.string());
+  return written + 1;
 }
 
 int run_daemon(const RunOptions& o) {
@@ -63,8 +81,11 @@ int run_daemon(const RunOptions& o) {
   SimCellConfig config = load_sim_cell_config(config_dir(o.config), o.scene, seed);
   const std::filesystem::path socket_path = o.socket.empty() ? default_socket_path() : std::filesystem::path(o.socket);
 
-  BlockedSignals signals{SIGTERM, SIGINT, SIGHUP};
-  ControlServer server(socket_path);  // first: a second daemon on the socket stops before touching the arm
+  BlockedSignals signals{SIGTERM, SIGINT, SIGHUP, SIGUSR1};
+  ControlServerOptions server_options;
+  server_options.max_clients = o.max_clients;
+  // First: a second daemon, or something else at the path, stops it before it touches the arm.
+  ControlServer server(socket_path, server_options);
   SimCellOptions cell_options;
   cell_options.realtime_scheduling = o.realtime_scheduling;
   auto cell = make_realtime_cell(std::move(config), cell_options);
@@ -77,9 +98,23 @@ int run_daemon(const RunOptions& o) {
   sd_notifyf(0, "READY=1\nSTATUS=running the simulated cell, socket %s", socket_path.c_str());
   auto last_ping = std::chrono::steady_clock::now();
   int signal = 0;
+  std::size_t snapshots = 0;
+  const auto handle = [&](const Request& r, SteadyTime received) {
+    return supervisor.handle(r, received);
+  };
   while (signal == 0) {
-    if (server.poll(std::chrono::milliseconds(20), [&](const auto& r) { return supervisor.handle(r); }, signals.fd())) {
-      signal = signals.take();
+    if (server.poll(std::chrono::milliseconds(20), handle, signals.fd())) {
+      for (int s = signals.take(); s != 0 && signal == 0; s = signals.take()) {
+        if (s == SIGUSR1) {
+          snapshots = write_signal_snapshot(*cell, o.snapshots, snapshots, *log);
+        } else if (s == SIGHUP) {
+          log->warn(
+              "SIGHUP: reloading the config is not supported yet; ignored (restart the daemon to "
+              "apply changes)");
+        } else {
+          signal = s;
+        }
+      }
     }
     // Ping only while the control loop is alive: a stuck loop lets systemd restart the daemon.
     const auto now = std::chrono::steady_clock::now();
@@ -97,7 +132,10 @@ int run_daemon(const RunOptions& o) {
   (void)brake_to_rest(*cell, supervisor.command_ids().take(), 2.0);
   // Torque off drops the arm where it is: lay it down at its sleep pose first (within systemd's
   // 10 s stop timeout), unless it is in a fault or e-stop, where it holds until the torque goes.
-  const nlohmann::json park = supervisor.handle({{"command", "pose"}, {"name", "sleep"}});
+  Request park_request;
+  park_request.command = Request::Command::kPose;
+  park_request.pose = Request::Pose::kSleep;
+  const nlohmann::json park = supervisor.handle(park_request);
   if (park.value("ok", false)) {
     const TimePoint until = cell->now() + from_seconds(park.value("duration_s", 0.0) + 2.0);
     const std::string failed = wait_for_move(*cell, park.value("id", 0U), until, {}, [&] { cell->advance(); });
@@ -120,6 +158,11 @@ void add_run_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--seed", o->seed, "seed for the scene's random blocks (default: the scene's)");
   cmd->add_option("--socket", o->socket, "control socket path (default: $ARMLABD_SOCKET, $RUNTIME_DIRECTORY, /run/armlabd, /tmp)");
   cmd->add_option("--port", o->port, "serial port of a real arm (not yet: the daemon runs the simulated cell)");
+  cmd->add_option("--snapshots", o->snapshots,
+                  "folder for the snapshots SIGUSR1 writes (snapshot_NNN)");
+  cmd->add_option("--max-clients", o->max_clients,
+                  "control socket clients served at once (the rest are refused)")
+      ->check(CLI::Range(1, 4096));
   cmd->add_flag("--realtime,!--no-realtime", o->realtime_scheduling, "try SCHED_FIFO and mlockall for the control thread");
   cmd->add_option("--config", o->config, "config directory (default: $ARMLABD_CONFIG_DIR, /etc/armlabd, config/)");
   cmd->callback([o, &exit_code] { exit_code = run_daemon(*o); });

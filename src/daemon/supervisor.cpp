@@ -1,5 +1,7 @@
 #include "armlab/daemon/supervisor.hpp"
 
+#include <thread>
+
 #include "armlab/control/telemetry_writer.hpp"
 #include "armlab/trajectory/jerk_limited.hpp"
 
@@ -9,7 +11,9 @@ namespace {
 using nlohmann::json;
 using Kind = control::ControlCommand::Kind;
 
-json error(const std::string& message) { return {{"ok", false}, {"error", message}}; }
+json error(const std::string& message) {
+  return {{"ok", false}, {"error", message}};
+}
 
 }  // namespace
 
@@ -21,7 +25,8 @@ json Supervisor::status() {
   const control::ControllerState s = cell_.controller().state();
   const auto names = cell_.config().robot.joint_names();
   json joints = json::object();
-  for (std::size_t i = 0; i < names.size(); ++i) joints[names[i]] = rad_to_deg(s.measured.position_rad[i]);
+  for (std::size_t i = 0; i < names.size(); ++i)
+    joints[names[i]] = rad_to_deg(s.measured.position_rad[i]);
   return {{"ok", true},
           {"cell", cell_.describe()},
           {"safety", control::to_string(s.safety)},
@@ -29,79 +34,204 @@ json Supervisor::status() {
           {"joints_deg", joints},
           {"gripper", arm::to_string(s.gripper)},
           {"moving", s.active_move_id != 0 && s.finished_move_id != s.active_move_id},
+          {"moves",
+           {{"active", s.active_move_id},
+            {"finished", s.finished_move_id},
+            {"superseded", s.superseded_move_id}}},
+          {"estops_taken", s.estops_taken},
           {"last_transition", control::TelemetryWriter::describe(s.last_transition, names)},
           {"ticks", s.ticks},
-          {"bus", {{"reads", s.bus.reads}, {"timeouts", s.bus.timeouts}, {"write_errors", s.bus.write_errors}}}};
+          {"bus",
+           {{"reads", s.bus.reads},
+            {"timeouts", s.bus.timeouts},
+            {"write_errors", s.bus.write_errors}}}};
+}
+
+// Straight to the controller: the next tick takes it before any queued command, whatever the
+// queue holds. The reply waits (briefly) to say the loop has it.
+json Supervisor::estop(std::chrono::steady_clock::time_point received) {
+  last_move_id_ = 0;
+  control::Controller& controller = cell_.controller();
+  const std::uint64_t ticket = controller.request_estop();
+  const auto until = std::chrono::steady_clock::now() + kEStopWait;
+  for (;;) {
+    const control::ControllerState& s = controller.state();
+    const auto now = std::chrono::steady_clock::now();
+    if (s.estops_taken >= ticket) {
+      return {{"ok", true},
+              {"taken", true},
+              {"latency_ms", std::chrono::duration<double, std::milli>(now - received).count()},
+              {"safety", control::to_string(s.safety)}};
+    }
+    if (now >= until) break;
+    std::this_thread::sleep_for(std::chrono::microseconds(500));
+  }
+  return error(
+      "estop: requested, but the control loop has not taken it within " +
+      std::to_string(kEStopWait.count()) +
+      " ms (is it running? armlabctl status shows its ticks); it takes it on its next tick");
 }
 
 json Supervisor::submit(control::ControlCommand c, const char* what) {
   c.id = ids_.take();
   c.issued_at = cell_.now();
-  if (!cell_.controller().submit(c)) return error(std::string(what) + ": the controller's command queue is full; try again");
+  if (!cell_.controller().submit(c))
+    return error(std::string(what) + ": the controller's command queue is full; try again");
   return {{"ok", true}, {"id", c.id}};
 }
 
-// Moves and the gripper are refused in a fault or e-stop; say so now rather than after the fact.
-std::optional<json> Supervisor::refuse_if_stopped(const char* what) {
-  const control::SafetyState safety = cell_.controller().state().safety;
-  if (safety != control::SafetyState::kFault && safety != control::SafetyState::kEStop && safety != control::SafetyState::kDisabled) {
-    return std::nullopt;
+// For commands whose effect is a change of safety state: the reply says what the controller did
+// (the new state, or its refusal), not merely that the command was queued.
+json Supervisor::submit_and_wait(control::ControlCommand c, const char* what) {
+  control::Controller& controller = cell_.controller();
+  const control::SafetyState before = controller.state().safety;
+  json reply = submit(c, what);
+  if (!reply["ok"]) return reply;
+  const std::uint32_t id = reply["id"];
+  const auto names = cell_.config().robot.joint_names();
+  const auto until = std::chrono::steady_clock::now() + kCommandWait;
+  while (std::chrono::steady_clock::now() < until) {
+    const control::ControllerState& s = controller.state();
+    if (s.refused_command_id == id) {
+      return error(
+          std::string(what) + ": the controller refused it (" +
+          control::to_string(s.last_refusal.reason) + ") while the arm is " +
+          control::to_string(s.safety) +
+          (s.safety == control::SafetyState::kEStop || s.safety == control::SafetyState::kFault
+               ? " and still braking: try again in a moment"
+               : ""));
+    }
+    if (s.safety != before) {
+      reply["safety"] = control::to_string(s.safety);
+      reply["last_transition"] = control::TelemetryWriter::describe(s.last_transition, names);
+      return reply;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
-  return error(std::string(what) + ": the arm is in " + control::to_string(safety) + " (" +
-               control::TelemetryWriter::describe(cell_.controller().state().last_transition, cell_.config().robot.joint_names()) +
-               "): armlabctl reset (or enable) first");
+  return error(std::string(what) + ": sent, but the arm is still " + control::to_string(before) +
+               " after " + std::to_string(kCommandWait.count()) + " ms: see armlabctl status");
 }
 
-json Supervisor::move_to_pose(const std::string& name) {
+// Moves and the gripper are refused in a fault, e-stop or with torque off; say so now rather
+// than after the fact, with what clears it.
+std::optional<json> Supervisor::refuse_if_stopped(const char* what) {
+  const control::ControllerState& s = cell_.controller().state();
+  const control::SafetyState safety = s.safety;
+  if (safety != control::SafetyState::kFault && safety != control::SafetyState::kEStop &&
+      safety != control::SafetyState::kDisabled) {
+    return std::nullopt;
+  }
+  return error(
+      std::string(what) + ": the arm is in " + control::to_string(safety) + " (" +
+      control::TelemetryWriter::describe(s.last_transition, cell_.config().robot.joint_names()) +
+      "): " +
+      (safety == control::SafetyState::kDisabled ? "armlabctl enable first"
+                                                 : "armlabctl reset first"));
+}
+
+json Supervisor::move_to_pose(Request::Pose pose) {
   const auto& robot = cell_.config().robot;
+  const char* name = to_string(pose);
   if (auto refused = refuse_if_stopped("pose")) return *refused;
-  if (name != "home" && name != "sleep") return error("pose '" + name + "': the poses are home and sleep");
   control::ControlCommand c;
   c.kind = Kind::kMove;
-  const kinematics::JointArray& target = name == "home" ? robot.home_rad : robot.sleep_rad;
-  if (const auto r = trajectory::plan_jerk_limited_move(robot, cell_.controller().state().commanded, target, c.trajectory);
+  const control::ControllerState& s = cell_.controller().state();
+  // The move this one replaces: the last one sent, if the loop has it running or not yet taken
+  // (IDs only grow, so an active ID below it means not taken yet).
+  std::uint32_t replaces = 0;
+  if (last_move_id_ != 0 && s.finished_move_id != last_move_id_ &&
+      s.refused_command_id != last_move_id_ && s.superseded_move_id != last_move_id_ &&
+      s.active_move_id <= last_move_id_ &&
+      (s.active_move_id == last_move_id_ || s.ticks == last_move_ticks_)) {
+    replaces = last_move_id_;
+  }
+  const kinematics::JointArray& target =
+      pose == Request::Pose::kHome ? robot.home_rad : robot.sleep_rad;
+  if (const auto r = trajectory::plan_jerk_limited_move(robot, s.commanded, target, c.trajectory);
       r != trajectory::PlanResult::kOk) {
-    return error("pose " + name + ": planning failed: " + trajectory::to_string(r));
+    return error(std::string("pose ") + name + ": planning failed: " + trajectory::to_string(r));
   }
   json reply = submit(c, "pose");
-  if (reply["ok"]) reply["duration_s"] = c.trajectory.duration_s;
+  if (!reply["ok"]) return reply;
+  last_move_id_ = reply["id"];
+  last_move_ticks_ = s.ticks;
+  reply["duration_s"] = c.trajectory.duration_s;
+  if (replaces != 0) reply["replaces"] = replaces;
   return reply;
 }
 
-json Supervisor::handle(const json& request) {
-  const std::string command = request.value("command", "");
+json Supervisor::handle(const Request& request, std::chrono::steady_clock::time_point received) {
+  using Command = Request::Command;
+  const control::SafetyState safety = cell_.controller().state().safety;
+  const bool stopped =
+      safety == control::SafetyState::kFault || safety == control::SafetyState::kEStop;
   control::ControlCommand c;
-  if (command == "status") return status();
-  if (command == "stop") return c.kind = Kind::kStop, submit(c, "stop");
-  if (command == "estop") return c.kind = Kind::kEStop, submit(c, "estop");
-  if (command == "reset") return c.kind = Kind::kReset, submit(c, "reset");
-  if (command == "enable") return c.kind = Kind::kEnable, submit(c, "enable");
-  if (command == "disable") return c.kind = Kind::kDisable, submit(c, "disable");
-  if (command == "pose") return move_to_pose(request.value("name", ""));
-  if (command == "gripper") {
-    const std::string action = request.value("action", "");
-    if (action != "open" && action != "close") return error("gripper: the actions are open and close");
-    if (auto refused = refuse_if_stopped("gripper")) return *refused;
-    c.kind = action == "open" ? Kind::kGripperOpen : Kind::kGripperClose;
-    return submit(c, "gripper");
-  }
-  if (command == "snapshot") {
-    const std::string dir = request.value("dir", "");
-    if (dir.empty()) return error("snapshot: give the folder to write, {\"command\": \"snapshot\", \"dir\": \"/tmp/snap\"}");
-    if (const Status st = camera::write_snapshot(dir, cell_.snapshot()); !st) return error("snapshot: " + st.error().message);
-    return {{"ok", true}, {"dir", dir}};
-  }
-  if (command == "blocks") {
-    json blocks = json::array();
-    for (const auto& b : cell_.blocks()) {
-      const Vec3 p = b.T_world_block.translation();
-      blocks.push_back({{"colour", sim::colour_name(b.colour)}, {"size", sim::size_name(b.size)},
-                        {"position_mm", {p.x() * 1e3, p.y() * 1e3, p.z() * 1e3}}});
+  switch (request.command) {
+    case Command::kStatus:
+      return status();
+    case Command::kEStop:
+      return estop(received);
+    case Command::kStop:
+      last_move_id_ = 0;
+      c.kind = Kind::kStop;
+      return submit(c, "stop");
+    case Command::kReset:
+      if (!stopped) {
+        return error(std::string("reset: the arm is ") + control::to_string(safety) +
+                     ", not in a fault or e-stop: nothing to reset" +
+                     (safety == control::SafetyState::kDisabled
+                          ? " (armlabctl enable turns the torque on)"
+                          : ""));
+      }
+      last_move_id_ = 0;
+      c.kind = Kind::kReset;
+      return submit_and_wait(c, "reset");
+    case Command::kEnable:
+      if (stopped) {
+        return error(std::string("enable: the arm is in ") + control::to_string(safety) +
+                     ": enable only turns the torque on from disabled; armlabctl reset leaves a "
+                     "fault or e-stop");
+      }
+      if (safety != control::SafetyState::kDisabled) {
+        return {{"ok", true},
+                {"safety", control::to_string(safety)},
+                {"note", "the torque is already on: nothing to do"}};
+      }
+      c.kind = Kind::kEnable;
+      return submit_and_wait(c, "enable");
+    case Command::kDisable:
+      if (safety == control::SafetyState::kDisabled) {
+        return {{"ok", true},
+                {"safety", control::to_string(safety)},
+                {"note", "the torque is already off: nothing to do"}};
+      }
+      last_move_id_ = 0;
+      c.kind = Kind::kDisable;
+      return submit_and_wait(c, "disable");
+    case Command::kPose:
+      return move_to_pose(request.pose);
+    case Command::kGripper:
+      if (auto refused = refuse_if_stopped("gripper")) return *refused;
+      c.kind =
+          request.gripper == Request::Gripper::kOpen ? Kind::kGripperOpen : Kind::kGripperClose;
+      return submit(c, "gripper");
+    case Command::kSnapshot:
+      if (const Status st = camera::write_snapshot(request.snapshot_dir, cell_.snapshot()); !st) {
+        return error("snapshot: " + st.error().message);
+      }
+      return {{"ok", true}, {"dir", request.snapshot_dir}};
+    case Command::kBlocks: {
+      json blocks = json::array();
+      for (const auto& b : cell_.blocks()) {
+        const Vec3 p = b.T_world_block.translation();
+        blocks.push_back({{"colour", sim::colour_name(b.colour)},
+                          {"size", sim::size_name(b.size)},
+                          {"position_mm", {p.x() * 1e3, p.y() * 1e3, p.z() * 1e3}}});
+      }
+      return {{"ok", true}, {"blocks", blocks}};
     }
-    return {{"ok", true}, {"blocks", blocks}};
   }
-  return error("unknown command '" + command +
-               "': the commands are status, stop, estop, reset, enable, disable, pose, gripper, snapshot, blocks");
+  return error("unknown command");
 }
 
 }  // namespace armlab::daemon

@@ -21,3 +21,17 @@ armlab_test(NAME daemon_run_test
   SERIAL)
 target_compile_definitions(daemon_run_test PRIVATE ARMLABD_PATH="$<TARGET_FILE:armlabd>" ARMLABCTL_PATH="$<TARGET_FILE:armlabctl>")
 add_dependencies(daemon_run_test armlabd armlabctl)
+
+# The daemon against a hostile user (issue 9), end to end (realtime: alone).
+armlab_test(NAME daemon_run_hardening_test
+  SOURCES run_hardening_test.cpp
+  DEPS nlohmann_json::nlohmann_json
+  TIMEOUT 600
+  SERIAL)
+target_compile_definitions(daemon_run_hardening_test PRIVATE ARMLABD_PATH="$<TARGET_FILE:armlabd>" ARMLABCTL_PATH="$<TARGET_FILE:armlabctl>")
+add_dependencies(daemon_run_hardening_test armlabd armlabctl)
+
+# The request parser and the control server alone (no cell).
+armlab_test(NAME daemon_control_server_test
+  SOURCES request_test.cpp control_server_test.cpp
+  DEPS armlab::daemon)

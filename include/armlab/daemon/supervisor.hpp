@@ -1,19 +1,27 @@
 #pragma once
 // What the control socket's requests do to a running cell (design.md: the supervisor). One
-// request, one JSON reply; the supervisor's thread is the controller's only command producer and
-// state consumer. Requests:
-//   {"command": "status"}                  safety state, joints (deg), gripper, bus, the last transition
-//   {"command": "stop" | "estop" | "reset" | "enable" | "disable"}
-//   {"command": "pose", "name": "home" | "sleep"}     a jerk-limited move to a named pose
+// checked request (daemon/request.hpp), one JSON reply that says what actually happened. The
+// supervisor's thread is the controller's only command producer and state consumer. Requests:
+//   {"command": "status"}                  safety state, joints (deg), gripper, bus, the last
+//   transition,
+//                                          the move IDs (active, finished, superseded)
+//   {"command": "estop"}                   straight to the controller (never the queue); the reply
+//                                          says whether the loop took it and how long after arrival
+//   {"command": "stop" | "reset" | "enable" | "disable"}   reset and enable are refused up front
+//                                          when they would do nothing, and otherwise wait briefly
+//                                          for the controller to act; the reply gives the new state
+//   {"command": "pose", "name": "home" | "sleep"}     a jerk-limited move to a named pose; the
+//                                          reply names the move it replaces, if any
 //   {"command": "gripper", "action": "open" | "close"}
 //   {"command": "snapshot", "dir": "DIR"}  what the camera sees now, with the ground truth (sim)
 //   {"command": "blocks"}                  the blocks' ground truth (sim)
-// Anything else gets {"ok": false, "error": ...} naming what is accepted. Not realtime.
+// Not realtime; may throw (the control server turns that into an error reply).
 
+#include <chrono>
 #include <nlohmann/json.hpp>
-
 #include <optional>
 
+#include "armlab/daemon/request.hpp"
 #include "armlab/daemon/sim_cell.hpp"
 #include "armlab/planner/pick_place.hpp"
 
@@ -23,21 +31,31 @@ class Supervisor {
  public:
   explicit Supervisor(SimCell& cell) : cell_(cell) {}
 
-  nlohmann::json handle(const nlohmann::json& request);
+  // `received`: when the request arrived (the e-stop's latency is counted from there).
+  nlohmann::json handle(const Request& request, std::chrono::steady_clock::time_point received =
+                                                    std::chrono::steady_clock::now());
   // The IDs of every command this thread sends the controller (the shutdown's too: one source, so
   // a new move never carries the ID of one already finished).
   planner::CommandIds& command_ids() { return ids_; }
   // The control loop ticked recently (for the systemd watchdog).
   bool control_alive(Duration within) const;
 
+  // How long an e-stop reply waits for the loop to take it; reset and enable for their effect.
+  static constexpr std::chrono::milliseconds kEStopWait{100};
+  static constexpr std::chrono::milliseconds kCommandWait{300};
+
  private:
   nlohmann::json status();
+  nlohmann::json estop(std::chrono::steady_clock::time_point received);
   nlohmann::json submit(control::ControlCommand command, const char* what);
-  nlohmann::json move_to_pose(const std::string& name);
+  nlohmann::json submit_and_wait(control::ControlCommand command, const char* what);
+  nlohmann::json move_to_pose(Request::Pose pose);
   std::optional<nlohmann::json> refuse_if_stopped(const char* what);
 
   SimCell& cell_;
   planner::CommandIds ids_;
+  std::uint32_t last_move_id_ = 0;  // the newest move sent, until a stop, e-stop, reset or disable
+  std::uint64_t last_move_ticks_ = 0;  // the loop's tick count when it was sent
 };
 
 }  // namespace armlab::daemon

@@ -1,0 +1,236 @@
+#include "armlab/daemon/request.hpp"
+
+#include <algorithm>
+#include <array>
+#include <nlohmann/json.hpp>
+#include <vector>
+
+namespace armlab::daemon {
+namespace {
+
+using nlohmann::json;
+using Command = Request::Command;
+
+struct CommandSpec {
+  const char* name;
+  Command command;
+  const char* field;  // the one field it takes besides "command" (nullptr: none)
+};
+
+constexpr std::array<CommandSpec, 10> kCommands{{{"status", Command::kStatus, nullptr},
+                                                 {"stop", Command::kStop, nullptr},
+                                                 {"estop", Command::kEStop, nullptr},
+                                                 {"reset", Command::kReset, nullptr},
+                                                 {"enable", Command::kEnable, nullptr},
+                                                 {"disable", Command::kDisable, nullptr},
+                                                 {"pose", Command::kPose, "name"},
+                                                 {"gripper", Command::kGripper, "action"},
+                                                 {"snapshot", Command::kSnapshot, "dir"},
+                                                 {"blocks", Command::kBlocks, nullptr}}};
+constexpr const char* kCommandList =
+    "status, stop, estop, reset, enable, disable, pose, gripper, snapshot, blocks";
+constexpr const char* kExample =
+    "a request is one JSON object per line, e.g. {\"command\": \"status\"}";
+
+std::size_t edit_distance(std::string_view a, std::string_view b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diagonal = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diagonal = up;
+    }
+  }
+  return row[b.size()];
+}
+
+// The known word closest to `word`, or empty when none is close enough to be a typo.
+template <class Words>
+std::string nearest(std::string_view word, const Words& words) {
+  if (word.size() > 64) return {};
+  std::string best;
+  std::size_t best_distance = 3;
+  for (const std::string_view w : words) {
+    if (const std::size_t d = edit_distance(word, w); d < best_distance) {
+      best_distance = d;
+      best = w;
+    }
+  }
+  return best;
+}
+
+std::string did_you_mean(std::string_view word, std::initializer_list<std::string_view> words) {
+  const std::string n = nearest(word, words);
+  return n.empty() ? std::string() : " (did you mean \"" + n + "\"?)";
+}
+
+// "the number 5", "the object {...}": what was sent, short enough for one reply line.
+std::string describe(const json& value) {
+  std::string text =
+      value.dump(-1, ' ', /*ensure_ascii=*/true, json::error_handler_t::replace);  // safe to cut
+  if (text.size() > 60) text = text.substr(0, 57) + "...";
+  return std::string("the ") + value.type_name() + " " + text;
+}
+
+// A string as JSON shows it ("x", escapes and all), cut to fit one reply line.
+std::string quoted(const std::string& s) {
+  std::string text = json(s).dump(-1, ' ', /*ensure_ascii=*/true, json::error_handler_t::replace);
+  if (text.size() > 60) text = text.substr(0, 56) + "...\"";
+  return text;
+}
+
+// Parses one JSON value, noting the first duplicate key and whether it nests too deep.
+struct Checked {
+  json value;
+  std::string duplicate_key;
+  bool too_deep = false;
+};
+
+Checked parse_checked(std::string_view line) {
+  Checked out;
+  std::vector<std::vector<std::string>> keys;  // one list per open object
+  int depth = 0;
+  json::parser_callback_t callback = [&](int, json::parse_event_t event, json& parsed) {
+    switch (event) {
+      case json::parse_event_t::object_start:
+        keys.emplace_back();
+        [[fallthrough]];
+      case json::parse_event_t::array_start:
+        if (++depth > kMaxDepth) out.too_deep = true;
+        break;
+      case json::parse_event_t::object_end:
+        if (!keys.empty()) keys.pop_back();
+        [[fallthrough]];
+      case json::parse_event_t::array_end:
+        --depth;
+        break;
+      case json::parse_event_t::key:
+        if (!keys.empty() && parsed.is_string()) {
+          auto& seen = keys.back();
+          const std::string& key = parsed.get_ref<const std::string&>();
+          if (std::find(seen.begin(), seen.end(), key) != seen.end()) {
+            if (out.duplicate_key.empty()) out.duplicate_key = key;
+          } else {
+            seen.push_back(key);
+          }
+        }
+        break;
+      case json::parse_event_t::value:
+        break;
+    }
+    return true;
+  };
+  out.value = json::parse(line.begin(), line.end(), callback, /*allow_exceptions=*/false);
+  return out;
+}
+
+Result<std::string> string_field(const json& request, const char* command, const char* field,
+                                 const char* needs) {
+  const auto it = request.find(field);
+  if (it == request.end()) {
+    return Error{std::string(command) + ": field \"" + field + "\" is missing: it needs " + needs};
+  }
+  if (!it->is_string()) {
+    return Error{std::string(command) + ": field \"" + field + "\" needs " + needs + "; got " +
+                 describe(*it)};
+  }
+  return it->get<std::string>();
+}
+
+}  // namespace
+
+const char* to_string(Command command) {
+  for (const CommandSpec& spec : kCommands) {
+    if (spec.command == command) return spec.name;
+  }
+  return "?";
+}
+
+const char* to_string(Request::Pose pose) {
+  return pose == Request::Pose::kHome ? "home" : "sleep";
+}
+
+Result<Request> parse_request(std::string_view line) {
+  const Checked checked = parse_checked(line);
+  if (checked.value.is_discarded()) return Error{"not JSON: " + std::string(kExample)};
+  if (!checked.value.is_object()) return Error{"got " + describe(checked.value) + ": " + kExample};
+  if (!checked.duplicate_key.empty()) {
+    return Error{"duplicate key " + quoted(checked.duplicate_key) +
+                 ": give each field once (a repeated key is refused, not last-wins)"};
+  }
+  if (checked.too_deep)
+    return Error{"nested deeper than " + std::to_string(kMaxDepth) + " levels: " + kExample};
+  const json& request = checked.value;
+
+  const std::string needs_command = std::string("a string, one of ") + kCommandList;
+  const Result<std::string> name =
+      string_field(request, "request", "command", needs_command.c_str());
+  if (!name) return name.error();
+  const auto spec = std::find_if(kCommands.begin(), kCommands.end(),
+                                 [&](const CommandSpec& s) { return *name == s.name; });
+  if (spec == kCommands.end()) {
+    std::vector<std::string_view> names;
+    for (const CommandSpec& s : kCommands) names.push_back(s.name);
+    const std::string n = nearest(*name, names);
+    return Error{"unknown command " + quoted(*name) +
+                 (n.empty() ? "" : " (did you mean \"" + n + "\"?)") + ": the commands are " +
+                 kCommandList};
+  }
+  for (const auto& item : request.items()) {
+    const std::string& key = item.key();
+    if (key == "command" || (spec->field != nullptr && key == spec->field)) continue;
+    const std::string takes =
+        spec->field ? std::string("takes only \"command\" and \"") + spec->field + "\""
+                    : std::string("takes only \"command\"");
+    return Error{std::string(spec->name) + ": unknown field " + quoted(key) +
+                 did_you_mean(key, {"command", "name", "action", "dir"}) + ": " + spec->name + " " +
+                 takes};
+  }
+
+  Request r;
+  r.command = spec->command;
+  switch (r.command) {
+    case Command::kPose: {
+      const Result<std::string> pose =
+          string_field(request, "pose", "name", "a string, \"home\" or \"sleep\"");
+      if (!pose) return pose.error();
+      if (*pose != "home" && *pose != "sleep") {
+        return Error{"pose: field \"name\" is " + quoted(*pose) +
+                     did_you_mean(*pose, {"home", "sleep"}) + ": the poses are home and sleep"};
+      }
+      r.pose = *pose == "home" ? Request::Pose::kHome : Request::Pose::kSleep;
+      break;
+    }
+    case Command::kGripper: {
+      const Result<std::string> action =
+          string_field(request, "gripper", "action", "a string, \"open\" or \"close\"");
+      if (!action) return action.error();
+      if (*action != "open" && *action != "close") {
+        return Error{"gripper: field \"action\" is " + quoted(*action) +
+                     did_you_mean(*action, {"open", "close"}) + ": the actions are open and close"};
+      }
+      r.gripper = *action == "open" ? Request::Gripper::kOpen : Request::Gripper::kClose;
+      break;
+    }
+    case Command::kSnapshot: {
+      const Result<std::string> dir =
+          string_field(request, "snapshot", "dir", "a string, the folder to write");
+      if (!dir) return dir.error();
+      if (dir->empty() || dir->find('\0') != std::string::npos) {
+        return Error{
+            "snapshot: field \"dir\" needs the folder to write, e.g. {\"command\": \"snapshot\", "
+            "\"dir\": \"/tmp/snap\"}"};
+      }
+      r.snapshot_dir = *dir;
+      break;
+    }
+    default:
+      break;
+  }
+  return r;
+}
+
+}  // namespace armlab::daemon

@@ -99,9 +99,10 @@ class SocketClient {
       if (left.count() <= 0 && in_.find('\n') == std::string::npos) return std::nullopt;
     }
   }
+  // A refusal may already be waiting even when the daemon hung up before the request went.
   std::optional<std::string> ask(const std::string& request, double seconds = 5.0) {
-    if (!send(request + "\n")) return std::nullopt;
-    return line(seconds);
+    const bool sent = send(request + "\n");
+    return sent ? line(seconds) : line(0);
   }
 
  private:
@@ -121,6 +122,7 @@ class Daemon {
     posix_spawn_file_actions_init(&actions);
     posix_spawn_file_actions_addopen(&actions, 1, log_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     posix_spawn_file_actions_adddup2(&actions, 1, 2);
+    posix_spawn_file_actions_addchdir_np(&actions, dir.c_str());  // relative outputs land in `dir`
     std::vector<std::string> args = {ARMLABD_PATH, "run", "--socket", socket_.string(),
                                      "--no-realtime"};
     args.insert(args.end(), extra_args.begin(), extra_args.end());

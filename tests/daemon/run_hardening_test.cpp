@@ -175,14 +175,14 @@ TEST(ArmlabdHardening, TwoHundredClientsConnectingAtOnceAreAllAnsweredNoneGetsEa
 // Defect 7: SIGUSR1 killed `armlabd run` (exit 138); SIGHUP was a full stop with exit 0.
 TEST(ArmlabdHardening, SigusrOneWritesASnapshotAndSighupIsIgnoredWithALogLine) {
   TempDir dir("armlab_signals");
-  Daemon daemon(dir.path, {"--snapshots", (dir.path / "snaps").string()});
+  Daemon daemon(dir.path);  // runs there: the snapshots go to runs/ by default, as in sim run
   ASSERT_TRUE(daemon.wait_ready(60)) << daemon.log();
   daemon.signal(SIGUSR1);
   const auto until = Clock::now() + std::chrono::seconds(10);
-  while (Clock::now() < until && !fs::exists(dir.path / "snaps" / "snapshot_000" / "truth.json")) {
+  while (Clock::now() < until && !fs::exists(dir.path / "runs" / "snapshot_000" / "truth.json")) {
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
   }
-  EXPECT_TRUE(fs::exists(dir.path / "snaps" / "snapshot_000" / "color.png")) << daemon.log();
+  EXPECT_TRUE(fs::exists(dir.path / "runs" / "snapshot_000" / "color.png")) << daemon.log();
   EXPECT_TRUE(daemon.running());
   daemon.signal(SIGHUP);
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
@@ -293,7 +293,7 @@ TEST(ArmlabdHardening, ArmlabctlTakesJsonAfterTheSubcommandAndNamesTheGroupWhenR
 // reaches the controller within 50 ms of arriving.
 TEST(ArmlabdHardening, UnderEveryProbeAtOnceStatusAnswersWithin100msAndAnEstopIsTakenWithin50ms) {
   TempDir dir("armlab_abuse");
-  Daemon daemon(dir.path, {"--snapshots", (dir.path / "snaps").string()});
+  Daemon daemon(dir.path);
   ASSERT_TRUE(daemon.wait_ready(60)) << daemon.log();
   // The measuring clients connect first: the idle ones below fill the cap.
   SocketClient status_client(daemon.socket());
@@ -394,7 +394,13 @@ TEST(ArmlabdHardening, UnderEveryProbeAtOnceStatusAnswersWithin100msAndAnEstopIs
       "replies\n",
       round_trips_ms.size(), worst, estop.value("latency_ms", -1.0), estop_round_trip_ms,
       pose_replies.load());
-  EXPECT_LT(worst, 100.0);
+  std::string slow;
+  for (std::size_t i = 0; i < round_trips_ms.size(); ++i) {
+    if (round_trips_ms[i] >= 50.0)
+      slow += " #" + std::to_string(i) + ": " + std::to_string(round_trips_ms[i]) + " ms";
+  }
+  EXPECT_LT(worst, 100.0)
+      << "slow status round trips (SIGUSR1 at #40, SIGHUP at #50, estop at #60):" << slow;
   EXPECT_TRUE(estop.value("taken", false)) << estop.dump();
   EXPECT_LT(estop.value("latency_ms", 1e9), 50.0) << estop.dump();
   EXPECT_EQ(reply_of(status_client.ask(R"({"command":"status"})")).value("safety", ""), "e-stop");

@@ -7,6 +7,7 @@
 
 #include <grp.h>
 #include <sys/socket.h>
+#include <sys/time.h>
 #include <sys/stat.h>
 #include <sys/un.h>
 #include <unistd.h>
@@ -54,11 +55,21 @@ std::optional<json> ask(const std::string& path, const json& request, std::strin
     return std::nullopt;
   }
   std::memcpy(a.sun_path, path.c_str(), path.size() + 1);
+  // A daemon that cannot take the connection or the request (busy, stopped) is reported, not waited
+  // on forever.
+  const timeval timeout{10, 0};
+  ::setsockopt(fd, SOL_SOCKET, SO_SNDTIMEO, &timeout, sizeof timeout);
+  ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &timeout, sizeof timeout);
   if (::connect(fd, reinterpret_cast<const sockaddr*>(&a), sizeof a) != 0) {
     const int err = errno;
     ::close(fd);
     if (err == EACCES || err == EPERM) {
       error = permission_denied(path);
+      return std::nullopt;
+    }
+    if (err == EAGAIN || err == EINPROGRESS) {
+      error = "armlabd on " + path +
+              " did not take the connection within 10 s (busy or stuck?): see its log";
       return std::nullopt;
     }
     error = "no armlabd on " + path + " (" + std::strerror(err) +
@@ -82,7 +93,7 @@ std::optional<json> ask(const std::string& path, const json& request, std::strin
   ::close(fd);
   const json parsed = json::parse(reply.substr(0, reply.find('\n')), nullptr, false);
   if (parsed.is_discarded()) {
-    error = "armlabd on " + path + " gave no reply (did it stop?)";
+    error = "armlabd on " + path + " gave no reply within 10 s (did it stop?)";
     return std::nullopt;
   }
   return parsed;

@@ -5,6 +5,8 @@
 #include <nlohmann/json.hpp>
 #include <vector>
 
+#include "armlab/core/config.hpp"
+
 namespace armlab::daemon {
 namespace {
 
@@ -32,38 +34,10 @@ constexpr const char* kCommandList =
 constexpr const char* kExample =
     "a request is one JSON object per line, e.g. {\"command\": \"status\"}";
 
-std::size_t edit_distance(std::string_view a, std::string_view b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diagonal = row[0];
-    row[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t up = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      diagonal = up;
-    }
-  }
-  return row[b.size()];
-}
-
-// The known word closest to `word`, or empty when none is close enough to be a typo.
-template <class Words>
-std::string nearest(std::string_view word, const Words& words) {
+// The known word closest to `word`, as a hint, or empty when none is close enough to be a typo.
+std::string did_you_mean(std::string_view word, const std::vector<std::string>& words) {
   if (word.size() > 64) return {};
-  std::string best;
-  std::size_t best_distance = 3;
-  for (const std::string_view w : words) {
-    if (const std::size_t d = edit_distance(word, w); d < best_distance) {
-      best_distance = d;
-      best = w;
-    }
-  }
-  return best;
-}
-
-std::string did_you_mean(std::string_view word, std::initializer_list<std::string_view> words) {
-  const std::string n = nearest(word, words);
+  const std::string n = config::nearest(word, words);
   return n.empty() ? std::string() : " (did you mean \"" + n + "\"?)";
 }
 
@@ -172,12 +146,10 @@ Result<Request> parse_request(std::string_view line) {
   const auto spec = std::find_if(kCommands.begin(), kCommands.end(),
                                  [&](const CommandSpec& s) { return *name == s.name; });
   if (spec == kCommands.end()) {
-    std::vector<std::string_view> names;
+    std::vector<std::string> names;
     for (const CommandSpec& s : kCommands) names.push_back(s.name);
-    const std::string n = nearest(*name, names);
-    return Error{"unknown command " + quoted(*name) +
-                 (n.empty() ? "" : " (did you mean \"" + n + "\"?)") + ": the commands are " +
-                 kCommandList};
+    return Error{"unknown command " + quoted(*name) + did_you_mean(*name, names) +
+                 ": the commands are " + kCommandList};
   }
   for (const auto& item : request.items()) {
     const std::string& key = item.key();

@@ -149,7 +149,9 @@ class Daemon {
   Daemon& operator=(const Daemon&) = delete;
 
   CommandRun ctl(const std::string& args) const {
-    return run_command(std::string(ARMLABCTL_PATH) + " --socket " + socket_.string() + " " + args);
+    // `timeout`: a daemon that never answers fails the test instead of holding it.
+    return run_command("timeout -s KILL 30 " + std::string(ARMLABCTL_PATH) + " --socket " +
+                       socket_.string() + " " + args);
   }
   // Waits until armlabctl status answers (the daemon has started), at most `seconds`.
   bool wait_ready(double seconds) const {

@@ -5,7 +5,9 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <list>
 #include <nlohmann/json.hpp>
+#include <stop_token>
 #include <thread>
 
 #include "daemon_process.hpp"
@@ -79,8 +81,9 @@ TEST(ArmlabdHardening, OnlyAStaleSocketIsReplacedAnythingElseAtThePathIsRefusedA
   };
   for (const Case& c :
        {Case{file, "a regular file"}, Case{empty, "a directory"}, Case{full, "a directory"}}) {
-    const CommandRun r =
-        run_command(std::string(ARMLABD_PATH) + " run --no-realtime --socket " + c.path.string());
+    // `timeout`: a daemon that took the path would run on (and hold the test) instead of exiting.
+    const CommandRun r = run_command("timeout -s KILL 20 " + std::string(ARMLABD_PATH) +
+                                     " run --no-realtime --socket " + c.path.string());
     EXPECT_EQ(r.exit_code, 1) << r.output;
     EXPECT_NE(r.output.find(c.path.string()), std::string::npos) << r.output;
     EXPECT_NE(r.output.find(c.what), std::string::npos) << r.output;
@@ -116,16 +119,20 @@ TEST(ArmlabdHardening, OutOfDescriptorsClientsAreRefusedWithAReasonAndTheDaemonD
   TempDir dir("armlab_fds");
   Daemon daemon(dir.path, {}, /*nofile=*/64);
   ASSERT_TRUE(daemon.wait_ready(60)) << daemon.log();
+  const auto cpu_share = [&] {  // of one core, over 2 s
+    const double before = daemon.cpu_seconds();
+    const auto t0 = Clock::now();
+    std::this_thread::sleep_for(std::chrono::seconds(2));
+    return (daemon.cpu_seconds() - before) / (ms_since(t0) / 1e3);
+  };
+  const double idle_share = cpu_share();  // the control loop and the emulated servos
   std::vector<SocketClient> idle;
   for (int i = 0; i < 80; ++i) idle.emplace_back(daemon.socket(), /*nonblocking=*/true);
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
-
-  const double cpu_before = daemon.cpu_seconds();
-  const auto t0 = Clock::now();
-  std::this_thread::sleep_for(std::chrono::seconds(2));
-  const double cpu_share = (daemon.cpu_seconds() - cpu_before) / (ms_since(t0) / 1e3);
-  // The control loop and the emulated servos use some; a spinning accept loop adds a whole core.
-  EXPECT_LT(cpu_share, 0.6) << "the daemon is busy while clients wait";
+  const double full_share = cpu_share();
+  // A spinning accept loop takes whatever the machine gives it (94 % of a core when idle).
+  EXPECT_LT(full_share, idle_share + 0.15)
+      << "the daemon is busy while clients wait (idle: " << idle_share << ")";
 
   // A further client is answered at once, with why.
   SocketClient extra(daemon.socket());
@@ -199,10 +206,9 @@ TEST(ArmlabdHardening, AnEstopIsTakenPromptlyWhileAnotherClientFloodsNewlines) {
   Daemon daemon(dir.path);
   ASSERT_TRUE(daemon.wait_ready(60)) << daemon.log();
   SocketClient flooder(daemon.socket());
-  std::atomic<bool> stop{false};
-  std::thread flood([&] {
+  std::jthread flood([&](std::stop_token stop) {  // joined on every way out of the test
     const std::string newlines(1 << 20, '\n');
-    for (int i = 0; i < 100 && !stop; ++i) {
+    for (int i = 0; i < 100 && !stop.stop_requested(); ++i) {
       if (!flooder.send(newlines)) break;
     }
   });
@@ -211,7 +217,7 @@ TEST(ArmlabdHardening, AnEstopIsTakenPromptlyWhileAnotherClientFloodsNewlines) {
   const auto sent = Clock::now();
   const json r = reply_of(client.ask(R"({"command":"estop"})", 5.0));
   const double round_trip_ms = ms_since(sent);
-  stop = true;
+  flood.request_stop();
   flood.join();
   ASSERT_TRUE(r.is_object());
   EXPECT_TRUE(r.value("ok", false)) << r.dump();
@@ -303,65 +309,65 @@ TEST(ArmlabdHardening, UnderEveryProbeAtOnceStatusAnswersWithin100msAndAnEstopIs
   // So do the probes' own connections (they would be refused over the cap otherwise).
   std::vector<SocketClient> probe_clients;
   for (int i = 0; i < 5; ++i) probe_clients.emplace_back(daemon.socket());
-  std::atomic<bool> stop{false};
-  std::vector<std::thread> probes;
+  std::list<std::jthread> probes;  // stopped and joined on every way out of the test
   std::atomic<int> pose_replies{0};
-  probes.emplace_back([&, &c = probe_clients[0]] {  // 100 MB of bare newlines
+  probes.emplace_back([&, &c = probe_clients[0]](std::stop_token stop) {  // 100 MB of bare newlines
     const std::string newlines(1 << 20, '\n');
-    for (int i = 0; i < 100 && !stop; ++i) {
+    for (int i = 0; i < 100 && !stop.stop_requested(); ++i) {
       if (!c.send(newlines)) break;
     }
   });
-  probes.emplace_back(
-      [&,
-       &c =
-           probe_clients[1]] {  // status lines as fast as the socket takes them, replies never read
-        std::string lines;
-        for (int i = 0; i < 1000; ++i) lines += "{\"command\":\"status\"}\n";
-        while (!stop) c.send(lines);  // times out while the daemon holds off, then tries again
-      });
-  probes.emplace_back([&, &c = probe_clients[2]] {  // a status flood that does read its replies
-    while (!stop && c.ask(R"({"command":"status"})", 1.0)) {
-    }
+  // Status lines as fast as the socket takes them, replies never read.
+  probes.emplace_back([&, &c = probe_clients[1]](std::stop_token stop) {
+    std::string lines;
+    for (int i = 0; i < 1000; ++i) lines += "{\"command\":\"status\"}\n";
+    while (!stop.stop_requested()) c.send(lines);  // times out while the daemon holds off
   });
-  probes.emplace_back([&, &c = probe_clients[3]] {  // wrong types, duplicate keys, unknown fields,
-                                                    // not JSON, not objects
-    const char* bad[] = {R"({"command":"pose","name":5})",
-                         R"({"command":5})",
-                         R"({"command":"gripper","action":{}})",
-                         R"({"command":"snapshot","dir":[]})",
-                         R"({"command":"status","command":"estop"})",
-                         R"({"command":"pose","nmae":"home"})",
-                         "{{{",
-                         "[]",
-                         "\"x\"",
-                         "{\"command\":\"st\xff\"}"};
-    for (int i = 0; !stop; ++i) {
-      if (!c.ask(bad[i % 10], 1.0)) break;
-    }
-  });
-  probes.emplace_back([&, &c = probe_clients[4]] {  // 100 unpaced home/sleep moves
-    for (int i = 0; i < 100 && !stop; ++i) {
-      if (c.ask(i % 2 ? R"({"command":"pose","name":"sleep"})"
-                      : R"({"command":"pose","name":"home"})",
-                1.0))
-        ++pose_replies;
+  probes.emplace_back([&, &c = probe_clients[2]](
+                          std::stop_token stop) {  // a status flood that does read its replies
+    while (!stop.stop_requested() && c.ask(R"({"command":"status"})", 1.0)) {
     }
   });
   probes.emplace_back(
-      [&] {  // overlong lines, stalled half requests, clients that vanish mid-request
-        while (!stop) {
-          {
-            SocketClient c(daemon.socket());
-            c.send(std::string(100 * 1024, 'x'));
-          }
-          {
-            SocketClient c(daemon.socket());
-            c.send("{\"command\":\"status\"}\n{\"comm");
-          }
-          std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      [&, &c = probe_clients[3]](std::stop_token stop) {  // wrong types, duplicate keys, unknown
+                                                          // fields, not JSON, not objects
+        const char* bad[] = {R"({"command":"pose","name":5})",
+                             R"({"command":5})",
+                             R"({"command":"gripper","action":{}})",
+                             R"({"command":"snapshot","dir":[]})",
+                             R"({"command":"status","command":"estop"})",
+                             R"({"command":"pose","nmae":"home"})",
+                             "{{{",
+                             "[]",
+                             "\"x\"",
+                             "{\"command\":\"st\xff\"}"};
+        for (int i = 0; !stop.stop_requested(); ++i) {
+          if (!c.ask(bad[i % 10], 1.0)) break;
         }
       });
+  probes.emplace_back(
+      [&, &c = probe_clients[4]](std::stop_token stop) {  // 100 unpaced home/sleep moves
+        for (int i = 0; i < 100 && !stop.stop_requested(); ++i) {
+          if (c.ask(i % 2 ? R"({"command":"pose","name":"sleep"})"
+                          : R"({"command":"pose","name":"home"})",
+                    1.0))
+            ++pose_replies;
+        }
+      });
+  probes.emplace_back([&](std::stop_token stop) {  // overlong lines, stalled half requests, clients
+                                                   // that vanish mid-request
+    while (!stop.stop_requested()) {
+      {
+        SocketClient c(daemon.socket());
+        c.send(std::string(100 * 1024, 'x'));
+      }
+      {
+        SocketClient c(daemon.socket());
+        c.send("{\"command\":\"status\"}\n{\"comm");
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+  });
   std::vector<SocketClient> idle;  // past the client cap
   for (int i = 0; i < 40; ++i) idle.emplace_back(daemon.socket(), /*nonblocking=*/true);
   SocketClient stalled(daemon.socket());
@@ -384,8 +390,8 @@ TEST(ArmlabdHardening, UnderEveryProbeAtOnceStatusAnswersWithin100msAndAnEstopIs
     round_trips_ms.push_back(r.value("ok", false) ? ms_since(sent) : 1e9);
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
-  stop = true;
-  for (std::thread& t : probes) t.join();
+  for (std::jthread& t : probes) t.request_stop();
+  probes.clear();
 
   ASSERT_GE(round_trips_ms.size(), 60U);
   const double worst = *std::max_element(round_trips_ms.begin(), round_trips_ms.end());

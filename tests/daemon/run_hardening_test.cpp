@@ -237,6 +237,19 @@ TEST(ArmlabdHardening, EnableResetAndSupersededMovesSayWhatActuallyHappened) {
   ASSERT_TRUE(daemon.wait_ready(60)) << daemon.log();
   SocketClient c(daemon.socket());
 
+  // Unpaced moves (first: an e-stop may leave the arm where a move faults, issue 9 defect 1):
+  // the one a new move replaces is named in its reply and in status.
+  const json first = reply_of(c.ask(R"({"command":"pose","name":"home"})"));
+  ASSERT_TRUE(first.value("ok", false)) << first.dump();
+  const json second = reply_of(c.ask(R"({"command":"pose","name":"sleep"})"));
+  ASSERT_TRUE(second.value("ok", false)) << second.dump();
+  EXPECT_EQ(second.value("replaces", 0U), first.value("id", 1U)) << second.dump();
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  const json status = reply_of(c.ask(R"({"command":"status"})"));
+  EXPECT_EQ(status["moves"].value("superseded", 0U), first.value("id", 1U)) << status.dump();
+  ASSERT_TRUE(daemon.wait_status("moving -> idle: move finished", 20))
+      << daemon.ctl("status").output;
+
   // reset while disabled: refused, pointing at enable; enable then turns the torque on.
   EXPECT_EQ(reply_of(c.ask(R"({"command":"disable"})")).value("safety", ""), "disabled");
   json r = reply_of(c.ask(R"({"command":"reset"})"));
@@ -256,15 +269,6 @@ TEST(ArmlabdHardening, EnableResetAndSupersededMovesSayWhatActuallyHappened) {
   EXPECT_TRUE(r.value("ok", false)) << r.dump();
   EXPECT_EQ(r.value("safety", ""), "idle") << r.dump();
 
-  // Unpaced moves: the one a new move replaces is named in its reply and in status.
-  const json first = reply_of(c.ask(R"({"command":"pose","name":"home"})"));
-  ASSERT_TRUE(first.value("ok", false)) << first.dump();
-  const json second = reply_of(c.ask(R"({"command":"pose","name":"sleep"})"));
-  ASSERT_TRUE(second.value("ok", false)) << second.dump();
-  EXPECT_EQ(second.value("replaces", 0U), first.value("id", 1U)) << second.dump();
-  std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  const json status = reply_of(c.ask(R"({"command":"status"})"));
-  EXPECT_EQ(status["moves"].value("superseded", 0U), first.value("id", 1U)) << status.dump();
   EXPECT_EQ(daemon.terminate(), 0) << daemon.log();
 }
 

@@ -303,7 +303,8 @@ TEST(ArmlabdHardening, ArmlabctlTakesJsonAfterTheSubcommandAndNamesTheGroupWhenR
 // reaches the controller within 50 ms of arriving.
 TEST(ArmlabdHardening, UnderEveryProbeAtOnceStatusAnswersWithin100msAndAnEstopIsTakenWithin50ms) {
   TempDir dir("armlab_abuse");
-  Daemon daemon(dir.path);
+  // Few descriptors: the idle clients below run it out of them (defect 6) as well as over the cap.
+  Daemon daemon(dir.path, {"--max-clients", "60"}, /*nofile=*/64);
   ASSERT_TRUE(daemon.wait_ready(60)) << daemon.log();
   // The measuring clients connect first: the idle ones below fill the cap.
   SocketClient status_client(daemon.socket());
@@ -372,8 +373,13 @@ TEST(ArmlabdHardening, UnderEveryProbeAtOnceStatusAnswersWithin100msAndAnEstopIs
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
   });
-  std::vector<SocketClient> idle;  // past the client cap
-  for (int i = 0; i < 40; ++i) idle.emplace_back(daemon.socket(), /*nonblocking=*/true);
+  std::vector<SocketClient> idle;  // until it is out of descriptors
+  for (int i = 0; i < 60; ++i) idle.emplace_back(daemon.socket(), /*nonblocking=*/true);
+  SocketClient late(daemon.socket());
+  const json late_reply = reply_of(late.ask(R"({"command":"status"})", 2.0));
+  ASSERT_TRUE(late_reply.is_object());
+  EXPECT_NE(late_reply.value("error", "").find("out of file descriptors"), std::string::npos)
+      << late_reply.dump();
   SocketClient stalled(daemon.socket());
   stalled.send("{\"command\":\"sta");
 

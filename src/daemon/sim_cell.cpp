@@ -154,7 +154,8 @@ class RealtimeSimCell final : public SimCell {
     sim::PtyServerOptions server_options;
     // The world holds still until the arm has started (the real arm rests on its sleep pose while
     // the servos are configured); from then on it moves in step with the servos.
-    server_options.realtime_priority = o.realtime_scheduling ? 81 : 0;  // the servos answer before the loop runs on
+    // The servos answer before the loop runs on, on time (their replies are due at set times).
+    server_options.realtime_priority = 81;
     server_options.after_step = [this](Duration dt) {
       if (physics_on_.load(std::memory_order_acquire)) world_.step(dt);
     };

@@ -114,6 +114,20 @@ Result<std::string> string_field(const json& request, const char* command, const
   return it->get<std::string>();
 }
 
+// A string field that must be one of two words: the index of the one sent.
+Result<std::size_t> choice_field(const json& request, const char* command, const char* field,
+                                 const std::array<std::string, 2>& words, const char* noun) {
+  const std::string needs = "a string, \"" + words[0] + "\" or \"" + words[1] + "\"";
+  const Result<std::string> value = string_field(request, command, field, needs.c_str());
+  if (!value) return value.error();
+  for (std::size_t i = 0; i < words.size(); ++i) {
+    if (*value == words[i]) return i;
+  }
+  return Error{std::string(command) + ": field \"" + field + "\" is " + quoted(*value) +
+               did_you_mean(*value, {words.begin(), words.end()}) + ": the " + noun + " are " +
+               words[0] + " and " + words[1]};
+}
+
 }  // namespace
 
 const char* to_string(Command command) {
@@ -166,25 +180,17 @@ Result<Request> parse_request(std::string_view line) {
   r.command = spec->command;
   switch (r.command) {
     case Command::kPose: {
-      const Result<std::string> pose =
-          string_field(request, "pose", "name", "a string, \"home\" or \"sleep\"");
+      const Result<std::size_t> pose =
+          choice_field(request, "pose", "name", {"home", "sleep"}, "poses");
       if (!pose) return pose.error();
-      if (*pose != "home" && *pose != "sleep") {
-        return Error{"pose: field \"name\" is " + quoted(*pose) +
-                     did_you_mean(*pose, {"home", "sleep"}) + ": the poses are home and sleep"};
-      }
-      r.pose = *pose == "home" ? Request::Pose::kHome : Request::Pose::kSleep;
+      r.pose = *pose == 0 ? Request::Pose::kHome : Request::Pose::kSleep;
       break;
     }
     case Command::kGripper: {
-      const Result<std::string> action =
-          string_field(request, "gripper", "action", "a string, \"open\" or \"close\"");
+      const Result<std::size_t> action =
+          choice_field(request, "gripper", "action", {"open", "close"}, "actions");
       if (!action) return action.error();
-      if (*action != "open" && *action != "close") {
-        return Error{"gripper: field \"action\" is " + quoted(*action) +
-                     did_you_mean(*action, {"open", "close"}) + ": the actions are open and close"};
-      }
-      r.gripper = *action == "open" ? Request::Gripper::kOpen : Request::Gripper::kClose;
+      r.gripper = *action == 0 ? Request::Gripper::kOpen : Request::Gripper::kClose;
       break;
     }
     case Command::kSnapshot: {

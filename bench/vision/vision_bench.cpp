@@ -6,8 +6,8 @@
 
 #include <benchmark/benchmark.h>
 
-#include "../../tests/sim/sim_test_scenes.hpp"
-#include "armlab/sim/camera_renderer.hpp"
+#include "../../tests/sim_camera/sim_test_scenes.hpp"
+#include "armlab/sim_camera/camera_renderer.hpp"
 #include "armlab/vision/calibration.hpp"
 #include "armlab/vision/projection.hpp"
 #include "armlab/vision/tag_detector.hpp"

@@ -3,12 +3,12 @@
 pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
 armlab_module(NAME daemon
   SOURCES sim_cell.cpp sim_run.cpp camera_thread.cpp request.cpp control_server.cpp supervisor.cpp
-  DEPS armlab::sim armlab::planner armlab::vision armlab::control armlab::arm armlab::camera armlab::kinematics
+  DEPS armlab::servo_emulator armlab::world armlab::sim_camera armlab::planner armlab::vision armlab::control armlab::arm armlab::camera armlab::kinematics
        spdlog::spdlog nlohmann_json::nlohmann_json)
 
 add_executable(armlabd main.cpp config_commands.cpp kinematics_commands.cpp servo_commands.cpp scene_commands.cpp
   sim_commands.cpp sim_run_command.cpp run_command.cpp snapshot_commands.cpp waypoint_commands.cpp)
-target_link_libraries(armlabd PRIVATE armlab::daemon armlab::kinematics armlab::dynamixel armlab::sim armlab::camera armlab::arm armlab::control CLI11::CLI11 nlohmann_json::nlohmann_json PkgConfig::SYSTEMD)
+target_link_libraries(armlabd PRIVATE armlab::daemon armlab::kinematics armlab::dynamixel armlab::servo_emulator armlab::world armlab::sim_camera armlab::camera armlab::arm armlab::control CLI11::CLI11 nlohmann_json::nlohmann_json PkgConfig::SYSTEMD)
 target_compile_definitions(armlabd PRIVATE ARMLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 armlab_target_defaults(armlabd)
 # `armlabd eval` (the vision module's evaluations).

@@ -10,7 +10,7 @@
 #include "armlab/camera/board.hpp"
 #include "armlab/camera/camera_config.hpp"
 #include "armlab/kinematics/robot_model.hpp"
-#include "armlab/sim/scene.hpp"
+#include "armlab/world/scene.hpp"
 #include "commands.hpp"
 
 namespace armlab::daemon {

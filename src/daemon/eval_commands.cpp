@@ -13,7 +13,7 @@
 
 #include "armlab/core/units.hpp"
 #include "armlab/daemon/sim_cell.hpp"
-#include "armlab/sim/world_camera.hpp"
+#include "armlab/sim_camera/world_camera.hpp"
 #include "armlab/vision/calibration.hpp"
 #include "armlab/vision/calibration_check.hpp"
 #include "commands.hpp"

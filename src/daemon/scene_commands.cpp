@@ -12,9 +12,9 @@
 
 #include "armlab/camera/board.hpp"
 #include "armlab/core/units.hpp"
-#include "armlab/sim/scene.hpp"
-#include "armlab/sim/scoring.hpp"
-#include "armlab/sim/world.hpp"
+#include "armlab/world/scene.hpp"
+#include "armlab/world/scoring.hpp"
+#include "armlab/world/world.hpp"
 #include "commands.hpp"
 
 namespace armlab::daemon {

@@ -11,10 +11,10 @@
 #include "armlab/control/telemetry_writer.hpp"
 #include "armlab/core/errors.hpp"
 #include "armlab/daemon/lockstep_arm.hpp"
-#include "armlab/sim/arm_servos.hpp"
-#include "armlab/sim/camera_renderer.hpp"
-#include "armlab/sim/pty_server.hpp"
-#include "armlab/sim/world_camera.hpp"
+#include "armlab/servo_emulator/arm_servos.hpp"
+#include "armlab/servo_emulator/pty_server.hpp"
+#include "armlab/sim_camera/camera_renderer.hpp"
+#include "armlab/sim_camera/world_camera.hpp"
 
 namespace armlab::daemon {
 namespace fs = std::filesystem;

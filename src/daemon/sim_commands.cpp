@@ -11,9 +11,9 @@
 #include "armlab/core/clock.hpp"
 #include "armlab/dynamixel/control_table.hpp"
 #include "armlab/kinematics/robot_model.hpp"
-#include "armlab/sim/arm_servos.hpp"
-#include "armlab/sim/faults.hpp"
-#include "armlab/sim/pty_server.hpp"
+#include "armlab/servo_emulator/arm_servos.hpp"
+#include "armlab/servo_emulator/faults.hpp"
+#include "armlab/servo_emulator/pty_server.hpp"
 #include "blocked_signals.hpp"
 #include "commands.hpp"
 

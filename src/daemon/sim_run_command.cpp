@@ -26,7 +26,7 @@
 #include "armlab/core/errors.hpp"
 #include "armlab/daemon/sim_cell.hpp"
 #include "armlab/daemon/sim_run.hpp"
-#include "armlab/sim/scoring.hpp"
+#include "armlab/world/scoring.hpp"
 #include "blocked_signals.hpp"
 #include "commands.hpp"
 

@@ -7,7 +7,7 @@
 #include <memory>
 
 #include "armlab/daemon/sim_cell.hpp"
-#include "armlab/sim/world_camera.hpp"
+#include "armlab/sim_camera/world_camera.hpp"
 #include "commands.hpp"
 
 namespace armlab::daemon {

@@ -1,4 +1,4 @@
-// The arm layer against the servo emulator (module sim) in lockstep on the in-memory link: the
+// The arm layer against the servo emulator (servo_emulator) in lockstep on the in-memory link: the
 // servos start as they leave the factory, and the start-up, the state read, the goal write, the
 // shadow, the gripper and the hardware-error path all go through real Protocol 2.0 traffic.
 
@@ -8,8 +8,8 @@
 
 #include "armlab/arm/arm.hpp"
 #include "armlab/dynamixel/memory_transport.hpp"
-#include "armlab/sim/arm_servos.hpp"
-#include "armlab/sim/memory_servo_link.hpp"
+#include "armlab/servo_emulator/arm_servos.hpp"
+#include "armlab/servo_emulator/memory_servo_link.hpp"
 #include "support/property.hpp"
 
 namespace armlab::arm {

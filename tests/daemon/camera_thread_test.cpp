@@ -13,7 +13,7 @@
 #include "armlab/core/errors.hpp"
 #include "armlab/daemon/camera_thread.hpp"
 #include "armlab/daemon/sim_cell.hpp"
-#include "armlab/sim/world_camera.hpp"
+#include "armlab/sim_camera/world_camera.hpp"
 #include "support/property.hpp"
 
 namespace armlab::daemon {

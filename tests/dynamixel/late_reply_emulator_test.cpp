@@ -10,7 +10,7 @@
 #include "armlab/dynamixel/bus.hpp"
 #include "armlab/dynamixel/control_table.hpp"
 #include "armlab/dynamixel/serial_transport.hpp"
-#include "armlab/sim/pty_server.hpp"
+#include "armlab/servo_emulator/pty_server.hpp"
 #include "support/property.hpp"
 
 namespace armlab::dynamixel {

@@ -9,8 +9,8 @@
 
 #include "armlab/dynamixel/memory_transport.hpp"
 #include "armlab/dynamixel/serial_transport.hpp"
-#include "armlab/sim/memory_servo_link.hpp"
-#include "armlab/sim/pty_server.hpp"
+#include "armlab/servo_emulator/memory_servo_link.hpp"
+#include "armlab/servo_emulator/pty_server.hpp"
 
 namespace armlab::dynamixel {
 namespace {

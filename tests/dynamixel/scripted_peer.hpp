@@ -1,7 +1,7 @@
 #pragma once
 // Test helper for bus tests: the device end of a MemoryLink that hands every instruction packet
 // to a script, which answers with whatever bytes the test wants (good replies, corrupt ones,
-// none). It models no servo; arm-level tests use the emulator in module sim.
+// none). It models no servo; arm-level tests use the emulator (module servo_emulator).
 
 #include <functional>
 #include <vector>

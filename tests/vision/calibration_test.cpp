@@ -16,7 +16,7 @@
 
 #include "armlab/core/errors.hpp"
 #include "armlab/core/units.hpp"
-#include "armlab/sim/world_camera.hpp"
+#include "armlab/sim_camera/world_camera.hpp"
 #include "armlab/vision/calibration_check.hpp"
 #include "armlab/vision/projection.hpp"
 #include "vision_fixture.hpp"

@@ -4,9 +4,9 @@
 
 #include <gtest/gtest.h>
 
-#include "armlab/sim/camera_renderer.hpp"
+#include "armlab/sim_camera/camera_renderer.hpp"
 #include "armlab/vision/tag_detector.hpp"
-#include "sim/sim_test_scenes.hpp"
+#include "sim_camera/sim_test_scenes.hpp"
 #include "support/property.hpp"
 
 namespace armlab::vision::testing {

@@ -16,10 +16,10 @@
 #include "armlab/control/controller.hpp"
 #include "armlab/dynamixel/bus.hpp"
 #include "armlab/dynamixel/memory_transport.hpp"
-#include "armlab/sim/arm_servos.hpp"
-#include "armlab/sim/memory_servo_link.hpp"
-#include "armlab/sim/motor_plant.hpp"
-#include "armlab/sim/servo_bus.hpp"
+#include "armlab/servo_emulator/arm_servos.hpp"
+#include "armlab/servo_emulator/memory_servo_link.hpp"
+#include "armlab/servo_emulator/motor_plant.hpp"
+#include "armlab/servo_emulator/servo_bus.hpp"
 
 namespace armlab::daemon {
 

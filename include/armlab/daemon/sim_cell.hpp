@@ -30,9 +30,9 @@
 #include "armlab/camera/snapshot.hpp"
 #include "armlab/control/controller.hpp"
 #include "armlab/kinematics/robot_model.hpp"
-#include "armlab/sim/faults.hpp"
-#include "armlab/sim/scene.hpp"
-#include "armlab/sim/world.hpp"
+#include "armlab/servo_emulator/faults.hpp"
+#include "armlab/world/scene.hpp"
+#include "armlab/world/world.hpp"
 
 namespace armlab::daemon {
 

@@ -15,9 +15,9 @@
 
 #include "armlab/daemon/sim_cell.hpp"
 #include "armlab/planner/stack_task.hpp"
-#include "armlab/sim/scoring.hpp"
 #include "armlab/vision/calibration.hpp"
 #include "armlab/vision/calibration_check.hpp"
+#include "armlab/world/scoring.hpp"
 
 namespace armlab::daemon {
 

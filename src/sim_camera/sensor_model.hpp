@@ -1,0 +1,58 @@
+#pragma once
+// Internal to the camera renderer: the pieces of the sensor model that are plain functions —
+// colour temperature to RGB, the sRGB encoding and counter-based noise (a hash of seed, frame and
+// pixel, so a frame's noise does not depend on what was rendered before it).
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+
+#include "armlab/world/render_scene.hpp"
+
+namespace armlab::sim::detail {
+
+// The colour of a black body at `kelvin` seen through R, G, B channels (Planck's law sampled at
+// 610, 550 and 465 nm), scaled so green is 1.
+LinearRgb black_body_rgb(double kelvin);
+
+// splitmix64's finaliser: a well-mixed 64-bit hash.
+constexpr std::uint64_t mix64(std::uint64_t x) {
+  x += 0x9e3779b97f4a7c15ull;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
+  return x ^ (x >> 31);
+}
+
+// Standard normal quantiles at (k + 0.5) / 1024, k = 0..1023: indexed by 10 random bits they give
+// a Gaussian number (mean 0, standard deviation 1 to within 0.5 %, tails cut at 3.3) for one table
+// lookup.
+class NormalQuantiles {
+ public:
+  static constexpr int kBits = 10;
+  static constexpr std::uint32_t kMask = (1u << kBits) - 1;
+  NormalQuantiles();
+  float operator()(std::uint64_t bits) const { return table_[bits & kMask]; }
+
+ private:
+  std::array<float, 1u << kBits> table_{};
+};
+
+// A uniform number in [0, 1) from 64 random bits.
+inline float uniform_from_bits(std::uint64_t bits) { return static_cast<float>(bits >> 40) * (1.0f / 16777216.0f); }
+
+// Linear [0, 1] to 8-bit sRGB through a table, after the black clamp: (linear - black) / (1 - black).
+class SrgbEncoder {
+ public:
+  static constexpr int kSize = 4096;
+  explicit SrgbEncoder(double black_level = 0.0);
+  std::uint8_t operator()(float linear) const {
+    const float x = linear * (kSize - 1) + 0.5f;
+    const int i = x <= 0.0f ? 0 : (x >= kSize - 1 ? kSize - 1 : static_cast<int>(x));
+    return table_[i];
+  }
+
+ private:
+  std::array<std::uint8_t, kSize> table_{};
+};
+
+}  // namespace armlab::sim::detail

@@ -177,7 +177,8 @@ class RealtimeSimCell final : public SimCell {
         *controller_, o.telemetry_csv, o.logger ? o.logger : spdlog::default_logger(),
         config_.robot.joint_names());
     writer_->start();
-    loop_ = std::make_unique<control::ControlLoop>(*controller_, control::ControlLoopOptions{o.control_rate_hz, o.realtime_scheduling, 80});
+    loop_ = std::make_unique<control::ControlLoop>(
+        *controller_, control::ControlLoopOptions{o.control_rate_hz, o.realtime_scheduling, 80, o.control_tick_hook});
     loop_status_ = loop_->start();
     next_ = clock_.now();
   }
@@ -190,6 +191,8 @@ class RealtimeSimCell final : public SimCell {
     const Duration wait = next_ - clock_.now();
     if (wait > Duration{0}) std::this_thread::sleep_for(wait);
     else next_ = clock_.now();  // fell behind (a snapshot, a slow plan): don't try to catch up
+    if (loop_) loop_->rethrow_if_failed();
+    else if (failed_) std::rethrow_exception(failed_);
   }
   control::Controller& controller() override { return *controller_; }
   std::vector<sim::BlockState> blocks() override {
@@ -217,11 +220,23 @@ class RealtimeSimCell final : public SimCell {
       writer_->drain();
     }
     (void)serial_->arm().set_torque(false);
+    if (loop_->failed()) {
+      try {
+        loop_->rethrow_if_failed();
+      } catch (...) {
+        failed_ = std::current_exception();
+      }
+    }
+    const std::string failure =
+        loop_->failed() ? "control loop stopped by an exception (" + loop_->failure() +
+                              "): the arm was e-stopped and braked to rest, then torque off\n"
+                        : "";
     const sim::PtyStats pty = server_->stats();
     char line[200];
     std::snprintf(line, sizeof line, "emulator: %llu reply bytes the client never read, %llu servo steps skipped\n",
                   static_cast<unsigned long long>(pty.bytes_dropped), static_cast<unsigned long long>(pty.steps_skipped));
-    report_ = "realtime: control loop " + loop_status_ + "\n" + loop_->report().table() + bus_line(s) + "\n" + line;
+    report_ = "realtime: control loop " + loop_status_ + "\n" + failure + loop_->report().table() + bus_line(s) + "\n" +
+              line;
     loop_.reset();
     return report_;
   }
@@ -245,6 +260,7 @@ class RealtimeSimCell final : public SimCell {
   std::unique_ptr<control::ControlLoop> loop_;
   std::string loop_status_;
   std::string report_;
+  std::exception_ptr failed_;  // the loop's exception, kept once finish() has let the loop go
   Duration period_;
   double rate_hz_;
   TimePoint next_{0};

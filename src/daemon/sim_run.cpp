@@ -106,7 +106,21 @@ std::vector<planner::StackRequest> plan_stacks(const std::vector<sim::BlockState
   return stacks;
 }
 
-SimRunResult run_sim(SimCell& cell, const SimRunOptions& o) {
+namespace {
+
+constexpr double kAtRest_rad_s = 0.05;  // two of the X430's velocity units
+
+// The e-stop taken, its brake ended (the goal at rest), and the servos caught up with the goal.
+bool braked_to_rest(const control::ControllerState& s, std::uint64_t ticket) {
+  if (s.estops_taken < ticket || s.safety != control::SafetyState::kEStop) return false;
+  const auto slow = [](double v) { return std::abs(v) < kAtRest_rad_s; };
+  return std::all_of(s.commanded.velocity_rad_s.begin(), s.commanded.velocity_rad_s.end(),
+                     [](double v) { return v == 0.0; }) &&
+         std::all_of(s.measured.velocity_rad_s.begin(), s.measured.velocity_rad_s.end(), slow);
+}
+
+// The run's body; run_sim() brakes the arm when anything in it throws.
+SimRunResult run_sim_steps(SimCell& cell, const SimRunOptions& o) {
   const Stopwatch wall;
   const TimePoint t0 = cell.now();
   SimRunResult result;
@@ -271,6 +285,31 @@ SimRunResult run_sim(SimCell& cell, const SimRunOptions& o) {
   result.wall_time_s = wall.seconds();
   result.frames_written = frames.written();
   return result;
+}
+
+}  // namespace
+
+SimRunResult run_sim(SimCell& cell, const SimRunOptions& options) {
+  try {
+    return run_sim_steps(cell, options);
+  } catch (...) {
+    // A callback or a step threw, perhaps mid-move: the arm must not be left moving (lockstep) or
+    // to the cell's destructor, which cuts torque with no brake. The caller gets the exception.
+    brake_after_error(cell);
+    throw;
+  }
+}
+
+bool brake_after_error(SimCell& cell, double timeout_s) noexcept {
+  try {
+    const std::uint64_t ticket = cell.controller().request_estop();
+    const TimePoint until = cell.now() + from_seconds(timeout_s);
+    while (!braked_to_rest(cell.controller().state(), ticket) && cell.now() < until) cell.advance();
+    return braked_to_rest(cell.controller().state(), ticket);
+  } catch (...) {
+    // The realtime cell rethrows its control loop's failure here; that loop has braked already.
+    return false;
+  }
 }
 
 bool brake_to_rest(SimCell& cell, std::uint32_t command_id, double timeout_s) {

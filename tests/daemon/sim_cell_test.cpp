@@ -7,8 +7,10 @@
 #include <gtest/gtest.h>
 #include <spdlog/sinks/ringbuffer_sink.h>
 
+#include <atomic>
 #include <cmath>
 #include <opencv2/core.hpp>
+#include <stdexcept>
 
 #include "armlab/daemon/sim_run.hpp"
 #include "armlab/planner/pick_place.hpp"
@@ -427,6 +429,111 @@ INSTANTIATE_TEST_SUITE_P(
                       std::tuple{true, EStopWhen::kAtRest, EStopPath::kFast},
                       std::tuple{true, EStopWhen::kMidMove, EStopPath::kQueued}),
     [](const auto& info) { return estop_case_name(info.param); });
+
+// ---- a throw inside the loop or the run: the arm brakes to rest (issue 10)
+// -------------------------------------------------------------------------
+
+double fastest_commanded_rad_s(const control::ControllerState& s) {
+  double v = 0.0;
+  for (const double x : s.commanded.velocity_rad_s) v = std::max(v, std::abs(x));
+  return v;
+}
+
+void expect_braked_to_rest_holding(SimCell& cell) {
+  const auto& s = cell.controller().state();
+  EXPECT_EQ(s.safety, control::SafetyState::kEStop) << control::to_string(s.safety);
+  EXPECT_EQ(fastest_commanded_rad_s(s), 0.0) << "the goal is at rest";
+  EXPECT_TRUE(s.torque_enabled) << "estop_policy hold keeps torque on";
+  const auto names = cell.config().robot.joint_names();
+  for (std::size_t j = 0; j < arm::kNumJoints; ++j) {
+    EXPECT_LT(std::abs(s.measured.velocity_rad_s[j]), 0.1) << names[j] << " still moving";
+  }
+}
+
+TEST(SimRun, ACallbackThrowingMidMoveBrakesTheLockstepArmToRestWithinItsLimitsThenRethrows) {
+  auto cell = make_lockstep_cell(cell_config("pick_n_stack", 2));
+  std::vector<control::TelemetryRecord>
+      records;  // every tick's goal, drained before the ring fills
+  const auto drain = [&] {
+    control::TelemetryRecord r;
+    while (cell->controller().telemetry().pop(r)) records.push_back(r);
+  };
+  std::size_t thrown_at = 0;
+  SimRunOptions o;
+  o.calibrate = false;
+  o.stop_requested = [&] {
+    drain();
+    const auto& s = cell->controller().state();
+    if (s.safety == control::SafetyState::kMoving && fastest_commanded_rad_s(s) > 0.3) {
+      thrown_at = records.size();
+      throw std::runtime_error("the caller's stop check failed");
+    }
+    return false;
+  };
+  try {
+    (void)run_sim(*cell, o);
+    ADD_FAILURE() << "run_sim did not rethrow";
+  } catch (const std::runtime_error& e) {
+    EXPECT_STREQ(e.what(), "the caller's stop check failed");
+  }
+  drain();
+  expect_braked_to_rest_holding(*cell);
+  ASSERT_GT(thrown_at, 0u);
+  ASSERT_GT(records.size(), thrown_at + 1) << "the brake ticked";
+  RecordProperty("brake_to_rest_s",
+                 std::to_string(static_cast<double>(records.size() - thrown_at) / 200.0));
+  // From the throw to rest: no joint's goal asks for more than its acceleration limit, and the
+  // velocity changes smoothly (no jump to zero).
+  const auto& limits = cell->controller().config().limits;
+  const double dt = 1.0 / 200.0;
+  for (std::size_t i = thrown_at; i < records.size(); ++i) {
+    for (std::size_t j = 0; j < arm::kNumJoints; ++j) {
+      const double a = limits[j].acceleration_rad_s2;
+      EXPECT_LE(std::abs(records[i].commanded_acceleration_rad_s2[j]), a * (1 + 1e-9))
+          << "tick " << i;
+      const double dv =
+          records[i].commanded_velocity_rad_s[j] - records[i - 1].commanded_velocity_rad_s[j];
+      EXPECT_LE(std::abs(dv), a * dt * (1 + 1e-6)) << "joint " << j << " tick " << i;
+    }
+  }
+}
+
+TEST(RealtimeSimCell, AThrowInsideTheControlThreadMidMoveBrakesTheArmToRestAndIsRethrownNotFatal) {
+  std::atomic<bool> throw_now{false};
+  SimCellOptions options;
+  options.control_tick_hook = [&] {
+    if (throw_now.exchange(false)) throw std::runtime_error("tick hook failed");
+  };
+  auto cell = make_realtime_cell(with_blocks({}), options);
+  until_idle(*cell);
+  const std::uint32_t id = 43;
+  ASSERT_TRUE(submit_move(*cell, cell->config().robot.home_rad, id));
+  const TimePoint limit = cell->now() + from_seconds(10.0);
+  auto halfway = [&] {
+    const auto& s = cell->controller().state();
+    return s.active_move_id == id && s.move_elapsed_s > 0.5 * s.move_duration_s;
+  };
+  while (!halfway() && cell->now() < limit) cell->advance();
+  ASSERT_TRUE(halfway()) << "the move home got halfway";
+  ASSERT_GT(fastest_commanded_rad_s(cell->controller().state()), 0.1) << "the arm moves";
+  throw_now = true;
+  std::string error;
+  const TimePoint give_up = cell->now() + from_seconds(5.0);
+  while (error.empty() && cell->now() < give_up) {
+    try {
+      cell->advance();
+    } catch (const std::runtime_error& e) {
+      error = e.what();
+    }
+  }
+  EXPECT_EQ(error, "tick hook failed") << "advance() rethrows the loop's exception";
+  expect_braked_to_rest_holding(*cell);
+  EXPECT_THROW(cell->advance(), std::runtime_error) << "and on every later call";
+  const std::string report = cell->finish();
+  EXPECT_NE(report.find("control loop stopped by an exception (tick hook failed)"),
+            std::string::npos)
+      << report;
+}
 
 }  // namespace
 }  // namespace armlab::daemon

@@ -4,8 +4,15 @@
 // CAP_SYS_NICE, a container), it runs at normal priority and says why once, from start(), never
 // from the loop. A cycle that wakes after its next deadline is an overrun; the loop then skips to
 // the next deadline in the future rather than bursting to catch up.
+//
+// An exception inside the loop (the arm layer, a hook) never leaves the thread, where it would
+// terminate the process: the loop records it, e-stops the controller and keeps ticking it, hooks
+// off, for as long as the slowest joint's brake takes (then the e-stop's torque policy applies),
+// and stops. failed() says so; rethrow_if_failed() hands the exception to the owner.
 
 #include <atomic>
+#include <exception>
+#include <functional>
 #include <memory>
 #include <string>
 #include <thread>
@@ -17,8 +24,11 @@ namespace armlab::control {
 
 struct ControlLoopOptions {
   double rate_hz = 200.0;
-  bool realtime = true;   // try SCHED_FIFO and mlockall
-  int priority = 80;      // SCHED_FIFO priority
+  bool realtime = true;  // try SCHED_FIFO and mlockall
+  int priority = 80;     // SCHED_FIFO priority
+  // Called on the loop's thread after every tick (tests use it to throw mid-move); must not
+  // allocate, lock or log. Empty: none.
+  std::function<void()> after_tick{};
 };
 
 class ControlLoop {
@@ -35,6 +45,13 @@ class ControlLoop {
   void stop();
   bool running() const { return running_.load(); }
 
+  // True once an exception stopped the loop and the brake that followed has ended.
+  bool failed() const { return failed_.load(std::memory_order_acquire); }
+  // Rethrows the exception that stopped the loop, if one did (from the owner's thread).
+  void rethrow_if_failed() const;
+  // What the exception said ("" when none stopped the loop); valid once failed().
+  std::string failure() const;
+
   // CLOCK_MONOTONIC time of the last completed tick: the watchdog's heartbeat.
   TimePoint last_tick() const { return TimePoint{last_tick_ns_.load(std::memory_order_relaxed)}; }
   // Timing figures after stop(); while running only the cycle count.
@@ -42,6 +59,9 @@ class ControlLoop {
 
  private:
   void run();
+  void tick_once(TimePoint& deadline, Duration& previous_cycle);
+  // After an exception: e-stop, tick until the slowest joint's brake has ended. Never throws.
+  void brake_after_failure(TimePoint deadline, Duration previous_cycle) noexcept;
 
   Controller& controller_;
   ControlLoopOptions options_;
@@ -51,6 +71,8 @@ class ControlLoop {
   std::atomic<bool> stop_requested_{false};
   std::atomic<std::int64_t> last_tick_ns_{0};
   std::atomic<std::uint64_t> cycles_{0};
+  std::exception_ptr error_;  // written by the loop thread before failed_ is set
+  std::atomic<bool> failed_{false};
   std::thread thread_;
 };
 

@@ -19,6 +19,7 @@
 #include <spdlog/logger.h>
 
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -54,6 +55,8 @@ struct SimCellOptions {
   // Where the control loop's events (every safety transition with its reason, joint, value and
   // limit; refusals; torque) become log lines, on a writer thread (null: spdlog's default logger).
   std::shared_ptr<spdlog::logger> logger;
+  // Called on the control thread after every tick (tests throw from it mid-move). Empty: none.
+  std::function<void()> control_tick_hook;
 };
 
 class SimCell {
@@ -62,6 +65,8 @@ class SimCell {
 
   virtual TimePoint now() const = 0;
   // One control period on: lockstep steps everything; realtime sleeps until the next period.
+  // Realtime: once an exception has stopped the control loop (which e-stops and brakes the arm
+  // to rest first), rethrows it, here and on every later call; finish() reports it.
   virtual void advance() = 0;
   virtual control::Controller& controller() = 0;
 

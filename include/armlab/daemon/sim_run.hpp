@@ -59,11 +59,17 @@ std::vector<planner::StackRequest> plan_stacks(const std::vector<sim::BlockState
 // A block's pose for the planner: centre, yaw about the world z axis of whichever face is up.
 planner::BlockPose block_pose(const sim::BlockState& block);
 
+// An exception from a callback or a step brakes the arm to rest (brake_after_error) and is rethrown.
 SimRunResult run_sim(SimCell& cell, const SimRunOptions& options);
 
 // Brakes whatever the arm is doing to rest (resubmitting while the command queue is full) and
 // advances the cell until it no longer moves, at most `timeout_s`. False when no stop was taken.
 bool brake_to_rest(SimCell& cell, std::uint32_t command_id, double timeout_s = 3.0);
+
+// After an exception: e-stops the arm (braking each joint within its acceleration limit, then the
+// e-stop's torque policy) and advances the cell until the brake has ended and the joints have come to rest, at most `timeout_s`.
+// False when it could not watch the brake end (the cell threw, or out of time). Never throws.
+bool brake_after_error(SimCell& cell, double timeout_s = 3.0) noexcept;
 
 // Advances the cell (with `advance`) until move `move_id` finishes, at most until `until`; returns
 // what went wrong instead ("" when it arrived): refused, a fault or e-stop, out of time, or

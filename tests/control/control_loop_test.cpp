@@ -1,0 +1,103 @@
+// ControlLoop's thread when something inside it throws: the exception stays in the thread (no
+// std::terminate), the controller is e-stopped and ticked on through the brake, and the owner
+// gets the exception. Timing is not asserted here (bench/ has the loop's figures).
+
+#include "armlab/control/control_loop.hpp"
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <stdexcept>
+#include <thread>
+
+namespace armlab::control {
+namespace {
+
+// An arm at rest at zero that counts the loop's reads and, once told to, fails every read.
+class CountingArm final : public arm::ArmIo {
+ public:
+  arm::IoResult read_state(TimePoint now, arm::ArmState& out) override {
+    reads.fetch_add(1, std::memory_order_relaxed);
+    if (broken.load(std::memory_order_relaxed)) throw std::runtime_error("the bus is gone");
+    out = arm::ArmState{};
+    out.time = now;
+    return arm::IoResult::kOk;
+  }
+  arm::IoResult write_command(const arm::ArmCommand&) override { return arm::IoResult::kOk; }
+  arm::IoResult set_torque(bool) override { return arm::IoResult::kOk; }
+  arm::IoResult reboot_alerted() override { return arm::IoResult::kOk; }
+
+  std::atomic<std::uint64_t> reads{0};
+  std::atomic<bool> broken{false};
+};
+
+// Waits (at most 5 s) for the loop to stop on its exception.
+bool wait_failed(const ControlLoop& loop) {
+  for (int i = 0; i < 500 && !loop.failed(); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  return loop.failed();
+}
+
+ControlLoopOptions options(std::function<void()> after_tick = {}) {
+  return ControlLoopOptions{200.0, false, 80, std::move(after_tick)};
+}
+
+TEST(ControlLoop, AHookThatThrowsStopsTheLoopOnlyAfterItHasEStoppedAndTickedThroughTheBrake) {
+  CountingArm arm;
+  auto controller = std::make_unique<Controller>(ControllerConfig{}, arm);
+  std::atomic<bool> throw_now{false};
+  std::atomic<std::uint64_t> reads_at_throw{0};
+  ControlLoop loop(*controller, options([&] {
+    if (throw_now.exchange(false)) {
+      reads_at_throw = arm.reads.load();
+      throw std::runtime_error("hook failed");
+    }
+  }));
+  (void)loop.start();
+  while (arm.reads.load() < 5) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  EXPECT_FALSE(loop.failed());
+  throw_now = true;
+  ASSERT_TRUE(wait_failed(loop)) << "the loop stopped on the hook's exception";
+  // Zero limits in the default config: no joint needs a brake, so the loop ticks its 0.25 s margin.
+  EXPECT_GE(arm.reads.load() - reads_at_throw.load(), 50u) << "the loop ticked on after the throw";
+  EXPECT_EQ(loop.failure(), "hook failed");
+  EXPECT_THROW(loop.rethrow_if_failed(), std::runtime_error);
+  loop.stop();
+  const ControllerState& s = controller->state();
+  EXPECT_EQ(s.safety, SafetyState::kEStop) << to_string(s.safety);
+  EXPECT_EQ(s.estops_taken, 1u);
+}
+
+TEST(ControlLoop, AnArmLayerThatThrowsOnEveryReadStopsTheLoopWithTheErrorInsteadOfTerminating) {
+  CountingArm arm;
+  auto controller = std::make_unique<Controller>(ControllerConfig{}, arm);
+  ControlLoop loop(*controller, options());
+  (void)loop.start();
+  while (arm.reads.load() < 5) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  arm.broken = true;
+  ASSERT_TRUE(wait_failed(loop));
+  EXPECT_EQ(loop.failure(), "the bus is gone");
+  try {
+    loop.rethrow_if_failed();
+    ADD_FAILURE() << "rethrow_if_failed() did not throw";
+  } catch (const std::runtime_error& e) {
+    EXPECT_STREQ(e.what(), "the bus is gone");
+  }
+  loop.stop();
+  EXPECT_FALSE(loop.running());
+}
+
+TEST(ControlLoop, ALoopThatDidNotFailRethrowsNothing) {
+  CountingArm arm;
+  auto controller = std::make_unique<Controller>(ControllerConfig{}, arm);
+  ControlLoop loop(*controller, options());
+  (void)loop.start();
+  while (arm.reads.load() < 5) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  loop.stop();
+  EXPECT_FALSE(loop.failed());
+  EXPECT_NO_THROW(loop.rethrow_if_failed());
+  EXPECT_EQ(loop.failure(), "");
+}
+
+}  // namespace
+}  // namespace armlab::control

@@ -38,23 +38,31 @@ bool wait_failed(const ControlLoop& loop) {
   return loop.failed();
 }
 
-ControlLoopOptions options(std::function<void()> after_tick = {}) {
-  return ControlLoopOptions{200.0, false, 80, std::move(after_tick)};
-}
+// An arm, its controller and the loop around them, started and a few ticks in.
+struct RunningLoop {
+  explicit RunningLoop(std::function<void()> after_tick = {})
+      : controller(std::make_unique<Controller>(ControllerConfig{}, arm)),
+        loop(*controller, ControlLoopOptions{200.0, false, 80, std::move(after_tick)}) {
+    (void)loop.start();
+    while (arm.reads.load() < 5) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  CountingArm arm;
+  std::unique_ptr<Controller> controller;
+  ControlLoop loop;
+};
 
 TEST(ControlLoop, AHookThatThrowsStopsTheLoopOnlyAfterItHasEStoppedAndTickedThroughTheBrake) {
-  CountingArm arm;
-  auto controller = std::make_unique<Controller>(ControllerConfig{}, arm);
   std::atomic<bool> throw_now{false};
   std::atomic<std::uint64_t> reads_at_throw{0};
-  ControlLoop loop(*controller, options([&] {
+  std::atomic<std::uint64_t>* reads = nullptr;
+  RunningLoop r([&] {
     if (throw_now.exchange(false)) {
-      reads_at_throw = arm.reads.load();
+      reads_at_throw = reads->load();
       throw std::runtime_error("hook failed");
     }
-  }));
-  (void)loop.start();
-  while (arm.reads.load() < 5) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  });
+  reads = &r.arm.reads;
+  auto& [arm, controller, loop] = r;
   EXPECT_FALSE(loop.failed());
   throw_now = true;
   ASSERT_TRUE(wait_failed(loop)) << "the loop stopped on the hook's exception";
@@ -69,11 +77,8 @@ TEST(ControlLoop, AHookThatThrowsStopsTheLoopOnlyAfterItHasEStoppedAndTickedThro
 }
 
 TEST(ControlLoop, AnArmLayerThatThrowsOnEveryReadStopsTheLoopWithTheErrorInsteadOfTerminating) {
-  CountingArm arm;
-  auto controller = std::make_unique<Controller>(ControllerConfig{}, arm);
-  ControlLoop loop(*controller, options());
-  (void)loop.start();
-  while (arm.reads.load() < 5) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  RunningLoop r;
+  auto& [arm, controller, loop] = r;
   arm.broken = true;
   ASSERT_TRUE(wait_failed(loop));
   EXPECT_EQ(loop.failure(), "the bus is gone");
@@ -88,11 +93,8 @@ TEST(ControlLoop, AnArmLayerThatThrowsOnEveryReadStopsTheLoopWithTheErrorInstead
 }
 
 TEST(ControlLoop, ALoopThatDidNotFailRethrowsNothing) {
-  CountingArm arm;
-  auto controller = std::make_unique<Controller>(ControllerConfig{}, arm);
-  ControlLoop loop(*controller, options());
-  (void)loop.start();
-  while (arm.reads.load() < 5) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  RunningLoop r;
+  auto& [arm, controller, loop] = r;
   loop.stop();
   EXPECT_FALSE(loop.failed());
   EXPECT_NO_THROW(loop.rethrow_if_failed());

@@ -450,10 +450,15 @@ void expect_braked_to_rest_holding(SimCell& cell) {
   }
 }
 
-TEST(SimRun, ACallbackThrowingMidMoveBrakesTheLockstepArmToRestWithinItsLimitsThenRethrows) {
+// Both are asked every control period (progress lines come only between moves, at rest).
+enum class ThrowingCallback { kSnapshotRequested, kStopRequested };
+
+class SimRunThrow : public ::testing::TestWithParam<ThrowingCallback> {};
+
+TEST_P(SimRunThrow, ACallbackThrowingMidMoveBrakesTheLockstepArmToRestWithinItsLimitsThenRethrows) {
   auto cell = make_lockstep_cell(cell_config("pick_n_stack", 2));
-  std::vector<control::TelemetryRecord>
-      records;  // every tick's goal, drained before the ring fills
+  // Every tick's goal, drained before the ring fills.
+  std::vector<control::TelemetryRecord> records;
   const auto drain = [&] {
     control::TelemetryRecord r;
     while (cell->controller().telemetry().pop(r)) records.push_back(r);
@@ -461,20 +466,31 @@ TEST(SimRun, ACallbackThrowingMidMoveBrakesTheLockstepArmToRestWithinItsLimitsTh
   std::size_t thrown_at = 0;
   SimRunOptions o;
   o.calibrate = false;
-  o.stop_requested = [&] {
+  // Throws from the chosen callback the first time it is called while the arm moves.
+  const auto maybe_throw = [&] {
     drain();
     const auto& s = cell->controller().state();
-    if (s.safety == control::SafetyState::kMoving && fastest_commanded_rad_s(s) > 0.3) {
+    if (s.safety == control::SafetyState::kMoving && fastest_commanded_rad_s(s) > 0.05) {
       thrown_at = records.size();
-      throw std::runtime_error("the caller's stop check failed");
+      throw std::runtime_error("the caller's callback failed");
     }
-    return false;
   };
+  if (GetParam() == ThrowingCallback::kSnapshotRequested) {
+    o.snapshot_requested = [&] {
+      maybe_throw();
+      return false;
+    };
+  } else {
+    o.stop_requested = [&] {
+      maybe_throw();
+      return false;
+    };
+  }
   try {
     (void)run_sim(*cell, o);
     ADD_FAILURE() << "run_sim did not rethrow";
   } catch (const std::runtime_error& e) {
-    EXPECT_STREQ(e.what(), "the caller's stop check failed");
+    EXPECT_STREQ(e.what(), "the caller's callback failed");
   }
   drain();
   expect_braked_to_rest_holding(*cell);
@@ -497,6 +513,15 @@ TEST(SimRun, ACallbackThrowingMidMoveBrakesTheLockstepArmToRestWithinItsLimitsTh
     }
   }
 }
+
+INSTANTIATE_TEST_SUITE_P(BothCallbacks, SimRunThrow,
+                         ::testing::Values(ThrowingCallback::kSnapshotRequested,
+                                           ThrowingCallback::kStopRequested),
+                         [](const auto& info) {
+                           return info.param == ThrowingCallback::kSnapshotRequested
+                                      ? "SnapshotRequested"
+                                      : "StopRequested";
+                         });
 
 TEST(RealtimeSimCell, AThrowInsideTheControlThreadMidMoveBrakesTheArmToRestAndIsRethrownNotFatal) {
   std::atomic<bool> throw_now{false};

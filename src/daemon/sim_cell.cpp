@@ -220,13 +220,7 @@ class RealtimeSimCell final : public SimCell {
       writer_->drain();
     }
     (void)serial_->arm().set_torque(false);
-    if (loop_->failed()) {
-      try {
-        loop_->rethrow_if_failed();
-      } catch (...) {
-        failed_ = std::current_exception();
-      }
-    }
+    failed_ = loop_->error();
     const std::string failure =
         loop_->failed() ? "control loop stopped by an exception (" + loop_->failure() +
                               "): the arm was e-stopped and braked to rest, then torque off\n"

@@ -47,6 +47,8 @@ class ControlLoop {
 
   // True once an exception stopped the loop and the brake that followed has ended.
   bool failed() const { return failed_.load(std::memory_order_acquire); }
+  // The exception that stopped the loop (null when none did), to keep past the loop's life.
+  [[nodiscard]] std::exception_ptr error() const { return failed() ? error_ : nullptr; }
   // Rethrows the exception that stopped the loop, if one did (from the owner's thread).
   void rethrow_if_failed() const;
   // What the exception said ("" when none stopped the loop); valid once failed().

@@ -470,7 +470,7 @@ TEST_P(SimRunThrow, ACallbackThrowingMidMoveBrakesTheLockstepArmToRestWithinItsL
   const auto maybe_throw = [&] {
     drain();
     const auto& s = cell->controller().state();
-    if (s.safety == control::SafetyState::kMoving && fastest_commanded_rad_s(s) > 0.05) {
+    if (s.safety == control::SafetyState::kMoving && fastest_commanded_rad_s(s) > 0.5) {
       thrown_at = records.size();
       throw std::runtime_error("the caller's callback failed");
     }

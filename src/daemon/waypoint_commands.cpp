@@ -172,6 +172,10 @@ int run_profile(const std::string& profile, const WaypointOptions& o, const kine
     std::printf("profile %s: STOPPED in %s: %s\n", profile.c_str(), control::to_string(final_state.safety),
                 control::TelemetryWriter::describe(final_state.last_transition, summary.names).c_str());
   }
+  if (loop.failed()) {
+    std::printf("profile %s: the control loop stopped on an exception (%s); the arm was e-stopped and braked\n",
+                profile.c_str(), loop.failure().c_str());
+  }
   std::printf("profile %s: %d pass(es) of the seed's 5 waypoints, %llu ticks\n%s", profile.c_str(), passes,
               static_cast<unsigned long long>(summary.records), loop.report().table().c_str());
   std::printf("bus: %llu reads, %llu partial, %llu timeouts, %llu write errors\n",

@@ -264,8 +264,15 @@ TEST(ArmlabdHardening, EnableResetAndSupersededMovesSayWhatActuallyHappened) {
   r = reply_of(c.ask(R"({"command":"enable"})"));
   EXPECT_FALSE(r.value("ok", true)) << r.dump();
   EXPECT_NE(r.value("error", "").find("reset"), std::string::npos) << r.dump();
-  std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  r = reply_of(c.ask(R"({"command":"reset"})"));
+  // A reset while the brake still runs is refused with "try again in a moment" (a loaded host
+  // may take a few ticks to finish it): take that advice, for at most 2 s.
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(2);
+  for (;;) {
+    r = reply_of(c.ask(R"({"command":"reset"})"));
+    if (r.value("ok", false) || std::chrono::steady_clock::now() > until) break;
+    ASSERT_NE(r.value("error", "").find("still braking"), std::string::npos) << r.dump();
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
   EXPECT_TRUE(r.value("ok", false)) << r.dump();
   EXPECT_EQ(r.value("safety", ""), "idle") << r.dump();
 

@@ -4,13 +4,6 @@
 #include <cmath>
 
 namespace armlab::control {
-namespace {
-
-bool needs_reset(SafetyState s) {
-  return s == SafetyState::kFault || s == SafetyState::kEStop;
-}
-
-}  // namespace
 
 ControllerConfig ControllerConfig::from(const kinematics::RobotModel& model,
                                         const arm::ArmConfig& arm) {

@@ -99,8 +99,7 @@ void TelemetryWriter::log(const ControlEvent& e) {
   if (!logger_) return;
   switch (e.kind) {
     case ControlEvent::Kind::kTransition: {
-      const bool bad =
-          e.transition.to == SafetyState::kFault || e.transition.to == SafetyState::kEStop;
+      const bool bad = needs_reset(e.transition.to);
       logger_->log(bad ? spdlog::level::err : spdlog::level::info, "control: {}",
                    describe(e.transition, joint_names_));
       break;

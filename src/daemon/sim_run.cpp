@@ -164,7 +164,7 @@ SimRunResult run_sim_steps(SimCell& cell, const SimRunOptions& o) {
   for (;;) {
     const control::SafetyState safety = cell.controller().state().safety;
     if (safety == control::SafetyState::kIdle) break;
-    const bool gave_up = safety == control::SafetyState::kFault || safety == control::SafetyState::kEStop || cell.now() >= up_by;
+    const bool gave_up = control::needs_reset(safety) || cell.now() >= up_by;
     if (gave_up || !keep_going()) {
       result.task_ok = false;
       result.task_status = stopped ? "interrupted before the task started"
@@ -335,7 +335,7 @@ std::string wait_for_move(SimCell& cell, std::uint32_t move_id, TimePoint until,
     const auto& state = cell.controller().state();
     if (state.finished_move_id == move_id) return {};
     if (state.refused_command_id == move_id) return std::string("refused: ") + control::to_string(state.last_refusal.reason);
-    if (state.safety == control::SafetyState::kFault || state.safety == control::SafetyState::kEStop) {
+    if (control::needs_reset(state.safety)) {
       return control::TelemetryWriter::describe(state.last_transition, cell.config().robot.joint_names());
     }
     if (cell.now() >= until) return "it did not finish in time";

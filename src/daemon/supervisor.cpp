@@ -97,7 +97,7 @@ json Supervisor::submit_and_wait(control::ControlCommand c, const char* what) {
           std::string(what) + ": the controller refused it (" +
           control::to_string(s.last_refusal.reason) + ") while the arm is " +
           control::to_string(s.safety) +
-          (s.safety == control::SafetyState::kEStop || s.safety == control::SafetyState::kFault
+          (control::needs_reset(s.safety)
                ? " and still braking: try again in a moment"
                : ""));
     }
@@ -117,8 +117,7 @@ json Supervisor::submit_and_wait(control::ControlCommand c, const char* what) {
 std::optional<json> Supervisor::refuse_if_stopped(const char* what) {
   const control::ControllerState& s = cell_.controller().state();
   const control::SafetyState safety = s.safety;
-  if (safety != control::SafetyState::kFault && safety != control::SafetyState::kEStop &&
-      safety != control::SafetyState::kDisabled) {
+  if (!control::needs_reset(safety) && safety != control::SafetyState::kDisabled) {
     return std::nullopt;
   }
   return error(
@@ -164,7 +163,7 @@ json Supervisor::handle(const Request& request, std::chrono::steady_clock::time_
   using Command = Request::Command;
   const control::SafetyState safety = cell_.controller().state().safety;
   const bool stopped =
-      safety == control::SafetyState::kFault || safety == control::SafetyState::kEStop;
+      control::needs_reset(safety);
   control::ControlCommand c;
   switch (request.command) {
     case Command::kStatus:

@@ -88,7 +88,7 @@ bool wait_for(Controller& c, const std::function<bool(const control::ControllerS
   while (std::chrono::steady_clock::now() < until) {
     const auto& s = c.state();
     if (done(s)) return true;
-    if (s.safety == control::SafetyState::kFault || s.safety == control::SafetyState::kEStop) return false;
+    if (control::needs_reset(s.safety)) return false;
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
   return false;

@@ -50,6 +50,11 @@ enum class Reason : std::uint8_t {
   kFaultTorqueOff,  // torque cut once a fault's brake ended (fault_policy: torque_off)
 };
 
+// A fault or e-stop: the states only an explicit reset leaves (moves are refused until then).
+inline bool needs_reset(SafetyState s) {
+  return s == SafetyState::kFault || s == SafetyState::kEStop;
+}
+
 const char* to_string(SafetyState state);
 const char* to_string(Reason reason);
 

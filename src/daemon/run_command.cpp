@@ -57,14 +57,12 @@ std::shared_ptr<spdlog::logger> make_logger() {
 // dir/snapshot_NNN. Returns the count written so far.
 std::size_t write_signal_snapshot(SimCell& cell, const std::filesystem::path& dir,
                                   std::size_t written, spdlog::logger& log) {
-  char name[32];
-  std::snprintf(name, sizeof name, "snapshot_%03zu", written);
-  const std::filesystem::path to = dir / name;
-  if (const Status st = camera::write_snapshot(to, cell.snapshot()); !st) {
-    log.error("SIGUSR1: snapshot failed: {} (--snapshots chooses the folder)", st.error().message);
+  const Result<std::filesystem::path> to = write_numbered_snapshot(cell, dir, written);
+  if (!to) {
+    log.error("SIGUSR1: snapshot failed: {} (--snapshots chooses the folder)", to.error().message);
     return written;
   }
-  log.info("SIGUSR1: snapshot written to {}", to.string());
+  log.info("SIGUSR1: snapshot written to {}", to->string());
   return written + 1;
 }
 

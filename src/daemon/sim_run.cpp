@@ -135,10 +135,8 @@ SimRunResult run_sim_steps(SimCell& cell, const SimRunOptions& o) {
   const auto advance = [&] {
     if (const std::string error = frames.poll(cell); !error.empty()) say("no more frames: " + error);
     if (o.snapshot_requested && o.snapshot_requested()) {
-      char name[32];
-      std::snprintf(name, sizeof name, "snapshot_%03zu", snapshots++);
-      const Status st = camera::write_snapshot(o.snapshot_dir / name, cell.snapshot());
-      say(st ? "snapshot written to " + (o.snapshot_dir / name).string() : "snapshot failed: " + st.error().message);
+      const Result<std::filesystem::path> written = write_numbered_snapshot(cell, o.snapshot_dir, snapshots++);
+      say(written ? "snapshot written to " + written->string() : "snapshot failed: " + written.error().message);
     }
     cell.advance();
   };
@@ -298,6 +296,15 @@ SimRunResult run_sim(SimCell& cell, const SimRunOptions& options) {
     brake_after_error(cell);
     throw;
   }
+}
+
+Result<std::filesystem::path> write_numbered_snapshot(SimCell& cell, const std::filesystem::path& dir,
+                                                      std::size_t index) {
+  char name[32];
+  std::snprintf(name, sizeof name, "snapshot_%03zu", index);
+  const std::filesystem::path to = dir / name;
+  if (const Status st = camera::write_snapshot(to, cell.snapshot()); !st) return st.error();
+  return to;
 }
 
 bool brake_after_error(SimCell& cell, double timeout_s) noexcept {

@@ -56,6 +56,11 @@ struct SimRunResult {
 std::vector<planner::StackRequest> plan_stacks(const std::vector<sim::BlockState>& blocks,
                                                const sim::ScoringRules& rules, const Vec3& arm_base_world);
 
+// What the cell's camera sees now, with the ground truth, into dir/snapshot_NNN (NNN = `index`):
+// the snapshots SIGUSR1 asks of `sim run` and of `armlabd run`. The folder written, or why not.
+Result<std::filesystem::path> write_numbered_snapshot(SimCell& cell, const std::filesystem::path& dir,
+                                                      std::size_t index);
+
 // A block's pose for the planner: centre, yaw about the world z axis of whichever face is up.
 planner::BlockPose block_pose(const sim::BlockState& block);
 

@@ -11,6 +11,21 @@ namespace {
 using nlohmann::json;
 using Kind = control::ControlCommand::Kind;
 
+// Polls the controller's published state every `step` until `done` holds for it or `timeout`
+// passes; the state that satisfied `done`, or nothing.
+template <class Done>
+std::optional<control::ControllerState> wait_for_state(control::Controller& controller,
+                                                       std::chrono::milliseconds timeout,
+                                                       std::chrono::microseconds step, Done done) {
+  const auto until = std::chrono::steady_clock::now() + timeout;
+  for (;;) {
+    const control::ControllerState& s = controller.state();
+    if (done(s)) return s;
+    if (std::chrono::steady_clock::now() >= until) return std::nullopt;
+    std::this_thread::sleep_for(step);
+  }
+}
+
 json error(const std::string& message) {
   return {{"ok", false}, {"error", message}};
 }
@@ -53,18 +68,13 @@ json Supervisor::estop(std::chrono::steady_clock::time_point received) {
   last_move_id_ = 0;
   control::Controller& controller = cell_.controller();
   const std::uint64_t ticket = controller.request_estop();
-  const auto until = std::chrono::steady_clock::now() + kEStopWait;
-  for (;;) {
-    const control::ControllerState& s = controller.state();
+  if (const auto s = wait_for_state(controller, kEStopWait, std::chrono::microseconds(500),
+                                    [&](const auto& st) { return st.estops_taken >= ticket; })) {
     const auto now = std::chrono::steady_clock::now();
-    if (s.estops_taken >= ticket) {
-      return {{"ok", true},
-              {"taken", true},
-              {"latency_ms", std::chrono::duration<double, std::milli>(now - received).count()},
-              {"safety", control::to_string(s.safety)}};
-    }
-    if (now >= until) break;
-    std::this_thread::sleep_for(std::chrono::microseconds(500));
+    return {{"ok", true},
+            {"taken", true},
+            {"latency_ms", std::chrono::duration<double, std::milli>(now - received).count()},
+            {"safety", control::to_string(s->safety)}};
   }
   return error(
       "estop: requested, but the control loop has not taken it within " +
@@ -89,24 +99,21 @@ json Supervisor::submit_and_wait(control::ControlCommand c, const char* what) {
   if (!reply["ok"]) return reply;
   const std::uint32_t id = reply["id"];
   const auto names = cell_.config().robot.joint_names();
-  const auto until = std::chrono::steady_clock::now() + kCommandWait;
-  while (std::chrono::steady_clock::now() < until) {
-    const control::ControllerState& s = controller.state();
+  const auto answered = wait_for_state(
+      controller, kCommandWait, std::chrono::milliseconds(1),
+      [&](const auto& st) { return st.refused_command_id == id || st.safety != before; });
+  if (answered) {
+    const control::ControllerState& s = *answered;
     if (s.refused_command_id == id) {
       return error(
           std::string(what) + ": the controller refused it (" +
           control::to_string(s.last_refusal.reason) + ") while the arm is " +
           control::to_string(s.safety) +
-          (control::needs_reset(s.safety)
-               ? " and still braking: try again in a moment"
-               : ""));
+          (control::needs_reset(s.safety) ? " and still braking: try again in a moment" : ""));
     }
-    if (s.safety != before) {
-      reply["safety"] = control::to_string(s.safety);
-      reply["last_transition"] = control::TelemetryWriter::describe(s.last_transition, names);
-      return reply;
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    reply["safety"] = control::to_string(s.safety);
+    reply["last_transition"] = control::TelemetryWriter::describe(s.last_transition, names);
+    return reply;
   }
   return error(std::string(what) + ": sent, but the arm is still " + control::to_string(before) +
                " after " + std::to_string(kCommandWait.count()) + " ms: see armlabctl status");

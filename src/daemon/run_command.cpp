@@ -17,6 +17,7 @@
 #include <cstring>
 #include <iostream>
 #include <memory>
+#include <thread>
 
 #include "armlab/camera/snapshot.hpp"
 #include "armlab/core/errors.hpp"
@@ -86,6 +87,12 @@ int run_daemon(const RunOptions& o) {
   cell_options.realtime_scheduling = o.realtime_scheduling;
   auto cell = make_realtime_cell(std::move(config), cell_options);
   Supervisor supervisor(*cell);
+  // Ready means the control loop has published its first state: before it, status would answer
+  // with the empty state (disabled, 0 ticks) although the arm is holding.
+  for (int waited_ms = 0; cell->controller().state().ticks == 0; ++waited_ms) {
+    if (waited_ms >= 2000) throw ArmlabError("the control loop did not tick within 2 s of starting");
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
   log->info("running: scene {} (seed {}), {}; control socket {}", cell->config().scene.name, cell->config().scene.seed,
             cell->describe(), socket_path.string());
 

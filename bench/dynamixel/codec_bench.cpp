@@ -51,7 +51,7 @@ void BM_SyncReadEncodeDecode(benchmark::State& state) {
     benchmark::DoNotOptimize(tx.data());
     (void)parser.feed(std::span(replies.bytes).first(replies.size));
     std::int64_t sum = 0;
-    while (parser.next(packet) == dx::ParseEvent::packet) {
+    while (parser.next(packet) == dx::ParseEvent::kPacket) {
       sum += dx::get_le(packet.params().data() + 6, 4, true);
     }
     benchmark::DoNotOptimize(sum);
@@ -87,7 +87,7 @@ class ReplayPeer final : public dx::MemoryListener {
   void on_receive(dx::MemoryEndpoint& endpoint) override {
     std::array<std::uint8_t, 8> head{};
     (void)endpoint.read(head, armlab::TimePoint{0});
-    const bool is_read = head[7] == static_cast<std::uint8_t>(dx::Instruction::sync_read);
+    const bool is_read = head[7] == static_cast<std::uint8_t>(dx::Instruction::kSyncRead);
     endpoint.discard_input();
     if (is_read) (void)endpoint.write(std::span(replies_.bytes).first(replies_.size));
   }
@@ -145,8 +145,8 @@ void BM_BusCycleOverPty(benchmark::State& state) {
       const ssize_t n = ::read(master, buf.data(), buf.size());
       if (n <= 0) break;
       (void)parser.feed(std::span(buf).first(static_cast<std::size_t>(n)));
-      while (parser.next(packet) == dx::ParseEvent::packet) {
-        if (packet.instruction_code() == dx::Instruction::sync_read) {
+      while (parser.next(packet) == dx::ParseEvent::kPacket) {
+        if (packet.instruction_code() == dx::Instruction::kSyncRead) {
           (void)::write(master, replies.bytes.data(), replies.size);
         }
       }

@@ -32,7 +32,7 @@ void BM_PtyReadWriteCycle(benchmark::State& state) {
   for (std::uint8_t id : kIds) {
     sim::ServoConfig c;
     c.id = id;
-    c.model = (id == 2 || id == 4) ? sim::Model::xm430_w350 : sim::Model::xl430_w250;
+    c.model = (id == 2 || id == 4) ? sim::Model::kXm430W350 : sim::Model::kXl430W250;
     c.baud_rate = 3;
     c.return_delay_time = 0;
     bus->add(c);

@@ -58,12 +58,12 @@ void check_round_trip(const dx::Packet& p) {
                             : dx::encode_instruction(p.id, p.instruction_code(), p.params(), frame);
   if (!e.ok()) {
     // Only a frame that grows past the limit when stuffed properly may fail to re-encode.
-    require(e.error == dx::EncodeError::too_large);
+    require(e.error == dx::EncodeError::kTooLarge);
     return;
   }
   static dx::Packet again;
   require(dx::decode_packet(std::span<const std::uint8_t>(frame, e.size), again) ==
-          dx::DecodeStatus::ok);
+          dx::DecodeStatus::kOk);
   require(again.id == p.id && again.instruction == p.instruction && again.error == p.error &&
           again.param_count == p.param_count);
   for (std::size_t i = 0; i < p.param_count; ++i)
@@ -83,8 +83,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   auto drain = [&] {
     for (;;) {
       const dx::ParseEvent e = parser.next(packet);
-      if (e == dx::ParseEvent::need_more) return;
-      if (e == dx::ParseEvent::packet) {
+      if (e == dx::ParseEvent::kNeedMore) return;
+      if (e == dx::ParseEvent::kPacket) {
         check_round_trip(packet);
         exercise_readers(packet);
       }
@@ -98,6 +98,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   while (parser.drop_partial()) drain();
   require(parser.buffered() == 0);
 
-  if (dx::decode_packet(input, packet) == dx::DecodeStatus::ok) check_round_trip(packet);
+  if (dx::decode_packet(input, packet) == dx::DecodeStatus::kOk) check_round_trip(packet);
   return 0;
 }

@@ -22,13 +22,13 @@ constexpr int kStartupAttempts = 4;
 
 bool lost_or_garbled(const BusResult& r) {
   switch (r.error) {
-    case BusError::timeout:
-    case BusError::crc:
-    case BusError::wrong_id:
-    case BusError::bad_reply:
+    case BusError::kTimeout:
+    case BusError::kCrc:
+    case BusError::kWrongId:
+    case BusError::kBadReply:
       return true;
-    case BusError::servo_error:
-      return r.servo_error() == dx::ServoError::crc;  // our request was garbled on the way
+    case BusError::kServoError:
+      return r.servo_error() == dx::ServoError::kCrc;  // our request was garbled on the way
     default:
       return false;
   }
@@ -49,7 +49,7 @@ std::string hex8(unsigned v) {
 
 std::string describe(const BusResult& r) {
   std::string s(dx::to_string(r.error));
-  if (r.error == BusError::servo_error)
+  if (r.error == BusError::kServoError)
     s += std::string(": ") + std::string(dx::to_string(r.servo_error()));
   if (r.alert()) s += " (alert: a hardware error is latched)";
   return s;
@@ -84,21 +84,21 @@ std::string baud_text(std::uint32_t baud) {
 
 std::string_view to_string(GripperStatus status) {
   switch (status) {
-    case GripperStatus::idle:
+    case GripperStatus::kIdle:
       return "idle";
-    case GripperStatus::moving:
+    case GripperStatus::kMoving:
       return "moving";
-    case GripperStatus::at_goal:
+    case GripperStatus::kAtGoal:
       return "at its goal";
-    case GripperStatus::holding:
+    case GripperStatus::kHolding:
       return "holding an object";
-    case GripperStatus::closed:
+    case GripperStatus::kClosed:
       return "closed on nothing";
-    case GripperStatus::open:
+    case GripperStatus::kOpen:
       return "open";
-    case GripperStatus::blocked:
+    case GripperStatus::kBlocked:
       return "blocked";
-    case GripperStatus::unknown:
+    case GripperStatus::kUnknown:
       return "unknown";
   }
   return "unknown";
@@ -157,8 +157,8 @@ GripperStatus GripperMonitor::update(const ArmCommand& command, const ArmState& 
     intent_since_ = now;
     slow_ = false;
   }
-  if (state.gripper_stale) return GripperStatus::unknown;
-  if (intent_ == 0) return GripperStatus::idle;
+  if (state.gripper_stale) return GripperStatus::kUnknown;
+  if (intent_ == 0) return GripperStatus::kIdle;
 
   const GripperGeometry& g = config_.geometry;
   const double finger = finger_from_servo_rad(g, state.gripper_position_rad);
@@ -172,16 +172,16 @@ GripperStatus GripperMonitor::update(const ArmCommand& command, const ArmState& 
 
   if (intent_ == 2) {
     if (std::abs(finger - finger_from_servo_rad(g, goal_rad_)) < kTolerance_m) {
-      return GripperStatus::at_goal;
+      return GripperStatus::kAtGoal;
     }
-    return stalled ? GripperStatus::blocked : GripperStatus::moving;
+    return stalled ? GripperStatus::kBlocked : GripperStatus::kMoving;
   }
   if (intent_ == 1) {
-    if (finger <= g.finger_min_m + kTolerance_m) return GripperStatus::closed;
-    return stalled ? GripperStatus::holding : GripperStatus::moving;
+    if (finger <= g.finger_min_m + kTolerance_m) return GripperStatus::kClosed;
+    return stalled ? GripperStatus::kHolding : GripperStatus::kMoving;
   }
-  if (finger >= g.finger_max_m - kTolerance_m) return GripperStatus::open;
-  return stalled ? GripperStatus::blocked : GripperStatus::moving;
+  if (finger >= g.finger_max_m - kTolerance_m) return GripperStatus::kOpen;
+  return stalled ? GripperStatus::kBlocked : GripperStatus::kMoving;
 }
 
 // ---- Arm ----
@@ -201,7 +201,7 @@ Arm::Arm(dx::Bus& bus, ArmConfig config) : bus_(bus), config_(std::move(config))
   state_count_ = kNumJoints + 1;
   for (const ServoSpec& s : config_.servos) {
     if (servo_count_ < kMaxServos) all_ids_[servo_count_++] = s.id;
-    if (s.role == ServoRole::shadow && state_count_ < kMaxServos) {
+    if (s.role == ServoRole::kShadow && state_count_ < kMaxServos) {
       state_ids_[state_count_] = s.id;
       state_joint_[state_count_] = s.joint;
       ++state_count_;
@@ -294,7 +294,7 @@ StartupReport Arm::start(TimePoint now) {
   for (int pass = 0; pass < 2 && ok; ++pass) {
     for (std::size_t i = 0; i < config_.servos.size() && ok; ++i) {
       const ServoSpec& spec = config_.servos[i];
-      if ((spec.role == ServoRole::shadow) != (pass == 1)) continue;
+      if ((spec.role == ServoRole::kShadow) != (pass == 1)) continue;
       ok = configure(spec, report.servos[i], report.eeprom_writes);
     }
   }
@@ -369,7 +369,7 @@ bool Arm::configure(const ServoSpec& spec, ServoReport& report, int& eeprom_writ
     bool applies;
   };
   const std::uint8_t drive = static_cast<std::uint8_t>(spec.reverse ? dx::kDriveReverse : 0);
-  const bool position = spec.mode == dx::OperatingMode::position;
+  const bool position = spec.mode == dx::OperatingMode::kPosition;
   const Wanted wanted[] = {
       {reg::kReturnDelayTime, 1, config_.return_delay_time, true},
       {reg::kDriveMode, 1, drive, true},
@@ -418,7 +418,7 @@ bool Arm::hold_and_profile(const ServoSpec& spec, ServoReport& report) {
                               describe(r));
     return false;
   };
-  const bool profile = config_.use_servo_profile && spec.role != ServoRole::gripper;
+  const bool profile = config_.use_servo_profile && spec.role != ServoRole::kGripper;
   auto write = [&](std::uint16_t address, std::int64_t value) {
     return with_retries(
         [&] { return bus_.write_value(spec.id, address, 4, static_cast<std::uint32_t>(value)); });
@@ -439,7 +439,7 @@ bool Arm::hold_and_profile(const ServoSpec& spec, ServoReport& report) {
 
 IoResult Arm::from_sync(const dx::SyncResult& s, std::size_t n) {
   if (s.ok()) return IoResult::kOk;
-  if (s.error == BusError::transport) return IoResult::kDisconnected;
+  if (s.error == BusError::kTransport) return IoResult::kDisconnected;
   return s.failed >= n ? IoResult::kTimeout : IoResult::kPartial;
 }
 
@@ -526,7 +526,7 @@ IoResult Arm::write_command(const ArmCommand& command) {
   dx::put_u32(&goal_data_[4 * kNumJoints],
               static_cast<std::uint32_t>(counts_from_servo_rad(gripper_rad)));
   const BusResult r = bus_.sync_write(reg::kGoalPosition, 4, goal_ids_, goal_data_);
-  if (!r.ok()) return r.error == BusError::transport ? IoResult::kDisconnected : IoResult::kTimeout;
+  if (!r.ok()) return r.error == BusError::kTransport ? IoResult::kDisconnected : IoResult::kTimeout;
   return held ? IoResult::kPartial : IoResult::kOk;
 }
 
@@ -541,14 +541,14 @@ IoResult Arm::set_torque(bool enabled) {
     if (all_known) {
       const BusResult g = bus_.sync_write(reg::kGoalPosition, 4, goal_ids_, goal_data_);
       if (!g.ok())
-        return g.error == BusError::transport ? IoResult::kDisconnected : IoResult::kTimeout;
+        return g.error == BusError::kTransport ? IoResult::kDisconnected : IoResult::kTimeout;
     }
   }
   for (std::size_t i = 0; i < servo_count_; ++i) torque_data_[i] = enabled ? 1 : 0;
   const BusResult r =
       bus_.sync_write(reg::kTorqueEnable, 1, std::span(all_ids_).first(servo_count_),
                       std::span(torque_data_).first(servo_count_));
-  if (!r.ok()) return r.error == BusError::transport ? IoResult::kDisconnected : IoResult::kTimeout;
+  if (!r.ok()) return r.error == BusError::kTransport ? IoResult::kDisconnected : IoResult::kTimeout;
   return IoResult::kOk;
 }
 
@@ -559,7 +559,7 @@ IoResult Arm::reboot_alerted() {
     if (!alerted_[k]) continue;
     ++sent;
     const BusResult r = bus_.reboot(state_ids_[k]);
-    if (r.error == BusError::transport) return IoResult::kDisconnected;
+    if (r.error == BusError::kTransport) return IoResult::kDisconnected;
     if (r.ok()) {
       ++answered;
       alerted_[k] = false;

@@ -25,7 +25,7 @@ class Checker {
     const auto m = dynamixel::model_from_name(name);
     if (!m) {
       fail(key, "unknown servo model '" + name + "': use XM430-W350 or XL430-W250");
-      return Model::xm430_w350;
+      return Model::kXm430W350;
     }
     return *m;
   }
@@ -98,12 +98,12 @@ ArmConfig arm_config_from(const kinematics::RobotModel& model) {
 
     ServoSpec primary;
     primary.name = js.name;
-    primary.role = ServoRole::joint;
+    primary.role = ServoRole::kJoint;
     primary.joint = static_cast<int>(j);
     primary.id = jc.id;
     primary.model = jc.model;
     primary.reverse = js.servo.reverse;
-    primary.mode = OperatingMode::position;
+    primary.mode = OperatingMode::kPosition;
     const std::int32_t a = counts_from_joint_rad(jc.mapping, jc.min_rad);
     const std::int32_t b = counts_from_joint_rad(jc.mapping, jc.max_rad);
     primary.min_position_counts = clamp_counts(std::min(a, b));
@@ -114,7 +114,7 @@ ArmConfig arm_config_from(const kinematics::RobotModel& model) {
     if (js.shadow) {
       ServoSpec shadow = primary;
       shadow.name = js.name + " shadow";
-      shadow.role = ServoRole::shadow;
+      shadow.role = ServoRole::kShadow;
       shadow.id = check.id(key + ".servo.shadow.id", js.shadow->id);
       shadow.model = check.model(key + ".servo.shadow.model",
                                  js.shadow->model.empty() ? js.servo.model : js.shadow->model);
@@ -139,13 +139,13 @@ ArmConfig arm_config_from(const kinematics::RobotModel& model) {
 
   ServoSpec gripper;
   gripper.name = "gripper";
-  gripper.role = ServoRole::gripper;
+  gripper.role = ServoRole::kGripper;
   gripper.id = g.id;
   gripper.model = g.model;
   gripper.reverse = model.gripper.servo.reverse;
   // Position mode with the grasp PWM as the servo's own PWM Limit: the force is capped by the
   // servo, and the goal rides in the joints' sync write. Position limits: the fingers' range.
-  gripper.mode = OperatingMode::position;
+  gripper.mode = OperatingMode::kPosition;
   gripper.pwm_limit = g.grasp_pwm;
   const std::int32_t closed =
       counts_from_servo_rad(servo_rad_from_finger(g.geometry, g.geometry.finger_min_m));

@@ -72,7 +72,7 @@ std::string baud_text(std::uint32_t baud) {
 
 std::string describe(const dx::BusResult& r) {
   std::string s(dx::to_string(r.error));
-  if (r.error == dx::BusError::servo_error) s += ": " + std::string(dx::to_string(r.servo_error()));
+  if (r.error == dx::BusError::kServoError) s += ": " + std::string(dx::to_string(r.servo_error()));
   if (r.alert()) s += " (Alert: a hardware error is latched; read Hardware Error Status)";
   return s;
 }
@@ -149,7 +149,7 @@ std::string item_text(const Target& t) {
   if (t.item == nullptr) return "address " + std::to_string(t.address);
   return std::string(t.item->name) + " (" + std::to_string(t.address) + ", " +
          std::to_string(t.item->size) + " bytes, " +
-         (t.item->area == dx::Area::eeprom ? "EEPROM" : "RAM") +
+         (t.item->area == dx::Area::kEeprom ? "EEPROM" : "RAM") +
          (t.item->writable() ? "" : ", read-only") + ")";
 }
 
@@ -223,8 +223,8 @@ int run_item(const ItemCommand& c, bool write) {
   if (!r.ok()) {
     std::cerr << "armlabd: writing " << value << " to " << item_text(*target) << " of ID " << c.id
               << ": " << describe(r) << "\n";
-    if (r.servo_error() == dx::ServoError::access && target->item &&
-        target->item->area == dx::Area::eeprom) {
+    if (r.servo_error() == dx::ServoError::kAccess && target->item &&
+        target->item->area == dx::Area::kEeprom) {
       std::cerr << "  EEPROM items can be written only with torque off: armlabd servo write "
                 << c.id << " torque_enable 0\n";
     }

@@ -12,7 +12,7 @@ constexpr std::size_t status_bytes(std::size_t params) {
 }
 
 BusError from_encode(EncodeError e) {
-  return e == EncodeError::refused ? BusError::refused : BusError::invalid_argument;
+  return e == EncodeError::kRefused ? BusError::kRefused : BusError::kInvalidArgument;
 }
 
 // Where each servo's block goes in a multi-servo read: length() bytes of the wire_length() the
@@ -48,23 +48,23 @@ struct BulkLayout {
 
 std::string_view to_string(BusError error) {
   switch (error) {
-    case BusError::none:
+    case BusError::kNone:
       return "ok";
-    case BusError::timeout:
+    case BusError::kTimeout:
       return "no reply (timeout)";
-    case BusError::crc:
+    case BusError::kCrc:
       return "reply with a bad CRC";
-    case BusError::wrong_id:
+    case BusError::kWrongId:
       return "reply from the wrong ID";
-    case BusError::bad_reply:
+    case BusError::kBadReply:
       return "malformed reply";
-    case BusError::servo_error:
+    case BusError::kServoError:
       return "servo reported an error";
-    case BusError::transport:
+    case BusError::kTransport:
       return "port closed or failed";
-    case BusError::invalid_argument:
+    case BusError::kInvalidArgument:
       return "invalid request";
-    case BusError::refused:
+    case BusError::kRefused:
       return "refused (factory reset not allowed)";
   }
   return "unknown bus error";
@@ -96,8 +96,8 @@ void Bus::drop_parsed() {
   Packet p;
   for (;;) {
     const ParseEvent e = parser_.next(p);
-    if (e == ParseEvent::need_more) return;
-    if (e != ParseEvent::packet || !p.is_status()) continue;
+    if (e == ParseEvent::kNeedMore) return;
+    if (e != ParseEvent::kPacket || !p.is_status()) continue;
     if (!settle(p.id, p.param_count)) ++stats_.stale_replies;
   }
 }
@@ -110,7 +110,7 @@ void Bus::drop_input(Duration quiet) {
   for (;;) {
     const TimePoint now = clock.now();
     const ReadResult r = transport_.read(rx_, std::min(now + quiet, limit));
-    if (r.status != TransportStatus::ok || r.size == 0) break;
+    if (r.status != TransportStatus::kOk || r.size == 0) break;
     stats_.bytes_received += r.size;
     stats_.stale_bytes += r.size;
     parser_.feed(std::span(rx_).first(r.size));
@@ -200,7 +200,7 @@ std::uint16_t Bus::widen(std::span<const std::uint8_t> ids, std::uint16_t length
 
 bool Bus::send_frame(Encoded frame) {
   const TransportStatus s = transport_.write(std::span(tx_).first(frame.size));
-  if (s != TransportStatus::ok) return false;
+  if (s != TransportStatus::kOk) return false;
   stats_.bytes_sent += frame.size;
   return true;
 }
@@ -213,27 +213,27 @@ Duration Bus::deadline_for(std::size_t bytes_out, std::size_t bytes_in, std::siz
 void Bus::count(const BusResult& r) {
   if (r.alert()) ++stats_.alerts;
   switch (r.error) {
-    case BusError::none:
+    case BusError::kNone:
       break;
-    case BusError::timeout:
+    case BusError::kTimeout:
       ++stats_.timeouts;
       break;
-    case BusError::crc:
+    case BusError::kCrc:
       ++stats_.crc_errors;
       break;
-    case BusError::wrong_id:
+    case BusError::kWrongId:
       break;  // counted per stray reply in unexpected_reply()
-    case BusError::bad_reply:
+    case BusError::kBadReply:
       ++stats_.bad_replies;
       break;
-    case BusError::servo_error:
+    case BusError::kServoError:
       ++stats_.servo_errors;
       break;
-    case BusError::transport:
+    case BusError::kTransport:
       ++stats_.transport_errors;
       break;
-    case BusError::invalid_argument:
-    case BusError::refused:
+    case BusError::kInvalidArgument:
+    case BusError::kRefused:
       break;
   }
 }
@@ -241,34 +241,34 @@ void Bus::count(const BusResult& r) {
 BusError Bus::next_status(TimePoint deadline, bool& saw_crc, std::uint8_t& crc_id) {
   for (;;) {
     switch (parser_.next(packet_)) {
-      case ParseEvent::packet:
+      case ParseEvent::kPacket:
         if (packet_.is_status()) {
           ++stats_.replies;
-          return BusError::none;
+          return BusError::kNone;
         }
         continue;  // an instruction echoed by a half-duplex adapter
-      case ParseEvent::bad_crc:
+      case ParseEvent::kBadCrc:
         saw_crc = true;
         crc_id = parser_.last_bad_crc_id();
         continue;
-      case ParseEvent::bad_length:
-      case ParseEvent::bad_id:
+      case ParseEvent::kBadLength:
+      case ParseEvent::kBadId:
         continue;
-      case ParseEvent::need_more:
+      case ParseEvent::kNeedMore:
         break;
     }
     const ReadResult r = transport_.read(rx_, deadline);
-    if (r.status == TransportStatus::ok) {
+    if (r.status == TransportStatus::kOk) {
       stats_.bytes_received += r.size;
       parser_.feed(std::span(rx_).first(r.size));
       continue;
     }
-    if (r.status == TransportStatus::timeout) {
+    if (r.status == TransportStatus::kTimeout) {
       // A frame still waiting for bytes may be a false header hiding a real reply behind it.
       if (parser_.drop_partial()) continue;
-      return saw_crc ? BusError::crc : BusError::timeout;
+      return saw_crc ? BusError::kCrc : BusError::kTimeout;
     }
-    return BusError::transport;
+    return BusError::kTransport;
   }
 }
 
@@ -280,13 +280,13 @@ BusResult Bus::transact(std::uint8_t id, Encoded frame, std::uint16_t expected_p
 
 BusResult Bus::exchange(std::uint8_t id, Encoded frame, std::uint16_t expected_params,
                         bool reply_expected) {
-  BusResult result{BusError::none, id, ErrorByte{}};
+  BusResult result{BusError::kNone, id, ErrorByte{}};
   if (!frame.ok()) {
     result.error = from_encode(frame.error);
     return result;
   }
   if (!send_frame(frame)) {
-    result.error = BusError::transport;
+    result.error = BusError::kTransport;
     count(result);
     end(true);
     return result;
@@ -300,8 +300,8 @@ BusResult Bus::exchange(std::uint8_t id, Encoded frame, std::uint16_t expected_p
   std::uint8_t crc_id = 0;
   for (;;) {
     const BusError e = next_status(deadline, saw_crc, crc_id);
-    if (e != BusError::none) {
-      result.error = (e == BusError::timeout && saw_stray) ? BusError::wrong_id : e;
+    if (e != BusError::kNone) {
+      result.error = (e == BusError::kTimeout && saw_stray) ? BusError::kWrongId : e;
       break;
     }
     if (packet_.id != id) {
@@ -315,24 +315,24 @@ BusResult Bus::exchange(std::uint8_t id, Encoded frame, std::uint16_t expected_p
     }
     result.status = packet_.error;
     if (!packet_.error.ok()) {
-      result.error = BusError::servo_error;
+      result.error = BusError::kServoError;
     } else if (packet_.param_count != expected_params) {
-      result.error = BusError::bad_reply;
+      result.error = BusError::kBadReply;
     }
     break;
   }
-  if (result.error == BusError::timeout || result.error == BusError::wrong_id) {
+  if (result.error == BusError::kTimeout || result.error == BusError::kWrongId) {
     owe(id, expected_params);
   }
   count(result);
-  end(doubt || saw_crc || (!result.ok() && result.error != BusError::servo_error));
+  end(doubt || saw_crc || (!result.ok() && result.error != BusError::kServoError));
   return result;
 }
 
 BusResult Bus::ping(std::uint8_t id, PingReply* reply) {
   const BusResult r = transact(id, encode_ping(id, tx_), 3, true);
   if (r.ok() && reply != nullptr && !parse_ping_reply(packet_, *reply)) {
-    return BusResult{BusError::bad_reply, id, r.status};
+    return BusResult{BusError::kBadReply, id, r.status};
   }
   return r;
 }
@@ -348,7 +348,7 @@ std::size_t Bus::ping_all(std::span<std::uint8_t> ids, std::span<PingReply> repl
   std::size_t found = 0;
   bool saw_crc = false;
   std::uint8_t crc_id = 0;
-  while (found < capacity && next_status(deadline, saw_crc, crc_id) == BusError::none) {
+  while (found < capacity && next_status(deadline, saw_crc, crc_id) == BusError::kNone) {
     PingReply reply;
     if (!parse_ping_reply(packet_, reply)) continue;
     ids[found] = packet_.id;
@@ -362,7 +362,7 @@ std::size_t Bus::ping_all(std::span<std::uint8_t> ids, std::span<PingReply> repl
 BusResult Bus::read(std::uint8_t id, std::uint16_t address, std::span<std::uint8_t> out) {
   constexpr std::size_t kMaxRead = kMaxParamBytes - 2;
   if (out.empty() || out.size() > kMaxRead) {
-    return BusResult{BusError::invalid_argument, id, ErrorByte{}};
+    return BusResult{BusError::kInvalidArgument, id, ErrorByte{}};
   }
   const auto length = static_cast<std::uint16_t>(out.size());
   begin();
@@ -407,7 +407,7 @@ BusResult Bus::factory_reset(std::uint8_t id, ResetScope scope, FactoryReset per
 BusResult Bus::read_value(std::uint8_t id, std::uint16_t address, std::uint8_t size,
                           std::int64_t& value, bool is_signed) {
   if (size != 1 && size != 2 && size != 4) {
-    return BusResult{BusError::invalid_argument, id, ErrorByte{}};
+    return BusResult{BusError::kInvalidArgument, id, ErrorByte{}};
   }
   std::array<std::uint8_t, 4> buf{};
   const BusResult r = read(id, address, std::span(buf).first(size));
@@ -418,7 +418,7 @@ BusResult Bus::read_value(std::uint8_t id, std::uint16_t address, std::uint8_t s
 BusResult Bus::write_value(std::uint8_t id, std::uint16_t address, std::uint8_t size,
                            std::uint32_t value) {
   if (size != 1 && size != 2 && size != 4) {
-    return BusResult{BusError::invalid_argument, id, ErrorByte{}};
+    return BusResult{BusError::kInvalidArgument, id, ErrorByte{}};
   }
   std::array<std::uint8_t, 4> buf{};
   put_le(buf.data(), value, size);
@@ -445,14 +445,14 @@ SyncResult Bus::collect(Encoded frame, const Layout& layout, std::span<std::uint
                         std::span<BusResult> results) {
   const std::size_t n = layout.size();
   if (results.size() < n || data.size() < layout.total()) {
-    for (BusResult& r : results) r = BusResult{BusError::invalid_argument, 0, ErrorByte{}};
-    return SyncResult{BusError::invalid_argument, static_cast<std::uint8_t>(n), 0, false};
+    for (BusResult& r : results) r = BusResult{BusError::kInvalidArgument, 0, ErrorByte{}};
+    return SyncResult{BusError::kInvalidArgument, static_cast<std::uint8_t>(n), 0, false};
   }
-  const BusError initial = frame.ok() ? BusError::timeout : from_encode(frame.error);
+  const BusError initial = frame.ok() ? BusError::kTimeout : from_encode(frame.error);
   for (std::size_t i = 0; i < n; ++i) results[i] = BusResult{initial, layout.id(i), ErrorByte{}};
   if (!frame.ok()) return summarize(results.first(n));
   if (!send_frame(frame)) {
-    for (std::size_t i = 0; i < n; ++i) results[i].error = BusError::transport;
+    for (std::size_t i = 0; i < n; ++i) results[i].error = BusError::kTransport;
     end(true);
     return summarize(results.first(n));
   }
@@ -466,10 +466,10 @@ SyncResult Bus::collect(Encoded frame, const Layout& layout, std::span<std::uint
   bool saw_crc = false;
   bool doubt = false;  // a reply not asked for, or of the wrong size
   std::uint8_t crc_id = 0;
-  BusError end_error = BusError::timeout;
+  BusError end_error = BusError::kTimeout;
   while (remaining > 0) {
     end_error = next_status(deadline, saw_crc, crc_id);
-    if (end_error != BusError::none) break;
+    if (end_error != BusError::kNone) break;
     if (!pending.test(packet_.id)) {
       (void)unexpected_reply();
       doubt = true;
@@ -486,22 +486,22 @@ SyncResult Bus::collect(Encoded frame, const Layout& layout, std::span<std::uint
     BusResult& r = results[k];
     r.status = packet_.error;
     if (!packet_.error.ok()) {
-      r.error = BusError::servo_error;
+      r.error = BusError::kServoError;
     } else if (packet_.param_count != layout.wire_length(k)) {
-      r.error = BusError::bad_reply;
+      r.error = BusError::kBadReply;
       doubt = true;
     } else {
       std::copy_n(packet_.params().begin(), layout.length(k),
                   data.begin() + static_cast<std::ptrdiff_t>(layout.offset(k)));
-      r.error = BusError::none;
+      r.error = BusError::kNone;
     }
   }
   for (std::size_t i = 0; i < n; ++i) {
     if (!pending.test(layout.id(i))) continue;
-    if (end_error == BusError::transport) {
-      results[i].error = BusError::transport;
+    if (end_error == BusError::kTransport) {
+      results[i].error = BusError::kTransport;
     } else if (saw_crc && crc_id == layout.id(i)) {
-      results[i].error = BusError::crc;
+      results[i].error = BusError::kCrc;
     } else {
       owe(layout.id(i), layout.wire_length(i));
     }
@@ -549,18 +549,18 @@ SyncResult Bus::fast_sync_read(std::uint16_t address, std::uint16_t length,
   const std::uint16_t extra = n == 0 ? 0 : widen(chained_id, length, n);
   const auto wire = static_cast<std::uint16_t>(length + extra);
   if (results.size() < n || data.size() < n * length) {
-    return SyncResult{BusError::invalid_argument, static_cast<std::uint8_t>(n), 0, false};
+    return SyncResult{BusError::kInvalidArgument, static_cast<std::uint8_t>(n), 0, false};
   }
   const Encoded frame = encode_fast_sync_read(address, wire, ids, tx_);
-  BusError all = BusError::timeout;
+  BusError all = BusError::kTimeout;
   if (!frame.ok()) {
     all = from_encode(frame.error);
   } else if (!send_frame(frame)) {
-    all = BusError::transport;
+    all = BusError::kTransport;
     end(true);
   }
   for (std::size_t i = 0; i < n; ++i) results[i] = BusResult{all, ids[i], ErrorByte{}};
-  if (all != BusError::timeout) return summarize(results.first(n));
+  if (all != BusError::kTimeout) return summarize(results.first(n));
 
   const std::size_t reply_bytes = 10 + n * (wire + 4u);
   const TimePoint deadline = transport_.clock().now() + deadline_for(frame.size, reply_bytes, n);
@@ -569,9 +569,9 @@ SyncResult Bus::fast_sync_read(std::uint16_t address, std::uint16_t length,
   std::uint8_t crc_id = 0;
   for (;;) {
     const BusError e = next_status(deadline, saw_crc, crc_id);
-    if (e != BusError::none) {
+    if (e != BusError::kNone) {
       for (std::size_t i = 0; i < n; ++i) results[i].error = e;
-      if (e == BusError::timeout) owe(kBroadcastId, chained(wire));
+      if (e == BusError::kTimeout) owe(kBroadcastId, chained(wire));
       doubt = true;
       break;
     }
@@ -590,18 +590,18 @@ SyncResult Bus::fast_sync_read(std::uint16_t address, std::uint16_t length,
       const FastStatusPart part = whole ? reader.part(i) : FastStatusPart{};
       BusResult& r = results[i];
       if (!whole || part.id != ids[i]) {
-        r.error = BusError::bad_reply;
+        r.error = BusError::kBadReply;
         doubt = true;
         continue;
       }
       r.status = part.error;
       if (!part.error.ok()) {
-        r.error = BusError::servo_error;
+        r.error = BusError::kServoError;
         continue;
       }
       std::copy_n(part.data.begin(), length,
                   data.begin() + static_cast<std::ptrdiff_t>(i * length));
-      r.error = BusError::none;
+      r.error = BusError::kNone;
     }
     break;
   }

@@ -6,7 +6,7 @@
 namespace armlab::dynamixel {
 namespace {
 
-constexpr std::uint8_t kStatus = static_cast<std::uint8_t>(Instruction::status);
+constexpr std::uint8_t kStatus = static_cast<std::uint8_t>(Instruction::kStatus);
 
 constexpr bool valid_target(std::uint8_t id) {
   return id <= kMaxServoId || id == kBroadcastId;
@@ -22,7 +22,7 @@ class FrameWriter {
   FrameWriter(std::span<std::uint8_t> out, std::uint8_t id, bool stuffing = true)
       : out_(out), stuffing_(stuffing) {
     if (out_.size() < kPrefixBytes) {
-      error_ = EncodeError::buffer_too_small;
+      error_ = EncodeError::kBufferTooSmall;
       return;
     }
     std::copy(kHeader.begin(), kHeader.end(), out_.begin());
@@ -48,40 +48,40 @@ class FrameWriter {
   }
   // Writes LEN now (for chains whose running CRCs cover it), from the final region size.
   void set_length(std::size_t region_bytes) {
-    if (error_ == EncodeError::none)
+    if (error_ == EncodeError::kNone)
       put_u16(&out_[5], static_cast<std::uint16_t>(region_bytes + 2));
   }
   // Appends the CRC of everything so far (a fast reply's intermediate CRC).
   void push_running_crc() {
-    if (error_ != EncodeError::none) return;
+    if (error_ != EncodeError::kNone) return;
     const std::uint16_t crc = crc16(out_.first(pos_));
     put(static_cast<std::uint8_t>(crc & 0xFF));
     put(static_cast<std::uint8_t>(crc >> 8));
   }
   void fail(EncodeError e) {
-    if (error_ == EncodeError::none) error_ = e;
+    if (error_ == EncodeError::kNone) error_ = e;
   }
 
   Encoded finish() {
-    if (error_ != EncodeError::none) return {0, error_};
+    if (error_ != EncodeError::kNone) return {0, error_};
     const std::size_t total = pos_ + 2;
-    if (total > kMaxFrameBytes) return {0, EncodeError::too_large};
-    if (total > out_.size()) return {0, EncodeError::buffer_too_small};
+    if (total > kMaxFrameBytes) return {0, EncodeError::kTooLarge};
+    if (total > out_.size()) return {0, EncodeError::kBufferTooSmall};
     put_u16(&out_[5], static_cast<std::uint16_t>(pos_ - kPrefixBytes + 2));
     const std::uint16_t crc = crc16(out_.first(pos_));
     put_u16(&out_[pos_], crc);
-    return {total, EncodeError::none};
+    return {total, EncodeError::kNone};
   }
 
  private:
   void put(std::uint8_t b) {
-    if (error_ != EncodeError::none) return;
+    if (error_ != EncodeError::kNone) return;
     if (pos_ >= kMaxFrameBytes) {
-      error_ = EncodeError::too_large;
+      error_ = EncodeError::kTooLarge;
       return;
     }
     if (pos_ >= out_.size()) {
-      error_ = EncodeError::buffer_too_small;
+      error_ = EncodeError::kBufferTooSmall;
       return;
     }
     out_[pos_++] = b;
@@ -91,7 +91,7 @@ class FrameWriter {
   std::size_t pos_ = 0;
   std::array<std::uint8_t, 2> last_{0, 0};
   bool stuffing_;
-  EncodeError error_ = EncodeError::none;
+  EncodeError error_ = EncodeError::kNone;
 };
 
 bool unique_unicast(std::span<const std::uint8_t> ids) {
@@ -107,14 +107,14 @@ bool unique_unicast(std::span<const std::uint8_t> ids) {
 // Bulk items: at least one, each a unicast ID, no ID twice.
 template <class Item>
 EncodeError check_bulk_ids(std::span<const Item> items) {
-  if (items.empty()) return EncodeError::invalid_argument;
+  if (items.empty()) return EncodeError::kInvalidArgument;
   for (std::size_t i = 0; i < items.size(); ++i) {
-    if (!valid_unicast(items[i].id)) return EncodeError::invalid_id;
+    if (!valid_unicast(items[i].id)) return EncodeError::kInvalidId;
     for (std::size_t j = 0; j < i; ++j) {
-      if (items[j].id == items[i].id) return EncodeError::invalid_id;
+      if (items[j].id == items[i].id) return EncodeError::kInvalidId;
     }
   }
-  return EncodeError::none;
+  return EncodeError::kNone;
 }
 
 Encoded encode_no_params(std::uint8_t id, Instruction instruction, std::span<std::uint8_t> out) {
@@ -123,8 +123,8 @@ Encoded encode_no_params(std::uint8_t id, Instruction instruction, std::span<std
 
 Encoded encode_address_data(std::uint8_t id, Instruction instruction, std::uint16_t address,
                             std::span<const std::uint8_t> data, std::span<std::uint8_t> out) {
-  if (!valid_target(id)) return {0, EncodeError::invalid_id};
-  if (data.empty()) return {0, EncodeError::invalid_argument};
+  if (!valid_target(id)) return {0, EncodeError::kInvalidId};
+  if (data.empty()) return {0, EncodeError::kInvalidArgument};
   FrameWriter w(out, id);
   w.push(static_cast<std::uint8_t>(instruction));
   w.push_u16(address);
@@ -134,8 +134,8 @@ Encoded encode_address_data(std::uint8_t id, Instruction instruction, std::uint1
 
 Encoded encode_sync_read_like(Instruction instruction, std::uint16_t address, std::uint16_t length,
                               std::span<const std::uint8_t> ids, std::span<std::uint8_t> out) {
-  if (ids.empty() || length == 0) return {0, EncodeError::invalid_argument};
-  if (!unique_unicast(ids)) return {0, EncodeError::invalid_id};
+  if (ids.empty() || length == 0) return {0, EncodeError::kInvalidArgument};
+  if (!unique_unicast(ids)) return {0, EncodeError::kInvalidId};
   FrameWriter w(out, kBroadcastId);
   w.push(static_cast<std::uint8_t>(instruction));
   w.push_u16(address);
@@ -148,7 +148,7 @@ Encoded encode_sync_read_like(Instruction instruction, std::uint16_t address, st
 
 Encoded encode_instruction(std::uint8_t id, Instruction instruction,
                            std::span<const std::uint8_t> params, std::span<std::uint8_t> out) {
-  if (!valid_target(id)) return {0, EncodeError::invalid_id};
+  if (!valid_target(id)) return {0, EncodeError::kInvalidId};
   FrameWriter w(out, id);
   w.push(static_cast<std::uint8_t>(instruction));
   w.push(params);
@@ -157,7 +157,7 @@ Encoded encode_instruction(std::uint8_t id, Instruction instruction,
 
 Encoded encode_status(std::uint8_t id, ErrorByte error, std::span<const std::uint8_t> params,
                       std::span<std::uint8_t> out) {
-  if (!valid_unicast(id)) return {0, EncodeError::invalid_id};
+  if (!valid_unicast(id)) return {0, EncodeError::kInvalidId};
   FrameWriter w(out, id);
   w.push(kStatus);
   w.push(error.raw);
@@ -167,15 +167,15 @@ Encoded encode_status(std::uint8_t id, ErrorByte error, std::span<const std::uin
 
 Encoded encode_fast_sync_status(std::span<const FastStatusPart> parts,
                                 std::span<std::uint8_t> out) {
-  if (parts.empty()) return {0, EncodeError::invalid_argument};
+  if (parts.empty()) return {0, EncodeError::kInvalidArgument};
   std::size_t region = 1;
   for (std::size_t i = 0; i < parts.size(); ++i) {
-    if (!valid_unicast(parts[i].id)) return {0, EncodeError::invalid_id};
+    if (!valid_unicast(parts[i].id)) return {0, EncodeError::kInvalidId};
     // Fast bulk read: each part carries its own servo's length.
-    if (parts[i].data.empty()) return {0, EncodeError::invalid_argument};
+    if (parts[i].data.empty()) return {0, EncodeError::kInvalidArgument};
     region += 2 + parts[i].data.size() + (i + 1 < parts.size() ? 2 : 0);
   }
-  if (kPrefixBytes + region + 2 > kMaxFrameBytes) return {0, EncodeError::too_large};
+  if (kPrefixBytes + region + 2 > kMaxFrameBytes) return {0, EncodeError::kTooLarge};
   FrameWriter w(out, kBroadcastId, /*stuffing=*/false);
   w.set_length(region);
   w.push(kStatus);
@@ -189,15 +189,15 @@ Encoded encode_fast_sync_status(std::span<const FastStatusPart> parts,
 }
 
 Encoded encode_ping(std::uint8_t id, std::span<std::uint8_t> out) {
-  return encode_no_params(id, Instruction::ping, out);
+  return encode_no_params(id, Instruction::kPing, out);
 }
 
 Encoded encode_read(std::uint8_t id, std::uint16_t address, std::uint16_t length,
                     std::span<std::uint8_t> out) {
-  if (!valid_unicast(id)) return {0, EncodeError::invalid_id};
-  if (length == 0) return {0, EncodeError::invalid_argument};
+  if (!valid_unicast(id)) return {0, EncodeError::kInvalidId};
+  if (length == 0) return {0, EncodeError::kInvalidArgument};
   FrameWriter w(out, id);
-  w.push(static_cast<std::uint8_t>(Instruction::read));
+  w.push(static_cast<std::uint8_t>(Instruction::kRead));
   w.push_u16(address);
   w.push_u16(length);
   return w.finish();
@@ -205,53 +205,53 @@ Encoded encode_read(std::uint8_t id, std::uint16_t address, std::uint16_t length
 
 Encoded encode_write(std::uint8_t id, std::uint16_t address, std::span<const std::uint8_t> data,
                      std::span<std::uint8_t> out) {
-  return encode_address_data(id, Instruction::write, address, data, out);
+  return encode_address_data(id, Instruction::kWrite, address, data, out);
 }
 
 Encoded encode_reg_write(std::uint8_t id, std::uint16_t address, std::span<const std::uint8_t> data,
                          std::span<std::uint8_t> out) {
-  return encode_address_data(id, Instruction::reg_write, address, data, out);
+  return encode_address_data(id, Instruction::kRegWrite, address, data, out);
 }
 
 Encoded encode_action(std::uint8_t id, std::span<std::uint8_t> out) {
-  return encode_no_params(id, Instruction::action, out);
+  return encode_no_params(id, Instruction::kAction, out);
 }
 
 Encoded encode_reboot(std::uint8_t id, std::span<std::uint8_t> out) {
-  return encode_no_params(id, Instruction::reboot, out);
+  return encode_no_params(id, Instruction::kReboot, out);
 }
 
 Encoded encode_factory_reset(std::uint8_t id, ResetScope scope, FactoryReset permission,
                              std::span<std::uint8_t> out) {
-  if (permission != FactoryReset::allowed) return {0, EncodeError::refused};
-  if (!valid_unicast(id)) return {0, EncodeError::invalid_id};
+  if (permission != FactoryReset::kAllowed) return {0, EncodeError::kRefused};
+  if (!valid_unicast(id)) return {0, EncodeError::kInvalidId};
   const std::uint8_t option = static_cast<std::uint8_t>(scope);
-  return encode_instruction(id, Instruction::factory_reset, {&option, 1}, out);
+  return encode_instruction(id, Instruction::kFactoryReset, {&option, 1}, out);
 }
 
 Encoded encode_clear(std::uint8_t id, std::span<std::uint8_t> out) {
-  return encode_instruction(id, Instruction::clear, kClearMultiTurnParams, out);
+  return encode_instruction(id, Instruction::kClear, kClearMultiTurnParams, out);
 }
 
 Encoded encode_sync_read(std::uint16_t address, std::uint16_t length,
                          std::span<const std::uint8_t> ids, std::span<std::uint8_t> out) {
-  return encode_sync_read_like(Instruction::sync_read, address, length, ids, out);
+  return encode_sync_read_like(Instruction::kSyncRead, address, length, ids, out);
 }
 
 Encoded encode_fast_sync_read(std::uint16_t address, std::uint16_t length,
                               std::span<const std::uint8_t> ids, std::span<std::uint8_t> out) {
-  return encode_sync_read_like(Instruction::fast_sync_read, address, length, ids, out);
+  return encode_sync_read_like(Instruction::kFastSyncRead, address, length, ids, out);
 }
 
 Encoded encode_sync_write(std::uint16_t address, std::uint16_t length,
                           std::span<const std::uint8_t> ids, std::span<const std::uint8_t> data,
                           std::span<std::uint8_t> out) {
   if (ids.empty() || length == 0 || data.size() != ids.size() * length) {
-    return {0, EncodeError::invalid_argument};
+    return {0, EncodeError::kInvalidArgument};
   }
-  if (!unique_unicast(ids)) return {0, EncodeError::invalid_id};
+  if (!unique_unicast(ids)) return {0, EncodeError::kInvalidId};
   FrameWriter w(out, kBroadcastId);
-  w.push(static_cast<std::uint8_t>(Instruction::sync_write));
+  w.push(static_cast<std::uint8_t>(Instruction::kSyncWrite));
   w.push_u16(address);
   w.push_u16(length);
   for (std::size_t i = 0; i < ids.size(); ++i) {
@@ -262,11 +262,11 @@ Encoded encode_sync_write(std::uint16_t address, std::uint16_t length,
 }
 
 Encoded encode_bulk_read(std::span<const BulkReadItem> items, std::span<std::uint8_t> out) {
-  if (const EncodeError e = check_bulk_ids(items); e != EncodeError::none) return {0, e};
+  if (const EncodeError e = check_bulk_ids(items); e != EncodeError::kNone) return {0, e};
   FrameWriter w(out, kBroadcastId);
-  w.push(static_cast<std::uint8_t>(Instruction::bulk_read));
+  w.push(static_cast<std::uint8_t>(Instruction::kBulkRead));
   for (const BulkReadItem& item : items) {
-    if (item.length == 0) return {0, EncodeError::invalid_argument};
+    if (item.length == 0) return {0, EncodeError::kInvalidArgument};
     w.push(item.id);
     w.push_u16(item.address);
     w.push_u16(item.length);
@@ -275,11 +275,11 @@ Encoded encode_bulk_read(std::span<const BulkReadItem> items, std::span<std::uin
 }
 
 Encoded encode_bulk_write(std::span<const BulkWriteItem> items, std::span<std::uint8_t> out) {
-  if (const EncodeError e = check_bulk_ids(items); e != EncodeError::none) return {0, e};
+  if (const EncodeError e = check_bulk_ids(items); e != EncodeError::kNone) return {0, e};
   FrameWriter w(out, kBroadcastId);
-  w.push(static_cast<std::uint8_t>(Instruction::bulk_write));
+  w.push(static_cast<std::uint8_t>(Instruction::kBulkWrite));
   for (const BulkWriteItem& item : items) {
-    if (item.data.empty() || item.data.size() > 0xFFFF) return {0, EncodeError::invalid_argument};
+    if (item.data.empty() || item.data.size() > 0xFFFF) return {0, EncodeError::kInvalidArgument};
     w.push(item.id);
     w.push_u16(item.address);
     w.push_u16(static_cast<std::uint16_t>(item.data.size()));
@@ -292,17 +292,17 @@ Encoded encode_bulk_write(std::span<const BulkWriteItem> items, std::span<std::u
 
 std::string_view to_string(DecodeStatus status) {
   switch (status) {
-    case DecodeStatus::ok:
+    case DecodeStatus::kOk:
       return "ok";
-    case DecodeStatus::incomplete:
+    case DecodeStatus::kIncomplete:
       return "incomplete packet";
-    case DecodeStatus::bad_header:
+    case DecodeStatus::kBadHeader:
       return "no packet header";
-    case DecodeStatus::bad_id:
+    case DecodeStatus::kBadId:
       return "invalid ID";
-    case DecodeStatus::bad_length:
+    case DecodeStatus::kBadLength:
       return "invalid length";
-    case DecodeStatus::bad_crc:
+    case DecodeStatus::kBadCrc:
       return "CRC mismatch";
   }
   return "unknown decode status";
@@ -312,27 +312,27 @@ FrameCheck check_frame(std::span<const std::uint8_t> bytes) {
   const std::size_t head = std::min(bytes.size(), kHeader.size());
   if (!std::equal(bytes.begin(), bytes.begin() + static_cast<std::ptrdiff_t>(head),
                   kHeader.begin())) {
-    return {DecodeStatus::bad_header, 0};
+    return {DecodeStatus::kBadHeader, 0};
   }
-  if (bytes.size() < kPrefixBytes) return {DecodeStatus::incomplete, 0};
+  if (bytes.size() < kPrefixBytes) return {DecodeStatus::kIncomplete, 0};
   const std::uint8_t id = bytes[4];
-  if (id == 0xFD || id == 0xFF) return {DecodeStatus::bad_id, 0};
+  if (id == 0xFD || id == 0xFF) return {DecodeStatus::kBadId, 0};
   const std::uint16_t len = get_u16(&bytes[5]);
-  if (len < 3) return {DecodeStatus::bad_length, 0};
+  if (len < 3) return {DecodeStatus::kBadLength, 0};
   const std::size_t frame_size = kPrefixBytes + len;
-  if (frame_size > kMaxFrameBytes) return {DecodeStatus::bad_length, 0};
+  if (frame_size > kMaxFrameBytes) return {DecodeStatus::kBadLength, 0};
   if (bytes.size() > kPrefixBytes && bytes[kPrefixBytes] == kStatus && len < 4) {
-    return {DecodeStatus::bad_length, 0};
+    return {DecodeStatus::kBadLength, 0};
   }
-  if (bytes.size() < frame_size) return {DecodeStatus::incomplete, 0};
+  if (bytes.size() < frame_size) return {DecodeStatus::kIncomplete, 0};
   const std::uint16_t expected = get_u16(&bytes[frame_size - 2]);
-  if (crc16(bytes.first(frame_size - 2)) != expected) return {DecodeStatus::bad_crc, frame_size};
-  return {DecodeStatus::ok, frame_size};
+  if (crc16(bytes.first(frame_size - 2)) != expected) return {DecodeStatus::kBadCrc, frame_size};
+  return {DecodeStatus::kOk, frame_size};
 }
 
 DecodeStatus decode_packet(std::span<const std::uint8_t> bytes, Packet& out) {
   const FrameCheck check = check_frame(bytes);
-  if (check.status != DecodeStatus::ok) return check.status;
+  if (check.status != DecodeStatus::kOk) return check.status;
   const auto region = bytes.subspan(kPrefixBytes, check.frame_size - kPrefixBytes - 2);
   const std::uint8_t id = bytes[4];
   const bool is_status = region[0] == kStatus;
@@ -345,13 +345,13 @@ DecodeStatus decode_packet(std::span<const std::uint8_t> bytes, Packet& out) {
   }
   // Unstuffing only shrinks, and the storage holds the largest region, so n >= 1 here.
   const std::size_t skip = is_status ? 2 : 1;
-  if (n < skip) return DecodeStatus::bad_length;
+  if (n < skip) return DecodeStatus::kBadLength;
   out.id = id;
   out.instruction = out.param_storage[0];
   out.error = ErrorByte{is_status ? out.param_storage[1] : std::uint8_t{0}};
   std::memmove(out.param_storage.data(), out.param_storage.data() + skip, n - skip);
   out.param_count = static_cast<std::uint16_t>(n - skip);
-  return DecodeStatus::ok;
+  return DecodeStatus::kOk;
 }
 
 std::size_t stuff(std::span<const std::uint8_t> in, std::span<std::uint8_t> out) {
@@ -418,14 +418,14 @@ bool BulkWriteReader::next(BulkWriteItem& item) {
 }
 
 bool parse_read(const Packet& packet, ReadParams& out) {
-  if (packet.instruction_code() != Instruction::read || packet.param_count != 4) return false;
+  if (packet.instruction_code() != Instruction::kRead || packet.param_count != 4) return false;
   out = ReadParams{get_u16(&packet.param_storage[0]), get_u16(&packet.param_storage[2])};
   return true;
 }
 
 bool parse_write(const Packet& packet, WriteParams& out) {
   const auto code = packet.instruction_code();
-  if ((code != Instruction::write && code != Instruction::reg_write) || packet.param_count < 3) {
+  if ((code != Instruction::kWrite && code != Instruction::kRegWrite) || packet.param_count < 3) {
     return false;
   }
   out = WriteParams{get_u16(&packet.param_storage[0]), packet.params().subspan(2)};
@@ -434,7 +434,7 @@ bool parse_write(const Packet& packet, WriteParams& out) {
 
 bool parse_sync_read(const Packet& packet, SyncReadParams& out) {
   const auto code = packet.instruction_code();
-  if ((code != Instruction::sync_read && code != Instruction::fast_sync_read) ||
+  if ((code != Instruction::kSyncRead && code != Instruction::kFastSyncRead) ||
       packet.param_count < 5) {
     return false;
   }
@@ -444,7 +444,7 @@ bool parse_sync_read(const Packet& packet, SyncReadParams& out) {
 }
 
 bool parse_sync_write(const Packet& packet, SyncWriteParams& out) {
-  if (packet.instruction_code() != Instruction::sync_write || packet.param_count < 4) return false;
+  if (packet.instruction_code() != Instruction::kSyncWrite || packet.param_count < 4) return false;
   const std::uint16_t length = get_u16(&packet.param_storage[2]);
   const auto blocks = packet.params().subspan(4);
   if (length == 0 || blocks.empty() || blocks.size() % (length + 1u) != 0) return false;
@@ -454,7 +454,7 @@ bool parse_sync_write(const Packet& packet, SyncWriteParams& out) {
 
 bool parse_bulk_read(const Packet& packet, BulkReadParams& out) {
   const auto code = packet.instruction_code();
-  if ((code != Instruction::bulk_read && code != Instruction::fast_bulk_read) ||
+  if ((code != Instruction::kBulkRead && code != Instruction::kFastBulkRead) ||
       packet.param_count == 0 || packet.param_count % 5 != 0) {
     return false;
   }

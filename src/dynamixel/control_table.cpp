@@ -9,10 +9,10 @@
 namespace armlab::dynamixel {
 namespace {
 
-constexpr Area E = Area::eeprom;
-constexpr Area R = Area::ram;
-constexpr Access RW = Access::read_write;
-constexpr Access RO = Access::read_only;
+constexpr Area E = Area::kEeprom;
+constexpr Area R = Area::kRam;
+constexpr Access RW = Access::kReadWrite;
+constexpr Access RO = Access::kReadOnly;
 constexpr bool S = true;   // signed
 constexpr bool U = false;  // unsigned
 
@@ -137,7 +137,7 @@ constexpr std::array<ControlItem, kItemCount> kItems = all_items();
 constexpr bool table_is_consistent() {
   for (const auto& item : kItems) {
     if (item.size != 1 && item.size != 2 && item.size != 4) return false;
-    if ((item.address < reg::kEepromEnd) != (item.area == Area::eeprom)) return false;
+    if ((item.address < reg::kEepromEnd) != (item.area == Area::kEeprom)) return false;
   }
   for (std::size_t i = 1; i < std::size(kItems); ++i) {
     if (kItems[i].address < kItems[i - 1].address) return false;
@@ -183,9 +183,9 @@ std::size_t edit_distance(std::string_view a, std::string_view b) {
 std::optional<Model> model_from_number(std::uint16_t model_number) {
   switch (model_number) {
     case 1020:
-      return Model::xm430_w350;
+      return Model::kXm430W350;
     case 1060:
-      return Model::xl430_w250;
+      return Model::kXl430W250;
     default:
       return std::nullopt;
   }
@@ -193,9 +193,9 @@ std::optional<Model> model_from_number(std::uint16_t model_number) {
 
 std::string_view model_name(Model model) {
   switch (model) {
-    case Model::xm430_w350:
+    case Model::kXm430W350:
       return "XM430-W350";
-    case Model::xl430_w250:
+    case Model::kXl430W250:
       return "XL430-W250";
   }
   return "unknown model";
@@ -207,7 +207,7 @@ std::string_view model_name(std::uint16_t model_number) {
 }
 
 std::optional<Model> model_from_name(std::string_view name) {
-  for (Model m : {Model::xm430_w350, Model::xl430_w250}) {
+  for (Model m : {Model::kXm430W350, Model::kXl430W250}) {
     if (same_name(name, model_name(m))) return m;
   }
   return std::nullopt;
@@ -215,13 +215,13 @@ std::optional<Model> model_from_name(std::string_view name) {
 
 bool mode_available(OperatingMode mode, Model model) {
   switch (mode) {
-    case OperatingMode::current:
-    case OperatingMode::current_based_position:
-      return model == Model::xm430_w350;
-    case OperatingMode::velocity:
-    case OperatingMode::position:
-    case OperatingMode::extended_position:
-    case OperatingMode::pwm:
+    case OperatingMode::kCurrent:
+    case OperatingMode::kCurrentBasedPosition:
+      return model == Model::kXm430W350;
+    case OperatingMode::kVelocity:
+    case OperatingMode::kPosition:
+    case OperatingMode::kExtendedPosition:
+    case OperatingMode::kPwm:
       return true;
   }
   return false;

@@ -6,13 +6,13 @@ namespace armlab::dynamixel {
 
 std::string_view to_string(TransportStatus status) {
   switch (status) {
-    case TransportStatus::ok:
+    case TransportStatus::kOk:
       return "ok";
-    case TransportStatus::timeout:
+    case TransportStatus::kTimeout:
       return "timeout";
-    case TransportStatus::closed:
+    case TransportStatus::kClosed:
       return "closed";
-    case TransportStatus::io_error:
+    case TransportStatus::kIoError:
       return "I/O error";
   }
   return "unknown transport status";
@@ -27,11 +27,11 @@ void MemoryEndpoint::connect(MemoryEndpoint* peer) {
 }
 
 TransportStatus MemoryEndpoint::write(std::span<const std::uint8_t> bytes) {
-  if (peer_ == nullptr) return TransportStatus::closed;
+  if (peer_ == nullptr) return TransportStatus::kClosed;
   traffic_.bytes_sent += bytes.size();
   ++traffic_.writes;
   peer_->deliver(bytes);
-  return TransportStatus::ok;
+  return TransportStatus::kOk;
 }
 
 void MemoryEndpoint::deliver(std::span<const std::uint8_t> bytes) {
@@ -48,13 +48,13 @@ void MemoryEndpoint::deliver(std::span<const std::uint8_t> bytes) {
 
 ReadResult MemoryEndpoint::read(std::span<std::uint8_t> out, TimePoint /*deadline*/) {
   if (size_ == 0) {
-    return {peer_ == nullptr ? TransportStatus::closed : TransportStatus::timeout, 0};
+    return {peer_ == nullptr ? TransportStatus::kClosed : TransportStatus::kTimeout, 0};
   }
   const std::size_t n = std::min(out.size(), size_);
   for (std::size_t i = 0; i < n; ++i) out[i] = ring_[(head_ + i) % kCapacity];
   head_ = (head_ + n) % kCapacity;
   size_ -= n;
-  return {TransportStatus::ok, n};
+  return {TransportStatus::kOk, n};
 }
 
 void MemoryEndpoint::discard_input() {

@@ -7,15 +7,15 @@ namespace armlab::dynamixel {
 
 std::string_view to_string(ParseEvent event) {
   switch (event) {
-    case ParseEvent::packet:
+    case ParseEvent::kPacket:
       return "packet";
-    case ParseEvent::need_more:
+    case ParseEvent::kNeedMore:
       return "need more bytes";
-    case ParseEvent::bad_crc:
+    case ParseEvent::kBadCrc:
       return "bad CRC";
-    case ParseEvent::bad_length:
+    case ParseEvent::kBadLength:
       return "bad length";
-    case ParseEvent::bad_id:
+    case ParseEvent::kBadId:
       return "bad ID";
   }
   return "unknown parse event";
@@ -52,36 +52,36 @@ ParseEvent PacketParser::next(Packet& out) {
     }
   }
   skip(p - begin_, true);
-  if (buffered() == 0) return ParseEvent::need_more;
+  if (buffered() == 0) return ParseEvent::kNeedMore;
 
   const std::span<const std::uint8_t> view{buffer_.data() + begin_, buffered()};
   const FrameCheck check = check_frame(view);
   switch (check.status) {
-    case DecodeStatus::incomplete:
-      return ParseEvent::need_more;
-    case DecodeStatus::bad_id:
+    case DecodeStatus::kIncomplete:
+      return ParseEvent::kNeedMore;
+    case DecodeStatus::kBadId:
       ++stats_.bad_id;
       skip(1, true);
-      return ParseEvent::bad_id;
-    case DecodeStatus::bad_crc:
+      return ParseEvent::kBadId;
+    case DecodeStatus::kBadCrc:
       ++stats_.bad_crc;
       last_bad_crc_id_ = view[4];
       skip(1, true);
-      return ParseEvent::bad_crc;
-    case DecodeStatus::ok:
-      if (decode_packet(view, out) == DecodeStatus::ok) {
+      return ParseEvent::kBadCrc;
+    case DecodeStatus::kOk:
+      if (decode_packet(view, out) == DecodeStatus::kOk) {
         ++stats_.packets;
         skip(check.frame_size, false);
-        return ParseEvent::packet;
+        return ParseEvent::kPacket;
       }
       break;
-    case DecodeStatus::bad_length:
-    case DecodeStatus::bad_header:
+    case DecodeStatus::kBadLength:
+    case DecodeStatus::kBadHeader:
       break;
   }
   ++stats_.bad_length;
   skip(1, true);
-  return ParseEvent::bad_length;
+  return ParseEvent::kBadLength;
 }
 
 bool PacketParser::drop_partial() {

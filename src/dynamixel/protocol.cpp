@@ -31,37 +31,37 @@ std::uint16_t crc16(std::span<const std::uint8_t> bytes, std::uint16_t crc) {
 
 std::string_view to_string(Instruction instruction) {
   switch (instruction) {
-    case Instruction::ping:
+    case Instruction::kPing:
       return "ping";
-    case Instruction::read:
+    case Instruction::kRead:
       return "read";
-    case Instruction::write:
+    case Instruction::kWrite:
       return "write";
-    case Instruction::reg_write:
+    case Instruction::kRegWrite:
       return "reg write";
-    case Instruction::action:
+    case Instruction::kAction:
       return "action";
-    case Instruction::factory_reset:
+    case Instruction::kFactoryReset:
       return "factory reset";
-    case Instruction::reboot:
+    case Instruction::kReboot:
       return "reboot";
-    case Instruction::clear:
+    case Instruction::kClear:
       return "clear";
-    case Instruction::control_table_backup:
+    case Instruction::kControlTableBackup:
       return "control table backup";
-    case Instruction::status:
+    case Instruction::kStatus:
       return "status";
-    case Instruction::sync_read:
+    case Instruction::kSyncRead:
       return "sync read";
-    case Instruction::sync_write:
+    case Instruction::kSyncWrite:
       return "sync write";
-    case Instruction::fast_sync_read:
+    case Instruction::kFastSyncRead:
       return "fast sync read";
-    case Instruction::bulk_read:
+    case Instruction::kBulkRead:
       return "bulk read";
-    case Instruction::bulk_write:
+    case Instruction::kBulkWrite:
       return "bulk write";
-    case Instruction::fast_bulk_read:
+    case Instruction::kFastBulkRead:
       return "fast bulk read";
   }
   return "unknown instruction";
@@ -69,21 +69,21 @@ std::string_view to_string(Instruction instruction) {
 
 std::string_view to_string(ServoError error) {
   switch (error) {
-    case ServoError::none:
+    case ServoError::kNone:
       return "no error";
-    case ServoError::result_fail:
+    case ServoError::kResultFail:
       return "result fail";
-    case ServoError::instruction:
+    case ServoError::kInstruction:
       return "instruction error";
-    case ServoError::crc:
+    case ServoError::kCrc:
       return "CRC error";
-    case ServoError::data_range:
+    case ServoError::kDataRange:
       return "data range error";
-    case ServoError::data_length:
+    case ServoError::kDataLength:
       return "data length error";
-    case ServoError::data_limit:
+    case ServoError::kDataLimit:
       return "data limit error";
-    case ServoError::access:
+    case ServoError::kAccess:
       return "access error";
   }
   return "undefined error number";

@@ -249,37 +249,37 @@ TransportStatus SerialTransport::write(std::span<const std::uint8_t> bytes) {
     }
     if (n < 0 && errno == EINTR) continue;
     if (n < 0 && errno != EAGAIN)
-      return errno == EIO ? TransportStatus::closed : TransportStatus::io_error;
+      return errno == EIO ? TransportStatus::kClosed : TransportStatus::kIoError;
     // The output queue is full: wait for room, as long as the rest takes on the wire and then
     // some, before calling it a timeout.
     pollfd pfd{port_->fd, POLLOUT, 0};
     const timespec ts =
         to_timespec(wire_time(baud_, bytes.size() - done) + std::chrono::milliseconds(50));
     const int r = ppoll(&pfd, 1, &ts, nullptr);
-    if (r == 0) return TransportStatus::timeout;
-    if (r < 0 && errno != EINTR) return TransportStatus::io_error;
-    if (r > 0 && (pfd.revents & (POLLHUP | POLLERR)) != 0) return TransportStatus::closed;
+    if (r == 0) return TransportStatus::kTimeout;
+    if (r < 0 && errno != EINTR) return TransportStatus::kIoError;
+    if (r > 0 && (pfd.revents & (POLLHUP | POLLERR)) != 0) return TransportStatus::kClosed;
   }
-  return TransportStatus::ok;
+  return TransportStatus::kOk;
 }
 
 ReadResult SerialTransport::read(std::span<std::uint8_t> out, TimePoint deadline) {
   bool hung_up = false;
   for (;;) {
     const ssize_t n = ::read(port_->fd, out.data(), out.size());
-    if (n > 0) return {TransportStatus::ok, static_cast<std::size_t>(n)};
+    if (n > 0) return {TransportStatus::kOk, static_cast<std::size_t>(n)};
     if (n < 0 && errno == EINTR) continue;
     if (n < 0 && errno != EAGAIN) {
-      return {errno == EIO ? TransportStatus::closed : TransportStatus::io_error, 0};
+      return {errno == EIO ? TransportStatus::kClosed : TransportStatus::kIoError, 0};
     }
     // Nothing to read although poll said the line hung up: the far end is gone.
-    if (hung_up) return {TransportStatus::closed, 0};
+    if (hung_up) return {TransportStatus::kClosed, 0};
     const Duration remaining = deadline - clock_.now();
-    if (remaining <= Duration{0}) return {TransportStatus::timeout, 0};
+    if (remaining <= Duration{0}) return {TransportStatus::kTimeout, 0};
     pollfd pfd{port_->fd, POLLIN, 0};
     const timespec ts = to_timespec(remaining);
     const int r = ppoll(&pfd, 1, &ts, nullptr);
-    if (r < 0 && errno != EINTR) return {TransportStatus::io_error, 0};
+    if (r < 0 && errno != EINTR) return {TransportStatus::kIoError, 0};
     hung_up = r > 0 && (pfd.revents & (POLLHUP | POLLERR)) != 0;
   }
 }

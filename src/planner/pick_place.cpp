@@ -201,7 +201,7 @@ std::optional<ControlCommand> PickPlace::step(TimePoint now, const ControllerSta
     return fail(std::string("the controller refused the command: ") + control::to_string(state.last_refusal.reason), state);
   }
   const bool carrying = phase_ >= Phase::kLiftPick && phase_ <= Phase::kDescendPlace;
-  if (carrying && state.gripper == arm::GripperStatus::closed) {
+  if (carrying && state.gripper == arm::GripperStatus::kClosed) {
     return fail("the block slipped out of the gripper: the fingers closed", state);
   }
 
@@ -209,10 +209,10 @@ std::optional<ControlCommand> PickPlace::step(TimePoint now, const ControllerSta
   if (leg_move_id_ != 0) {
     leg_done = move_finished(state, leg_move_id_);
   } else if (phase_ == Phase::kGrasp) {
-    if (state.gripper == arm::GripperStatus::closed) return fail("the fingers closed on nothing: the block is not there", state);
-    leg_done = state.gripper == arm::GripperStatus::holding;
+    if (state.gripper == arm::GripperStatus::kClosed) return fail("the fingers closed on nothing: the block is not there", state);
+    leg_done = state.gripper == arm::GripperStatus::kHolding;
   } else {
-    leg_done = state.gripper == arm::GripperStatus::open;
+    leg_done = state.gripper == arm::GripperStatus::kOpen;
   }
   if (!leg_done) {
     if (now > leg_deadline_) {

@@ -21,7 +21,7 @@ void MemoryServoLink::on_receive(dynamixel::MemoryEndpoint& endpoint) {
   const TimePoint now = endpoint.clock().now();
   for (;;) {
     const dynamixel::ReadResult r = endpoint.read(buffer_, now);
-    if (r.status != dynamixel::TransportStatus::ok || r.size == 0) break;
+    if (r.status != dynamixel::TransportStatus::kOk || r.size == 0) break;
     bus_.receive(std::span(buffer_.data(), r.size), line_baud(), now);
   }
   // The host's read would wait until the transaction's last reply is in: deliver everything due
@@ -38,7 +38,7 @@ void MemoryServoLink::flush(TimePoint now) {
   for (;;) {
     const std::size_t n = bus_.transmit(buffer_, now);
     if (n == 0) break;
-    if (device_.write(std::span(buffer_.data(), n)) != dynamixel::TransportStatus::ok) break;
+    if (device_.write(std::span(buffer_.data(), n)) != dynamixel::TransportStatus::kOk) break;
   }
 }
 

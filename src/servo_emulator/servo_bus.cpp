@@ -113,15 +113,15 @@ void ServoBus::receive(std::span<const std::uint8_t> bytes, std::uint32_t line_b
       rest = rest.subspan(parser_.feed(rest));
       for (;;) {
         const dynamixel::ParseEvent event = parser_.next(packet_);
-        if (event == dynamixel::ParseEvent::need_more) break;
-        if (event == dynamixel::ParseEvent::packet) {
+        if (event == dynamixel::ParseEvent::kNeedMore) break;
+        if (event == dynamixel::ParseEvent::kPacket) {
           if (!packet_.is_status()) {
             ++stats_.instructions;
             process(packet_, now);
           }
         } else {
           ++stats_.bad_frames;
-          if (event == dynamixel::ParseEvent::bad_crc)
+          if (event == dynamixel::ParseEvent::kBadCrc)
             answer_bad_crc(parser_.last_bad_crc_id(), now);
         }
       }
@@ -134,7 +134,7 @@ void ServoBus::answer_bad_crc(std::uint8_t id, TimePoint now) {
   if (s == nullptr) return;
   request_start_ = transaction_start_ = transaction_cursor_ = now;
   ++stats_.crc_error_replies;
-  reply(*s, ReplyKind::other, ServoError::crc, {}, s->alert(), s->id(), s->status_return_level());
+  reply(*s, ReplyKind::kOther, ServoError::kCrc, {}, s->alert(), s->id(), s->status_return_level());
 }
 
 TimePoint ServoBus::reply_due(const X430Servo& servo, std::size_t frame_size) {
@@ -150,7 +150,7 @@ TimePoint ServoBus::reply_due(const X430Servo& servo, std::size_t frame_size) {
 void ServoBus::reply(X430Servo& servo, ReplyKind kind, ServoError error,
                      std::span<const std::uint8_t> data, bool alert, std::uint8_t id,
                      std::uint8_t level) {
-  if ((kind == ReplyKind::read && level < 1) || (kind == ReplyKind::other && level < 2)) return;
+  if ((kind == ReplyKind::kRead && level < 1) || (kind == ReplyKind::kOther && level < 2)) return;
   const dynamixel::Encoded e =
       dynamixel::encode_status(id, ErrorByte::make(error, alert), data, frame_);
   if (!e.ok()) return;
@@ -249,7 +249,7 @@ void ServoBus::process(const Packet& p, TimePoint now) {
   const auto instruction = p.instruction_code();
 
   switch (instruction) {
-    case Instruction::ping: {
+    case Instruction::kPing: {
       const std::size_t n = targets(p.id, found);
       for (std::size_t i = 0; i < n; ++i) {
         X430Servo& s = *found[i].servo;
@@ -259,20 +259,20 @@ void ServoBus::process(const Packet& p, TimePoint now) {
         const std::array<std::uint8_t, 3> reply_data{
             static_cast<std::uint8_t>(model & 0xFF), static_cast<std::uint8_t>(model >> 8),
             static_cast<std::uint8_t>(s.value(dynamixel::reg::kFirmwareVersion))};
-        reply(s, ReplyKind::ping, ServoError::none, reply_data, s.alert(), s.id(),
+        reply(s, ReplyKind::kPing, ServoError::kNone, reply_data, s.alert(), s.id(),
               s.status_return_level());
       }
       return;
     }
-    case Instruction::sync_read:
-    case Instruction::fast_sync_read:
-    case Instruction::bulk_read:
-    case Instruction::fast_bulk_read: {
+    case Instruction::kSyncRead:
+    case Instruction::kFastSyncRead:
+    case Instruction::kBulkRead:
+    case Instruction::kFastBulkRead: {
       if (p.id != kBroadcastId) return;
       const bool fast =
-          instruction == Instruction::fast_sync_read || instruction == Instruction::fast_bulk_read;
+          instruction == Instruction::kFastSyncRead || instruction == Instruction::kFastBulkRead;
       const bool bulk =
-          instruction == Instruction::bulk_read || instruction == Instruction::fast_bulk_read;
+          instruction == Instruction::kBulkRead || instruction == Instruction::kFastBulkRead;
       dynamixel::SyncReadParams sync{};
       dynamixel::BulkReadParams bulk_params{};
       if (bulk ? !dynamixel::parse_bulk_read(p, bulk_params) : !dynamixel::parse_sync_read(p, sync))
@@ -291,16 +291,16 @@ void ServoBus::process(const Packet& p, TimePoint now) {
         s->feed_watchdog();
         if (item.length == 0 || used + item.length > data.size()) {
           if (!fast)
-            reply(*s, ReplyKind::read, ServoError::data_length, {}, s->alert(), item.id,
+            reply(*s, ReplyKind::kRead, ServoError::kDataLength, {}, s->alert(), item.id,
                   s->status_return_level());
           continue;
         }
         const std::span<std::uint8_t> out(data.data() + used, item.length);
         const ServoError err = s->read(item.address, out);
-        if (err != ServoError::none) std::fill(out.begin(), out.end(), std::uint8_t{0});
+        if (err != ServoError::kNone) std::fill(out.begin(), out.end(), std::uint8_t{0});
         if (!fast) {
-          reply(*s, ReplyKind::read, err,
-                err == ServoError::none ? std::span<const std::uint8_t>(out)
+          reply(*s, ReplyKind::kRead, err,
+                err == ServoError::kNone ? std::span<const std::uint8_t>(out)
                                         : std::span<const std::uint8_t>(),
                 s->alert(), item.id, s->status_return_level());
           continue;
@@ -317,7 +317,7 @@ void ServoBus::process(const Packet& p, TimePoint now) {
       }
       return;
     }
-    case Instruction::sync_write: {
+    case Instruction::kSyncWrite: {
       dynamixel::SyncWriteParams params{};
       if (p.id != kBroadcastId || !dynamixel::parse_sync_write(p, params)) return;
       for (const auto& s : servos_) {
@@ -331,7 +331,7 @@ void ServoBus::process(const Packet& p, TimePoint now) {
       }
       return;
     }
-    case Instruction::bulk_write: {
+    case Instruction::kBulkWrite: {
       if (p.id != kBroadcastId) return;
       dynamixel::BulkWriteReader reader(p.params());
       dynamixel::BulkWriteItem item{};
@@ -344,7 +344,7 @@ void ServoBus::process(const Packet& p, TimePoint now) {
       }
       return;
     }
-    case Instruction::status:
+    case Instruction::kStatus:
       return;  // another device's reply on the shared line
     default:
       break;
@@ -365,64 +365,64 @@ void ServoBus::process(const Packet& p, TimePoint now) {
       if (answers) reply(s, kind, err, reply_data, alert, p.id, level);
     };
     switch (instruction) {
-      case Instruction::read: {
+      case Instruction::kRead: {
         dynamixel::ReadParams params{};
         if (!answers) break;  // a read to a broadcast or secondary ID has nobody to answer
         if (!dynamixel::parse_read(p, params)) {
-          respond(ReplyKind::read, ServoError::instruction);
+          respond(ReplyKind::kRead, ServoError::kInstruction);
         } else if (params.length > data.size()) {
-          respond(ReplyKind::read, ServoError::data_range);
+          respond(ReplyKind::kRead, ServoError::kDataRange);
         } else {
           const std::span<std::uint8_t> out(data.data(), params.length);
           const ServoError err = s.read(params.address, out);
-          respond(ReplyKind::read, err,
-                  err == ServoError::none ? std::span<const std::uint8_t>(out)
+          respond(ReplyKind::kRead, err,
+                  err == ServoError::kNone ? std::span<const std::uint8_t>(out)
                                           : std::span<const std::uint8_t>());
         }
         break;
       }
-      case Instruction::write:
-      case Instruction::reg_write: {
+      case Instruction::kWrite:
+      case Instruction::kRegWrite: {
         dynamixel::WriteParams params{};
         if (!dynamixel::parse_write(p, params)) {
-          respond(ReplyKind::other, ServoError::instruction);
+          respond(ReplyKind::kOther, ServoError::kInstruction);
         } else {
-          const ServoError err = instruction == Instruction::write
+          const ServoError err = instruction == Instruction::kWrite
                                      ? s.write(params.address, params.data)
                                      : s.reg_write(params.address, params.data);
-          respond(ReplyKind::other, err);
+          respond(ReplyKind::kOther, err);
         }
         break;
       }
-      case Instruction::action:
-        respond(ReplyKind::other, p.param_count == 0 ? s.action() : ServoError::instruction);
+      case Instruction::kAction:
+        respond(ReplyKind::kOther, p.param_count == 0 ? s.action() : ServoError::kInstruction);
         break;
-      case Instruction::reboot:
+      case Instruction::kReboot:
         if (p.param_count != 0) {
-          respond(ReplyKind::other, ServoError::instruction);
+          respond(ReplyKind::kOther, ServoError::kInstruction);
         } else {
-          respond(ReplyKind::other, ServoError::none);
+          respond(ReplyKind::kOther, ServoError::kNone);
           s.reboot();
         }
         break;
-      case Instruction::factory_reset:
+      case Instruction::kFactoryReset:
         if (p.id == kBroadcastId) break;  // never on a whole bus
         if (p.param_count != 1) {
-          respond(ReplyKind::other, ServoError::instruction);
+          respond(ReplyKind::kOther, ServoError::kInstruction);
         } else {
           const ServoError err = s.check_factory_reset(p.params()[0]);
-          respond(ReplyKind::other, err);
-          if (err == ServoError::none) (void)s.factory_reset(p.params()[0]);
+          respond(ReplyKind::kOther, err);
+          if (err == ServoError::kNone) (void)s.factory_reset(p.params()[0]);
         }
         break;
-      case Instruction::clear:
-        respond(ReplyKind::other, s.clear(p.params()));
+      case Instruction::kClear:
+        respond(ReplyKind::kOther, s.clear(p.params()));
         break;
-      case Instruction::control_table_backup:
-        respond(ReplyKind::other, s.control_table_backup(p.params()));
+      case Instruction::kControlTableBackup:
+        respond(ReplyKind::kOther, s.control_table_backup(p.params()));
         break;
       default:
-        respond(ReplyKind::other, ServoError::instruction);
+        respond(ReplyKind::kOther, ServoError::kInstruction);
         break;
     }
   }

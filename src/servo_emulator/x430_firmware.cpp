@@ -107,7 +107,7 @@ int indirect_index(std::uint16_t data_address) {
 
 std::int64_t factory_default(std::uint16_t address, dynamixel::Model model) {
   const ItemRule& r = rule(address);
-  return model == dynamixel::Model::xm430_w350 ? r.xm_default : r.xl_default;
+  return model == dynamixel::Model::kXm430W350 ? r.xm_default : r.xl_default;
 }
 
 const dynamixel::ControlItem* item_covering(std::uint16_t address, dynamixel::Model model) {
@@ -121,12 +121,12 @@ const dynamixel::ControlItem* item_covering(std::uint16_t address, dynamixel::Mo
 
 namespace {
 constexpr double kRpmToRadS = 2.0 * 3.14159265358979323846 / 60.0;
-constexpr ServoModelSpec kXm{Model::xm430_w350, 46.0 * kRpmToRadS, 4.1, 2.3, 0.012, true};
-constexpr ServoModelSpec kXl{Model::xl430_w250, 61.0 * kRpmToRadS, 1.5, 1.4, 0.005, false};
+constexpr ServoModelSpec kXm{Model::kXm430W350, 46.0 * kRpmToRadS, 4.1, 2.3, 0.012, true};
+constexpr ServoModelSpec kXl{Model::kXl430W250, 61.0 * kRpmToRadS, 1.5, 1.4, 0.005, false};
 }  // namespace
 
 const ServoModelSpec& model_spec(Model model) {
-  return model == Model::xm430_w350 ? kXm : kXl;
+  return model == Model::kXm430W350 ? kXm : kXl;
 }
 
 }  // namespace armlab::sim

@@ -51,7 +51,7 @@ X430Servo::X430Servo(const ServoConfig& config, std::unique_ptr<ServoPlant> plan
   load_defaults(true, false, false);
   const auto configure = [this](std::uint16_t address, std::int64_t value, const char* field) {
     const ControlItem* item = dynamixel::find_item(address, config_.model);
-    if (check_item(*item, value) != ServoError::none) {
+    if (check_item(*item, value) != ServoError::kNone) {
       throw ArmlabError("emulated servo ID " + std::to_string(config_.id) + " (" +
                         std::string(dynamixel::model_name(config_.model)) + "): " + field + " = " +
                         std::to_string(value) + " is not a valid " + std::string(item->name) +
@@ -82,7 +82,7 @@ X430Servo::X430Servo(const ServoConfig& config, std::unique_ptr<ServoPlant> plan
 
 void X430Servo::load_defaults(bool eeprom, bool keep_id, bool keep_baud) {
   for (const ControlItem& item : dynamixel::control_table()) {
-    if ((item.area == dynamixel::Area::eeprom) && !eeprom) continue;
+    if ((item.area == dynamixel::Area::kEeprom) && !eeprom) continue;
     if (!item.available_on(config_.model)) continue;
     if (keep_id && item.address == reg::kId) continue;
     if (keep_baud && item.address == reg::kBaudRate) continue;
@@ -114,9 +114,9 @@ std::int64_t X430Servo::value(std::uint16_t address) const {
 
 bool X430Servo::position_mode() const {
   const std::uint8_t m = mem_[reg::kOperatingMode];
-  return m == mode_value(OperatingMode::position) ||
-         m == mode_value(OperatingMode::extended_position) ||
-         m == mode_value(OperatingMode::current_based_position);
+  return m == mode_value(OperatingMode::kPosition) ||
+         m == mode_value(OperatingMode::kExtendedPosition) ||
+         m == mode_value(OperatingMode::kCurrentBasedPosition);
 }
 
 double X430Servo::internal_counts(double shaft) const {
@@ -136,62 +136,62 @@ std::uint16_t X430Servo::resolve(std::uint16_t address) const {
 }
 
 ServoError X430Servo::read(std::uint16_t address, std::span<std::uint8_t> out) const {
-  if (out.empty()) return ServoError::data_length;
-  if (address + out.size() > kTableSize) return ServoError::data_range;
+  if (out.empty()) return ServoError::kDataLength;
+  if (address + out.size() > kTableSize) return ServoError::kDataRange;
   for (std::size_t i = 0; i < out.size(); ++i)
     out[i] = mem_[resolve(static_cast<std::uint16_t>(address + i))];
-  return ServoError::none;
+  return ServoError::kNone;
 }
 
 ServoError X430Servo::check_item(const ControlItem& item, std::int64_t v) const {
   if (item.address == reg::kBusWatchdog) {
-    if (v < 0 || v > 127 || (watchdog_tripped_ && v != 0)) return ServoError::data_range;
-    return ServoError::none;
+    if (v < 0 || v > 127 || (watchdog_tripped_ && v != 0)) return ServoError::kDataRange;
+    return ServoError::kNone;
   }
   const firmware::ItemRule& rule = firmware::rule(item.address);
-  if (v < rule.min || v > rule.max) return ServoError::data_range;
+  if (v < rule.min || v > rule.max) return ServoError::kDataRange;
   switch (item.address) {
     case reg::kOperatingMode:
       return dynamixel::mode_available(static_cast<OperatingMode>(v), config_.model)
-                 ? ServoError::none
-                 : ServoError::data_range;
+                 ? ServoError::kNone
+                 : ServoError::kDataRange;
     case reg::kDriveMode:
-      return (v & ~std::int64_t{kKnownDriveBits}) ? ServoError::data_range : ServoError::none;
+      return (v & ~std::int64_t{kKnownDriveBits}) ? ServoError::kDataRange : ServoError::kNone;
     case reg::kSecondaryId:
-      return (v == 253 || v == 254) ? ServoError::data_range : ServoError::none;
+      return (v == 253 || v == 254) ? ServoError::kDataRange : ServoError::kNone;
     case reg::kTorqueEnable:
-      return (v == 1 && hardware_error() != 0) ? ServoError::result_fail : ServoError::none;
+      return (v == 1 && hardware_error() != 0) ? ServoError::kResultFail : ServoError::kNone;
     default:
       break;
   }
-  if (is_goal(item.address) && watchdog_tripped_) return ServoError::data_range;
+  if (is_goal(item.address) && watchdog_tripped_) return ServoError::kDataRange;
   switch (item.address) {
     case reg::kGoalPosition:
-      if (mem_[reg::kOperatingMode] == mode_value(OperatingMode::position) &&
+      if (mem_[reg::kOperatingMode] == mode_value(OperatingMode::kPosition) &&
           (v < value(reg::kMinPositionLimit) || v > value(reg::kMaxPositionLimit))) {
-        return ServoError::data_limit;
+        return ServoError::kDataLimit;
       }
       break;
     case reg::kGoalVelocity:
-      if (std::abs(v) > value(reg::kVelocityLimit)) return ServoError::data_limit;
+      if (std::abs(v) > value(reg::kVelocityLimit)) return ServoError::kDataLimit;
       break;
     case reg::kGoalPwm:
-      if (std::abs(v) > value(reg::kPwmLimit)) return ServoError::data_limit;
+      if (std::abs(v) > value(reg::kPwmLimit)) return ServoError::kDataLimit;
       break;
     case reg::kGoalCurrent:
-      if (std::abs(v) > value(reg::kCurrentLimit)) return ServoError::data_limit;
+      if (std::abs(v) > value(reg::kCurrentLimit)) return ServoError::kDataLimit;
       break;
     default:
       break;
   }
-  return ServoError::none;
+  return ServoError::kNone;
 }
 
 ServoError X430Servo::stage(std::uint16_t address, std::span<const std::uint8_t> data,
                             StagedWrite& out) const {
-  if (data.empty()) return ServoError::data_length;
+  if (data.empty()) return ServoError::kDataLength;
   const std::size_t end = address + data.size();
-  if (end > kTableSize) return ServoError::data_range;
+  if (end > kTableSize) return ServoError::kDataRange;
   out.bytes = mem_;
   out.touched.reset();
   for (std::size_t i = 0; i < data.size(); ++i) {
@@ -208,19 +208,19 @@ ServoError X430Servo::stage(std::uint16_t address, std::span<const std::uint8_t>
     }
     const ControlItem* item =
         firmware::item_covering(static_cast<std::uint16_t>(pos), config_.model);
-    if (item == nullptr) return ServoError::access;  // a reserved address
+    if (item == nullptr) return ServoError::kAccess;  // a reserved address
     for (std::size_t b = item->address; b < item->end(); ++b) {
-      if (!out.touched.test(b)) return ServoError::data_length;
+      if (!out.touched.test(b)) return ServoError::kDataLength;
     }
-    if (!item->writable()) return ServoError::access;
-    if ((item->area == dynamixel::Area::eeprom) && torque_enabled()) return ServoError::access;
+    if (!item->writable()) return ServoError::kAccess;
+    if ((item->area == dynamixel::Area::kEeprom) && torque_enabled()) return ServoError::kAccess;
     const auto bytes = std::span<const std::uint8_t>(out.bytes.data() + item->address, item->size);
     if (const ServoError e = check_item(*item, decode(bytes, item->is_signed));
-        e != ServoError::none)
+        e != ServoError::kNone)
       return e;
     pos = item->end();
   }
-  return ServoError::none;
+  return ServoError::kNone;
 }
 
 ServoError X430Servo::check_write(std::uint16_t address, std::span<const std::uint8_t> data) const {
@@ -230,9 +230,9 @@ ServoError X430Servo::check_write(std::uint16_t address, std::span<const std::ui
 
 ServoError X430Servo::write(std::uint16_t address, std::span<const std::uint8_t> data) {
   StagedWrite staged;
-  if (const ServoError e = stage(address, data, staged); e != ServoError::none) return e;
+  if (const ServoError e = stage(address, data, staged); e != ServoError::kNone) return e;
   commit(staged);
-  return ServoError::none;
+  return ServoError::kNone;
 }
 
 void X430Servo::commit(const StagedWrite& staged) {
@@ -308,7 +308,7 @@ void X430Servo::start_goal() {
       profile_.plan_velocity_based(goal, v * kCountsPerSPerVelocityUnit,
                                    accel_register * kCountsPerS2PerAccelUnit);
     }
-  } else if (m == mode_value(OperatingMode::velocity)) {
+  } else if (m == mode_value(OperatingMode::kVelocity)) {
     profile_.plan_velocity(
         static_cast<double>(value(reg::kGoalVelocity)) * kCountsPerSPerVelocityUnit,
         accel_register * kCountsPerS2PerAccelUnit);
@@ -322,16 +322,16 @@ void X430Servo::hold_present() {
 }
 
 ServoError X430Servo::reg_write(std::uint16_t address, std::span<const std::uint8_t> data) {
-  if (const ServoError e = check_write(address, data); e != ServoError::none) return e;
+  if (const ServoError e = check_write(address, data); e != ServoError::kNone) return e;
   std::copy(data.begin(), data.end(), registered_.begin());
   registered_address_ = address;
   registered_length_ = static_cast<std::uint16_t>(data.size());
   mem_[reg::kRegisteredInstruction] = 1;
-  return ServoError::none;
+  return ServoError::kNone;
 }
 
 ServoError X430Servo::action() {
-  if (registered_length_ == 0) return ServoError::instruction;
+  if (registered_length_ == 0) return ServoError::kInstruction;
   const std::uint16_t length = registered_length_;
   registered_length_ = 0;
   mem_[reg::kRegisteredInstruction] = 0;
@@ -353,29 +353,29 @@ bool X430Servo::backed_up(const ControlItem& item) {
     default:
       break;
   }
-  if (item.area == dynamixel::Area::eeprom) return item.writable();
+  if (item.area == dynamixel::Area::kEeprom) return item.writable();
   return item.address >= reg::indirect_address(0) && firmware::indirect_index(item.address) < 0;
 }
 
 ServoError X430Servo::check_control_table_backup(std::span<const std::uint8_t> params) const {
-  if (params.size() != kBackupKey.size() + 1) return ServoError::instruction;
+  if (params.size() != kBackupKey.size() + 1) return ServoError::kInstruction;
   const std::uint8_t option = params[0];
   if ((option != kBackupStore && option != kBackupRestore) ||
       !std::equal(kBackupKey.begin(), kBackupKey.end(), params.begin() + 1)) {
-    return ServoError::data_range;
+    return ServoError::kDataRange;
   }
-  if (torque_enabled()) return ServoError::access;
-  if (option == kBackupRestore && !backup_valid_) return ServoError::result_fail;
-  return ServoError::none;
+  if (torque_enabled()) return ServoError::kAccess;
+  if (option == kBackupRestore && !backup_valid_) return ServoError::kResultFail;
+  return ServoError::kNone;
 }
 
 ServoError X430Servo::control_table_backup(std::span<const std::uint8_t> params) {
-  if (const ServoError e = check_control_table_backup(params); e != ServoError::none) return e;
+  if (const ServoError e = check_control_table_backup(params); e != ServoError::kNone) return e;
   if (params[0] == kBackupStore) {
     backup_ = mem_;
     backup_valid_ = true;
     update_present();
-    return ServoError::none;
+    return ServoError::kNone;
   }
   StagedWrite staged;
   staged.bytes = mem_;
@@ -385,7 +385,7 @@ ServoError X430Servo::control_table_backup(std::span<const std::uint8_t> params)
     for (std::size_t b = item.address; b < item.end(); ++b) staged.touched.set(b);
   }
   commit(staged);
-  return ServoError::none;
+  return ServoError::kNone;
 }
 
 void X430Servo::reboot() {
@@ -396,7 +396,7 @@ void X430Servo::reboot() {
   watchdog_tripped_ = false;
   overload_s_ = 0.0;
   if (position_mode() &&
-      mem_[reg::kOperatingMode] != mode_value(OperatingMode::extended_position)) {
+      mem_[reg::kOperatingMode] != mode_value(OperatingMode::kExtendedPosition)) {
     const double c = internal_counts(plant_->state().position_rad);
     turn_offset_counts_ -= std::floor(c / kCountsPerRev) * kCountsPerRev;
   }
@@ -406,29 +406,29 @@ void X430Servo::reboot() {
 }
 
 ServoError X430Servo::check_factory_reset(std::uint8_t option) const {
-  if (option != 0xFF && option != 0x01 && option != 0x02) return ServoError::data_range;
-  if (torque_enabled()) return ServoError::access;
-  return ServoError::none;
+  if (option != 0xFF && option != 0x01 && option != 0x02) return ServoError::kDataRange;
+  if (torque_enabled()) return ServoError::kAccess;
+  return ServoError::kNone;
 }
 
 ServoError X430Servo::factory_reset(std::uint8_t option) {
-  if (const ServoError e = check_factory_reset(option); e != ServoError::none) return e;
+  if (const ServoError e = check_factory_reset(option); e != ServoError::kNone) return e;
   load_defaults(true, option != 0xFF, option == 0x02);
   reboot();
-  return ServoError::none;
+  return ServoError::kNone;
 }
 
 ServoError X430Servo::clear(std::span<const std::uint8_t> params) {
   if (!std::equal(params.begin(), params.end(), dynamixel::kClearMultiTurnParams.begin(),
                   dynamixel::kClearMultiTurnParams.end())) {
-    return ServoError::data_range;
+    return ServoError::kDataRange;
   }
-  if (mem_[reg::kMoving] != 0) return ServoError::result_fail;
+  if (mem_[reg::kMoving] != 0) return ServoError::kResultFail;
   const double c = internal_counts(plant_->state().position_rad);
   turn_offset_counts_ -= std::floor(c / kCountsPerRev) * kCountsPerRev;
   hold_present();
   update_present();
-  return ServoError::none;
+  return ServoError::kNone;
 }
 
 void X430Servo::inject_hardware_error(std::uint8_t bits) {
@@ -479,18 +479,18 @@ void X430Servo::step(double dt_s) {
                                       ? static_cast<double>(std::abs(value(reg::kGoalCurrent))) *
                                             kAmpsPerCurrentUnit / spec_.stall_current_a
                                       : 1.0;
-  if (m == mode_value(OperatingMode::current_based_position))
+  if (m == mode_value(OperatingMode::kCurrentBasedPosition))
     command.effort_limit = std::min(pwm_limit, current_fraction);
-  if (m == mode_value(OperatingMode::pwm) || m == mode_value(OperatingMode::current)) {
+  if (m == mode_value(OperatingMode::kPwm) || m == mode_value(OperatingMode::kCurrent)) {
     const double goal = static_cast<double>(
-        m == mode_value(OperatingMode::pwm) ? value(reg::kGoalPwm) : value(reg::kGoalCurrent));
+        m == mode_value(OperatingMode::kPwm) ? value(reg::kGoalPwm) : value(reg::kGoalCurrent));
     const double sense = goal > 0.0 ? 1.0 : (goal < 0.0 ? -1.0 : 0.0);
     command.position_rad = shaft + direction * sense * kOpenLoopLeadRad;
     command.velocity_rad_s = 0.0;
     command.kp_per_rad = kOpenLoopGainPerRad;
     command.ki_per_rad_s = 0.0;
     command.kd_per_rad_per_s = 0.0;
-    command.effort_limit = m == mode_value(OperatingMode::pwm)
+    command.effort_limit = m == mode_value(OperatingMode::kPwm)
                                ? std::min(pwm_limit, std::abs(goal) / kPwmFull)
                                : std::min(pwm_limit, current_fraction);
     if (watchdog_tripped_) command.effort_limit = 0.0;

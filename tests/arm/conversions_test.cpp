@@ -40,9 +40,9 @@ TEST(Conversions, RoundTripWithinHalfACount) {
 TEST(Conversions, EffortIsTorqueFromCurrentOrLoad) {
   const JointMapping m{};
   // 2.3 A (855 units of 2.69 mA) is the XM430-W350's stall: 4.1 N m.
-  EXPECT_NEAR(effort_nm_from_units(dynamixel::Model::xm430_w350, m, 855), 4.1, 0.01);
+  EXPECT_NEAR(effort_nm_from_units(dynamixel::Model::kXm430W350, m, 855), 4.1, 0.01);
   // 100 % load on the XL430-W250 is its 1.5 N m stall torque.
-  EXPECT_NEAR(effort_nm_from_units(dynamixel::Model::xl430_w250, m, -1000), -1.5, 1e-12);
+  EXPECT_NEAR(effort_nm_from_units(dynamixel::Model::kXl430W250, m, -1000), -1.5, 1e-12);
 }
 
 TEST(Conversions, ProfileRegistersRoundUp) {
@@ -83,13 +83,13 @@ TEST_F(Rx200Config, MapsJointsShadowAndGripper) {
   EXPECT_EQ(order, (std::vector<int>{1, 3, 2, 4, 5, 6, 7}));  // shadow before its primary
   const ServoSpec* shadow = config_.servo(3);
   ASSERT_NE(shadow, nullptr);
-  EXPECT_EQ(shadow->role, ServoRole::shadow);
+  EXPECT_EQ(shadow->role, ServoRole::kShadow);
   EXPECT_EQ(shadow->secondary_id, 2);
   EXPECT_TRUE(shadow->reverse);
   EXPECT_EQ(config_.servo(2)->secondary_id, 255);
   EXPECT_TRUE(config_.servo(4)->reverse);
-  EXPECT_EQ(config_.servo(1)->model, dynamixel::Model::xl430_w250);
-  EXPECT_EQ(config_.servo(4)->model, dynamixel::Model::xm430_w350);
+  EXPECT_EQ(config_.servo(1)->model, dynamixel::Model::kXl430W250);
+  EXPECT_EQ(config_.servo(4)->model, dynamixel::Model::kXm430W350);
   EXPECT_EQ(config_.return_delay_time, 0);
   EXPECT_EQ(config_.baud, 1'000'000u);
   const auto goals = config_.goal_ids();
@@ -111,7 +111,7 @@ TEST_F(Rx200Config, PositionLimitsMatchTheVendorCounts) {
 TEST_F(Rx200Config, TheGripperIsLimitedToTheFingersRangeAndTheGraspPwm) {
   const ServoSpec* g = config_.servo(7);
   ASSERT_NE(g, nullptr);
-  EXPECT_EQ(g->role, ServoRole::gripper);
+  EXPECT_EQ(g->role, ServoRole::kGripper);
   ASSERT_TRUE(g->pwm_limit.has_value());
   EXPECT_EQ(*g->pwm_limit, 250);
   const GripperGeometry& geo = config_.gripper.geometry;
@@ -154,35 +154,35 @@ class Monitor : public ::testing::Test {
 TEST_F(Monitor, ClosingOnABlockIsHoldingOnlyAfterTheStallTime) {
   command_.gripper_mode = GripperMode::kEffort;
   command_.gripper_effort = 1.0;
-  EXPECT_EQ(at(0.037, 0.0), GripperStatus::moving);  // just commanded: still at rest
-  EXPECT_EQ(at(0.030, -2.0), GripperStatus::moving);
-  EXPECT_EQ(at(0.020, 0.01), GripperStatus::moving);  // stopped on a 40 mm block ...
-  EXPECT_EQ(at(0.020, 0.0, 50ms), GripperStatus::moving);
-  EXPECT_EQ(at(0.020, 0.0, 120ms), GripperStatus::holding);  // ... for 0.1 s
-  EXPECT_EQ(at(0.020, -1.0), GripperStatus::moving);         // slipped
+  EXPECT_EQ(at(0.037, 0.0), GripperStatus::kMoving);  // just commanded: still at rest
+  EXPECT_EQ(at(0.030, -2.0), GripperStatus::kMoving);
+  EXPECT_EQ(at(0.020, 0.01), GripperStatus::kMoving);  // stopped on a 40 mm block ...
+  EXPECT_EQ(at(0.020, 0.0, 50ms), GripperStatus::kMoving);
+  EXPECT_EQ(at(0.020, 0.0, 120ms), GripperStatus::kHolding);  // ... for 0.1 s
+  EXPECT_EQ(at(0.020, -1.0), GripperStatus::kMoving);         // slipped
 }
 
 TEST_F(Monitor, ClosingOnNothingEndsClosed) {
   command_.gripper_mode = GripperMode::kEffort;
   command_.gripper_effort = 0.5;
-  EXPECT_EQ(at(0.0152, 0.0, 500ms), GripperStatus::closed);
+  EXPECT_EQ(at(0.0152, 0.0, 500ms), GripperStatus::kClosed);
 }
 
 TEST_F(Monitor, OpeningAndPositionGoals) {
   command_.gripper_mode = GripperMode::kEffort;
   command_.gripper_effort = -1.0;
-  EXPECT_EQ(at(0.0368, 0.0), GripperStatus::open);
+  EXPECT_EQ(at(0.0368, 0.0), GripperStatus::kOpen);
   command_.gripper_mode = GripperMode::kPosition;
   command_.gripper_position_rad = servo_rad_from_finger(config_.geometry, 0.025);
-  EXPECT_EQ(at(0.030, -1.0), GripperStatus::moving);
-  EXPECT_EQ(at(0.0252, 0.0), GripperStatus::at_goal);
-  EXPECT_EQ(at(0.028, 0.0, 300ms), GripperStatus::blocked);  // pushed off its goal and stuck
+  EXPECT_EQ(at(0.030, -1.0), GripperStatus::kMoving);
+  EXPECT_EQ(at(0.0252, 0.0), GripperStatus::kAtGoal);
+  EXPECT_EQ(at(0.028, 0.0, 300ms), GripperStatus::kBlocked);  // pushed off its goal and stuck
   state_.gripper_stale = true;
-  EXPECT_EQ(at(0.028, 0.0), GripperStatus::unknown);
+  EXPECT_EQ(at(0.028, 0.0), GripperStatus::kUnknown);
   state_.gripper_stale = false;
   command_.gripper_mode = GripperMode::kEffort;
   command_.gripper_effort = 0.0;
-  EXPECT_EQ(at(0.028, 0.0), GripperStatus::idle);
+  EXPECT_EQ(at(0.028, 0.0), GripperStatus::kIdle);
 }
 
 }  // namespace

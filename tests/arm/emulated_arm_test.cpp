@@ -163,7 +163,7 @@ TEST_F(EmulatedArm, RefusesAServoAtTheWrongBaudRate) {
 TEST_F(EmulatedArm, RefusesAWrongModelNamingBoth) {
   build([](auto& configs) {
     for (auto& c : configs) {
-      if (c.id == 4) c.model = dx::Model::xl430_w250;
+      if (c.id == 4) c.model = dx::Model::kXl430W250;
     }
   });
   const StartupReport report = arm_->start(clock_.now());
@@ -213,19 +213,19 @@ TEST_F(EmulatedArm, TheGripperClosesOnNothingAtItsPwmLimit) {
   ArmCommand command;
   command.gripper_mode = GripperMode::kEffort;
   command.gripper_effort = 1.0;
-  GripperStatus status = GripperStatus::unknown;
-  for (int i = 0; i < 600 && status != GripperStatus::closed; ++i) {
+  GripperStatus status = GripperStatus::kUnknown;
+  for (int i = 0; i < 600 && status != GripperStatus::kClosed; ++i) {
     run(command, 5ms);
     status = monitor.update(command, state_, clock_.now());
   }
-  EXPECT_EQ(status, GripperStatus::closed);
+  EXPECT_EQ(status, GripperStatus::kClosed);
   EXPECT_EQ(servo(7).hardware_error(), 0);
   command.gripper_effort = -1.0;
-  for (int i = 0; i < 600 && status != GripperStatus::open; ++i) {
+  for (int i = 0; i < 600 && status != GripperStatus::kOpen; ++i) {
     run(command, 5ms);
     status = monitor.update(command, state_, clock_.now());
   }
-  EXPECT_EQ(status, GripperStatus::open);
+  EXPECT_EQ(status, GripperStatus::kOpen);
 }
 
 TEST_F(EmulatedArm, AHardwareErrorIsFlaggedRebootedAndRecovered) {

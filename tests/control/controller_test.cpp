@@ -410,21 +410,21 @@ TEST(Controller, GripperClosingOnNothingEndsClosedAndOnABlockReportsHolding) {
   LockstepArm cell;
   cell.run_for(0.1);
   auto settled = [](const ControllerState& s) {
-    return s.gripper == arm::GripperStatus::open || s.gripper == arm::GripperStatus::closed ||
-           s.gripper == arm::GripperStatus::holding || s.gripper == arm::GripperStatus::blocked;
+    return s.gripper == arm::GripperStatus::kOpen || s.gripper == arm::GripperStatus::kClosed ||
+           s.gripper == arm::GripperStatus::kHolding || s.gripper == arm::GripperStatus::kBlocked;
   };
   ASSERT_TRUE(cell.submit(cell.simple(Kind::kGripperOpen)));
   ASSERT_TRUE(cell.run_until(settled, 3.0));
-  EXPECT_EQ(cell.state().gripper, arm::GripperStatus::open);
+  EXPECT_EQ(cell.state().gripper, arm::GripperStatus::kOpen);
   ASSERT_TRUE(cell.submit(cell.simple(Kind::kGripperClose)));
   cell.run_for(0.05);
   ASSERT_TRUE(cell.run_until(settled, 3.0));
-  EXPECT_EQ(cell.state().gripper, arm::GripperStatus::closed);
+  EXPECT_EQ(cell.state().gripper, arm::GripperStatus::kClosed);
 
   ASSERT_TRUE(cell.submit(cell.simple(Kind::kGripperOpen)));
   cell.run_for(0.05);
   ASSERT_TRUE(cell.run_until(settled, 3.0));
-  EXPECT_EQ(cell.state().gripper, arm::GripperStatus::open);
+  EXPECT_EQ(cell.state().gripper, arm::GripperStatus::kOpen);
   // A 38 mm block between the fingers: the gripper servo stops where the fingers touch it.
   const double touch = cell.arm().gripper_rad_for_finger(0.019);
   const double open = cell.arm().gripper_rad_for_finger(rx200_finger_max());
@@ -436,10 +436,10 @@ TEST(Controller, GripperClosingOnNothingEndsClosedAndOnABlockReportsHolding) {
   ASSERT_TRUE(cell.submit(cell.simple(Kind::kGripperClose)));
   cell.run_for(0.05);
   ASSERT_TRUE(cell.run_until(settled, 3.0));
-  EXPECT_EQ(cell.state().gripper, arm::GripperStatus::holding);
+  EXPECT_EQ(cell.state().gripper, arm::GripperStatus::kHolding);
   cell.run_for(3.0);  // holding the block at the grasp PWM does not overload the servo
   EXPECT_EQ(cell.state().safety, SafetyState::kIdle);
-  EXPECT_EQ(cell.state().gripper, arm::GripperStatus::holding);
+  EXPECT_EQ(cell.state().gripper, arm::GripperStatus::kHolding);
 }
 
 }  // namespace

@@ -54,7 +54,7 @@ TEST_F(BusTest, ReadReturnsTheValue) {
 TEST_F(BusTest, NoReplyIsATimeout) {
   std::int64_t value = -7;
   const BusResult r = bus_.read_value(3, reg::kPresentPosition, 4, value);
-  EXPECT_EQ(r.error, BusError::timeout);
+  EXPECT_EQ(r.error, BusError::kTimeout);
   EXPECT_EQ(r.id, 3);
   EXPECT_EQ(value, -7);  // untouched: never a made-up position
   EXPECT_EQ(bus_.stats().timeouts, 1u);
@@ -67,7 +67,7 @@ TEST_F(BusTest, AReplyWithABadCrcIsACrcError) {
     return bytes;
   };
   std::int64_t value = 0;
-  EXPECT_EQ(bus_.read_value(1, reg::kPresentPosition, 4, value).error, BusError::crc);
+  EXPECT_EQ(bus_.read_value(1, reg::kPresentPosition, 4, value).error, BusError::kCrc);
   EXPECT_EQ(bus_.stats().crc_errors, 1u);
   EXPECT_EQ(bus_.parser_stats().bad_crc, 1u);
 }
@@ -75,7 +75,7 @@ TEST_F(BusTest, AReplyWithABadCrcIsACrcError) {
 TEST_F(BusTest, AReplyFromAnotherIdIsRejected) {
   peer_.script = [](const Packet&) { return status(9, ErrorByte{}, u32_bytes(5)); };
   std::int64_t value = 0;
-  EXPECT_EQ(bus_.read_value(1, reg::kPresentPosition, 4, value).error, BusError::wrong_id);
+  EXPECT_EQ(bus_.read_value(1, reg::kPresentPosition, 4, value).error, BusError::kWrongId);
   EXPECT_EQ(bus_.stats().wrong_id, 1u);
 }
 
@@ -92,16 +92,16 @@ TEST_F(BusTest, TheRightReplyBehindAStrayOneIsAccepted) {
 TEST_F(BusTest, AReplyOfTheWrongSizeIsMalformed) {
   peer_.script = [](const Packet& p) { return status(p.id, ErrorByte{}, {1, 2}); };
   std::int64_t value = 0;
-  EXPECT_EQ(bus_.read_value(1, reg::kPresentPosition, 4, value).error, BusError::bad_reply);
+  EXPECT_EQ(bus_.read_value(1, reg::kPresentPosition, 4, value).error, BusError::kBadReply);
 }
 
 TEST_F(BusTest, TheServosErrorNumberAndAlertAreReported) {
   peer_.script = [](const Packet& p) {
-    return status(p.id, ErrorByte::make(ServoError::access, true));
+    return status(p.id, ErrorByte::make(ServoError::kAccess, true));
   };
   const BusResult r = bus_.write_value(1, reg::kOperatingMode, 1, 3);
-  EXPECT_EQ(r.error, BusError::servo_error);
-  EXPECT_EQ(r.servo_error(), ServoError::access);
+  EXPECT_EQ(r.error, BusError::kServoError);
+  EXPECT_EQ(r.servo_error(), ServoError::kAccess);
   EXPECT_TRUE(r.alert());
   EXPECT_EQ(bus_.stats().servo_errors, 1u);
   EXPECT_EQ(bus_.stats().alerts, 1u);
@@ -130,13 +130,13 @@ TEST_F(BusTest, BroadcastAndLowStatusReturnLevelDoNotWait) {
 }
 
 TEST_F(BusTest, FactoryResetIsRefusedWithoutSendingAByte) {
-  const BusResult r = bus_.factory_reset(1, ResetScope::everything, FactoryReset::refused);
-  EXPECT_EQ(r.error, BusError::refused);
+  const BusResult r = bus_.factory_reset(1, ResetScope::kEverything, FactoryReset::kRefused);
+  EXPECT_EQ(r.error, BusError::kRefused);
   EXPECT_EQ(link_.host.traffic().bytes_sent, 0u);
   peer_.script = [](const Packet& p) { return status(p.id, ErrorByte{}); };
-  EXPECT_TRUE(bus_.factory_reset(1, ResetScope::keep_id, FactoryReset::allowed).ok());
+  EXPECT_TRUE(bus_.factory_reset(1, ResetScope::kKeepId, FactoryReset::kAllowed).ok());
   ASSERT_EQ(peer_.received.size(), 1u);
-  EXPECT_EQ(peer_.received[0], static_cast<std::uint8_t>(Instruction::factory_reset));
+  EXPECT_EQ(peer_.received[0], static_cast<std::uint8_t>(Instruction::kFactoryReset));
 }
 
 TEST_F(BusTest, RebootClearRegWriteAndActionAreSentAndAnswered) {
@@ -147,10 +147,10 @@ TEST_F(BusTest, RebootClearRegWriteAndActionAreSentAndAnswered) {
   EXPECT_TRUE(bus_.reg_write(2, reg::kLed, v).ok());
   EXPECT_TRUE(bus_.action(2).ok());
   ASSERT_EQ(peer_.received.size(), 4u);
-  EXPECT_EQ(peer_.received[0], static_cast<std::uint8_t>(Instruction::reboot));
-  EXPECT_EQ(peer_.received[1], static_cast<std::uint8_t>(Instruction::clear));
-  EXPECT_EQ(peer_.received[2], static_cast<std::uint8_t>(Instruction::reg_write));
-  EXPECT_EQ(peer_.received[3], static_cast<std::uint8_t>(Instruction::action));
+  EXPECT_EQ(peer_.received[0], static_cast<std::uint8_t>(Instruction::kReboot));
+  EXPECT_EQ(peer_.received[1], static_cast<std::uint8_t>(Instruction::kClear));
+  EXPECT_EQ(peer_.received[2], static_cast<std::uint8_t>(Instruction::kRegWrite));
+  EXPECT_EQ(peer_.received[3], static_cast<std::uint8_t>(Instruction::kAction));
 }
 
 // Answers a sync read like servos do: one status per listed ID, in order, except `silent`.
@@ -192,11 +192,11 @@ TEST_F(BusTest, SyncReadThatMissesOneServoNamesItAndKeepsTheOthers) {
   data.fill(0xEE);
   std::array<BusResult, 3> results{};
   const SyncResult s = bus_.sync_read(132, 4, ids, data, results);
-  EXPECT_EQ(s.error, BusError::timeout);
+  EXPECT_EQ(s.error, BusError::kTimeout);
   EXPECT_EQ(s.failed, 1);
   EXPECT_EQ(s.first_failed_id, 2);
   EXPECT_TRUE(results[0].ok());
-  EXPECT_EQ(results[1].error, BusError::timeout);
+  EXPECT_EQ(results[1].error, BusError::kTimeout);
   EXPECT_EQ(results[1].id, 2);
   EXPECT_TRUE(results[2].ok());
   EXPECT_EQ(data[0], 10);
@@ -211,7 +211,7 @@ TEST_F(BusTest, SyncReadAttributesACorruptReplyToItsServo) {
   std::array<BusResult, 3> results{};
   const SyncResult s = bus_.sync_read(132, 4, ids, data, results);
   EXPECT_EQ(s.failed, 1);
-  EXPECT_EQ(results[1].error, BusError::crc);
+  EXPECT_EQ(results[1].error, BusError::kCrc);
   EXPECT_TRUE(results[2].ok());
   EXPECT_EQ(data[8], 50);
 }
@@ -246,7 +246,7 @@ TEST_F(BusTest, FastSyncReadWithNoReplyFailsEveryServo) {
   std::array<BusResult, 2> results{};
   const SyncResult s = bus_.fast_sync_read(132, 4, ids, data, results);
   EXPECT_EQ(s.failed, 2);
-  EXPECT_EQ(results[1].error, BusError::timeout);
+  EXPECT_EQ(results[1].error, BusError::kTimeout);
 }
 
 TEST_F(BusTest, BulkReadPlacesBlocksOfDifferentLengths) {
@@ -284,7 +284,7 @@ TEST_F(BusTest, SyncAndBulkWritesPutExactlyTheFrameOnTheWire) {
   const BulkWriteItem items[] = {{1, 116, {goals, 4}}, {2, 65, led}};
   ASSERT_TRUE(bus_.bulk_write(items).ok());
   ASSERT_EQ(peer_.received.size(), 2u);
-  EXPECT_EQ(peer_.received[1], static_cast<std::uint8_t>(Instruction::bulk_write));
+  EXPECT_EQ(peer_.received[1], static_cast<std::uint8_t>(Instruction::kBulkWrite));
 }
 
 TEST_F(BusTest, ALateReplyFromTheLastTransactionIsNotTakenForTheNext) {
@@ -299,7 +299,7 @@ TEST_F(BusTest, ALateReplyFromTheLastTransactionIsNotTakenForTheNext) {
   std::int64_t value = 0;
   ASSERT_TRUE(bus_.read_value(1, reg::kPresentPosition, 4, value).ok());
   EXPECT_EQ(value, 1);
-  EXPECT_EQ(bus_.read_value(1, reg::kPresentPosition, 4, value).error, BusError::timeout);
+  EXPECT_EQ(bus_.read_value(1, reg::kPresentPosition, 4, value).error, BusError::kTimeout);
   EXPECT_EQ(value, 1);
 }
 
@@ -320,8 +320,8 @@ TEST_F(BusTest, AClosedPortIsATransportError) {
   const std::uint8_t ids[] = {1};
   std::array<std::uint8_t, 4> data{};
   std::array<BusResult, 1> results{};
-  EXPECT_EQ(bus_.sync_read(132, 4, ids, data, results).error, BusError::transport);
-  EXPECT_EQ(bus_.ping(1).error, BusError::transport);
+  EXPECT_EQ(bus_.sync_read(132, 4, ids, data, results).error, BusError::kTransport);
+  EXPECT_EQ(bus_.ping(1).error, BusError::kTransport);
   EXPECT_EQ(bus_.stats().transport_errors, 2u);
 }
 
@@ -329,9 +329,9 @@ TEST_F(BusTest, BadArgumentsAreRejectedBeforeTheWire) {
   const std::uint8_t ids[] = {1, 2};
   std::array<std::uint8_t, 4> small{};
   std::array<BusResult, 2> results{};
-  EXPECT_EQ(bus_.sync_read(132, 4, ids, small, results).error, BusError::invalid_argument);
+  EXPECT_EQ(bus_.sync_read(132, 4, ids, small, results).error, BusError::kInvalidArgument);
   std::int64_t v = 0;
-  EXPECT_EQ(bus_.read_value(1, 132, 3, v).error, BusError::invalid_argument);
+  EXPECT_EQ(bus_.read_value(1, 132, 3, v).error, BusError::kInvalidArgument);
   EXPECT_EQ(link_.host.traffic().bytes_sent, 0u);
 }
 

@@ -77,7 +77,7 @@ class LateReplyTest : public ::testing::Test {
   void time_out(std::uint8_t id, std::uint16_t address) {
     silent_request_ = requests_ + 1;
     std::int64_t value = -1;
-    ASSERT_EQ(bus_.read_value(id, address, 4, value).error, BusError::timeout);
+    ASSERT_EQ(bus_.read_value(id, address, 4, value).error, BusError::kTimeout);
     EXPECT_EQ(value, -1);
     late_ = status(id, ErrorByte{}, block(id, address, 4));
   }
@@ -150,7 +150,7 @@ TEST_F(LateReplyTest, ALateReplyAlreadyWaitingIsDrainedAndCounted) {
   // It arrives between the two requests.
   const std::vector<std::uint8_t> frame = std::move(late_);
   late_.clear();
-  ASSERT_EQ(link_.device.write(frame), TransportStatus::ok);
+  ASSERT_EQ(link_.device.write(frame), TransportStatus::kOk);
   std::int64_t value = -1;
   ASSERT_TRUE(bus_.read_value(1, reg::kVelocityLimit, 4, value).ok());
   EXPECT_EQ(value, register_value(1, reg::kVelocityLimit));
@@ -167,7 +167,7 @@ TEST_F(LateReplyTest, ASyncReadAfterATimeoutKeepsTheLateReplyOutOfTheServosBlock
   silent_id_ = 2;
   SyncResult s = bus_.sync_read(reg::kPresentPosition, 4, ids, data, results);
   ASSERT_EQ(s.failed, 1);
-  EXPECT_EQ(results[1].error, BusError::timeout);
+  EXPECT_EQ(results[1].error, BusError::kTimeout);
   // Servo 2's answer to the first sync read comes first in the next one.
   silent_id_ = 0;
   late_ = status(2, ErrorByte{}, block(2, reg::kPresentPosition, 4));
@@ -200,7 +200,7 @@ TEST_F(LateReplyTest, EveryOwedLengthStillGetsADistinctReply) {
   std::int64_t value = -1;
   for (int i = 0; i < 8; ++i) {
     clock_.advance(1ms);
-    ASSERT_EQ(bus_.read_value(1, reg::kPresentPosition, 4, value).error, BusError::timeout);
+    ASSERT_EQ(bus_.read_value(1, reg::kPresentPosition, 4, value).error, BusError::kTimeout);
   }
   EXPECT_EQ(lengths_, (std::vector<std::uint16_t>{4, 5, 6, 7, 8, 9, 10, 11}));
   silent_id_ = 0;
@@ -239,7 +239,7 @@ TEST(LateFastSyncReply, IsDroppedAndTheNextReadWidened) {
   std::array<std::uint8_t, 8> data{};
   std::array<BusResult, 2> results{};
   ASSERT_EQ(bus.fast_sync_read(reg::kPresentPosition, 4, ids, data, results).error,
-            BusError::timeout);
+            BusError::kTimeout);
   const SyncResult s = bus.fast_sync_read(reg::kMaxPositionLimit, 4, ids, data, results);
   ASSERT_TRUE(s.ok()) << to_string(s.error);
   EXPECT_EQ(get_u32(&data[0]), register_value(3, reg::kMaxPositionLimit));
@@ -274,9 +274,9 @@ class LatePty : public Pty {
         const ssize_t n = ::read(master_, buf, sizeof buf);
         if (n <= 0) break;
         (void)parser.feed({buf, static_cast<std::size_t>(n)});
-        for (ParseEvent e = parser.next(p); e != ParseEvent::need_more; e = parser.next(p)) {
+        for (ParseEvent e = parser.next(p); e != ParseEvent::kNeedMore; e = parser.next(p)) {
           ReadParams rp;
-          if (e != ParseEvent::packet || !parse_read(p, rp)) continue;
+          if (e != ParseEvent::kPacket || !parse_read(p, rp)) continue;
           const auto reply = status(p.id, ErrorByte{}, block(p.id, rp.address, rp.length));
           if (++reads == 1) {
             held = reply;
@@ -310,7 +310,7 @@ TEST_F(LatePty, TheLateAnswerArrivingBeforeTheNextRequestIsDrained) {
   bo.drain_limit = 400ms;
   Bus bus(port, bo);
   std::int64_t value = -1;
-  ASSERT_EQ(bus.read_value(1, reg::kPresentPosition, 4, value).error, BusError::timeout);
+  ASSERT_EQ(bus.read_value(1, reg::kPresentPosition, 4, value).error, BusError::kTimeout);
   release_ = true;
   const BusResult r = bus.read_value(1, reg::kVelocityLimit, 4, value);
   ASSERT_TRUE(r.ok()) << to_string(r.error);
@@ -325,7 +325,7 @@ TEST_F(LatePty, TheLateAnswerArrivingAfterTheNextRequestIsToldApartBySize) {
   SerialTransport port(path_, late_options(), clock_);
   Bus bus(port);
   std::int64_t value = -1;
-  ASSERT_EQ(bus.read_value(1, reg::kPresentPosition, 4, value).error, BusError::timeout);
+  ASSERT_EQ(bus.read_value(1, reg::kPresentPosition, 4, value).error, BusError::kTimeout);
   const BusResult r = bus.read_value(1, reg::kVelocityLimit, 4, value);
   ASSERT_TRUE(r.ok()) << to_string(r.error);
   EXPECT_EQ(value, register_value(1, reg::kVelocityLimit));

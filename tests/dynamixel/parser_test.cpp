@@ -36,9 +36,9 @@ Drained drain(PacketParser& parser) {
   Packet p;
   for (;;) {
     const ParseEvent e = parser.next(p);
-    if (e == ParseEvent::need_more) break;
+    if (e == ParseEvent::kNeedMore) break;
     d.events.push_back(e);
-    if (e == ParseEvent::packet) d.ids.push_back(p.id);
+    if (e == ParseEvent::kPacket) d.ids.push_back(p.id);
   }
   return d;
 }
@@ -48,11 +48,11 @@ TEST(Parser, SkipsGarbageBeforeAHeaderAndCountsIt) {
   const auto stream = concat({hex("00 13 FF FF 42 FD 00"), hex(kReply166)});
   parser.feed(stream);
   Packet p;
-  ASSERT_EQ(parser.next(p), ParseEvent::packet);
+  ASSERT_EQ(parser.next(p), ParseEvent::kPacket);
   EXPECT_EQ(p.id, 1);
   EXPECT_EQ(get_u32(p.params().data()), 166u);
   EXPECT_EQ(parser.stats().garbage_bytes, 7u);
-  EXPECT_EQ(parser.next(p), ParseEvent::need_more);
+  EXPECT_EQ(parser.next(p), ParseEvent::kNeedMore);
   EXPECT_EQ(parser.buffered(), 0u);
 }
 
@@ -65,8 +65,8 @@ TEST(Parser, AssemblesAPacketSplitAcrossManyReads) {
     parser.feed({&b, 1});
     while (true) {
       const ParseEvent e = parser.next(p);
-      if (e == ParseEvent::need_more) break;
-      ASSERT_EQ(e, ParseEvent::packet);
+      if (e == ParseEvent::kNeedMore) break;
+      ASSERT_EQ(e, ParseEvent::kPacket);
       ids.push_back(p.id);
     }
   }
@@ -79,11 +79,11 @@ TEST(Parser, AHeaderCutAtTheEndOfAReadIsKept) {
   const auto bytes = hex(kPing);
   parser.feed(std::span(bytes).first(2));
   Packet p;
-  EXPECT_EQ(parser.next(p), ParseEvent::need_more);
+  EXPECT_EQ(parser.next(p), ParseEvent::kNeedMore);
   EXPECT_EQ(parser.buffered(), 2u);
   parser.feed(std::span(bytes).subspan(2));
-  EXPECT_EQ(parser.next(p), ParseEvent::packet);
-  EXPECT_EQ(p.instruction_code(), Instruction::ping);
+  EXPECT_EQ(parser.next(p), ParseEvent::kPacket);
+  EXPECT_EQ(p.instruction_code(), Instruction::kPing);
 }
 
 TEST(Parser, ABadCrcIsReportedAndTheNextPacketSurvives) {
@@ -93,8 +93,8 @@ TEST(Parser, ABadCrcIsReportedAndTheNextPacketSurvives) {
   parser.feed(concat({bad, hex(kReply2079)}));
   const Drained d = drain(parser);
   ASSERT_EQ(d.events.size(), 2u);
-  EXPECT_EQ(d.events[0], ParseEvent::bad_crc);
-  EXPECT_EQ(d.events[1], ParseEvent::packet);
+  EXPECT_EQ(d.events[0], ParseEvent::kBadCrc);
+  EXPECT_EQ(d.events[1], ParseEvent::kPacket);
   EXPECT_EQ(to_hex(d.ids), "02");
   EXPECT_EQ(parser.stats().bad_crc, 1u);
   EXPECT_EQ(parser.stats().packets, 1u);
@@ -107,11 +107,11 @@ TEST(Parser, ALengthTooLongSwallowsTheNextPacketOnlyUntilItsCrcFails) {
   const auto good = hex(kReply2079);
   parser.feed(concat({bad, good}));
   Packet p;
-  EXPECT_EQ(parser.next(p), ParseEvent::need_more);  // waiting for 39 bytes
+  EXPECT_EQ(parser.next(p), ParseEvent::kNeedMore);  // waiting for 39 bytes
   // More traffic arrives: the false frame completes, fails its CRC, and the parser rescans.
   parser.feed(concat({good, good}));
   const Drained d = drain(parser);
-  EXPECT_EQ(d.events.front(), ParseEvent::bad_crc);
+  EXPECT_EQ(d.events.front(), ParseEvent::kBadCrc);
   EXPECT_EQ(to_hex(d.ids), "02 02 02");
 }
 
@@ -121,7 +121,7 @@ TEST(Parser, ALengthTooLongIsGivenUpAtTheDeadlineAndTheHiddenPacketFound) {
   bad[5] = 0x40;
   parser.feed(concat({bad, hex(kReply2079)}));
   Packet p;
-  ASSERT_EQ(parser.next(p), ParseEvent::need_more);
+  ASSERT_EQ(parser.next(p), ParseEvent::kNeedMore);
   ASSERT_TRUE(parser.drop_partial());
   const Drained d = drain(parser);
   EXPECT_EQ(to_hex(d.ids), "02");
@@ -137,11 +137,11 @@ TEST(Parser, ImpossibleLengthsAndIdsAreRejectedAtOnce) {
                       hex(kPing)}));
   const Drained d = drain(parser);
   ASSERT_EQ(d.events.size(), 5u);
-  EXPECT_EQ(d.events[0], ParseEvent::bad_length);
-  EXPECT_EQ(d.events[1], ParseEvent::bad_length);
-  EXPECT_EQ(d.events[2], ParseEvent::bad_length);
-  EXPECT_EQ(d.events[3], ParseEvent::bad_id);
-  EXPECT_EQ(d.events[4], ParseEvent::packet);
+  EXPECT_EQ(d.events[0], ParseEvent::kBadLength);
+  EXPECT_EQ(d.events[1], ParseEvent::kBadLength);
+  EXPECT_EQ(d.events[2], ParseEvent::kBadLength);
+  EXPECT_EQ(d.events[3], ParseEvent::kBadId);
+  EXPECT_EQ(d.events[4], ParseEvent::kPacket);
   EXPECT_EQ(parser.stats().bad_length, 3u);
   EXPECT_EQ(parser.stats().bad_id, 1u);
 }
@@ -150,9 +150,9 @@ TEST(Parser, ParsesInstructionsAndStatusesAlike) {
   PacketParser parser;
   parser.feed(concat({hex("FF FF FD 00 FE 09 00 82 84 00 04 00 01 02 CE FA"), hex(kReply166)}));
   Packet p;
-  ASSERT_EQ(parser.next(p), ParseEvent::packet);
-  EXPECT_EQ(p.instruction_code(), Instruction::sync_read);
-  ASSERT_EQ(parser.next(p), ParseEvent::packet);
+  ASSERT_EQ(parser.next(p), ParseEvent::kPacket);
+  EXPECT_EQ(p.instruction_code(), Instruction::kSyncRead);
+  ASSERT_EQ(parser.next(p), ParseEvent::kPacket);
   EXPECT_TRUE(p.is_status());
 }
 
@@ -162,10 +162,10 @@ TEST(Parser, FeedRefusesWhatDoesNotFitAndCountsIt) {
   EXPECT_EQ(parser.feed(noise), PacketParser::kCapacity);
   EXPECT_EQ(parser.stats().overflow_bytes, 10u);
   Packet p;
-  EXPECT_EQ(parser.next(p), ParseEvent::need_more);
+  EXPECT_EQ(parser.next(p), ParseEvent::kNeedMore);
   EXPECT_EQ(parser.buffered(), 0u);
   EXPECT_EQ(parser.feed(hex(kPing)), 10u);
-  EXPECT_EQ(parser.next(p), ParseEvent::packet);
+  EXPECT_EQ(parser.next(p), ParseEvent::kPacket);
 }
 
 // Random streams: good packets, corrupted packets (one byte changed) and noise, fed in random
@@ -213,8 +213,8 @@ TEST(Property, EveryGoodPacketSurvivesANoisyStream) {
     auto take = [&] {
       for (;;) {
         const ParseEvent ev = parser.next(p);
-        if (ev == ParseEvent::need_more) return;
-        if (ev == ParseEvent::packet && p.param_count == 4)
+        if (ev == ParseEvent::kNeedMore) return;
+        if (ev == ParseEvent::kPacket && p.param_count == 4)
           got.push_back(get_u32(p.params().data()));
       }
     };

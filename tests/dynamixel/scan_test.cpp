@@ -18,12 +18,12 @@ namespace {
 std::unique_ptr<sim::ServoBus> two_servos() {
   auto bus = std::make_unique<sim::ServoBus>();
   sim::ServoConfig a;
-  a.model = Model::xl430_w250;
+  a.model = Model::kXl430W250;
   a.id = 9;
   a.baud_rate = 2;  // 115200
   bus->add(a);
   sim::ServoConfig b;
-  b.model = Model::xm430_w350;
+  b.model = Model::kXm430W350;
   b.id = 1;
   b.baud_rate = 3;  // 1 Mbps
   bus->add(b);

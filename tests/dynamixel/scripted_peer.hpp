@@ -29,8 +29,8 @@ class ScriptedPeer final : public MemoryListener {
     Packet p;
     for (;;) {
       const ParseEvent e = parser_.next(p);
-      if (e == ParseEvent::need_more) break;
-      if (e != ParseEvent::packet) continue;
+      if (e == ParseEvent::kNeedMore) break;
+      if (e != ParseEvent::kPacket) continue;
       received.push_back(p.instruction);
       if (!script) continue;
       const std::vector<std::uint8_t> reply = script(p);

@@ -40,7 +40,7 @@ class Doubler final : public MemoryListener {
     std::uint8_t buf[64];
     const ReadResult r = endpoint.read(buf, TimePoint{0});
     for (std::size_t i = 0; i < r.size; ++i) buf[i] = static_cast<std::uint8_t>(buf[i] * 2);
-    EXPECT_EQ(endpoint.write({buf, r.size}), TransportStatus::ok);
+    EXPECT_EQ(endpoint.write({buf, r.size}), TransportStatus::kOk);
   }
   int calls = 0;
 };
@@ -51,12 +51,12 @@ TEST(MemoryLinkTest, APeerAnswersInsideTheWriteSoTheReplyIsWaiting) {
   Doubler peer;
   link.device.set_listener(&peer);
   const std::uint8_t out[] = {1, 2, 3};
-  ASSERT_EQ(link.host.write(out), TransportStatus::ok);
+  ASSERT_EQ(link.host.write(out), TransportStatus::kOk);
   EXPECT_EQ(peer.calls, 1);
   EXPECT_EQ(link.host.available(), 3u);
   std::uint8_t in[8];
   const ReadResult r = link.host.read(in, clock.now());
-  ASSERT_EQ(r.status, TransportStatus::ok);
+  ASSERT_EQ(r.status, TransportStatus::kOk);
   ASSERT_EQ(r.size, 3u);
   EXPECT_EQ(in[2], 6);
   EXPECT_EQ(link.host.traffic().bytes_sent, 3u);
@@ -68,7 +68,7 @@ TEST(MemoryLinkTest, ReadsWithNothingThereTimeOutAtOnce) {
   MemoryLink link(clock, 1'000'000);
   std::uint8_t in[8];
   const ReadResult r = link.host.read(in, clock.now() + 1s);
-  EXPECT_EQ(r.status, TransportStatus::timeout);
+  EXPECT_EQ(r.status, TransportStatus::kTimeout);
   EXPECT_EQ(r.size, 0u);
 }
 
@@ -78,11 +78,11 @@ TEST(MemoryLinkTest, ADisconnectedLinkReportsClosed) {
   link.host.connect(nullptr);
   EXPECT_EQ(link.device.peer(), nullptr);
   const std::uint8_t out[] = {1};
-  EXPECT_EQ(link.host.write(out), TransportStatus::closed);
+  EXPECT_EQ(link.host.write(out), TransportStatus::kClosed);
   std::uint8_t in[1];
-  EXPECT_EQ(link.host.read(in, clock.now()).status, TransportStatus::closed);
+  EXPECT_EQ(link.host.read(in, clock.now()).status, TransportStatus::kClosed);
   link.host.connect(&link.device);
-  EXPECT_EQ(link.host.write(out), TransportStatus::ok);
+  EXPECT_EQ(link.host.write(out), TransportStatus::kOk);
   EXPECT_EQ(link.device.available(), 1u);
 }
 
@@ -90,7 +90,7 @@ TEST(MemoryLinkTest, OverflowIsDroppedAndCountedAndDiscardEmpties) {
   VirtualClock clock;
   MemoryLink link(clock, 1'000'000);
   std::vector<std::uint8_t> big(MemoryEndpoint::kCapacity + 5, 7);
-  ASSERT_EQ(link.host.write(big), TransportStatus::ok);
+  ASSERT_EQ(link.host.write(big), TransportStatus::kOk);
   EXPECT_EQ(link.device.available(), MemoryEndpoint::kCapacity);
   EXPECT_EQ(link.device.traffic().bytes_dropped, 5u);
   link.device.discard_input();
@@ -110,7 +110,7 @@ TEST(MemoryLinkTest, ReplyTimeoutIsWireTimeOfBothDirections) {
 TEST_F(Pty, BytesTravelBothWays) {
   SerialTransport port(path_, options(), clock_);
   const std::uint8_t ping[] = {0xFF, 0xFF, 0xFD, 0x00, 0x01, 0x03, 0x00, 0x01, 0x19, 0x4E};
-  ASSERT_EQ(port.write(ping), TransportStatus::ok);
+  ASSERT_EQ(port.write(ping), TransportStatus::kOk);
   std::uint8_t got[16];
   ASSERT_EQ(::read(master_, got, sizeof got), 10);
   EXPECT_EQ(got[9], 0x4E);
@@ -120,7 +120,7 @@ TEST_F(Pty, BytesTravelBothWays) {
   std::size_t n = 0;
   while (n < 3) {
     const ReadResult r = port.read(std::span(got).subspan(n), clock_.now() + 1s);
-    ASSERT_EQ(r.status, TransportStatus::ok);
+    ASSERT_EQ(r.status, TransportStatus::kOk);
     n += r.size;
   }
   EXPECT_EQ(got[2], 0xFD);  // raw: no byte is translated
@@ -130,7 +130,7 @@ TEST_F(Pty, AReadWithNothingComingTimesOut) {
   SerialTransport port(path_, options(), clock_);
   std::uint8_t got[4];
   const ReadResult r = port.read(got, clock_.now() + 2ms);
-  EXPECT_EQ(r.status, TransportStatus::timeout);
+  EXPECT_EQ(r.status, TransportStatus::kTimeout);
   EXPECT_EQ(r.size, 0u);
 }
 
@@ -143,7 +143,7 @@ TEST_F(Pty, DiscardDropsStaleInput) {
   ASSERT_EQ(poll(&pfd, 1, 1000), 1);
   port.discard_input();
   std::uint8_t got[4];
-  EXPECT_EQ(port.read(got, clock_.now() + 1ms).status, TransportStatus::timeout);
+  EXPECT_EQ(port.read(got, clock_.now() + 1ms).status, TransportStatus::kTimeout);
 }
 
 TEST_F(Pty, SetsStandardAndTermios2BaudRates) {
@@ -201,7 +201,7 @@ TEST_F(Pty, AClosedFarEndReportsClosed) {
   close(master_);
   master_ = -1;
   std::uint8_t got[4];
-  EXPECT_EQ(port.read(got, clock_.now() + 100ms).status, TransportStatus::closed);
+  EXPECT_EQ(port.read(got, clock_.now() + 100ms).status, TransportStatus::kClosed);
 }
 
 // A device thread on the master answers each ping with a status packet: the bus's deadlines,
@@ -218,7 +218,7 @@ TEST_F(Pty, ABusPingCrossesThePty) {
       const ssize_t n = ::read(master_, buf, sizeof buf);
       if (n <= 0) break;
       (void)parser.feed({buf, static_cast<std::size_t>(n)});
-      while (parser.next(p) == ParseEvent::packet) {
+      while (parser.next(p) == ParseEvent::kPacket) {
         const std::uint8_t params[] = {0xFC, 0x03, 0x2E};
         std::uint8_t out[32];
         const Encoded e = encode_status(p.id, ErrorByte{}, params, out);

@@ -25,7 +25,7 @@ class Vectors : public ::testing::Test {
   Packet decode(std::string_view text) {
     const auto bytes = hex(text);
     Packet p;
-    EXPECT_EQ(decode_packet(bytes, p), DecodeStatus::ok) << text;
+    EXPECT_EQ(decode_packet(bytes, p), DecodeStatus::kOk) << text;
     return p;
   }
   std::span<std::uint8_t> out() { return buf_; }
@@ -63,7 +63,7 @@ TEST_F(Vectors, PingOfId1) {
   EXPECT_EQ(wire(encode_ping(1, out())), v);
   const Packet p = decode(v);
   EXPECT_EQ(p.id, 1);
-  EXPECT_EQ(p.instruction_code(), Instruction::ping);
+  EXPECT_EQ(p.instruction_code(), Instruction::kPing);
   EXPECT_FALSE(p.is_status());
   EXPECT_EQ(p.param_count, 0);
 }
@@ -116,7 +116,7 @@ TEST_F(Vectors, WriteGoalPositionAndThePlainOkStatus) {
   WriteParams wp;
   const Packet p = decode(write);
   ASSERT_TRUE(parse_write(p, wp));
-  EXPECT_EQ(p.instruction_code(), Instruction::write);
+  EXPECT_EQ(p.instruction_code(), Instruction::kWrite);
   EXPECT_EQ(wp.address, 116);
   ASSERT_EQ(wp.data.size(), 4u);
   EXPECT_EQ(get_u32(wp.data.data()), 512u);
@@ -135,7 +135,7 @@ TEST_F(Vectors, RegWriteAndAction) {
   put_u32(value, 200);
   EXPECT_EQ(wire(encode_reg_write(1, 104, value, out())), reg);
   const Packet p = decode(reg);
-  EXPECT_EQ(p.instruction_code(), Instruction::reg_write);
+  EXPECT_EQ(p.instruction_code(), Instruction::kRegWrite);
   WriteParams wp;
   ASSERT_TRUE(parse_write(p, wp));
   EXPECT_EQ(wp.address, 104);
@@ -143,27 +143,27 @@ TEST_F(Vectors, RegWriteAndAction) {
 
   const char* action = "FF FF FD 00 01 03 00 05 02 CE";
   EXPECT_EQ(wire(encode_action(1, out())), action);
-  EXPECT_EQ(decode(action).instruction_code(), Instruction::action);
+  EXPECT_EQ(decode(action).instruction_code(), Instruction::kAction);
 }
 
 TEST_F(Vectors, FactoryResetIsBuiltOnlyWhenAllowed) {
-  EXPECT_EQ(encode_factory_reset(1, ResetScope::keep_id, FactoryReset::refused, out()).error,
-            EncodeError::refused);
+  EXPECT_EQ(encode_factory_reset(1, ResetScope::kKeepId, FactoryReset::kRefused, out()).error,
+            EncodeError::kRefused);
   const char* v = "FF FF FD 00 01 04 00 06 01 A1 E6";
-  EXPECT_EQ(wire(encode_factory_reset(1, ResetScope::keep_id, FactoryReset::allowed, out())), v);
+  EXPECT_EQ(wire(encode_factory_reset(1, ResetScope::kKeepId, FactoryReset::kAllowed, out())), v);
   const Packet p = decode(v);
-  EXPECT_EQ(p.instruction_code(), Instruction::factory_reset);
+  EXPECT_EQ(p.instruction_code(), Instruction::kFactoryReset);
   ASSERT_EQ(p.param_count, 1);
   EXPECT_EQ(p.params()[0], 0x01);
-  EXPECT_EQ(encode_factory_reset(kBroadcastId, ResetScope::everything, FactoryReset::allowed, out())
+  EXPECT_EQ(encode_factory_reset(kBroadcastId, ResetScope::kEverything, FactoryReset::kAllowed, out())
                 .error,
-            EncodeError::invalid_id);
+            EncodeError::kInvalidId);
 }
 
 TEST_F(Vectors, Reboot) {
   const char* v = "FF FF FD 00 01 03 00 08 2F 4E";
   EXPECT_EQ(wire(encode_reboot(1, out())), v);
-  EXPECT_EQ(decode(v).instruction_code(), Instruction::reboot);
+  EXPECT_EQ(decode(v).instruction_code(), Instruction::kReboot);
 }
 
 TEST_F(Vectors, SyncReadOfTwoServosAndTheSecondReply) {
@@ -204,7 +204,7 @@ TEST_F(Vectors, FastSyncReadOfThreeServos) {
   const std::uint8_t ids[] = {3, 7, 4};
   EXPECT_EQ(wire(encode_fast_sync_read(132, 4, ids, out())), v);
   const Packet p = decode(v);
-  EXPECT_EQ(p.instruction_code(), Instruction::fast_sync_read);
+  EXPECT_EQ(p.instruction_code(), Instruction::kFastSyncRead);
   SyncReadParams sp;
   ASSERT_TRUE(parse_sync_read(p, sp));
   EXPECT_EQ(to_hex(sp.ids), "03 07 04");
@@ -224,31 +224,31 @@ TEST_F(Vectors, ClearCarriesTheMultiTurnKey) {
   const Encoded e = encode_clear(1, out());
   ASSERT_TRUE(e.ok());
   Packet p;
-  ASSERT_EQ(decode_packet(std::span(buf_).first(e.size), p), DecodeStatus::ok);
-  EXPECT_EQ(p.instruction_code(), Instruction::clear);
+  ASSERT_EQ(decode_packet(std::span(buf_).first(e.size), p), DecodeStatus::kOk);
+  EXPECT_EQ(p.instruction_code(), Instruction::kClear);
   EXPECT_EQ(to_hex(p.params()), "01 44 58 4C 22");
 }
 
 TEST(ErrorByteTest, SplitsAlertAndErrorNumber) {
   const ErrorByte e{0x87};
   EXPECT_TRUE(e.alert());
-  EXPECT_EQ(e.error(), ServoError::access);
+  EXPECT_EQ(e.error(), ServoError::kAccess);
   EXPECT_FALSE(e.ok());
-  EXPECT_EQ(ErrorByte::make(ServoError::data_range, true).raw, 0x84);
+  EXPECT_EQ(ErrorByte::make(ServoError::kDataRange, true).raw, 0x84);
   const ErrorByte alert_only{0x80};
   EXPECT_TRUE(alert_only.ok());
   EXPECT_TRUE(alert_only.alert());
-  EXPECT_EQ(to_string(ServoError::crc), "CRC error");
+  EXPECT_EQ(to_string(ServoError::kCrc), "CRC error");
 }
 
 TEST_F(Vectors, StatusWithErrorAndAlertDecodes) {
-  const Encoded e = encode_status(4, ErrorByte::make(ServoError::access, true), {}, out());
+  const Encoded e = encode_status(4, ErrorByte::make(ServoError::kAccess, true), {}, out());
   ASSERT_TRUE(e.ok());
   Packet p;
-  ASSERT_EQ(decode_packet(std::span(buf_).first(e.size), p), DecodeStatus::ok);
+  ASSERT_EQ(decode_packet(std::span(buf_).first(e.size), p), DecodeStatus::kOk);
   EXPECT_EQ(p.id, 4);
   EXPECT_TRUE(p.error.alert());
-  EXPECT_EQ(p.error.error(), ServoError::access);
+  EXPECT_EQ(p.error.error(), ServoError::kAccess);
 }
 
 TEST_F(Vectors, FastSyncReplyRoundTripsWithRunningCrcs) {
@@ -256,7 +256,7 @@ TEST_F(Vectors, FastSyncReplyRoundTripsWithRunningCrcs) {
   const std::uint8_t d7[] = {0x1F, 0x08, 0, 0};
   const std::uint8_t d4[] = {0xFF, 0xFF, 0xFD, 0};  // not stuffed in fast replies
   const FastStatusPart parts[] = {{3, ErrorByte{}, d3},
-                                  {7, ErrorByte::make(ServoError::data_range), d7},
+                                  {7, ErrorByte::make(ServoError::kDataRange), d7},
                                   {4, ErrorByte{0x80}, d4}};
   const Encoded e = encode_fast_sync_status(parts, out());
   ASSERT_TRUE(e.ok());
@@ -268,14 +268,14 @@ TEST_F(Vectors, FastSyncReplyRoundTripsWithRunningCrcs) {
   EXPECT_EQ(get_u16(&frame[first_crc_at]), crc16(frame.first(first_crc_at)));
 
   Packet p;
-  ASSERT_EQ(decode_packet(frame, p), DecodeStatus::ok);
+  ASSERT_EQ(decode_packet(frame, p), DecodeStatus::kOk);
   EXPECT_EQ(p.id, kBroadcastId);
   FastStatusReader reader(p, 4);
   ASSERT_EQ(reader.count(), 3u);
   EXPECT_EQ(reader.part(0).id, 3);
   EXPECT_EQ(get_u32(reader.part(0).data.data()), 166u);
   EXPECT_EQ(reader.part(1).id, 7);
-  EXPECT_EQ(reader.part(1).error.error(), ServoError::data_range);
+  EXPECT_EQ(reader.part(1).error.error(), ServoError::kDataRange);
   EXPECT_EQ(reader.part(2).id, 4);
   EXPECT_TRUE(reader.part(2).error.alert());
   EXPECT_EQ(to_hex(reader.part(2).data), "FF FF FD 00");
@@ -298,9 +298,9 @@ TEST_F(Vectors, FastBulkReplyCarriesEachPartsOwnLength) {
   EXPECT_EQ(frame[second_crc_at - 1], 0x2A);  // its one byte
   EXPECT_EQ(get_u16(&frame[second_crc_at]), crc16(frame.first(second_crc_at)));
   Packet p;
-  EXPECT_EQ(decode_packet(frame, p), DecodeStatus::ok);
+  EXPECT_EQ(decode_packet(frame, p), DecodeStatus::kOk);
   const FastStatusPart empty[] = {{1, ErrorByte{}, d1}, {2, ErrorByte{}, {}}};
-  EXPECT_EQ(encode_fast_sync_status(empty, out()).error, EncodeError::invalid_argument);
+  EXPECT_EQ(encode_fast_sync_status(empty, out()).error, EncodeError::kInvalidArgument);
 }
 
 TEST_F(Vectors, BulkReadAndBulkWriteRoundTrip) {
@@ -308,7 +308,7 @@ TEST_F(Vectors, BulkReadAndBulkWriteRoundTrip) {
   Encoded e = encode_bulk_read(reads, out());
   ASSERT_TRUE(e.ok());
   Packet p;
-  ASSERT_EQ(decode_packet(std::span(buf_).first(e.size), p), DecodeStatus::ok);
+  ASSERT_EQ(decode_packet(std::span(buf_).first(e.size), p), DecodeStatus::kOk);
   BulkReadParams br;
   ASSERT_TRUE(parse_bulk_read(p, br));
   ASSERT_EQ(br.count(), 2u);
@@ -321,7 +321,7 @@ TEST_F(Vectors, BulkReadAndBulkWriteRoundTrip) {
   const BulkWriteItem writes[] = {{2, 116, goal}, {5, 65, led}};
   e = encode_bulk_write(writes, out());
   ASSERT_TRUE(e.ok());
-  ASSERT_EQ(decode_packet(std::span(buf_).first(e.size), p), DecodeStatus::ok);
+  ASSERT_EQ(decode_packet(std::span(buf_).first(e.size), p), DecodeStatus::kOk);
   BulkWriteReader reader(p.params());
   BulkWriteItem item;
   ASSERT_TRUE(reader.next(item));
@@ -338,31 +338,31 @@ TEST_F(Vectors, BulkReadAndBulkWriteRoundTrip) {
 TEST_F(Vectors, BuildersRejectBadArguments) {
   const std::uint8_t dup[] = {1, 1};
   const std::uint8_t bad[] = {253};
-  EXPECT_EQ(encode_sync_read(132, 4, dup, out()).error, EncodeError::invalid_id);
-  EXPECT_EQ(encode_sync_read(132, 4, bad, out()).error, EncodeError::invalid_id);
-  EXPECT_EQ(encode_sync_read(132, 4, {}, out()).error, EncodeError::invalid_argument);
-  EXPECT_EQ(encode_read(kBroadcastId, 132, 4, out()).error, EncodeError::invalid_id);
+  EXPECT_EQ(encode_sync_read(132, 4, dup, out()).error, EncodeError::kInvalidId);
+  EXPECT_EQ(encode_sync_read(132, 4, bad, out()).error, EncodeError::kInvalidId);
+  EXPECT_EQ(encode_sync_read(132, 4, {}, out()).error, EncodeError::kInvalidArgument);
+  EXPECT_EQ(encode_read(kBroadcastId, 132, 4, out()).error, EncodeError::kInvalidId);
   const std::uint8_t ids[] = {1, 2};
   const std::uint8_t short_data[7] = {};
-  EXPECT_EQ(encode_sync_write(116, 4, ids, short_data, out()).error, EncodeError::invalid_argument);
+  EXPECT_EQ(encode_sync_write(116, 4, ids, short_data, out()).error, EncodeError::kInvalidArgument);
   std::array<std::uint8_t, 9> tiny{};
-  EXPECT_EQ(encode_ping(1, tiny).error, EncodeError::buffer_too_small);
+  EXPECT_EQ(encode_ping(1, tiny).error, EncodeError::kBufferTooSmall);
   std::array<std::uint8_t, 10> exact{};
   EXPECT_TRUE(encode_ping(1, exact).ok());
   std::vector<std::uint8_t> huge(kMaxFrameBytes, 0);
   std::vector<std::uint8_t> big_out(2 * kMaxFrameBytes);
-  EXPECT_EQ(encode_write(1, 0, huge, big_out).error, EncodeError::too_large);
+  EXPECT_EQ(encode_write(1, 0, huge, big_out).error, EncodeError::kTooLarge);
 }
 
 TEST(Decode, RejectsEachKindOfBrokenFrame) {
   Packet p;
-  EXPECT_EQ(decode_packet(hex("FF FF FD 00 01 03 00 01 19"), p), DecodeStatus::incomplete);
-  EXPECT_EQ(decode_packet(hex("FF FF FD 00 01 03 00 01 19 4F"), p), DecodeStatus::bad_crc);
-  EXPECT_EQ(decode_packet(hex("FF FE FD 00 01 03 00 01 19 4E"), p), DecodeStatus::bad_header);
-  EXPECT_EQ(decode_packet(hex("FF FF FD 00 FF 03 00 01 19 4E"), p), DecodeStatus::bad_id);
-  EXPECT_EQ(decode_packet(hex("FF FF FD 00 01 02 00 01 19"), p), DecodeStatus::bad_length);
-  EXPECT_EQ(decode_packet(hex("FF FF FD 00 01 03 00 55 00 00"), p), DecodeStatus::bad_length);
-  EXPECT_EQ(decode_packet(hex("FF FF FD 00 01 FF 7F 01"), p), DecodeStatus::bad_length);
+  EXPECT_EQ(decode_packet(hex("FF FF FD 00 01 03 00 01 19"), p), DecodeStatus::kIncomplete);
+  EXPECT_EQ(decode_packet(hex("FF FF FD 00 01 03 00 01 19 4F"), p), DecodeStatus::kBadCrc);
+  EXPECT_EQ(decode_packet(hex("FF FE FD 00 01 03 00 01 19 4E"), p), DecodeStatus::kBadHeader);
+  EXPECT_EQ(decode_packet(hex("FF FF FD 00 FF 03 00 01 19 4E"), p), DecodeStatus::kBadId);
+  EXPECT_EQ(decode_packet(hex("FF FF FD 00 01 02 00 01 19"), p), DecodeStatus::kBadLength);
+  EXPECT_EQ(decode_packet(hex("FF FF FD 00 01 03 00 55 00 00"), p), DecodeStatus::kBadLength);
+  EXPECT_EQ(decode_packet(hex("FF FF FD 00 01 FF 7F 01"), p), DecodeStatus::kBadLength);
 }
 
 // Random instruction frames: encode, decode, compare; the stuffed region never holds FF FF FD
@@ -387,7 +387,7 @@ TEST(Property, RandomWritesRoundTripThroughStuffing) {
       }
     }
     Packet p;
-    ASSERT_EQ(decode_packet(frame, p), DecodeStatus::ok) << to_hex(frame);
+    ASSERT_EQ(decode_packet(frame, p), DecodeStatus::kOk) << to_hex(frame);
     WriteParams wp;
     ASSERT_TRUE(parse_write(p, wp));
     ASSERT_EQ(to_hex(wp.data), to_hex(data)) << "seed " << armlab::testing::property_seed();

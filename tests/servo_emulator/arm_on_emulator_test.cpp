@@ -64,7 +64,7 @@ TEST(ArmOnEmulator, StartsUpConfiguresTheServosAndFollowsGoals) {
 TEST(ArmOnEmulator, RefusesAWrongModelAndNamesIt) {
   EmulatedArm e([](std::vector<ServoConfig>& configs) {
     for (ServoConfig& c : configs) {
-      if (c.id == 4) c.model = Model::xl430_w250;  // an XL where the elbow's XM should be
+      if (c.id == 4) c.model = Model::kXl430W250;  // an XL where the elbow's XM should be
     }
   });
   arm::Arm robot(e.host, arm::arm_config_from(e.model));

@@ -23,8 +23,8 @@ TEST(ArmServos, TheRx200HasSevenServosWithTheShoulderShadowOnId3) {
   const std::vector<ServoConfig> configs = arm_servo_configs(rx200());
   ASSERT_EQ(configs.size(), 7u);
   const std::array<std::uint8_t, 7> ids{1, 2, 3, 4, 5, 6, 7};
-  const std::array<Model, 7> models{Model::xl430_w250, Model::xm430_w350, Model::xm430_w350, Model::xm430_w350,
-                                    Model::xl430_w250, Model::xl430_w250, Model::xl430_w250};
+  const std::array<Model, 7> models{Model::kXl430W250, Model::kXm430W350, Model::kXm430W350, Model::kXm430W350,
+                                    Model::kXl430W250, Model::kXl430W250, Model::kXl430W250};
   const std::array<bool, 7> reversed{false, false, true, true, true, false, false};
   for (std::size_t i = 0; i < configs.size(); ++i) {
     EXPECT_EQ(configs[i].id, ids[i]);
@@ -57,7 +57,7 @@ TEST(ArmServos, TheShoulderPairTurnsTogetherOnWritesToId2) {
 }
 
 TEST(ArmServos, APlantFactoryGivesServosTheirPlants) {
-  MotorPlantConfig blocked = MotorPlantConfig::for_model(Model::xl430_w250);
+  MotorPlantConfig blocked = MotorPlantConfig::for_model(Model::kXl430W250);
   blocked.stop_min_rad = -0.2;
   MotorPlant gripper_plant(blocked);
   ServoBus bus;
@@ -66,9 +66,9 @@ TEST(ArmServos, APlantFactoryGivesServosTheirPlants) {
   });
   std::array<std::uint8_t, 2> pwm{};
   dxl::put_u16(pwm.data(), static_cast<std::uint16_t>(-400));
-  ASSERT_EQ(bus.servo(7)->write(reg::kOperatingMode, std::array<std::uint8_t, 1>{16}), ServoError::none);
-  ASSERT_EQ(bus.servo(7)->write(reg::kTorqueEnable, std::array<std::uint8_t, 1>{1}), ServoError::none);
-  ASSERT_EQ(bus.servo(7)->write(reg::kGoalPwm, pwm), ServoError::none);
+  ASSERT_EQ(bus.servo(7)->write(reg::kOperatingMode, std::array<std::uint8_t, 1>{16}), ServoError::kNone);
+  ASSERT_EQ(bus.servo(7)->write(reg::kTorqueEnable, std::array<std::uint8_t, 1>{1}), ServoError::kNone);
+  ASSERT_EQ(bus.servo(7)->write(reg::kGoalPwm, pwm), ServoError::kNone);
   for (int i = 0; i < 500; ++i) bus.step(0.001);
   EXPECT_DOUBLE_EQ(gripper_plant.state().position_rad, -0.2);  // the borrowed plant moved, to its stop
 }

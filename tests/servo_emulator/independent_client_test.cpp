@@ -383,7 +383,7 @@ TEST(IndependentClient, EveryDefaultIsTheEManuals) {
   ServoConfig xm;  // as a servo leaves the factory: ID 1, 57600 baud
   bus->add(xm);
   ServoConfig xl;
-  xl.model = Model::xl430_w250;
+  xl.model = Model::kXl430W250;
   xl.id = 2;  // the only change: two servos cannot share ID 1
   bus->add(xl);
   PtyServer server(std::move(bus), clock);

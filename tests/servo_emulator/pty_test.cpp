@@ -69,7 +69,7 @@ TEST(PtyServer, ServesATtyThatTheSerialTransportOpens) {
 TEST(PtyServer, EveryInstructionWorksAt1Mbps) {
   auto bus = six_servos();
   ServoConfig ext = servo_at(9);
-  ext.operating_mode = static_cast<std::uint8_t>(dxl::OperatingMode::extended_position);
+  ext.operating_mode = static_cast<std::uint8_t>(dxl::OperatingMode::kExtendedPosition);
   bus->add(ext);
   PtyRig rig(std::move(bus));
   dxl::Bus& h = rig.host;
@@ -118,8 +118,8 @@ TEST(PtyServer, EveryInstructionWorksAt1Mbps) {
   ASSERT_TRUE(h.reboot(4).ok());
   EXPECT_EQ(read_register(h, 4, reg::kTorqueEnable, 1), 0);
   // factory reset of one servo: gone from 1 Mbps, back as ID 1 at 57600
-  ASSERT_TRUE(h.factory_reset(9, dxl::ResetScope::everything, dxl::FactoryReset::allowed).ok());
-  EXPECT_EQ(h.ping(9).error, BusError::timeout);
+  ASSERT_TRUE(h.factory_reset(9, dxl::ResetScope::kEverything, dxl::FactoryReset::kAllowed).ok());
+  EXPECT_EQ(h.ping(9).error, BusError::kTimeout);
   rig.port.set_baud(57600);
   dxl::PingReply reply;
   ASSERT_TRUE(h.ping(1, &reply).ok());
@@ -131,10 +131,10 @@ TEST(PtyServer, ErrorRepliesComeBackOverThePty) {
   dxl::Bus& h = rig.host;
   ASSERT_TRUE(h.write_value(2, reg::kTorqueEnable, 1, 1).ok());
   dxl::BusResult r = h.write_value(2, reg::kOperatingMode, 1, 1);
-  EXPECT_EQ(r.error, BusError::servo_error);
-  EXPECT_EQ(r.servo_error(), dxl::ServoError::access);
+  EXPECT_EQ(r.error, BusError::kServoError);
+  EXPECT_EQ(r.servo_error(), dxl::ServoError::kAccess);
   r = h.write_value(2, reg::kStatusReturnLevel, 1, 7);
-  EXPECT_EQ(r.servo_error(), dxl::ServoError::data_range);
+  EXPECT_EQ(r.servo_error(), dxl::ServoError::kDataRange);
 
   // A corrupted instruction: the servo answers with a CRC error.
   std::array<std::uint8_t, 32> frame{};
@@ -142,7 +142,7 @@ TEST(PtyServer, ErrorRepliesComeBackOverThePty) {
   const auto e = dxl::encode_write(2, reg::kLed, led, frame);
   frame[8] ^= 0x04;  // a bit of the address, so the CRC no longer matches
   rig.port.discard_input();
-  ASSERT_EQ(rig.port.write(std::span(frame.data(), e.size)), dxl::TransportStatus::ok);
+  ASSERT_EQ(rig.port.write(std::span(frame.data(), e.size)), dxl::TransportStatus::kOk);
   dxl::PacketParser parser;
   dxl::Packet packet;
   bool got = false;
@@ -151,17 +151,17 @@ TEST(PtyServer, ErrorRepliesComeBackOverThePty) {
   while (!got && rig.clock.now() < deadline) {
     const dxl::ReadResult rr = rig.port.read(in, deadline);
     parser.feed(std::span(in.data(), rr.size));
-    got = parser.next(packet) == dxl::ParseEvent::packet;
+    got = parser.next(packet) == dxl::ParseEvent::kPacket;
   }
   ASSERT_TRUE(got);
   EXPECT_EQ(packet.id, 2);
-  EXPECT_EQ(packet.error.error(), dxl::ServoError::crc);
+  EXPECT_EQ(packet.error.error(), dxl::ServoError::kCrc);
   rig.server.with_bus([](ServoBus& bus) { EXPECT_EQ(bus.servo(2)->value(reg::kLed), 0); });
 }
 
 TEST(PtyServer, OnlyServosAtTheClientsBaudRateAnswer) {
   PtyRig rig(six_servos(1));  // everything at the factory 57600
-  EXPECT_EQ(rig.host.ping(1).error, BusError::timeout);
+  EXPECT_EQ(rig.host.ping(1).error, BusError::kTimeout);
   rig.port.set_baud(57600);
   EXPECT_TRUE(rig.host.ping(1).ok());
 }
@@ -178,7 +178,7 @@ TEST(PtyServer, UnplugClosesTheTtyAndPlugBringsItBack) {
   rig.server.unplug();
   EXPECT_FALSE(rig.server.plugged());
   EXPECT_FALSE(std::filesystem::exists(link));
-  EXPECT_EQ(rig.host.ping(4).error, BusError::transport);
+  EXPECT_EQ(rig.host.ping(4).error, BusError::kTransport);
   rig.server.plug();
   ASSERT_TRUE(std::filesystem::exists(link));
   dxl::SerialTransport again(link, patient(), rig.clock);

@@ -12,7 +12,7 @@
 namespace armlab::sim::testing {
 
 // A servo as the arm runs them: 1 Mbps (Baud Rate 3), Return Delay Time 0.
-inline ServoConfig servo_at(std::uint8_t id, Model model = Model::xm430_w350, std::uint8_t baud = 3) {
+inline ServoConfig servo_at(std::uint8_t id, Model model = Model::kXm430W350, std::uint8_t baud = 3) {
   ServoConfig c;
   c.id = id;
   c.model = model;
@@ -25,7 +25,7 @@ inline ServoConfig servo_at(std::uint8_t id, Model model = Model::xm430_w350, st
 inline constexpr std::array<std::uint8_t, 6> kArmIds{1, 2, 4, 5, 6, 7};
 inline void add_arm_servos(ServoBus& bus, std::uint8_t baud = 3) {
   for (std::uint8_t id : kArmIds) {
-    bus.add(servo_at(id, (id == 2 || id == 4) ? Model::xm430_w350 : Model::xl430_w250, baud));
+    bus.add(servo_at(id, (id == 2 || id == 4) ? Model::kXm430W350 : Model::kXl430W250, baud));
   }
 }
 

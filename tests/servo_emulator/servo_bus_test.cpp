@@ -32,15 +32,15 @@ struct Lockstep {
 
   // Raw exchange, for what the Bus does not send: returns every status packet that came back.
   std::vector<dxl::Packet> exchange(std::span<const std::uint8_t> frame) {
-    EXPECT_EQ(link.host.write(frame), dxl::TransportStatus::ok);
+    EXPECT_EQ(link.host.write(frame), dxl::TransportStatus::kOk);
     std::array<std::uint8_t, 2048> in{};
     const dxl::ReadResult r = link.host.read(in, clock.now());
     dxl::PacketParser parser;
     parser.feed(std::span(in.data(), r.size));
     std::vector<dxl::Packet> out;
     dxl::Packet p;
-    for (dxl::ParseEvent e = parser.next(p); e != dxl::ParseEvent::need_more; e = parser.next(p)) {
-      if (e == dxl::ParseEvent::packet) out.push_back(p);
+    for (dxl::ParseEvent e = parser.next(p); e != dxl::ParseEvent::kNeedMore; e = parser.next(p)) {
+      if (e == dxl::ParseEvent::kPacket) out.push_back(p);
     }
     return out;
   }
@@ -55,12 +55,12 @@ struct Lockstep {
 TEST(ServoBus, PingAnswersModelAndFirmware) {
   Lockstep t;
   t.bus.add(servo_at(1));
-  t.bus.add(servo_at(5, Model::xl430_w250));
+  t.bus.add(servo_at(5, Model::kXl430W250));
   dxl::PingReply reply;
   ASSERT_TRUE(t.host.ping(5, &reply).ok());
   EXPECT_EQ(reply.model_number, 1060);
   EXPECT_EQ(reply.firmware, 46);
-  EXPECT_EQ(t.host.ping(9).error, BusError::timeout);
+  EXPECT_EQ(t.host.ping(9).error, BusError::kTimeout);
 }
 
 TEST(ServoBus, BroadcastPingIsAnsweredByEveryServoInIdOrder) {
@@ -92,26 +92,26 @@ TEST(ServoBus, ErrorRepliesCarryTheServosErrorNumber) {
   t.bus.add(servo_at(1));
   ASSERT_TRUE(t.host.write_value(1, reg::kTorqueEnable, 1, 1).ok());
   dxl::BusResult r = t.host.write_value(1, reg::kReturnDelayTime, 1, 10);
-  EXPECT_EQ(r.error, BusError::servo_error);
-  EXPECT_EQ(r.servo_error(), dxl::ServoError::access);
+  EXPECT_EQ(r.error, BusError::kServoError);
+  EXPECT_EQ(r.servo_error(), dxl::ServoError::kAccess);
   r = t.host.write_value(1, reg::kStatusReturnLevel, 1, 3);
-  EXPECT_EQ(r.servo_error(), dxl::ServoError::data_range);
+  EXPECT_EQ(r.servo_error(), dxl::ServoError::kDataRange);
   r = t.host.write_value(1, reg::kGoalPosition, 4, 5000);
-  EXPECT_EQ(r.servo_error(), dxl::ServoError::data_limit);
+  EXPECT_EQ(r.servo_error(), dxl::ServoError::kDataLimit);
   r = t.host.write_value(1, reg::kGoalPosition, 2, 100);
-  EXPECT_EQ(r.servo_error(), dxl::ServoError::data_length);
+  EXPECT_EQ(r.servo_error(), dxl::ServoError::kDataLength);
   r = t.host.write_value(1, reg::kPresentPosition, 4, 0);
-  EXPECT_EQ(r.servo_error(), dxl::ServoError::access);
+  EXPECT_EQ(r.servo_error(), dxl::ServoError::kAccess);
   std::array<std::uint8_t, 8> out{};
   r = t.host.read(1, reg::kTableEnd - 4, out);  // runs past Indirect Data 56
-  EXPECT_EQ(r.servo_error(), dxl::ServoError::data_range);
+  EXPECT_EQ(r.servo_error(), dxl::ServoError::kDataRange);
 }
 
 TEST(ServoBus, StatusReturnLevelDecidesWhatIsAnswered) {
   Lockstep t;
   t.bus.add(servo_at(1));
   ASSERT_TRUE(t.host.write_value(1, reg::kStatusReturnLevel, 1, 1).ok());
-  EXPECT_EQ(t.host.write_value(1, reg::kLed, 1, 1).error, BusError::timeout);  // no status any more
+  EXPECT_EQ(t.host.write_value(1, reg::kLed, 1, 1).error, BusError::kTimeout);  // no status any more
   EXPECT_EQ(t.bus.servo(1)->value(reg::kLed), 1);                              // but it was written
   EXPECT_EQ(read_register(t.host, 1, reg::kLed, 1), 1);
   dxl::BusOptions level1;
@@ -120,7 +120,7 @@ TEST(ServoBus, StatusReturnLevelDecidesWhatIsAnswered) {
   ASSERT_TRUE(t.host.write_value(1, reg::kStatusReturnLevel, 1, 0).ok());
   EXPECT_EQ(t.bus.servo(1)->status_return_level(), 0);
   std::array<std::uint8_t, 1> out{};
-  EXPECT_EQ(t.host.read(1, reg::kLed, out).error, BusError::timeout);
+  EXPECT_EQ(t.host.read(1, reg::kLed, out).error, BusError::kTimeout);
   EXPECT_TRUE(t.host.ping(1).ok());
 }
 
@@ -163,7 +163,7 @@ TEST(ServoBus, RegWriteWaitsForABroadcastAction) {
   ASSERT_TRUE(t.host.action(dxl::kBroadcastId).ok());
   EXPECT_EQ(t.bus.servo(1)->value(reg::kGoalVelocity), 200);
   EXPECT_EQ(t.bus.servo(2)->value(reg::kGoalVelocity), 200);
-  EXPECT_EQ(t.host.action(1).servo_error(), dxl::ServoError::instruction);
+  EXPECT_EQ(t.host.action(1).servo_error(), dxl::ServoError::kInstruction);
 }
 
 TEST(ServoBus, RebootIsTheOnlyWayOutOfAHardwareError) {
@@ -176,7 +176,7 @@ TEST(ServoBus, RebootIsTheOnlyWayOutOfAHardwareError) {
   EXPECT_TRUE(r.alert());
   EXPECT_EQ(read_register(t.host, 1, reg::kHardwareErrorStatus, 1), dxl::kHwOverheating);
   EXPECT_EQ(t.host.write_value(1, reg::kTorqueEnable, 1, 1).servo_error(),
-            dxl::ServoError::result_fail);
+            dxl::ServoError::kResultFail);
   ASSERT_TRUE(t.host.reboot(1).ok());
   const dxl::BusResult after = t.host.write_value(1, reg::kTorqueEnable, 1, 1);
   EXPECT_TRUE(after.ok());
@@ -187,9 +187,9 @@ TEST(ServoBus, FactoryResetAnswersThenForgetsIdAndBaud) {
   Lockstep t;
   t.bus.add(servo_at(6));
   ASSERT_TRUE(
-      t.host.factory_reset(6, dxl::ResetScope::everything, dxl::FactoryReset::allowed).ok());
-  EXPECT_EQ(t.host.ping(6).error, BusError::timeout);
-  EXPECT_EQ(t.host.ping(1).error, BusError::timeout);  // at 57600 now
+      t.host.factory_reset(6, dxl::ResetScope::kEverything, dxl::FactoryReset::kAllowed).ok());
+  EXPECT_EQ(t.host.ping(6).error, BusError::kTimeout);
+  EXPECT_EQ(t.host.ping(1).error, BusError::kTimeout);  // at 57600 now
   t.link.host.set_baud(57600);
   EXPECT_TRUE(t.host.ping(1).ok());
 }
@@ -200,11 +200,11 @@ TEST(ServoBus, AServoAtAnotherBaudRateHearsNothing) {
   slow.baud_rate = 1;
   t.bus.add(slow);
   t.bus.add(servo_at(5));
-  EXPECT_EQ(t.host.ping(4).error, BusError::timeout);
+  EXPECT_EQ(t.host.ping(4).error, BusError::kTimeout);
   EXPECT_TRUE(t.host.ping(5).ok());
   t.link.host.set_baud(57600);
   EXPECT_TRUE(t.host.ping(4).ok());
-  EXPECT_EQ(t.host.ping(5).error, BusError::timeout);
+  EXPECT_EQ(t.host.ping(5).error, BusError::kTimeout);
 }
 
 TEST(ServoBus, ChangingIdAnswersFromTheOldIdThenListensOnTheNew) {
@@ -212,7 +212,7 @@ TEST(ServoBus, ChangingIdAnswersFromTheOldIdThenListensOnTheNew) {
   t.bus.add(servo_at(1));
   ASSERT_TRUE(t.host.write_value(1, reg::kId, 1, 9).ok());
   EXPECT_TRUE(t.host.ping(9).ok());
-  EXPECT_EQ(t.host.ping(1).error, BusError::timeout);
+  EXPECT_EQ(t.host.ping(1).error, BusError::kTimeout);
 }
 
 TEST(ServoBus, SyncReadOfTheStateReturnsEveryServoInOrder) {
@@ -240,7 +240,7 @@ TEST(ServoBus, SyncReadOfTheStateReturnsEveryServoInOrder) {
   EXPECT_EQ(m.failed, 1);
   EXPECT_EQ(m.first_failed_id, 3);
   EXPECT_TRUE(results[0].ok());
-  EXPECT_EQ(results[1].error, BusError::timeout);
+  EXPECT_EQ(results[1].error, BusError::kTimeout);
   EXPECT_TRUE(results[2].ok());
 }
 
@@ -267,7 +267,7 @@ TEST(ServoBus, FastSyncReadChainsOneReply) {
 TEST(ServoBus, BulkReadAndBulkWriteEachTheirOwnRange) {
   Lockstep t;
   t.bus.add(servo_at(1));
-  t.bus.add(servo_at(2, Model::xl430_w250));
+  t.bus.add(servo_at(2, Model::kXl430W250));
   const std::array<std::uint8_t, 1> led{1};
   const std::array<std::uint8_t, 4> velocity{0x40, 0x01, 0, 0};
   const std::array<dxl::BulkWriteItem, 2> writes{
@@ -287,7 +287,7 @@ TEST(ServoBus, BulkReadAndBulkWriteEachTheirOwnRange) {
 TEST(ServoBus, ClearResetsTheTurnCount) {
   Lockstep t;
   ServoConfig c = servo_at(1);
-  c.operating_mode = static_cast<std::uint8_t>(dxl::OperatingMode::extended_position);
+  c.operating_mode = static_cast<std::uint8_t>(dxl::OperatingMode::kExtendedPosition);
   t.bus.add(c);
   ASSERT_TRUE(t.host.write_value(1, reg::kTorqueEnable, 1, 1).ok());
   ASSERT_TRUE(t.host.write_value(1, reg::kGoalPosition, 4, 2048 + 4096).ok());
@@ -309,7 +309,7 @@ TEST(ServoBus, ACorruptedInstructionIsAnsweredWithACrcError) {
   auto replies = t.exchange(std::span(frame.data(), e.size));
   ASSERT_EQ(replies.size(), 1u);
   EXPECT_EQ(replies[0].id, 1);
-  EXPECT_EQ(replies[0].error.error(), dxl::ServoError::crc);
+  EXPECT_EQ(replies[0].error.error(), dxl::ServoError::kCrc);
   EXPECT_EQ(t.bus.servo(1)->value(reg::kLed), 0);
   const auto b = dxl::encode_write(dxl::kBroadcastId, reg::kLed, led, frame);
   frame[b.size - 2] ^= 0x01;
@@ -322,21 +322,21 @@ TEST(ServoBus, UnknownOrMalformedInstructionsAnswerInstructionError) {
   t.bus.add(servo_at(1));
   std::array<std::uint8_t, 32> frame{};
   const std::array<std::uint8_t, 1> one{0x01};
-  auto e = dxl::encode_instruction(1, dxl::Instruction::control_table_backup, one, frame);
+  auto e = dxl::encode_instruction(1, dxl::Instruction::kControlTableBackup, one, frame);
   auto replies = t.exchange(std::span(frame.data(), e.size));
   ASSERT_EQ(replies.size(), 1u);
-  EXPECT_EQ(replies[0].error.error(), dxl::ServoError::instruction);
+  EXPECT_EQ(replies[0].error.error(), dxl::ServoError::kInstruction);
   const std::array<std::uint8_t, 3> short_read{0x84, 0x00, 0x04};
-  e = dxl::encode_instruction(1, dxl::Instruction::read, short_read, frame);
+  e = dxl::encode_instruction(1, dxl::Instruction::kRead, short_read, frame);
   replies = t.exchange(std::span(frame.data(), e.size));
   ASSERT_EQ(replies.size(), 1u);
-  EXPECT_EQ(replies[0].error.error(), dxl::ServoError::instruction);
+  EXPECT_EQ(replies[0].error.error(), dxl::ServoError::kInstruction);
 }
 
 TEST(ServoBus, RepliesAreByteStuffedAndUnstuffed) {
   Lockstep t;
   ServoConfig c = servo_at(1);
-  c.operating_mode = static_cast<std::uint8_t>(dxl::OperatingMode::extended_position);
+  c.operating_mode = static_cast<std::uint8_t>(dxl::OperatingMode::kExtendedPosition);
   t.bus.add(c);
   // -131073 is FF FF FD FF little-endian: the reply's params must be stuffed.
   ASSERT_TRUE(
@@ -344,7 +344,7 @@ TEST(ServoBus, RepliesAreByteStuffedAndUnstuffed) {
   EXPECT_EQ(read_register(t.host, 1, reg::kGoalPosition, 4, true), -131073);
   std::array<std::uint8_t, 32> frame{};
   const auto e = dxl::encode_read(1, reg::kGoalPosition, 4, frame);
-  ASSERT_EQ(t.link.host.write(std::span(frame.data(), e.size)), dxl::TransportStatus::ok);
+  ASSERT_EQ(t.link.host.write(std::span(frame.data(), e.size)), dxl::TransportStatus::kOk);
   std::array<std::uint8_t, 64> raw{};
   const dxl::ReadResult r = t.link.host.read(raw, t.clock.now());
   ASSERT_EQ(r.size, 16u);  // 15 + one stuffing byte
@@ -366,7 +366,7 @@ TEST(ServoBus, BusTrafficFeedsTheWatchdog) {
   t.run(0.07);
   EXPECT_EQ(read_register(t.host, 1, reg::kBusWatchdog, 1, true), -1);
   EXPECT_EQ(t.host.write_value(1, reg::kGoalPosition, 4, 2100).servo_error(),
-            dxl::ServoError::data_range);
+            dxl::ServoError::kDataRange);
   ASSERT_TRUE(t.host.write_value(1, reg::kBusWatchdog, 1, 0).ok());
   EXPECT_TRUE(t.host.write_value(1, reg::kGoalPosition, 4, 2100).ok());
 }
@@ -420,9 +420,9 @@ TEST(ServoBus, AServoSwitchedToProtocol1HearsNothingOf2) {
   t.bus.add(servo_at(2));
   EXPECT_EQ(read_register(t.host, 1, reg::kProtocolType, 1), 2);
   EXPECT_EQ(t.host.write_value(1, reg::kProtocolType, 1, 3).servo_error(),
-            dxl::ServoError::data_range);
+            dxl::ServoError::kDataRange);
   ASSERT_TRUE(t.host.write_value(1, reg::kProtocolType, 1, 1).ok());
-  EXPECT_EQ(t.host.ping(1).error, BusError::timeout);
+  EXPECT_EQ(t.host.ping(1).error, BusError::kTimeout);
   EXPECT_TRUE(t.host.ping(2).ok());
 }
 
@@ -433,7 +433,7 @@ TEST(ServoBus, DroppedCorruptedAndDelayedRepliesAreCountedAndSeeded) {
     std::array<int, 4> outcomes{};  // ok, timeout, crc, other
     for (int i = 0; i < 2000; ++i) {
       const dxl::BusResult r = t.host.ping(1);
-      ++outcomes[r.ok() ? 0 : r.error == BusError::timeout ? 1 : r.error == BusError::crc ? 2 : 3];
+      ++outcomes[r.ok() ? 0 : r.error == BusError::kTimeout ? 1 : r.error == BusError::kCrc ? 2 : 3];
     }
     return std::make_pair(outcomes, t.bus.stats());
   };
@@ -459,7 +459,7 @@ TEST(ServoBus, DroppedCorruptedAndDelayedRepliesAreCountedAndSeeded) {
   delayed.delay_s = 0.003;
   Lockstep t(delayed);
   t.bus.add(servo_at(1));
-  EXPECT_EQ(t.host.ping(1).error, BusError::timeout);
+  EXPECT_EQ(t.host.ping(1).error, BusError::kTimeout);
   t.run(0.002);
   EXPECT_EQ(t.link.host.available(), 0u);   // still held back
   t.run(0.002);                             // 3 ms after the 0.1 ms the ping takes on the wire
@@ -492,7 +492,7 @@ TEST(ServoBus, InjectedHardwareErrorLatchesOnScheduleAndRaisesAlert) {
   FaultConfig f;
   f.hardware_error = HardwareErrorFault{7, dxl::kHwOverload, 0.5};
   Lockstep t(f);
-  t.bus.add(servo_at(7, Model::xl430_w250));
+  t.bus.add(servo_at(7, Model::kXl430W250));
   ASSERT_TRUE(t.host.write_value(7, reg::kTorqueEnable, 1, 1).ok());
   t.run(0.4);
   EXPECT_FALSE(t.host.ping(7).alert());

@@ -63,7 +63,7 @@ class EmulatedArm {
   static void write(X430Servo& s, std::uint16_t address, std::int64_t value, int bytes) {
     std::uint8_t data[4];
     for (int i = 0; i < bytes; ++i) data[i] = static_cast<std::uint8_t>((static_cast<std::uint64_t>(value) >> (8 * i)) & 0xFF);
-    ASSERT_EQ(s.write(address, std::span<const std::uint8_t>(data, static_cast<std::size_t>(bytes))), ServoError::none)
+    ASSERT_EQ(s.write(address, std::span<const std::uint8_t>(data, static_cast<std::size_t>(bytes))), ServoError::kNone)
         << "servo " << int(s.id()) << " address " << address;
   }
 

@@ -61,14 +61,14 @@ class ArmStartupError : public ArmlabError {
 
 // What the gripper is doing, judged from the command and the readings.
 enum class GripperStatus : std::uint8_t {
-  idle,  // effort 0
-  moving,
-  at_goal,  // position mode: within 1 mm of the goal
-  holding,  // closing, stalled with the fingers apart: something is between them
-  closed,   // closing, reached the closed end: nothing grasped
-  open,     // opening, reached the open end
-  blocked,  // opening (or moving to a position), stalled short of it
-  unknown,  // no valid reading
+  kIdle,  // effort 0
+  kMoving,
+  kAtGoal,  // position mode: within 1 mm of the goal
+  kHolding,  // closing, stalled with the fingers apart: something is between them
+  kClosed,   // closing, reached the closed end: nothing grasped
+  kOpen,     // opening, reached the open end
+  kBlocked,  // opening (or moving to a position), stalled short of it
+  kUnknown,  // no valid reading
 };
 std::string_view to_string(GripperStatus status);
 

@@ -18,18 +18,18 @@ namespace armlab::arm {
 using kinematics::JointArray;
 using kinematics::kNumJoints;
 
-enum class ServoRole : std::uint8_t { joint, shadow, gripper };
+enum class ServoRole : std::uint8_t { kJoint, kShadow, kGripper };
 
 // One servo on the bus.
 struct ServoSpec {
   std::string name;  // "elbow", "shoulder shadow", "gripper"
-  ServoRole role = ServoRole::joint;
+  ServoRole role = ServoRole::kJoint;
   int joint = -1;  // joint index for joint and shadow servos
   std::uint8_t id = 0;
-  dynamixel::Model model = dynamixel::Model::xm430_w350;
+  dynamixel::Model model = dynamixel::Model::kXm430W350;
   bool reverse = false;             // Drive Mode bit 0
   std::uint8_t secondary_id = 255;  // the primary's ID for a shadow, else 255 (off)
-  dynamixel::OperatingMode mode = dynamixel::OperatingMode::position;
+  dynamixel::OperatingMode mode = dynamixel::OperatingMode::kPosition;
   std::int32_t min_position_counts = 0;  // Min/Max Position Limit registers
   std::int32_t max_position_counts = 4095;
   std::uint32_t profile_velocity = 0;  // registers (0.229 rpm, 214.577 rev/min^2)
@@ -40,7 +40,7 @@ struct ServoSpec {
 struct JointConfig {
   std::string name;
   std::uint8_t id = 0;  // the primary servo; goals go here (a shadow follows by Secondary ID)
-  dynamixel::Model model = dynamixel::Model::xm430_w350;
+  dynamixel::Model model = dynamixel::Model::kXm430W350;
   JointMapping mapping;
   double min_rad = 0.0;
   double max_rad = 0.0;
@@ -48,7 +48,7 @@ struct JointConfig {
 
 struct GripperConfig {
   std::uint8_t id = 0;
-  dynamixel::Model model = dynamixel::Model::xl430_w250;
+  dynamixel::Model model = dynamixel::Model::kXl430W250;
   GripperGeometry geometry;
   std::uint16_t grasp_pwm = 250;       // of 885: the most the gripper ever pushes with
   double stall_velocity_rad_s = 0.05;  // slower than this while closing = stopped

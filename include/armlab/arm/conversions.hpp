@@ -62,7 +62,7 @@ inline constexpr double kXmNmPerAmp = 4.1 / 2.3;
 inline constexpr double kXlStallTorqueNm = 1.5;
 constexpr double effort_nm_from_units(dynamixel::Model model, const JointMapping& m,
                                       std::int64_t units) {
-  const double nm = model == dynamixel::Model::xm430_w350
+  const double nm = model == dynamixel::Model::kXm430W350
                         ? static_cast<double>(units) * kAmpsPerCurrentUnit * kXmNmPerAmp
                         : static_cast<double>(units) * kLoadFractionPerUnit * kXlStallTorqueNm;
   return m.direction * nm;

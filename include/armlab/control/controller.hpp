@@ -94,7 +94,7 @@ struct ControllerState {
   std::uint64_t estops_taken = 0;        // request_estop() calls the loop has acted on
   double move_elapsed_s = 0.0;
   double move_duration_s = 0.0;
-  arm::GripperStatus gripper = arm::GripperStatus::idle;
+  arm::GripperStatus gripper = arm::GripperStatus::kIdle;
   double gripper_effort = 0.0;  // as commanded: + closing, - opening, 0 holding
   BusCounters bus;
   std::uint64_t ticks = 0;
@@ -219,7 +219,7 @@ class Controller {
   std::uint32_t pending_id_ = 0;
 
   arm::GripperMonitor gripper_monitor_;
-  arm::GripperStatus gripper_ = arm::GripperStatus::idle;
+  arm::GripperStatus gripper_ = arm::GripperStatus::kIdle;
   double gripper_effort_ = 0.0;
 
   arm::ArmCommand command_out_;

@@ -39,25 +39,25 @@
 namespace armlab::dynamixel {
 
 enum class BusError : std::uint8_t {
-  none,
-  timeout,           // no reply by the deadline
-  crc,               // only a reply with a bad CRC came
-  wrong_id,          // only replies from other IDs came
-  bad_reply,         // a reply of the wrong size or kind
-  servo_error,       // the servo answered with an error number (ErrorByte::error())
-  transport,         // the port is closed or failed
-  invalid_argument,  // the request cannot be encoded (bad ID, size)
-  refused,           // factory reset without FactoryReset::allowed
+  kNone,
+  kTimeout,           // no reply by the deadline
+  kCrc,               // only a reply with a bad CRC came
+  kWrongId,          // only replies from other IDs came
+  kBadReply,         // a reply of the wrong size or kind
+  kServoError,       // the servo answered with an error number (ErrorByte::error())
+  kTransport,         // the port is closed or failed
+  kInvalidArgument,  // the request cannot be encoded (bad ID, size)
+  kRefused,           // factory reset without FactoryReset::kAllowed
 };
 std::string_view to_string(BusError error);
 
 // The outcome of one servo's part of a transaction.
 struct [[nodiscard]] BusResult {
-  BusError error = BusError::none;
+  BusError error = BusError::kNone;
   std::uint8_t id = 0;
   ErrorByte status{};  // the reply's ERR byte, when there was a reply
 
-  constexpr bool ok() const { return error == BusError::none; }
+  constexpr bool ok() const { return error == BusError::kNone; }
   constexpr ServoError servo_error() const { return status.error(); }
   // A hardware error is latched in the servo (read Hardware Error Status; reboot clears it).
   // Reported on successful replies too.
@@ -66,11 +66,11 @@ struct [[nodiscard]] BusResult {
 
 // The outcome of a multi-servo transaction: per-servo results are in the caller's span.
 struct [[nodiscard]] SyncResult {
-  BusError error = BusError::none;  // the first failure, in ID order
+  BusError error = BusError::kNone;  // the first failure, in ID order
   std::uint8_t failed = 0;          // how many servos failed
   std::uint8_t first_failed_id = 0;
   bool any_alert = false;
-  constexpr bool ok() const { return error == BusError::none; }
+  constexpr bool ok() const { return error == BusError::kNone; }
 };
 
 struct BusOptions {

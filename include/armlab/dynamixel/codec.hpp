@@ -17,19 +17,19 @@
 namespace armlab::dynamixel {
 
 enum class EncodeError : std::uint8_t {
-  none,
-  buffer_too_small,  // `out` cannot hold the frame (kMaxFrameBytes always can)
-  too_large,         // the frame would exceed kMaxFrameBytes
-  invalid_id,        // ID above 252 where a unicast ID is needed, or a repeated sync ID
-  invalid_argument,  // data size does not match the length, empty ID list, length 0
-  refused,           // factory reset without FactoryReset::allowed
+  kNone,
+  kBufferTooSmall,  // `out` cannot hold the frame (kMaxFrameBytes always can)
+  kTooLarge,         // the frame would exceed kMaxFrameBytes
+  kInvalidId,        // ID above 252 where a unicast ID is needed, or a repeated sync ID
+  kInvalidArgument,  // data size does not match the length, empty ID list, length 0
+  kRefused,           // factory reset without FactoryReset::kAllowed
 };
 
 // Size of the frame written, or why nothing usable was written.
 struct [[nodiscard]] Encoded {
   std::size_t size = 0;
-  EncodeError error = EncodeError::none;
-  constexpr bool ok() const { return error == EncodeError::none; }
+  EncodeError error = EncodeError::kNone;
+  constexpr bool ok() const { return error == EncodeError::kNone; }
 };
 
 // Generic builders. `params` is the unstuffed instruction parameter block.
@@ -66,12 +66,12 @@ Encoded encode_action(std::uint8_t id, std::span<std::uint8_t> out);
 Encoded encode_reboot(std::uint8_t id, std::span<std::uint8_t> out);
 
 // Factory reset wipes a servo's ID, baud and calibration, so it is only built when asked for by
-// name: without FactoryReset::allowed the builder returns EncodeError::refused.
-enum class FactoryReset : std::uint8_t { refused, allowed };
+// name: without FactoryReset::kAllowed the builder returns EncodeError::kRefused.
+enum class FactoryReset : std::uint8_t { kRefused, kAllowed };
 enum class ResetScope : std::uint8_t {
-  everything = 0xFF,        // all items, ID and baud too
-  keep_id = 0x01,           // all but ID
-  keep_id_and_baud = 0x02,  // all but ID and baud rate
+  kEverything = 0xFF,        // all items, ID and baud too
+  kKeepId = 0x01,           // all but ID
+  kKeepIdAndBaud = 0x02,  // all but ID and baud rate
 };
 Encoded encode_factory_reset(std::uint8_t id, ResetScope scope, FactoryReset permission,
                              std::span<std::uint8_t> out);
@@ -115,25 +115,25 @@ struct Packet {
   std::uint16_t param_count = 0;
   std::array<std::uint8_t, kMaxParamBytes> param_storage{};
 
-  bool is_status() const { return instruction == static_cast<std::uint8_t>(Instruction::status); }
+  bool is_status() const { return instruction == static_cast<std::uint8_t>(Instruction::kStatus); }
   Instruction instruction_code() const { return static_cast<Instruction>(instruction); }
   std::span<const std::uint8_t> params() const { return {param_storage.data(), param_count}; }
 };
 
 enum class DecodeStatus : std::uint8_t {
-  ok,
-  incomplete,  // fewer bytes than the header or LEN says
-  bad_header,  // does not start with FF FF FD 00
-  bad_id,      // ID 253 or 255: never valid
-  bad_length,  // LEN too small for the packet type, or the frame would exceed kMaxFrameBytes
-  bad_crc,
+  kOk,
+  kIncomplete,  // fewer bytes than the header or LEN says
+  kBadHeader,  // does not start with FF FF FD 00
+  kBadId,      // ID 253 or 255: never valid
+  kBadLength,  // LEN too small for the packet type, or the frame would exceed kMaxFrameBytes
+  kBadCrc,
 };
 std::string_view to_string(DecodeStatus status);
 
 // Size of the complete frame starting at bytes[0], judged from the header and LEN only, or why
 // none can be read there. `frame_size` is set when the status is ok or bad_crc.
 struct FrameCheck {
-  DecodeStatus status = DecodeStatus::incomplete;
+  DecodeStatus status = DecodeStatus::kIncomplete;
   std::size_t frame_size = 0;
 };
 FrameCheck check_frame(std::span<const std::uint8_t> bytes);

@@ -15,8 +15,8 @@
 namespace armlab::dynamixel {
 
 enum class Model : std::uint16_t {
-  xm430_w350 = 1020,
-  xl430_w250 = 1060,
+  kXm430W350 = 1020,
+  kXl430W250 = 1060,
 };
 // The model for a Model Number register value, if it is one of ours.
 std::optional<Model> model_from_number(std::uint16_t model_number);
@@ -26,27 +26,27 @@ std::string_view model_name(std::uint16_t model_number);
 // Parses "XM430-W350" / "xl430-w250" (case-insensitive).
 std::optional<Model> model_from_name(std::string_view name);
 
-enum class Area : std::uint8_t { eeprom, ram };  // EEPROM: writable only while torque is off
-enum class Access : std::uint8_t { read_write, read_only };
+enum class Area : std::uint8_t { kEeprom, kRam };  // EEPROM: writable only while torque is off
+enum class Access : std::uint8_t { kReadWrite, kReadOnly };
 
 // Bit set of models that have an item.
 enum ModelSet : std::uint8_t { kXm430 = 1, kXl430 = 2, kAllX430 = kXm430 | kXl430 };
 constexpr std::uint8_t model_bit(Model m) {
-  return m == Model::xm430_w350 ? kXm430 : kXl430;
+  return m == Model::kXm430W350 ? kXm430 : kXl430;
 }
 
 struct ControlItem {
   std::uint16_t address = 0;
   std::uint8_t size = 0;  // bytes: 1, 2 or 4
-  Area area = Area::ram;
-  Access access = Access::read_write;
+  Area area = Area::kRam;
+  Access access = Access::kReadWrite;
   bool is_signed = false;
   std::uint8_t models = kAllX430;
   std::string_view name{};  // as the e-Manual spells it: "Goal Position"
   std::string_view unit{};  // register units, for people: "0.229 rpm", "counts", ""
 
   constexpr bool available_on(Model m) const { return (models & model_bit(m)) != 0; }
-  constexpr bool writable() const { return access == Access::read_write; }
+  constexpr bool writable() const { return access == Access::kReadWrite; }
   constexpr std::uint16_t end() const { return static_cast<std::uint16_t>(address + size); }
 };
 
@@ -122,12 +122,12 @@ inline constexpr std::uint16_t kEepromEnd = 64;  // addresses below this are EEP
 
 // Operating Mode (11) values.
 enum class OperatingMode : std::uint8_t {
-  current = 0,  // XM only
-  velocity = 1,
-  position = 3,
-  extended_position = 4,
-  current_based_position = 5,  // XM only
-  pwm = 16,
+  kCurrent = 0,  // XM only
+  kVelocity = 1,
+  kPosition = 3,
+  kExtendedPosition = 4,
+  kCurrentBasedPosition = 5,  // XM only
+  kPwm = 16,
 };
 bool mode_available(OperatingMode mode, Model model);
 

@@ -17,11 +17,11 @@
 namespace armlab::dynamixel {
 
 enum class ParseEvent : std::uint8_t {
-  packet,      // `out` holds a good packet
-  need_more,   // nothing complete in the buffer: feed more bytes
-  bad_crc,     // a frame failed its CRC; it was skipped
-  bad_length,  // a header with an impossible LEN; skipped
-  bad_id,      // a header with an impossible ID; skipped
+  kPacket,      // `out` holds a good kPacket
+  kNeedMore,   // nothing complete in the buffer: feed more bytes
+  kBadCrc,     // a frame failed its CRC; it was skipped
+  kBadLength,  // a header with an impossible LEN; skipped
+  kBadId,      // a header with an impossible ID; skipped
 };
 std::string_view to_string(ParseEvent event);
 

@@ -23,35 +23,35 @@ inline constexpr std::size_t kMaxFrameBytes = 1024;
 inline constexpr std::size_t kMaxParamBytes = kMaxFrameBytes - kPrefixBytes - 2;
 
 enum class Instruction : std::uint8_t {
-  ping = 0x01,
-  read = 0x02,
-  write = 0x03,
-  reg_write = 0x04,
-  action = 0x05,
-  factory_reset = 0x06,
-  reboot = 0x08,
-  clear = 0x10,
-  control_table_backup = 0x20,
-  status = 0x55,
-  sync_read = 0x82,
-  sync_write = 0x83,
-  fast_sync_read = 0x8A,
-  bulk_read = 0x92,
-  bulk_write = 0x93,
-  fast_bulk_read = 0x9A,
+  kPing = 0x01,
+  kRead = 0x02,
+  kWrite = 0x03,
+  kRegWrite = 0x04,
+  kAction = 0x05,
+  kFactoryReset = 0x06,
+  kReboot = 0x08,
+  kClear = 0x10,
+  kControlTableBackup = 0x20,
+  kStatus = 0x55,
+  kSyncRead = 0x82,
+  kSyncWrite = 0x83,
+  kFastSyncRead = 0x8A,
+  kBulkRead = 0x92,
+  kBulkWrite = 0x93,
+  kFastBulkRead = 0x9A,
 };
 std::string_view to_string(Instruction instruction);
 
 // The error number in the low 7 bits of a status packet's ERR byte.
 enum class ServoError : std::uint8_t {
-  none = 0,
-  result_fail = 1,  // the instruction could not be processed
-  instruction = 2,  // undefined instruction, or action without reg write
-  crc = 3,          // the servo saw a bad CRC in our packet
-  data_range = 4,   // value out of range (also: goal writes while the bus watchdog tripped)
-  data_length = 5,  // data shorter than the item
-  data_limit = 6,   // value outside the item's limit
-  access = 7,       // read-only item, or an EEPROM write while torque is on
+  kNone = 0,
+  kResultFail = 1,  // the instruction could not be processed
+  kInstruction = 2,  // undefined kInstruction, or action without reg write
+  kCrc = 3,          // the servo saw a bad CRC in our packet
+  kDataRange = 4,   // value out of range (also: goal writes while the bus watchdog tripped)
+  kDataLength = 5,  // data shorter than the item
+  kDataLimit = 6,   // value outside the item's limit
+  kAccess = 7,       // read-only item, or an EEPROM write while torque is on
 };
 std::string_view to_string(ServoError error);
 

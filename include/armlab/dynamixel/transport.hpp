@@ -20,15 +20,15 @@
 namespace armlab::dynamixel {
 
 enum class TransportStatus : std::uint8_t {
-  ok,
-  timeout,   // the deadline passed with nothing (more) to read
-  closed,    // the other end went away (adapter unplugged, pty closed)
-  io_error,  // any other OS error
+  kOk,
+  kTimeout,   // the deadline passed with nothing (more) to read
+  kClosed,    // the other end went away (adapter unplugged, pty closed)
+  kIoError,  // any other OS error
 };
 std::string_view to_string(TransportStatus status);
 
 struct [[nodiscard]] ReadResult {
-  TransportStatus status = TransportStatus::ok;
+  TransportStatus status = TransportStatus::kOk;
   std::size_t size = 0;  // bytes stored in the caller's buffer
 };
 

@@ -103,7 +103,7 @@ class ServoBus {
   const BusStats& stats() const { return stats_; }
 
  private:
-  enum class ReplyKind : std::uint8_t { ping, read, other };
+  enum class ReplyKind : std::uint8_t { kPing, kRead, kOther };
   struct Pending {
     TimePoint due{0};
     std::uint16_t size = 0;  // 0: free slot

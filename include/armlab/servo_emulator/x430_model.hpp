@@ -12,7 +12,7 @@ namespace armlab::sim {
 using dynamixel::Model;
 
 struct ServoModelSpec {
-  Model model = Model::xm430_w350;
+  Model model = Model::kXm430W350;
   double no_load_speed_rad_s = 0.0;   // at 12 V
   double stall_torque_nm = 0.0;       // at 12 V
   double stall_current_a = 0.0;       // at 12 V

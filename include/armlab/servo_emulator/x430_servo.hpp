@@ -64,7 +64,7 @@ using dynamixel::ServoError;
 // How a servo left the factory (or whoever set it up last): the EEPROM it powers up with, the
 // electrical and thermal surroundings. Everything not listed is the model's factory default.
 struct ServoConfig {
-  Model model = Model::xm430_w350;
+  Model model = Model::kXm430W350;
   std::uint8_t id = 1;
   std::uint8_t firmware_version = 46;
   std::uint8_t baud_rate = 1;            // Baud Rate register: 1 = 57600 (factory), 3 = 1 Mbps

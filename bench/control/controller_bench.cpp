@@ -1,6 +1,6 @@
 #include <benchmark/benchmark.h>
 
-#include "armlab/daemon/lockstep_arm.hpp"
+#include "armlab/cell/lockstep_arm.hpp"
 #include "armlab/trajectory/jerk_limited.hpp"
 
 namespace {
@@ -16,7 +16,7 @@ const kinematics::RobotModel& model() {
 // the emulator's replies, safety checks, sampling the trajectory, sync write of the goals. The
 // servos are stepped outside the timed region.
 void BM_ControllerTickMoving(benchmark::State& state) {
-  daemon::LockstepArm cell(model());
+  cell::LockstepArm cell(model());
   for (int i = 0; i < 20; ++i) cell.step();
   auto plan_back_and_forth = [&](std::uint32_t id) {
     control::ControlCommand c;
@@ -49,7 +49,7 @@ BENCHMARK(BM_ControllerTickMoving)->Unit(benchmark::kMicrosecond);
 // A whole lockstep cycle (tick plus the emulator stepping seven servos 5 ms): the speed of
 // lockstep runs, not of the realtime loop.
 void BM_LockstepCycle(benchmark::State& state) {
-  daemon::LockstepArm cell(model());
+  cell::LockstepArm cell(model());
   for (auto _ : state) cell.step();
 }
 BENCHMARK(BM_LockstepCycle)->Unit(benchmark::kMicrosecond);

@@ -1,9 +1,9 @@
-# The wiring of the cell (lockstep and realtime simulated cells, the run driver) is a library so
-# tests drive it directly; the armlabd executable adds the subcommands.
+# The control socket (request parser, server, the request handler that drives a cell) is a
+# library so its tests and the fuzzer drive it directly; the armlabd executable adds the subcommands.
 pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
 armlab_module(NAME daemon
-  SOURCES sim_cell.cpp sim_run.cpp camera_thread.cpp request.cpp control_server.cpp supervisor.cpp
-  DEPS armlab::servo_emulator armlab::world armlab::sim_camera armlab::planner armlab::vision armlab::control armlab::arm armlab::camera armlab::kinematics
+  SOURCES request.cpp control_server.cpp request_handler.cpp
+  DEPS armlab::cell armlab::cell_sim armlab::control armlab::arm armlab::camera armlab::kinematics
        spdlog::spdlog nlohmann_json::nlohmann_json)
 
 add_executable(armlabd main.cpp config_commands.cpp kinematics_commands.cpp servo_commands.cpp scene_commands.cpp

@@ -235,7 +235,7 @@ void ControlServer::reply(Client& c, const json& reply) {
   flush(c);
 }
 
-void ControlServer::serve(Client& c, const RequestHandler& handle, SteadyTime round_end) {
+void ControlServer::serve(Client& c, const RequestCallback& handle, SteadyTime round_end) {
   const SteadyTime now = std::chrono::steady_clock::now();
   const double refill =
       std::chrono::duration<double>(now - c.refilled).count() * options_.requests_per_second;
@@ -287,7 +287,7 @@ void ControlServer::serve(Client& c, const RequestHandler& handle, SteadyTime ro
   }
 }
 
-bool ControlServer::poll(Duration timeout, const RequestHandler& handle, int extra_fd) {
+bool ControlServer::poll(Duration timeout, const RequestCallback& handle, int extra_fd) {
   SteadyTime now = std::chrono::steady_clock::now();
   int ms = static_cast<int>(std::chrono::duration_cast<std::chrono::milliseconds>(timeout).count());
   const bool accepting = now >= accept_paused_until_;

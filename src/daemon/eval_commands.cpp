@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "armlab/core/units.hpp"
-#include "armlab/daemon/sim_cell.hpp"
+#include "armlab/cell/sim_cell.hpp"
 #include "armlab/sim_camera/world_camera.hpp"
 #include "armlab/vision/calibration.hpp"
 #include "armlab/vision/calibration_check.hpp"
@@ -45,7 +45,7 @@ struct Row {
 std::vector<fs::path> scene_files(const fs::path& dir, const std::vector<std::string>& names) {
   std::vector<fs::path> files;
   if (!names.empty()) {
-    for (const auto& name : names) files.push_back(find_scene(dir, name));
+    for (const auto& name : names) files.push_back(cell::find_scene(dir, name));
     return files;
   }
   for (const auto& entry : fs::directory_iterator(dir / "sim")) {

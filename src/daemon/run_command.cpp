@@ -22,10 +22,11 @@
 #include "armlab/camera/snapshot.hpp"
 #include "armlab/core/errors.hpp"
 #include "armlab/core/paths.hpp"
+#include "armlab/cell/motion.hpp"
+#include "armlab/cell/sim_cell.hpp"
+#include "armlab/cell/snapshots.hpp"
 #include "armlab/daemon/control_server.hpp"
-#include "armlab/daemon/sim_cell.hpp"
-#include "armlab/daemon/sim_run.hpp"
-#include "armlab/daemon/supervisor.hpp"
+#include "armlab/daemon/request_handler.hpp"
 #include "blocked_signals.hpp"
 #include "commands.hpp"
 
@@ -56,9 +57,9 @@ std::shared_ptr<spdlog::logger> make_logger() {
 
 // SIGUSR1, as in `sim run`: the running cell as the camera sees it, with the ground truth, into
 // dir/snapshot_NNN. Returns the count written so far.
-std::size_t write_signal_snapshot(SimCell& cell, const std::filesystem::path& dir,
+std::size_t write_signal_snapshot(cell::Cell& cell, const std::filesystem::path& dir,
                                   std::size_t written, spdlog::logger& log) {
-  const Result<std::filesystem::path> to = write_numbered_snapshot(cell, dir, written);
+  const Result<std::filesystem::path> to = cell::write_numbered_snapshot(cell, dir, written);
   if (!to) {
     log.error("SIGUSR1: snapshot failed: {} (--snapshots chooses the folder)", to.error().message);
     return written;
@@ -75,7 +76,7 @@ int run_daemon(const RunOptions& o) {
                  "not wired yet); for the real arm use `armlabd waypoints --port " << o.port << "` or `armlabd servo`\n";
     return kExitUsage;
   }
-  SimCellConfig config = load_sim_cell_config(config_dir(o.config), o.scene, o.seed);
+  cell::SimCellConfig config = cell::load_sim_cell_config(config_dir(o.config), o.scene, o.seed);
   const std::filesystem::path socket_path = o.socket.empty() ? default_socket_path() : std::filesystem::path(o.socket);
 
   BlockedSignals signals{SIGTERM, SIGINT, SIGHUP, SIGUSR1};
@@ -83,17 +84,19 @@ int run_daemon(const RunOptions& o) {
   server_options.max_clients = o.max_clients;
   // First: a second daemon, or something else at the path, stops it before it touches the arm.
   ControlServer server(socket_path, server_options);
-  SimCellOptions cell_options;
+  cell::SimCellOptions cell_options;
   cell_options.realtime_scheduling = o.realtime_scheduling;
-  auto cell = make_realtime_cell(std::move(config), cell_options);
-  Supervisor supervisor(*cell);
+  const std::string scene = config.scene.name;
+  const std::uint64_t seed = config.scene.seed;
+  std::unique_ptr<cell::Cell> cell = cell::make_realtime_cell(std::move(config), cell_options);
+  RequestHandler handler(*cell);
   // Ready means the control loop has published its first state: before it, status would answer
   // with the empty state (disabled, 0 ticks) although the arm is holding.
   for (int waited_ms = 0; cell->controller().state().ticks == 0; ++waited_ms) {
     if (waited_ms >= 2000) throw ArmlabError("the control loop did not tick within 2 s of starting");
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
-  log->info("running: scene {} (seed {}), {}; control socket {}", cell->config().scene.name, cell->config().scene.seed,
+  log->info("running: scene {} (seed {}), {}; control socket {}", scene, seed,
             cell->describe(), socket_path.string());
 
   std::uint64_t watchdog_us = 0;
@@ -103,7 +106,7 @@ int run_daemon(const RunOptions& o) {
   int signal = 0;
   std::size_t snapshots = 0;
   const auto handle = [&](const Request& r, SteadyTime received) {
-    return supervisor.handle(r, received);
+    return handler.handle(r, received);
   };
   while (signal == 0) {
     if (server.poll(std::chrono::milliseconds(20), handle, signals.fd())) {
@@ -122,7 +125,7 @@ int run_daemon(const RunOptions& o) {
     // Ping only while the control loop is alive: a stuck loop lets systemd restart the daemon.
     const auto now = std::chrono::steady_clock::now();
     if (watchdog && now - last_ping > std::chrono::microseconds(watchdog_us / 4)) {
-      if (supervisor.control_alive(std::chrono::milliseconds(200))) {
+      if (handler.control_alive(std::chrono::milliseconds(200))) {
         sd_notify(0, "WATCHDOG=1");
         last_ping = now;
       } else {
@@ -132,22 +135,22 @@ int run_daemon(const RunOptions& o) {
   }
   log->info("{}: stopping: the arm brakes to rest, goes to its sleep pose, then the torque goes off", strsignal(signal));
   sd_notify(0, "STOPPING=1");
-  (void)brake_to_rest(*cell, supervisor.command_ids().take(), 2.0);
+  (void)cell::brake_to_rest(*cell, handler.command_ids().take(), 2.0);
   // Torque off drops the arm where it is: lay it down at its sleep pose first (within systemd's
   // 10 s stop timeout), unless it is in a fault or e-stop, where it holds until the torque goes.
   Request park_request;
   park_request.command = Request::Command::kPose;
   park_request.pose = Request::Pose::kSleep;
-  const nlohmann::json park = supervisor.handle(park_request);
+  const nlohmann::json park = handler.handle(park_request);
   if (park.value("ok", false)) {
     const TimePoint until = cell->now() + from_seconds(park.value("duration_s", 0.0) + 2.0);
-    const std::string failed = wait_for_move(*cell, park.value("id", 0U), until, {}, [&] { cell->advance(); });
+    const std::string failed = cell::wait_for_move(*cell, park.value("id", 0U), until, {}, [&] { cell->advance(); });
     if (failed.empty()) log->info("at the sleep pose");
     else log->warn("the arm did not reach its sleep pose: {}", failed);
   } else {
     log->warn("not going to the sleep pose: {}", park.value("error", ""));
   }
-  const std::string report = cell->finish();
+  const std::string report = cell->stop();
   log->info("stopped\n{}", report);
   return kExitOk;
 }

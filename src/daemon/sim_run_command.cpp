@@ -24,8 +24,8 @@
 #include <memory>
 
 #include "armlab/core/errors.hpp"
-#include "armlab/daemon/sim_cell.hpp"
-#include "armlab/daemon/sim_run.hpp"
+#include "armlab/cell/sim_cell.hpp"
+#include "armlab/cell/sim_run.hpp"
 #include "armlab/world/scoring.hpp"
 #include "blocked_signals.hpp"
 #include "commands.hpp"
@@ -85,9 +85,9 @@ int run_command(const RunCommandOptions& o) {
       return kExitCantCreate;
     }
   }
-  SimCellConfig config = load_sim_cell_config(config_dir(o.config), o.scene, o.seed);
+  cell::SimCellConfig config = cell::load_sim_cell_config(config_dir(o.config), o.scene, o.seed);
 
-  SimCellOptions cell_options;
+  cell::SimCellOptions cell_options;
   cell_options.sensor_noise = !o.no_noise;
   if (o.realtime) {
     cell_options.telemetry_csv = fs::path(o.telemetry) / ("sim_run_" + config.scene.name + ".csv");
@@ -96,12 +96,12 @@ int run_command(const RunCommandOptions& o) {
   BlockedSignals stop{SIGINT, SIGTERM};
   const std::string scene_name = config.scene.name;
   const std::uint64_t scene_seed = config.scene.seed;
-  auto cell = o.realtime ? make_realtime_cell(std::move(config), cell_options)
-                         : make_lockstep_cell(std::move(config), cell_options);
+  auto cell = o.realtime ? cell::make_realtime_cell(std::move(config), cell_options)
+                         : cell::make_lockstep_cell(std::move(config), cell_options);
   std::printf("armlabd sim run: scene %s (seed %llu), %s\n", scene_name.c_str(),
               static_cast<unsigned long long>(scene_seed), cell->describe().c_str());
 
-  SimRunOptions run;
+  cell::SimRunOptions run;
   run.time_limit_s = *limit;
   run.hold_s = o.motion == "hold" ? *hold : 1.0;
   run.stack = o.motion == "stack";
@@ -116,9 +116,9 @@ int run_command(const RunCommandOptions& o) {
     std::printf("%s\n", line.c_str());
     std::fflush(stdout);
   };
-  const SimRunResult result = run_sim(*cell, run);
+  const cell::SimRunResult result = cell::run_sim(*cell, run);
 
-  std::printf("\n%s\n%s", sim::format_table(result.score).c_str(), cell->finish().c_str());
+  std::printf("\n%s\n%s", sim::format_table(result.score).c_str(), cell->stop().c_str());
   std::printf(
       "summary: %s; %s, %.0f of %.0f points; %.1f s simulated in %.1f s of wall time (%.1fx)%s\n",
       result.task_ok ? "task done" : ("task FAILED: " + result.task_status).c_str(),

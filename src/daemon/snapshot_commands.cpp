@@ -6,7 +6,7 @@
 #include <iostream>
 #include <memory>
 
-#include "armlab/daemon/sim_cell.hpp"
+#include "armlab/cell/sim_cell.hpp"
 #include "armlab/sim_camera/world_camera.hpp"
 #include "commands.hpp"
 
@@ -35,7 +35,7 @@ int run_snapshot(const SnapshotOptions& o) {
   const kinematics::RobotModel robot = kinematics::load_robot_model(dir / "rx200.yaml");
   const camera::CameraConfig camera = camera::load_camera_config(dir / "camera.yaml");
   const camera::BoardConfig board = camera::load_board_config(dir / "board.yaml");
-  const fs::path scene_path = find_scene(dir, o.scene);
+  const fs::path scene_path = cell::find_scene(dir, o.scene);
   config::Diagnostics diag;
   const sim::Scene scene = sim::load_scene(scene_path, o.seed, diag);
   diag.throw_if_any();

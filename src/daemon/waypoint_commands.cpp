@@ -13,8 +13,7 @@
 #include <iostream>
 #include <thread>
 
-#include "armlab/arm/serial_arm.hpp"
-#include "armlab/control/control_loop.hpp"
+#include "armlab/cell/realtime_arm.hpp"
 #include "armlab/control/telemetry_writer.hpp"
 #include "armlab/servo_emulator/arm_servos.hpp"
 #include "armlab/servo_emulator/pty_server.hpp"
@@ -83,6 +82,18 @@ struct RunSummary {
   }
 };
 
+cell::ControlStackOptions stack_options(const WaypointOptions& o, const std::filesystem::path& csv,
+                                        const std::shared_ptr<spdlog::logger>& logger,
+                                        std::function<void(const control::TelemetryRecord&)> observer) {
+  cell::ControlStackOptions s;
+  s.rate_hz = o.rate_hz;
+  s.realtime_scheduling = o.realtime;
+  s.telemetry_csv = csv;
+  s.logger = logger;
+  s.telemetry_observer = std::move(observer);
+  return s;
+}
+
 bool wait_for(Controller& c, const std::function<bool(const control::ControllerState&)>& done, double timeout_s) {
   const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
   while (std::chrono::steady_clock::now() < until) {
@@ -117,20 +128,17 @@ bool plan_leg(const std::string& profile, const trajectory::JointState& from, co
 }
 
 int run_profile(const std::string& profile, const WaypointOptions& o, const kinematics::RobotModel& model,
-                arm::Arm& arm, const MonotonicClock& clock, const std::shared_ptr<spdlog::logger>& logger) {
-  control::ControllerConfig cfg = control::ControllerConfig::from(model, arm.config());
-  cfg.rate_hz = o.rate_hz;
-  auto controller = std::make_unique<Controller>(cfg, arm);
+                cell::RealtimeArm& arm, const std::shared_ptr<spdlog::logger>& logger) {
   RunSummary summary;
   const trajectory::JointLimitsArray limits = trajectory::limits_of(model);
   summary.names = model.joint_names();
   summary.limits = limits;
   const std::filesystem::path csv = std::filesystem::path(o.telemetry_dir) / ("waypoints_" + profile + ".csv");
-  control::TelemetryWriter writer(*controller, csv, logger, summary.names);
-  writer.set_observer([&summary](const control::TelemetryRecord& r) { summary.add(r); });
-  writer.start();
-  control::ControlLoop loop(*controller, {o.rate_hz, o.realtime, 80});
-  std::printf("profile %s: control loop at %.0f Hz, %s\n", profile.c_str(), o.rate_hz, loop.start().c_str());
+  // Each profile its own controller and telemetry file, on the arm that started once.
+  arm.restart_stack(stack_options(o, csv, logger, [&summary](const control::TelemetryRecord& r) { summary.add(r); }));
+  Controller* controller = &arm.controller();
+  const Clock& clock = arm.clock();
+  std::printf("profile %s: control loop at %.0f Hz\n", profile.c_str(), o.rate_hz);
 
   bool ok = wait_for(*controller, [](const auto& s) { return s.safety == control::SafetyState::kIdle; }, 2.0);
   const auto started = std::chrono::steady_clock::now();
@@ -165,24 +173,13 @@ int run_profile(const std::string& profile, const WaypointOptions& o, const kine
     if (elapsed >= o.duration_s) break;
   }
   const auto final_state = controller->state();
-  loop.stop();
-  writer.stop();
-  writer.drain();
+  const std::string report = arm.stack().stop();
   if (!ok) {
     std::printf("profile %s: STOPPED in %s: %s\n", profile.c_str(), control::to_string(final_state.safety),
                 control::TelemetryWriter::describe(final_state.last_transition, summary.names).c_str());
   }
-  if (loop.failed()) {
-    std::printf("profile %s: the control loop stopped on an exception (%s); the arm was e-stopped and braked\n",
-                profile.c_str(), loop.failure().c_str());
-  }
   std::printf("profile %s: %d pass(es) of the seed's 5 waypoints, %llu ticks\n%s", profile.c_str(), passes,
-              static_cast<unsigned long long>(summary.records), loop.report().table().c_str());
-  std::printf("bus: %llu reads, %llu partial, %llu timeouts, %llu write errors\n",
-              static_cast<unsigned long long>(final_state.bus.reads),
-              static_cast<unsigned long long>(final_state.bus.partial),
-              static_cast<unsigned long long>(final_state.bus.timeouts),
-              static_cast<unsigned long long>(final_state.bus.write_errors));
+              static_cast<unsigned long long>(summary.records), report.c_str());
   const bool within = summary.print();
   std::printf("telemetry: %s (plot it with scripts/plot_run %s)\n\n", csv.c_str(), csv.c_str());
   return ok && within ? kExitOk : kExitFailure;
@@ -191,29 +188,28 @@ int run_profile(const std::string& profile, const WaypointOptions& o, const kine
 int run_waypoints(const WaypointOptions& o) {
   const auto model = kinematics::load_robot_model(config_dir(o.config) / "rx200.yaml");
   auto logger = spdlog::stdout_color_mt("waypoints");
-  MonotonicClock clock;
+  MonotonicClock emulator_clock;
   std::unique_ptr<sim::PtyServer> emulator;
   std::string port = o.port;
   if (port.empty()) {
     auto bus = std::make_unique<sim::ServoBus>();
     sim::add_arm_servos(*bus, model);
-    emulator = std::make_unique<sim::PtyServer>(std::move(bus), clock);
+    emulator = std::make_unique<sim::PtyServer>(std::move(bus), emulator_clock);
     port = emulator->path();
     std::printf("emulated RX200 servos on %s\n", port.c_str());
   }
   // The emulator is an ordinary thread on a shared machine, not a servo with its own MCU: allow it
   // the scheduling slack of a loaded host on top of the wire time.
-  dynamixel::SerialOptions serial_options;
-  serial_options.baud = static_cast<std::uint32_t>(model.bus.baud);
-  if (emulator) serial_options.margin = std::chrono::milliseconds(o.emulator_margin_ms);
-  arm::SerialArm serial(model, port, clock, serial_options);
-  const arm::StartupReport report = serial.arm().start_or_throw(clock.now());
-  std::printf("%s\n", report.str().c_str());
+  cell::RealtimeArmOptions arm_options;
+  arm_options.stack = stack_options(o, {}, logger, {});
+  if (emulator) arm_options.reply_margin = std::chrono::milliseconds(o.emulator_margin_ms);
+  cell::RealtimeArm arm(model, port, arm_options);
+  std::printf("%s\n", arm.startup_report().str().c_str());
   int code = kExitOk;
   for (const auto& profile : o.profiles) {
-    if (run_profile(profile, o, model, serial.arm(), clock, logger) != kExitOk) code = kExitFailure;
+    if (run_profile(profile, o, model, arm, logger) != kExitOk) code = kExitFailure;
   }
-  (void)serial.arm().set_torque(false);
+  (void)arm.stop();  // torque off
   return code;
 }
 

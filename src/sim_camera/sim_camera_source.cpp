@@ -16,9 +16,15 @@ camera::GrabResult SimCameraSource::grab(TimePoint now, camera::Frame& out) {
   last_frame_ = due;
   const TimePoint frame_time = from_seconds(static_cast<double>(due) / rate);
   provider_.fill_render_scene(frame_time, scene_);
+  const std::lock_guard lock(render_mutex_);
   renderer_.render(scene_, T_world_camera_, frame_time, out);
   out.sequence = sequence_++;
   return camera::GrabResult::kFrame;
+}
+
+void SimCameraSource::render(const RenderScene& scene, TimePoint now, camera::Frame& out) {
+  const std::lock_guard lock(render_mutex_);
+  renderer_.render(scene, T_world_camera_, now, out);
 }
 
 }  // namespace armlab::sim

@@ -3,8 +3,8 @@ armlab_test(NAME control_test
   DEPS armlab::control)
 armlab_test(NAME controller_test
   SOURCES controller_test.cpp
-  DEPS armlab::control armlab::servo_emulator
+  DEPS armlab::cell_arm armlab::control armlab::servo_emulator
   TIMEOUT 600)
 armlab_test(NAME controller_allocation_test
   SOURCES tick_allocation_test.cpp
-  DEPS armlab::control armlab::servo_emulator)
+  DEPS armlab::cell_arm armlab::control armlab::servo_emulator)

@@ -1,12 +1,12 @@
 #pragma once
-// daemon::LockstepArm (the real control stack on the emulated servos, lockstep) with the
+// cell::LockstepArm (the real control stack on the emulated servos, lockstep) with the
 // planners' moves and per-tick measurements the controller tests assert on.
 
 #include <gtest/gtest.h>
 
 #include <memory>
 
-#include "armlab/daemon/lockstep_arm.hpp"
+#include "armlab/cell/lockstep_arm.hpp"
 #include "armlab/trajectory/jerk_limited.hpp"
 #include "armlab/trajectory/seed_profile.hpp"
 #include "support/property.hpp"
@@ -176,7 +176,7 @@ class LockstepArm {
     };
   }
 
-  daemon::LockstepArm stack_;
+  cell::LockstepArm stack_;
   JointState previous_;
   bool have_previous_ = false;
   double max_goal_step_ = 0.0, max_velocity_step_ = 0.0, max_following_ = 0.0;

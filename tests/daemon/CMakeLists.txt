@@ -2,15 +2,9 @@ armlab_test(NAME daemon_check_config_test SOURCES check_config_test.cpp)
 target_compile_definitions(daemon_check_config_test PRIVATE ARMLABD_PATH="$<TARGET_FILE:armlabd>")
 add_dependencies(daemon_check_config_test armlabd)
 
-find_package(OpenCV 4 REQUIRED COMPONENTS core)
-armlab_test(NAME daemon_sim_cell_test
-  SOURCES sim_cell_test.cpp camera_thread_test.cpp
-  DEPS armlab::daemon opencv_core
-  TIMEOUT 600
-  SERIAL)
 armlab_test(NAME daemon_sim_run_test
-  SOURCES sim_run_test.cpp
-  DEPS armlab::daemon
+  SOURCES sim_run_command_test.cpp
+  DEPS armlab::camera nlohmann_json::nlohmann_json
   SERIAL)
 target_compile_definitions(daemon_sim_run_test PRIVATE ARMLABD_PATH="$<TARGET_FILE:armlabd>")
 add_dependencies(daemon_sim_run_test armlabd)

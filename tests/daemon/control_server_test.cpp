@@ -28,7 +28,7 @@ json echo(const Request& r, SteadyTime) {
 
 // Serves until `done` says so, at most `seconds`.
 template <class Done>
-void serve_until(ControlServer& server, const armlab::daemon::RequestHandler& handle, Done done,
+void serve_until(ControlServer& server, const armlab::daemon::RequestCallback& handle, Done done,
                  double seconds = 2.0) {
   const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
   while (!done() && std::chrono::steady_clock::now() < until)

@@ -33,7 +33,7 @@ namespace armlab::daemon {
 
 using SteadyTime = std::chrono::steady_clock::time_point;
 // Answers one checked request; `received` is when the server read it (for latency figures).
-using RequestHandler = std::function<nlohmann::json(const Request& request, SteadyTime received)>;
+using RequestCallback = std::function<nlohmann::json(const Request& request, SteadyTime received)>;
 
 struct ControlServerOptions {
   std::size_t max_clients = 32;
@@ -64,7 +64,7 @@ class ControlServer {
   // Waits up to `timeout` for a connection or a request (or for `extra_fd` to become readable,
   // e.g. a signalfd; -1 for none), serves one fair round of requests with `handle`, and returns
   // whether extra_fd is readable. Returns early while requests are waiting to be served.
-  bool poll(Duration timeout, const RequestHandler& handle, int extra_fd = -1);
+  bool poll(Duration timeout, const RequestCallback& handle, int extra_fd = -1);
 
   const std::filesystem::path& path() const { return path_; }
   std::size_t clients() const { return clients_.size(); }
@@ -88,7 +88,7 @@ class ControlServer {
   void accept_clients(SteadyTime now);
   void refuse_client(int fd, const std::string& why);
   void read_from(Client& client, SteadyTime now);
-  void serve(Client& client, const RequestHandler& handle, SteadyTime round_end);
+  void serve(Client& client, const RequestCallback& handle, SteadyTime round_end);
   void reply(Client& client, const nlohmann::json& reply);
   void flush(Client& client);
   bool may_read(const Client& client) const;

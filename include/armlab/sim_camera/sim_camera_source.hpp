@@ -5,6 +5,7 @@
 // k / frame_rate, and grab(now) renders the newest due frame once.
 
 #include <cstdint>
+#include <mutex>
 #include <string>
 
 #include "armlab/camera/frame_source.hpp"
@@ -31,10 +32,15 @@ class SimCameraSource final : public camera::FrameSource {
   [[nodiscard]] camera::GrabResult grab(TimePoint now, camera::Frame& out) override;
   const std::string& last_error() const override { return error_; }
 
+  // Renders `scene` as it was at `now` into `out`, outside the frame schedule (a snapshot asked
+  // for), with the frames' own renderer: one renderer per camera. Safe against a concurrent grab().
+  void render(const RenderScene& scene, TimePoint now, camera::Frame& out);
+
   const Transform& T_world_camera() const { return T_world_camera_; }
   const CameraRenderer& renderer() const { return renderer_; }
 
  private:
+  std::mutex render_mutex_;  // the renderer's buffers: grab() and render() may come from two threads
   CameraRenderer renderer_;
   Transform T_world_camera_;
   RenderSceneProvider& provider_;

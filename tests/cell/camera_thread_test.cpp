@@ -11,12 +11,12 @@
 
 #include "armlab/camera/replay_source.hpp"
 #include "armlab/core/errors.hpp"
-#include "armlab/daemon/camera_thread.hpp"
-#include "armlab/daemon/sim_cell.hpp"
+#include "armlab/cell/camera_thread.hpp"
+#include "armlab/cell/sim_cell.hpp"
 #include "armlab/sim_camera/world_camera.hpp"
 #include "support/property.hpp"
 
-namespace armlab::daemon {
+namespace armlab::cell {
 namespace {
 
 namespace fs = std::filesystem;
@@ -100,4 +100,4 @@ TEST(CameraThread, FeedsVisionFromTheRealtimeCellNewestFirst) {
 }
 
 }  // namespace
-}  // namespace armlab::daemon
+}  // namespace armlab::cell

@@ -1,4 +1,7 @@
-#include "armlab/daemon/supervisor.hpp"
+#include "armlab/daemon/request_handler.hpp"
+
+#include "armlab/cell/sim_truth.hpp"
+#include "armlab/cell/snapshots.hpp"
 
 #include <thread>
 
@@ -32,13 +35,13 @@ json error(const std::string& message) {
 
 }  // namespace
 
-bool Supervisor::control_alive(Duration within) const {
+bool RequestHandler::control_alive(Duration within) const {
   return cell_.now() - cell_.controller().state().time < within;
 }
 
-json Supervisor::status() {
+json RequestHandler::status() {
   const control::ControllerState s = cell_.controller().state();
-  const auto names = cell_.config().robot.joint_names();
+  const auto names = cell_.robot().joint_names();
   json joints = json::object();
   for (std::size_t i = 0; i < names.size(); ++i)
     joints[names[i]] = rad_to_deg(s.measured.position_rad[i]);
@@ -64,7 +67,7 @@ json Supervisor::status() {
 
 // Straight to the controller: the next tick takes it before any queued command, whatever the
 // queue holds. The reply waits (briefly) to say the loop has it.
-json Supervisor::estop(std::chrono::steady_clock::time_point received) {
+json RequestHandler::estop(std::chrono::steady_clock::time_point received) {
   last_move_id_ = 0;
   control::Controller& controller = cell_.controller();
   const std::uint64_t ticket = controller.request_estop();
@@ -82,7 +85,7 @@ json Supervisor::estop(std::chrono::steady_clock::time_point received) {
       " ms (is it running? armlabctl status shows its ticks); it takes it on its next tick");
 }
 
-json Supervisor::submit(control::ControlCommand c, const char* what) {
+json RequestHandler::submit(control::ControlCommand c, const char* what) {
   c.id = ids_.take();
   c.issued_at = cell_.now();
   if (!cell_.controller().submit(c))
@@ -92,13 +95,13 @@ json Supervisor::submit(control::ControlCommand c, const char* what) {
 
 // For commands whose effect is a change of safety state: the reply says what the controller did
 // (the new state, or its refusal), not merely that the command was queued.
-json Supervisor::submit_and_wait(control::ControlCommand c, const char* what) {
+json RequestHandler::submit_and_wait(control::ControlCommand c, const char* what) {
   control::Controller& controller = cell_.controller();
   const control::SafetyState before = controller.state().safety;
   json reply = submit(c, what);
   if (!reply["ok"]) return reply;
   const std::uint32_t id = reply["id"];
-  const auto names = cell_.config().robot.joint_names();
+  const auto names = cell_.robot().joint_names();
   const auto answered = wait_for_state(
       controller, kCommandWait, std::chrono::milliseconds(1),
       [&](const auto& st) { return st.refused_command_id == id || st.safety != before; });
@@ -121,7 +124,7 @@ json Supervisor::submit_and_wait(control::ControlCommand c, const char* what) {
 
 // Moves and the gripper are refused in a fault, e-stop or with torque off; say so now rather
 // than after the fact, with what clears it.
-std::optional<json> Supervisor::refuse_if_stopped(const char* what) {
+std::optional<json> RequestHandler::refuse_if_stopped(const char* what) {
   const control::ControllerState& s = cell_.controller().state();
   const control::SafetyState safety = s.safety;
   if (!control::needs_reset(safety) && safety != control::SafetyState::kDisabled) {
@@ -129,14 +132,14 @@ std::optional<json> Supervisor::refuse_if_stopped(const char* what) {
   }
   return error(
       std::string(what) + ": the arm is in " + control::to_string(safety) + " (" +
-      control::TelemetryWriter::describe(s.last_transition, cell_.config().robot.joint_names()) +
+      control::TelemetryWriter::describe(s.last_transition, cell_.robot().joint_names()) +
       "): " +
       (safety == control::SafetyState::kDisabled ? "armlabctl enable first"
                                                  : "armlabctl reset first"));
 }
 
-json Supervisor::move_to_pose(Request::Pose pose) {
-  const auto& robot = cell_.config().robot;
+json RequestHandler::move_to_pose(Request::Pose pose) {
+  const auto& robot = cell_.robot();
   const char* name = to_string(pose);
   if (auto refused = refuse_if_stopped("pose")) return *refused;
   control::ControlCommand c;
@@ -166,7 +169,7 @@ json Supervisor::move_to_pose(Request::Pose pose) {
   return reply;
 }
 
-json Supervisor::handle(const Request& request, std::chrono::steady_clock::time_point received) {
+json RequestHandler::handle(const Request& request, std::chrono::steady_clock::time_point received) {
   using Command = Request::Command;
   const control::SafetyState safety = cell_.controller().state().safety;
   const bool stopped =
@@ -222,13 +225,19 @@ json Supervisor::handle(const Request& request, std::chrono::steady_clock::time_
           request.gripper == Request::Gripper::kOpen ? Kind::kGripperOpen : Kind::kGripperClose;
       return submit(c, "gripper");
     case Command::kSnapshot:
-      if (const Status st = camera::write_snapshot(request.snapshot_dir, cell_.snapshot()); !st) {
+      if (const Status st = cell::write_snapshot(cell_, request.snapshot_dir); !st) {
         return error("snapshot: " + st.error().message);
       }
       return {{"ok", true}, {"dir", request.snapshot_dir}};
     case Command::kBlocks: {
+      cell::SimTruth* truth = cell_.truth();
+      if (!truth) {
+        return error(
+            "blocks: this is the real cell, which has no ground truth; the blocks the camera sees "
+            "come from block detection, which is not built yet");
+      }
       json blocks = json::array();
-      for (const auto& b : cell_.blocks()) {
+      for (const auto& b : truth->blocks()) {
         const Vec3 p = b.T_world_block.translation();
         blocks.push_back({{"colour", sim::colour_name(b.colour)},
                           {"size", sim::size_name(b.size)},

@@ -1,7 +1,7 @@
 #pragma once
-// What the control socket's requests do to a running cell (design.md: the supervisor). One
-// checked request (daemon/request.hpp), one JSON reply that says what actually happened. The
-// supervisor's thread is the controller's only command producer and state consumer. Requests:
+// What the control socket's requests do to a running cell, whichever body it is (cell/cell.hpp).
+// One checked request (daemon/request.hpp), one JSON reply that says what actually happened. The
+// handler's thread is the controller's only command producer and state consumer. Requests:
 //   {"command": "status"}                  safety state, joints (deg), gripper, bus, the last
 //   transition,
 //                                          the move IDs (active, finished, superseded)
@@ -13,8 +13,8 @@
 //   {"command": "pose", "name": "home" | "sleep"}     a jerk-limited move to a named pose; the
 //                                          reply names the move it replaces, if any
 //   {"command": "gripper", "action": "open" | "close"}
-//   {"command": "snapshot", "dir": "DIR"}  what the camera sees now, with the ground truth (sim)
-//   {"command": "blocks"}                  the blocks' ground truth (sim)
+//   {"command": "snapshot", "dir": "DIR"}  what the camera sees now (with the ground truth in sim)
+//   {"command": "blocks"}                  the blocks' ground truth (sim; refused on hardware)
 // Not realtime; may throw (the control server turns that into an error reply).
 
 #include <chrono>
@@ -22,14 +22,14 @@
 #include <optional>
 
 #include "armlab/daemon/request.hpp"
-#include "armlab/daemon/sim_cell.hpp"
+#include "armlab/cell/cell.hpp"
 #include "armlab/planner/pick_place.hpp"
 
 namespace armlab::daemon {
 
-class Supervisor {
+class RequestHandler {
  public:
-  explicit Supervisor(SimCell& cell) : cell_(cell) {}
+  explicit RequestHandler(cell::Cell& cell) : cell_(cell) {}
 
   // `received`: when the request arrived (the e-stop's latency is counted from there).
   nlohmann::json handle(const Request& request, std::chrono::steady_clock::time_point received =
@@ -52,7 +52,7 @@ class Supervisor {
   nlohmann::json move_to_pose(Request::Pose pose);
   std::optional<nlohmann::json> refuse_if_stopped(const char* what);
 
-  SimCell& cell_;
+  cell::Cell& cell_;
   planner::CommandIds ids_;
   std::uint32_t last_move_id_ = 0;  // the newest move sent, until a stop, e-stop, reset or disable
   std::uint64_t last_move_ticks_ = 0;  // the loop's tick count when it was sent

@@ -4,7 +4,7 @@
 // is a stand-in but the wire, which is memory instead of a tty; step() ticks the controller, then
 // advances the servos by dt. Tests, benchmarks and fast evaluations run the arm this way. The
 // servos drive motor models of their own, or the plants `plant_for` gives them (the MuJoCo
-// world's joints: daemon/sim_cell.hpp).
+// world's joints: the lockstep sim cell).
 //
 // Set-up throws arm::ArmStartupError when the emulated arm does not start. Not thread-safe.
 
@@ -13,7 +13,7 @@
 #include <memory>
 
 #include "armlab/arm/arm.hpp"
-#include "armlab/control/controller.hpp"
+#include "armlab/cell/control_stack.hpp"
 #include "armlab/dynamixel/bus.hpp"
 #include "armlab/dynamixel/memory_transport.hpp"
 #include "armlab/servo_emulator/arm_servos.hpp"
@@ -21,43 +21,20 @@
 #include "armlab/servo_emulator/motor_plant.hpp"
 #include "armlab/servo_emulator/servo_bus.hpp"
 
-namespace armlab::daemon {
+namespace armlab::cell {
 
 class LockstepArm {
  public:
   // `configure` edits the controller's config (safety policies, rates) before it is built.
   explicit LockstepArm(const kinematics::RobotModel& model, const sim::FaultConfig& faults = {},
                        double dt_s = 0.005, const sim::PlantFactory& plant_for = {},
-                       const std::function<void(control::ControllerConfig&)>& configure = {})
-      : servos_(faults),
-        link_(clock_, static_cast<std::uint32_t>(model.bus.baud)),
-        served_(servos_, link_.device),
-        bus_(link_.host),
-        arm_(bus_, arm::arm_config_from(model)),
-        dt_s_(dt_s) {
-    // The kit's servos as they come: IDs and baud set, the rest for the arm's start-up to set.
-    sim::add_arm_servos(
-        servos_, model,
-        [this, &plant_for](const sim::ServoConfig& c) -> std::unique_ptr<sim::ServoPlant> {
-          if (plant_for) return plant_for(c);
-          auto plant = std::make_unique<sim::MotorPlant>(sim::MotorPlantConfig::for_model(c.model));
-          plants_[c.id] = plant.get();
-          return plant;
-        });
-    report_ = arm_.start_or_throw(clock_.now());
-    control::ControllerConfig config = control::ControllerConfig::from(model, arm_.config());
-    if (configure) configure(config);
-    controller_ = std::make_unique<control::Controller>(config, arm_);
-  }
+                       const std::function<void(control::ControllerConfig&)>& configure = {});
 
   // One lockstep cycle: the controller ticks at now, then the servos advance by dt.
-  void step() {
-    controller_->tick(clock_.now());
-    served_.step(dt_s_);
-    clock_.advance(from_seconds(dt_s_));
-  }
+  void step();
 
-  control::Controller& controller() { return *controller_; }
+  control::Controller& controller() { return stack_->controller(); }
+  ControlStack& stack() { return *stack_; }
   sim::ServoBus& servos() { return servos_; }
   // The motor plant behind servo `id` (to block a joint, or put a block between the fingers);
   // only when the servos drive their own motor models.
@@ -79,7 +56,7 @@ class LockstepArm {
   double dt_s_;
   std::map<std::uint8_t, sim::MotorPlant*> plants_;
   arm::StartupReport report_;
-  std::unique_ptr<control::Controller> controller_;
+  std::unique_ptr<ControlStack> stack_;
 };
 
-}  // namespace armlab::daemon
+}  // namespace armlab::cell

@@ -1,5 +1,5 @@
 #pragma once
-// The simulated workcell as one thing to drive, in the two ways design.md runs the same code:
+// The simulated bodies of a cell (cell.hpp), in the two ways design.md runs the same code:
 //
 //   lockstep  one thread: each advance() ticks the controller (sync read, safety, trajectory,
 //             sync write over an in-memory link), steps the emulated servos, then the MuJoCo
@@ -10,11 +10,12 @@
 //             after every servo step. advance() sleeps one control period.
 //
 // In both, the servos' profile output drives MuJoCo's joints and Present Position/Velocity/Current
-// come back from them, and the camera renders the world as it is when asked (snapshot()). What
-// drives a cell (a task, the demo) sees only SimCell, so it runs unchanged in either mode.
+// come back from them, and the camera renders the world as it is when a frame is due (camera())
+// or a snapshot is asked for (one world view and one renderer per cell). SimTruth is what only a
+// simulator knows: scoring, snapshots and the errors reported against the truth read it.
 //
 // Set-up throws (ConfigError, ArmlabError, arm::ArmStartupError when the emulated arm does not
-// start). One thread drives a cell; the realtime cell's own threads are internal.
+// start).
 
 #include <spdlog/logger.h>
 
@@ -27,15 +28,14 @@
 
 #include "armlab/camera/board.hpp"
 #include "armlab/camera/camera_config.hpp"
-#include "armlab/camera/frame_source.hpp"
 #include "armlab/camera/snapshot.hpp"
-#include "armlab/control/controller.hpp"
-#include "armlab/kinematics/robot_model.hpp"
+#include "armlab/cell/cell.hpp"
+#include "armlab/cell/sim_truth.hpp"
+#include "armlab/control/safety.hpp"
 #include "armlab/servo_emulator/faults.hpp"
 #include "armlab/world/scene.hpp"
-#include "armlab/world/world.hpp"
 
-namespace armlab::daemon {
+namespace armlab::cell {
 
 struct SimCellConfig {
   kinematics::RobotModel robot;
@@ -46,6 +46,7 @@ struct SimCellConfig {
 
 struct SimCellOptions {
   double control_rate_hz = 200.0;
+  std::optional<control::SafetyConfig> safety;  // empty: the controller's defaults
   sim::FaultConfig faults;
   bool sensor_noise = true;  // camera noise and depth holes (seeded with the scene's seed)
   // Realtime only.
@@ -59,34 +60,11 @@ struct SimCellOptions {
   std::function<void()> control_tick_hook;
 };
 
-class SimCell {
+class SimCell : public Cell, public SimTruth {
  public:
-  virtual ~SimCell() = default;
-
-  virtual TimePoint now() const = 0;
-  // One control period on: lockstep steps everything; realtime sleeps until the next period.
-  // Realtime: once an exception has stopped the control loop (which e-stops and brakes the arm
-  // to rest first), rethrows it, here and on every later call; finish() reports it.
-  virtual void advance() = 0;
-  virtual control::Controller& controller() = 0;
-
-  // Ground truth, as MuJoCo has it now.
-  virtual std::vector<sim::BlockState> blocks() = 0;
-  virtual sim::ArmTruth arm() = 0;
-  // What the scene's camera sees now, with the ground truth (renders one frame: a few ms).
-  virtual camera::Snapshot snapshot() = 0;
-  // The scene's camera as the vision thread reads it, like the RealSense: grab(now) gives a new
-  // frame every 1/frame_rate of the cell's clock (config/camera.yaml), rendered from the world as
-  // it is then. Lockstep: call it between advance()s; realtime: from one thread of your own.
-  virtual camera::FrameSource& camera() = 0;
-
-  // Stops the threads (realtime; idempotent) and returns a few lines on how the run went: ticks,
-  // loop timing, bus and emulator counters.
-  virtual std::string finish() = 0;
-  // "lockstep at 200 Hz" or "realtime at 200 Hz, servos on /dev/pts/N".
-  virtual std::string describe() const = 0;
-
   const SimCellConfig& config() const { return config_; }
+  const kinematics::RobotModel& robot() const override { return config_.robot; }
+  SimTruth* truth() override { return this; }
 
  protected:
   explicit SimCell(SimCellConfig config) : config_(std::move(config)) {}
@@ -105,4 +83,4 @@ std::filesystem::path find_scene(const std::filesystem::path& config_dir, const 
 SimCellConfig load_sim_cell_config(const std::filesystem::path& config_dir, const std::string& scene,
                                    std::optional<std::uint64_t> seed = std::nullopt);
 
-}  // namespace armlab::daemon
+}  // namespace armlab::cell

@@ -7,13 +7,13 @@
 
 #include <benchmark/benchmark.h>
 
-#include "armlab/daemon/sim_cell.hpp"
-#include "armlab/daemon/sim_run.hpp"
+#include "armlab/cell/sim_cell.hpp"
+#include "armlab/cell/sim_run.hpp"
 
 namespace {
 
 using namespace armlab;
-using namespace armlab::daemon;
+using namespace armlab::cell;
 
 SimCellConfig config(const char* scene) { return load_sim_cell_config(ARMLAB_SOURCE_DIR "/config", scene, 1); }
 

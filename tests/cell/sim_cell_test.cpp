@@ -2,7 +2,7 @@
 // emulated X430 servos) driving the MuJoCo arm and blocks, with the planner's pick-and-place on
 // top, in lockstep on a virtual clock and in realtime with the servos behind a pty.
 
-#include "armlab/daemon/sim_cell.hpp"
+#include "armlab/cell/sim_cell.hpp"
 
 #include <gtest/gtest.h>
 #include <spdlog/sinks/ringbuffer_sink.h>
@@ -12,12 +12,12 @@
 #include <opencv2/core.hpp>
 #include <stdexcept>
 
-#include "armlab/daemon/sim_run.hpp"
+#include "armlab/cell/sim_run.hpp"
 #include "armlab/planner/pick_place.hpp"
 #include "armlab/trajectory/jerk_limited.hpp"
 #include "support/property.hpp"
 
-namespace armlab::daemon {
+namespace armlab::cell {
 namespace {
 
 using planner::PickPlace;
@@ -65,7 +65,7 @@ std::unique_ptr<PickPlace> move_first_block(SimCell& cell, planner::CommandIds& 
                                             const Vec3& place) {
   auto motion = std::make_unique<PickPlace>(cell.config().robot, ids);
   planner::PickPlaceRequest request;
-  request.pick = block_pose(cell.blocks()[0]);
+  request.pick = truth_pose(cell.blocks()[0]);
   request.place_centre_m = place;
   const Status started = motion->start(request, cell.controller().state().commanded.position_rad);
   EXPECT_TRUE(started.ok()) << motion->error();
@@ -89,7 +89,7 @@ TEST(SimCell, ALockstepPickPutsTheBlockWhereItWasAskedSquareToTheBoard) {
   planner::CommandIds ids;
   PickPlace motion(cell->config().robot, ids);
   planner::PickPlaceRequest request;
-  request.pick = block_pose(cell->blocks()[0]);
+  request.pick = truth_pose(cell->blocks()[0]);
   request.place_centre_m = Vec3(-0.12, 0.22, sim::kLargeBlockSide_m / 2);
   request.place_yaw_rad = 0.0;
   ASSERT_TRUE(motion.start(request, cell->controller().state().commanded.position_rad).ok())
@@ -97,7 +97,7 @@ TEST(SimCell, ALockstepPickPutsTheBlockWhereItWasAskedSquareToTheBoard) {
   run(*cell, motion);
   ASSERT_TRUE(motion.succeeded()) << motion.error();
 
-  const planner::BlockPose placed = block_pose(cell->blocks()[0]);
+  const planner::BlockPose placed = truth_pose(cell->blocks()[0]);
   EXPECT_LT((placed.centre_m - request.place_centre_m).head<2>().norm(), kPlaceTolerance_m)
       << placed.centre_m.transpose();
   EXPECT_NEAR(placed.centre_m.z(), sim::kLargeBlockSide_m / 2, 0.001) << "resting on the board";
@@ -137,7 +137,7 @@ TEST(SimCell, APlaceOutOfReachIsRefusedBeforeAnythingMoves) {
   planner::CommandIds ids;
   PickPlace motion(cell->config().robot, ids);
   planner::PickPlaceRequest request;
-  request.pick = block_pose(cell->blocks()[0]);
+  request.pick = truth_pose(cell->blocks()[0]);
   request.place_centre_m = Vec3(0.0, 0.80, sim::kLargeBlockSide_m / 2);
   const Status started = motion.start(request, cell->controller().state().commanded.position_rad);
   ASSERT_FALSE(started.ok());
@@ -233,7 +233,7 @@ TEST(RealtimeSimCell, PicksABlockWithTheServosBehindAPty) {
   EXPECT_LT((placed - place).head<2>().norm(), kPlaceTolerance_m) << placed.transpose();
   EXPECT_NEAR(placed.z(), sim::kLargeBlockSide_m / 2, 0.001);
   expect_frames_at_the_camera_rate(*cell);
-  const std::string report = cell->finish();
+  const std::string report = cell->stop();
   EXPECT_NE(report.find("Hz achieved"), std::string::npos) << report;
 }
 
@@ -554,11 +554,11 @@ TEST(RealtimeSimCell, AThrowInsideTheControlThreadMidMoveBrakesTheArmToRestAndIs
   EXPECT_EQ(error, "tick hook failed") << "advance() rethrows the loop's exception";
   expect_braked_to_rest_holding(*cell);
   EXPECT_THROW(cell->advance(), std::runtime_error) << "and on every later call";
-  const std::string report = cell->finish();
+  const std::string report = cell->stop();
   EXPECT_NE(report.find("control loop stopped by an exception (tick hook failed)"),
             std::string::npos)
       << report;
 }
 
 }  // namespace
-}  // namespace armlab::daemon
+}  // namespace armlab::cell

@@ -1,8 +1,8 @@
-#include "armlab/daemon/camera_thread.hpp"
+#include "armlab/cell/camera_thread.hpp"
 
 #include "armlab/core/errors.hpp"
 
-namespace armlab::daemon {
+namespace armlab::cell {
 
 CameraThread::CameraThread(camera::FrameSource& source, camera::FramePool& pool, camera::FrameMailbox& mailbox,
                            const Clock& clock, double poll_hz)
@@ -62,4 +62,4 @@ void CameraThread::run(const std::stop_token& stop) {
   }
 }
 
-}  // namespace armlab::daemon
+}  // namespace armlab::cell

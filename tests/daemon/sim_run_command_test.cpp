@@ -1,5 +1,5 @@
-// The run driver's choices (which blocks go on which tag) and `armlabd sim run` as people run it:
-// exit code, the score table, the JSON and the image sequence it writes.
+// `armlabd sim run` as people run it: exit code, the score table, the JSON and the image sequence
+// it writes, SIGTERM, bad input.
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -10,7 +10,6 @@
 #include <nlohmann/json.hpp>
 
 #include "armlab/camera/replay_source.hpp"
-#include "armlab/daemon/sim_run.hpp"
 #include "support/command.hpp"
 #include "support/property.hpp"
 
@@ -18,42 +17,6 @@ namespace armlab::daemon {
 namespace {
 
 namespace fs = std::filesystem;
-
-sim::BlockState block(sim::BlockSize size, double x, double y, double z = -1) {
-  const double half = sim::block_side_m(size) / 2;
-  return {sim::BlockColour::kRed, size, Transform(Eigen::Translation3d(x, y, z < 0 ? half : z))};
-}
-
-TEST(PlanStacks, ThreeLargeBlocksGoOnTheFreeTagNearestTheArmNearestBlocksFirst) {
-  sim::ScoringRules rules;
-  rules.tag_positions_m = {{0.30, 0.0, 0.0}, {-0.20, 0.0, 0.0}, {0.0, 0.35, 0.0}};
-  const std::vector<sim::BlockState> blocks{
-      block(sim::BlockSize::kLarge, -0.20, 0.03),  // on the nearest tag: it is not free
-      block(sim::BlockSize::kLarge, 0.20, 0.10),   block(sim::BlockSize::kSmall, 0.20, -0.05),
-      block(sim::BlockSize::kLarge, 0.10, 0.20),   block(sim::BlockSize::kLarge, 0.0, -0.20),
-      block(sim::BlockSize::kLarge, 0.10, 0.10, 0.057),  // on top of something: not on the board
-  };
-  const auto stacks = plan_stacks(blocks, rules, Vec3::Zero());
-  ASSERT_EQ(stacks.size(), 1u);
-  EXPECT_EQ(stacks[0].base_m, Vec3(0.30, 0.0, 0.0));
-  // Large, standing on the board, nearest to the tag first; the small block and the raised one stay.
-  EXPECT_EQ(stacks[0].blocks, (std::vector<std::size_t>{1, 3, 4}));
-}
-
-TEST(PlanStacks, FewerThanAStackOfBlocksBuildsNothing) {
-  const std::vector<sim::BlockState> blocks{block(sim::BlockSize::kLarge, 0.1, 0.1), block(sim::BlockSize::kLarge, -0.1, 0.1)};
-  EXPECT_TRUE(plan_stacks(blocks, sim::ScoringRules{}, Vec3::Zero()).empty());
-}
-
-TEST(BlockPose, TheYawIsTheSideFacesWhicheverFaceIsUp) {
-  sim::BlockState b = block(sim::BlockSize::kLarge, 0.1, 0.2);
-  b.T_world_block.linear() = Eigen::AngleAxisd(0.4, Vec3::UnitZ()).toRotationMatrix();
-  EXPECT_NEAR(std::remainder(block_pose(b).yaw_rad - 0.4, kPi / 2), 0.0, 1e-12);
-  // Rolled onto a side face, then turned: the yaw is still the turn.
-  b.T_world_block.linear() = (Eigen::AngleAxisd(0.4, Vec3::UnitZ()) * Eigen::AngleAxisd(kPi / 2, Vec3::UnitX())).toRotationMatrix();
-  EXPECT_NEAR(std::remainder(block_pose(b).yaw_rad - 0.4, kPi / 2), 0.0, 1e-12);
-  EXPECT_EQ(block_pose(b).centre_m, Vec3(0.1, 0.2, sim::kLargeBlockSide_m / 2));
-}
 
 using testing::CommandRun;
 

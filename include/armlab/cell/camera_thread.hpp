@@ -17,7 +17,7 @@
 #include "armlab/camera/frame_source.hpp"
 #include "armlab/core/clock.hpp"
 
-namespace armlab::daemon {
+namespace armlab::cell {
 
 struct CameraThreadStats {
   std::uint64_t frames = 0;   // grabbed and posted
@@ -58,4 +58,4 @@ class CameraThread {
   std::jthread thread_;
 };
 
-}  // namespace armlab::daemon
+}  // namespace armlab::cell

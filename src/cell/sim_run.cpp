@@ -1,4 +1,4 @@
-#include "armlab/daemon/sim_run.hpp"
+#include "armlab/cell/sim_run.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -10,19 +10,8 @@
 #include "armlab/trajectory/jerk_limited.hpp"
 #include "armlab/vision/tag_detector.hpp"
 
-namespace armlab::daemon {
+namespace armlab::cell {
 namespace {
-
-constexpr double kFreeTagRadius_m = 0.06;  // a block this close to a tag's centre is in the way
-constexpr double kOnBoard_m = 0.005;       // a block this close to resting on the board stands there
-
-double horizontal_distance(const Vec3& a, const Vec3& b) { return (a - b).head<2>().norm(); }
-
-bool stands_on_board(const sim::BlockState& b) {
-  const double half = sim::block_side_m(b.size) / 2;
-  const Vec3 up = b.T_world_block.linear().transpose() * Vec3::UnitZ();  // world up in block axes
-  return std::abs(b.T_world_block.translation().z() - half) < kOnBoard_m && up.cwiseAbs().maxCoeff() > 0.98;
-}
 
 class Stopwatch {
  public:
@@ -59,65 +48,6 @@ class FrameRecorder {
   std::size_t written_ = 0;
 };
 
-}  // namespace
-
-planner::BlockPose block_pose(const sim::BlockState& block) {
-  planner::BlockPose pose;
-  pose.centre_m = block.T_world_block.translation();
-  pose.side_m = sim::block_side_m(block.size);
-  // The yaw of a side face: take the block axis least aligned with world z.
-  const Eigen::Matrix3d R = block.T_world_block.linear();
-  int side_axis = 0;
-  for (int i = 1; i < 3; ++i) {
-    if (std::abs(R(2, i)) < std::abs(R(2, side_axis))) side_axis = i;
-  }
-  pose.yaw_rad = std::atan2(R(1, side_axis), R(0, side_axis));
-  return pose;
-}
-
-std::vector<planner::StackRequest> plan_stacks(const std::vector<sim::BlockState>& blocks,
-                                               const sim::ScoringRules& rules, const Vec3& arm_base_world) {
-  std::vector<std::size_t> free_blocks;
-  for (std::size_t i = 0; i < blocks.size(); ++i) {
-    if (blocks[i].size == sim::BlockSize::kLarge && stands_on_board(blocks[i])) free_blocks.push_back(i);
-  }
-  std::vector<Vec3> tags = rules.tag_positions_m;
-  std::sort(tags.begin(), tags.end(), [&](const Vec3& a, const Vec3& b) {
-    return horizontal_distance(a, arm_base_world) < horizontal_distance(b, arm_base_world);
-  });
-  std::vector<planner::StackRequest> stacks;
-  const auto height = static_cast<std::size_t>(rules.stack_height);
-  for (const Vec3& tag : tags) {
-    if (free_blocks.size() < height) break;
-    const bool taken = std::any_of(blocks.begin(), blocks.end(), [&](const sim::BlockState& b) {
-      return horizontal_distance(b.T_world_block.translation(), tag) < kFreeTagRadius_m;
-    });
-    if (taken) continue;
-    std::sort(free_blocks.begin(), free_blocks.end(), [&](std::size_t a, std::size_t b) {
-      return horizontal_distance(blocks[a].T_world_block.translation(), tag) <
-             horizontal_distance(blocks[b].T_world_block.translation(), tag);
-    });
-    planner::StackRequest request;
-    request.base_m = tag;
-    request.blocks.assign(free_blocks.begin(), free_blocks.begin() + static_cast<std::ptrdiff_t>(height));
-    free_blocks.erase(free_blocks.begin(), free_blocks.begin() + static_cast<std::ptrdiff_t>(height));
-    stacks.push_back(std::move(request));
-  }
-  return stacks;
-}
-
-namespace {
-
-constexpr double kAtRest_rad_s = 0.05;  // two of the X430's velocity units
-
-// The e-stop taken, its brake ended (the goal at rest), and the servos caught up with the goal.
-bool braked_to_rest(const control::ControllerState& s, std::uint64_t ticket) {
-  if (s.estops_taken < ticket || s.safety != control::SafetyState::kEStop) return false;
-  const auto slow = [](double v) { return std::abs(v) < kAtRest_rad_s; };
-  return std::all_of(s.commanded.velocity_rad_s.begin(), s.commanded.velocity_rad_s.end(),
-                     [](double v) { return v == 0.0; }) &&
-         std::all_of(s.measured.velocity_rad_s.begin(), s.measured.velocity_rad_s.end(), slow);
-}
 
 // The run's body; run_sim() brakes the arm when anything in it throws.
 SimRunResult run_sim_steps(SimCell& cell, const SimRunOptions& o) {
@@ -205,7 +135,10 @@ SimRunResult run_sim_steps(SimCell& cell, const SimRunOptions& o) {
   const sim::ScoringRules rules = sim::scoring_rules_for(config.board);
   if (o.stack && result.task_ok) {
     const std::vector<sim::BlockState> start = cell.blocks();
-    const auto stacks = plan_stacks(start, rules, config.robot.T_world_base.translation());
+    std::vector<planner::BoardBlock> seen;
+    for (const sim::BlockState& b : start) seen.push_back(board_block(b));
+    const auto stacks =
+        planner::plan_stacks(seen, rules.tag_positions_m, rules.stack_height, config.robot.T_world_base.translation());
     if (stacks.empty()) {
       result.task_ok = false;
       result.task_status = "no stack to build: fewer than " + std::to_string(rules.stack_height) +
@@ -214,7 +147,7 @@ SimRunResult run_sim_steps(SimCell& cell, const SimRunOptions& o) {
     const planner::BlockLocator locate = [&cell](std::size_t index) -> std::optional<planner::BlockPose> {
       const auto now = cell.blocks();
       if (index >= now.size()) return std::nullopt;
-      return block_pose(now[index]);
+      return truth_pose(now[index]);
     };
     for (std::size_t k = 0; k < stacks.size() && result.task_ok; ++k) {
       std::string which;
@@ -298,57 +231,13 @@ SimRunResult run_sim(SimCell& cell, const SimRunOptions& options) {
   }
 }
 
-Result<std::filesystem::path> write_numbered_snapshot(SimCell& cell, const std::filesystem::path& dir,
-                                                      std::size_t index) {
-  char name[32];
-  std::snprintf(name, sizeof name, "snapshot_%03zu", index);
-  const std::filesystem::path to = dir / name;
-  if (const Status st = camera::write_snapshot(to, cell.snapshot()); !st) return st.error();
-  return to;
+planner::BoardBlock board_block(const sim::BlockState& block) {
+  return planner::BoardBlock{block.T_world_block, sim::block_side_m(block.size),
+                             block.size == sim::BlockSize::kLarge};
 }
 
-bool brake_after_error(SimCell& cell, double timeout_s) noexcept {
-  try {
-    const std::uint64_t ticket = cell.controller().request_estop();
-    const TimePoint until = cell.now() + from_seconds(timeout_s);
-    while (!braked_to_rest(cell.controller().state(), ticket) && cell.now() < until) cell.advance();
-    return braked_to_rest(cell.controller().state(), ticket);
-  } catch (...) {
-    // The realtime cell rethrows its control loop's failure here; that loop has braked already.
-    return false;
-  }
+planner::BlockPose truth_pose(const sim::BlockState& block) {
+  return planner::block_pose(block.T_world_block, sim::block_side_m(block.size));
 }
 
-bool brake_to_rest(SimCell& cell, std::uint32_t command_id, double timeout_s) {
-  control::ControlCommand stop;
-  stop.kind = control::ControlCommand::Kind::kStop;
-  stop.id = command_id;
-  const TimePoint until = cell.now() + from_seconds(timeout_s);
-  bool sent = false;
-  while (cell.now() < until) {
-    if (!sent) {
-      stop.issued_at = cell.now();
-      sent = cell.controller().submit(stop);
-    }
-    if (sent && cell.controller().state().safety != control::SafetyState::kMoving) break;
-    cell.advance();
-  }
-  return sent;
-}
-
-std::string wait_for_move(SimCell& cell, std::uint32_t move_id, TimePoint until,
-                          const std::function<bool()>& keep_going, const std::function<void()>& advance) {
-  for (;;) {
-    const auto& state = cell.controller().state();
-    if (state.finished_move_id == move_id) return {};
-    if (state.refused_command_id == move_id) return std::string("refused: ") + control::to_string(state.last_refusal.reason);
-    if (control::needs_reset(state.safety)) {
-      return control::TelemetryWriter::describe(state.last_transition, cell.config().robot.joint_names());
-    }
-    if (cell.now() >= until) return "it did not finish in time";
-    if (keep_going && !keep_going()) return "interrupted";
-    advance();
-  }
-}
-
-}  // namespace armlab::daemon
+}  // namespace armlab::cell

@@ -1,0 +1,64 @@
+#pragma once
+// Drives a simulated cell (sim_cell.hpp) through a run: waits for the controller to come up,
+// calibrates the camera from the board's AprilTags (vision), stacks the scene's large blocks on
+// the board's tags (one StackTask per stack, blocks located from the ground truth until the
+// vision module gives the world model), lets everything settle,
+// writes an image sequence if asked, and scores the scene's event from MuJoCo's ground truth.
+// The same function drives the lockstep and the realtime cell.
+//
+// Not realtime (the planner side of the cell); allocates.
+
+#include <filesystem>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "armlab/cell/motion.hpp"
+#include "armlab/cell/sim_cell.hpp"
+#include "armlab/cell/snapshots.hpp"
+#include "armlab/planner/stack_plan.hpp"
+#include "armlab/planner/stack_task.hpp"
+#include "armlab/vision/calibration.hpp"
+#include "armlab/vision/calibration_check.hpp"
+#include "armlab/world/scoring.hpp"
+
+namespace armlab::cell {
+
+struct SimRunOptions {
+  bool calibrate = true;         // first find the camera from the board's AprilTags (and say how well)
+  bool stack = true;             // false: keep the arm still (watch the physics, record frames)
+  double time_limit_s = 600.0;   // simulated time before giving up on the task
+  double hold_s = 1.0;           // after the task: let the blocks settle before scoring
+  std::filesystem::path frames_dir;  // non-empty: an image sequence, frame_00000/ ... (snapshot layout)
+  double frame_period_s = 0.5;
+  std::function<void(const std::string&)> progress;  // one line per step of the task
+  // Asked every control period; when it says yes, a snapshot of the cell as it is goes to
+  // snapshot_dir/snapshot_NNN (the command answers it from SIGUSR1).
+  std::function<bool()> snapshot_requested;
+  // Asked every control period; yes stops the task: the arm brakes to rest and holds, the run
+  // still settles and scores (the command answers it from SIGINT and SIGTERM).
+  std::function<bool()> stop_requested;
+  std::filesystem::path snapshot_dir = "runs";
+};
+
+struct SimRunResult {
+  std::optional<vision::ExtrinsicCalibration> calibration;  // when asked for and it succeeded
+  std::optional<vision::PoseError> calibration_error;       // against the scene's true camera pose
+  bool task_ok = false;
+  std::string task_status;  // what the task did, or why it stopped
+  sim::ScoreReport score;
+  double sim_time_s = 0.0;
+  double wall_time_s = 0.0;
+  std::size_t frames_written = 0;
+  std::vector<sim::BlockState> blocks;  // at the end
+};
+
+// The truth as the planner takes it (vision's world model stands in for it on the arm).
+planner::BoardBlock board_block(const sim::BlockState& block);
+planner::BlockPose truth_pose(const sim::BlockState& block);
+
+// An exception from a callback or a step brakes the arm to rest (brake_after_error) and is rethrown.
+SimRunResult run_sim(SimCell& cell, const SimRunOptions& options);
+
+}  // namespace armlab::cell

@@ -1,0 +1,17 @@
+# The cell module, as three libraries so each user links only what it needs:
+#   cell_arm  the one ControlStack, and the arm in lockstep (emulated servos in memory) and in
+#             realtime (a serial port): what the controller's tests and benchmarks run;
+#   cell      the Cell interface's drivers (brake, wait, snapshots, the camera thread) and the
+#             hardware body: what the daemon runs on the real arm; no MuJoCo, no apriltag;
+#   cell_sim  the simulated bodies (MuJoCo world, rendered camera) and the simulated run.
+armlab_module(NAME cell_arm
+  SOURCES control_stack.cpp lockstep_arm.cpp realtime_arm.cpp
+  DEPS armlab::control armlab::arm armlab::servo_emulator spdlog::spdlog)
+
+armlab_module(NAME cell
+  SOURCES hardware_cell.cpp motion.cpp snapshots.cpp camera_thread.cpp
+  DEPS armlab::cell_arm armlab::camera armlab::kinematics)
+
+armlab_module(NAME cell_sim
+  SOURCES sim_cell.cpp sim_run.cpp
+  DEPS armlab::cell armlab::world armlab::sim_camera armlab::vision armlab::planner)

@@ -1,0 +1,68 @@
+#include "armlab/cell/motion.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "armlab/control/telemetry_writer.hpp"
+
+namespace armlab::cell {
+namespace {
+
+constexpr double kAtRest_rad_s = 0.05;  // two of the X430's velocity units
+
+// The e-stop taken, its brake ended (the goal at rest), and the servos caught up with the goal.
+bool braked_to_rest(const control::ControllerState& s, std::uint64_t ticket) {
+  if (s.estops_taken < ticket || s.safety != control::SafetyState::kEStop) return false;
+  const auto slow = [](double v) { return std::abs(v) < kAtRest_rad_s; };
+  return std::all_of(s.commanded.velocity_rad_s.begin(), s.commanded.velocity_rad_s.end(),
+                     [](double v) { return v == 0.0; }) &&
+         std::all_of(s.measured.velocity_rad_s.begin(), s.measured.velocity_rad_s.end(), slow);
+}
+
+}  // namespace
+
+bool brake_after_error(Cell& cell, double timeout_s) noexcept {
+  try {
+    const std::uint64_t ticket = cell.controller().request_estop();
+    const TimePoint until = cell.now() + from_seconds(timeout_s);
+    while (!braked_to_rest(cell.controller().state(), ticket) && cell.now() < until) cell.advance();
+    return braked_to_rest(cell.controller().state(), ticket);
+  } catch (...) {
+    // A realtime cell rethrows its control loop's failure here; that loop has braked already.
+    return false;
+  }
+}
+
+bool brake_to_rest(Cell& cell, std::uint32_t command_id, double timeout_s) {
+  control::ControlCommand stop;
+  stop.kind = control::ControlCommand::Kind::kStop;
+  stop.id = command_id;
+  const TimePoint until = cell.now() + from_seconds(timeout_s);
+  bool sent = false;
+  while (cell.now() < until) {
+    if (!sent) {
+      stop.issued_at = cell.now();
+      sent = cell.controller().submit(stop);
+    }
+    if (sent && cell.controller().state().safety != control::SafetyState::kMoving) break;
+    cell.advance();
+  }
+  return sent;
+}
+
+std::string wait_for_move(Cell& cell, std::uint32_t move_id, TimePoint until,
+                          const std::function<bool()>& keep_going, const std::function<void()>& advance) {
+  for (;;) {
+    const auto& state = cell.controller().state();
+    if (state.finished_move_id == move_id) return {};
+    if (state.refused_command_id == move_id) return std::string("refused: ") + control::to_string(state.last_refusal.reason);
+    if (control::needs_reset(state.safety)) {
+      return control::TelemetryWriter::describe(state.last_transition, cell.robot().joint_names());
+    }
+    if (cell.now() >= until) return "it did not finish in time";
+    if (keep_going && !keep_going()) return "interrupted";
+    advance();
+  }
+}
+
+}  // namespace armlab::cell

@@ -1,0 +1,7 @@
+find_package(OpenCV 4 REQUIRED COMPONENTS core)
+# The simulated cells, lockstep and realtime (realtime: alone), and the camera thread.
+armlab_test(NAME cell_sim_cell_test
+  SOURCES sim_cell_test.cpp camera_thread_test.cpp
+  DEPS armlab::cell_sim opencv_core
+  TIMEOUT 600
+  SERIAL)

@@ -8,7 +8,6 @@
 
 #include "armlab/trajectory/cartesian_line.hpp"
 #include "armlab/trajectory/jerk_limited.hpp"
-#include "armlab/trajectory/online_generator.hpp"
 #include "armlab/trajectory/seed_profile.hpp"
 #include "armlab/trajectory/waypoints.hpp"
 #include "trajectory/fixtures.hpp"
@@ -105,23 +104,6 @@ void BM_PlanSeedTableIII(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_PlanSeedTableIII)->Arg(0)->Arg(1)->ArgName("jerk_limited");
-
-void BM_OnlineUpdateCycle(benchmark::State& state) {
-  static OnlineGenerator otg(0.005);
-  JerkLimitedInput in;
-  in.limits = rx200_limits();
-  in.target_position_rad = {1.0, 0.5, -0.5, 1.0, -1.0};
-  OnlineOutput out;
-  for (auto _ : state) {
-    const UpdateResult r = otg.update(in, out);
-    out.pass_to_input(in);
-    if (r == UpdateResult::kFinished) {
-      in.target_position_rad[0] = -in.target_position_rad[0];
-    }
-    benchmark::DoNotOptimize(out);
-  }
-}
-BENCHMARK(BM_OnlineUpdateCycle);
 
 void BM_PlanCartesianApproach(benchmark::State& state) {
   const auto model = armlab::kinematics::load_robot_model(std::string(ARMLAB_SOURCE_DIR) + "/config/rx200.yaml");

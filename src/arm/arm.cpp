@@ -569,37 +569,4 @@ IoResult Arm::reboot_alerted() {
   return answered == 0 ? IoResult::kTimeout : IoResult::kPartial;
 }
 
-std::vector<std::string> Arm::recover() {
-  std::vector<std::string> lines;
-  for (const ServoSpec& spec : config_.servos) {
-    std::int64_t bits = 0;
-    const BusResult r =
-        with_retries([&] { return bus_.read_value(spec.id, reg::kHardwareErrorStatus, 1, bits); });
-    if (!r.ok()) {
-      lines.push_back(servo_label(spec) + ": cannot read Hardware Error Status (" + describe(r) +
-                      ")");
-      continue;
-    }
-    if (bits == 0) continue;
-    const std::string cause = hardware_errors(static_cast<std::uint8_t>(bits));
-    if (!reboot_and_wait(spec)) {
-      lines.push_back(servo_label(spec) + ": " + cause + "; rebooted but it does not answer");
-      continue;
-    }
-    ServoReport scratch;
-    bool back = hold_and_profile(spec, scratch);
-    if (back) {
-      const BusResult on =
-          with_retries([&] { return bus_.write_value(spec.id, reg::kTorqueEnable, 1, 1); });
-      if (!on.ok()) scratch.problems.push_back("torque on: " + describe(on));
-      back = on.ok();
-    }
-    lines.push_back(servo_label(spec) + ": " + cause + "; rebooted" +
-                    (back ? ", torque back on"
-                          : ", but it could not be set up again: " + scratch.problems.front()));
-  }
-  for (bool& a : alerted_) a = false;
-  return lines;
-}
-
 }  // namespace armlab::arm

@@ -47,19 +47,6 @@ std::int32_t clamp_counts(std::int32_t c) {
 
 }  // namespace
 
-std::array<std::uint8_t, kNumJoints + 1> ArmConfig::state_ids() const {
-  std::array<std::uint8_t, kNumJoints + 1> ids{};
-  for (std::size_t j = 0; j < kNumJoints; ++j) ids[j] = joints[j].id;
-  ids[kNumJoints] = gripper.id;
-  return ids;
-}
-
-std::array<std::uint8_t, kNumJoints> ArmConfig::goal_ids() const {
-  std::array<std::uint8_t, kNumJoints> ids{};
-  for (std::size_t j = 0; j < kNumJoints; ++j) ids[j] = joints[j].id;
-  return ids;
-}
-
 const ServoSpec* ArmConfig::servo(std::uint8_t id) const {
   for (const ServoSpec& s : servos) {
     if (s.id == id) return &s;

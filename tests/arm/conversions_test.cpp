@@ -92,8 +92,6 @@ TEST_F(Rx200Config, MapsJointsShadowAndGripper) {
   EXPECT_EQ(config_.servo(4)->model, dynamixel::Model::kXm430W350);
   EXPECT_EQ(config_.return_delay_time, 0);
   EXPECT_EQ(config_.baud, 1'000'000u);
-  const auto goals = config_.goal_ids();
-  EXPECT_EQ(std::vector<int>(goals.begin(), goals.end()), (std::vector<int>{1, 2, 4, 5, 6}));
 }
 
 TEST_F(Rx200Config, PositionLimitsMatchTheVendorCounts) {

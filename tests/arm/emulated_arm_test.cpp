@@ -228,7 +228,7 @@ TEST_F(EmulatedArm, TheGripperClosesOnNothingAtItsPwmLimit) {
   EXPECT_EQ(status, GripperStatus::kOpen);
 }
 
-TEST_F(EmulatedArm, AHardwareErrorIsFlaggedRebootedAndRecovered) {
+TEST_F(EmulatedArm, AHardwareErrorIsFlaggedRebootedAndTorqueComesBack) {
   build();
   ASSERT_TRUE(arm_->start(clock_.now()).ok);
   servo(4).inject_hardware_error(dx::kHwOverload);
@@ -243,15 +243,6 @@ TEST_F(EmulatedArm, AHardwareErrorIsFlaggedRebootedAndRecovered) {
   EXPECT_FALSE(state_.alert[kinematics::kElbow]);
   EXPECT_EQ(arm_->set_torque(true), IoResult::kOk);
   EXPECT_TRUE(servo(4).torque_enabled());
-
-  // The off-tick path does the same and says what it found.
-  servo(5).inject_hardware_error(dx::kHwOverheating);
-  const auto lines = arm_->recover();
-  ASSERT_EQ(lines.size(), 1u);
-  EXPECT_NE(lines[0].find("wrist_angle (ID 5"), std::string::npos) << lines[0];
-  EXPECT_NE(lines[0].find("overheating"), std::string::npos) << lines[0];
-  EXPECT_NE(lines[0].find("torque back on"), std::string::npos) << lines[0];
-  EXPECT_TRUE(servo(5).torque_enabled());
 }
 
 TEST_F(EmulatedArm, AShadowFaultShowsOnItsJoint) {

@@ -87,21 +87,5 @@ TEST(ArmOnEmulator, RefusesAMissingServoAndNamesIt) {
   EXPECT_NE(report.problems().find("6"), std::string::npos) << report.problems();
 }
 
-TEST(ArmOnEmulator, RecoversFromAnOverloadByRebooting) {
-  EmulatedArm e;
-  arm::Arm robot(e.host, arm::arm_config_from(e.model));
-  ASSERT_TRUE(robot.start(e.clock.now()).ok);
-  e.bus.servo(5)->inject_hardware_error(dxl::kHwOverload);
-  arm::ArmState state;
-  (void)robot.read_state(e.clock.now(), state);
-  EXPECT_TRUE(state.alert[kinematics::kWristAngle]);
-  const std::vector<std::string> lines = robot.recover();
-  EXPECT_FALSE(lines.empty());
-  EXPECT_EQ(e.bus.servo(5)->hardware_error(), 0);
-  EXPECT_TRUE(e.bus.servo(5)->torque_enabled());
-  ASSERT_EQ(robot.read_state(e.clock.now(), state), arm::IoResult::kOk);
-  EXPECT_FALSE(state.alert[kinematics::kWristAngle]);
-}
-
 }  // namespace
 }  // namespace armlab::sim

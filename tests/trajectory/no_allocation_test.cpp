@@ -9,7 +9,6 @@
 #include "armlab/kinematics/inverse.hpp"
 #include "armlab/trajectory/cartesian_line.hpp"
 #include "armlab/trajectory/jerk_limited.hpp"
-#include "armlab/trajectory/online_generator.hpp"
 #include "armlab/trajectory/seed_profile.hpp"
 #include "armlab/trajectory/waypoints.hpp"
 #include "support/property.hpp"
@@ -51,9 +50,8 @@ TEST(NoAllocation, TheCounterSeesAnAllocation) {
   delete p;
 }
 
-TEST(NoAllocation, PlanningSamplingAndTheOnlineGeneratorDoNotAllocate) {
+TEST(NoAllocation, PlanningAndSamplingDoNotAllocate) {
   static Trajectory traj;
-  static OnlineGenerator otg(0.005);
   JerkLimitedInput in;
   in.limits = testing::rx200_limits();
   in.current.velocity_rad_s = {1.0, -0.5, 0.3, 0.0, 2.0};
@@ -63,7 +61,6 @@ TEST(NoAllocation, PlanningSamplingAndTheOnlineGeneratorDoNotAllocate) {
   seed.target_rad = in.target_position_rad;
   static WaypointInput wp = testing::seed_table_iii(Profile::kJerkLimited, in.limits);
   JointState s;
-  OnlineOutput out;
   CountAllocations counter;
   EXPECT_EQ(plan_jerk_limited(in, traj), PlanResult::kOk);
   for (double t = 0.0; t < traj.duration_s; t += 0.005) traj.sample(t, s);
@@ -71,11 +68,6 @@ TEST(NoAllocation, PlanningSamplingAndTheOnlineGeneratorDoNotAllocate) {
   EXPECT_EQ(plan_waypoints(wp, traj), PlanResult::kOk);
   wp.profile = Profile::kSeed;
   EXPECT_EQ(plan_waypoints(wp, traj), PlanResult::kOk);
-  for (int cycle = 0; cycle < 400; ++cycle) {
-    if (cycle == 100) in.target_position_rad[0] = -1.0;
-    (void)otg.update(in, out);
-    out.pass_to_input(in);
-  }
   in.target_position_rad[1] = 9.0;  // an error path too
   EXPECT_EQ(plan_jerk_limited(in, traj), PlanResult::kErrorInvalidInput);
   EXPECT_EQ(counter.count(), 0);

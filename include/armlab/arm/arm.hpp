@@ -3,7 +3,8 @@
 // (arm_io.hpp) for the control loop.
 //
 // Lifecycle apart from the cycle: start() (ping, model check, EEPROM and mode set-up, torque on)
-// and recover() run outside the control tick. The tick calls read_state() (one sync read of
+// runs outside the control tick (a latched hardware error is cleared in the tick: the controller's
+// reset reboots the alerted servos, reboot_alerted()). The tick calls read_state() (one sync read of
 // address 126, 10 bytes, from every joint servo and the gripper) and write_command() (one sync
 // write of Goal Position to the joint servos and the gripper; the shoulder's shadow follows ID 2
 // by its Secondary ID). Those, set_torque() and reboot_alerted() never allocate, lock, log or
@@ -117,11 +118,6 @@ class Arm final : public ArmIo {
   IoResult set_torque(bool enabled) override;
   // Reboot for every servo whose last reading carried the Alert bit.
   IoResult reboot_alerted() override;
-
-  // Off-tick recovery after a hardware error: reads Hardware Error Status of every servo,
-  // reboots those with one latched, restores their RAM set-up (profile, goal = present) and
-  // torque. One line per servo rebooted; a servo that does not come back is named.
-  std::vector<std::string> recover();
 
   // The gripper servo angle for a finger distance from the centre (clamped to the fingers'
   // range), and back.

@@ -67,9 +67,6 @@ struct ArmConfig {
   // the servo trail a goal the control loop already smoothed; off (0) when the loop streams.
   bool use_servo_profile = false;
 
-  // The IDs of the control loop's state read (joints then gripper) and goal write (joints).
-  std::array<std::uint8_t, kNumJoints + 1> state_ids() const;
-  std::array<std::uint8_t, kNumJoints> goal_ids() const;
   const ServoSpec* servo(std::uint8_t id) const;
 };
 

@@ -78,8 +78,10 @@ double Value::number(Quantity quantity) const {
 }
 
 double Value::number_in(Quantity quantity, double min, double max) const {
+  const std::size_t reported = context_->diagnostics->size();
   const double v = number(quantity);
-  if (missing_) return v;
+  // Not a number (reported) or missing: no range to judge, so one mistake is reported once.
+  if (missing_ || context_->diagnostics->size() != reported) return v;
   if (v < min || v > max) {
     std::ostringstream msg;
     msg << v << " " << si_unit(quantity) << " is out of range [" << min << ", " << max << "]";
@@ -110,8 +112,9 @@ std::int64_t Value::integer() const {
 }
 
 std::int64_t Value::integer_in(std::int64_t min, std::int64_t max) const {
+  const std::size_t reported = context_->diagnostics->size();
   const std::int64_t v = integer();
-  if (!missing_ && (v < min || v > max)) {
+  if (!missing_ && context_->diagnostics->size() == reported && (v < min || v > max)) {
     error(std::to_string(v) + " is out of range [" + std::to_string(min) + ", " +
           std::to_string(max) + "]");
   }

@@ -72,6 +72,18 @@ TEST(Config, OutOfRangeValueNamesTheLimit) {
   EXPECT_EQ(errors[0], "test.yaml:1:7: rate: 5000 Hz is out of range [1, 1000]");
 }
 
+TEST(Config, AValueThatIsNotANumberIsReportedOnceNotAlsoAsOutOfRange) {
+  auto errors = diagnose("rate: [200]\ncount: many\nsize: 3 kg\n", [](Map& root) {
+    (void)root.required("rate").number_in(Quantity::kFrequency, 10.0, 1000.0);
+    (void)root.required("count").integer_in(1, 10);
+    (void)root.required("size").number_in(Quantity::kLength, 0.01, 1.0);
+  });
+  ASSERT_EQ(errors.size(), 3u) << ::testing::PrintToString(errors);
+  EXPECT_NE(errors[0].find("rate: expected a number"), std::string::npos) << errors[0];
+  EXPECT_NE(errors[1].find("count: expected an integer"), std::string::npos) << errors[1];
+  EXPECT_NE(errors[2].find("size: unit 'kg' does not fit here"), std::string::npos) << errors[2];
+}
+
 TEST(Config, WrongUnitIsAnErrorAtTheValue) {
   auto errors = diagnose("size: 90 deg\n",
                          [](Map& root) { (void)root.required("size").number(Quantity::kLength); });

@@ -1,6 +1,9 @@
 #include "armlab/control/safety.hpp"
 
 #include <cmath>
+#include <iomanip>
+#include <sstream>
+#include <string>
 
 namespace armlab::control {
 
@@ -72,22 +75,73 @@ const char* to_string(Reason reason) {
   return "unknown";
 }
 
+namespace {
+
+// A value as people write it: angles in degrees, everything else in its SI unit.
+std::string shown(double si, Quantity quantity) {
+  std::ostringstream s;
+  s << std::setprecision(4);
+  if (quantity == Quantity::kAngle) {
+    s << rad_to_deg(si) << " deg";
+  } else {
+    s << si;
+    if (const auto unit = si_unit(quantity); !unit.empty()) s << " " << unit;
+  }
+  return s.str();
+}
+
+// An optional key within [min, max] (SI), else `fallback`. Out of range names the range, what the
+// key is for and its default, so the fix is in the message.
+double read_bounded(config::Map& m, const char* key, Quantity quantity, double fallback, double min,
+                    double max, const char* what) {
+  const auto v = m.optional(key);
+  if (!v) return fallback;
+  if (!v->is_scalar()) {
+    (void)v->number(quantity);  // reports the type
+    return fallback;
+  }
+  const auto parsed = parse_quantity(v->string(), quantity);
+  if (!parsed) {
+    v->error(parsed.error().message);
+    return fallback;
+  }
+  if (*parsed < min || *parsed > max) {
+    const std::string range = shown(min, quantity) + " to " + shown(max, quantity);
+    v->error(shown(*parsed, quantity) + " is out of range: give " + range + " (" + what +
+             "; default " + shown(fallback, quantity) + ")");
+    return fallback;
+  }
+  return *parsed;
+}
+
+}  // namespace
+
 SafetyConfig SafetyConfig::read(config::Map& m) {
   SafetyConfig c;
-  c.limit_margin_rad = m.number_or("limit_margin", Quantity::kAngle, c.limit_margin_rad);
-  c.velocity_margin = m.number_or("velocity_margin", Quantity::kDimensionless, c.velocity_margin);
-  c.following_error_rad = m.number_or("following_error", Quantity::kAngle, c.following_error_rad);
-  c.following_lag_s = m.number_or("following_lag", Quantity::kTime, c.following_lag_s);
+  using Q = Quantity;
+  c.limit_margin_rad = read_bounded(m, "limit_margin", Q::kAngle, c.limit_margin_rad, 0.0,
+                                    deg_to_rad(20), "the tolerated overshoot of a position limit");
+  c.velocity_margin = read_bounded(m, "velocity_margin", Q::kDimensionless, c.velocity_margin, 0.0,
+                                   1.0, "the tolerated fraction above a joint's velocity limit");
+  c.following_error_rad =
+      read_bounded(m, "following_error", Q::kAngle, c.following_error_rad, deg_to_rad(0.5),
+                   deg_to_rad(60), "how far a joint may trail its goal at rest");
+  c.following_lag_s = read_bounded(m, "following_lag", Q::kTime, c.following_lag_s, 0.0, 1.0,
+                                   "how long a servo trails a moving goal");
   c.following_error_time_s =
-      m.number_or("following_error_time", Quantity::kTime, c.following_error_time_s);
+      read_bounded(m, "following_error_time", Q::kTime, c.following_error_time_s, 0.0, 2.0,
+                   "how long a following error lasts before it faults");
   if (auto v = m.optional("max_consecutive_bus_failures")) {
     c.max_consecutive_bus_failures = static_cast<int>(v->integer_in(1, 1000));
   }
-  c.command_stale_s = m.number_or("command_stale", Quantity::kTime, c.command_stale_s);
+  c.command_stale_s = read_bounded(m, "command_stale", Q::kTime, c.command_stale_s, 0.01, 10.0,
+                                   "how old a move may be when it reaches the control loop");
   c.command_mismatch_rad =
-      m.number_or("command_mismatch", Quantity::kAngle, c.command_mismatch_rad);
-  c.estop_deceleration_rad_s2 = m.number_or("estop_deceleration", Quantity::kAngularAcceleration,
-                                            c.estop_deceleration_rad_s2);
+      read_bounded(m, "command_mismatch", Q::kAngle, c.command_mismatch_rad, deg_to_rad(0.1),
+                   deg_to_rad(30), "how far a move may start from the current goal");
+  c.estop_deceleration_rad_s2 =
+      read_bounded(m, "estop_deceleration", Q::kAngularAcceleration, c.estop_deceleration_rad_s2,
+                   0.1, 100.0, "the braking rate of an e-stop or fault");
   auto policy = [&](const char* key, TorquePolicy fallback) {
     auto v = m.optional(key);
     if (!v) return fallback;
@@ -96,7 +150,8 @@ SafetyConfig SafetyConfig::read(config::Map& m) {
   };
   c.fault_policy = policy("fault_policy", c.fault_policy);
   c.estop_policy = policy("estop_policy", c.estop_policy);
-  c.reboot_wait_s = m.number_or("reboot_wait", Quantity::kTime, c.reboot_wait_s);
+  c.reboot_wait_s = read_bounded(m, "reboot_wait", Q::kTime, c.reboot_wait_s, 0.1, 10.0,
+                                 "the wait after rebooting a servo before torque comes back");
   m.finish();
   return c;
 }

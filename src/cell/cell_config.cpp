@@ -1,0 +1,239 @@
+#include "armlab/cell/cell_config.hpp"
+
+#include <cstdlib>
+#include <limits>
+#include <sstream>
+
+#include "armlab/core/paths.hpp"
+
+namespace armlab::cell {
+namespace fs = std::filesystem;
+
+const char* to_string(CellKind kind) {
+  switch (kind) {
+    case CellKind::kSim:
+      return "sim";
+    case CellKind::kHardware:
+      return "hardware";
+  }
+  return "unknown";
+}
+
+const char* to_string(CameraSourceKind kind) {
+  switch (kind) {
+    case CameraSourceKind::kRealSense:
+      return "realsense";
+    case CameraSourceKind::kReplay:
+      return "replay";
+  }
+  return "unknown";
+}
+
+namespace {
+
+constexpr const char* kDefaultScene = "pick_n_stack";
+
+fs::path resolve(const fs::path& folder, const fs::path& path) {
+  if (path.empty() || path.is_absolute()) return path;
+  return (folder / path).lexically_normal();
+}
+
+// `scene: name` is <folder>/sim/name.yaml; anything with a '/' is a file.
+fs::path scene_path(const fs::path& folder, const std::string& scene) {
+  if (scene.find('/') != std::string::npos) return resolve(folder, scene);
+  const bool has_extension = fs::path(scene).extension() == ".yaml";
+  return (folder / "sim" / (has_extension ? scene : scene + ".yaml")).lexically_normal();
+}
+
+// A section's mapping; an empty section (`safety:` with every key commented out) is no section,
+// and one that is not a mapping is reported once, here, and read as none.
+std::optional<config::Map> section(const std::optional<config::Value>& v) {
+  if (!v || v->is_null()) return std::nullopt;
+  if (!v->is_map()) {
+    (void)v->map();
+    return std::nullopt;
+  }
+  return v->map();
+}
+
+// A path; empty is an error saying what to write instead.
+fs::path read_path(const config::Value& v, const fs::path& folder, const std::string& what) {
+  const std::string s = v.string();
+  if (v.is_scalar() && s.empty()) v.error("empty: give " + what);
+  return resolve(folder, s);
+}
+
+CameraSourceConfig read_camera(config::Map& m, const fs::path& folder) {
+  CameraSourceConfig c;
+  const auto source = m.optional("source");
+  if (source) {
+    c.source = source->choice({"realsense", "replay"}) == "realsense" ? CameraSourceKind::kRealSense
+                                                                      : CameraSourceKind::kReplay;
+  } else {
+    m.value().error(
+        "missing required key 'source': give source: replay (with dir: a snapshot folder) or "
+        "source: realsense");
+  }
+  if (const auto dir = m.optional("dir")) {
+    c.replay_dir = read_path(*dir, folder, "the folder of snapshots to play");
+  } else if (source && c.source == CameraSourceKind::kReplay) {
+    source->error(
+        "source: replay needs dir: the folder of snapshots to play (one snapshot folder or a "
+        "folder "
+        "of them, as `armlabd sim snapshot` writes); add dir: under camera:");
+  }
+  if (const auto rate = m.optional("frame_rate")) {
+    c.frame_rate_hz = rate->number_in(Quantity::kFrequency, 0.1, 1000.0);
+  }
+  c.loop = m.boolean_or("loop", c.loop);
+  m.finish();
+  return c;
+}
+
+HardwareBodyConfig read_hardware(config::Map& m, const fs::path& folder) {
+  HardwareBodyConfig h;
+  if (const auto port = m.optional("port")) {
+    h.port = port->string();
+    if (port->is_scalar() && h.port.empty()) {
+      port->error(
+          "empty: give the arm's serial port, e.g. /dev/ttyDXL (`armlabd servo scan` finds it)");
+    }
+  } else {
+    m.value().error(
+        "missing required key 'port': the arm's serial port, e.g. /dev/ttyDXL (`armlabd servo "
+        "scan` finds it)");
+  }
+  if (auto camera = section(m.optional("camera"))) {
+    h.camera = read_camera(*camera, folder);
+  } else {
+    m.value().error(
+        "missing required key 'camera': give camera: {source: replay, dir: <snapshot folder>} (or "
+        "source: realsense)");
+  }
+  m.finish();
+  return h;
+}
+
+CellConfig read_cell_config(config::Map& root, const fs::path& folder) {
+  CellConfig c = default_cell_config(folder);
+  const auto cell = root.optional("cell");
+  if (cell) {
+    c.cell = cell->choice({"sim", "hardware"}) == "hardware" ? CellKind::kHardware : CellKind::kSim;
+  }
+  if (auto sim = section(root.optional("sim"))) {
+    if (const auto scene = sim->optional("scene")) {
+      const std::string s = scene->string();
+      if (scene->is_scalar() && s.empty()) {
+        scene->error("empty: give a scene name (a file in " + (folder / "sim").string() +
+                     ") or a file path");
+      } else {
+        c.sim.scene_file = scene_path(folder, s);
+      }
+    }
+    if (const auto seed = sim->optional("seed")) {
+      c.sim.seed =
+          static_cast<std::uint64_t>(seed->integer_in(0, std::numeric_limits<std::int64_t>::max()));
+    }
+    sim->finish();
+  }
+  // Read whenever it is there, so a mistake shows before the day the lab switches to hardware.
+  const auto hardware_value = root.optional("hardware");
+  if (auto hardware = section(hardware_value)) {
+    c.hardware = read_hardware(*hardware, folder);
+  } else if (c.cell == CellKind::kHardware && (!hardware_value || hardware_value->is_null())) {
+    cell->error(
+        "cell: hardware needs a hardware: section with port: (the arm's serial port) and camera: "
+        "(see docs/config.md)");
+  }
+  if (auto control = section(root.optional("control"))) {
+    if (const auto rate = control->optional("rate")) {
+      c.control.rate_hz = rate->number_in(Quantity::kFrequency, 10.0, 1000.0);
+    }
+    c.control.realtime_scheduling = control->boolean_or("realtime", c.control.realtime_scheduling);
+    control->finish();
+  }
+  if (auto safety = section(root.optional("safety")))
+    c.safety = control::SafetyConfig::read(*safety);
+  if (const auto socket = root.optional("socket")) c.socket = resolve(folder, socket->string());
+  if (const auto state = root.optional("state_dir")) c.state_dir = resolve(folder, state->string());
+  return c;
+}
+
+}  // namespace
+
+CellConfig default_cell_config(const fs::path& config_dir) {
+  CellConfig c;
+  c.sim.scene_file = scene_path(config_dir, kDefaultScene);
+  return c;
+}
+
+CellConfig parse_cell_config(const std::string& text, const std::string& name,
+                             config::Diagnostics& diagnostics) {
+  const auto doc = config::Document::parse(text, name, diagnostics);
+  config::Map root = doc.root();
+  CellConfig c = read_cell_config(root, fs::path(name).parent_path());
+  root.finish();
+  c.file = name;
+  return c;
+}
+
+CellConfig parse_cell_config(const std::string& text, const std::string& name) {
+  config::Diagnostics diagnostics;
+  CellConfig c = parse_cell_config(text, name, diagnostics);
+  diagnostics.throw_if_any();
+  return c;
+}
+
+CellConfig load_cell_config(const fs::path& file, config::Diagnostics& diagnostics) {
+  // Absolute, so the paths it resolves stay right if the working directory changes later.
+  const fs::path absolute = fs::absolute(file).lexically_normal();
+  const auto doc = config::Document::load_file(file, diagnostics);
+  config::Map root = doc.root();
+  CellConfig c = read_cell_config(root, absolute.parent_path());
+  root.finish();
+  c.file = file;
+  return c;
+}
+
+CellConfig load_cell_config(const fs::path& file) {
+  config::Diagnostics diagnostics;
+  CellConfig c = load_cell_config(file, diagnostics);
+  diagnostics.throw_if_any();
+  return c;
+}
+
+CellConfig load_cell_config_in(const fs::path& config_dir) {
+  const fs::path file = config_dir / "armlabd.yaml";
+  if (!fs::exists(file)) return default_cell_config(fs::absolute(config_dir).lexically_normal());
+  return load_cell_config(file);
+}
+
+fs::path default_state_dir() {
+  if (const char* d = std::getenv("STATE_DIRECTORY"); d && *d) return d;
+  return fs::current_path() / "runs";
+}
+
+std::string describe(const CellConfig& c) {
+  std::ostringstream s;
+  s << "cell " << to_string(c.cell);
+  if (c.cell == CellKind::kSim) {
+    s << ", scene " << c.sim.scene_file.string();
+    if (c.sim.seed) s << " (seed " << *c.sim.seed << ")";
+  }
+  if (c.hardware) {
+    s << ", hardware port " << c.hardware->port << ", camera "
+      << to_string(c.hardware->camera.source);
+    if (c.hardware->camera.source == CameraSourceKind::kReplay) {
+      s << " " << c.hardware->camera.replay_dir.string() << " at "
+        << c.hardware->camera.frame_rate_hz << " Hz"
+        << (c.hardware->camera.loop ? ", looping" : "");
+    }
+  }
+  s << ", control " << c.control.rate_hz << " Hz"
+    << (c.control.realtime_scheduling ? " realtime" : "") << ", socket "
+    << (c.socket.empty() ? "default" : c.socket.string()) << ", state "
+    << (c.state_dir.empty() ? "default" : c.state_dir.string());
+  return s.str();
+}
+
+}  // namespace armlab::cell

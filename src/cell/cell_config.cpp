@@ -221,7 +221,7 @@ std::string describe(const CellConfig& c) {
     if (c.sim.seed) s << " (seed " << *c.sim.seed << ")";
   }
   if (c.hardware) {
-    s << ", hardware port " << c.hardware->port << ", camera "
+    s << ", hardware: port " << c.hardware->port << ", camera "
       << to_string(c.hardware->camera.source);
     if (c.hardware->camera.source == CameraSourceKind::kReplay) {
       s << " " << c.hardware->camera.replay_dir.string() << " at "

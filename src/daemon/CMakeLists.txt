@@ -8,7 +8,7 @@ armlab_module(NAME daemon
 
 add_executable(armlabd main.cpp config_commands.cpp kinematics_commands.cpp servo_commands.cpp scene_commands.cpp
   sim_commands.cpp sim_run_command.cpp run_command.cpp snapshot_commands.cpp waypoint_commands.cpp)
-target_link_libraries(armlabd PRIVATE armlab::daemon armlab::kinematics armlab::dynamixel armlab::servo_emulator armlab::world armlab::sim_camera armlab::camera armlab::arm armlab::control CLI11::CLI11 nlohmann_json::nlohmann_json PkgConfig::SYSTEMD)
+target_link_libraries(armlabd PRIVATE armlab::daemon armlab::cell_config armlab::kinematics armlab::dynamixel armlab::servo_emulator armlab::world armlab::sim_camera armlab::camera armlab::arm armlab::control CLI11::CLI11 nlohmann_json::nlohmann_json PkgConfig::SYSTEMD)
 target_compile_definitions(armlabd PRIVATE ARMLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 armlab_target_defaults(armlabd)
 # `armlabd eval` (the vision module's evaluations).

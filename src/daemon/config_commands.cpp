@@ -9,6 +9,7 @@
 
 #include "armlab/camera/board.hpp"
 #include "armlab/camera/camera_config.hpp"
+#include "armlab/cell/cell_config.hpp"
 #include "armlab/kinematics/robot_model.hpp"
 #include "armlab/world/scene.hpp"
 #include "commands.hpp"
@@ -30,6 +31,7 @@ struct ConfigFileCheck {
   std::string file;  // relative to the config dir
   bool required;
   std::function<std::string(const fs::path&, config::Diagnostics&)> check;
+  std::string when_absent;  // optional files: what an absent one means (empty: say nothing)
 };
 
 std::string check_robot(const fs::path& path, config::Diagnostics& diag) {
@@ -87,12 +89,18 @@ std::string check_scene(const fs::path& path, config::Diagnostics& diag) {
   return s.str();
 }
 
+std::string check_daemon(const fs::path& path, config::Diagnostics& diag) {
+  return cell::describe(cell::load_cell_config(path, diag));
+}
+
 // Every config file there is: the fixed ones, then each scene under sim/.
 std::vector<ConfigFileCheck> known_files(const fs::path& dir) {
   std::vector<ConfigFileCheck> files{
-      {"rx200.yaml", true, check_robot},
-      {"camera.yaml", true, check_camera},
-      {"board.yaml", true, check_board},
+      {"armlabd.yaml", false, check_daemon,
+       "absent: armlabd run uses the built-in defaults (cell: sim)"},
+      {"rx200.yaml", true, check_robot, ""},
+      {"camera.yaml", true, check_camera, ""},
+      {"board.yaml", true, check_board, ""},
   };
   std::vector<std::string> scenes;
   if (fs::is_directory(dir / "sim")) {
@@ -101,7 +109,7 @@ std::vector<ConfigFileCheck> known_files(const fs::path& dir) {
     }
   }
   std::sort(scenes.begin(), scenes.end());
-  for (const auto& name : scenes) files.push_back({name, false, check_scene});
+  for (const auto& name : scenes) files.push_back({name, false, check_scene, ""});
   return files;
 }
 
@@ -114,6 +122,8 @@ int check_config(const fs::path& dir) {
       if (f.required) {
         std::cout << "  " << f.file << ": MISSING (required)\n";
         ++errors;
+      } else if (!f.when_absent.empty()) {
+        std::cout << "  " << f.file << ": " << f.when_absent << "\n";
       }
       continue;
     }

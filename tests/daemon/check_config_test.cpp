@@ -47,8 +47,8 @@ fs::path broken_copy(const std::string& file, const std::string& from, const std
 TEST(CheckConfig, TheShippedConfigPassesAndEveryFileIsListed) {
   const CommandRun r = check_config(armlab::testing::source_path("config"));
   EXPECT_EQ(r.exit_code, 0) << r.output;
-  for (const char* f : {"rx200.yaml: ok", "camera.yaml: ok", "board.yaml: ok",
-                        "sim/pick_n_stack.yaml: ok", "config ok"}) {
+  for (const char* f : {"armlabd.yaml: ok: cell sim", "rx200.yaml: ok", "camera.yaml: ok",
+                        "board.yaml: ok", "sim/pick_n_stack.yaml: ok", "config ok"}) {
     EXPECT_NE(r.output.find(f), std::string::npos) << f << "\n" << r.output;
   }
 }
@@ -62,6 +62,40 @@ TEST(CheckConfig, ATypoInACameraKeyIsReportedWithItsLocationAndExit78) {
             std::string::npos)
       << r.output;
   EXPECT_NE(r.output.find("nothing was changed"), std::string::npos);
+  fs::remove_all(dir);
+}
+
+TEST(CheckConfig, ABadTorquePolicyInTheDaemonFileIsReportedAtItsLineWithExit78) {
+  // The line the shipped file has its fault policy on.
+  int line = 0;
+  std::ifstream shipped(armlab::testing::source_path("config/armlabd.yaml"));
+  for (std::string text; std::getline(shipped, text);) {
+    ++line;
+    if (text.rfind("  fault_policy: hold", 0) == 0) break;
+  }
+  const fs::path dir =
+      broken_copy("armlabd.yaml", "fault_policy: hold", "fault_policy: torque-off");
+  const CommandRun r = check_config(dir);
+  EXPECT_EQ(r.exit_code, 78) << r.output;
+  EXPECT_NE(r.output.find("armlabd.yaml: 1 error(s)"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find((dir / "armlabd.yaml").string() + ":" + std::to_string(line) +
+                          ":17: safety.fault_policy: 'torque-off' is not one of: hold, "
+                          "torque_off (did you mean 'torque_off'?)"),
+            std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("rx200.yaml: ok"), std::string::npos) << r.output;
+  fs::remove_all(dir);
+}
+
+TEST(CheckConfig, WithoutTheDaemonFileItSaysTheBuiltInDefaultsAreUsed) {
+  const fs::path dir = broken_copy("rx200.yaml", "name: rx200", "name: rx200");
+  fs::remove(dir / "armlabd.yaml");
+  const CommandRun r = check_config(dir);
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(
+      r.output.find("armlabd.yaml: absent: armlabd run uses the built-in defaults (cell: sim)"),
+      std::string::npos)
+      << r.output;
   fs::remove_all(dir);
 }
 

@@ -12,7 +12,7 @@ sim:
 
 # Checked even with cell: sim, so it is right on the day you switch.
 hardware:
-  port: /dev/ttyDXL        # required: the U2D2's serial port (`armlabd servo scan` finds it)
+  port: /dev/ttyDXL        # required: the U2D2's serial port (see `armlabd servo scan --port`)
   camera:
     source: replay         # required: realsense | replay (the RealSense source is not built yet)
     dir: /var/lib/armlabd/replay  # replay: a snapshot folder, or a folder of them (in order)

@@ -92,16 +92,14 @@ CameraSourceConfig read_camera(config::Map& m, const fs::path& folder) {
 
 HardwareBodyConfig read_hardware(config::Map& m, const fs::path& folder) {
   HardwareBodyConfig h;
+  constexpr const char* kPortHint =
+      "the arm's serial port, e.g. /dev/ttyDXL (`armlabd servo scan --port P` lists the servos on "
+      "one)";
   if (const auto port = m.optional("port")) {
     h.port = port->string();
-    if (port->is_scalar() && h.port.empty()) {
-      port->error(
-          "empty: give the arm's serial port, e.g. /dev/ttyDXL (`armlabd servo scan` finds it)");
-    }
+    if (port->is_scalar() && h.port.empty()) port->error(std::string("empty: give ") + kPortHint);
   } else {
-    m.value().error(
-        "missing required key 'port': the arm's serial port, e.g. /dev/ttyDXL (`armlabd servo "
-        "scan` finds it)");
+    m.value().error(std::string("missing required key 'port': ") + kPortHint);
   }
   if (auto camera = section(m.optional("camera"))) {
     h.camera = read_camera(*camera, folder);
@@ -206,6 +204,55 @@ CellConfig load_cell_config_in(const fs::path& config_dir) {
   const fs::path file = config_dir / "armlabd.yaml";
   if (!fs::exists(file)) return default_cell_config(fs::absolute(config_dir).lexically_normal());
   return load_cell_config(file);
+}
+
+namespace {
+
+// The scene names in a folder (its .yaml files), for a suggestion.
+std::vector<std::string> scene_names(const fs::path& folder) {
+  std::vector<std::string> names;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(folder, ec)) {
+    if (e.path().extension() == ".yaml") names.push_back(e.path().stem().string());
+  }
+  return names;
+}
+
+}  // namespace
+
+std::vector<ConfigDiagnostic> check_paths(const CellConfig& c) {
+  std::vector<ConfigDiagnostic> out;
+  const auto add = [&](const char* key, std::string message) {
+    out.push_back(ConfigDiagnostic{c.file.string(), 0, 0, key, std::move(message)});
+  };
+  std::error_code ec;
+  if (c.cell == CellKind::kSim && !fs::is_regular_file(c.sim.scene_file, ec)) {
+    const fs::path folder = c.sim.scene_file.parent_path();
+    std::string message = "no scene file " + c.sim.scene_file.string() + ": the scenes are the " +
+                          ".yaml files in " + folder.string();
+    const std::string near = config::nearest(c.sim.scene_file.stem().string(), scene_names(folder));
+    if (!near.empty()) message += " (did you mean '" + near + "'?)";
+    add("sim.scene", message);
+  }
+  if (c.cell == CellKind::kHardware && c.hardware) {
+    const fs::path port = c.hardware->port;
+    if (!fs::exists(port, ec)) {
+      add("hardware.port", "no device " + port.string() +
+                               ": is the U2D2 plugged in and powered? (ls -l /dev/serial/by-id/ "
+                               "lists the serial adapters)");
+    } else if (!fs::is_character_file(port, ec)) {
+      add("hardware.port", port.string() +
+                               " is not a serial device (a character device): give the U2D2's "
+                               "port, e.g. /dev/ttyDXL or /dev/ttyUSB0");
+    }
+    const CameraSourceConfig& camera = c.hardware->camera;
+    if (camera.source == CameraSourceKind::kReplay && !fs::is_directory(camera.replay_dir, ec)) {
+      add("hardware.camera.dir", "no folder " + camera.replay_dir.string() +
+                                     ": give a snapshot folder or a folder of them (`armlabd sim "
+                                     "snapshot --out DIR` writes one)");
+    }
+  }
+  return out;
 }
 
 fs::path default_state_dir() {

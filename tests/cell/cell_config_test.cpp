@@ -315,6 +315,62 @@ TEST(CellConfig, AnEmptySectionMeansItsDefaults) {
   EXPECT_EQ(c.safety.fault_policy, control::TorquePolicy::kHold);
 }
 
+TEST(CellConfigPaths, TheShippedFileFindsItsScene) {
+  const CellConfig c = load_cell_config(armlab::testing::source_path("config/armlabd.yaml"));
+  EXPECT_TRUE(check_paths(c).empty()) << ::testing::PrintToString(check_paths(c).size());
+}
+
+TEST(CellConfigPaths, AMisspeltSceneNameIsMissingWithTheNearestSceneSuggested) {
+  TempDir dir;
+  fs::create_directories(dir.path / "sim");
+  std::ofstream(dir.path / "sim" / "pick_n_stack.yaml") << "name: pick_n_stack\n";
+  std::ofstream(dir.path / "armlabd.yaml") << "sim: {scene: pick_n_stak}\n";
+  const auto problems = check_paths(load_cell_config(dir.path / "armlabd.yaml"));
+  ASSERT_EQ(problems.size(), 1u);
+  EXPECT_EQ(problems[0].str(), (dir.path / "armlabd.yaml").string() +
+                                   ": sim.scene: no scene file " +
+                                   (dir.path / "sim" / "pick_n_stak.yaml").string() +
+                                   ": the scenes are the .yaml files in " +
+                                   (dir.path / "sim").string() + " (did you mean 'pick_n_stack'?)");
+}
+
+TEST(CellConfigPaths, TheHardwareCellNeedsADeviceAtItsPortAndItsReplayFolder) {
+  TempDir dir;
+  std::ofstream(dir.path / "not_a_device") << "plain file\n";
+  const auto problems_of = [&](const std::string& port, const std::string& replay) {
+    std::vector<std::string> out;
+    const CellConfig c = parse_cell_config("cell: hardware\nhardware: {port: " + port +
+                                               ", camera: {source: replay, dir: " + replay + "}}\n",
+                                           (dir.path / "armlabd.yaml").string());
+    for (const auto& d : check_paths(c)) out.push_back(d.str());
+    return out;
+  };
+  EXPECT_TRUE(problems_of("/dev/null", dir.path.string()).empty());
+
+  auto problems = problems_of("/dev/armlab_no_such_port", "missing_replay");
+  ASSERT_EQ(problems.size(), 2u) << ::testing::PrintToString(problems);
+  EXPECT_NE(
+      problems[0].find("hardware.port: no device /dev/armlab_no_such_port: is the U2D2 plugged in"),
+      std::string::npos)
+      << problems[0];
+  EXPECT_NE(
+      problems[1].find("hardware.camera.dir: no folder " + (dir.path / "missing_replay").string()),
+      std::string::npos)
+      << problems[1];
+
+  problems = problems_of((dir.path / "not_a_device").string(), dir.path.string());
+  ASSERT_EQ(problems.size(), 1u) << ::testing::PrintToString(problems);
+  EXPECT_NE(problems[0].find("is not a serial device (a character device)"), std::string::npos)
+      << problems[0];
+}
+
+TEST(CellConfigPaths, TheSimulatedCellDoesNotLookForTheArmsPort) {
+  const CellConfig c = parse_cell_config(
+      "cell: sim\nhardware: {port: /dev/armlab_no_such_port, camera: {source: realsense}}\n",
+      armlab::testing::source_path("config/armlabd.yaml"));
+  EXPECT_TRUE(check_paths(c).empty());
+}
+
 TEST(CellConfig, ParsingThrowsOneConfigErrorHoldingEveryDiagnostic) {
   try {
     (void)parse_cell_config("cell: hardwre\ncontrol: {rate: 1}\n", kName);

@@ -17,6 +17,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "armlab/control/safety.hpp"
 #include "armlab/core/config.hpp"
@@ -92,6 +93,12 @@ CellConfig parse_cell_config(const std::string& text, const std::string& name,
 // config_dir/armlabd.yaml when it exists, else default_cell_config(config_dir): the file is
 // optional, and without it `armlabd run` drives the simulated cell. Throws config::ConfigError.
 CellConfig load_cell_config_in(const std::filesystem::path& config_dir);
+
+// What `armlabd run` with this config would find missing on this machine, for the body it selects:
+// cell sim, the scene file; cell hardware, the port (a character device) and a replay's folder.
+// Each diagnostic names the file and key (no line: the config holds values, not places) and what
+// to do. check-config reports them; the opener at start checks again (things change).
+std::vector<ConfigDiagnostic> check_paths(const CellConfig& config);
 
 // Where state goes when state_dir is empty: $STATE_DIRECTORY (systemd's StateDirectory=), else
 // runs/ in the working directory.

@@ -90,7 +90,11 @@ std::string check_scene(const fs::path& path, config::Diagnostics& diag) {
 }
 
 std::string check_daemon(const fs::path& path, config::Diagnostics& diag) {
-  return cell::describe(cell::load_cell_config(path, diag));
+  const cell::CellConfig c = cell::load_cell_config(path, diag);
+  if (diag.empty()) {
+    for (const auto& d : cell::check_paths(c)) diag.add(d);
+  }
+  return cell::describe(c);
 }
 
 // Every config file there is: the fixed ones, then each scene under sim/.

@@ -87,6 +87,17 @@ TEST(CheckConfig, ABadTorquePolicyInTheDaemonFileIsReportedAtItsLineWithExit78) 
   fs::remove_all(dir);
 }
 
+TEST(CheckConfig, AMisspeltSceneInTheDaemonFileIsMissingWithTheNearestSuggested) {
+  const fs::path dir = broken_copy("armlabd.yaml", "scene: pick_n_stack", "scene: pick_n_stak");
+  const CommandRun r = check_config(dir);
+  EXPECT_EQ(r.exit_code, 78) << r.output;
+  EXPECT_NE(r.output.find((dir / "armlabd.yaml").string() + ": sim.scene: no scene file"),
+            std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("(did you mean 'pick_n_stack'?)"), std::string::npos) << r.output;
+  fs::remove_all(dir);
+}
+
 TEST(CheckConfig, WithoutTheDaemonFileItSaysTheBuiltInDefaultsAreUsed) {
   const fs::path dir = broken_copy("rx200.yaml", "name: rx200", "name: rx200");
   fs::remove(dir / "armlabd.yaml");

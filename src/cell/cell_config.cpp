@@ -152,8 +152,11 @@ CellConfig read_cell_config(config::Map& root, const fs::path& folder) {
   }
   if (auto safety = section(root.optional("safety")))
     c.safety = control::SafetyConfig::read(*safety);
-  if (const auto socket = root.optional("socket")) c.socket = resolve(folder, socket->string());
-  if (const auto state = root.optional("state_dir")) c.state_dir = resolve(folder, state->string());
+  // `socket:` with nothing after it is the default, as "" is.
+  const auto socket = root.optional("socket");
+  if (socket && !socket->is_null()) c.socket = resolve(folder, socket->string());
+  const auto state = root.optional("state_dir");
+  if (state && !state->is_null()) c.state_dir = resolve(folder, state->string());
   return c;
 }
 

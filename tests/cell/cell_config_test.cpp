@@ -309,10 +309,12 @@ TEST(CellConfig, AFullHardwareConfigReadsEveryField) {
 }
 
 TEST(CellConfig, AnEmptySectionMeansItsDefaults) {
-  const CellConfig c = parse_cell_config("sim:\nsafety:\ncontrol:\n", kName);
+  const CellConfig c = parse_cell_config("sim:\nsafety:\ncontrol:\nsocket:\nstate_dir:\n", kName);
   EXPECT_EQ(c.cell, CellKind::kSim);
   EXPECT_DOUBLE_EQ(c.control.rate_hz, 200.0);
   EXPECT_EQ(c.safety.fault_policy, control::TorquePolicy::kHold);
+  EXPECT_TRUE(c.socket.empty());
+  EXPECT_TRUE(c.state_dir.empty());
 }
 
 TEST(CellConfigPaths, TheShippedFileFindsItsScene) {

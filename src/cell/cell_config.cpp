@@ -78,9 +78,8 @@ CameraSourceConfig read_camera(config::Map& m, const fs::path& folder) {
     c.replay_dir = read_path(*dir, folder, "the folder of snapshots to play");
   } else if (source && c.source == CameraSourceKind::kReplay) {
     source->error(
-        "source: replay needs dir: the folder of snapshots to play (one snapshot folder or a "
-        "folder "
-        "of them, as `armlabd sim snapshot` writes); add dir: under camera:");
+        "a replay needs dir: the folder of snapshots to play (one snapshot folder, or a folder of "
+        "them, as `armlabd sim snapshot` writes); add dir: under camera:");
   }
   if (const auto rate = m.optional("frame_rate")) {
     c.frame_rate_hz = rate->number_in(Quantity::kFrequency, 0.1, 1000.0);
@@ -140,8 +139,8 @@ CellConfig read_cell_config(config::Map& root, const fs::path& folder) {
     c.hardware = read_hardware(*hardware, folder);
   } else if (c.cell == CellKind::kHardware && (!hardware_value || hardware_value->is_null())) {
     cell->error(
-        "cell: hardware needs a hardware: section with port: (the arm's serial port) and camera: "
-        "(see docs/config.md)");
+        "the hardware cell needs a hardware: section with port: (the arm's serial port) and "
+        "camera: (see docs/config.md)");
   }
   if (auto control = section(root.optional("control"))) {
     if (const auto rate = control->optional("rate")) {
@@ -150,8 +149,9 @@ CellConfig read_cell_config(config::Map& root, const fs::path& folder) {
     c.control.realtime_scheduling = control->boolean_or("realtime", c.control.realtime_scheduling);
     control->finish();
   }
-  if (auto safety = section(root.optional("safety")))
+  if (auto safety = section(root.optional("safety"))) {
     c.safety = control::SafetyConfig::read(*safety);
+  }
   // `socket:` with nothing after it is the default, as "" is.
   const auto socket = root.optional("socket");
   if (socket && !socket->is_null()) c.socket = resolve(folder, socket->string());

@@ -121,8 +121,9 @@ TEST(CellConfig, AMisspeltCellWordListsTheWordsAndSuggestsOne) {
 
 TEST(CellConfig, TheHardwareCellNeedsAHardwareSectionAndSaysWhatGoesInIt) {
   const std::string e = error_of("control: {rate: 200}\ncell: hardware\n");
-  EXPECT_EQ(e.rfind(std::string(kName) + ":2:7: cell: cell: hardware needs a hardware: section", 0),
-            0u)
+  EXPECT_EQ(
+      e.rfind(std::string(kName) + ":2:7: cell: the hardware cell needs a hardware: section", 0),
+      0u)
       << e;
   EXPECT_NE(e.find("port:"), std::string::npos) << e;
   EXPECT_NE(e.find("camera:"), std::string::npos) << e;
@@ -146,9 +147,8 @@ TEST(CellConfig, AReplayWithoutItsFolderIsReportedAtTheSourceWithWhatToAdd) {
       "  camera:\n"
       "    source: replay\n"
       "    frame_rate: 30 Hz\n");
-  EXPECT_EQ(
-      e.rfind(std::string(kName) + ":5:13: hardware.camera.source: source: replay needs dir:", 0),
-      0u)
+  EXPECT_EQ(e.rfind(std::string(kName) + ":5:13: hardware.camera.source: a replay needs dir:", 0),
+            0u)
       << e;
   EXPECT_NE(e.find("add dir: under camera:"), std::string::npos) << e;
   // The RealSense needs no folder.

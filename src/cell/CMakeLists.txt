@@ -1,9 +1,10 @@
-# The cell module, as three libraries so each user links only what it needs:
+# The cell module, as four libraries so each user links only what it needs:
 #   cell_arm  the one ControlStack, and the arm in lockstep (emulated servos in memory) and in
 #             realtime (a serial port): what the controller's tests and benchmarks run;
 #   cell      the Cell interface's drivers (brake, wait, snapshots, the camera thread) and the
 #             hardware body: what the daemon runs on the real arm; no MuJoCo, no apriltag;
-#   cell_sim  the simulated bodies (MuJoCo world, rendered camera) and the simulated run.
+#   cell_sim  the simulated bodies (MuJoCo world, rendered camera) and the simulated run;
+#   cell_config  the daemon config file, armlabd.yaml.
 armlab_module(NAME cell_arm
   SOURCES control_stack.cpp lockstep_arm.cpp realtime_arm.cpp
   DEPS armlab::control armlab::arm armlab::servo_emulator spdlog::spdlog)
@@ -15,3 +16,9 @@ armlab_module(NAME cell
 armlab_module(NAME cell_sim
   SOURCES sim_cell.cpp sim_run.cpp
   DEPS armlab::cell armlab::world armlab::sim_camera armlab::vision armlab::planner)
+
+# The daemon config file (armlabd.yaml): its own target, so check-config and the tests read it
+# without linking a cell.
+armlab_module(NAME cell_config
+  SOURCES cell_config.cpp
+  DEPS armlab::core armlab::control)

@@ -5,3 +5,7 @@ armlab_test(NAME cell_sim_cell_test
   DEPS armlab::cell_sim opencv_core
   TIMEOUT 600
   SERIAL)
+
+armlab_test(NAME cell_config_test
+  SOURCES cell_config_test.cpp
+  DEPS armlab::cell_config)

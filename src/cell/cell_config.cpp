@@ -107,6 +107,9 @@ HardwareBodyConfig read_hardware(config::Map& m, const fs::path& folder) {
         "missing required key 'camera': give camera: {source: replay, dir: <snapshot folder>} (or "
         "source: realsense)");
   }
+  if (const auto margin = m.optional("reply_margin")) {
+    h.reply_margin_s = margin->number_in(Quantity::kTime, 0.0, 0.05);
+  }
   m.finish();
   return h;
 }

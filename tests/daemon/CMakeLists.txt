@@ -34,3 +34,12 @@ add_dependencies(daemon_run_hardening_test armlabd armlabctl)
 armlab_test(NAME daemon_control_server_test
   SOURCES request_test.cpp control_server_test.cpp
   DEPS armlab::daemon)
+
+# armlabd run --config with cell: hardware on `armlabd sim servos`'s pty and a replay camera, and
+# with cell: sim (issue 10), end to end (realtime: alone).
+armlab_test(NAME daemon_run_hardware_test
+  SOURCES run_hardware_test.cpp
+  TIMEOUT 600
+  SERIAL)
+target_compile_definitions(daemon_run_hardware_test PRIVATE ARMLABD_PATH="$<TARGET_FILE:armlabd>" ARMLABCTL_PATH="$<TARGET_FILE:armlabctl>")
+add_dependencies(daemon_run_hardware_test armlabd armlabctl)

@@ -12,6 +12,7 @@
 
 #include "armlab/dynamixel/bus.hpp"
 #include "armlab/dynamixel/serial_transport.hpp"
+#include "support/command.hpp"
 #include "support/property.hpp"
 
 extern char** environ;
@@ -21,60 +22,21 @@ namespace {
 
 namespace dxl = dynamixel;
 
-struct Child {
-  pid_t pid = -1;
-  FILE* out = nullptr;
-  Child() = default;
-  Child(Child&& other) noexcept : pid(other.pid), out(other.out) {
-    other.pid = -1;
-    other.out = nullptr;
-  }
-  Child(const Child&) = delete;
-  Child& operator=(const Child&) = delete;
-  ~Child() {
-    if (pid > 0) {
-      ::kill(pid, SIGKILL);
-      ::waitpid(pid, nullptr, 0);
-    }
-    if (out != nullptr) std::fclose(out);
-  }
-};
+using armlab::testing::ChildProcess;
 
-Child spawn_sim_servos(const std::vector<std::string>& extra) {
-  int fds[2];
-  EXPECT_EQ(::pipe(fds), 0);
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_adddup2(&actions, fds[1], STDOUT_FILENO);
-  posix_spawn_file_actions_addclose(&actions, fds[0]);
+std::vector<std::string> sim_servos(const std::vector<std::string>& extra) {
   std::vector<std::string> args{ARMLABD_PATH, "sim", "servos", "--config",
                                 armlab::testing::source_path("config")};
   args.insert(args.end(), extra.begin(), extra.end());
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  Child child;
-  EXPECT_EQ(::posix_spawn(&child.pid, ARMLABD_PATH, &actions, nullptr, argv.data(), environ), 0);
-  posix_spawn_file_actions_destroy(&actions);
-  ::close(fds[1]);
-  child.out = ::fdopen(fds[0], "r");
-  return child;
-}
-
-std::string line(FILE* f) {
-  std::array<char, 512> buf{};
-  if (std::fgets(buf.data(), buf.size(), f) == nullptr) return {};
-  std::string s(buf.data());
-  if (!s.empty() && s.back() == '\n') s.pop_back();
-  return s;
+  return args;
 }
 
 TEST(SimServosCommand, ServesTheArmsSevenServosUntilSigterm) {
-  Child child = spawn_sim_servos({"--faults", "seed=3"});
-  const std::string path = line(child.out);
+  ChildProcess child(sim_servos({"--faults", "seed=3"}));
+  const std::string path = child.line();
   ASSERT_EQ(path.rfind("/dev/pts/", 0), 0u) << "first line: " << path;
   std::string listing;
-  for (std::string l = line(child.out); !l.empty() && l.find("stops") == std::string::npos; l = line(child.out)) {
+  for (std::string l = child.line(); !l.empty() && l.find("stops") == std::string::npos; l = child.line()) {
     listing += l + "\n";
   }
   EXPECT_NE(listing.find("ID   3  XM430-W350  1000000 baud  reversed  shadow of ID 2"), std::string::npos) << listing;
@@ -87,22 +49,14 @@ TEST(SimServosCommand, ServesTheArmsSevenServosUntilSigterm) {
   ASSERT_EQ(bus.ping_all(ids, replies), 7u);
   for (std::size_t i = 0; i < 7; ++i) EXPECT_EQ(ids[i], i + 1);
 
-  ASSERT_EQ(::kill(child.pid, SIGTERM), 0);
-  int status = 0;
-  ASSERT_EQ(::waitpid(child.pid, &status, 0), child.pid);
-  child.pid = -1;
-  ASSERT_TRUE(WIFEXITED(status));
-  EXPECT_EQ(WEXITSTATUS(status), 0);
-  EXPECT_EQ(line(child.out).rfind("stopped: ", 0), 0u);
+  EXPECT_EQ(child.stop(SIGTERM), 0);
+  EXPECT_EQ(child.line().rfind("stopped: ", 0), 0u);
 }
 
 TEST(SimServosCommand, ABadFaultSpecIsAUsageError) {
-  Child child = spawn_sim_servos({"--faults", "drop=2"});
-  int status = 0;
-  ASSERT_EQ(::waitpid(child.pid, &status, 0), child.pid);
-  child.pid = -1;
-  ASSERT_TRUE(WIFEXITED(status));
-  EXPECT_EQ(WEXITSTATUS(status), 64);
+  ChildProcess child(sim_servos({"--faults", "drop=2"}));
+  EXPECT_EQ(child.line(), "") << "it prints no pty";
+  EXPECT_EQ(child.stop(0), 64);
 }
 
 }  // namespace

@@ -58,6 +58,10 @@ struct CameraSourceConfig {
 struct HardwareBodyConfig {
   std::string port;  // the U2D2's serial device, e.g. /dev/ttyDXL (kept as written)
   CameraSourceConfig camera;
+  // Reply timeout slack on top of the wire time and the adapter's latency timer: servos answer
+  // within microseconds; the emulator on a pty (`armlabd sim servos`) is a thread that a busy
+  // machine may delay by a few ms.
+  double reply_margin_s = 0.002;
 };
 
 struct ControlConfig {

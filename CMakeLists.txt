@@ -10,7 +10,9 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
-option(ARMLAB_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+# ARMLAB_SANITIZE: OFF, ON or address (ASan + UBSan), thread (TSan; cannot be combined with ASan).
+set(ARMLAB_SANITIZE OFF CACHE STRING "Sanitizers: OFF, ON/address (ASan+UBSan) or thread (TSan)")
+set_property(CACHE ARMLAB_SANITIZE PROPERTY STRINGS OFF ON address thread)
 option(ARMLAB_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(ARMLAB_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(ARMLAB_BUILD_FUZZ "Build libFuzzer targets (needs clang)" OFF)

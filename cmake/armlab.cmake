@@ -6,7 +6,11 @@ function(armlab_target_defaults target)
     # GCC 12 reports false positives inside libstdc++ string code at -O2 (GCC bug 105329).
     target_compile_options(${target} PRIVATE -Wno-restrict -Wno-stringop-overflow)
   endif()
-  if(ARMLAB_SANITIZE)
+  if(ARMLAB_SANITIZE STREQUAL "thread")
+    target_compile_options(${target} PRIVATE -fsanitize=thread -fno-omit-frame-pointer)
+    target_link_options(${target} PRIVATE -fsanitize=thread)
+  elseif(ARMLAB_SANITIZE)
+    # ON, "address" or "address,undefined": ASan and UBSan together (they share one build).
     target_compile_options(${target} PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer
                                              -fno-sanitize-recover=undefined)
     target_link_options(${target} PRIVATE -fsanitize=address,undefined)
@@ -26,7 +30,8 @@ endfunction()
 
 # armlab_test(NAME name SOURCES ... DEPS ... [TIMEOUT s] [LABELS ...] [SERIAL]): a GoogleTest
 # executable registered with ctest. SERIAL: its tests run alone (realtime tests: threads on the
-# real clock that a parallel ctest on a 2-core machine would starve).
+# real clock that a parallel ctest on a 2-core machine would starve). LABELS realtime: the tests
+# with threads on the real clock that `scripts/sanitize tsan` runs under ThreadSanitizer.
 function(armlab_test)
   cmake_parse_arguments(T "SERIAL" "NAME;TIMEOUT" "SOURCES;DEPS;LABELS" ${ARGN})
   add_executable(${T_NAME} ${T_SOURCES})

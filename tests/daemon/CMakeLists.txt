@@ -7,10 +7,12 @@ armlab_test(NAME daemon_sim_cell_test
   SOURCES sim_cell_test.cpp camera_thread_test.cpp
   DEPS armlab::daemon opencv_core
   TIMEOUT 600
+  LABELS realtime
   SERIAL)
 armlab_test(NAME daemon_sim_run_test
   SOURCES sim_run_test.cpp
   DEPS armlab::daemon
+  LABELS realtime
   SERIAL)
 target_compile_definitions(daemon_sim_run_test PRIVATE ARMLABD_PATH="$<TARGET_FILE:armlabd>")
 add_dependencies(daemon_sim_run_test armlabd)
@@ -18,6 +20,7 @@ add_dependencies(daemon_sim_run_test armlabd)
 # The daemon and armlabctl end to end (realtime: alone).
 armlab_test(NAME daemon_run_test
   SOURCES run_test.cpp
+  LABELS realtime
   SERIAL)
 target_compile_definitions(daemon_run_test PRIVATE ARMLABD_PATH="$<TARGET_FILE:armlabd>" ARMLABCTL_PATH="$<TARGET_FILE:armlabctl>")
 add_dependencies(daemon_run_test armlabd armlabctl)
@@ -32,6 +35,7 @@ armlab_test(NAME daemon_run_hardening_test
   SOURCES run_hardening_test.cpp
   DEPS nlohmann_json::nlohmann_json
   TIMEOUT 600
+  LABELS realtime
   SERIAL)
 target_compile_definitions(daemon_run_hardening_test PRIVATE ARMLABD_PATH="$<TARGET_FILE:armlabd>" ARMLABCTL_PATH="$<TARGET_FILE:armlabctl>")
 add_dependencies(daemon_run_hardening_test armlabd armlabctl)

@@ -6,4 +6,4 @@ armlab_test(NAME dynamixel_test
 armlab_test(NAME dynamixel_scan_test SOURCES scan_test.cpp DEPS armlab::dynamixel armlab::servo_emulator)
 # Late replies from the emulator on a pty (module servo_emulator).
 armlab_test(NAME dynamixel_late_reply_test SOURCES late_reply_emulator_test.cpp
-  DEPS armlab::dynamixel armlab::servo_emulator)
+  DEPS armlab::dynamixel armlab::servo_emulator LABELS realtime)

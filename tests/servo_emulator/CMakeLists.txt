@@ -3,7 +3,8 @@ armlab_test(NAME servo_emulator_test
   DEPS armlab::servo_emulator)
 armlab_test(NAME servo_emulator_pty_test
   SOURCES pty_test.cpp independent_client_test.cpp
-  DEPS armlab::servo_emulator)
+  DEPS armlab::servo_emulator
+  LABELS realtime)
 armlab_test(NAME servo_emulator_soak_test
   SOURCES soak_test.cpp
   DEPS armlab::servo_emulator

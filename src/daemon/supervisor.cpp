@@ -143,12 +143,14 @@ json Supervisor::move_to_pose(Request::Pose pose) {
   c.kind = Kind::kMove;
   const control::ControllerState& s = cell_.controller().state();
   // The move this one replaces: the last one sent, if the loop has it running or not yet taken
-  // (IDs only grow, so an active ID below it means not taken yet).
+  // (IDs only grow, so an active ID below it means not taken yet). last_move_ticks_ was read just
+  // after that move was queued: the tick after it may have begun before the queueing and taken
+  // nothing, every later one has taken it.
   std::uint32_t replaces = 0;
   if (last_move_id_ != 0 && s.finished_move_id != last_move_id_ &&
       s.refused_command_id != last_move_id_ && s.superseded_move_id != last_move_id_ &&
       s.active_move_id <= last_move_id_ &&
-      (s.active_move_id == last_move_id_ || s.ticks == last_move_ticks_)) {
+      (s.active_move_id == last_move_id_ || s.ticks <= last_move_ticks_ + 1)) {
     replaces = last_move_id_;
   }
   const kinematics::JointArray& target =
@@ -160,7 +162,7 @@ json Supervisor::move_to_pose(Request::Pose pose) {
   json reply = submit(c, "pose");
   if (!reply["ok"]) return reply;
   last_move_id_ = reply["id"];
-  last_move_ticks_ = s.ticks;
+  last_move_ticks_ = cell_.controller().state().ticks;  // after the queueing (s is stale from here)
   reply["duration_s"] = c.trajectory.duration_s;
   if (replaces != 0) reply["replaces"] = replaces;
   return reply;
@@ -169,8 +171,7 @@ json Supervisor::move_to_pose(Request::Pose pose) {
 json Supervisor::handle(const Request& request, std::chrono::steady_clock::time_point received) {
   using Command = Request::Command;
   const control::SafetyState safety = cell_.controller().state().safety;
-  const bool stopped =
-      control::needs_reset(safety);
+  const bool stopped = control::needs_reset(safety);
   control::ControlCommand c;
   switch (request.command) {
     case Command::kStatus:

@@ -55,7 +55,7 @@ class Supervisor {
   SimCell& cell_;
   planner::CommandIds ids_;
   std::uint32_t last_move_id_ = 0;  // the newest move sent, until a stop, e-stop, reset or disable
-  std::uint64_t last_move_ticks_ = 0;  // the loop's tick count when it was sent
+  std::uint64_t last_move_ticks_ = 0;  // the loop's published tick count just after it was queued
 };
 
 }  // namespace armlab::daemon

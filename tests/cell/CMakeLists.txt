@@ -4,6 +4,7 @@ armlab_test(NAME cell_sim_cell_test
   SOURCES sim_cell_test.cpp camera_thread_test.cpp
   DEPS armlab::cell_sim opencv_core
   TIMEOUT 600
+  LABELS realtime
   SERIAL)
 
 armlab_test(NAME cell_config_test

@@ -145,6 +145,10 @@ TEST(ControlServer, OutOfDescriptorsAClientIsRefusedFromTheReserveAndAcceptDoesN
   TempDir dir("armlab_cs_fds");
   ControlServer server(dir.path / "s.sock");
   SocketClient waiting(server.path(), /*nonblocking=*/true);  // queued; accept needs a descriptor
+  // A daemon has written replies before it runs out. (Under UBSan this matters: its vptr check
+  // makes a pipe the first time it meets a type, here the reply writer's, and reports a false
+  // "invalid vptr" when it cannot.)
+  (void)nlohmann::json::object().dump();
   rlimit old{};
   ::getrlimit(RLIMIT_NOFILE, &old);
   const rlimit low{256, old.rlim_max};

@@ -24,8 +24,8 @@ void Diagnostics::throw_if_any() const {
 // ---------------------------------------------------------------------------------------------
 // Value
 
-Value::Value(YAML::Node node, std::string path, std::shared_ptr<Context> context, bool missing)
-    : node_(std::move(node)),
+Value::Value(const YAML::Node& node, std::string path, std::shared_ptr<Context> context, bool missing)
+    : node_(node),
       path_(std::move(path)),
       context_(std::move(context)),
       missing_(missing) {}
@@ -138,7 +138,7 @@ std::string Value::string() const {
 }
 
 std::string Value::choice(const std::vector<std::string>& allowed) const {
-  const std::string s = string();
+  std::string s = string();
   if (missing_ || !node_.IsScalar()) return s;
   if (std::find(allowed.begin(), allowed.end(), s) != allowed.end()) return s;
   std::string list;
@@ -234,7 +234,7 @@ bool Map::boolean_or(std::string_view key, bool fallback) {
 
 std::string Map::string_or(std::string_view key, std::string fallback) {
   auto v = optional(key);
-  return v ? v->string() : fallback;
+  return v ? v->string() : std::move(fallback);
 }
 
 void Map::finish() const {
@@ -254,8 +254,8 @@ void Map::finish() const {
 // ---------------------------------------------------------------------------------------------
 // Document
 
-Document::Document(YAML::Node node, std::shared_ptr<Value::Context> context, bool parsed)
-    : node_(std::move(node)), context_(std::move(context)), parsed_(parsed) {}
+Document::Document(const YAML::Node& node, std::shared_ptr<Value::Context> context, bool parsed)
+    : node_(node), context_(std::move(context)), parsed_(parsed) {}
 
 const std::string& Document::name() const {
   return context_->file;
@@ -363,7 +363,7 @@ Document Document::parse(const std::string& text, std::string name, Diagnostics&
   try {
     YAML::Node node = YAML::Load(text);
     report_duplicate_keys(text, context->file, diagnostics);
-    return Document(std::move(node), context, true);
+    return Document(node, context, true);
   } catch (const YAML::Exception& e) {
     diagnostics.add(ConfigDiagnostic{context->file, e.mark.line >= 0 ? e.mark.line + 1 : 0,
                                      e.mark.column >= 0 ? e.mark.column + 1 : 0, "",

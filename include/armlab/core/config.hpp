@@ -83,7 +83,7 @@ class Value {
   friend class Map;
   friend class Document;
   struct Context;
-  Value(YAML::Node node, std::string path, std::shared_ptr<Context> context, bool missing);
+  Value(const YAML::Node& node, std::string path, std::shared_ptr<Context> context, bool missing);
   void type_error(std::string_view expected) const;
 
   YAML::Node node_;
@@ -128,7 +128,7 @@ class Document {
   const std::string& name() const;
 
  private:
-  Document(YAML::Node node, std::shared_ptr<Value::Context> context, bool parsed);
+  Document(const YAML::Node& node, std::shared_ptr<Value::Context> context, bool parsed);
   YAML::Node node_;
   std::shared_ptr<Value::Context> context_;
   bool parsed_ = false;

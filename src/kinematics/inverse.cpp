@@ -86,7 +86,7 @@ IkSolutions solve_ik(const RobotModel& model, const IkTarget& target) {
 
     for (int elbow = 0; elbow < 2; ++elbow) {
       const double sign = elbow == 0 ? 1.0 : -1.0;
-      IkSolution& s = out.solutions[static_cast<std::size_t>(branch * 2 + elbow)];
+      IkSolution& s = out.solutions[static_cast<std::size_t>(branch) * 2 + static_cast<std::size_t>(elbow)];
       s.forward = forward;
       s.q_rad[kWaist] = forward ? heading : wrap_angle(heading + kPi);
       s.q_rad[kWristRotate] = wrap_angle(forward ? target.wrist_rotate_rad : target.wrist_rotate_rad + kPi);
@@ -103,8 +103,8 @@ IkSolutions solve_ik(const RobotModel& model, const IkTarget& target) {
       check_limits(model, s);
     }
     // Elbow up first.
-    if (!out.solutions[static_cast<std::size_t>(branch * 2)].elbow_up) {
-      std::swap(out.solutions[static_cast<std::size_t>(branch * 2)], out.solutions[static_cast<std::size_t>(branch * 2 + 1)]);
+    if (!out.solutions[static_cast<std::size_t>(branch) * 2].elbow_up) {
+      std::swap(out.solutions[static_cast<std::size_t>(branch) * 2], out.solutions[static_cast<std::size_t>(branch) * 2 + 1]);
     }
   }
   return out;

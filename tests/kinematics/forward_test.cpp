@@ -86,20 +86,20 @@ TEST(ForwardKinematics, JointFramesOfBothFormsLieOnTheSameAxes) {
 TEST(Jacobian, MatchesFiniteDifferencesOfForwardKinematics) {
   const auto& m = rx200();
   std::mt19937_64 rng(armlab::testing::property_seed() + 2);
-  constexpr double h = 1e-6;
+  constexpr double kStep_rad = 1e-6;
   for (int k = 0; k < 200; ++k) {
     const JointArray q = random_joints(m, rng);
     const Jacobian J = space_jacobian(m, q);
     const Transform T = fk_pox(m, q);
     for (std::size_t i = 0; i < kNumJoints; ++i) {
       JointArray qp = q, qm = q;
-      qp[i] += h;
-      qm[i] -= h;
+      qp[i] += kStep_rad;
+      qm[i] -= kStep_rad;
       const Transform Tp = fk_pox(m, qp), Tm = fk_pox(m, qm);
-      const Mat3 dR = (Tp.linear() - Tm.linear()) / (2 * h);
+      const Mat3 dR = (Tp.linear() - Tm.linear()) / (2 * kStep_rad);
       const Mat3 W = dR * T.linear().transpose();  // [w]
       const Vec3 w(W(2, 1), W(0, 2), W(1, 0));
-      const Vec3 pdot = (Tp.translation() - Tm.translation()) / (2 * h);
+      const Vec3 pdot = (Tp.translation() - Tm.translation()) / (2 * kStep_rad);
       const Vec3 v = pdot - w.cross(T.translation());  // spatial linear part
       ASSERT_LT((J.col(static_cast<int>(i)).head<3>() - w).norm(), 1e-7);
       ASSERT_LT((J.col(static_cast<int>(i)).tail<3>() - v).norm(), 1e-7);
@@ -110,13 +110,13 @@ TEST(Jacobian, MatchesFiniteDifferencesOfForwardKinematics) {
 TEST(Jacobian, ToolPointVelocityMatchesFiniteDifferences) {
   const auto& m = rx200();
   const JointArray q{0.3, -0.2, 0.5, 0.9, 0.1}, qdot{0.5, -1.0, 0.7, 0.2, 2.0};
-  constexpr double h = 1e-6;
+  constexpr double kStep_s = 1e-6;
   JointArray qp = q, qm = q;
   for (std::size_t i = 0; i < kNumJoints; ++i) {
-    qp[i] += h * qdot[i];
-    qm[i] -= h * qdot[i];
+    qp[i] += kStep_s * qdot[i];
+    qm[i] -= kStep_s * qdot[i];
   }
-  const Vec3 expected = (fk_pox(m, qp).translation() - fk_pox(m, qm).translation()) / (2 * h);
+  const Vec3 expected = (fk_pox(m, qp).translation() - fk_pox(m, qm).translation()) / (2 * kStep_s);
   EXPECT_LT((tool_point_velocity(m, q, qdot) - expected).norm(), 1e-7);
 }
 

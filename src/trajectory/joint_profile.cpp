@@ -209,16 +209,16 @@ void JointProblem::analyse() {
   // 0 and the roots of g.
   // bound_sign[k]: the sign of g between bound[k] and bound[k + 1], known from the walk.
   std::array<double, 48> bound{};
-  std::array<signed char, 48> bound_sign{};
+  std::array<int, 48> bound_sign{};
   int n_bound = 0;
   bound[n_bound++] = -vmax;
   const double g0 = gap(0.0);
   const bool zero_gap = std::fabs(g0) <= kZeroGap;
   double v_prev = -vmax;
   double g_prev = gap(v_prev);
-  auto sign_of = [](double g) -> signed char { return g < 0.0 ? -1 : (g > 0.0 ? 1 : 0); };
+  auto sign_of = [](double g) -> int { return g < 0.0 ? -1 : (g > 0.0 ? 1 : 0); };
   bound_sign[0] = sign_of(g_prev);
-  auto add_bound = [&](double v, signed char sign_after) {
+  auto add_bound = [&](double v, int sign_after) {
     if (v - bound[n_bound - 1] > 1e-15 && n_bound + 1 < static_cast<int>(bound.size())) {
       bound[n_bound] = v;
       bound_sign[n_bound] = sign_after;
@@ -244,7 +244,7 @@ void JointProblem::analyse() {
         add_bound(solve_root(v_prev, g_prev, v, gv), sign_of(gv));
       } else if (have_pp && !(v_pp < 0.0 && v > 0.0) &&
                  twin_roots(v_pp, g_pp, v_prev, g_prev, v, gv, twin)) {
-        add_bound(twin[0], static_cast<signed char>(-sign_of(gv)));
+        add_bound(twin[0], -sign_of(gv));
         add_bound(twin[1], sign_of(gv));
       } else if (bound_sign[n_bound - 1] == 0) {
         bound_sign[n_bound - 1] = sign_of(gv);

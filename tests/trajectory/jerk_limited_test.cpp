@@ -15,8 +15,6 @@ namespace {
 using testing::respects_limits;
 using testing::rx200_limits;
 
-constexpr double kExact = 1e-12;
-
 JerkLimitedInput rest_to(const JointArray& from, const JointArray& to) {
   JerkLimitedInput in;
   in.current.position_rad = from;

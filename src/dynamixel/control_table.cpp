@@ -9,12 +9,15 @@
 namespace armlab::dynamixel {
 namespace {
 
+// One-letter column tags keep each row of the table below on one line, as in the e-Manual.
+// NOLINTBEGIN(readability-identifier-naming)
 constexpr Area E = Area::kEeprom;
 constexpr Area R = Area::kRam;
 constexpr Access RW = Access::kReadWrite;
 constexpr Access RO = Access::kReadOnly;
 constexpr bool S = true;   // signed
 constexpr bool U = false;  // unsigned
+// NOLINTEND(readability-identifier-naming)
 
 // From the X430 control tables (facts/dynamixel.md and the e-Manual's XM430-W350 / XL430-W250
 // pages), up to Backup Ready; the indirect items follow (kIndirect* below).

@@ -16,9 +16,9 @@ namespace {
 using testing::hex;
 using testing::to_hex;
 
-const char* kPing = "FF FF FD 00 01 03 00 01 19 4E";
-const char* kReply166 = "FF FF FD 00 01 08 00 55 00 A6 00 00 00 8C C0";
-const char* kReply2079 = "FF FF FD 00 02 08 00 55 00 1F 08 00 00 BA BE";
+const char* const kPing = "FF FF FD 00 01 03 00 01 19 4E";
+const char* const kReply166 = "FF FF FD 00 01 08 00 55 00 A6 00 00 00 8C C0";
+const char* const kReply2079 = "FF FF FD 00 02 08 00 55 00 1F 08 00 00 BA BE";
 
 std::vector<std::uint8_t> concat(std::initializer_list<std::vector<std::uint8_t>> parts) {
   std::vector<std::uint8_t> out;

@@ -393,7 +393,7 @@ bool Arm::configure(const ServoSpec& spec, ServoReport& report, int& eeprom_writ
                                   " to change its EEPROM: " + describe(off));
         return false;
       }
-      report.changes.push_back("torque off for EEPROM writes");
+      report.changes.emplace_back("torque off for EEPROM writes");
       torque_on = false;
     }
     const BusResult wr = with_retries([&] {

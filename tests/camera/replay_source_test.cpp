@@ -14,7 +14,7 @@ const Intrinsics kSmall{16, 12, 15.0, 15.0, 8.0, 6.0};
 
 // Writes snapshots whose colour value is 10 * (index + 1), in subdirectories frame_000, ...
 fs::path write_sequence(const std::string& name, int count) {
-  const fs::path root = fs::temp_directory_path() / ("armlab_replay_test_" + name);
+  fs::path root = fs::temp_directory_path() / ("armlab_replay_test_" + name);
   fs::remove_all(root);
   for (int i = 0; i < count; ++i) {
     Snapshot s;

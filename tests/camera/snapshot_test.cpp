@@ -12,7 +12,7 @@ namespace {
 namespace fs = std::filesystem;
 
 fs::path fresh_dir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("armlab_snapshot_test_" + name);
+  fs::path dir = fs::temp_directory_path() / ("armlab_snapshot_test_" + name);
   fs::remove_all(dir);
   return dir;
 }

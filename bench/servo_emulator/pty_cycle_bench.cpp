@@ -11,6 +11,7 @@
 #include <benchmark/benchmark.h>
 
 #include <array>
+#include <cmath>
 #include <memory>
 
 #include "armlab/dynamixel/bus.hpp"
@@ -67,7 +68,7 @@ void BM_PtyReadWriteCycle(benchmark::State& state) {
   const double bytes = static_cast<double>(s.bytes_sent + s.bytes_received) / cycles;
   state.counters["wire_bytes"] = bytes;
   state.counters["wire_us_at_1M"] =
-      std::chrono::duration<double, std::micro>(dx::wire_time(1'000'000, static_cast<std::size_t>(bytes + 0.5)))
+      std::chrono::duration<double, std::micro>(dx::wire_time(1'000'000, static_cast<std::size_t>(std::lround(bytes))))
           .count();
   state.counters["failed_cycles"] = static_cast<double>(failures);
   state.counters["timeouts"] = static_cast<double>(s.timeouts);

@@ -214,7 +214,7 @@ PtyServer::PtyServer(std::unique_ptr<ServoBus> bus, const Clock& clock, PtyServe
     : impl_(std::make_unique<Impl>(std::move(bus), clock, std::move(options))) {
   impl_->bus->set_timing(impl_->options.timing);
   impl_->open_locked();
-  impl_->thread = std::jthread([this](std::stop_token stop) { impl_->run(stop); });
+  impl_->thread = std::jthread([this](const std::stop_token& stop) { impl_->run(stop); });
   if (impl_->options.realtime_priority > 0) {
     sched_param p{};
     p.sched_priority = impl_->options.realtime_priority;

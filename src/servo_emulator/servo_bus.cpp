@@ -16,7 +16,6 @@ using dynamixel::kBroadcastId;
 using dynamixel::Packet;
 
 constexpr std::size_t kOutboxSlots = 64;
-constexpr std::size_t kStatusOverhead = 11;  // header 4, ID, LEN 2, 0x55, ERR, CRC 2
 
 // Frame size of a packet as it went over the wire (before stuffing, which is rare).
 std::size_t frame_bytes(const Packet& p) {
@@ -70,11 +69,10 @@ std::size_t ServoBus::targets(std::uint8_t id, std::array<Target, kMaxServos>& o
   std::size_t n = 0;
   for (const auto& s : servos_) {
     if (!listens(*s)) continue;
-    if (id == kBroadcastId) {
-      out[n++] = {s.get(), false};
-    } else if (s->id() == id) {
+    // Only the servo addressed by its primary ID answers; broadcast and secondary listeners act.
+    if (id != kBroadcastId && s->id() == id) {
       out[n++] = {s.get(), true};
-    } else if (s->secondary_id() == id) {
+    } else if (id == kBroadcastId || s->secondary_id() == id) {
       out[n++] = {s.get(), false};
     }
   }

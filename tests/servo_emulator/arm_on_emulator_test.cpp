@@ -2,6 +2,8 @@
 // lockstep: the whole path from joint angles to servo registers and back, with no hardware.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "armlab/arm/arm.hpp"
 #include "armlab/arm/arm_config.hpp"
 #include "armlab/dynamixel/bus.hpp"
@@ -30,7 +32,7 @@ struct EmulatedArm {
   MemoryServoLink serve{bus, link.device};
   dxl::Bus host{link.host};
   void run(double seconds) {
-    for (int i = 0; i < static_cast<int>(seconds * 1000 + 0.5); ++i) {
+    for (int i = 0; i < static_cast<int>(std::lround(seconds * 1000)); ++i) {
       clock.advance(std::chrono::milliseconds(1));
       serve.step(0.001);
     }
@@ -70,7 +72,7 @@ TEST(ArmOnEmulator, RefusesAWrongModelAndNamesIt) {
   arm::Arm robot(e.host, arm::arm_config_from(e.model));
   const arm::StartupReport report = robot.start(e.clock.now());
   EXPECT_FALSE(report.ok);
-  EXPECT_NE(report.problems().find("4"), std::string::npos) << report.problems();
+  EXPECT_NE(report.problems().find('4'), std::string::npos) << report.problems();
   EXPECT_NE(report.problems().find("XL430-W250"), std::string::npos) << report.problems();
   EXPECT_FALSE(e.bus.servo(1)->torque_enabled());
 }
@@ -84,7 +86,7 @@ TEST(ArmOnEmulator, RefusesAMissingServoAndNamesIt) {
   arm::Arm robot(e.host, arm::arm_config_from(e.model));
   const arm::StartupReport report = robot.start(e.clock.now());
   EXPECT_FALSE(report.ok);
-  EXPECT_NE(report.problems().find("6"), std::string::npos) << report.problems();
+  EXPECT_NE(report.problems().find('6'), std::string::npos) << report.problems();
 }
 
 TEST(ArmOnEmulator, RecoversFromAnOverloadByRebooting) {

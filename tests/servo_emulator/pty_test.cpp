@@ -42,7 +42,7 @@ dxl::SerialOptions patient() {
 
 struct PtyRig {
   explicit PtyRig(std::unique_ptr<ServoBus> bus, PtyServerOptions options = {})
-      : server(std::move(bus), clock, options),
+      : server(std::move(bus), clock, std::move(options)),
         port(server.path(), patient(), clock),
         host(port) {}
   MonotonicClock clock;

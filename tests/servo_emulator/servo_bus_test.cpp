@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <cmath>
 #include <vector>
 
 #include "armlab/dynamixel/bus.hpp"
@@ -45,7 +46,7 @@ struct Lockstep {
     return out;
   }
   void run(double seconds) {
-    for (int i = 0; i < static_cast<int>(seconds * 1000 + 0.5); ++i) {
+    for (int i = 0; i < static_cast<int>(std::lround(seconds * 1000)); ++i) {
       clock.advance(std::chrono::milliseconds(1));
       serve.step(0.001);
     }

@@ -1,12 +1,12 @@
 // `armlabd sim servos` as people run it: it prints the tty path, a Dynamixel client finds the
 // arm's seven servos there, and SIGTERM stops it cleanly.
 #include <gtest/gtest.h>
-#include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <array>
+#include <csignal>
 #include <cstdio>
 #include <string>
 
@@ -51,6 +51,7 @@ Child spawn_sim_servos(const std::vector<std::string>& extra) {
                                 armlab::testing::source_path("config")};
   args.insert(args.end(), extra.begin(), extra.end());
   std::vector<char*> argv;
+  argv.reserve(args.size() + 1);
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
   Child child;

@@ -128,7 +128,7 @@ void score_line_em_up(const std::vector<BlockState>& blocks, const ScoringRules&
     double worst = 0.0;
     for (auto i : members) {
       const Eigen::Vector2d d = blocks[i].T_world_block.translation().head<2>() - mean;
-      along.push_back({d.dot(dir), i});
+      along.emplace_back(d.dot(dir), i);
       worst = std::max(worst, std::abs(d.x() * dir.y() - d.y() * dir.x()));
     }
     std::sort(along.begin(), along.end());

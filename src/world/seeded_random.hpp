@@ -23,8 +23,9 @@ class SeededRandom {
   double uniform(double lo, double hi) { return lo + (hi - lo) * unit(); }
   // Uniform integer in [lo, hi].
   int uniform_int(int lo, int hi) {
-    const auto span = static_cast<std::uint64_t>(hi - lo + 1);
-    return lo + static_cast<int>(next() % span);
+    // In 64 bits: hi - lo + 1 overflows an int for a range wider than half of it.
+    const auto span = static_cast<std::uint64_t>(std::int64_t{hi} - lo + 1);
+    return static_cast<int>(lo + static_cast<std::int64_t>(next() % span));
   }
   template <class T>
   void shuffle(std::vector<T>& items) {

@@ -96,7 +96,7 @@ struct World::Impl {
 // physics steps apply it.
 class MujocoServoPlant final : public ServoPlant {
  public:
-  MujocoServoPlant(World::Impl& world, ServoMount mount) : world_(world), mount_(std::move(mount)) {}
+  MujocoServoPlant(World::Impl& world, ServoMount mount) : world_(world), mount_(mount) {}
 
   void step(const PlantCommand& command, double /*dt_s*/) override { command_ = command; }
 

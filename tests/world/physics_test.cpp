@@ -36,6 +36,7 @@ TEST(Physics, ABlockDroppedFrom5cmSettlesFlatOnTheBoard) {
 
 TEST(Physics, AStackOfFiveCentredLargeBlocksStandsForTenSeconds) {
   std::vector<BlockState> blocks;
+  blocks.reserve(5);
   for (int i = 0; i < 5; ++i) {
     blocks.push_back(large_at(0.0, 0.25, kLargeBlockSide_m * (i + 0.5), static_cast<BlockColour>(i)));
   }

@@ -15,7 +15,7 @@ Scene parse(const std::string& text, std::optional<std::uint64_t> seed, std::vec
   return scene;
 }
 
-const char* kRandom = R"(
+const char* const kRandom = R"(
 name: random
 seed: 3
 regions:

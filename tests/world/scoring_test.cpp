@@ -8,14 +8,13 @@
 namespace armlab::sim {
 namespace {
 
-constexpr double L = kLargeBlockSide_m;
-constexpr double S = kSmallBlockSide_m;
+constexpr double kSide_m = kLargeBlockSide_m;
 
 BlockState at(BlockColour c, BlockSize size, double x, double y, double level_z, double yaw = 0.0) {
   return {c, size, make_transform(rotation_rpy(0, 0, yaw), Vec3(x, y, level_z + block_side_m(size) / 2))};
 }
 BlockState large(BlockColour c, double x, double y, int level = 0) {
-  return at(c, BlockSize::kLarge, x, y, level * L);
+  return at(c, BlockSize::kLarge, x, y, level * kSide_m);
 }
 
 TEST(Scoring, PickNSortCountsBlocksFullyInsideTheirZone) {
@@ -51,7 +50,7 @@ TEST(Scoring, PickNStackNeedsThreeStandingOnATag) {
   EXPECT_EQ(r.points, 2);
   EXPECT_TRUE(r.success);
   // A top block knocked onto its side (tilted 45 degrees) no longer counts.
-  blocks[5].T_world_block = make_transform(rotation_rpy(0.8, 0, 0), Vec3(0.25, 0.275, 2 * L + 0.027));
+  blocks[5].T_world_block = make_transform(rotation_rpy(0.8, 0, 0), Vec3(0.25, 0.275, 2 * kSide_m + 0.027));
   r = score_event(Event::kPickNStack, blocks);
   EXPECT_EQ(r.points, 1);
 }
@@ -60,12 +59,12 @@ TEST(Scoring, StacksNeedTheRightLevelAndCentreOverTheBlockBelow) {
   const std::vector<BlockState> blocks = {
       large(BlockColour::kRed, 0, 0.2, 0), large(BlockColour::kGreen, 0.025, 0.2, 1),  // 25 mm off: not on it
       large(BlockColour::kBlue, 0.2, 0.2, 0),
-      at(BlockColour::kRed, BlockSize::kLarge, 0.2, 0.2, L + 0.02)};  // floating 20 mm up: held, not stacked
+      at(BlockColour::kRed, BlockSize::kLarge, 0.2, 0.2, kSide_m + 0.02)};  // floating 20 mm up: held, not stacked
   const auto stacks = find_stacks(blocks);
   ASSERT_EQ(stacks.size(), 2u);
   EXPECT_EQ(stacks[0].blocks.size(), 1u);
   EXPECT_EQ(stacks[1].blocks.size(), 1u);
-  EXPECT_NEAR(stacks[0].top_m, L, 1e-12);
+  EXPECT_NEAR(stacks[0].top_m, kSide_m, 1e-12);
 }
 
 TEST(Scoring, LineEmUpChecksOrderStraightnessAndLengthPerSize) {
@@ -111,6 +110,7 @@ TEST(Scoring, StackEmHighScoresTenNForTheNthBlockInRainbowOrder) {
 
 TEST(Scoring, ToTheSkyReportsTheTallestStandingStackOfLargeBlocks) {
   std::vector<BlockState> blocks;
+  blocks.reserve(8);
   for (int i = 0; i < 7; ++i) blocks.push_back(large(BlockColour::kRed, 0.1, 0.3, i));
   blocks.push_back(large(BlockColour::kBlue, -0.2, 0.3, 0));
   blocks.push_back(large(BlockColour::kBlue, -0.2, 0.3, 1));
@@ -129,7 +129,7 @@ TEST(Scoring, TableAndJsonCarryTheSameResult) {
   EXPECT_EQ(j["success"], true);
   ASSERT_EQ(j["blocks"].size(), 2u);
   EXPECT_EQ(j["blocks"][1]["colour"], "orange");
-  EXPECT_NEAR(j["blocks"][1]["position_m"][2].get<double>(), 1.5 * L, 1e-12);
+  EXPECT_NEAR(j["blocks"][1]["position_m"][2].get<double>(), 1.5 * kSide_m, 1e-12);
   const std::string table = format_table(r);
   EXPECT_NE(table.find("large stack"), std::string::npos) << table;
   EXPECT_NE(table.find("total 30 of 30: success"), std::string::npos) << table;

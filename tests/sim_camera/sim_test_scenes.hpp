@@ -41,7 +41,8 @@ inline RenderScene board_scene(const camera::BoardConfig& board, const TagFamily
   add_lab_lighting(scene);
   for (int i = 0; i < blocks; ++i) {
     const double size = (i % 2 == 0) ? 0.038 : 0.025;
-    const Vec3 centre(-0.15 + 0.1 * (i % 4), 0.05 + 0.08 * (i / 4), 0.5 * size);
+    const int row = i / 4;  // four blocks a row
+    const Vec3 centre(-0.15 + 0.1 * (i % 4), 0.05 + 0.08 * row, 0.5 * size);
     scene.primitives.push_back(block(kRainbow[i % 6], size, centre, 0.3 * i));
   }
   return scene;

@@ -104,13 +104,13 @@ void CalibrationOptions::validate() const {
 std::optional<double> median_depth_mm(const cv::Mat& depth_mm, double u_px, double v_px,
                                       int half_window_px) {
   const int n = std::clamp(half_window_px, 0, kMaxDepthWindow);
-  const int cu = static_cast<int>(std::lround(u_px));
-  const int cv_ = static_cast<int>(std::lround(v_px));
+  const int centre_u = static_cast<int>(std::lround(u_px));
+  const int centre_v = static_cast<int>(std::lround(v_px));
   std::array<std::uint16_t, (2 * kMaxDepthWindow + 1) * (2 * kMaxDepthWindow + 1)> values{};
   std::size_t count = 0;
-  for (int v = std::max(0, cv_ - n); v <= std::min(depth_mm.rows - 1, cv_ + n); ++v) {
+  for (int v = std::max(0, centre_v - n); v <= std::min(depth_mm.rows - 1, centre_v + n); ++v) {
     const auto* row = depth_mm.ptr<std::uint16_t>(v);
-    for (int u = std::max(0, cu - n); u <= std::min(depth_mm.cols - 1, cu + n); ++u) {
+    for (int u = std::max(0, centre_u - n); u <= std::min(depth_mm.cols - 1, centre_u + n); ++u) {
       if (row[u] != 0) values[count++] = row[u];
     }
   }

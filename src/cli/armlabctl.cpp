@@ -128,9 +128,7 @@ void print_done(const json& r) {
   std::printf("%s\n", line.c_str());
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+int run(int argc, char** argv) {
   CLI::App app{
       "armlabctl: talk to a running armlabd (status, stop, e-stop, poses, gripper, snapshots)"};
   app.require_subcommand(1);
@@ -205,4 +203,18 @@ int main(int argc, char** argv) {
     print_done(*reply);
   }
   return reply->value("ok", false) ? 0 : kExitRefused;
+}
+
+}  // namespace
+
+// A reply of an unexpected shape (a field missing or of another type) throws from the JSON
+// library: report it and exit instead of aborting.
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const std::exception& e) {
+    std::cerr << "armlabctl: " << e.what()
+              << " (a reply of an unexpected shape: are armlabctl and armlabd the same version?)\n";
+    return kExitUnavailable;
+  }
 }

@@ -1,12 +1,12 @@
 // `armlabd sim servos` as people run it: it prints the tty path, a Dynamixel client finds the
 // arm's seven servos there, and SIGTERM stops it cleanly.
 #include <gtest/gtest.h>
-#include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <array>
+#include <csignal>
 #include <cstdio>
 #include <string>
 

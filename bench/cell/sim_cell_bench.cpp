@@ -15,13 +15,16 @@ namespace {
 using namespace armlab;
 using namespace armlab::cell;
 
-SimCellConfig config(const char* scene) { return load_sim_cell_config(ARMLAB_SOURCE_DIR "/config", scene, 1); }
+SimCellConfig config(const char* scene) {
+  return load_sim_cell_config(ARMLAB_SOURCE_DIR "/config", scene, 1);
+}
 
 void BM_LockstepCellTwelveBlocks(benchmark::State& state) {
   auto cell = make_lockstep_cell(config("to_the_sky"));
   for (auto _ : state) cell->advance();
   state.counters["blocks"] = static_cast<double>(cell->config().scene.blocks.size());
-  state.counters["rtf"] = benchmark::Counter(static_cast<double>(state.iterations()) * 0.005, benchmark::Counter::kIsRate);
+  state.counters["rtf"] = benchmark::Counter(static_cast<double>(state.iterations()) * 0.005,
+                                             benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_LockstepCellTwelveBlocks)->Unit(benchmark::kMicrosecond);
 

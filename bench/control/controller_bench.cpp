@@ -8,7 +8,8 @@ namespace {
 using namespace armlab;
 
 const kinematics::RobotModel& model() {
-  static const auto m = kinematics::load_robot_model(std::string(ARMLAB_SOURCE_DIR) + "/config/rx200.yaml");
+  static const auto m =
+      kinematics::load_robot_model(std::string(ARMLAB_SOURCE_DIR) + "/config/rx200.yaml");
   return m;
 }
 
@@ -25,9 +26,11 @@ void BM_ControllerTickMoving(benchmark::State& state) {
     c.issued_at = cell.clock().now();
     trajectory::JerkLimitedInput in;
     in.current = cell.controller().state().commanded;
-    in.target_position_rad = (id % 2) ? kinematics::JointArray{0.8, 0.3, -0.3, 0.5, 1.0} : kinematics::JointArray{};
+    in.target_position_rad =
+        (id % 2) ? kinematics::JointArray{0.8, 0.3, -0.3, 0.5, 1.0} : kinematics::JointArray{};
     in.limits = trajectory::limits_of(model());
-    if (trajectory::plan_jerk_limited(in, c.trajectory) != trajectory::PlanResult::kOk) state.SkipWithError("plan");
+    if (trajectory::plan_jerk_limited(in, c.trajectory) != trajectory::PlanResult::kOk)
+      state.SkipWithError("plan");
     cell.controller().submit(c);
   };
   std::uint32_t id = 1;
@@ -40,9 +43,10 @@ void BM_ControllerTickMoving(benchmark::State& state) {
     if (cell.controller().state().safety == control::SafetyState::kIdle) plan_back_and_forth(++id);
     state.ResumeTiming();
   }
-  state.counters["bytes_per_tick"] = benchmark::Counter(
-      static_cast<double>(cell.link().host.traffic().bytes_sent + cell.link().device.traffic().bytes_sent) /
-      static_cast<double>(cell.controller().state().ticks));
+  state.counters["bytes_per_tick"] =
+      benchmark::Counter(static_cast<double>(cell.link().host.traffic().bytes_sent +
+                                             cell.link().device.traffic().bytes_sent) /
+                         static_cast<double>(cell.controller().state().ticks));
 }
 BENCHMARK(BM_ControllerTickMoving)->Unit(benchmark::kMicrosecond);
 

@@ -12,7 +12,8 @@ using namespace armlab;
 using namespace armlab::kinematics;
 
 const RobotModel& model() {
-  static const RobotModel m = load_robot_model(std::string(ARMLAB_SOURCE_DIR) + "/config/rx200.yaml");
+  static const RobotModel m =
+      load_robot_model(std::string(ARMLAB_SOURCE_DIR) + "/config/rx200.yaml");
   return m;
 }
 
@@ -22,7 +23,8 @@ std::vector<JointArray> joint_samples() {
   std::vector<JointArray> out(1024);
   for (auto& q : out) {
     for (std::size_t i = 0; i < kNumJoints; ++i) {
-      std::uniform_real_distribution<double> d(model().joints[i].limits.min_rad, model().joints[i].limits.max_rad);
+      std::uniform_real_distribution<double> d(model().joints[i].limits.min_rad,
+                                               model().joints[i].limits.max_rad);
       q[i] = d(rng);
     }
   }
@@ -31,7 +33,8 @@ std::vector<JointArray> joint_samples() {
 
 std::vector<IkTarget> ik_targets() {
   std::vector<IkTarget> out;
-  for (const auto& q : joint_samples()) out.push_back({fk_pox(model(), q).translation(), kPi / 2, q[4]});
+  for (const auto& q : joint_samples())
+    out.push_back({fk_pox(model(), q).translation(), kPi / 2, q[4]});
   return out;
 }
 

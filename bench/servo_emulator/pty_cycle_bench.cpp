@@ -68,14 +68,20 @@ void BM_PtyReadWriteCycle(benchmark::State& state) {
   const double bytes = static_cast<double>(s.bytes_sent + s.bytes_received) / cycles;
   state.counters["wire_bytes"] = bytes;
   state.counters["wire_us_at_1M"] =
-      std::chrono::duration<double, std::micro>(dx::wire_time(1'000'000, static_cast<std::size_t>(std::lround(bytes))))
+      std::chrono::duration<double, std::micro>(
+          dx::wire_time(1'000'000, static_cast<std::size_t>(std::lround(bytes))))
           .count();
   state.counters["failed_cycles"] = static_cast<double>(failures);
   state.counters["timeouts"] = static_cast<double>(s.timeouts);
   state.counters["wrong_id"] = static_cast<double>(s.wrong_id);
-  state.counters["other_errors"] = static_cast<double>(s.crc_errors + s.bad_replies + s.servo_errors);
+  state.counters["other_errors"] =
+      static_cast<double>(s.crc_errors + s.bad_replies + s.servo_errors);
 }
-BENCHMARK(BM_PtyReadWriteCycle)->ArgName("wire_time")->Arg(1)->Arg(0)->Unit(benchmark::kMicrosecond)
+BENCHMARK(BM_PtyReadWriteCycle)
+    ->ArgName("wire_time")
+    ->Arg(1)
+    ->Arg(0)
+    ->Unit(benchmark::kMicrosecond)
     ->MinTime(2.0);
 
 }  // namespace

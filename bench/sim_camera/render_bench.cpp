@@ -11,7 +11,9 @@
 namespace armlab::sim {
 namespace {
 
-std::string source(const std::string& relative) { return std::string(ARMLAB_SOURCE_DIR) + "/" + relative; }
+std::string source(const std::string& relative) {
+  return std::string(ARMLAB_SOURCE_DIR) + "/" + relative;
+}
 
 // Six links standing roughly where an RX200 at its sleep pose is: base, shoulder to wrist.
 void add_arm(RenderScene& scene) {
@@ -59,9 +61,15 @@ void render_board(benchmark::State& state, bool noise, int width, int height, do
   state.SetLabel(std::to_string(width) + "x" + std::to_string(height));
 }
 
-void BM_RenderBoard640x480(benchmark::State& state) { render_board(state, true, 640, 480, 608.0704); }
-void BM_RenderBoard640x480NoSensorNoise(benchmark::State& state) { render_board(state, false, 640, 480, 608.0704); }
-void BM_RenderBoard1280x720(benchmark::State& state) { render_board(state, true, 1280, 720, 902.0); }
+void BM_RenderBoard640x480(benchmark::State& state) {
+  render_board(state, true, 640, 480, 608.0704);
+}
+void BM_RenderBoard640x480NoSensorNoise(benchmark::State& state) {
+  render_board(state, false, 640, 480, 608.0704);
+}
+void BM_RenderBoard1280x720(benchmark::State& state) {
+  render_board(state, true, 1280, 720, 902.0);
+}
 
 BENCHMARK(BM_RenderBoard640x480)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_RenderBoard640x480NoSensorNoise)->Unit(benchmark::kMillisecond);

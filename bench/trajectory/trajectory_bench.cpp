@@ -62,7 +62,8 @@ void BM_SampleOneTick(benchmark::State& state) {
     WaypointInput in;
     in.limits = rx200_limits();
     in.count = kMaxWaypoints;
-    for (int k = 0; k < in.count; ++k) in.waypoints_rad[k] = {0.1 * k, -0.05 * k, 0.05 * k, 0.08 * k, -0.1 * k};
+    for (int k = 0; k < in.count; ++k)
+      in.waypoints_rad[k] = {0.1 * k, -0.05 * k, 0.05 * k, 0.08 * k, -0.1 * k};
     (void)plan_waypoints(in, traj);
   }
   JointState s;
@@ -95,7 +96,8 @@ void BM_PlanSeedProfile(benchmark::State& state) {
 BENCHMARK(BM_PlanSeedProfile);
 
 void BM_PlanSeedTableIII(benchmark::State& state) {
-  const WaypointInput in = testing::seed_table_iii(state.range(0) == 0 ? Profile::kSeed : Profile::kJerkLimited, rx200_limits());
+  const WaypointInput in = testing::seed_table_iii(
+      state.range(0) == 0 ? Profile::kSeed : Profile::kJerkLimited, rx200_limits());
   static Trajectory traj;
   for (auto _ : state) {
     const PlanResult r = plan_waypoints(in, traj);
@@ -106,14 +108,17 @@ void BM_PlanSeedTableIII(benchmark::State& state) {
 BENCHMARK(BM_PlanSeedTableIII)->Arg(0)->Arg(1)->ArgName("jerk_limited");
 
 void BM_PlanCartesianApproach(benchmark::State& state) {
-  const auto model = armlab::kinematics::load_robot_model(std::string(ARMLAB_SOURCE_DIR) + "/config/rx200.yaml");
+  const auto model =
+      armlab::kinematics::load_robot_model(std::string(ARMLAB_SOURCE_DIR) + "/config/rx200.yaml");
   armlab::kinematics::IkTarget target;
   target.position_m = {0.25, 0.05, 0.12};
   target.psi_rad = armlab::kPi / 2;
-  const auto chosen = armlab::kinematics::choose_solution(model, target, armlab::kinematics::solve_ik(model, target), {});
+  const auto chosen = armlab::kinematics::choose_solution(
+      model, target, armlab::kinematics::solve_ik(model, target), {});
   CartesianLineInput in;
   in.start_rad = chosen.value().q_rad;
-  in.goal_position_m = point_along_tool_axis(model, in.start_rad, static_cast<double>(state.range(0)) * 1e-3);
+  in.goal_position_m =
+      point_along_tool_axis(model, in.start_rad, static_cast<double>(state.range(0)) * 1e-3);
   static Trajectory traj;
   for (auto _ : state) {
     const PlanResult r = plan_cartesian_line(model, in, traj);

@@ -42,9 +42,11 @@ void BM_LockstepArmAndTwelveBlocks(benchmark::State& state) {
       const auto& joint = robot.joints[j];
       const double q = centre[j] + 0.4 * std::sin(0.5 * t + static_cast<double>(j));
       const double servo = joint.direction * (q - joint.zero_offset_rad);
-      world.servo_plant(joint.servo.id).step({joint.servo.reverse ? -servo : servo, 0.0, 1.0, true}, 0.005);
+      world.servo_plant(joint.servo.id)
+          .step({joint.servo.reverse ? -servo : servo, 0.0, 1.0, true}, 0.005);
       if (joint.shadow) {
-        world.servo_plant(joint.shadow->id).step({joint.shadow->reverse ? -servo : servo, 0.0, 1.0, true}, 0.005);
+        world.servo_plant(joint.shadow->id)
+            .step({joint.shadow->reverse ? -servo : servo, 0.0, 1.0, true}, 0.005);
       }
     }
     world.servo_plant(robot.gripper.servo.id).step({0.5 * std::sin(t), 0.0, 0.28, true}, 0.005);
@@ -52,7 +54,8 @@ void BM_LockstepArmAndTwelveBlocks(benchmark::State& state) {
     t += to_seconds(kControlPeriod);
     ++steps;
   }
-  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  const double wall_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   benchmark::DoNotOptimize(world.block(0));
   const double simulated_s = static_cast<double>(steps) * to_seconds(kControlPeriod);
   state.counters["rtf"] = benchmark::Counter(simulated_s, benchmark::Counter::kIsRate);
@@ -67,8 +70,8 @@ void BM_TwelveBlocksOnly(benchmark::State& state) {
     world.step(kControlPeriod);
     ++steps;
   }
-  state.counters["rtf"] = benchmark::Counter(static_cast<double>(steps) * to_seconds(kControlPeriod),
-                                             benchmark::Counter::kIsRate);
+  state.counters["rtf"] = benchmark::Counter(
+      static_cast<double>(steps) * to_seconds(kControlPeriod), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_TwelveBlocksOnly)->Unit(benchmark::kMicrosecond);
 

@@ -526,7 +526,8 @@ IoResult Arm::write_command(const ArmCommand& command) {
   dx::put_u32(&goal_data_[4 * kNumJoints],
               static_cast<std::uint32_t>(counts_from_servo_rad(gripper_rad)));
   const BusResult r = bus_.sync_write(reg::kGoalPosition, 4, goal_ids_, goal_data_);
-  if (!r.ok()) return r.error == BusError::kTransport ? IoResult::kDisconnected : IoResult::kTimeout;
+  if (!r.ok())
+    return r.error == BusError::kTransport ? IoResult::kDisconnected : IoResult::kTimeout;
   return held ? IoResult::kPartial : IoResult::kOk;
 }
 
@@ -548,7 +549,8 @@ IoResult Arm::set_torque(bool enabled) {
   const BusResult r =
       bus_.sync_write(reg::kTorqueEnable, 1, std::span(all_ids_).first(servo_count_),
                       std::span(torque_data_).first(servo_count_));
-  if (!r.ok()) return r.error == BusError::kTransport ? IoResult::kDisconnected : IoResult::kTimeout;
+  if (!r.ok())
+    return r.error == BusError::kTransport ? IoResult::kDisconnected : IoResult::kTimeout;
   return IoResult::kOk;
 }
 

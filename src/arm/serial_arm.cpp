@@ -7,7 +7,9 @@ namespace armlab::arm {
 struct SerialArm::Parts {
   Parts(const kinematics::RobotModel& model, const std::string& path, const Clock& clock,
         dynamixel::SerialOptions options)
-      : port(path, with_baud(std::move(options), model), clock), bus(port), arm(bus, arm_config_from(model)) {}
+      : port(path, with_baud(std::move(options), model), clock),
+        bus(port),
+        arm(bus, arm_config_from(model)) {}
 
   static dynamixel::SerialOptions with_baud(dynamixel::SerialOptions o,
                                             const kinematics::RobotModel& model) {

@@ -38,7 +38,8 @@ BoardConfig read_board_config(config::Map& root) {
     m.finish();
   }
   config::Map tags = root.required("tags").map();
-  b.tag_family = tags.required("family").choice({"tagStandard41h12", "tag36h11", "tag25h9", "tag16h5"});
+  b.tag_family =
+      tags.required("family").choice({"tagStandard41h12", "tag36h11", "tag25h9", "tag16h5"});
   const double default_size = tags.required("size").number_in(Quantity::kLength, 0.001, 1.0);
   std::set<int> seen;
   for (const config::Value& item : tags.required("list").list()) {

@@ -34,7 +34,8 @@ void CameraConfig::validate() const {
         "> depth.min_range");
   check(d, depth.max_range_m < 65.0, "depth.max_range", depth.max_range_m,
         "< 65 m (uint16 millimetres)");
-  check(d, depth.noise_rms_at_1m_m >= 0.0, "depth.noise_rms_at_1m", depth.noise_rms_at_1m_m, ">= 0 m");
+  check(d, depth.noise_rms_at_1m_m >= 0.0, "depth.noise_rms_at_1m", depth.noise_rms_at_1m_m,
+        ">= 0 m");
   check(d, depth.edge_step_m > 0.0, "depth.edge_step", depth.edge_step_m, "> 0 m");
   check(d, depth.edge_hole_fraction >= 0.0 && depth.edge_hole_fraction <= 1.0,
         "depth.edge_hole_fraction", depth.edge_hole_fraction, "in [0, 1]");
@@ -42,8 +43,8 @@ void CameraConfig::validate() const {
   check(d, colour.exposure > 0.0, "colour.exposure", colour.exposure, "> 0");
   check(d, colour.white_balance_k >= 1000.0 && colour.white_balance_k <= 20000.0,
         "colour.white_balance", colour.white_balance_k, "in [1000, 20000] K");
-  check(d, colour.black_level >= 0.0 && colour.black_level < 0.5, "colour.black_level", colour.black_level,
-        "in [0, 0.5)");
+  check(d, colour.black_level >= 0.0 && colour.black_level < 0.5, "colour.black_level",
+        colour.black_level, "in [0, 0.5)");
   if (!d.empty()) throw ConfigError(std::move(d));
 }
 
@@ -61,7 +62,8 @@ CameraConfig read_camera_config(config::Map& root) {
     c.intrinsics.cy_px = m.required("cy").number_in(Quantity::kDimensionless, 0.0, 16384.0);
     m.finish();
   }
-  if (auto v = root.optional("frame_rate")) c.frame_rate_hz = v->number_in(Quantity::kFrequency, 0.1, 1000.0);
+  if (auto v = root.optional("frame_rate"))
+    c.frame_rate_hz = v->number_in(Quantity::kFrequency, 0.1, 1000.0);
   if (auto v = root.optional("depth")) {
     Map m = v->map();
     DepthModel& d = c.depth;
@@ -69,7 +71,8 @@ CameraConfig read_camera_config(config::Map& root) {
     d.max_range_m = m.number_or("max_range", Quantity::kLength, d.max_range_m);
     d.noise_rms_at_1m_m = m.number_or("noise_rms_at_1m", Quantity::kLength, d.noise_rms_at_1m_m);
     d.edge_step_m = m.number_or("edge_step", Quantity::kLength, d.edge_step_m);
-    d.edge_hole_fraction = m.number_or("edge_hole_fraction", Quantity::kDimensionless, d.edge_hole_fraction);
+    d.edge_hole_fraction =
+        m.number_or("edge_hole_fraction", Quantity::kDimensionless, d.edge_hole_fraction);
     m.finish();
   }
   if (auto v = root.optional("colour")) {

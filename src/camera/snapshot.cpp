@@ -1,10 +1,9 @@
 #include "armlab/camera/snapshot.hpp"
 
-#include <opencv2/imgcodecs.hpp>
-
 #include <fstream>
 #include <iomanip>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
 #include "armlab/core/config.hpp"
@@ -26,10 +25,13 @@ Result<Transform> pose_from_json(const json& j, const std::string& where) {
   const auto& t = j.at("translation_m");
   const auto& q = j.at("quaternion_wxyz");
   if (!t.is_array() || t.size() != 3 || !q.is_array() || q.size() != 4) {
-    return make_error(where + ": a pose needs translation_m [x, y, z] and quaternion_wxyz [w, x, y, z]");
+    return make_error(where +
+                      ": a pose needs translation_m [x, y, z] and quaternion_wxyz [w, x, y, z]");
   }
-  Eigen::Quaterniond quat(q[0].get<double>(), q[1].get<double>(), q[2].get<double>(), q[3].get<double>());
-  if (quat.norm() < 1e-9) return make_error(where + ": quaternion_wxyz is zero; it must be a rotation");
+  Eigen::Quaterniond quat(q[0].get<double>(), q[1].get<double>(), q[2].get<double>(),
+                          q[3].get<double>());
+  if (quat.norm() < 1e-9)
+    return make_error(where + ": quaternion_wxyz is zero; it must be a rotation");
   return make_transform(quat.normalized().toRotationMatrix(),
                         Vec3(t[0].get<double>(), t[1].get<double>(), t[2].get<double>()));
 }
@@ -38,7 +40,9 @@ Status write_text(const fs::path& path, const std::string& text) {
   std::ofstream out(path);
   out << text;
   out.close();
-  if (!out) return make_error("cannot write " + path.string() + " (check the directory's permissions and free space)");
+  if (!out)
+    return make_error("cannot write " + path.string() +
+                      " (check the directory's permissions and free space)");
   return {};
 }
 
@@ -53,9 +57,10 @@ bool is_snapshot_dir(const fs::path& dir) {
 Status write_snapshot(const fs::path& dir, const Snapshot& s) {
   const Frame& f = s.frame;
   if (!f.matches(f.intrinsics)) {
-    return make_error("write_snapshot: the frame's images (" + std::to_string(f.color_bgr.cols) + "x" +
-                      std::to_string(f.color_bgr.rows) + ") do not match its intrinsics (" +
-                      std::to_string(f.intrinsics.width_px) + "x" + std::to_string(f.intrinsics.height_px) +
+    return make_error("write_snapshot: the frame's images (" + std::to_string(f.color_bgr.cols) +
+                      "x" + std::to_string(f.color_bgr.rows) + ") do not match its intrinsics (" +
+                      std::to_string(f.intrinsics.width_px) + "x" +
+                      std::to_string(f.intrinsics.height_px) +
                       ") or are not CV_8UC3 colour / CV_16UC1 depth");
   }
   std::error_code ec;
@@ -64,7 +69,8 @@ Status write_snapshot(const fs::path& dir, const Snapshot& s) {
 
   const fs::path colour = dir / kSnapshotColourFile;
   const fs::path depth = dir / kSnapshotDepthFile;
-  if (!cv::imwrite(colour.string(), f.color_bgr)) return make_error("cannot write " + colour.string());
+  if (!cv::imwrite(colour.string(), f.color_bgr))
+    return make_error("cannot write " + colour.string());
   if (!cv::imwrite(depth.string(), f.depth_mm)) return make_error("cannot write " + depth.string());
 
   std::ostringstream y;
@@ -89,11 +95,12 @@ Status write_snapshot(const fs::path& dir, const Snapshot& s) {
     jb["size_m"] = b.size_m;
     blocks.push_back(std::move(jb));
   }
-  const json truth{{"scene", s.truth.scene},
-                   {"seed", s.truth.seed},
-                   {"frame", "world: board surface, z up; camera: optical frame (x right, y down, z forward)"},
-                   {"T_world_camera", pose_to_json(s.truth.T_world_camera)},
-                   {"blocks", std::move(blocks)}};
+  const json truth{
+      {"scene", s.truth.scene},
+      {"seed", s.truth.seed},
+      {"frame", "world: board surface, z up; camera: optical frame (x right, y down, z forward)"},
+      {"T_world_camera", pose_to_json(s.truth.T_world_camera)},
+      {"blocks", std::move(blocks)}};
   std::ostringstream j;
   j << std::setprecision(17) << truth.dump(2) << "\n";
   return write_text(dir / kSnapshotTruthFile, j.str());
@@ -118,7 +125,8 @@ Result<Snapshot> read_snapshot(const fs::path& dir) {
       m.required("depth_unit").error("depth_unit must be 0.001 m (depth.png in millimetres)");
     }
     s.frame.time = TimePoint{m.required("time_ns").integer()};
-    s.frame.sequence = static_cast<std::uint64_t>(m.number_or("sequence", Quantity::kDimensionless, 0.0));
+    s.frame.sequence =
+        static_cast<std::uint64_t>(m.number_or("sequence", Quantity::kDimensionless, 0.0));
     m.finish();
     if (!diag.empty()) {
       std::string msg;
@@ -129,7 +137,8 @@ Result<Snapshot> read_snapshot(const fs::path& dir) {
 
   const fs::path colour = dir / kSnapshotColourFile;
   s.frame.color_bgr = cv::imread(colour.string(), cv::IMREAD_COLOR);
-  if (s.frame.color_bgr.empty()) return make_error("cannot read " + colour.string() + " as a colour image");
+  if (s.frame.color_bgr.empty())
+    return make_error("cannot read " + colour.string() + " as a colour image");
   const fs::path depth = dir / kSnapshotDepthFile;
   if (fs::exists(depth)) {
     s.frame.depth_mm = cv::imread(depth.string(), cv::IMREAD_UNCHANGED);
@@ -140,8 +149,8 @@ Result<Snapshot> read_snapshot(const fs::path& dir) {
     s.frame.depth_mm = cv::Mat::zeros(s.frame.color_bgr.size(), CV_16UC1);
   }
   if (!s.frame.matches(s.frame.intrinsics)) {
-    return make_error(dir.string() + ": the images are " + std::to_string(s.frame.color_bgr.cols) + "x" +
-                      std::to_string(s.frame.color_bgr.rows) + " but intrinsics.yaml says " +
+    return make_error(dir.string() + ": the images are " + std::to_string(s.frame.color_bgr.cols) +
+                      "x" + std::to_string(s.frame.color_bgr.rows) + " but intrinsics.yaml says " +
                       std::to_string(s.frame.intrinsics.width_px) + "x" +
                       std::to_string(s.frame.intrinsics.height_px) + "; fix one of them");
   }
@@ -165,7 +174,8 @@ Result<Snapshot> read_snapshot(const fs::path& dir) {
                                             jb.at("size_m").get<double>(), *pose});
       }
     } catch (const json::exception& e) {
-      return make_error(truth_path.string() + ": " + e.what() + " (rewrite it with armlabd sim snapshot)");
+      return make_error(truth_path.string() + ": " + e.what() +
+                        " (rewrite it with armlabd sim snapshot)");
     }
   }
   return s;

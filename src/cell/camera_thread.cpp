@@ -4,17 +4,25 @@
 
 namespace armlab::cell {
 
-CameraThread::CameraThread(camera::FrameSource& source, camera::FramePool& pool, camera::FrameMailbox& mailbox,
-                           const Clock& clock, double poll_hz)
-    : source_(source), pool_(pool), mailbox_(mailbox), clock_(clock), period_(from_seconds(1.0 / poll_hz)) {
+CameraThread::CameraThread(camera::FrameSource& source, camera::FramePool& pool,
+                           camera::FrameMailbox& mailbox, const Clock& clock, double poll_hz)
+    : source_(source),
+      pool_(pool),
+      mailbox_(mailbox),
+      clock_(clock),
+      period_(from_seconds(1.0 / poll_hz)) {
   if (pool.size() < 3) {
     throw ArmlabError("camera thread: a frame pool of " + std::to_string(pool.size()) +
                       " frames; it needs at least 3 (camera, mailbox, vision)");
   }
-  if (!(poll_hz > 0.0)) throw ArmlabError("camera thread: poll rate " + std::to_string(poll_hz) + " Hz; it must be above 0");
+  if (!(poll_hz > 0.0))
+    throw ArmlabError("camera thread: poll rate " + std::to_string(poll_hz) +
+                      " Hz; it must be above 0");
 }
 
-CameraThread::~CameraThread() { stop(); }
+CameraThread::~CameraThread() {
+  stop();
+}
 
 void CameraThread::start() {
   if (thread_.joinable()) return;
@@ -57,8 +65,10 @@ void CameraThread::run(const std::stop_token& stop) {
     }
     next += period_;
     const Duration wait = next - clock_.now();
-    if (wait > Duration{0}) std::this_thread::sleep_for(wait);
-    else next = clock_.now();  // a slow render: no catching up with a burst
+    if (wait > Duration{0})
+      std::this_thread::sleep_for(wait);
+    else
+      next = clock_.now();  // a slow render: no catching up with a burst
   }
 }
 

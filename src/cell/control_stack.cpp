@@ -28,11 +28,15 @@ ControlStack::ControlStack(const kinematics::RobotModel& model, arm::Arm& arm, M
   loop_status_ = loop_->start();
 }
 
-ControlStack::~ControlStack() { (void)stop(); }
+ControlStack::~ControlStack() {
+  (void)stop();
+}
 
 void ControlStack::rethrow_if_failed() const {
-  if (loop_) loop_->rethrow_if_failed();
-  else if (failed_) std::rethrow_exception(failed_);
+  if (loop_)
+    loop_->rethrow_if_failed();
+  else if (failed_)
+    std::rethrow_exception(failed_);
 }
 
 std::string ControlStack::stop() {
@@ -50,10 +54,10 @@ std::string ControlStack::stop() {
   writer_->stop();
   writer_->drain();
   failed_ = loop_->error();
-  const std::string failure =
-      loop_->failed() ? "control loop stopped by an exception (" + loop_->failure() +
-                            "): the arm was e-stopped and braked to rest\n"
-                      : "";
+  const std::string failure = loop_->failed()
+                                  ? "control loop stopped by an exception (" + loop_->failure() +
+                                        "): the arm was e-stopped and braked to rest\n"
+                                  : "";
   report_ = "realtime: control loop " + loop_status_ + "\n" + failure + loop_->report().table() +
             bus_line(s) + "\n";
   loop_.reset();
@@ -62,12 +66,11 @@ std::string ControlStack::stop() {
 
 std::string bus_line(const control::ControllerState& s) {
   char line[160];
-  std::snprintf(line, sizeof line,
-                "bus: %llu reads, %llu partial, %llu timeouts, %llu write errors",
-                static_cast<unsigned long long>(s.bus.reads),
-                static_cast<unsigned long long>(s.bus.partial),
-                static_cast<unsigned long long>(s.bus.timeouts),
-                static_cast<unsigned long long>(s.bus.write_errors));
+  std::snprintf(
+      line, sizeof line, "bus: %llu reads, %llu partial, %llu timeouts, %llu write errors",
+      static_cast<unsigned long long>(s.bus.reads), static_cast<unsigned long long>(s.bus.partial),
+      static_cast<unsigned long long>(s.bus.timeouts),
+      static_cast<unsigned long long>(s.bus.write_errors));
   return line;
 }
 

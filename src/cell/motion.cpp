@@ -51,11 +51,13 @@ bool brake_to_rest(Cell& cell, std::uint32_t command_id, double timeout_s) {
 }
 
 std::string wait_for_move(Cell& cell, std::uint32_t move_id, TimePoint until,
-                          const std::function<bool()>& keep_going, const std::function<void()>& advance) {
+                          const std::function<bool()>& keep_going,
+                          const std::function<void()>& advance) {
   for (;;) {
     const auto& state = cell.controller().state();
     if (state.finished_move_id == move_id) return {};
-    if (state.refused_command_id == move_id) return std::string("refused: ") + control::to_string(state.last_refusal.reason);
+    if (state.refused_command_id == move_id)
+      return std::string("refused: ") + control::to_string(state.last_refusal.reason);
     if (control::needs_reset(state.safety)) {
       return control::TelemetryWriter::describe(state.last_transition, cell.robot().joint_names());
     }

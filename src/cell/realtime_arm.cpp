@@ -13,19 +13,23 @@ RealtimeArm::RealtimeArm(const kinematics::RobotModel& model, const std::string&
   serial_ = std::make_unique<arm::SerialArm>(model, port, clock_, serial);
   report_ = serial_->arm().start_or_throw(clock_.now());
   if (o.on_started) o.on_started();
-  stack_ = std::make_unique<ControlStack>(model, serial_->arm(), ControlStack::Mode::kRealtime,
-                                          o.stack);
+  stack_ =
+      std::make_unique<ControlStack>(model, serial_->arm(), ControlStack::Mode::kRealtime, o.stack);
   period_ = from_seconds(1.0 / stack_->rate_hz());
   next_ = clock_.now();
 }
 
-RealtimeArm::~RealtimeArm() { (void)stop(); }
+RealtimeArm::~RealtimeArm() {
+  (void)stop();
+}
 
 void RealtimeArm::advance() {
   next_ += period_;
   const Duration wait = next_ - clock_.now();
-  if (wait > Duration{0}) std::this_thread::sleep_for(wait);
-  else next_ = clock_.now();  // fell behind (a snapshot, a slow plan): don't try to catch up
+  if (wait > Duration{0})
+    std::this_thread::sleep_for(wait);
+  else
+    next_ = clock_.now();  // fell behind (a snapshot, a slow plan): don't try to catch up
   stack_->rethrow_if_failed();
 }
 

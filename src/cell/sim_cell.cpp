@@ -63,8 +63,10 @@ class WorldCamera final : public sim::RenderSceneProvider {
 
  private:
   void held(const std::function<void()>& f) {
-    if (hold_) hold_(f);
-    else f();
+    if (hold_)
+      hold_(f);
+    else
+      f();
   }
 
   const sim::World& world_;
@@ -83,11 +85,12 @@ class LockstepSimCell final : public SimCell {
   LockstepSimCell(SimCellConfig config, const SimCellOptions& o)
       : SimCell(std::move(config)),
         world_(config_.robot, config_.scene, world_options(config_)),
-        arm_(config_.robot, o.faults, 1.0 / o.control_rate_hz,
-             [this](const sim::ServoConfig& c) { return world_.servo_plant_handle(c.id); },
-             [&o](control::ControllerConfig& cc) {
-               if (o.safety) cc.safety = *o.safety;
-             }),
+        arm_(
+            config_.robot, o.faults, 1.0 / o.control_rate_hz,
+            [this](const sim::ServoConfig& c) { return world_.servo_plant_handle(c.id); },
+            [&o](control::ControllerConfig& cc) {
+              if (o.safety) cc.safety = *o.safety;
+            }),
         camera_(world_, config_, o),
         period_(from_seconds(1.0 / o.control_rate_hz)),
         rate_hz_(o.control_rate_hz) {}
@@ -127,8 +130,9 @@ class RealtimeSimCell final : public SimCell {
         camera_(world_, config_, o),
         rate_hz_(o.control_rate_hz) {
     auto bus = std::make_unique<sim::ServoBus>(o.faults);
-    sim::add_arm_servos(*bus, config_.robot,
-                        [this](const sim::ServoConfig& c) { return world_.servo_plant_handle(c.id); });
+    sim::add_arm_servos(*bus, config_.robot, [this](const sim::ServoConfig& c) {
+      return world_.servo_plant_handle(c.id);
+    });
     sim::PtyServerOptions server_options;
     // The servos answer before the loop runs on, on time (their replies are due at set times).
     server_options.realtime_priority = 81;
@@ -138,7 +142,9 @@ class RealtimeSimCell final : public SimCell {
       if (physics_on_.load(std::memory_order_acquire)) world_.step(dt);
     };
     server_ = std::make_unique<sim::PtyServer>(std::move(bus), clock_, server_options);
-    camera_.set_hold([this](const std::function<void()>& f) { server_->with_bus([&](sim::ServoBus&) { f(); }); });
+    camera_.set_hold([this](const std::function<void()>& f) {
+      server_->with_bus([&](sim::ServoBus&) { f(); });
+    });
 
     RealtimeArmOptions arm_options;
     arm_options.reply_margin = std::chrono::milliseconds(o.emulator_margin_ms);
@@ -184,7 +190,8 @@ class RealtimeSimCell final : public SimCell {
   }
   std::string describe() const override {
     char line[200];
-    std::snprintf(line, sizeof line, "realtime at %.0f Hz, servos on %s", rate_hz_, server_->path().c_str());
+    std::snprintf(line, sizeof line, "realtime at %.0f Hz, servos on %s", rate_hz_,
+                  server_->path().c_str());
     return line;
   }
 
@@ -211,11 +218,13 @@ std::unique_ptr<SimCell> make_realtime_cell(SimCellConfig config, const SimCellO
 
 fs::path find_scene(const fs::path& config_dir, const std::string& scene) {
   if (fs::exists(scene)) return scene;
-  for (const fs::path& candidate : {config_dir / "sim" / scene, config_dir / "sim" / (scene + ".yaml")}) {
+  for (const fs::path& candidate :
+       {config_dir / "sim" / scene, config_dir / "sim" / (scene + ".yaml")}) {
     if (fs::exists(candidate)) return candidate;
   }
-  throw ArmlabError("no scene '" + scene + "': neither a file nor " + (config_dir / "sim" / scene).string() +
-                    ".yaml (the scenes are the files in " + (config_dir / "sim").string() + ")");
+  throw ArmlabError("no scene '" + scene + "': neither a file nor " +
+                    (config_dir / "sim" / scene).string() + ".yaml (the scenes are the files in " +
+                    (config_dir / "sim").string() + ")");
 }
 
 SimCellConfig load_sim_cell_config(const fs::path& config_dir, const std::string& scene,

@@ -15,7 +15,9 @@ namespace {
 
 class Stopwatch {
  public:
-  double seconds() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count(); }
+  double seconds() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  }
 
  private:
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
@@ -24,7 +26,8 @@ class Stopwatch {
 // Writes a frame of the image sequence when one is due.
 class FrameRecorder {
  public:
-  FrameRecorder(const std::filesystem::path& dir, double period_s) : dir_(dir), period_(from_seconds(period_s)) {}
+  FrameRecorder(const std::filesystem::path& dir, double period_s)
+      : dir_(dir), period_(from_seconds(period_s)) {}
 
   // Returns an error message when a frame could not be written (the run goes on without frames).
   std::string poll(SimCell& cell) {
@@ -48,7 +51,6 @@ class FrameRecorder {
   std::size_t written_ = 0;
 };
 
-
 // The run's body; run_sim() brakes the arm when anything in it throws.
 SimRunResult run_sim_steps(SimCell& cell, const SimRunOptions& o) {
   const Stopwatch wall;
@@ -63,10 +65,13 @@ SimRunResult run_sim_steps(SimCell& cell, const SimRunOptions& o) {
   FrameRecorder frames(o.frames_dir, o.frame_period_s);
   std::size_t snapshots = 0;
   const auto advance = [&] {
-    if (const std::string error = frames.poll(cell); !error.empty()) say("no more frames: " + error);
+    if (const std::string error = frames.poll(cell); !error.empty())
+      say("no more frames: " + error);
     if (o.snapshot_requested && o.snapshot_requested()) {
-      const Result<std::filesystem::path> written = write_numbered_snapshot(cell, o.snapshot_dir, snapshots++);
-      say(written ? "snapshot written to " + written->string() : "snapshot failed: " + written.error().message);
+      const Result<std::filesystem::path> written =
+          write_numbered_snapshot(cell, o.snapshot_dir, snapshots++);
+      say(written ? "snapshot written to " + written->string()
+                  : "snapshot failed: " + written.error().message);
     }
     cell.advance();
   };
@@ -76,7 +81,8 @@ SimRunResult run_sim_steps(SimCell& cell, const SimRunOptions& o) {
 
   const auto brake = [&](const std::string& why) {
     const bool sent = brake_to_rest(cell, ids.take());
-    say(why + (sent ? ": the arm brakes to rest and holds" : ": the controller took no stop command (queue full)"));
+    say(why + (sent ? ": the arm brakes to rest and holds"
+                    : ": the controller took no stop command (queue full)"));
   };
   bool stopped = false;
   const auto keep_going = [&] {
@@ -95,11 +101,12 @@ SimRunResult run_sim_steps(SimCell& cell, const SimRunOptions& o) {
     const bool gave_up = control::needs_reset(safety) || cell.now() >= up_by;
     if (gave_up || !keep_going()) {
       result.task_ok = false;
-      result.task_status = stopped ? "interrupted before the task started"
-                                   : "the controller did not come up (" +
-                                         control::TelemetryWriter::describe(cell.controller().state().last_transition,
-                                                                            config.robot.joint_names()) +
-                                         "): see the log and the control telemetry";
+      result.task_status =
+          stopped ? "interrupted before the task started"
+                  : "the controller did not come up (" +
+                        control::TelemetryWriter::describe(
+                            cell.controller().state().last_transition, config.robot.joint_names()) +
+                        "): see the log and the control telemetry";
       break;
     }
     advance();
@@ -118,12 +125,14 @@ SimRunResult run_sim_steps(SimCell& cell, const SimRunOptions& o) {
     detector.detect(frame.frame, tags);
     auto calibration = vision::calibrate_extrinsics(tags, config.board, frame.frame);
     if (calibration) {
-      const vision::PoseError error = vision::pose_error(calibration->T_world_camera, frame.truth.T_world_camera);
+      const vision::PoseError error =
+          vision::pose_error(calibration->T_world_camera, frame.truth.T_world_camera);
       char line[200];
       std::snprintf(line, sizeof line,
-                    "camera calibrated from %d AprilTags: reprojection RMS %.2f px; %.1f mm and %.2f deg from the true pose",
-                    calibration->tags_used, calibration->reprojection_rms_px, error.position_m * 1e3,
-                    rad_to_deg(error.rotation_rad));
+                    "camera calibrated from %d AprilTags: reprojection RMS %.2f px; %.1f mm and "
+                    "%.2f deg from the true pose",
+                    calibration->tags_used, calibration->reprojection_rms_px,
+                    error.position_m * 1e3, rad_to_deg(error.rotation_rad));
       say(line);
       result.calibration = std::move(calibration.value());
       result.calibration_error = error;
@@ -137,14 +146,15 @@ SimRunResult run_sim_steps(SimCell& cell, const SimRunOptions& o) {
     const std::vector<sim::BlockState> start = cell.blocks();
     std::vector<planner::BoardBlock> seen;
     for (const sim::BlockState& b : start) seen.push_back(board_block(b));
-    const auto stacks =
-        planner::plan_stacks(seen, rules.tag_positions_m, rules.stack_height, config.robot.T_world_base.translation());
+    const auto stacks = planner::plan_stacks(seen, rules.tag_positions_m, rules.stack_height,
+                                             config.robot.T_world_base.translation());
     if (stacks.empty()) {
       result.task_ok = false;
       result.task_status = "no stack to build: fewer than " + std::to_string(rules.stack_height) +
                            " large blocks standing on the board, or no free tag";
     }
-    const planner::BlockLocator locate = [&cell](std::size_t index) -> std::optional<planner::BlockPose> {
+    const planner::BlockLocator locate =
+        [&cell](std::size_t index) -> std::optional<planner::BlockPose> {
       const auto now = cell.blocks();
       if (index >= now.size()) return std::nullopt;
       return truth_pose(now[index]);
@@ -152,11 +162,11 @@ SimRunResult run_sim_steps(SimCell& cell, const SimRunOptions& o) {
     for (std::size_t k = 0; k < stacks.size() && result.task_ok; ++k) {
       std::string which;
       for (const std::size_t b : stacks[k].blocks) {
-        which += (which.empty() ? "" : ", ") + std::string(sim::colour_name(start[b].colour)) + " at " +
-                 format_mm(start[b].T_world_block.translation());
+        which += (which.empty() ? "" : ", ") + std::string(sim::colour_name(start[b].colour)) +
+                 " at " + format_mm(start[b].T_world_block.translation());
       }
-      say("stack " + std::to_string(k + 1) + " of " + std::to_string(stacks.size()) + " on the tag at " +
-          format_mm(stacks[k].base_m) + ": " + which);
+      say("stack " + std::to_string(k + 1) + " of " + std::to_string(stacks.size()) +
+          " on the tag at " + format_mm(stacks[k].base_m) + ": " + which);
       planner::StackTask task(config.robot, ids, locate, stacks[k]);
       std::string last;
       std::optional<control::ControlCommand> pending;  // a command the full queue did not take yet
@@ -177,7 +187,9 @@ SimRunResult run_sim_steps(SimCell& cell, const SimRunOptions& o) {
         if (!stopped) brake("out of time");
       }
     }
-    if (result.task_ok) result.task_status = "stacked " + std::to_string(stacks.size() * rules.stack_height) + " blocks";
+    if (result.task_ok)
+      result.task_status =
+          "stacked " + std::to_string(stacks.size() * rules.stack_height) + " blocks";
   }
 
   if (o.stack && result.task_ok) {
@@ -187,18 +199,21 @@ SimRunResult run_sim_steps(SimCell& cell, const SimRunOptions& o) {
     park.id = ids.take();
     park.issued_at = cell.now();
     std::string failed;
-    if (const auto r = trajectory::plan_jerk_limited_move(config.robot, cell.controller().state().commanded,
-                                                          config.robot.sleep_rad, park.trajectory);
+    if (const auto r =
+            trajectory::plan_jerk_limited_move(config.robot, cell.controller().state().commanded,
+                                               config.robot.sleep_rad, park.trajectory);
         r != trajectory::PlanResult::kOk) {
       failed = std::string("cannot plan the move: ") + trajectory::to_string(r);
     } else if (!cell.controller().submit(park)) {
       failed = "the controller's command queue is full";
     } else {
       say("back to the sleep pose");
-      failed = wait_for_move(cell, park.id, cell.now() + from_seconds(park.trajectory.duration_s + 2.0), keep_going,
-                             advance);
+      failed =
+          wait_for_move(cell, park.id, cell.now() + from_seconds(park.trajectory.duration_s + 2.0),
+                        keep_going, advance);
     }
-    if (!failed.empty()) say("the arm stays where it is: going to the sleep pose failed: " + failed);
+    if (!failed.empty())
+      say("the arm stays where it is: going to the sleep pose failed: " + failed);
   }
 
   // Let the blocks settle (or, with --motion hold, watch); a stop ends it early.
@@ -210,7 +225,8 @@ SimRunResult run_sim_steps(SimCell& cell, const SimRunOptions& o) {
   if (const std::string error = frames.poll(cell); !error.empty()) say("no more frames: " + error);
 
   result.blocks = cell.blocks();
-  const sim::Event event = sim::event_from_name(config.scene.event).value_or(sim::Event::kPickNStack);
+  const sim::Event event =
+      sim::event_from_name(config.scene.event).value_or(sim::Event::kPickNStack);
   result.score = sim::score_event(event, result.blocks, rules);
   result.sim_time_s = to_seconds(cell.now() - t0);
   result.wall_time_s = wall.seconds();

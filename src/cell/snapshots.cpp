@@ -18,8 +18,9 @@ Result<camera::Snapshot> take_snapshot(Cell& cell, double timeout_s) {
       case camera::GrabResult::kFrame:
         return snapshot;
       case camera::GrabResult::kEnd:
-        return Error{"snapshot: the camera has no more frames (a replay that does not loop: "
-                     "camera.loop in armlabd.yaml)"};
+        return Error{
+            "snapshot: the camera has no more frames (a replay that does not loop: "
+            "camera.loop in armlabd.yaml)"};
       case camera::GrabResult::kError:
         return Error{"snapshot: the camera failed: " + cell.camera().last_error()};
       case camera::GrabResult::kNotReady:
@@ -27,7 +28,8 @@ Result<camera::Snapshot> take_snapshot(Cell& cell, double timeout_s) {
     }
     if (cell.now() >= until) {
       char line[120];
-      std::snprintf(line, sizeof line, "snapshot: no frame from the camera within %.1f s", timeout_s);
+      std::snprintf(line, sizeof line, "snapshot: no frame from the camera within %.1f s",
+                    timeout_s);
       return Error{line};
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(2));

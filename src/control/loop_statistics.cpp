@@ -20,12 +20,14 @@ void LatencyHistogram::clear() {
 
 Duration LatencyHistogram::percentile(double p) const {
   if (count_ == 0) return Duration{0};
-  const auto rank = static_cast<std::uint64_t>(std::clamp(p, 0.0, 1.0) * static_cast<double>(count_ - 1)) + 1;
+  const auto rank =
+      static_cast<std::uint64_t>(std::clamp(p, 0.0, 1.0) * static_cast<double>(count_ - 1)) + 1;
   std::uint64_t seen = 0;
   for (int i = 0; i < kBins; ++i) {
     seen += bins_[static_cast<std::size_t>(i)];
     // The last bin collects everything beyond the range: the only value known there is the max.
-    if (seen >= rank) return i == kBins - 1 ? max_ : std::min(Duration{static_cast<std::int64_t>(i) * 1000}, max_);
+    if (seen >= rank)
+      return i == kBins - 1 ? max_ : std::min(Duration{static_cast<std::int64_t>(i) * 1000}, max_);
   }
   return max_;
 }
@@ -44,7 +46,8 @@ LoopReport LoopStatistics::report() const {
   r.target_rate_hz = 1.0 / to_seconds(period_);
   r.cycles = cycle_.count();
   r.overruns = overruns_;
-  if (r.cycles > 1 && last_ > first_) r.achieved_rate_hz = static_cast<double>(r.cycles - 1) / to_seconds(last_ - first_);
+  if (r.cycles > 1 && last_ > first_)
+    r.achieved_rate_hz = static_cast<double>(r.cycles - 1) / to_seconds(last_ - first_);
   r.cycle_p50 = cycle_.percentile(0.5);
   r.cycle_p99 = cycle_.percentile(0.99);
   r.cycle_max = cycle_.max();
@@ -69,8 +72,8 @@ std::string LoopReport::table() const {
                 "cycle     p50 %8.1f us   p99 %8.1f us   max %8.1f us\n"
                 "wake-up   p50 %8.1f us   p99 %8.1f us   max %8.1f us (late behind the deadline)\n",
                 achieved_rate_hz, target_rate_hz, static_cast<unsigned long long>(cycles),
-                static_cast<unsigned long long>(overruns), us(cycle_p50), us(cycle_p99), us(cycle_max), us(wake_p50),
-                us(wake_p99), us(wake_max));
+                static_cast<unsigned long long>(overruns), us(cycle_p50), us(cycle_p99),
+                us(cycle_max), us(wake_p50), us(wake_p99), us(wake_max));
   return buf;
 }
 

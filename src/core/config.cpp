@@ -24,11 +24,9 @@ void Diagnostics::throw_if_any() const {
 // ---------------------------------------------------------------------------------------------
 // Value
 
-Value::Value(const YAML::Node& node, std::string path, std::shared_ptr<Context> context, bool missing)
-    : node_(node),
-      path_(std::move(path)),
-      context_(std::move(context)),
-      missing_(missing) {}
+Value::Value(const YAML::Node& node, std::string path, std::shared_ptr<Context> context,
+             bool missing)
+    : node_(node), path_(std::move(path)), context_(std::move(context)), missing_(missing) {}
 
 int Value::line() const {
   if (missing_ || !node_.IsDefined()) return 0;

@@ -82,17 +82,19 @@ Result<double> parse_quantity(std::string_view text, Quantity quantity) {
   double value = 0.0;
   const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), value);
   if (ec != std::errc{} || end == s.data()) {
-    return make_error("'" + std::string(text) + "' is not a number (write e.g. 0.5, or a string with a unit: " +
+    return make_error("'" + std::string(text) +
+                      "' is not a number (write e.g. 0.5, or a string with a unit: " +
                       accepted_units(quantity) + ")");
   }
-  if (!std::isfinite(value)) return make_error("'" + std::string(text) + "' is not a finite number");
+  if (!std::isfinite(value))
+    return make_error("'" + std::string(text) + "' is not a finite number");
   const std::string_view unit = trim(std::string_view(end, s.data() + s.size() - end));
   if (unit.empty()) return value;
   for (const auto& u : kUnits) {
     if (u.quantity == quantity && u.name == unit) return value * u.to_si;
   }
-  return make_error("unit '" + std::string(unit) + "' does not fit here; accepted: " +
-                    accepted_units(quantity));
+  return make_error("unit '" + std::string(unit) +
+                    "' does not fit here; accepted: " + accepted_units(quantity));
 }
 
 double wrap_angle_slow(double angle_rad) {

@@ -37,7 +37,9 @@ class BlockedSignals {
   // The signal that arrived (the oldest pending), or 0 for none.
   int take() {
     signalfd_siginfo info{};
-    return ::read(fd_, &info, sizeof info) == static_cast<ssize_t>(sizeof info) ? static_cast<int>(info.ssi_signo) : 0;
+    return ::read(fd_, &info, sizeof info) == static_cast<ssize_t>(sizeof info)
+               ? static_cast<int>(info.ssi_signo)
+               : 0;
   }
   // Waits until one arrives; returns it.
   int wait() {

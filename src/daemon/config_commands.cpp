@@ -67,16 +67,16 @@ std::string check_camera(const fs::path& path, config::Diagnostics& diag) {
     }
   }
   std::ostringstream s;
-  s << c.model << ", " << c.intrinsics.width_px << "x" << c.intrinsics.height_px << " at " << c.frame_rate_hz
-    << " Hz, fx " << c.intrinsics.fx_px;
+  s << c.model << ", " << c.intrinsics.width_px << "x" << c.intrinsics.height_px << " at "
+    << c.frame_rate_hz << " Hz, fx " << c.intrinsics.fx_px;
   return s.str();
 }
 
 std::string check_board(const fs::path& path, config::Diagnostics& diag) {
   const auto b = read_document(path, diag, camera::read_board_config);
   std::ostringstream s;
-  s << b.tags.size() << " " << b.tag_family << " tags, board x " << b.x_min_m * 1e3 << " to " << b.x_max_m * 1e3
-    << " mm, y " << b.y_min_m * 1e3 << " to " << b.y_max_m * 1e3 << " mm";
+  s << b.tags.size() << " " << b.tag_family << " tags, board x " << b.x_min_m * 1e3 << " to "
+    << b.x_max_m * 1e3 << " mm, y " << b.y_min_m * 1e3 << " to " << b.y_max_m * 1e3 << " mm";
   return s.str();
 }
 
@@ -152,9 +152,12 @@ int check_config(const fs::path& dir) {
 }  // namespace
 
 void add_config_commands(CLI::App& app, int& exit_code) {
-  auto* cmd = app.add_subcommand("check-config", "Validate every config file and print what was loaded");
+  auto* cmd =
+      app.add_subcommand("check-config", "Validate every config file and print what was loaded");
   auto dir = std::make_shared<std::string>();
-  cmd->add_option("dir", *dir, "config directory (default: $ARMLABD_CONFIG_DIR, /etc/armlabd, or the source tree's)");
+  cmd->add_option(
+      "dir", *dir,
+      "config directory (default: $ARMLABD_CONFIG_DIR, /etc/armlabd, or the source tree's)");
   cmd->callback([dir, &exit_code] { exit_code = check_config(config_dir(*dir)); });
 }
 

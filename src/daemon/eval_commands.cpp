@@ -11,8 +11,8 @@
 #include <memory>
 #include <vector>
 
-#include "armlab/core/units.hpp"
 #include "armlab/cell/sim_cell.hpp"
+#include "armlab/core/units.hpp"
 #include "armlab/sim_camera/world_camera.hpp"
 #include "armlab/vision/calibration.hpp"
 #include "armlab/vision/calibration_check.hpp"

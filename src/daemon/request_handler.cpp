@@ -1,10 +1,9 @@
 #include "armlab/daemon/request_handler.hpp"
 
-#include "armlab/cell/sim_truth.hpp"
-#include "armlab/cell/snapshots.hpp"
-
 #include <thread>
 
+#include "armlab/cell/sim_truth.hpp"
+#include "armlab/cell/snapshots.hpp"
 #include "armlab/control/telemetry_writer.hpp"
 #include "armlab/trajectory/jerk_limited.hpp"
 
@@ -130,12 +129,11 @@ std::optional<json> RequestHandler::refuse_if_stopped(const char* what) {
   if (!control::needs_reset(safety) && safety != control::SafetyState::kDisabled) {
     return std::nullopt;
   }
-  return error(
-      std::string(what) + ": the arm is in " + control::to_string(safety) + " (" +
-      control::TelemetryWriter::describe(s.last_transition, cell_.robot().joint_names()) +
-      "): " +
-      (safety == control::SafetyState::kDisabled ? "armlabctl enable first"
-                                                 : "armlabctl reset first"));
+  return error(std::string(what) + ": the arm is in " + control::to_string(safety) + " (" +
+               control::TelemetryWriter::describe(s.last_transition, cell_.robot().joint_names()) +
+               "): " +
+               (safety == control::SafetyState::kDisabled ? "armlabctl enable first"
+                                                          : "armlabctl reset first"));
 }
 
 json RequestHandler::move_to_pose(Request::Pose pose) {
@@ -171,7 +169,8 @@ json RequestHandler::move_to_pose(Request::Pose pose) {
   return reply;
 }
 
-json RequestHandler::handle(const Request& request, std::chrono::steady_clock::time_point received) {
+json RequestHandler::handle(const Request& request,
+                            std::chrono::steady_clock::time_point received) {
   using Command = Request::Command;
   const control::SafetyState safety = cell_.controller().state().safety;
   const bool stopped = control::needs_reset(safety);

@@ -24,11 +24,11 @@
 #include "armlab/camera/snapshot.hpp"
 #include "armlab/cell/cell_config.hpp"
 #include "armlab/cell/hardware_cell.hpp"
-#include "armlab/core/errors.hpp"
-#include "armlab/core/paths.hpp"
 #include "armlab/cell/motion.hpp"
 #include "armlab/cell/sim_cell.hpp"
 #include "armlab/cell/snapshots.hpp"
+#include "armlab/core/errors.hpp"
+#include "armlab/core/paths.hpp"
 #include "armlab/daemon/control_server.hpp"
 #include "armlab/daemon/request_handler.hpp"
 #include "blocked_signals.hpp"
@@ -52,9 +52,11 @@ struct RunOptions {
 std::shared_ptr<spdlog::logger> make_logger() {
   std::shared_ptr<spdlog::logger> logger;
   if (std::getenv("JOURNAL_STREAM")) {
-    logger = std::make_shared<spdlog::logger>("armlabd", std::make_shared<spdlog::sinks::systemd_sink_mt>("armlabd"));
+    logger = std::make_shared<spdlog::logger>(
+        "armlabd", std::make_shared<spdlog::sinks::systemd_sink_mt>("armlabd"));
   } else {
-    logger = std::make_shared<spdlog::logger>("armlabd", std::make_shared<spdlog::sinks::stdout_color_sink_mt>());
+    logger = std::make_shared<spdlog::logger>(
+        "armlabd", std::make_shared<spdlog::sinks::stdout_color_sink_mt>());
   }
   spdlog::set_default_logger(logger);
   return logger;
@@ -83,9 +85,11 @@ cell::CellConfig daemon_config(const RunOptions& o, const std::filesystem::path&
   if (o.seed) c.sim.seed = o.seed;
   if (!o.port.empty()) {
     if (!c.hardware) {
-      throw ConfigError({{(c.file.empty() ? dir / "armlabd.yaml" : c.file).string(), 0, 0, "hardware",
-                          "--port " + o.port + " runs the real arm, whose camera comes from the hardware: section "
-                          "of armlabd.yaml, and there is none: add one (docs/config.md)"}});
+      throw ConfigError(
+          {{(c.file.empty() ? dir / "armlabd.yaml" : c.file).string(), 0, 0, "hardware",
+            "--port " + o.port +
+                " runs the real arm, whose camera comes from the hardware: section "
+                "of armlabd.yaml, and there is none: add one (docs/config.md)"}});
     }
     c.cell = cell::CellKind::kHardware;
     c.hardware->port = o.port;
@@ -95,7 +99,8 @@ cell::CellConfig daemon_config(const RunOptions& o, const std::filesystem::path&
   return c;
 }
 
-cell::ControlStackOptions stack_options(const cell::CellConfig& c, const std::shared_ptr<spdlog::logger>& log) {
+cell::ControlStackOptions stack_options(const cell::CellConfig& c,
+                                        const std::shared_ptr<spdlog::logger>& log) {
   cell::ControlStackOptions s;
   s.rate_hz = c.control.rate_hz;
   s.realtime_scheduling = c.control.realtime_scheduling;
@@ -109,7 +114,8 @@ std::unique_ptr<cell::Cell> start_cell(const cell::CellConfig& c, const std::fil
                                        const std::shared_ptr<spdlog::logger>& log) {
   const cell::ControlStackOptions stack = stack_options(c, log);
   if (c.cell == cell::CellKind::kSim) {
-    cell::SimCellConfig sim = cell::load_sim_cell_config(dir, c.sim.scene_file.string(), c.sim.seed);
+    cell::SimCellConfig sim =
+        cell::load_sim_cell_config(dir, c.sim.scene_file.string(), c.sim.seed);
     log->info("the simulated cell: scene {} (seed {})", sim.scene.name, sim.scene.seed);
     cell::SimCellOptions options;
     options.control_rate_hz = stack.rate_hz;
@@ -122,17 +128,19 @@ std::unique_ptr<cell::Cell> start_cell(const cell::CellConfig& c, const std::fil
   const kinematics::RobotModel robot = kinematics::load_robot_model(dir / "rx200.yaml");
   std::unique_ptr<camera::FrameSource> source;
   if (hw.camera.source == cell::CameraSourceKind::kRealSense) {
-    throw ConfigError({{c.file.string(), 0, 0, "hardware.camera.source",
-                        "realsense: the RealSense frame source is not built yet; use source: replay with "
-                        "dir: a folder of snapshots (`armlabd sim snapshot` writes them)"}});
+    throw ConfigError(
+        {{c.file.string(), 0, 0, "hardware.camera.source",
+          "realsense: the RealSense frame source is not built yet; use source: replay with "
+          "dir: a folder of snapshots (`armlabd sim snapshot` writes them)"}});
   }
   camera::ReplayOptions replay;
   replay.rate_hz = hw.camera.frame_rate_hz;
   replay.loop = hw.camera.loop;
   replay.start = MonotonicClock().now();  // the cell's clock: frames from now on
   source = std::make_unique<camera::ReplaySource>(hw.camera.replay_dir, replay);
-  log->info("the real arm on {}, camera: replay of {} ({} Hz{})", hw.port, hw.camera.replay_dir.string(),
-            hw.camera.frame_rate_hz, hw.camera.loop ? ", looping" : "");
+  log->info("the real arm on {}, camera: replay of {} ({} Hz{})", hw.port,
+            hw.camera.replay_dir.string(), hw.camera.frame_rate_hz,
+            hw.camera.loop ? ", looping" : "");
   cell::HardwareCellOptions options;
   options.port = hw.port;
   options.stack = stack;
@@ -144,10 +152,12 @@ int run_daemon(const RunOptions& o) {
   auto log = make_logger();
   const std::filesystem::path dir = config_dir(o.config);
   const cell::CellConfig config = daemon_config(o, dir);
-  const std::filesystem::path socket_path = config.socket.empty() ? default_socket_path() : config.socket;
+  const std::filesystem::path socket_path =
+      config.socket.empty() ? default_socket_path() : config.socket;
   const std::filesystem::path snapshots =
-      !o.snapshots.empty() ? std::filesystem::path(o.snapshots)
-                           : (config.state_dir.empty() ? cell::default_state_dir() : config.state_dir);
+      !o.snapshots.empty()
+          ? std::filesystem::path(o.snapshots)
+          : (config.state_dir.empty() ? cell::default_state_dir() : config.state_dir);
   log->info("config: {}", cell::describe(config));
 
   BlockedSignals signals{SIGTERM, SIGINT, SIGHUP, SIGUSR1};
@@ -160,7 +170,8 @@ int run_daemon(const RunOptions& o) {
   // Ready means the control loop has published its first state: before it, status would answer
   // with the empty state (disabled, 0 ticks) although the arm is holding.
   for (int waited_ms = 0; cell->controller().state().ticks == 0; ++waited_ms) {
-    if (waited_ms >= 2000) throw ArmlabError("the control loop did not tick within 2 s of starting");
+    if (waited_ms >= 2000)
+      throw ArmlabError("the control loop did not tick within 2 s of starting");
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
   log->info("running: {}; control socket {}", cell->describe(), socket_path.string());
@@ -199,7 +210,9 @@ int run_daemon(const RunOptions& o) {
       }
     }
   }
-  log->info("{}: stopping: the arm brakes to rest, goes to its sleep pose, then the torque goes off", strsignal(signal));
+  log->info(
+      "{}: stopping: the arm brakes to rest, goes to its sleep pose, then the torque goes off",
+      strsignal(signal));
   sd_notify(0, "STOPPING=1");
   (void)cell::brake_to_rest(*cell, handler.command_ids().take(), 2.0);
   // Torque off drops the arm where it is: lay it down at its sleep pose first (within systemd's
@@ -210,9 +223,12 @@ int run_daemon(const RunOptions& o) {
   const nlohmann::json park = handler.handle(park_request);
   if (park.value("ok", false)) {
     const TimePoint until = cell->now() + from_seconds(park.value("duration_s", 0.0) + 2.0);
-    const std::string failed = cell::wait_for_move(*cell, park.value("id", 0U), until, {}, [&] { cell->advance(); });
-    if (failed.empty()) log->info("at the sleep pose");
-    else log->warn("the arm did not reach its sleep pose: {}", failed);
+    const std::string failed =
+        cell::wait_for_move(*cell, park.value("id", 0U), until, {}, [&] { cell->advance(); });
+    if (failed.empty())
+      log->info("at the sleep pose");
+    else
+      log->warn("the arm did not reach its sleep pose: {}", failed);
   } else {
     log->warn("not going to the sleep pose: {}", park.value("error", ""));
   }
@@ -225,19 +241,28 @@ int run_daemon(const RunOptions& o) {
 
 void add_run_command(CLI::App& app, int& exit_code) {
   auto o = std::make_shared<RunOptions>();
-  auto* cmd = app.add_subcommand("run", "run the daemon: the cell, the control socket (armlabctl), systemd notify");
-  cmd->add_option("--scene", o->scene, "run the simulated cell on this scene (a name in <config>/sim/ or a file)");
+  auto* cmd = app.add_subcommand(
+      "run", "run the daemon: the cell, the control socket (armlabctl), systemd notify");
+  cmd->add_option("--scene", o->scene,
+                  "run the simulated cell on this scene (a name in <config>/sim/ or a file)");
   add_seed_option(*cmd, o->seed, "seed for the scene's random blocks (default: the scene's)");
-  cmd->add_option("--socket", o->socket, "control socket path (default: $ARMLABD_SOCKET, $RUNTIME_DIRECTORY, /run/armlabd, /tmp)");
-  cmd->add_option("--port", o->port, "run the real arm on this serial port (its camera from armlabd.yaml's hardware:)");
-  cmd->add_option("--snapshots", o->snapshots,
-                  "folder for the snapshots SIGUSR1 writes (snapshot_NNN; default: armlabd.yaml's state_dir)");
+  cmd->add_option(
+      "--socket", o->socket,
+      "control socket path (default: $ARMLABD_SOCKET, $RUNTIME_DIRECTORY, /run/armlabd, /tmp)");
+  cmd->add_option(
+      "--port", o->port,
+      "run the real arm on this serial port (its camera from armlabd.yaml's hardware:)");
+  cmd->add_option(
+      "--snapshots", o->snapshots,
+      "folder for the snapshots SIGUSR1 writes (snapshot_NNN; default: armlabd.yaml's state_dir)");
   cmd->add_option("--max-clients", o->max_clients,
                   "control socket clients served at once (the rest are refused)")
       ->check(CLI::Range(1, 4096));
   cmd->add_flag("--realtime,!--no-realtime", o->realtime_scheduling,
-                "try SCHED_FIFO and mlockall for the control thread (default: armlabd.yaml's control.realtime)");
-  cmd->add_option("--config", o->config, "config directory (default: $ARMLABD_CONFIG_DIR, /etc/armlabd, config/)");
+                "try SCHED_FIFO and mlockall for the control thread (default: armlabd.yaml's "
+                "control.realtime)");
+  cmd->add_option("--config", o->config,
+                  "config directory (default: $ARMLABD_CONFIG_DIR, /etc/armlabd, config/)");
   cmd->callback([o, &exit_code] { exit_code = run_daemon(*o); });
 }
 

@@ -33,7 +33,8 @@ int run_sim_servos(const SimServosOptions& o) {
     std::cerr << "armlabd: " << faults.error().message << "\n";
     return kExitUsage;
   }
-  const kinematics::RobotModel model = kinematics::load_robot_model(config_dir(o.config) / "rx200.yaml");
+  const kinematics::RobotModel model =
+      kinematics::load_robot_model(config_dir(o.config) / "rx200.yaml");
   auto bus = std::make_unique<sim::ServoBus>(*faults);
   sim::add_arm_servos(*bus, model);
 
@@ -50,9 +51,12 @@ int run_sim_servos(const SimServosOptions& o) {
   server.with_bus([&](sim::ServoBus& b) {
     for (std::size_t i = 0; i < b.size(); ++i) {
       sim::X430Servo& s = b.at(i);
-      std::printf("  ID %3d  %s  %7u baud%s%s\n", s.id(), std::string(dynamixel::model_name(s.model())).c_str(),
-                  s.baud_bps(), (s.value(dynamixel::reg::kDriveMode) & dynamixel::kDriveReverse) ? "  reversed" : "",
-                  s.secondary_id() != 255 ? ("  shadow of ID " + std::to_string(s.secondary_id())).c_str() : "");
+      std::printf(
+          "  ID %3d  %s  %7u baud%s%s\n", s.id(),
+          std::string(dynamixel::model_name(s.model())).c_str(), s.baud_bps(),
+          (s.value(dynamixel::reg::kDriveMode) & dynamixel::kDriveReverse) ? "  reversed" : "",
+          s.secondary_id() != 255 ? ("  shadow of ID " + std::to_string(s.secondary_id())).c_str()
+                                  : "");
     }
   });
   std::printf("  faults: %s\n  Ctrl-C or SIGTERM stops.\n", faults->describe().c_str());
@@ -61,12 +65,14 @@ int run_sim_servos(const SimServosOptions& o) {
   (void)stop_signals.wait();
   server.with_bus([](sim::ServoBus& b) {
     const sim::BusStats& s = b.stats();
-    std::printf("stopped: %llu instructions, %llu bad frames, %llu replies (%llu dropped, %llu corrupted, "
-                "%llu delayed by faults)\n",
-                static_cast<unsigned long long>(s.instructions), static_cast<unsigned long long>(s.bad_frames),
-                static_cast<unsigned long long>(s.replies), static_cast<unsigned long long>(s.replies_dropped),
-                static_cast<unsigned long long>(s.replies_corrupted),
-                static_cast<unsigned long long>(s.replies_delayed));
+    std::printf(
+        "stopped: %llu instructions, %llu bad frames, %llu replies (%llu dropped, %llu corrupted, "
+        "%llu delayed by faults)\n",
+        static_cast<unsigned long long>(s.instructions),
+        static_cast<unsigned long long>(s.bad_frames), static_cast<unsigned long long>(s.replies),
+        static_cast<unsigned long long>(s.replies_dropped),
+        static_cast<unsigned long long>(s.replies_corrupted),
+        static_cast<unsigned long long>(s.replies_delayed));
   });
   return kExitOk;
 }
@@ -77,17 +83,21 @@ void add_sim_commands(CLI::App& app, int& exit_code) {
   CLI::App* sim = app.add_subcommand("sim", "the simulator's parts on their own");
   sim->require_subcommand(1);
   auto opts = std::make_shared<SimServosOptions>();
-  CLI::App* servos = sim->add_subcommand("servos", "serve the emulated arm's servos on a pty until stopped");
+  CLI::App* servos =
+      sim->add_subcommand("servos", "serve the emulated arm's servos on a pty until stopped");
   servos->add_option("--config", opts->config, "config directory holding rx200.yaml");
-  servos->add_option("--faults", opts->faults,
-                     "faults to inject, e.g. drop=1%,corrupt=1%,delay=2%:5ms,hwerror=7:overload@3s,"
-                     "unplug=10s:2s,seed=7. drop and corrupt are per reply (corrupt flips one bit of "
-                     "the reply); corrupt_byte=P flips each reply byte with chance P, "
-                     "corrupt_requests=P each instruction byte");
-  servos->add_option("--link", opts->link, "also make this path a symlink to the pty (kept across unplugs)");
-  servos->add_flag("--wire-time,!--no-wire-time", opts->wire_time,
-                   "hold each reply for the time a real line would take (default on; --no-wire-time "
-                   "answers as soon as the Return Delay Time allows)");
+  servos->add_option(
+      "--faults", opts->faults,
+      "faults to inject, e.g. drop=1%,corrupt=1%,delay=2%:5ms,hwerror=7:overload@3s,"
+      "unplug=10s:2s,seed=7. drop and corrupt are per reply (corrupt flips one bit of "
+      "the reply); corrupt_byte=P flips each reply byte with chance P, "
+      "corrupt_requests=P each instruction byte");
+  servos->add_option("--link", opts->link,
+                     "also make this path a symlink to the pty (kept across unplugs)");
+  servos->add_flag(
+      "--wire-time,!--no-wire-time", opts->wire_time,
+      "hold each reply for the time a real line would take (default on; --no-wire-time "
+      "answers as soon as the Return Delay Time allows)");
   servos->callback([opts, &exit_code] { exit_code = run_sim_servos(*opts); });
   add_sim_snapshot_command(*sim, exit_code);
   add_sim_run_command(*sim, exit_code);

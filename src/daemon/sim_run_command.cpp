@@ -23,9 +23,9 @@
 #include <iostream>
 #include <memory>
 
-#include "armlab/core/errors.hpp"
 #include "armlab/cell/sim_cell.hpp"
 #include "armlab/cell/sim_run.hpp"
+#include "armlab/core/errors.hpp"
 #include "armlab/world/scoring.hpp"
 #include "blocked_signals.hpp"
 #include "commands.hpp"

@@ -48,10 +48,11 @@ int run_snapshot(const SnapshotOptions& o) {
     std::cerr << "armlabd sim snapshot: " << st.error().message << "\n";
     return kExitFailure;
   }
-  std::cout << "wrote " << o.out << ": " << camera.intrinsics.width_px << "x" << camera.intrinsics.height_px
-            << " color.png and depth.png, intrinsics.yaml, truth.json with " << snapshot.truth.blocks.size()
-            << " blocks (scene " << scene.name << ", seed " << scene.seed << ", t = "
-            << to_seconds(snapshot.frame.time) << " s)\n";
+  std::cout << "wrote " << o.out << ": " << camera.intrinsics.width_px << "x"
+            << camera.intrinsics.height_px
+            << " color.png and depth.png, intrinsics.yaml, truth.json with "
+            << snapshot.truth.blocks.size() << " blocks (scene " << scene.name << ", seed "
+            << scene.seed << ", t = " << to_seconds(snapshot.frame.time) << " s)\n";
   return kExitOk;
 }
 
@@ -60,15 +61,23 @@ int run_snapshot(const SnapshotOptions& o) {
 void add_sim_snapshot_command(CLI::App& sim, int& exit_code) {
   auto options = std::make_shared<SnapshotOptions>();
   CLI::App* snap = sim.add_subcommand(
-      "snapshot", "render a scene's camera view into DIR: color.png, depth.png, intrinsics.yaml, truth.json");
-  snap->add_option("--scene", options->scene, "scene file, or its name in <config>/sim/ (e.g. pick_n_sort)")
+      "snapshot",
+      "render a scene's camera view into DIR: color.png, depth.png, intrinsics.yaml, truth.json");
+  snap->add_option("--scene", options->scene,
+                   "scene file, or its name in <config>/sim/ (e.g. pick_n_sort)")
       ->required();
-  snap->add_option("--out", options->out, "directory to write the snapshot into (created if missing)")->required();
-  add_seed_option(*snap, options->seed, "seed for random block placement and sensor noise (default: the scene's)");
-  snap->add_option("--settle", options->settle,
-                   "physics time to run before the picture, e.g. '0.5 s' (no servos drive the arm: it sags)");
-  snap->add_flag("--no-noise", options->no_noise, "exact colour and depth: no sensor noise, no depth holes");
-  snap->add_option("--config", options->config, "config directory (default: $ARMLABD_CONFIG_DIR, /etc/armlabd, config/)");
+  snap->add_option("--out", options->out,
+                   "directory to write the snapshot into (created if missing)")
+      ->required();
+  add_seed_option(*snap, options->seed,
+                  "seed for random block placement and sensor noise (default: the scene's)");
+  snap->add_option(
+      "--settle", options->settle,
+      "physics time to run before the picture, e.g. '0.5 s' (no servos drive the arm: it sags)");
+  snap->add_flag("--no-noise", options->no_noise,
+                 "exact colour and depth: no sensor noise, no depth holes");
+  snap->add_option("--config", options->config,
+                   "config directory (default: $ARMLABD_CONFIG_DIR, /etc/armlabd, config/)");
   snap->callback([options, &exit_code] { exit_code = run_snapshot(*options); });
 }
 

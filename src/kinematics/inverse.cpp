@@ -16,8 +16,10 @@ struct PlanarPoint {
   double r = 0.0;
   double z = 0.0;
 };
-PlanarPoint wrist_from_shoulder(const RobotModel& model, double r, double z, double cos_pitch, double sin_pitch) {
-  return {r - model.tool_length_m * cos_pitch, z + model.tool_length_m * sin_pitch - model.chain.shoulder_z_m};
+PlanarPoint wrist_from_shoulder(const RobotModel& model, double r, double z, double cos_pitch,
+                                double sin_pitch) {
+  return {r - model.tool_length_m * cos_pitch,
+          z + model.tool_length_m * sin_pitch - model.chain.shoulder_z_m};
 }
 
 void check_limits(const RobotModel& model, IkSolution& s) {
@@ -53,7 +55,8 @@ const char* branch_name(const IkSolution& s) {
 }  // namespace
 
 int IkSolutions::valid_count() const {
-  return static_cast<int>(std::count_if(solutions.begin(), solutions.end(), [](const auto& s) { return s.valid(); }));
+  return static_cast<int>(
+      std::count_if(solutions.begin(), solutions.end(), [](const auto& s) { return s.valid(); }));
 }
 
 IkSolutions solve_ik(const RobotModel& model, const IkTarget& target) {
@@ -72,7 +75,8 @@ IkSolutions solve_ik(const RobotModel& model, const IkTarget& target) {
     // back (same sine, opposite cosine).
     const double pitch = forward ? target.psi_rad : kPi - target.psi_rad;
     const double cos_pitch = forward ? psi.cos : -psi.cos;
-    const PlanarPoint w = wrist_from_shoulder(model, forward ? radius : -radius, p.z(), cos_pitch, psi.sin);
+    const PlanarPoint w =
+        wrist_from_shoulder(model, forward ? radius : -radius, p.z(), cos_pitch, psi.sin);
     const double dr = w.r, dz = w.z;
     const double cos_gamma = (dr * dr + dz * dz - A * A - B * B) / (2.0 * A * B);
     // Rounding can push a target exactly at full reach just past it.
@@ -86,10 +90,12 @@ IkSolutions solve_ik(const RobotModel& model, const IkTarget& target) {
 
     for (int elbow = 0; elbow < 2; ++elbow) {
       const double sign = elbow == 0 ? 1.0 : -1.0;
-      IkSolution& s = out.solutions[static_cast<std::size_t>(branch) * 2 + static_cast<std::size_t>(elbow)];
+      IkSolution& s =
+          out.solutions[static_cast<std::size_t>(branch) * 2 + static_cast<std::size_t>(elbow)];
       s.forward = forward;
       s.q_rad[kWaist] = forward ? heading : wrap_angle(heading + kPi);
-      s.q_rad[kWristRotate] = wrap_angle(forward ? target.wrist_rotate_rad : target.wrist_rotate_rad + kPi);
+      s.q_rad[kWristRotate] =
+          wrap_angle(forward ? target.wrist_rotate_rad : target.wrist_rotate_rad + kPi);
       // The +gamma bend puts the elbow counter-clockwise of the shoulder-wrist line in the arm's
       // plane: above it when the arm leans forward, below when it leans back.
       s.elbow_up = (elbow == 0) == (dr >= 0.0);
@@ -104,7 +110,8 @@ IkSolutions solve_ik(const RobotModel& model, const IkTarget& target) {
     }
     // Elbow up first.
     if (!out.solutions[static_cast<std::size_t>(branch) * 2].elbow_up) {
-      std::swap(out.solutions[static_cast<std::size_t>(branch) * 2], out.solutions[static_cast<std::size_t>(branch) * 2 + 1]);
+      std::swap(out.solutions[static_cast<std::size_t>(branch) * 2],
+                out.solutions[static_cast<std::size_t>(branch) * 2 + 1]);
     }
   }
   return out;
@@ -116,11 +123,13 @@ std::string describe(const RobotModel& model, const IkTarget& target, const IkSo
     const Vec3& p = target.position_m;
     const double radius = std::hypot(p.x(), p.y());
     const PlanarPoint w = wrist_from_shoulder(model, s.forward ? radius : -radius, p.z(),
-                                              (s.forward ? 1.0 : -1.0) * std::cos(target.psi_rad), std::sin(target.psi_rad));
+                                              (s.forward ? 1.0 : -1.0) * std::cos(target.psi_rad),
+                                              std::sin(target.psi_rad));
     const double d = std::hypot(w.r, w.z);
     const double lo = std::abs(model.chain.upper_length_m - model.chain.fore_length_m);
     const double hi = model.chain.upper_length_m + model.chain.fore_length_m;
-    std::snprintf(buf, sizeof buf, "%s: out of reach (wrist %.1f mm from the shoulder; reach %.1f to %.1f mm)",
+    std::snprintf(buf, sizeof buf,
+                  "%s: out of reach (wrist %.1f mm from the shoulder; reach %.1f to %.1f mm)",
                   branch_name(s), d * 1e3, lo * 1e3, hi * 1e3);
     return buf;
   }
@@ -143,7 +152,8 @@ const IkSolution* pick(const IkSolutions& solutions, const JointArray& current_r
   for (const auto& s : solutions.solutions) {
     if (!s.valid()) continue;
     if (!best || (s.elbow_up && !best->elbow_up) ||
-        (s.elbow_up == best->elbow_up && largest_move(s.q_rad, current_rad) < largest_move(best->q_rad, current_rad))) {
+        (s.elbow_up == best->elbow_up &&
+         largest_move(s.q_rad, current_rad) < largest_move(best->q_rad, current_rad))) {
       best = &s;
     }
   }
@@ -151,8 +161,8 @@ const IkSolution* pick(const IkSolutions& solutions, const JointArray& current_r
 }
 }  // namespace
 
-Result<IkSolution> choose_solution(const RobotModel& model, const IkTarget& target, const IkSolutions& solutions,
-                                   const JointArray& current_rad) {
+Result<IkSolution> choose_solution(const RobotModel& model, const IkTarget& target,
+                                   const IkSolutions& solutions, const JointArray& current_rad) {
   if (const IkSolution* best = pick(solutions, current_rad)) return *best;
   char head[160];
   std::snprintf(head, sizeof head, "no valid IK solution for the tool at %s with psi %.1f deg: ",
@@ -165,8 +175,9 @@ Result<IkSolution> choose_solution(const RobotModel& model, const IkTarget& targ
   return make_error(msg);
 }
 
-Result<ReachableSolution> solve_reachable(const RobotModel& model, const Vec3& position_m, double preferred_psi_rad,
-                                          double wrist_rotate_rad, const JointArray& current_rad) {
+Result<ReachableSolution> solve_reachable(const RobotModel& model, const Vec3& position_m,
+                                          double preferred_psi_rad, double wrist_rotate_rad,
+                                          const JointArray& current_rad) {
   auto attempt = [&](double psi) -> std::optional<IkSolution> {
     const IkSolutions solutions = solve_ik(model, {position_m, psi, wrist_rotate_rad});
     const IkSolution* best = pick(solutions, current_rad);
@@ -197,7 +208,8 @@ Result<ReachableSolution> solve_reachable(const RobotModel& model, const Vec3& p
   }
   const IkTarget preferred{position_m, preferred_psi_rad, wrist_rotate_rad};
   auto refusal = choose_solution(model, preferred, solve_ik(model, preferred), current_rad);
-  return make_error(refusal.error().message + " No approach angle from -90 to 90 deg reaches it either.");
+  return make_error(refusal.error().message +
+                    " No approach angle from -90 to 90 deg reaches it either.");
 }
 
 }  // namespace armlab::kinematics

@@ -18,9 +18,11 @@ Jacobian space_jacobian(const RobotModel& model, const JointArray& q_rad) {
   return J;
 }
 
-Vec3 tool_point_velocity(const RobotModel& model, const JointArray& q_rad, const JointArray& qdot_rad_s) {
+Vec3 tool_point_velocity(const RobotModel& model, const JointArray& q_rad,
+                         const JointArray& qdot_rad_s) {
   const Jacobian J = space_jacobian(model, q_rad);
-  const Eigen::Matrix<double, 6, 1> twist = J * Eigen::Map<const Eigen::Matrix<double, 5, 1>>(qdot_rad_s.data());
+  const Eigen::Matrix<double, 6, 1> twist =
+      J * Eigen::Map<const Eigen::Matrix<double, 5, 1>>(qdot_rad_s.data());
   const Vec3 p = fk_pox(model, q_rad).translation();
   // A spatial twist moves the point p at v + w x p.
   return twist.tail<3>() + twist.head<3>().cross(p);

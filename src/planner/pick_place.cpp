@@ -31,29 +31,44 @@ double finger_yaw_world(const kinematics::RobotModel& model, const JointArray& q
   return std::atan2(across.y(), across.x());
 }
 
-bool move_finished(const ControllerState& s, std::uint32_t id) { return s.finished_move_id == id; }
+bool move_finished(const ControllerState& s, std::uint32_t id) {
+  return s.finished_move_id == id;
+}
 
 }  // namespace
 
 const char* to_string(Phase phase) {
   switch (phase) {
-    case Phase::kIdle: return "idle";
-    case Phase::kOpen: return "opening the gripper";
-    case Phase::kToPick: return "moving above the block";
-    case Phase::kDescendPick: return "going down to the block";
-    case Phase::kGrasp: return "grasping";
-    case Phase::kLiftPick: return "lifting the block";
-    case Phase::kToPlace: return "moving above the place";
-    case Phase::kDescendPlace: return "going down to the place";
-    case Phase::kRelease: return "letting go";
-    case Phase::kLiftPlace: return "lifting away";
-    case Phase::kDone: return "done";
-    case Phase::kFailed: return "failed";
+    case Phase::kIdle:
+      return "idle";
+    case Phase::kOpen:
+      return "opening the gripper";
+    case Phase::kToPick:
+      return "moving above the block";
+    case Phase::kDescendPick:
+      return "going down to the block";
+    case Phase::kGrasp:
+      return "grasping";
+    case Phase::kLiftPick:
+      return "lifting the block";
+    case Phase::kToPlace:
+      return "moving above the place";
+    case Phase::kDescendPlace:
+      return "going down to the place";
+    case Phase::kRelease:
+      return "letting go";
+    case Phase::kLiftPlace:
+      return "lifting away";
+    case Phase::kDone:
+      return "done";
+    case Phase::kFailed:
+      return "failed";
   }
   return "?";
 }
 
-double wrist_rotate_for_yaw(const kinematics::RobotModel& model, const Vec3& tool_base_m, double yaw_world_rad) {
+double wrist_rotate_for_yaw(const kinematics::RobotModel& model, const Vec3& tool_base_m,
+                            double yaw_world_rad) {
   // Turning the wrist by r turns the fingers by +-r about the vertical tool axis; which sign, and
   // where r = 0 points them, comes from the kinematics rather than a convention kept by hand.
   const auto at = [&](double r) -> std::optional<JointArray> {
@@ -74,13 +89,16 @@ double wrist_rotate_for_yaw(const kinematics::RobotModel& model, const Vec3& too
 PickPlace::PickPlace(const kinematics::RobotModel& model, CommandIds& ids, PickPlaceConfig config)
     : model_(model), ids_(ids), config_(config) {}
 
-Result<PickPlace::Pose> PickPlace::solve_pose(const char* what, const Vec3& tool_world, double yaw_world_rad,
-                                              const JointArray& near) {
+Result<PickPlace::Pose> PickPlace::solve_pose(const char* what, const Vec3& tool_world,
+                                              double yaw_world_rad, const JointArray& near) {
   Pose pose;
   pose.tool_base_m = model_.T_world_base.inverse() * tool_world;
   pose.wrist_rotate_rad = wrist_rotate_for_yaw(model_, pose.tool_base_m, yaw_world_rad);
-  auto solved = kinematics::solve_reachable(model_, pose.tool_base_m, kVertical, pose.wrist_rotate_rad, near);
-  if (!solved) return make_error(std::string(what) + " at " + format_mm(tool_world) + ": " + solved.error().message);
+  auto solved =
+      kinematics::solve_reachable(model_, pose.tool_base_m, kVertical, pose.wrist_rotate_rad, near);
+  if (!solved)
+    return make_error(std::string(what) + " at " + format_mm(tool_world) + ": " +
+                      solved.error().message);
   pose.psi_rad = solved->psi_rad;
   pose.q_rad = solved->solution.q_rad;
   return pose;
@@ -100,10 +118,11 @@ Status PickPlace::start(const PickPlaceRequest& r, const JointArray& current_rad
     double yaw;
     Pose* out;
   };
-  const Want wants[] = {{"above the block", pick + config_.hover_m * up, r.pick.yaw_rad, &above_pick_},
-                        {"the grasp", pick, r.pick.yaw_rad, &at_pick_},
-                        {"above the place", place + config_.hover_m * up, r.place_yaw_rad, &above_place_},
-                        {"the place", place, r.place_yaw_rad, &at_place_}};
+  const Want wants[] = {
+      {"above the block", pick + config_.hover_m * up, r.pick.yaw_rad, &above_pick_},
+      {"the grasp", pick, r.pick.yaw_rad, &at_pick_},
+      {"above the place", place + config_.hover_m * up, r.place_yaw_rad, &above_place_},
+      {"the place", place, r.place_yaw_rad, &at_place_}};
   JointArray near = current_rad;
   for (const Want& w : wants) {
     auto pose = solve_pose(w.what, w.at, w.yaw, near);
@@ -146,7 +165,8 @@ std::optional<ControlCommand> PickPlace::begin_leg(TimePoint now, const Controll
     return c;
   };
   const auto joint_move = [&](const Pose& to) -> std::optional<ControlCommand> {
-    if (const auto r = trajectory::plan_jerk_limited_move(model_, state.commanded, to.q_rad, c.trajectory);
+    if (const auto r =
+            trajectory::plan_jerk_limited_move(model_, state.commanded, to.q_rad, c.trajectory);
         r != trajectory::PlanResult::kOk) {
       return fail(std::string("planning the move failed: ") + trajectory::to_string(r), state);
     }
@@ -175,16 +195,26 @@ std::optional<ControlCommand> PickPlace::begin_leg(TimePoint now, const Controll
     return c;
   };
   switch (phase_) {
-    case Phase::kOpen: return gripper(ControlCommand::Kind::kGripperOpen);
-    case Phase::kToPick: return joint_move(above_pick_);
-    case Phase::kDescendPick: return line(at_pick_);
-    case Phase::kGrasp: return gripper(ControlCommand::Kind::kGripperClose);
-    case Phase::kLiftPick: return line(above_pick_);
-    case Phase::kToPlace: return joint_move(above_place_);
-    case Phase::kDescendPlace: return line(at_place_);
-    case Phase::kRelease: return gripper(ControlCommand::Kind::kGripperOpen);
-    case Phase::kLiftPlace: return line(above_place_);
-    default: return std::nullopt;
+    case Phase::kOpen:
+      return gripper(ControlCommand::Kind::kGripperOpen);
+    case Phase::kToPick:
+      return joint_move(above_pick_);
+    case Phase::kDescendPick:
+      return line(at_pick_);
+    case Phase::kGrasp:
+      return gripper(ControlCommand::Kind::kGripperClose);
+    case Phase::kLiftPick:
+      return line(above_pick_);
+    case Phase::kToPlace:
+      return joint_move(above_place_);
+    case Phase::kDescendPlace:
+      return line(at_place_);
+    case Phase::kRelease:
+      return gripper(ControlCommand::Kind::kGripperOpen);
+    case Phase::kLiftPlace:
+      return line(above_place_);
+    default:
+      return std::nullopt;
   }
 }
 
@@ -194,11 +224,14 @@ std::optional<ControlCommand> PickPlace::step(TimePoint now, const ControllerSta
   // Anything but idle or moving means someone else stopped the arm (a fault, an e-stop, a stop
   // from armlabctl, torque off): the task ends there and says why.
   if (state.safety != SafetyState::kIdle && state.safety != SafetyState::kMoving) {
-    return fail("the arm was stopped: " + control::TelemetryWriter::describe(state.last_transition, model_.joint_names()),
+    return fail("the arm was stopped: " +
+                    control::TelemetryWriter::describe(state.last_transition, model_.joint_names()),
                 state);
   }
   if (state.refused_command_id == leg_command_id_) {
-    return fail(std::string("the controller refused the command: ") + control::to_string(state.last_refusal.reason), state);
+    return fail(std::string("the controller refused the command: ") +
+                    control::to_string(state.last_refusal.reason),
+                state);
   }
   const bool carrying = phase_ >= Phase::kLiftPick && phase_ <= Phase::kDescendPlace;
   if (carrying && state.gripper == arm::GripperStatus::kClosed) {
@@ -209,14 +242,17 @@ std::optional<ControlCommand> PickPlace::step(TimePoint now, const ControllerSta
   if (leg_move_id_ != 0) {
     leg_done = move_finished(state, leg_move_id_);
   } else if (phase_ == Phase::kGrasp) {
-    if (state.gripper == arm::GripperStatus::kClosed) return fail("the fingers closed on nothing: the block is not there", state);
+    if (state.gripper == arm::GripperStatus::kClosed)
+      return fail("the fingers closed on nothing: the block is not there", state);
     leg_done = state.gripper == arm::GripperStatus::kHolding;
   } else {
     leg_done = state.gripper == arm::GripperStatus::kOpen;
   }
   if (!leg_done) {
     if (now > leg_deadline_) {
-      return fail(leg_move_id_ != 0 ? "the move did not finish in time" : "the gripper did not stall or open in time", state);
+      return fail(leg_move_id_ != 0 ? "the move did not finish in time"
+                                    : "the gripper did not stall or open in time",
+                  state);
     }
     return std::nullopt;
   }

@@ -7,20 +7,24 @@ namespace armlab::planner {
 namespace {
 
 constexpr double kFreeTagRadius_m = 0.06;  // a block this close to a tag's centre is in the way
-constexpr double kOnBoard_m = 0.005;       // a block this close to resting on the board stands there
+constexpr double kOnBoard_m = 0.005;  // a block this close to resting on the board stands there
 
-double horizontal_distance(const Vec3& a, const Vec3& b) { return (a - b).head<2>().norm(); }
+double horizontal_distance(const Vec3& a, const Vec3& b) {
+  return (a - b).head<2>().norm();
+}
 
 }  // namespace
 
 bool stands_on_board(const BoardBlock& b) {
   const double half = b.side_m / 2;
   const Vec3 up = b.T_world_block.linear().transpose() * Vec3::UnitZ();  // world up in block axes
-  return std::abs(b.T_world_block.translation().z() - half) < kOnBoard_m && up.cwiseAbs().maxCoeff() > 0.98;
+  return std::abs(b.T_world_block.translation().z() - half) < kOnBoard_m &&
+         up.cwiseAbs().maxCoeff() > 0.98;
 }
 
-std::vector<StackRequest> plan_stacks(const std::vector<BoardBlock>& blocks, const std::vector<Vec3>& tags_m,
-                                      int height, const Vec3& arm_base_world) {
+std::vector<StackRequest> plan_stacks(const std::vector<BoardBlock>& blocks,
+                                      const std::vector<Vec3>& tags_m, int height,
+                                      const Vec3& arm_base_world) {
   std::vector<std::size_t> free_blocks;
   for (std::size_t i = 0; i < blocks.size(); ++i) {
     if (blocks[i].large && stands_on_board(blocks[i])) free_blocks.push_back(i);
@@ -44,8 +48,10 @@ std::vector<StackRequest> plan_stacks(const std::vector<BoardBlock>& blocks, con
     });
     StackRequest request;
     request.base_m = tag;
-    request.blocks.assign(free_blocks.begin(), free_blocks.begin() + static_cast<std::ptrdiff_t>(count));
-    free_blocks.erase(free_blocks.begin(), free_blocks.begin() + static_cast<std::ptrdiff_t>(count));
+    request.blocks.assign(free_blocks.begin(),
+                          free_blocks.begin() + static_cast<std::ptrdiff_t>(count));
+    free_blocks.erase(free_blocks.begin(),
+                      free_blocks.begin() + static_cast<std::ptrdiff_t>(count));
     stacks.push_back(std::move(request));
   }
   return stacks;

@@ -15,7 +15,10 @@ constexpr double kPlaceTolerance_m = 0.010;
 
 StackTask::StackTask(const kinematics::RobotModel& model, CommandIds& ids, BlockLocator locate,
                      StackRequest request, PickPlaceConfig config)
-    : model_(model), locate_(std::move(locate)), request_(std::move(request)), motion_(model, ids, config) {
+    : model_(model),
+      locate_(std::move(locate)),
+      request_(std::move(request)),
+      motion_(model, ids, config) {
   done_ = request_.blocks.empty();
 }
 
@@ -36,9 +39,11 @@ bool StackTask::start_next(const control::ControllerState& state) {
     const std::size_t below_index = request_.blocks[next_ - 1];
     const auto below = locate_(below_index);
     const double expected_top = request_.base_m.z() + static_cast<double>(next_) * block->side_m;
-    if (!below || std::abs(below->centre_m.z() + below->side_m / 2 - expected_top) > kPlaceTolerance_m) {
+    if (!below ||
+        std::abs(below->centre_m.z() + below->side_m / 2 - expected_top) > kPlaceTolerance_m) {
       failed_ = true;
-      error_ = which() + ": the block placed before is " + (below ? "at " + format_mm(below->centre_m) : std::string("gone")) +
+      error_ = which() + ": the block placed before is " +
+               (below ? "at " + format_mm(below->centre_m) : std::string("gone")) +
                ", its top not at " + std::to_string(static_cast<int>(expected_top * 1e3)) +
                " mm: the stack fell or was moved; clear it and run again";
       return false;
@@ -56,7 +61,8 @@ bool StackTask::start_next(const control::ControllerState& state) {
   return true;
 }
 
-std::optional<control::ControlCommand> StackTask::step(TimePoint now, const control::ControllerState& state) {
+std::optional<control::ControlCommand> StackTask::step(TimePoint now,
+                                                       const control::ControllerState& state) {
   if (finished()) return std::nullopt;
   if (!moving_ && !start_next(state)) return std::nullopt;
   auto command = motion_.step(now, state);
@@ -67,7 +73,8 @@ std::optional<control::ControlCommand> StackTask::step(TimePoint now, const cont
     if (!placed || (placed->centre_m - placing_m_).norm() > kPlaceTolerance_m) {
       failed_ = true;
       error_ = which() + ": let go at " + format_mm(placing_m_) + " but it is " +
-               (placed ? "at " + format_mm(placed->centre_m) : std::string("gone")) + ": it slid or fell";
+               (placed ? "at " + format_mm(placed->centre_m) : std::string("gone")) +
+               ": it slid or fell";
       return command;
     }
     if (++next_ == request_.blocks.size()) done_ = true;
@@ -85,7 +92,8 @@ std::string StackTask::which() const {
 std::string StackTask::status() const {
   if (failed_) return "failed: " + error_;
   if (done_) return "stacked " + std::to_string(request_.blocks.size()) + " blocks";
-  if (!moving_) return std::to_string(next_) + " of " + std::to_string(request_.blocks.size()) + " placed";
+  if (!moving_)
+    return std::to_string(next_) + " of " + std::to_string(request_.blocks.size()) + " placed";
   return which() + ": " + to_string(motion_.phase());
 }
 

@@ -299,7 +299,7 @@ void ServoBus::process(const Packet& p, TimePoint now) {
         if (!fast) {
           reply(*s, ReplyKind::kRead, err,
                 err == ServoError::kNone ? std::span<const std::uint8_t>(out)
-                                        : std::span<const std::uint8_t>(),
+                                         : std::span<const std::uint8_t>(),
                 s->alert(), item.id, s->status_return_level());
           continue;
         }
@@ -375,7 +375,7 @@ void ServoBus::process(const Packet& p, TimePoint now) {
           const ServoError err = s.read(params.address, out);
           respond(ReplyKind::kRead, err,
                   err == ServoError::kNone ? std::span<const std::uint8_t>(out)
-                                          : std::span<const std::uint8_t>());
+                                           : std::span<const std::uint8_t>());
         }
         break;
       }

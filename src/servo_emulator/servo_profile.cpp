@@ -8,7 +8,9 @@ namespace {
 
 constexpr double kEpsilonCounts = 1e-9;
 
-double sign(double x) { return x > 0.0 ? 1.0 : (x < 0.0 ? -1.0 : 0.0); }
+double sign(double x) {
+  return x > 0.0 ? 1.0 : (x < 0.0 ? -1.0 : 0.0);
+}
 
 }  // namespace
 
@@ -42,7 +44,9 @@ void ServoProfile::hold(double position) {
   type_ = ProfileType::kStep;
 }
 
-void ServoProfile::step_to(double goal) { hold(goal); }
+void ServoProfile::step_to(double goal) {
+  hold(goal);
+}
 
 void ServoProfile::plan_velocity_based(double goal, double velocity_limit, double acceleration) {
   begin();

@@ -46,14 +46,21 @@ TagFamily::~TagFamily() {
   if (family_ != nullptr) destroy_(family_);
 }
 
-int TagFamily::code_count() const { return static_cast<int>(family_->ncodes); }
-int TagFamily::width_at_border() const { return family_->width_at_border; }
-int TagFamily::total_width() const { return family_->total_width; }
+int TagFamily::code_count() const {
+  return static_cast<int>(family_->ncodes);
+}
+int TagFamily::width_at_border() const {
+  return family_->width_at_border;
+}
+int TagFamily::total_width() const {
+  return family_->total_width;
+}
 
 RenderTexture TagFamily::texture(int id, int margin_cells) const {
   if (id < 0 || id >= code_count()) {
     throw ArmlabError("tag id " + std::to_string(id) + " is not in " + name_ + " (ids 0.." +
-                      std::to_string(code_count() - 1) + "); fix the tag table in config/board.yaml");
+                      std::to_string(code_count() - 1) +
+                      "); fix the tag table in config/board.yaml");
   }
   if (margin_cells < 0) throw ArmlabError("tag texture margin must be >= 0 cells");
   const int total = family_->total_width;

@@ -14,8 +14,10 @@ constexpr double kPostHalfWidthM = 0.02;
 void add_board(RenderScene& scene, const camera::BoardConfig& board, const TagFamily& family) {
   RenderPrimitive plane;
   plane.shape = RenderShape::kPlane;
-  plane.T_world_geom = translation(Vec3(0.5 * (board.x_min_m + board.x_max_m), 0.5 * (board.y_min_m + board.y_max_m), 0.0));
-  plane.half_size_m = Vec3(0.5 * (board.x_max_m - board.x_min_m), 0.5 * (board.y_max_m - board.y_min_m), 0.0);
+  plane.T_world_geom = translation(
+      Vec3(0.5 * (board.x_min_m + board.x_max_m), 0.5 * (board.y_min_m + board.y_max_m), 0.0));
+  plane.half_size_m =
+      Vec3(0.5 * (board.x_max_m - board.x_min_m), 0.5 * (board.y_max_m - board.y_min_m), 0.0);
   plane.albedo = kBoardAlbedo;
   scene.primitives.push_back(plane);
 

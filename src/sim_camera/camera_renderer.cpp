@@ -24,7 +24,9 @@ struct TriangleShade {
   std::array<double, 9> H{};
 };
 
-LinearRgb operator*(const LinearRgb& a, const LinearRgb& b) { return {a.r * b.r, a.g * b.g, a.b * b.b}; }
+LinearRgb operator*(const LinearRgb& a, const LinearRgb& b) {
+  return {a.r * b.r, a.g * b.g, a.b * b.b};
+}
 LinearRgb scaled(const LinearRgb& a, double s) {
   return {static_cast<float>(a.r * s), static_cast<float>(a.g * s), static_cast<float>(a.b * s)};
 }
@@ -41,8 +43,8 @@ struct CameraRenderer::Impl {
       : config(c), options(o), meshes(o.round_segments), srgb(c.colour.black_level) {
     config.validate();
     if (options.tag_supersampling < 1 || options.tag_supersampling > 16) {
-      throw ArmlabError("CameraRenderer: tag_supersampling " + std::to_string(options.tag_supersampling) +
-                        " must be within 1..16");
+      throw ArmlabError("CameraRenderer: tag_supersampling " +
+                        std::to_string(options.tag_supersampling) + " must be within 1..16");
     }
     if (options.round_segments < 6) {
       throw ArmlabError("CameraRenderer: round_segments " + std::to_string(options.round_segments) +
@@ -51,7 +53,8 @@ struct CameraRenderer::Impl {
     const camera::Intrinsics& in = config.intrinsics;
     raster.reset(in, kNearPlaneM);
     true_depth.create(in.height_px, in.width_px, CV_32FC1);
-    K_inv << 1.0 / in.fx_px, 0.0, -in.cx_px / in.fx_px, 0.0, 1.0 / in.fy_px, -in.cy_px / in.fy_px, 0.0, 0.0, 1.0;
+    K_inv << 1.0 / in.fx_px, 0.0, -in.cx_px / in.fx_px, 0.0, 1.0 / in.fy_px, -in.cy_px / in.fy_px,
+        0.0, 0.0, 1.0;
     // Colour noise in whole counts: adding a rounded Gaussian to an integer value is the same as
     // rounding the noisy value.
     for (std::size_t k = 0; k < colour_noise_dn.size(); ++k) {
@@ -98,10 +101,12 @@ struct CameraRenderer::Impl {
       local.z() += mesh.shift[i] * sc.shift_m;
       vertices[i] = T_cg * local;
     }
-    const bool has_texture = p.texture_id >= 0 && p.texture_id < static_cast<int>(scene.textures.size()) &&
+    const bool has_texture = p.texture_id >= 0 &&
+                             p.texture_id < static_cast<int>(scene.textures.size()) &&
                              (p.shape == RenderShape::kPlane || p.shape == RenderShape::kBox);
     std::array<double, 9> H{};
-    if (has_texture) H = face_homography(p, T_cg, scene.textures[p.texture_id], sc.textured_face_z_m);
+    if (has_texture)
+      H = face_homography(p, T_cg, scene.textures[p.texture_id], sc.textured_face_z_m);
     const float bias = p.decal ? kDecalDepthBias : 1.0f;
 
     for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
@@ -134,7 +139,8 @@ struct CameraRenderer::Impl {
   // homography) of the encoded colour. Filtering the encoded values, not the linear ones, keeps a
   // half-covered pixel at the mid grey between ink and paper, where a tag detector's threshold puts
   // the edge; filtering linear light would move every tag edge about 0.2 px into the black cells.
-  std::array<std::uint8_t, 3> textured_colour(const TriangleShade& s, const RenderTexture& tex, int x, int y) const {
+  std::array<std::uint8_t, 3> textured_colour(const TriangleShade& s, const RenderTexture& tex,
+                                              int x, int y) const {
     const int n = options.tag_supersampling;
     const auto& H = s.H;
     // Texel coordinates at the pixel centre and their derivatives; across one pixel the homography
@@ -153,14 +159,16 @@ struct CameraRenderer::Impl {
         const double row = row0 + row_x * ox + row_y * oy;
         const int c = std::clamp(static_cast<int>(std::floor(col)), 0, tex.width_texels - 1);
         const int r = std::clamp(static_cast<int>(std::floor(row)), 0, tex.height_texels - 1);
-        const float t = tex.texels[static_cast<std::size_t>(r) * tex.width_texels + c] * (1.0f / 255.0f);
+        const float t =
+            tex.texels[static_cast<std::size_t>(r) * tex.width_texels + c] * (1.0f / 255.0f);
         sum[0] += srgb(s.linear.b * t);
         sum[1] += srgb(s.linear.g * t);
         sum[2] += srgb(s.linear.r * t);
       }
     }
     const std::uint32_t count = static_cast<std::uint32_t>(n * n);
-    return {static_cast<std::uint8_t>((sum[0] + count / 2) / count), static_cast<std::uint8_t>((sum[1] + count / 2) / count),
+    return {static_cast<std::uint8_t>((sum[0] + count / 2) / count),
+            static_cast<std::uint8_t>((sum[1] + count / 2) / count),
             static_cast<std::uint8_t>((sum[2] + count / 2) / count)};
   }
 
@@ -168,8 +176,8 @@ struct CameraRenderer::Impl {
     const int W = raster.width(), Hh = raster.height();
     const auto& ids = raster.ids();
     const auto& inv = raster.inverse_depth();
-    const std::array<std::uint8_t, 3> background = {srgb(scene.background.b), srgb(scene.background.g),
-                                                    srgb(scene.background.r)};
+    const std::array<std::uint8_t, 3> background = {
+        srgb(scene.background.b), srgb(scene.background.g), srgb(scene.background.r)};
     const bool noise = options.sensor_noise && config.colour.noise_rms_dn > 0.0;
     const std::uint64_t colour_key = detail::mix64(key ^ 0xc01005eedull);
     for (int y = 0; y < Hh; ++y) {
@@ -193,7 +201,8 @@ struct CameraRenderer::Impl {
         if (noise) {
           const std::uint64_t bits = detail::mix64(colour_key + i);
           for (int c = 0; c < 3; ++c) {
-            const int v = bgr[c] + colour_noise_dn[(bits >> (detail::NormalQuantiles::kBits * c)) & detail::NormalQuantiles::kMask];
+            const int v = bgr[c] + colour_noise_dn[(bits >> (detail::NormalQuantiles::kBits * c)) &
+                                                   detail::NormalQuantiles::kMask];
             bgr[c] = static_cast<std::uint8_t>(v < 0 ? 0 : (v > 255 ? 255 : v));
           }
         }
@@ -207,7 +216,8 @@ struct CameraRenderer::Impl {
   void resolve_depth(std::uint64_t key, camera::Frame& out) {
     const camera::DepthModel& m = config.depth;
     const int W = raster.width(), Hh = raster.height();
-    const float min_z = static_cast<float>(m.min_range_m), max_z = static_cast<float>(m.max_range_m);
+    const float min_z = static_cast<float>(m.min_range_m),
+                max_z = static_cast<float>(m.max_range_m);
     const float step = static_cast<float>(m.edge_step_m);
     const float sigma_1m = options.sensor_noise ? static_cast<float>(m.noise_rms_at_1m_m) : 0.0f;
     const float holes = options.sensor_noise ? static_cast<float>(m.edge_hole_fraction) : 0.0f;
@@ -225,7 +235,8 @@ struct CameraRenderer::Impl {
         if (holes > 0.0f) {
           // The far side of a depth step (or the rim of what was drawn) loses its return.
           bool edge = false;
-          const std::array<std::pair<int, int>, 4> around = {{{x - 1, y}, {x + 1, y}, {x, y - 1}, {x, y + 1}}};
+          const std::array<std::pair<int, int>, 4> around = {
+              {{x - 1, y}, {x + 1, y}, {x, y - 1}, {x, y + 1}}};
           for (const auto& [nx, ny] : around) {
             if (nx < 0 || ny < 0 || nx >= W || ny >= Hh) continue;
             const float zn = true_depth.ptr<float>(ny)[nx];
@@ -238,27 +249,32 @@ struct CameraRenderer::Impl {
         }
         const float noisy = z + sigma_1m * z * z * normal(bits >> 40);
         const float counts = noisy * static_cast<float>(1.0 / camera::kDepthUnitM) + 0.5f;
-        out_row[x] = static_cast<std::uint16_t>(counts < 1.0f ? 1.0f : (counts > 65535.0f ? 65535.0f : counts));
+        out_row[x] = static_cast<std::uint16_t>(
+            counts < 1.0f ? 1.0f : (counts > 65535.0f ? 65535.0f : counts));
       }
     }
   }
 
-  void render(const RenderScene& scene, const Transform& T_world_camera, TimePoint now, camera::Frame& out) {
+  void render(const RenderScene& scene, const Transform& T_world_camera, TimePoint now,
+              camera::Frame& out) {
     out.allocate(config.intrinsics);
     out.time = now;
     raster.clear();
     shades.clear();
     const Transform T_cw = T_world_camera.inverse();
-    const LinearRgb ambient = light_colour(scene.ambient_intensity, scene.ambient_colour_temperature_k);
+    const LinearRgb ambient =
+        light_colour(scene.ambient_intensity, scene.ambient_colour_temperature_k);
     lights.clear();
     for (const RenderLight& l : scene.lights) {
       const double len = l.direction_world.norm();
       if (len == 0.0) continue;
-      lights.emplace_back(T_cw.linear() * (l.direction_world / len), light_colour(l.intensity, l.colour_temperature_k));
+      lights.emplace_back(T_cw.linear() * (l.direction_world / len),
+                          light_colour(l.intensity, l.colour_temperature_k));
     }
     for (const RenderPrimitive& p : scene.primitives) draw_primitive(scene, p, T_cw, ambient);
 
-    const std::uint64_t key = detail::mix64(options.seed ^ detail::mix64(static_cast<std::uint64_t>(now.count())));
+    const std::uint64_t key =
+        detail::mix64(options.seed ^ detail::mix64(static_cast<std::uint64_t>(now.count())));
     resolve_colour(scene, key, out);
     resolve_depth(key, out);
   }
@@ -281,12 +297,16 @@ CameraRenderer::CameraRenderer(const camera::CameraConfig& config, RenderOptions
     : impl_(std::make_unique<Impl>(config, options)) {}
 CameraRenderer::~CameraRenderer() = default;
 
-void CameraRenderer::render(const RenderScene& scene, const Transform& T_world_camera, TimePoint now,
-                            camera::Frame& out) {
+void CameraRenderer::render(const RenderScene& scene, const Transform& T_world_camera,
+                            TimePoint now, camera::Frame& out) {
   impl_->render(scene, T_world_camera, now, out);
 }
 
-const cv::Mat& CameraRenderer::true_depth_m() const { return impl_->true_depth; }
-const camera::CameraConfig& CameraRenderer::config() const { return impl_->config; }
+const cv::Mat& CameraRenderer::true_depth_m() const {
+  return impl_->true_depth;
+}
+const camera::CameraConfig& CameraRenderer::config() const {
+  return impl_->config;
+}
 
 }  // namespace armlab::sim

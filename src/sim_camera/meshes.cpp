@@ -17,7 +17,9 @@ struct ProfilePoint {
 // Makes every triangle face away from `inside` (all our closed shapes are convex).
 void orient_outward(UnitMesh& m, const Vec3& inside) {
   for (auto& t : m.triangles) {
-    auto at = [&](int i) { return Vec3(m.vertices[i].x(), m.vertices[i].y(), m.vertices[i].z() + m.shift[i]); };
+    auto at = [&](int i) {
+      return Vec3(m.vertices[i].x(), m.vertices[i].y(), m.vertices[i].z() + m.shift[i]);
+    };
     const Vec3 a = at(t[0]), b = at(t[1]), c = at(t[2]);
     const Vec3 n = (b - a).cross(c - a);
     if (n.dot((a + b + c) / 3.0 - inside) < 0.0) std::swap(t[1], t[2]);
@@ -31,7 +33,8 @@ UnitMesh box_mesh() {
     m.shift.push_back(0.0);
   }
   // Each face as four corner indices going round it; the +z face (4, 5, 7, 6) carries a texture.
-  const int faces[6][4] = {{0, 1, 3, 2}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 3, 7, 6}, {0, 2, 6, 4}, {1, 3, 7, 5}};
+  const int faces[6][4] = {{0, 1, 3, 2}, {4, 5, 7, 6}, {0, 1, 5, 4},
+                           {2, 3, 7, 6}, {0, 2, 6, 4}, {1, 3, 7, 5}};
   for (int f = 0; f < 6; ++f) {
     m.triangles.push_back({faces[f][0], faces[f][1], faces[f][2]});
     m.triangles.push_back({faces[f][0], faces[f][2], faces[f][3]});

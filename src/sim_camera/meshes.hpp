@@ -14,9 +14,9 @@ namespace armlab::sim::detail {
 
 struct UnitMesh {
   std::vector<Vec3> vertices;
-  std::vector<double> shift;                  // -1, 0 or +1 a vertex (capsule halves)
+  std::vector<double> shift;  // -1, 0 or +1 a vertex (capsule halves)
   std::vector<std::array<int, 3>> triangles;
-  std::vector<bool> textured;                 // a triangle on the face a texture covers
+  std::vector<bool> textured;  // a triangle on the face a texture covers
 };
 
 struct ShapeScale {

@@ -19,11 +19,15 @@ std::int64_t floor_div(std::int64_t a, std::int64_t b) {
   return q;
 }
 
-std::int64_t ceil_div(std::int64_t a, std::int64_t b) { return -floor_div(-a, b); }
+std::int64_t ceil_div(std::int64_t a, std::int64_t b) {
+  return -floor_div(-a, b);
+}
 
 // A pixel centre exactly on an edge belongs to the triangle for which the edge runs "down" (or,
 // if horizontal, "left"); reversing the edge reverses the answer, so neighbours never share it.
-bool owns_edge(std::int64_t dx, std::int64_t dy) { return dy > 0 || (dy == 0 && dx < 0); }
+bool owns_edge(std::int64_t dx, std::int64_t dy) {
+  return dy > 0 || (dy == 0 && dx < 0);
+}
 
 }  // namespace
 
@@ -46,7 +50,8 @@ Rasterizer::ScreenVertex Rasterizer::project(const Vec3& p) const {
   return {in_.fx_px * p.x() * w + in_.cx_px, in_.fy_px * p.y() * w + in_.cy_px, w};
 }
 
-void Rasterizer::draw(const Vec3& a, const Vec3& b, const Vec3& c, std::uint32_t id, float depth_bias) {
+void Rasterizer::draw(const Vec3& a, const Vec3& b, const Vec3& c, std::uint32_t id,
+                      float depth_bias) {
   const std::array<Vec3, 3> tri = {a, b, c};
   int inside = 0;
   for (const auto& p : tri) inside += p.z() >= near_m_ ? 1 : 0;
@@ -92,10 +97,14 @@ void Rasterizer::fill(const ScreenVertex& v0, const ScreenVertex& v1, const Scre
     area = -area;
   }
 
-  const std::int64_t min_x = std::max<std::int64_t>(0, ceil_div(std::min({X[0], X[1], X[2]}), kOne));
-  const std::int64_t max_x = std::min<std::int64_t>(width_ - 1, floor_div(std::max({X[0], X[1], X[2]}), kOne));
-  const std::int64_t min_y = std::max<std::int64_t>(0, ceil_div(std::min({Y[0], Y[1], Y[2]}), kOne));
-  const std::int64_t max_y = std::min<std::int64_t>(height_ - 1, floor_div(std::max({Y[0], Y[1], Y[2]}), kOne));
+  const std::int64_t min_x =
+      std::max<std::int64_t>(0, ceil_div(std::min({X[0], X[1], X[2]}), kOne));
+  const std::int64_t max_x =
+      std::min<std::int64_t>(width_ - 1, floor_div(std::max({X[0], X[1], X[2]}), kOne));
+  const std::int64_t min_y =
+      std::max<std::int64_t>(0, ceil_div(std::min({Y[0], Y[1], Y[2]}), kOne));
+  const std::int64_t max_y =
+      std::min<std::int64_t>(height_ - 1, floor_div(std::max({Y[0], Y[1], Y[2]}), kOne));
   if (min_x > max_x || min_y > max_y) return;
 
   // Edge k runs from vertex k to vertex k+1; E_k(P) >= 0 inside, E_k(opposite vertex) = area.
@@ -118,8 +127,10 @@ void Rasterizer::fill(const ScreenVertex& v0, const ScreenVertex& v1, const Scre
 
   // Inverse depth is affine in screen space: w = w0 + wx (x - x0) + wy (y - y0).
   const double inv_area = 1.0 / static_cast<double>(area);
-  const double ax = static_cast<double>(X[1] - X[0]) / kOne, ay = static_cast<double>(Y[1] - Y[0]) / kOne;
-  const double bx = static_cast<double>(X[2] - X[0]) / kOne, by = static_cast<double>(Y[2] - Y[0]) / kOne;
+  const double ax = static_cast<double>(X[1] - X[0]) / kOne,
+               ay = static_cast<double>(Y[1] - Y[0]) / kOne;
+  const double bx = static_cast<double>(X[2] - X[0]) / kOne,
+               by = static_cast<double>(Y[2] - Y[0]) / kOne;
   const double dw1 = W[1] - W[0], dw2 = W[2] - W[0];
   const double scale = static_cast<double>(kOne) * kOne * inv_area;
   const double wx = (dw1 * by - dw2 * ay) * scale;
@@ -129,12 +140,14 @@ void Rasterizer::fill(const ScreenVertex& v0, const ScreenVertex& v1, const Scre
   std::int64_t r0 = e[0].row0, r1 = e[1].row0, r2 = e[2].row0;
   for (std::int64_t y = min_y; y <= max_y; ++y) {
     std::int64_t c0 = r0, c1 = r1, c2 = r2;
-    const double w_row = W[0] + wx * (static_cast<double>(min_x) - x0) + wy * (static_cast<double>(y) - y0);
+    const double w_row =
+        W[0] + wx * (static_cast<double>(min_x) - x0) + wy * (static_cast<double>(y) - y0);
     float* depth = inv_depth_.data() + y * width_;
     std::uint32_t* ids = ids_.data() + y * width_;
     for (std::int64_t x = min_x; x <= max_x; ++x) {
       if ((c0 | c1 | c2) >= 0) {
-        const float w = static_cast<float>(w_row + wx * static_cast<double>(x - min_x)) * depth_bias;
+        const float w =
+            static_cast<float>(w_row + wx * static_cast<double>(x - min_x)) * depth_bias;
         if (w > depth[x]) {
           depth[x] = w;
           ids[x] = id;

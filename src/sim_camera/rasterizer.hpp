@@ -37,8 +37,8 @@ class Rasterizer {
     double y = 0.0;  // px
     double w = 0.0;  // 1 / z, 1/m
   };
-  void fill(const ScreenVertex& v0, const ScreenVertex& v1, const ScreenVertex& v2, std::uint32_t id,
-            float depth_bias);
+  void fill(const ScreenVertex& v0, const ScreenVertex& v1, const ScreenVertex& v2,
+            std::uint32_t id, float depth_bias);
   ScreenVertex project(const Vec3& p) const;
 
   camera::Intrinsics in_;

@@ -14,7 +14,8 @@ double planck(double wavelength_m, double kelvin) {
 
 LinearRgb black_body_rgb(double kelvin) {
   const double g = planck(550e-9, kelvin);
-  return {static_cast<float>(planck(610e-9, kelvin) / g), 1.0f, static_cast<float>(planck(465e-9, kelvin) / g)};
+  return {static_cast<float>(planck(610e-9, kelvin) / g), 1.0f,
+          static_cast<float>(planck(465e-9, kelvin) / g)};
 }
 
 NormalQuantiles::NormalQuantiles() {
@@ -32,7 +33,8 @@ NormalQuantiles::NormalQuantiles() {
 
 SrgbEncoder::SrgbEncoder(double black_level) {
   for (int i = 0; i < kSize; ++i) {
-    const double c = std::max(0.0, (static_cast<double>(i) / (kSize - 1) - black_level) / (1.0 - black_level));
+    const double c =
+        std::max(0.0, (static_cast<double>(i) / (kSize - 1) - black_level) / (1.0 - black_level));
     const double s = c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1.0 / 2.4) - 0.055;
     table_[i] = static_cast<std::uint8_t>(std::lround(std::clamp(s, 0.0, 1.0) * 255.0));
   }

@@ -38,9 +38,12 @@ class NormalQuantiles {
 };
 
 // A uniform number in [0, 1) from 64 random bits.
-inline float uniform_from_bits(std::uint64_t bits) { return static_cast<float>(bits >> 40) * (1.0f / 16777216.0f); }
+inline float uniform_from_bits(std::uint64_t bits) {
+  return static_cast<float>(bits >> 40) * (1.0f / 16777216.0f);
+}
 
-// Linear [0, 1] to 8-bit sRGB through a table, after the black clamp: (linear - black) / (1 - black).
+// Linear [0, 1] to 8-bit sRGB through a table, after the black clamp: (linear - black) / (1 -
+// black).
 class SrgbEncoder {
  public:
   static constexpr int kSize = 4096;

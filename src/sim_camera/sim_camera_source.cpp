@@ -4,8 +4,9 @@
 
 namespace armlab::sim {
 
-SimCameraSource::SimCameraSource(const camera::CameraConfig& config, const Transform& T_world_camera,
-                                 RenderSceneProvider& provider, RenderOptions options)
+SimCameraSource::SimCameraSource(const camera::CameraConfig& config,
+                                 const Transform& T_world_camera, RenderSceneProvider& provider,
+                                 RenderOptions options)
     : renderer_(config, options), T_world_camera_(T_world_camera), provider_(provider) {}
 
 camera::GrabResult SimCameraSource::grab(TimePoint now, camera::Frame& out) {

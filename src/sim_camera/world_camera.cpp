@@ -26,7 +26,8 @@ void WorldRenderScene::fill_render_scene(TimePoint, RenderScene& scene) {
 }
 
 camera::Snapshot take_scene_snapshot(const kinematics::RobotModel& robot, const Scene& scene,
-                                     const camera::CameraConfig& camera, const camera::BoardConfig& board,
+                                     const camera::CameraConfig& camera,
+                                     const camera::BoardConfig& board,
                                      const SceneSnapshotOptions& options) {
   WorldOptions world_options;
   world_options.initial_joints_rad = robot.sleep_rad;
@@ -54,7 +55,8 @@ camera::SnapshotTruth world_truth(const World& world, const Scene& scene) {
   truth.T_world_camera = scene.T_world_camera;
   for (std::size_t i = 0; i < world.block_count(); ++i) {
     const BlockState b = world.block(i);
-    truth.blocks.push_back(camera::BlockTruth{"block" + std::to_string(i), std::string(colour_name(b.colour)),
+    truth.blocks.push_back(camera::BlockTruth{"block" + std::to_string(i),
+                                              std::string(colour_name(b.colour)),
                                               block_side_m(b.size), b.T_world_block});
   }
   return truth;

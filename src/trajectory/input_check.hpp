@@ -22,7 +22,8 @@ struct InputProblem {
 // The first problem with a state's positions (finite) and velocities (finite), if any.
 InputProblem check_finite(const char* field, const JointArray& values);
 // A target position outside [min_rad, max_rad].
-InputProblem check_in_position_limits(const char* field, const JointArray& q, const JointLimitsArray& limits);
+InputProblem check_in_position_limits(const char* field, const JointArray& q,
+                                      const JointLimitsArray& limits);
 // A target velocity above the joint's velocity limit.
 InputProblem check_velocity(const char* field, const JointArray& v, const JointLimitsArray& limits);
 
@@ -30,7 +31,8 @@ Status to_status(const InputProblem& problem, const char* hint);
 
 // validate(): the limits' own message if they are bad, else the first problem `check` found.
 template <class Input, class Check>
-Status validate_input(const Input& input, const JointLimitsArray& limits, Check&& check, const char* hint) {
+Status validate_input(const Input& input, const JointLimitsArray& limits, Check&& check,
+                      const char* hint) {
   if (!limits_ok(limits)) return trajectory::validate(limits);
   return to_status(check(input), hint);
 }

@@ -14,14 +14,23 @@ constexpr double kEndTol = 1e-8;       // rad, rad/s, rad/s^2: a built profile m
 constexpr double kPositionTol = 1e-9;  // rad over a position limit still counts as inside
 
 detail::InputProblem check(const JerkLimitedInput& in) {
-  if (!limits_ok(in.limits)) return {false, "limits", -1, 0.0, 0.0, "are not valid (see validate(limits))"};
-  if (auto p = detail::check_finite("current.position_rad", in.current.position_rad); !p.ok) return p;
-  if (auto p = detail::check_finite("current.velocity_rad_s", in.current.velocity_rad_s); !p.ok) return p;
-  if (auto p = detail::check_finite("current.acceleration_rad_s2", in.current.acceleration_rad_s2); !p.ok) return p;
-  if (auto p = detail::check_in_position_limits("target_position_rad", in.target_position_rad, in.limits); !p.ok) {
+  if (!limits_ok(in.limits))
+    return {false, "limits", -1, 0.0, 0.0, "are not valid (see validate(limits))"};
+  if (auto p = detail::check_finite("current.position_rad", in.current.position_rad); !p.ok)
+    return p;
+  if (auto p = detail::check_finite("current.velocity_rad_s", in.current.velocity_rad_s); !p.ok)
+    return p;
+  if (auto p = detail::check_finite("current.acceleration_rad_s2", in.current.acceleration_rad_s2);
+      !p.ok)
+    return p;
+  if (auto p = detail::check_in_position_limits("target_position_rad", in.target_position_rad,
+                                                in.limits);
+      !p.ok) {
     return p;
   }
-  if (auto p = detail::check_velocity("target_velocity_rad_s", in.target_velocity_rad_s, in.limits); !p.ok) return p;
+  if (auto p = detail::check_velocity("target_velocity_rad_s", in.target_velocity_rad_s, in.limits);
+      !p.ok)
+    return p;
   if (!std::isfinite(in.min_duration_s) || in.min_duration_s < 0.0) {
     return {false, "min_duration_s", -1, in.min_duration_s, 0.0, "must be finite and not negative"};
   }
@@ -31,7 +40,8 @@ detail::InputProblem check(const JerkLimitedInput& in) {
 }  // namespace
 
 Status JerkLimitedInput::validate() const {
-  return detail::validate_input(*this, limits, check, "targets must lie inside the joint limits from the robot config");
+  return detail::validate_input(*this, limits, check,
+                                "targets must lie inside the joint limits from the robot config");
 }
 
 namespace detail {
@@ -45,7 +55,8 @@ PlanResult synchronise(const JerkLimitedInput& in, Synchronised& sync) {
     const JointLimits& l = in.limits[i];
     sync.problems[i].setup(in.current.position_rad[i], in.current.velocity_rad_s[i],
                            in.current.acceleration_rad_s2[i], in.target_position_rad[i],
-                           in.target_velocity_rad_s[i], {l.velocity_rad_s, l.acceleration_rad_s2, l.jerk_rad_s3});
+                           in.target_velocity_rad_s[i],
+                           {l.velocity_rad_s, l.acceleration_rad_s2, l.jerk_rad_s3});
     const double t_min = sync.problems[i].min_duration();
     if (t_min > slowest) {
       slowest = t_min;
@@ -56,7 +67,8 @@ PlanResult synchronise(const JerkLimitedInput& in, Synchronised& sync) {
   // The smallest duration >= t_lower every joint can meet: step over blocked intervals, each step
   // to the start of a joint's next interval, until all agree.
   double t = sync.t_lower;
-  for (int guard = 0; guard < 4 * kMaxIntervals * static_cast<int>(kJoints) && std::isfinite(t); ++guard) {
+  for (int guard = 0; guard < 4 * kMaxIntervals * static_cast<int>(kJoints) && std::isfinite(t);
+       ++guard) {
     bool all = true;
     for (std::size_t i = 0; i < kJoints && all; ++i) {
       const JointProblem& p = sync.problems[i];
@@ -97,7 +109,8 @@ PlanResult append_jerk_limited(const JerkLimitedInput& in, double t_offset_s, Tr
     double p = in.current.position_rad[i];
     double v = in.current.velocity_rad_s[i];
     double a = in.current.acceleration_rad_s2[i];
-    if (!detail::append_pieces(profile, t_offset_s, p, v, a, track)) return fail(PlanResult::kErrorCapacity);
+    if (!detail::append_pieces(profile, t_offset_s, p, v, a, track))
+      return fail(PlanResult::kErrorCapacity);
     const double pf = in.target_position_rad[i];
     const double vf = in.target_velocity_rad_s[i];
     if (std::fabs(p - pf) > kEndTol || std::fabs(v - vf) > kEndTol || std::fabs(a) > kEndTol ||
@@ -121,7 +134,8 @@ PlanResult append_jerk_limited(const JerkLimitedInput& in, double t_offset_s, Tr
   }
   out.duration_s = t_offset_s + t;
   if (report != nullptr) {
-    for (std::size_t i = 0; i < kJoints; ++i) report->min_duration_s[i] = problems[i].min_duration();
+    for (std::size_t i = 0; i < kJoints; ++i)
+      report->min_duration_s[i] = problems[i].min_duration();
     report->duration_s = t;
     report->limiting_joint = sync.limiting;
     report->blocked = t > sync.t_lower + 1e-9;
@@ -138,8 +152,10 @@ PlanResult plan_jerk_limited_move(const kinematics::RobotModel& model, const Joi
   return plan_jerk_limited(in, out);
 }
 
-PlanResult plan_jerk_limited(const JerkLimitedInput& input, Trajectory& out, JerkLimitedReport* report) {
-  return detail::plan_fresh(out, ProfileKind::kJerkLimited, [&] { return append_jerk_limited(input, 0.0, out, report); });
+PlanResult plan_jerk_limited(const JerkLimitedInput& input, Trajectory& out,
+                             JerkLimitedReport* report) {
+  return detail::plan_fresh(out, ProfileKind::kJerkLimited,
+                            [&] { return append_jerk_limited(input, 0.0, out, report); });
 }
 
 }  // namespace armlab::trajectory

@@ -13,9 +13,12 @@ JointLimitsArray limits_of(const kinematics::RobotModel& model) {
 
 bool limits_ok(const JointLimitsArray& limits) {
   for (const JointLimits& l : limits) {
-    if (!std::isfinite(l.min_rad) || !std::isfinite(l.max_rad) || !(l.min_rad < l.max_rad)) return false;
-    if (!(l.velocity_rad_s > 0.0) || !(l.acceleration_rad_s2 > 0.0) || !(l.jerk_rad_s3 > 0.0)) return false;
-    if (!std::isfinite(l.velocity_rad_s) || !std::isfinite(l.acceleration_rad_s2) || !std::isfinite(l.jerk_rad_s3)) {
+    if (!std::isfinite(l.min_rad) || !std::isfinite(l.max_rad) || !(l.min_rad < l.max_rad))
+      return false;
+    if (!(l.velocity_rad_s > 0.0) || !(l.acceleration_rad_s2 > 0.0) || !(l.jerk_rad_s3 > 0.0))
+      return false;
+    if (!std::isfinite(l.velocity_rad_s) || !std::isfinite(l.acceleration_rad_s2) ||
+        !std::isfinite(l.jerk_rad_s3)) {
       return false;
     }
   }
@@ -28,7 +31,8 @@ Status validate(const JointLimitsArray& limits) {
     const std::string where = "limits of joint " + std::to_string(i) + ": ";
     if (!std::isfinite(l.min_rad) || !std::isfinite(l.max_rad) || !(l.min_rad < l.max_rad)) {
       return make_error(where + "min_rad " + std::to_string(l.min_rad) + " must be below max_rad " +
-                        std::to_string(l.max_rad) + " (both finite); fix the joint's limits in the robot config");
+                        std::to_string(l.max_rad) +
+                        " (both finite); fix the joint's limits in the robot config");
     }
     const struct {
       const char* name;

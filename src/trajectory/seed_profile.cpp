@@ -9,15 +9,20 @@ namespace armlab::trajectory {
 namespace {
 
 detail::InputProblem check(const SeedProfileInput& in) {
-  if (!limits_ok(in.limits)) return {false, "limits", -1, 0.0, 0.0, "are not valid (see validate(limits))"};
+  if (!limits_ok(in.limits))
+    return {false, "limits", -1, 0.0, 0.0, "are not valid (see validate(limits))"};
   if (auto p = detail::check_finite("start_rad", in.start_rad); !p.ok) return p;
-  if (auto p = detail::check_finite("start_velocity_rad_s", in.start_velocity_rad_s); !p.ok) return p;
-  if (auto p = detail::check_in_position_limits("target_rad", in.target_rad, in.limits); !p.ok) return p;
+  if (auto p = detail::check_finite("start_velocity_rad_s", in.start_velocity_rad_s); !p.ok)
+    return p;
+  if (auto p = detail::check_in_position_limits("target_rad", in.target_rad, in.limits); !p.ok)
+    return p;
   if (!(in.max_velocity_rad_s > 0.0) || !std::isfinite(in.max_velocity_rad_s)) {
-    return {false, "max_velocity_rad_s", -1, in.max_velocity_rad_s, 0.0, "must be positive and finite"};
+    return {false, "max_velocity_rad_s",         -1, in.max_velocity_rad_s,
+            0.0,   "must be positive and finite"};
   }
   if (!(in.acceleration_fraction > 0.0) || !(in.acceleration_fraction <= 0.5)) {
-    return {false, "acceleration_fraction", -1, in.acceleration_fraction, 0.5, "must be in (0, 0.5], at most"};
+    return {false, "acceleration_fraction",       -1, in.acceleration_fraction,
+            0.5,   "must be in (0, 0.5], at most"};
   }
   return {};
 }
@@ -25,7 +30,8 @@ detail::InputProblem check(const SeedProfileInput& in) {
 }  // namespace
 
 Status SeedProfileInput::validate() const {
-  return detail::validate_input(*this, limits, check, "the seed profile moves between in-limit poses at a positive speed");
+  return detail::validate_input(
+      *this, limits, check, "the seed profile moves between in-limit poses at a positive speed");
 }
 
 PlanResult append_seed_profile(const SeedProfileInput& in, double t_offset_s, Trajectory& out,
@@ -43,7 +49,8 @@ PlanResult append_seed_profile(const SeedProfileInput& in, double t_offset_s, Tr
     const double d = std::fabs(in.target_rad[i] - in.start_rad[i]);
     largest = std::max(largest, d);
     t_limits = std::max(t_limits, d / ((1.0 - f) * in.limits[i].velocity_rad_s));
-    t_limits = std::max(t_limits, std::sqrt(d / (f * (1.0 - f) * in.limits[i].acceleration_rad_s2)));
+    t_limits =
+        std::max(t_limits, std::sqrt(d / (f * (1.0 - f) * in.limits[i].acceleration_rad_s2)));
   }
   const double t_seed = largest / in.max_velocity_rad_s;
   // A hair of margin so rounding never puts the sampled peak above the limit.
@@ -78,8 +85,10 @@ PlanResult append_seed_profile(const SeedProfileInput& in, double t_offset_s, Tr
   return PlanResult::kOk;
 }
 
-PlanResult plan_seed_profile(const SeedProfileInput& input, Trajectory& out, SeedProfileReport* report) {
-  return detail::plan_fresh(out, ProfileKind::kSeed, [&] { return append_seed_profile(input, 0.0, out, report); });
+PlanResult plan_seed_profile(const SeedProfileInput& input, Trajectory& out,
+                             SeedProfileReport* report) {
+  return detail::plan_fresh(out, ProfileKind::kSeed,
+                            [&] { return append_seed_profile(input, 0.0, out, report); });
 }
 
 }  // namespace armlab::trajectory

@@ -26,7 +26,8 @@ inline void sample_track(const JointTrack& track, double t, double& q, double& v
   }
   const Segment& s = track.segments[lo];
   const double tau = t - s.start_s;
-  q = s.position_rad + tau * (s.velocity_rad_s + tau * (s.acceleration_rad_s2 / 2.0 + tau * s.jerk_rad_s3 / 6.0));
+  q = s.position_rad +
+      tau * (s.velocity_rad_s + tau * (s.acceleration_rad_s2 / 2.0 + tau * s.jerk_rad_s3 / 6.0));
   v = s.velocity_rad_s + tau * (s.acceleration_rad_s2 + tau * s.jerk_rad_s3 / 2.0);
   a = s.acceleration_rad_s2 + tau * s.jerk_rad_s3;
 }

@@ -9,7 +9,8 @@ namespace armlab::trajectory {
 void Trajectory::sample(double t_s, JointState& out) const {
   const double t = std::max(0.0, t_s);
   for (std::size_t i = 0; i < kJoints; ++i) {
-    detail::sample_track(joints[i], t, out.position_rad[i], out.velocity_rad_s[i], out.acceleration_rad_s2[i]);
+    detail::sample_track(joints[i], t, out.position_rad[i], out.velocity_rad_s[i],
+                         out.acceleration_rad_s2[i]);
   }
 }
 

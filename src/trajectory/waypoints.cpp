@@ -14,21 +14,33 @@ namespace {
 constexpr int kViaRounds = 4;  // estimates of the via velocities (see plan_jerk_legs)
 
 detail::InputProblem check(const WaypointInput& in) {
-  if (!limits_ok(in.limits)) return {false, "limits", -1, 0.0, 0.0, "are not valid (see validate(limits))"};
+  if (!limits_ok(in.limits))
+    return {false, "limits", -1, 0.0, 0.0, "are not valid (see validate(limits))"};
   if (in.count < 1 || in.count > kMaxWaypoints) {
-    return {false, "count", -1, static_cast<double>(in.count), static_cast<double>(kMaxWaypoints),
+    return {false,
+            "count",
+            -1,
+            static_cast<double>(in.count),
+            static_cast<double>(kMaxWaypoints),
             "must be at least 1 and at most"};
   }
   if (auto p = detail::check_finite("start.position_rad", in.start.position_rad); !p.ok) return p;
-  if (auto p = detail::check_finite("start.velocity_rad_s", in.start.velocity_rad_s); !p.ok) return p;
-  if (auto p = detail::check_finite("start.acceleration_rad_s2", in.start.acceleration_rad_s2); !p.ok) return p;
+  if (auto p = detail::check_finite("start.velocity_rad_s", in.start.velocity_rad_s); !p.ok)
+    return p;
+  if (auto p = detail::check_finite("start.acceleration_rad_s2", in.start.acceleration_rad_s2);
+      !p.ok)
+    return p;
   for (int k = 0; k < in.count; ++k) {
-    if (auto p = detail::check_in_position_limits("waypoints_rad[k]", in.waypoints_rad[k], in.limits); !p.ok) {
+    if (auto p =
+            detail::check_in_position_limits("waypoints_rad[k]", in.waypoints_rad[k], in.limits);
+        !p.ok) {
       p.field = "a waypoint (waypoints_rad)";
       return p;
     }
     if (!in.given_via_velocities) continue;
-    if (auto p = detail::check_velocity("via_velocity_rad_s[k]", in.via_velocity_rad_s[k], in.limits); !p.ok) {
+    if (auto p =
+            detail::check_velocity("via_velocity_rad_s[k]", in.via_velocity_rad_s[k], in.limits);
+        !p.ok) {
       p.field = "a via velocity (via_velocity_rad_s)";
       return p;
     }
@@ -37,7 +49,8 @@ detail::InputProblem check(const WaypointInput& in) {
 }
 
 // The state a leg starts from: the start, or the previous waypoint at its via velocity.
-JointState leg_start(const WaypointInput& in, const std::array<JointArray, kMaxWaypoints>& via, int k) {
+JointState leg_start(const WaypointInput& in, const std::array<JointArray, kMaxWaypoints>& via,
+                     int k) {
   if (k == 0) return in.start;
   JointState s;
   s.position_rad = in.waypoints_rad[k - 1];
@@ -55,7 +68,8 @@ PlanResult plan_seed_legs(const WaypointInput& in, Trajectory& out, WaypointRepo
   leg.start_rad = in.start.position_rad;
   for (int k = 0; k < in.count; ++k) {
     leg.target_rad = in.waypoints_rad[k];
-    if (const PlanResult r = append_seed_profile(leg, out.duration_s, out); r != PlanResult::kOk) return r;
+    if (const PlanResult r = append_seed_profile(leg, out.duration_s, out); r != PlanResult::kOk)
+      return r;
     if (report != nullptr) {
       report->arrival_s[k] = out.duration_s;
       report->via_velocity_rad_s[k] = {};
@@ -76,7 +90,8 @@ PlanResult plan_jerk_legs(const WaypointInput& in, Trajectory& out, WaypointRepo
   leg.limits = in.limits;
   detail::Synchronised sync;
   const int rounds = in.stop_at_each || in.given_via_velocities ? 0 : kViaRounds;
-  for (int k = 0; in.given_via_velocities && !in.stop_at_each && k + 1 < in.count; ++k) via[k] = in.via_velocity_rad_s[k];
+  for (int k = 0; in.given_via_velocities && !in.stop_at_each && k + 1 < in.count; ++k)
+    via[k] = in.via_velocity_rad_s[k];
   for (int round = 0; round < rounds; ++round) {
     for (int k = 0; k < in.count; ++k) {
       leg.current = leg_start(in, via, k);
@@ -89,12 +104,13 @@ PlanResult plan_jerk_legs(const WaypointInput& in, Trajectory& out, WaypointRepo
       via[k] = {};
       if (leg_time[k] <= 0.0 || leg_time[k + 1] <= 0.0) continue;
       for (std::size_t i = 0; i < kJoints; ++i) {
-        const double before =
-            in.waypoints_rad[k][i] - (k == 0 ? in.start.position_rad[i] : in.waypoints_rad[k - 1][i]);
+        const double before = in.waypoints_rad[k][i] -
+                              (k == 0 ? in.start.position_rad[i] : in.waypoints_rad[k - 1][i]);
         const double after = in.waypoints_rad[k + 1][i] - in.waypoints_rad[k][i];
         if (before * after <= 0.0) continue;
-        const double speed = std::min({std::fabs(before) / leg_time[k], std::fabs(after) / leg_time[k + 1],
-                                       in.limits[i].velocity_rad_s});
+        const double speed =
+            std::min({std::fabs(before) / leg_time[k], std::fabs(after) / leg_time[k + 1],
+                      in.limits[i].velocity_rad_s});
         via[k][i] = std::copysign(speed, before);
       }
     }
@@ -137,7 +153,8 @@ PlanResult plan_jerk_legs(const WaypointInput& in, Trajectory& out, WaypointRepo
 }  // namespace
 
 Status WaypointInput::validate() const {
-  return detail::validate_input(*this, limits, check, "waypoints must lie inside the joint limits from the robot config");
+  return detail::validate_input(*this, limits, check,
+                                "waypoints must lie inside the joint limits from the robot config");
 }
 
 PlanResult plan_waypoints(const WaypointInput& input, Trajectory& out, WaypointReport* report) {
@@ -147,7 +164,8 @@ PlanResult plan_waypoints(const WaypointInput& input, Trajectory& out, WaypointR
       *report = WaypointReport{};
       report->count = input.count;
     }
-    return input.profile == Profile::kSeed ? plan_seed_legs(input, out, report) : plan_jerk_legs(input, out, report);
+    return input.profile == Profile::kSeed ? plan_seed_legs(input, out, report)
+                                           : plan_jerk_legs(input, out, report);
   });
 }
 

@@ -19,7 +19,8 @@ ServoModelSpec spec_of(const kinematics::ServoRef& servo) {
   const auto model = dynamixel::model_from_name(servo.model);
   if (!model) {
     throw ArmlabError("sim: servo ID " + std::to_string(servo.id) + " is a '" + servo.model +
-                      "', which the simulator does not model (XM430-W350, XL430-W250); fix its model in the robot config");
+                      "', which the simulator does not model (XM430-W350, XL430-W250); fix its "
+                      "model in the robot config");
   }
   return model_spec(*model);
 }
@@ -28,13 +29,15 @@ ServoModelSpec spec_of(const kinematics::ServoRef& servo) {
 
 double GripperLinkage::finger_from_horn(double t_rad) const {
   const double c = horn_radius_m * std::cos(t_rad);
-  return horn_radius_m * std::sin(t_rad) + std::sqrt(std::max(0.0, link_length_m * link_length_m - c * c));
+  return horn_radius_m * std::sin(t_rad) +
+         std::sqrt(std::max(0.0, link_length_m * link_length_m - c * c));
 }
 
 double GripperLinkage::horn_from_finger(double finger_m) const {
   // From f - r sin t = sqrt(l^2 - r^2 cos^2 t): sin t = (f^2 + r^2 - l^2) / (2 f r).
   const double r = horn_radius_m;
-  const double s = (finger_m * finger_m + r * r - link_length_m * link_length_m) / (2.0 * finger_m * r);
+  const double s =
+      (finger_m * finger_m + r * r - link_length_m * link_length_m) / (2.0 * finger_m * r);
   return std::asin(std::clamp(s, -1.0, 1.0));
 }
 
@@ -45,8 +48,8 @@ double GripperLinkage::dfinger_dhorn(double t_rad) const {
   return r * c + r * r * c * std::sin(t_rad) / root;
 }
 
-ArmGeometry make_arm_geometry(const kinematics::RobotModel& robot, const ArmDifferences& differences,
-                              const ArmShapes& shapes) {
+ArmGeometry make_arm_geometry(const kinematics::RobotModel& robot,
+                              const ArmDifferences& differences, const ArmShapes& shapes) {
   ArmGeometry g;
   g.T_world_base = robot.T_world_base;
   g.shapes = shapes;
@@ -55,10 +58,12 @@ ArmGeometry make_arm_geometry(const kinematics::RobotModel& robot, const ArmDiff
   for (std::size_t j = 0; j < kNumJoints; ++j) {
     const auto& screw = robot.pox.screws[j];
     const double norm = screw.w.norm();
-    if (norm < 1e-9) throw ArmlabError("sim: joint '" + robot.joints[j].name + "' has a zero screw axis");
+    if (norm < 1e-9)
+      throw ArmlabError("sim: joint '" + robot.joints[j].name + "' has a zero screw axis");
     g.axis_base[j] = screw.w / norm;
     const Vec3 on_axis = screw.point() / (norm * norm);
-    g.point_base_m[j] = j == 0 ? on_axis : nearest_on_axis(g.axis_base[j], on_axis, g.point_base_m[j - 1]);
+    g.point_base_m[j] =
+        j == 0 ? on_axis : nearest_on_axis(g.axis_base[j], on_axis, g.point_base_m[j - 1]);
     g.min_rad[j] = robot.joints[j].limits.min_rad;
     g.max_rad[j] = robot.joints[j].limits.max_rad;
     g.joint_names[j] = robot.joints[j].name;
@@ -89,7 +94,8 @@ ArmGeometry make_arm_geometry(const kinematics::RobotModel& robot, const ArmDiff
   g.gripper.finger_max_m = robot.gripper.finger_max_m;
   if (g.gripper.horn_radius_m <= 0.0 || g.gripper.link_length_m <= g.gripper.horn_radius_m ||
       g.gripper.finger_max_m <= g.gripper.finger_min_m) {
-    throw ArmlabError("sim: the gripper linkage needs 0 < horn_radius < link_length and finger_min < finger_max");
+    throw ArmlabError(
+        "sim: the gripper linkage needs 0 < horn_radius < link_length and finger_min < finger_max");
   }
 
   g.armature_kg_m2.fill(0.0);
@@ -115,7 +121,8 @@ ArmGeometry make_arm_geometry(const kinematics::RobotModel& robot, const ArmDiff
   grip.sign = robot.gripper.servo.reverse ? -1.0 : 1.0;
   grip.spec = spec_of(robot.gripper.servo);
   g.servos.push_back(grip);
-  const double mid = g.gripper.dfinger_dhorn(0.5 * (g.gripper.horn_min_rad() + g.gripper.horn_max_rad()));
+  const double mid =
+      g.gripper.dfinger_dhorn(0.5 * (g.gripper.horn_min_rad() + g.gripper.horn_max_rad()));
   g.finger_armature_kg = grip.spec.output_inertia_kg_m2 / (2.0 * mid * mid);
   return g;
 }

@@ -23,9 +23,9 @@ using kinematics::kNumJoints;
 // One servo on a joint: shaft angle = sign * (true joint angle - zero_rad).
 struct ServoMount {
   int id = 0;
-  int joint = -1;            // 0..4, or -1 for the gripper
-  double sign = 1.0;         // direction and Drive Mode reversal together
-  double zero_rad = 0.0;     // the true joint angle where the shaft is at 0 (count 2048)
+  int joint = -1;         // 0..4, or -1 for the gripper
+  double sign = 1.0;      // direction and Drive Mode reversal together
+  double zero_rad = 0.0;  // the true joint angle where the shaft is at 0 (count 2048)
   double backlash_rad = 0.0;
   ServoModelSpec spec;  // stall torque, no-load speed and rotor inertia of its model
 };
@@ -46,8 +46,8 @@ struct GripperLinkage {
 // Link shapes (collision and drawing); sizes in m. Not in the robot config: they do not change the
 // kinematics, only what the links bump into.
 struct ArmShapes {
-  double waist_height_m = 0.06566;          // waist housing top above the base plate
-  double wrist_rotate_offset_m = 0.065;     // wrist-angle axis to the wrist-rotate housing
+  double waist_height_m = 0.06566;       // waist housing top above the base plate
+  double wrist_rotate_offset_m = 0.065;  // wrist-angle axis to the wrist-rotate housing
   double base_radius_m = 0.05;
   std::array<double, kNumJoints> link_radius_m{0.035, 0.022, 0.02, 0.02, 0.0};
   double palm_length_m = 0.045;
@@ -55,10 +55,10 @@ struct ArmShapes {
   double palm_half_height_m = 0.02;
   double bar_half_thickness_m = 0.006;
   double bar_half_height_m = 0.012;
-  double pad_length_m = 0.03;               // along the approach axis
-  double pad_thickness_m = 0.008;           // along the closing axis
+  double pad_length_m = 0.03;      // along the approach axis
+  double pad_thickness_m = 0.008;  // along the closing axis
   double pad_half_height_m = 0.012;
-  double tip_past_tool_m = 0.005;           // finger tips reach this far past the tool point
+  double tip_past_tool_m = 0.005;  // finger tips reach this far past the tool point
 };
 
 struct ArmGeometry {
@@ -74,12 +74,12 @@ struct ArmGeometry {
   double finger_armature_kg = 0.0;  // the gripper servo's rotor seen at each finger
   kinematics::LinkMasses masses;
   ArmShapes shapes;
-  std::vector<ServoMount> servos;   // every servo, the shadow and the gripper included
+  std::vector<ServoMount> servos;  // every servo, the shadow and the gripper included
   std::array<std::string, kNumJoints> joint_names{};
 };
 
 // Throws ArmlabError if a servo model is unknown or the geometry is degenerate.
-ArmGeometry make_arm_geometry(const kinematics::RobotModel& robot, const ArmDifferences& differences,
-                              const ArmShapes& shapes = {});
+ArmGeometry make_arm_geometry(const kinematics::RobotModel& robot,
+                              const ArmDifferences& differences, const ArmShapes& shapes = {});
 
 }  // namespace armlab::sim

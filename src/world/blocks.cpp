@@ -5,13 +5,17 @@
 
 namespace armlab::sim {
 namespace {
-constexpr std::array<std::string_view, kNumBlockColours> kColourNames = {"red",   "orange", "yellow",
-                                                                         "green", "blue",   "violet"};
+constexpr std::array<std::string_view, kNumBlockColours> kColourNames = {
+    "red", "orange", "yellow", "green", "blue", "violet"};
 }  // namespace
 
-std::string_view colour_name(BlockColour colour) { return kColourNames[static_cast<int>(colour)]; }
+std::string_view colour_name(BlockColour colour) {
+  return kColourNames[static_cast<int>(colour)];
+}
 
-std::string_view size_name(BlockSize size) { return size == BlockSize::kLarge ? "large" : "small"; }
+std::string_view size_name(BlockSize size) {
+  return size == BlockSize::kLarge ? "large" : "small";
+}
 
 std::optional<BlockColour> colour_from_name(std::string_view name) {
   if (name == "purple") return BlockColour::kViolet;
@@ -27,7 +31,9 @@ std::optional<BlockSize> size_from_name(std::string_view name) {
   return std::nullopt;
 }
 
-std::string_view shape_name(DistractorShape shape) { return shape == DistractorShape::kArch ? "arch" : "cylinder"; }
+std::string_view shape_name(DistractorShape shape) {
+  return shape == DistractorShape::kArch ? "arch" : "cylinder";
+}
 
 std::optional<DistractorShape> shape_from_name(std::string_view name) {
   if (name == "cylinder") return DistractorShape::kCylinder;

@@ -14,8 +14,8 @@ namespace armlab::sim {
 
 struct PhysicsParams {
   double timestep_s = 0.002;
-  double block_friction = 0.5;   // wood on wood, sliding
-  double pad_friction = 1.0;     // the fingers' rubber pads
+  double block_friction = 0.5;  // wood on wood, sliding
+  double pad_friction = 1.0;    // the fingers' rubber pads
   double board_friction = 0.5;
   double joint_damping_nm_s = 0.02;  // gear friction felt when the servo is limp
   // The pads squeeze a 39 g block with about 15 N: MuJoCo's default contact (0.02 s) would let the
@@ -32,6 +32,7 @@ std::string distractor_body_name(std::size_t index);
 std::string joint_actuator_name(const std::string& joint);
 
 std::string build_mjcf(const std::optional<ArmGeometry>& arm, const std::vector<BlockState>& blocks,
-                       const std::vector<DistractorState>& distractors, const PhysicsParams& physics);
+                       const std::vector<DistractorState>& distractors,
+                       const PhysicsParams& physics);
 
 }  // namespace armlab::sim

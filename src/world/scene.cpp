@@ -28,7 +28,9 @@ struct Circle {
   double radius_m = 0.0;
 };
 
-double footprint_radius(BlockSize size) { return block_side_m(size) * std::sqrt(0.5); }
+double footprint_radius(BlockSize size) {
+  return block_side_m(size) * std::sqrt(0.5);
+}
 
 Transform block_pose(double x, double y, double z, double yaw) {
   return make_transform(rotation_rpy(0.0, 0.0, yaw), Vec3(x, y, z));
@@ -45,7 +47,7 @@ BlockSize read_size(const config::Value& value) {
 }
 
 std::array<double, kinematics::kNumJoints> read_joint_array(config::Map& map, std::string_view key,
-                                                   Quantity quantity) {
+                                                            Quantity quantity) {
   std::array<double, kinematics::kNumJoints> out{};
   if (auto value = map.optional(key)) {
     const auto numbers = value->numbers(quantity, kinematics::kNumJoints);
@@ -77,12 +79,14 @@ void read_fixed_blocks(const config::Value& list, Scene& scene, std::vector<Circ
   }
 }
 
-// distractors: [{shape: cylinder|arch, colour: red, position: [x, y], yaw: 0}], standing on the board.
+// distractors: [{shape: cylinder|arch, colour: red, position: [x, y], yaw: 0}], standing on the
+// board.
 void read_distractors(const config::Value& list, Scene& scene, std::vector<Circle>& placed) {
   for (const auto& item : list.list()) {
     config::Map object = item.map();
     DistractorState state;
-    state.shape = shape_from_name(object.required("shape").choice({"cylinder", "arch"})).value_or(DistractorShape::kCylinder);
+    state.shape = shape_from_name(object.required("shape").choice({"cylinder", "arch"}))
+                      .value_or(DistractorShape::kCylinder);
     state.colour = read_colour(object.required("colour"));
     const auto xy = object.required("position").numbers(Quantity::kLength, 2);
     const double yaw = object.number_or("yaw", Quantity::kAngle, 0.0);
@@ -161,9 +165,8 @@ void place_random_group(const config::Value& item, Scene& scene, SeededRandom& r
   if (colours.empty()) {
     for (int c = 0; c < kNumBlockColours; ++c) colours.push_back(static_cast<BlockColour>(c));
   }
-  const int stack_up_to = static_cast<int>(group.optional("stack_up_to")
-                                               ? group.required("stack_up_to").integer_in(1, 8)
-                                               : 1);
+  const int stack_up_to = static_cast<int>(
+      group.optional("stack_up_to") ? group.required("stack_up_to").integer_in(1, 8) : 1);
   const bool random_yaw = group.boolean_or("random_yaw", true);
   group.finish();
   if (region == nullptr) return;
@@ -175,7 +178,8 @@ void place_random_group(const config::Value& item, Scene& scene, SeededRandom& r
   for (int i = 0; i < n; ++i) {
     BlockState b;
     b.colour = deck[static_cast<std::size_t>(i) % deck.size()];
-    b.size = sizes[static_cast<std::size_t>(random.uniform_int(0, static_cast<int>(sizes.size()) - 1))];
+    b.size =
+        sizes[static_cast<std::size_t>(random.uniform_int(0, static_cast<int>(sizes.size()) - 1))];
     blocks.push_back(b);
   }
 
@@ -207,8 +211,8 @@ void place_random_group(const config::Value& item, Scene& scene, SeededRandom& r
     }
     if (!done) {
       std::ostringstream msg;
-      msg << "could not place " << n << " blocks apart in region '" << region->name
-          << "' after " << kPlacementAttempts << " tries: make the region larger or the count smaller";
+      msg << "could not place " << n << " blocks apart in region '" << region->name << "' after "
+          << kPlacementAttempts << " tries: make the region larger or the count smaller";
       item.error(msg.str());
       return;
     }
@@ -251,9 +255,11 @@ void read_lighting(const config::Value& value, SceneLighting& lighting) {
       RenderLight light;
       const config::Value direction = m.required("direction");
       const Vec3 d = direction.vec3(Quantity::kDimensionless);
-      if (!direction.is_missing() && d.norm() < 1e-9) direction.error("the direction must not be zero");
+      if (!direction.is_missing() && d.norm() < 1e-9)
+        direction.error("the direction must not be zero");
       if (d.norm() >= 1e-9) light.direction_world = d.normalized();
-      if (m.has("intensity")) light.intensity = m.required("intensity").number_in(Quantity::kDimensionless, 0.0, 10.0);
+      if (m.has("intensity"))
+        light.intensity = m.required("intensity").number_in(Quantity::kDimensionless, 0.0, 10.0);
       if (m.has("colour_temperature_k")) {
         light.colour_temperature_k =
             m.required("colour_temperature_k").number_in(Quantity::kDimensionless, 1000.0, 20000.0);
@@ -263,11 +269,13 @@ void read_lighting(const config::Value& value, SceneLighting& lighting) {
     }
   }
   if (l.has("ambient_intensity")) {
-    lighting.ambient_intensity = l.required("ambient_intensity").number_in(Quantity::kDimensionless, 0.0, 10.0);
+    lighting.ambient_intensity =
+        l.required("ambient_intensity").number_in(Quantity::kDimensionless, 0.0, 10.0);
   }
   if (l.has("ambient_colour_temperature_k")) {
     lighting.ambient_colour_temperature_k =
-        l.required("ambient_colour_temperature_k").number_in(Quantity::kDimensionless, 1000.0, 20000.0);
+        l.required("ambient_colour_temperature_k")
+            .number_in(Quantity::kDimensionless, 1000.0, 20000.0);
   }
   l.finish();
 }
@@ -282,19 +290,23 @@ Scene read_scene(config::Map root, const std::string& source, std::optional<std:
         {"pick_n_sort", "pick_n_stack", "line_em_up", "stack_em_high", "to_the_sky"});
   }
   const std::uint64_t file_seed =
-      root.optional("seed") ? static_cast<std::uint64_t>(root.required("seed").integer_in(0, INT64_MAX))
-                            : 1;
+      root.optional("seed")
+          ? static_cast<std::uint64_t>(root.required("seed").integer_in(0, INT64_MAX))
+          : 1;
   scene.seed = seed.value_or(file_seed);
 
   scene.T_world_camera = make_transform(rotation_rpy(kPi, 0.0, 0.0), Vec3(0.0, 0.15, 1.0));
-  if (auto camera = root.optional("T_world_camera")) scene.T_world_camera = config::read_transform(*camera);
+  if (auto camera = root.optional("T_world_camera"))
+    scene.T_world_camera = config::read_transform(*camera);
 
   if (auto lighting = root.optional("lighting")) read_lighting(*lighting, scene.lighting);
 
   if (auto diff = root.optional("arm_differences")) {
     config::Map d = diff->map();
-    scene.arm_differences.link_length_offset_m = read_joint_array(d, "link_length_offsets", Quantity::kLength);
-    scene.arm_differences.joint_zero_offset_rad = read_joint_array(d, "joint_zero_offsets", Quantity::kAngle);
+    scene.arm_differences.link_length_offset_m =
+        read_joint_array(d, "link_length_offsets", Quantity::kLength);
+    scene.arm_differences.joint_zero_offset_rad =
+        read_joint_array(d, "joint_zero_offsets", Quantity::kAngle);
     scene.arm_differences.backlash_rad = read_joint_array(d, "backlash", Quantity::kAngle);
     for (double b : scene.arm_differences.backlash_rad) {
       if (b < 0.0) d.value().error("backlash must not be negative");
@@ -317,10 +329,12 @@ Scene read_scene(config::Map root, const std::string& source, std::optional<std:
 
   std::vector<Circle> placed;
   if (auto blocks = root.optional("blocks")) read_fixed_blocks(*blocks, scene, placed);
-  if (auto distractors = root.optional("distractors")) read_distractors(*distractors, scene, placed);
+  if (auto distractors = root.optional("distractors"))
+    read_distractors(*distractors, scene, placed);
   if (auto groups = root.optional("random_blocks")) {
     SeededRandom random(scene.seed);
-    for (const auto& item : groups->list()) place_random_group(item, scene, random, placed, keep_out);
+    for (const auto& item : groups->list())
+      place_random_group(item, scene, random, placed, keep_out);
   }
   root.finish();
   return scene;

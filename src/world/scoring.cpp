@@ -1,5 +1,6 @@
 #include "armlab/world/scoring.hpp"
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -7,13 +8,11 @@
 #include <limits>
 #include <sstream>
 
-#include <Eigen/Eigenvalues>
-
 namespace armlab::sim {
 namespace {
 
-constexpr std::array<std::string_view, 5> kEventNames = {"pick_n_sort", "pick_n_stack", "line_em_up",
-                                                         "stack_em_high", "to_the_sky"};
+constexpr std::array<std::string_view, 5> kEventNames = {
+    "pick_n_sort", "pick_n_stack", "line_em_up", "stack_em_high", "to_the_sky"};
 
 // The block's extent along world z: a flat cube is its side, a tilted one is taller.
 bool upright(const BlockState& b, double tolerance_rad) {
@@ -35,7 +34,8 @@ std::string describe(const BlockState& b) {
 // Horizontal offset of p from the block's centre, in the block's own axes: inside the footprint
 // when both are under half the side.
 bool over_footprint(const BlockState& b, const Vec3& p) {
-  const Vec3 local = b.T_world_block.inverse() * Vec3(p.x(), p.y(), b.T_world_block.translation().z());
+  const Vec3 local =
+      b.T_world_block.inverse() * Vec3(p.x(), p.y(), b.T_world_block.translation().z());
   const double h = block_side_m(b.size) / 2.0;
   return std::abs(local.x()) <= h && std::abs(local.y()) <= h;
 }
@@ -45,7 +45,9 @@ bool footprint_inside(const BlockState& b, const SceneRegion& zone) {
   for (double sx : {-h, h}) {
     for (double sy : {-h, h}) {
       const Vec3 c = b.T_world_block * Vec3(sx, sy, 0.0);
-      if (c.x() < zone.min_x_m || c.x() > zone.max_x_m || c.y() < zone.min_y_m || c.y() > zone.max_y_m) return false;
+      if (c.x() < zone.min_x_m || c.x() > zone.max_x_m || c.y() < zone.min_y_m ||
+          c.y() > zone.max_y_m)
+        return false;
     }
   }
   return true;
@@ -55,19 +57,22 @@ bool footprint_inside(const BlockState& b, const SceneRegion& zone) {
 std::vector<BlockColour> colours_present(const std::vector<BlockState>& blocks, BlockSize size) {
   std::vector<BlockColour> out;
   for (const auto& b : blocks) {
-    if (b.size == size && std::find(out.begin(), out.end(), b.colour) == out.end()) out.push_back(b.colour);
+    if (b.size == size && std::find(out.begin(), out.end(), b.colour) == out.end())
+      out.push_back(b.colour);
   }
   std::sort(out.begin(), out.end());
   return out;
 }
 
-void score_pick_n_sort(const std::vector<BlockState>& blocks, const ScoringRules& rules, ScoreReport& r) {
+void score_pick_n_sort(const std::vector<BlockState>& blocks, const ScoringRules& rules,
+                       ScoreReport& r) {
   for (const auto& b : blocks) {
     const SceneRegion& zone = b.size == BlockSize::kSmall ? rules.small_zone : rules.large_zone;
     const bool ok = footprint_inside(b, zone);
     const Vec3 p = b.T_world_block.translation();
-    r.lines.push_back({describe(b), "at (" + mm(p.x()) + ", " + mm(p.y()) + ")" +
-                                        (ok ? " inside " : " not inside ") + zone.name,
+    r.lines.push_back({describe(b),
+                       "at (" + mm(p.x()) + ", " + mm(p.y()) + ")" +
+                           (ok ? " inside " : " not inside ") + zone.name,
                        ok ? 1.0 : 0.0, ok});
     r.points += ok ? 1.0 : 0.0;
   }
@@ -75,21 +80,25 @@ void score_pick_n_sort(const std::vector<BlockState>& blocks, const ScoringRules
   r.success = !blocks.empty() && r.points == r.max_points;
 }
 
-void score_pick_n_stack(const std::vector<BlockState>& blocks, const ScoringRules& rules, ScoreReport& r) {
+void score_pick_n_stack(const std::vector<BlockState>& blocks, const ScoringRules& rules,
+                        ScoreReport& r) {
   const auto stacks = find_stacks(blocks, rules);
   const int h = std::max(1, rules.stack_height);
   for (std::size_t t = 0; t < rules.tag_positions_m.size(); ++t) {
     const Vec3& tag = rules.tag_positions_m[t];
     const BlockStack* best = nullptr;
     for (const auto& s : stacks) {
-      if (over_footprint(blocks[s.blocks.front()], tag) && (!best || s.blocks.size() > best->blocks.size())) best = &s;
+      if (over_footprint(blocks[s.blocks.front()], tag) &&
+          (!best || s.blocks.size() > best->blocks.size()))
+        best = &s;
     }
     const std::size_t n = best ? best->blocks.size() : 0;
     const bool ok = n >= static_cast<std::size_t>(h);
     std::ostringstream item;
     item << "stack on tag " << t + 1;
-    r.lines.push_back({item.str(), std::to_string(n) + " standing" + (best ? ", top at " + mm(best->top_m) : ""),
-                       ok ? 1.0 : 0.0, ok});
+    r.lines.push_back(
+        {item.str(), std::to_string(n) + " standing" + (best ? ", top at " + mm(best->top_m) : ""),
+         ok ? 1.0 : 0.0, ok});
     r.points += ok ? 1.0 : 0.0;
   }
   r.max_points = std::min(static_cast<double>(rules.tag_positions_m.size()),
@@ -97,7 +106,8 @@ void score_pick_n_stack(const std::vector<BlockState>& blocks, const ScoringRule
   r.success = r.max_points > 0 && r.points >= r.max_points;
 }
 
-void score_line_em_up(const std::vector<BlockState>& blocks, const ScoringRules& rules, ScoreReport& r) {
+void score_line_em_up(const std::vector<BlockState>& blocks, const ScoringRules& rules,
+                      ScoreReport& r) {
   const auto stacks = find_stacks(blocks, rules);
   int lines = 0;
   for (BlockSize size : {BlockSize::kLarge, BlockSize::kSmall}) {
@@ -146,8 +156,9 @@ void score_line_em_up(const std::vector<BlockState>& blocks, const ScoringRules&
     const bool short_enough = length < rules.line_max_length_m;
     const bool ok = all_on_board && in_order && straight && short_enough;
     std::ostringstream result;
-    result << members.size() << " blocks, " << (all_on_board ? "all on the board" : "some not flat on the board")
-           << ", " << (in_order ? "rainbow order" : "out of order") << ", farthest " << mm(worst)
+    result << members.size() << " blocks, "
+           << (all_on_board ? "all on the board" : "some not flat on the board") << ", "
+           << (in_order ? "rainbow order" : "out of order") << ", farthest " << mm(worst)
            << " from the line, " << mm(length) << " long";
     r.lines.push_back({std::string(size_name(size)) + " line", result.str(), ok ? 1.0 : 0.0, ok});
     r.points += ok ? 1.0 : 0.0;
@@ -156,7 +167,8 @@ void score_line_em_up(const std::vector<BlockState>& blocks, const ScoringRules&
   r.success = lines > 0 && r.points == r.max_points;
 }
 
-void score_stack_em_high(const std::vector<BlockState>& blocks, const ScoringRules& rules, ScoreReport& r) {
+void score_stack_em_high(const std::vector<BlockState>& blocks, const ScoringRules& rules,
+                         ScoreReport& r) {
   const auto stacks = find_stacks(blocks, rules);
   bool all_full = true;
   bool any = false;
@@ -193,14 +205,16 @@ void score_stack_em_high(const std::vector<BlockState>& blocks, const ScoringRul
   r.success = any && all_full;
 }
 
-void score_to_the_sky(const std::vector<BlockState>& blocks, const ScoringRules& rules, ScoreReport& r) {
+void score_to_the_sky(const std::vector<BlockState>& blocks, const ScoringRules& rules,
+                      ScoreReport& r) {
   const auto stacks = find_stacks(blocks, rules);
   std::size_t large = 0;
   for (const auto& b : blocks) large += b.size == BlockSize::kLarge ? 1 : 0;
   const BlockStack* best = nullptr;
   for (const auto& s : stacks) {
-    const bool all_large = std::all_of(s.blocks.begin(), s.blocks.end(),
-                                       [&](std::size_t i) { return blocks[i].size == BlockSize::kLarge; });
+    const bool all_large = std::all_of(s.blocks.begin(), s.blocks.end(), [&](std::size_t i) {
+      return blocks[i].size == BlockSize::kLarge;
+    });
     if (all_large && (!best || s.blocks.size() > best->blocks.size())) best = &s;
   }
   const std::size_t n = best ? best->blocks.size() : 0;
@@ -215,7 +229,9 @@ void score_to_the_sky(const std::vector<BlockState>& blocks, const ScoringRules&
 
 }  // namespace
 
-std::string_view event_name(Event event) { return kEventNames[static_cast<int>(event)]; }
+std::string_view event_name(Event event) {
+  return kEventNames[static_cast<int>(event)];
+}
 
 std::optional<Event> event_from_name(std::string_view name) {
   for (std::size_t i = 0; i < kEventNames.size(); ++i) {
@@ -236,7 +252,8 @@ ScoringRules scoring_rules_for(const camera::BoardConfig& board) {
   return rules;
 }
 
-std::vector<BlockStack> find_stacks(const std::vector<BlockState>& blocks, const ScoringRules& rules) {
+std::vector<BlockStack> find_stacks(const std::vector<BlockState>& blocks,
+                                    const ScoringRules& rules) {
   const std::size_t n = blocks.size();
   constexpr std::size_t kNone = std::numeric_limits<std::size_t>::max();
   // support[i]: the block i rests on, kNone for the board, or unsupported.
@@ -258,8 +275,8 @@ std::vector<BlockStack> find_stacks(const std::vector<BlockState>& blocks, const
       const double below_side = block_side_m(blocks[k].size);
       const double level = q.z() + below_side / 2.0 + half;
       const double offset = (p - q).head<2>().norm();
-      if (std::abs(p.z() - level) <= rules.level_tolerance_m && offset <= rules.centre_offset_fraction * below_side &&
-          offset < nearest) {
+      if (std::abs(p.z() - level) <= rules.level_tolerance_m &&
+          offset <= rules.centre_offset_fraction * below_side && offset < nearest) {
         nearest = offset;
         support[i] = k;
         standing[i] = true;
@@ -273,7 +290,9 @@ std::vector<BlockStack> find_stacks(const std::vector<BlockState>& blocks, const
     if (!standing[i] || support[i] == kNone) continue;
     const std::size_t k = support[i];
     const auto centre_offset = [&](std::size_t j) {
-      return (blocks[j].T_world_block.translation() - blocks[k].T_world_block.translation()).head<2>().norm();
+      return (blocks[j].T_world_block.translation() - blocks[k].T_world_block.translation())
+          .head<2>()
+          .norm();
     };
     if (above[k] == kNone || centre_offset(i) < centre_offset(above[k])) above[k] = i;
   }
@@ -289,16 +308,27 @@ std::vector<BlockStack> find_stacks(const std::vector<BlockState>& blocks, const
   return stacks;
 }
 
-ScoreReport score_event(Event event, const std::vector<BlockState>& blocks, const ScoringRules& rules) {
+ScoreReport score_event(Event event, const std::vector<BlockState>& blocks,
+                        const ScoringRules& rules) {
   ScoreReport r;
   r.event = event;
   r.blocks = blocks;
   switch (event) {
-    case Event::kPickNSort: score_pick_n_sort(blocks, rules, r); break;
-    case Event::kPickNStack: score_pick_n_stack(blocks, rules, r); break;
-    case Event::kLineEmUp: score_line_em_up(blocks, rules, r); break;
-    case Event::kStackEmHigh: score_stack_em_high(blocks, rules, r); break;
-    case Event::kToTheSky: score_to_the_sky(blocks, rules, r); break;
+    case Event::kPickNSort:
+      score_pick_n_sort(blocks, rules, r);
+      break;
+    case Event::kPickNStack:
+      score_pick_n_stack(blocks, rules, r);
+      break;
+    case Event::kLineEmUp:
+      score_line_em_up(blocks, rules, r);
+      break;
+    case Event::kStackEmHigh:
+      score_stack_em_high(blocks, rules, r);
+      break;
+    case Event::kToTheSky:
+      score_to_the_sky(blocks, rules, r);
+      break;
   }
   return r;
 }
@@ -312,14 +342,16 @@ std::string format_table(const ScoreReport& report) {
   }
   std::ostringstream s;
   s << event_name(report.event) << "\n";
-  s << std::left << std::setw(static_cast<int>(item_width)) << "check" << "  " << std::setw(static_cast<int>(result_width))
-    << "result" << "  points\n";
+  s << std::left << std::setw(static_cast<int>(item_width)) << "check"
+    << "  " << std::setw(static_cast<int>(result_width)) << "result"
+    << "  points\n";
   for (const auto& l : report.lines) {
-    s << std::left << std::setw(static_cast<int>(item_width)) << l.item << "  " << std::setw(static_cast<int>(result_width))
-      << l.result << "  " << l.points << (l.ok ? "" : "  (no)") << "\n";
+    s << std::left << std::setw(static_cast<int>(item_width)) << l.item << "  "
+      << std::setw(static_cast<int>(result_width)) << l.result << "  " << l.points
+      << (l.ok ? "" : "  (no)") << "\n";
   }
-  s << "total " << report.points << " of " << report.max_points << (report.success ? ": success" : ": not met")
-    << "\n";
+  s << "total " << report.points << " of " << report.max_points
+    << (report.success ? ": success" : ": not met") << "\n";
   return s.str();
 }
 
@@ -331,7 +363,8 @@ nlohmann::json to_json(const ScoreReport& report) {
   j["success"] = report.success;
   j["lines"] = nlohmann::json::array();
   for (const auto& l : report.lines) {
-    j["lines"].push_back({{"item", l.item}, {"result", l.result}, {"points", l.points}, {"ok", l.ok}});
+    j["lines"].push_back(
+        {{"item", l.item}, {"result", l.result}, {"points", l.points}, {"ok", l.ok}});
   }
   j["blocks"] = nlohmann::json::array();
   for (const auto& b : report.blocks) {

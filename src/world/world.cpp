@@ -38,7 +38,8 @@ std::unique_ptr<mjModel, ModelDeleter> load_from_memory(const std::string& xml) 
   char error[1000] = "";
   mjModel* model = mj_loadXML(name, vfs.get(), error, sizeof(error));
   if (model == nullptr) {
-    throw ArmlabError(std::string("sim: MuJoCo could not load the generated workcell model: ") + error);
+    throw ArmlabError(std::string("sim: MuJoCo could not load the generated workcell model: ") +
+                      error);
   }
   return std::unique_ptr<mjModel, ModelDeleter>(model);
 }
@@ -73,7 +74,7 @@ struct World::Impl {
   std::int64_t steps = 0;
 
   std::vector<BlockState> initial_blocks;  // colour and size of each block
-  std::vector<int> block_qpos;  // qpos address of each block's free joint
+  std::vector<int> block_qpos;             // qpos address of each block's free joint
   std::vector<int> block_dof;
   std::vector<DistractorState> initial_distractors;
   std::vector<int> distractor_qpos;
@@ -116,13 +117,15 @@ class MujocoServoPlant final : public ServoPlant {
       const double f = d->qpos[world_.finger_qpos];
       const double t = g.horn_from_finger(f);
       s.position_rad = mount_.sign * t;
-      s.velocity_rad_s = mount_.sign * d->qvel[world_.finger_dof] / std::max(kMinLinkageRatio, g.dfinger_dhorn(t));
+      s.velocity_rad_s =
+          mount_.sign * d->qvel[world_.finger_dof] / std::max(kMinLinkageRatio, g.dfinger_dhorn(t));
     }
     s.torque_nm = torque_nm_;
     return s;
   }
 
-  // Adds this servo's torque (or the fingers' forces) to the actuator controls for one physics step.
+  // Adds this servo's torque (or the fingers' forces) to the actuator controls for one physics
+  // step.
   void apply(mjData* d, double h) {
     if (mount_.joint >= 0) {
       const double q = d->qpos[world_.joint_qpos[mount_.joint]];
@@ -138,7 +141,8 @@ class MujocoServoPlant final : public ServoPlant {
       const double t = g.horn_from_finger(f);
       const double dfdt = std::max(kMinLinkageRatio, g.dfinger_dhorn(t));
       const double shaft = mount_.sign * t;
-      torque_nm_ = motor_torque(command_.position_rad - shaft, mount_.sign * d->qvel[world_.finger_dof] / dfdt, h);
+      torque_nm_ = motor_torque(command_.position_rad - shaft,
+                                mount_.sign * d->qvel[world_.finger_dof] / dfdt, h);
       // Virtual work: the horn torque spreads over the two fingers moving together.
       const double force = mount_.sign * torque_nm_ / (2.0 * dfdt);
       d->ctrl[world_.finger_actuator[0]] += force;
@@ -161,15 +165,18 @@ class MujocoServoPlant final : public ServoPlant {
     }
     integral_rad_s_ += shaft_error_rad * h;
     if (command_.ki_per_rad_s > 0.0) {
-      const double windup = 1.0 / command_.ki_per_rad_s;  // the integral alone asks at most full drive
+      const double windup =
+          1.0 / command_.ki_per_rad_s;  // the integral alone asks at most full drive
       integral_rad_s_ = std::clamp(integral_rad_s_, -windup, windup);
     }
     const double limit = std::clamp(command_.effort_limit, 0.0, 1.0);
-    const double raw = command_.kp_per_rad * shaft_error_rad + command_.ki_per_rad_s * integral_rad_s_ +
+    const double raw = command_.kp_per_rad * shaft_error_rad +
+                       command_.ki_per_rad_s * integral_rad_s_ +
                        command_.kd_per_rad_per_s * (command_.velocity_rad_s - shaft_velocity_rad_s);
     const double drive = std::clamp(raw, -limit, limit);
     const auto& spec = mount_.spec;
-    const double torque = spec.stall_torque_nm * (drive - shaft_velocity_rad_s / spec.no_load_speed_rad_s);
+    const double torque =
+        spec.stall_torque_nm * (drive - shaft_velocity_rad_s / spec.no_load_speed_rad_s);
     return std::clamp(torque, -spec.stall_torque_nm, spec.stall_torque_nm);
   }
 
@@ -180,9 +187,11 @@ class MujocoServoPlant final : public ServoPlant {
   double integral_rad_s_ = 0.0;
 };
 
-void World::Impl::build(const std::vector<BlockState>& blocks, const std::vector<DistractorState>& distractors,
+void World::Impl::build(const std::vector<BlockState>& blocks,
+                        const std::vector<DistractorState>& distractors,
                         const WorldOptions& options) {
-  if (options.timestep.count() <= 0) throw ArmlabError("sim: the physics timestep must be positive");
+  if (options.timestep.count() <= 0)
+    throw ArmlabError("sim: the physics timestep must be positive");
   timestep_ns = options.timestep.count();
   PhysicsParams physics;
   physics.timestep_s = to_seconds(options.timestep);
@@ -220,12 +229,14 @@ void World::Impl::build(const std::vector<BlockState>& blocks, const std::vector
     finger_actuator[0] = require_id(m, mjOBJ_ACTUATOR, joint_actuator_name(kFingerLeft));
     finger_actuator[1] = require_id(m, mjOBJ_ACTUATOR, joint_actuator_name(kFingerRight));
     const double finger = options.initial_finger_m > 0.0
-                              ? std::clamp(options.initial_finger_m, arm->gripper.finger_min_m, arm->gripper.finger_max_m)
+                              ? std::clamp(options.initial_finger_m, arm->gripper.finger_min_m,
+                                           arm->gripper.finger_max_m)
                               : arm->gripper.finger_max_m;
     data->qpos[finger_qpos] = finger;
     data->qpos[m->jnt_qposadr[right]] = finger;
     tool_site = require_id(m, mjOBJ_SITE, kToolSite);
-    for (const auto& mount : arm->servos) plants.push_back(std::make_unique<MujocoServoPlant>(*this, mount));
+    for (const auto& mount : arm->servos)
+      plants.push_back(std::make_unique<MujocoServoPlant>(*this, mount));
   }
   mj_forward(m, data.get());
 }
@@ -237,7 +248,8 @@ void World::Impl::control() {
   for (auto& plant : plants) plant->apply(d, h);
 }
 
-World::World(const std::vector<BlockState>& blocks, const WorldOptions& options) : impl_(std::make_unique<Impl>()) {
+World::World(const std::vector<BlockState>& blocks, const WorldOptions& options)
+    : impl_(std::make_unique<Impl>()) {
   impl_->build(blocks, {}, options);
 }
 
@@ -271,10 +283,16 @@ void World::step(Duration dt) {
   if (stepped) mj_kinematics(w.model.get(), w.data.get());
 }
 
-Duration World::time() const { return Duration{impl_->steps * impl_->timestep_ns}; }
-Duration World::timestep() const { return Duration{impl_->timestep_ns}; }
+Duration World::time() const {
+  return Duration{impl_->steps * impl_->timestep_ns};
+}
+Duration World::timestep() const {
+  return Duration{impl_->timestep_ns};
+}
 
-std::size_t World::block_count() const { return impl_->block_qpos.size(); }
+std::size_t World::block_count() const {
+  return impl_->block_qpos.size();
+}
 
 namespace {
 // A free joint's qpos: position, then the quaternion (w, x, y, z).
@@ -291,7 +309,9 @@ BlockState World::block(std::size_t index) const {
   return b;
 }
 
-std::size_t World::distractor_count() const { return impl_->distractor_qpos.size(); }
+std::size_t World::distractor_count() const {
+  return impl_->distractor_qpos.size();
+}
 
 DistractorState World::distractor(std::size_t index) const {
   const Impl& w = *impl_;
@@ -312,7 +332,9 @@ double World::block_speed_m_s(std::size_t index) const {
   return std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
 }
 
-bool World::has_arm() const { return impl_->arm.has_value(); }
+bool World::has_arm() const {
+  return impl_->arm.has_value();
+}
 
 ArmTruth World::arm() const {
   const Impl& w = *impl_;
@@ -364,7 +386,9 @@ std::vector<int> World::servo_ids() const {
   return ids;
 }
 
-const std::string& World::mjcf() const { return impl_->xml; }
+const std::string& World::mjcf() const {
+  return impl_->xml;
+}
 
 void World::append_render_primitives(RenderScene& out) const {
   const mjModel* m = impl_->model.get();
@@ -373,12 +397,23 @@ void World::append_render_primitives(RenderScene& out) const {
     if (g == impl_->board_geom) continue;  // the board scene draws the board with its tags
     RenderPrimitive p;
     switch (m->geom_type[g]) {
-      case mjGEOM_BOX: p.shape = RenderShape::kBox; break;
-      case mjGEOM_CYLINDER: p.shape = RenderShape::kCylinder; break;
-      case mjGEOM_SPHERE: p.shape = RenderShape::kSphere; break;
-      case mjGEOM_CAPSULE: p.shape = RenderShape::kCapsule; break;
-      case mjGEOM_PLANE: p.shape = RenderShape::kPlane; break;
-      default: continue;
+      case mjGEOM_BOX:
+        p.shape = RenderShape::kBox;
+        break;
+      case mjGEOM_CYLINDER:
+        p.shape = RenderShape::kCylinder;
+        break;
+      case mjGEOM_SPHERE:
+        p.shape = RenderShape::kSphere;
+        break;
+      case mjGEOM_CAPSULE:
+        p.shape = RenderShape::kCapsule;
+        break;
+      case mjGEOM_PLANE:
+        p.shape = RenderShape::kPlane;
+        break;
+      default:
+        continue;
     }
     const mjtNum* pos = d->geom_xpos + 3 * g;
     const mjtNum* R = d->geom_xmat + 9 * g;

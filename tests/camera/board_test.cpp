@@ -1,6 +1,7 @@
+#include "armlab/camera/board.hpp"
+
 #include <gtest/gtest.h>
 
-#include "armlab/camera/board.hpp"
 #include "support/property.hpp"
 
 namespace armlab::camera {
@@ -14,11 +15,13 @@ TEST(Board, TheShippedFileHoldsTheFourLabTags) {
   EXPECT_DOUBLE_EQ(b.y_min_m, -0.175);
   EXPECT_DOUBLE_EQ(b.y_max_m, 0.475);
   ASSERT_EQ(b.tags.size(), 4u);
-  const Vec3 expected[4] = {{-0.25, -0.025, 0}, {0.25, -0.025, 0}, {0.25, 0.275, 0}, {-0.25, 0.275, 0}};
+  const Vec3 expected[4] = {
+      {-0.25, -0.025, 0}, {0.25, -0.025, 0}, {0.25, 0.275, 0}, {-0.25, 0.275, 0}};
   for (int id = 1; id <= 4; ++id) {
     const TagConfig* t = b.find_tag(id);
     ASSERT_NE(t, nullptr) << "tag " << id;
-    EXPECT_NEAR((t->T_world_tag.translation() - expected[id - 1]).norm(), 0.0, 1e-12) << "tag " << id;
+    EXPECT_NEAR((t->T_world_tag.translation() - expected[id - 1]).norm(), 0.0, 1e-12)
+        << "tag " << id;
     EXPECT_DOUBLE_EQ(t->size_m, 0.025);
   }
   EXPECT_EQ(b.find_tag(5), nullptr);
@@ -48,8 +51,10 @@ TEST(Board, DuplicateTagIdsAndUnknownFamiliesAreReported) {
   (void)read_board_config(root);
   root.finish();
   ASSERT_EQ(diag.size(), 2u);
-  EXPECT_NE(diag.items()[0].str().find("tagStandard41h12"), std::string::npos) << diag.items()[0].str();
-  EXPECT_NE(diag.items()[1].str().find("appears twice"), std::string::npos) << diag.items()[1].str();
+  EXPECT_NE(diag.items()[0].str().find("tagStandard41h12"), std::string::npos)
+      << diag.items()[0].str();
+  EXPECT_NE(diag.items()[1].str().find("appears twice"), std::string::npos)
+      << diag.items()[1].str();
   EXPECT_EQ(diag.items()[1].line, 7);
 }
 

@@ -1,8 +1,9 @@
+#include "armlab/camera/camera_config.hpp"
+
 #include <gtest/gtest.h>
 
 #include <fstream>
 
-#include "armlab/camera/camera_config.hpp"
 #include "support/property.hpp"
 
 namespace armlab::camera {
@@ -37,9 +38,10 @@ TEST(CameraConfig, TheShippedFileHoldsTheD435FactoryIntrinsics) {
 
 TEST(CameraConfig, AMisspeltKeyIsReportedWithTheNearestKnownOne) {
   std::vector<std::string> errors;
-  (void)parse("width: 640\nheight: 480\nintrinsics: {fx: 600, fy: 600, cx: 320, cy: 240}\n"
-              "depth: {noise_rms_at_1: 2 mm}\n",
-              &errors);
+  (void)parse(
+      "width: 640\nheight: 480\nintrinsics: {fx: 600, fy: 600, cx: 320, cy: 240}\n"
+      "depth: {noise_rms_at_1: 2 mm}\n",
+      &errors);
   ASSERT_EQ(errors.size(), 1u);
   EXPECT_NE(errors[0].find("camera.yaml:4"), std::string::npos) << errors[0];
   EXPECT_NE(errors[0].find("noise_rms_at_1m"), std::string::npos) << errors[0];
@@ -53,7 +55,8 @@ TEST(CameraConfig, AMissingFocalLengthIsReported) {
 }
 
 TEST(CameraConfig, ValidateNamesTheFieldOutOfRange) {
-  CameraConfig c = parse("width: 640\nheight: 480\nintrinsics: {fx: 600, fy: 600, cx: 320, cy: 240}\n");
+  CameraConfig c =
+      parse("width: 640\nheight: 480\nintrinsics: {fx: 600, fy: 600, cx: 320, cy: 240}\n");
   EXPECT_NO_THROW(c.validate());
   c.depth.max_range_m = 0.1;
   try {

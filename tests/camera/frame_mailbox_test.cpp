@@ -1,12 +1,13 @@
 // The camera-to-vision hand-off: newest frame wins, older untaken ones go back to the pool, and
 // under two racing threads no slot is ever lost, duplicated or handed out twice.
 
+#include "armlab/camera/frame_mailbox.hpp"
+
 #include <gtest/gtest.h>
 
 #include <thread>
 #include <vector>
 
-#include "armlab/camera/frame_mailbox.hpp"
 #include "support/property.hpp"
 
 namespace armlab::camera {
@@ -83,7 +84,8 @@ TEST(FrameMailbox, RacingThreadsNeverLoseOrDuplicateASlot) {
   camera.join();
   EXPECT_EQ(last, frames) << "the last frame posted is taken";
   EXPECT_EQ(mailbox.posted(), frames);
-  EXPECT_EQ(mailbox.posted() - mailbox.dropped(), seen.size()) << "each frame is taken or dropped, never both";
+  EXPECT_EQ(mailbox.posted() - mailbox.dropped(), seen.size())
+      << "each frame is taken or dropped, never both";
   EXPECT_EQ(pool.in_use(), 0u);
   EXPECT_EQ(no_slot, 0u) << "three slots are enough: camera, mailbox, vision";
 }

@@ -1,9 +1,10 @@
+#include "armlab/camera/frame_pool.hpp"
+
 #include <gtest/gtest.h>
 
 #include <thread>
 #include <vector>
 
-#include "armlab/camera/frame_pool.hpp"
 #include "armlab/core/errors.hpp"
 
 namespace armlab::camera {
@@ -33,7 +34,9 @@ TEST(FramePool, HandsOutEachSlotOnceUntilReleased) {
   EXPECT_EQ(*again, *b);
 }
 
-TEST(FramePool, RejectsAnEmptyPool) { EXPECT_THROW(FramePool(0, kSmall), ArmlabError); }
+TEST(FramePool, RejectsAnEmptyPool) {
+  EXPECT_THROW(FramePool(0, kSmall), ArmlabError);
+}
 
 TEST(FramePool, TwoThreadsNeverOwnTheSameSlot) {
   FramePool pool(2, kSmall);

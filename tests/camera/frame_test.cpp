@@ -1,11 +1,13 @@
-#include <gtest/gtest.h>
-
 #include "armlab/camera/frame.hpp"
+
+#include <gtest/gtest.h>
 
 namespace armlab::camera {
 namespace {
 
-Intrinsics d435() { return Intrinsics{640, 480, 608.0704, 608.2894, 317.8551, 239.5375}; }
+Intrinsics d435() {
+  return Intrinsics{640, 480, 608.0704, 608.2894, 317.8551, 239.5375};
+}
 
 TEST(Intrinsics, ProjectsAPointOnTheAxisToThePrincipalPoint) {
   const auto p = d435().project(Vec3(0.0, 0.0, 1.0));

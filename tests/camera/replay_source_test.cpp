@@ -1,8 +1,9 @@
+#include "armlab/camera/replay_source.hpp"
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
 
-#include "armlab/camera/replay_source.hpp"
 #include "armlab/camera/snapshot.hpp"
 #include "armlab/core/errors.hpp"
 
@@ -28,7 +29,9 @@ fs::path write_sequence(const std::string& name, int count) {
   return root;
 }
 
-int colour_of(const Frame& f) { return f.color_bgr.at<cv::Vec3b>(0, 0)[0]; }
+int colour_of(const Frame& f) {
+  return f.color_bgr.at<cv::Vec3b>(0, 0)[0];
+}
 
 TEST(ReplaySource, PlaysSnapshotsInNameOrderAtTheRate) {
   const fs::path root = write_sequence("order", 3);

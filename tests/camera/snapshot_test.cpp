@@ -1,10 +1,11 @@
+#include "armlab/camera/snapshot.hpp"
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
 #include <random>
 
-#include "armlab/camera/snapshot.hpp"
 #include "support/property.hpp"
 
 namespace armlab::camera {
@@ -82,7 +83,8 @@ TEST(Snapshot, ImagesThatDoNotMatchTheIntrinsicsAreRefusedWithBothSizes) {
   Snapshot s = random_snapshot(1);
   const fs::path dir = fresh_dir("mismatch");
   ASSERT_TRUE(write_snapshot(dir, s).ok());
-  std::ofstream(dir / "intrinsics.yaml") << "width: 80\nheight: 48\nfx: 60\nfy: 60\ncx: 32\ncy: 24\ntime_ns: 0\n";
+  std::ofstream(dir / "intrinsics.yaml")
+      << "width: 80\nheight: 48\nfx: 60\nfy: 60\ncx: 32\ncy: 24\ntime_ns: 0\n";
   auto r = read_snapshot(dir);
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.error().message.find("64x48"), std::string::npos) << r.error().message;

@@ -2,6 +2,8 @@
 // from a recording (every frame posted, then the end) and from the realtime simulated cell (frames
 // at the camera's frame times, newest first).
 
+#include "armlab/cell/camera_thread.hpp"
+
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -10,9 +12,8 @@
 #include <thread>
 
 #include "armlab/camera/replay_source.hpp"
-#include "armlab/core/errors.hpp"
-#include "armlab/cell/camera_thread.hpp"
 #include "armlab/cell/sim_cell.hpp"
+#include "armlab/core/errors.hpp"
 #include "armlab/sim_camera/world_camera.hpp"
 #include "support/property.hpp"
 
@@ -21,9 +22,12 @@ namespace {
 
 namespace fs = std::filesystem;
 
-SimCellConfig cell_config() { return load_sim_cell_config(testing::source_path("config"), "pick_n_stack"); }
+SimCellConfig cell_config() {
+  return load_sim_cell_config(testing::source_path("config"), "pick_n_stack");
+}
 
-// Takes frames until `enough` says stop (or 20 s pass); returns the sequence numbers and times seen.
+// Takes frames until `enough` says stop (or 20 s pass); returns the sequence numbers and times
+// seen.
 struct Seen {
   std::vector<std::uint64_t> sequences;
   std::vector<TimePoint> times;
@@ -47,9 +51,11 @@ Seen consume(camera::FramePool& pool, camera::FrameMailbox& mailbox, Enough enou
 TEST(CameraThread, PostsEveryFrameOfARecordingThenStops) {
   const SimCellConfig c = cell_config();
   const camera::Snapshot snapshot = sim::take_scene_snapshot(c.robot, c.scene, c.camera, c.board);
-  const fs::path dir = fs::temp_directory_path() / ("armlab_camera_thread_" + std::to_string(::getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("armlab_camera_thread_" + std::to_string(::getpid()));
   fs::remove_all(dir);
-  for (int i = 0; i < 4; ++i) ASSERT_TRUE(camera::write_snapshot(dir / ("f" + std::to_string(i)), snapshot).ok());
+  for (int i = 0; i < 4; ++i)
+    ASSERT_TRUE(camera::write_snapshot(dir / ("f" + std::to_string(i)), snapshot).ok());
 
   MonotonicClock clock;
   camera::ReplaySource replay(dir, {10.0, false, clock.now()});
@@ -59,12 +65,14 @@ TEST(CameraThread, PostsEveryFrameOfARecordingThenStops) {
   thread.start();
   const Seen seen = consume(pool, mailbox, [&](const Seen& s) { return s.sequences.size() == 4; });
   // The thread notices the end at its next look after the last frame.
-  for (int i = 0; i < 2000 && !thread.stats().ended; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  for (int i = 0; i < 2000 && !thread.stats().ended; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
   thread.stop();
   fs::remove_all(dir);
   // At 10 Hz and a consumer that takes within a millisecond, nothing is dropped.
   ASSERT_EQ(seen.sequences.size(), 4u);
-  for (std::size_t i = 1; i < seen.sequences.size(); ++i) EXPECT_EQ(seen.sequences[i], seen.sequences[i - 1] + 1);
+  for (std::size_t i = 1; i < seen.sequences.size(); ++i)
+    EXPECT_EQ(seen.sequences[i], seen.sequences[i - 1] + 1);
   const CameraThreadStats stats = thread.stats();
   EXPECT_EQ(stats.frames, 4u);
   EXPECT_TRUE(stats.ended);

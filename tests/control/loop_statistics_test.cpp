@@ -1,6 +1,6 @@
-#include <gtest/gtest.h>
-
 #include "armlab/control/loop_statistics.hpp"
+
+#include <gtest/gtest.h>
 
 namespace armlab::control {
 namespace {

@@ -1,6 +1,7 @@
+#include "armlab/control/safety.hpp"
+
 #include <gtest/gtest.h>
 
-#include "armlab/control/safety.hpp"
 #include "armlab/control/telemetry_writer.hpp"
 #include "support/property.hpp"
 
@@ -8,7 +9,8 @@ namespace armlab::control {
 namespace {
 
 const kinematics::RobotModel& model() {
-  static const auto m = kinematics::load_robot_model(armlab::testing::source_path("config/rx200.yaml"));
+  static const auto m =
+      kinematics::load_robot_model(armlab::testing::source_path("config/rx200.yaml"));
   return m;
 }
 
@@ -70,7 +72,8 @@ TEST(SafetyMonitor, AMovingGoalMayBeTrailedByTheServosLag) {
 TEST(SafetyMonitor, FollowingErrorIsNotJudgedWhileBraking) {
   Fixture f;
   f.commanded[1] = 0.3;
-  for (int i = 0; i < 100; ++i) ASSERT_FALSE(f.check(arm::IoResult::kOk, 0.005, /*following=*/false));
+  for (int i = 0; i < 100; ++i)
+    ASSERT_FALSE(f.check(arm::IoResult::kOk, 0.005, /*following=*/false));
 }
 
 TEST(SafetyMonitor, VelocityAboveTheLimitWithMarginTrips) {
@@ -117,7 +120,8 @@ TEST(SafetyMonitor, GoalsBeyondTheLimitsAreCaught) {
 
 TEST(SafetyConfig, ReadsUnitsAndRejectsUnknownPolicies) {
   config::Diagnostics diag;
-  auto doc = config::Document::parse("following_error: 10 deg\nfault_policy: torque_of\n", "armlabd.yaml", diag);
+  auto doc = config::Document::parse("following_error: 10 deg\nfault_policy: torque_of\n",
+                                     "armlabd.yaml", diag);
   config::Map m = doc.root();
   const SafetyConfig c = SafetyConfig::read(m);
   EXPECT_NEAR(c.following_error_rad, deg_to_rad(10), 1e-12);
@@ -130,9 +134,11 @@ TEST(TelemetryWriter, DescribesATransitionForPeople) {
   t.from = SafetyState::kMoving;
   t.to = SafetyState::kFault;
   t.cause = {Reason::kFollowingError, 2, deg_to_rad(12.5), deg_to_rad(8.6)};
-  const std::array<std::string, kNumJoints> names{"waist", "shoulder", "elbow", "wrist_angle", "wrist_rotate"};
+  const std::array<std::string, kNumJoints> names{"waist", "shoulder", "elbow", "wrist_angle",
+                                                  "wrist_rotate"};
   EXPECT_EQ(TelemetryWriter::describe(t, names),
-            "moving -> fault: following error: joint not where it was commanded (blocked?) (elbow 12.5 deg, limit 8.6 deg)");
+            "moving -> fault: following error: joint not where it was commanded (blocked?) (elbow "
+            "12.5 deg, limit 8.6 deg)");
 }
 
 }  // namespace

@@ -1,9 +1,9 @@
+#include "armlab/control/triple_buffer.hpp"
+
 #include <gtest/gtest.h>
 
 #include <atomic>
 #include <thread>
-
-#include "armlab/control/triple_buffer.hpp"
 
 namespace armlab::control {
 namespace {

@@ -1,6 +1,6 @@
-#include <gtest/gtest.h>
-
 #include "armlab/core/units.hpp"
+
+#include <gtest/gtest.h>
 
 namespace armlab {
 namespace {

@@ -41,7 +41,8 @@ class NotifySocket {
   // Every message received so far, one after another.
   std::string received() {
     char buf[4096];
-    for (ssize_t n; (n = ::recv(fd_, buf, sizeof buf, 0)) > 0;) messages_.append(buf, n).append("\n");
+    for (ssize_t n; (n = ::recv(fd_, buf, sizeof buf, 0)) > 0;)
+      messages_.append(buf, n).append("\n");
     return messages_;
   }
 
@@ -62,7 +63,8 @@ fs::path config_with(const fs::path& dir, const std::string& armlabd_yaml) {
   const fs::path config = dir / "config";
   fs::create_directories(config);
   const fs::path shipped = armlab::testing::source_path("config");
-  for (const char* f : {"rx200.yaml", "camera.yaml", "board.yaml"}) fs::copy_file(shipped / f, config / f);
+  for (const char* f : {"rx200.yaml", "camera.yaml", "board.yaml"})
+    fs::copy_file(shipped / f, config / f);
   fs::copy(shipped / "sim", config / "sim", fs::copy_options::recursive);
   write_file(config / "armlabd.yaml", armlabd_yaml);
   return config;
@@ -77,7 +79,9 @@ void home_and_sleep(Daemon& daemon, const std::string& body, const fs::path& dir
   for (const char* pose : {"home", "sleep"}) {
     const CommandRun move = daemon.ctl(std::string("pose ") + pose);
     EXPECT_EQ(move.exit_code, 0) << move.output;
-    EXPECT_TRUE(daemon.wait_status("moving -> idle: move finished", 20)) << pose << "\n" << daemon.ctl("status").output;
+    EXPECT_TRUE(daemon.wait_status("moving -> idle: move finished", 20))
+        << pose << "\n"
+        << daemon.ctl("status").output;
     EXPECT_TRUE(daemon.wait_status("safety     idle", 5)) << daemon.ctl("status").output;
   }
   const CommandRun snap = daemon.ctl("snapshot " + (dir / "snap").string());
@@ -88,7 +92,8 @@ void home_and_sleep(Daemon& daemon, const std::string& body, const fs::path& dir
 TEST(ArmlabdRunHardware, TheHardwareBodyOnAServoPtyWithAReplayCameraStartsMovesAndStops) {
   TempDir dir("armlab_run_hw");
   // The arm's servos, as the U2D2 would show them: a tty with seven X430s on it.
-  ChildProcess servos({ARMLABD_PATH, "sim", "servos", "--config", armlab::testing::source_path("config")});
+  ChildProcess servos(
+      {ARMLABD_PATH, "sim", "servos", "--config", armlab::testing::source_path("config")});
   const std::string port = servos.line();
   ASSERT_EQ(port.rfind("/dev/pts/", 0), 0u) << "sim servos printed " << port;
   // The camera: two recorded snapshots, played back in a loop.
@@ -98,14 +103,20 @@ TEST(ArmlabdRunHardware, TheHardwareBodyOnAServoPtyWithAReplayCameraStartsMovesA
         (dir.path / "replay" / name).string());
     ASSERT_EQ(snap.exit_code, 0) << snap.output;
   }
-  const fs::path config = config_with(dir.path, "cell: hardware\n"
-                                                "hardware:\n"
-                                                "  port: " + port + "\n"
-                                                "  reply_margin: 8 ms  # the emulator is a thread on a busy machine\n"
-                                                "  camera:\n"
-                                                "    source: replay\n"
-                                                "    dir: " + (dir.path / "replay").string() + "\n"
-                                                "    frame_rate: 10 Hz\n");
+  const fs::path config =
+      config_with(dir.path,
+                  "cell: hardware\n"
+                  "hardware:\n"
+                  "  port: " +
+                      port +
+                      "\n"
+                      "  reply_margin: 8 ms  # the emulator is a thread on a busy machine\n"
+                      "  camera:\n"
+                      "    source: replay\n"
+                      "    dir: " +
+                      (dir.path / "replay").string() +
+                      "\n"
+                      "    frame_rate: 10 Hz\n");
 
   NotifySocket notify(dir.path / "notify.sock");
   ASSERT_TRUE(notify.bound());
@@ -131,40 +142,45 @@ TEST(ArmlabdRunHardware, TheHardwareBodyOnAServoPtyWithAReplayCameraStartsMovesA
 
 TEST(ArmlabdRunHardware, TheSameConfigWithCellSimRunsTheSimulatedCell) {
   TempDir dir("armlab_run_sim");
-  const fs::path config = config_with(dir.path, "cell: sim\n"
-                                                "sim:\n"
-                                                "  scene: pick_n_stack\n"
-                                                "hardware:\n"
-                                                "  port: /dev/ttyDXL\n"
-                                                "  camera:\n"
-                                                "    source: replay\n"
-                                                "    dir: replay\n");
+  const fs::path config = config_with(dir.path,
+                                      "cell: sim\n"
+                                      "sim:\n"
+                                      "  scene: pick_n_stack\n"
+                                      "hardware:\n"
+                                      "  port: /dev/ttyDXL\n"
+                                      "  camera:\n"
+                                      "    source: replay\n"
+                                      "    dir: replay\n");
   NotifySocket notify(dir.path / "notify.sock");
   Daemon daemon(dir.path, {"--config", config.string()});
   ASSERT_TRUE(daemon.wait_ready(60)) << daemon.log();
   EXPECT_NE(notify.received().find("READY=1"), std::string::npos) << notify.received();
   home_and_sleep(daemon, "realtime at 200 Hz, servos on /dev/pts/", dir.path);
-  EXPECT_TRUE(fs::exists(dir.path / "snap" / "truth.json")) << "the simulator's snapshot has its truth";
+  EXPECT_TRUE(fs::exists(dir.path / "snap" / "truth.json"))
+      << "the simulator's snapshot has its truth";
   EXPECT_EQ(daemon.terminate(), 0) << daemon.log();
   EXPECT_NE(daemon.log().find("at the sleep pose"), std::string::npos) << daemon.log();
 }
 
 TEST(ArmlabdRunHardware, AHardwareCellWithoutItsPortOrWithARealsenseCameraIsAConfigError) {
   TempDir dir("armlab_run_hwbad");
-  const fs::path config = config_with(dir.path, "cell: hardware\n"
-                                                "hardware:\n"
-                                                "  port: /dev/null\n"
-                                                "  camera:\n"
-                                                "    source: realsense\n");
-  const CommandRun realsense = armlab::testing::run_command(std::string(ARMLABD_PATH) + " run --no-realtime --config " +
-                                                            config.string() + " --socket " +
-                                                            (dir.path / "s.sock").string());
+  const fs::path config = config_with(dir.path,
+                                      "cell: hardware\n"
+                                      "hardware:\n"
+                                      "  port: /dev/null\n"
+                                      "  camera:\n"
+                                      "    source: realsense\n");
+  const CommandRun realsense =
+      armlab::testing::run_command(std::string(ARMLABD_PATH) + " run --no-realtime --config " +
+                                   config.string() + " --socket " + (dir.path / "s.sock").string());
   EXPECT_EQ(realsense.exit_code, 78) << realsense.output;
   EXPECT_NE(realsense.output.find("hardware.camera.source"), std::string::npos) << realsense.output;
-  EXPECT_NE(realsense.output.find("source: replay"), std::string::npos) << "what to do\n" << realsense.output;
-  write_file(config / "armlabd.yaml", "cell: hardware\nhardware:\n  camera:\n    source: replay\n    dir: x\n");
-  const CommandRun no_port = armlab::testing::run_command(std::string(ARMLABD_PATH) + " run --no-realtime --config " +
-                                                          config.string());
+  EXPECT_NE(realsense.output.find("source: replay"), std::string::npos) << "what to do\n"
+                                                                        << realsense.output;
+  write_file(config / "armlabd.yaml",
+             "cell: hardware\nhardware:\n  camera:\n    source: replay\n    dir: x\n");
+  const CommandRun no_port = armlab::testing::run_command(
+      std::string(ARMLABD_PATH) + " run --no-realtime --config " + config.string());
   EXPECT_EQ(no_port.exit_code, 78) << no_port.output;
   EXPECT_NE(no_port.output.find("armlabd.yaml:3:"), std::string::npos) << no_port.output;
   EXPECT_NE(no_port.output.find("port"), std::string::npos) << no_port.output;

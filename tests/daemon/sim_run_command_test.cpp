@@ -6,7 +6,6 @@
 
 #include <filesystem>
 #include <fstream>
-
 #include <nlohmann/json.hpp>
 
 #include "armlab/camera/replay_source.hpp"
@@ -20,18 +19,22 @@ namespace fs = std::filesystem;
 
 using testing::CommandRun;
 
-CommandRun armlabd(const std::string& args) { return testing::run_command(std::string(ARMLABD_PATH) + " " + args); }
+CommandRun armlabd(const std::string& args) {
+  return testing::run_command(std::string(ARMLABD_PATH) + " " + args);
+}
 
 fs::path fresh_dir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("armlab_sim_run_" + name + "_" + std::to_string(::getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("armlab_sim_run_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   return dir;
 }
 
 TEST(SimRunCommand, StacksThePickNStackSceneScoresItAndWritesTheJsonAndFrames) {
   const fs::path dir = fresh_dir("stack");
-  const CommandRun r = armlabd("sim run --scene pick_n_stack --seed 2 --frames " + (dir / "frames").string() +
-                               " --frame-period '2 s' --json " + (dir / "score.json").string());
+  const CommandRun r =
+      armlabd("sim run --scene pick_n_stack --seed 2 --frames " + (dir / "frames").string() +
+              " --frame-period '2 s' --json " + (dir / "score.json").string());
   EXPECT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("lockstep at 200 Hz"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("camera calibrated from 4 AprilTags"), std::string::npos) << r.output;
@@ -57,17 +60,22 @@ TEST(SimRunCommand, SigtermStopsTheRealtimeTaskAndStillScores) {
   fs::create_directories(dir);
   const std::string log = (dir / "out.txt").string();
   // Started, then stopped once it has begun the first pick (at most 60 s of waiting for that).
-  const std::string script = std::string(ARMLABD_PATH) + " sim run --realtime --telemetry " + dir.string() + " > " +
-                             log + " 2>&1 & pid=$!; for i in $(seq 600); do grep -q \"going down to the block\" " +
-                             log + " && break; sleep 0.1; done; kill -TERM $pid; wait $pid; code=$?; cat " + log +
-                             "; exit $code";
+  const std::string script =
+      std::string(ARMLABD_PATH) + " sim run --realtime --telemetry " + dir.string() + " > " + log +
+      " 2>&1 & pid=$!; for i in $(seq 600); do grep -q \"going down to the block\" " + log +
+      " && break; sleep 0.1; done; kill -TERM $pid; wait $pid; code=$?; cat " + log +
+      "; exit $code";
   const CommandRun r = testing::run_command("sh -c '" + script + "'");
   fs::remove_all(dir);
   EXPECT_EQ(r.exit_code, 1) << r.output;
-  EXPECT_NE(r.output.find("interrupted: the arm brakes to rest and holds"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("interrupted: the arm brakes to rest and holds"), std::string::npos)
+      << r.output;
   EXPECT_NE(r.output.find("task FAILED: interrupted: block 1 of 3"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("stack on tag 1"), std::string::npos) << "the score is still printed\n" << r.output;
-  EXPECT_NE(r.output.find("summary: task FAILED"), std::string::npos) << "and the summary, through a pipe\n" << r.output;
+  EXPECT_NE(r.output.find("stack on tag 1"), std::string::npos) << "the score is still printed\n"
+                                                                << r.output;
+  EXPECT_NE(r.output.find("summary: task FAILED"), std::string::npos)
+      << "and the summary, through a pipe\n"
+      << r.output;
 }
 
 TEST(SimRunCommand, BadInputIsAUsageErrorOrNamesTheMissingScene) {

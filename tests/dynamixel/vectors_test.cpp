@@ -155,9 +155,10 @@ TEST_F(Vectors, FactoryResetIsBuiltOnlyWhenAllowed) {
   EXPECT_EQ(p.instruction_code(), Instruction::kFactoryReset);
   ASSERT_EQ(p.param_count, 1);
   EXPECT_EQ(p.params()[0], 0x01);
-  EXPECT_EQ(encode_factory_reset(kBroadcastId, ResetScope::kEverything, FactoryReset::kAllowed, out())
-                .error,
-            EncodeError::kInvalidId);
+  EXPECT_EQ(
+      encode_factory_reset(kBroadcastId, ResetScope::kEverything, FactoryReset::kAllowed, out())
+          .error,
+      EncodeError::kInvalidId);
 }
 
 TEST_F(Vectors, Reboot) {

@@ -1,6 +1,7 @@
+#include "armlab/kinematics/forward.hpp"
+
 #include <gtest/gtest.h>
 
-#include "armlab/kinematics/forward.hpp"
 #include "armlab/kinematics/jacobian.hpp"
 #include "model_fixture.hpp"
 
@@ -11,7 +12,8 @@ using test::random_joints;
 using test::rx200;
 
 void expect_near(const Vec3& a, const Vec3& b, double tol) {
-  EXPECT_NEAR((a - b).norm(), 0.0, tol) << "got " << a.transpose() << ", expected " << b.transpose();
+  EXPECT_NEAR((a - b).norm(), 0.0, tol)
+      << "got " << a.transpose() << ", expected " << b.transpose();
 }
 
 TEST(ForwardKinematics, VendorHomePose) {

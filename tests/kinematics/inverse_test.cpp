@@ -1,7 +1,8 @@
+#include "armlab/kinematics/inverse.hpp"
+
 #include <gtest/gtest.h>
 
 #include "armlab/kinematics/forward.hpp"
-#include "armlab/kinematics/inverse.hpp"
 #include "model_fixture.hpp"
 
 namespace armlab::kinematics {
@@ -45,11 +46,13 @@ TEST(InverseKinematics, RoundTripRecoversTheJointsAmongTheSolutions) {
     const Transform T = fk_pox(m, q);
     const Vec3 p = T.translation();
     // Away from the singular poses: the tool on the waist axis, or the elbow nearly straight.
-    const double elbow_bend = std::abs(std::sin(q[kElbow] + m.chain.upper_angle_rad - m.chain.fore_angle_rad));
+    const double elbow_bend =
+        std::abs(std::sin(q[kElbow] + m.chain.upper_angle_rad - m.chain.fore_angle_rad));
     if (std::hypot(p.x(), p.y()) < 1e-3 || elbow_bend < 1e-3) continue;
     ++tested;
     const bool forward = std::abs(wrap_angle(q[kWaist] - std::atan2(p.y(), p.x()))) < 1e-6;
-    const IkTarget target{p, pitch_of(T), forward ? q[kWristRotate] : wrap_angle(q[kWristRotate] - kPi)};
+    const IkTarget target{p, pitch_of(T),
+                          forward ? q[kWristRotate] : wrap_angle(q[kWristRotate] - kPi)};
     const IkSolutions sols = solve_ik(m, target);
     double best = 1e9;
     for (const auto& s : sols.solutions) {
@@ -65,7 +68,8 @@ TEST(InverseKinematics, EverySolutionLandsOnTheTargetWithTheRequestedApproach) {
   const auto& m = rx200();
   const auto seed = armlab::testing::property_seed() + 7;
   std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> x(-0.45, 0.45), z(-0.05, 0.45), psi(-kPi / 2, kPi / 2), yaw(-kPi, kPi);
+  std::uniform_real_distribution<double> x(-0.45, 0.45), z(-0.05, 0.45), psi(-kPi / 2, kPi / 2),
+      yaw(-kPi, kPi);
   const auto n = armlab::testing::property_count(10000);
   std::uint64_t solutions = 0;
   for (std::uint64_t k = 0; k < n; ++k) {
@@ -74,10 +78,12 @@ TEST(InverseKinematics, EverySolutionLandsOnTheTargetWithTheRequestedApproach) {
       if (!s.reachable) continue;
       ++solutions;
       const Transform T = fk_pox(m, s.q_rad);
-      ASSERT_LT((T.translation() - target.position_m).norm(), 1e-9) << "seed " << seed << " case " << k;
+      ASSERT_LT((T.translation() - target.position_m).norm(), 1e-9)
+          << "seed " << seed << " case " << k;
       ASSERT_NEAR(wrap_angle(pitch_of(T) - target.psi_rad), 0.0, 1e-9);
       // Forward and backward solutions hold the gripper the same way in space.
-      const Transform T_forward = fk_pox(m, solve_ik(m, target).solutions[s.elbow_up ? 0 : 1].q_rad);
+      const Transform T_forward =
+          fk_pox(m, solve_ik(m, target).solutions[s.elbow_up ? 0 : 1].q_rad);
       if (solve_ik(m, target).solutions[0].reachable) {
         ASSERT_LT((T.linear() - T_forward.linear()).norm(), 1e-9);
       }
@@ -92,7 +98,8 @@ TEST(InverseKinematics, UnreachableTargetIsReportedAsSuch) {
   for (const auto& sol : s.solutions) EXPECT_FALSE(sol.reachable);
   auto chosen = choose_solution(rx200(), {Vec3(0.8, 0, 0.1), kPi / 2, 0}, s, rx200().home_rad);
   ASSERT_FALSE(chosen.ok());
-  EXPECT_NE(chosen.error().message.find("(800.0, 0.0, 100.0) mm"), std::string::npos) << chosen.error().message;
+  EXPECT_NE(chosen.error().message.find("(800.0, 0.0, 100.0) mm"), std::string::npos)
+      << chosen.error().message;
   EXPECT_NE(chosen.error().message.find("out of reach"), std::string::npos);
 }
 
@@ -102,7 +109,8 @@ TEST(InverseKinematics, ChoiceNamesTheJointThatBlocksEachSolution) {
   const IkSolutions s = solve_ik(rx200(), t);
   auto chosen = choose_solution(rx200(), t, s, rx200().home_rad);
   ASSERT_FALSE(chosen.ok());
-  EXPECT_NE(chosen.error().message.find("forward elbow-up: wrist_angle at 147.1 deg is beyond its max 123.0 deg"),
+  EXPECT_NE(chosen.error().message.find(
+                "forward elbow-up: wrist_angle at 147.1 deg is beyond its max 123.0 deg"),
             std::string::npos)
       << chosen.error().message;
   EXPECT_EQ(s.valid_count(), 0);

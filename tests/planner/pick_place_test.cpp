@@ -1,13 +1,14 @@
 // The planner's geometry without the cell: turning the fingers square to a block. (The motions
 // themselves run against the simulated cell in tests/daemon/sim_cell_test.cpp.)
 
+#include "armlab/planner/pick_place.hpp"
+
 #include <gtest/gtest.h>
 
 #include <random>
 
 #include "armlab/kinematics/forward.hpp"
 #include "armlab/kinematics/inverse.hpp"
-#include "armlab/planner/pick_place.hpp"
 #include "support/property.hpp"
 
 namespace armlab::planner {
@@ -21,7 +22,8 @@ const kinematics::IkSolution* forward_solution(const kinematics::IkSolutions& s)
 }
 
 const kinematics::RobotModel& robot() {
-  static const kinematics::RobotModel model = kinematics::load_robot_model(testing::source_path("config/rx200.yaml"));
+  static const kinematics::RobotModel model =
+      kinematics::load_robot_model(testing::source_path("config/rx200.yaml"));
   return model;
 }
 
@@ -31,7 +33,9 @@ double finger_yaw(const JointArray& q) {
   return std::atan2(across.y(), across.x());
 }
 
-double quarter_turn_error(double a) { return std::abs(a - kPi / 2 * std::round(a / (kPi / 2))); }
+double quarter_turn_error(double a) {
+  return std::abs(a - kPi / 2 * std::round(a / (kPi / 2)));
+}
 
 TEST(WristRotateForYaw, TurnsTheFingersSquareToTheBlockWithTheSmallestTurn) {
   std::mt19937_64 rng(testing::property_seed());
@@ -39,7 +43,8 @@ TEST(WristRotateForYaw, TurnsTheFingersSquareToTheBlockWithTheSmallestTurn) {
   const auto n = testing::property_count(2000);
   for (std::uint64_t i = 0; i < n; ++i) {
     Vec3 tool(x(rng), y(rng), z(rng));
-    while (!forward_solution(kinematics::solve_ik(robot(), {tool, kPi / 2, 0.0}))) tool = Vec3(x(rng), y(rng), z(rng));
+    while (!forward_solution(kinematics::solve_ik(robot(), {tool, kPi / 2, 0.0})))
+      tool = Vec3(x(rng), y(rng), z(rng));
     const double block_yaw = yaw(rng);
     const double r = wrist_rotate_for_yaw(robot(), tool, block_yaw);
     EXPECT_LE(std::abs(r), kPi / 4 + 1e-12);
@@ -58,7 +63,8 @@ TEST(WristRotateForYaw, ABlockSquareToTheArmNeedsNoTurn) {
   ASSERT_NE(forward_solution(solutions), nullptr);
   const double yaw = finger_yaw(forward_solution(solutions)->q_rad);
   EXPECT_NEAR(wrist_rotate_for_yaw(robot(), ahead, yaw), 0.0, 1e-9);
-  EXPECT_NEAR(wrist_rotate_for_yaw(robot(), ahead, yaw + kPi / 2), 0.0, 1e-9) << "a quarter turn is the same cube";
+  EXPECT_NEAR(wrist_rotate_for_yaw(robot(), ahead, yaw + kPi / 2), 0.0, 1e-9)
+      << "a quarter turn is the same cube";
   EXPECT_NEAR(std::abs(wrist_rotate_for_yaw(robot(), ahead, yaw + 0.3)), 0.3, 1e-9);
 }
 

@@ -60,7 +60,8 @@ TEST(ArmOnEmulator, StartsUpConfiguresTheServosAndFollowsGoals) {
     EXPECT_FALSE(state.stale[j]);
   }
   // The shoulder's shadow turned with it, mirrored.
-  EXPECT_NEAR(e.bus.servo(3)->plant().state().position_rad, -e.bus.servo(2)->plant().state().position_rad, 0.01);
+  EXPECT_NEAR(e.bus.servo(3)->plant().state().position_rad,
+              -e.bus.servo(2)->plant().state().position_rad, 0.01);
 }
 
 TEST(ArmOnEmulator, RefusesAWrongModelAndNamesIt) {

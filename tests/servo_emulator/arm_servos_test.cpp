@@ -23,13 +23,15 @@ TEST(ArmServos, TheRx200HasSevenServosWithTheShoulderShadowOnId3) {
   const std::vector<ServoConfig> configs = arm_servo_configs(rx200());
   ASSERT_EQ(configs.size(), 7u);
   const std::array<std::uint8_t, 7> ids{1, 2, 3, 4, 5, 6, 7};
-  const std::array<Model, 7> models{Model::kXl430W250, Model::kXm430W350, Model::kXm430W350, Model::kXm430W350,
-                                    Model::kXl430W250, Model::kXl430W250, Model::kXl430W250};
+  const std::array<Model, 7> models{Model::kXl430W250, Model::kXm430W350, Model::kXm430W350,
+                                    Model::kXm430W350, Model::kXl430W250, Model::kXl430W250,
+                                    Model::kXl430W250};
   const std::array<bool, 7> reversed{false, false, true, true, true, false, false};
   for (std::size_t i = 0; i < configs.size(); ++i) {
     EXPECT_EQ(configs[i].id, ids[i]);
     EXPECT_EQ(configs[i].model, models[i]) << "ID " << int(ids[i]);
-    EXPECT_EQ((configs[i].drive_mode & dxl::kDriveReverse) != 0, reversed[i]) << "ID " << int(ids[i]);
+    EXPECT_EQ((configs[i].drive_mode & dxl::kDriveReverse) != 0, reversed[i])
+        << "ID " << int(ids[i]);
     EXPECT_EQ(configs[i].baud_rate, 3) << "1 Mbps";
     EXPECT_EQ(configs[i].secondary_id, ids[i] == 3 ? 2 : 255);
     EXPECT_EQ(configs[i].return_delay_time, 250) << "factory value: the start-up sets 0";
@@ -66,11 +68,14 @@ TEST(ArmServos, APlantFactoryGivesServosTheirPlants) {
   });
   std::array<std::uint8_t, 2> pwm{};
   dxl::put_u16(pwm.data(), static_cast<std::uint16_t>(-400));
-  ASSERT_EQ(bus.servo(7)->write(reg::kOperatingMode, std::array<std::uint8_t, 1>{16}), ServoError::kNone);
-  ASSERT_EQ(bus.servo(7)->write(reg::kTorqueEnable, std::array<std::uint8_t, 1>{1}), ServoError::kNone);
+  ASSERT_EQ(bus.servo(7)->write(reg::kOperatingMode, std::array<std::uint8_t, 1>{16}),
+            ServoError::kNone);
+  ASSERT_EQ(bus.servo(7)->write(reg::kTorqueEnable, std::array<std::uint8_t, 1>{1}),
+            ServoError::kNone);
   ASSERT_EQ(bus.servo(7)->write(reg::kGoalPwm, pwm), ServoError::kNone);
   for (int i = 0; i < 500; ++i) bus.step(0.001);
-  EXPECT_DOUBLE_EQ(gripper_plant.state().position_rad, -0.2);  // the borrowed plant moved, to its stop
+  EXPECT_DOUBLE_EQ(gripper_plant.state().position_rad,
+                   -0.2);  // the borrowed plant moved, to its stop
 }
 
 }  // namespace

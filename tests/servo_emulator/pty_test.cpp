@@ -1,7 +1,5 @@
 // The emulator behind a real pseudo-terminal, driven by the project's serial transport and Bus at
 // 1 Mbps settings: what a client sees when it opens the emulated arm like /dev/ttyUSB0.
-#include "armlab/servo_emulator/pty_server.hpp"
-
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -13,6 +11,7 @@
 #include "armlab/dynamixel/bus.hpp"
 #include "armlab/dynamixel/codec.hpp"
 #include "armlab/dynamixel/serial_transport.hpp"
+#include "armlab/servo_emulator/pty_server.hpp"
 #include "rig.hpp"
 
 namespace armlab::sim {

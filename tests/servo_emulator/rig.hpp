@@ -12,7 +12,8 @@
 namespace armlab::sim::testing {
 
 // A servo as the arm runs them: 1 Mbps (Baud Rate 3), Return Delay Time 0.
-inline ServoConfig servo_at(std::uint8_t id, Model model = Model::kXm430W350, std::uint8_t baud = 3) {
+inline ServoConfig servo_at(std::uint8_t id, Model model = Model::kXm430W350,
+                            std::uint8_t baud = 3) {
   ServoConfig c;
   c.id = id;
   c.model = model;
@@ -34,7 +35,8 @@ inline std::int64_t read_register(dynamixel::Bus& host, std::uint8_t id, std::ui
                                   std::uint8_t size, bool is_signed = false) {
   std::int64_t v = -999999;
   const dynamixel::BusResult r = host.read_value(id, address, size, v, is_signed);
-  EXPECT_TRUE(r.ok()) << "read ID " << int(id) << " address " << address << ": " << dynamixel::to_string(r.error);
+  EXPECT_TRUE(r.ok()) << "read ID " << int(id) << " address " << address << ": "
+                      << dynamixel::to_string(r.error);
   return v;
 }
 

@@ -112,8 +112,9 @@ TEST(ServoBus, StatusReturnLevelDecidesWhatIsAnswered) {
   Lockstep t;
   t.bus.add(servo_at(1));
   ASSERT_TRUE(t.host.write_value(1, reg::kStatusReturnLevel, 1, 1).ok());
-  EXPECT_EQ(t.host.write_value(1, reg::kLed, 1, 1).error, BusError::kTimeout);  // no status any more
-  EXPECT_EQ(t.bus.servo(1)->value(reg::kLed), 1);                              // but it was written
+  EXPECT_EQ(t.host.write_value(1, reg::kLed, 1, 1).error,
+            BusError::kTimeout);                   // no status any more
+  EXPECT_EQ(t.bus.servo(1)->value(reg::kLed), 1);  // but it was written
   EXPECT_EQ(read_register(t.host, 1, reg::kLed, 1), 1);
   dxl::BusOptions level1;
   level1.status_return_level = 1;
@@ -434,7 +435,10 @@ TEST(ServoBus, DroppedCorruptedAndDelayedRepliesAreCountedAndSeeded) {
     std::array<int, 4> outcomes{};  // ok, timeout, crc, other
     for (int i = 0; i < 2000; ++i) {
       const dxl::BusResult r = t.host.ping(1);
-      ++outcomes[r.ok() ? 0 : r.error == BusError::kTimeout ? 1 : r.error == BusError::kCrc ? 2 : 3];
+      ++outcomes[r.ok()                          ? 0
+                 : r.error == BusError::kTimeout ? 1
+                 : r.error == BusError::kCrc     ? 2
+                                                 : 3];
     }
     return std::make_pair(outcomes, t.bus.stats());
   };

@@ -7,8 +7,9 @@
 namespace armlab::sim {
 namespace {
 
-constexpr double kVelocityUnit = 0.229 / 60.0 * 4096.0;        // counts/s per Profile Velocity unit
-constexpr double kAccelUnit = 214.577 / 3600.0 * 4096.0;        // counts/s^2 per Profile Acceleration unit
+constexpr double kVelocityUnit = 0.229 / 60.0 * 4096.0;  // counts/s per Profile Velocity unit
+constexpr double kAccelUnit =
+    214.577 / 3600.0 * 4096.0;  // counts/s^2 per Profile Acceleration unit
 constexpr double kDt = 0.0001;
 
 struct ProfileRun {

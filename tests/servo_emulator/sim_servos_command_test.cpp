@@ -36,10 +36,13 @@ TEST(SimServosCommand, ServesTheArmsSevenServosUntilSigterm) {
   const std::string path = child.line();
   ASSERT_EQ(path.rfind("/dev/pts/", 0), 0u) << "first line: " << path;
   std::string listing;
-  for (std::string l = child.line(); !l.empty() && l.find("stops") == std::string::npos; l = child.line()) {
+  for (std::string l = child.line(); !l.empty() && l.find("stops") == std::string::npos;
+       l = child.line()) {
     listing += l + "\n";
   }
-  EXPECT_NE(listing.find("ID   3  XM430-W350  1000000 baud  reversed  shadow of ID 2"), std::string::npos) << listing;
+  EXPECT_NE(listing.find("ID   3  XM430-W350  1000000 baud  reversed  shadow of ID 2"),
+            std::string::npos)
+      << listing;
 
   MonotonicClock clock;
   dxl::SerialTransport port(path, dxl::SerialOptions{}, clock);

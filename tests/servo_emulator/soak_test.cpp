@@ -37,12 +37,12 @@ FaultConfig soak_faults(std::uint64_t seed) {
 
 struct SoakTally {
   std::uint64_t cycles = 0;
-  std::uint64_t faults = 0;           // replies the emulator dropped or corrupted
-  std::uint64_t failures = 0;         // servo reads the host reported as failed
-  std::uint64_t collateral = 0;       // failures beyond the faults of their cycle
-  std::uint64_t missed = 0;           // cycles with fewer failures than faults: must stay 0
-  std::uint64_t false_alarms = 0;     // failures in a cycle without a fault: must stay 0
-  std::uint64_t wrong_values = 0;     // accepted reads that differ from what was written: must stay 0
+  std::uint64_t faults = 0;        // replies the emulator dropped or corrupted
+  std::uint64_t failures = 0;      // servo reads the host reported as failed
+  std::uint64_t collateral = 0;    // failures beyond the faults of their cycle
+  std::uint64_t missed = 0;        // cycles with fewer failures than faults: must stay 0
+  std::uint64_t false_alarms = 0;  // failures in a cycle without a fault: must stay 0
+  std::uint64_t wrong_values = 0;  // accepted reads that differ from what was written: must stay 0
   std::uint64_t write_failures = 0;
 };
 
@@ -50,7 +50,8 @@ struct SoakTally {
 // The harness says how many faults the emulator has injected so far, and settles the line after
 // a cycle (see the pty soak).
 template <class Harness>
-void run_cycles(dxl::Bus& host, std::uint64_t cycles, std::uint64_t seed, Harness& harness, SoakTally& tally) {
+void run_cycles(dxl::Bus& host, std::uint64_t cycles, std::uint64_t seed, Harness& harness,
+                SoakTally& tally) {
   std::mt19937_64 rng(seed);
   std::uniform_int_distribution<std::uint32_t> goal(0, 4095);
   std::array<std::uint8_t, 6 * 4> goals{};
@@ -87,11 +88,13 @@ void run_cycles(dxl::Bus& host, std::uint64_t cycles, std::uint64_t seed, Harnes
 }
 
 void expect_clean(const SoakTally& t, const char* where) {
-  std::printf("%s: %llu cycles, %llu faults injected, %llu failures reported (%llu collateral, "
-              "%llu in cycles without a fault), %llu write failures\n",
-              where, static_cast<unsigned long long>(t.cycles), static_cast<unsigned long long>(t.faults),
-              static_cast<unsigned long long>(t.failures), static_cast<unsigned long long>(t.collateral),
-              static_cast<unsigned long long>(t.false_alarms), static_cast<unsigned long long>(t.write_failures));
+  std::printf(
+      "%s: %llu cycles, %llu faults injected, %llu failures reported (%llu collateral, "
+      "%llu in cycles without a fault), %llu write failures\n",
+      where, static_cast<unsigned long long>(t.cycles), static_cast<unsigned long long>(t.faults),
+      static_cast<unsigned long long>(t.failures), static_cast<unsigned long long>(t.collateral),
+      static_cast<unsigned long long>(t.false_alarms),
+      static_cast<unsigned long long>(t.write_failures));
   EXPECT_GT(t.faults, t.cycles / 10);  // the faults really happened (about 0.9 a cycle)
   EXPECT_EQ(t.missed, 0u) << where;
   EXPECT_EQ(t.wrong_values, 0u) << where;
@@ -110,7 +113,9 @@ TEST(Soak, LockstepTenThousandCyclesDetectEveryFault) {
   const std::uint64_t cycles = armlab::testing::property_count(10000);
   struct {
     ServoBus& bus;
-    std::uint64_t faults() const { return bus.stats().replies_dropped + bus.stats().replies_corrupted; }
+    std::uint64_t faults() const {
+      return bus.stats().replies_dropped + bus.stats().replies_corrupted;
+    }
     void settle(bool) {}  // in lockstep every reply is in before the Bus returns
   } harness{bus};
   // Servos move between cycles as they would at 200 Hz.
@@ -141,14 +146,16 @@ struct PtyHarness {
 
   std::uint64_t faults() {
     std::uint64_t n = 0;
-    server.with_bus([&](ServoBus& b) { n = b.stats().replies_dropped + b.stats().replies_corrupted; });
+    server.with_bus(
+        [&](ServoBus& b) { n = b.stats().replies_dropped + b.stats().replies_corrupted; });
     return n;
   }
   void settle(bool failed) {
     instructions += 2;
     const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(10);
     for (bool done = false; !done;) {
-      server.with_bus([&](ServoBus& b) { done = b.stats().instructions >= instructions && !b.next_due(); });
+      server.with_bus(
+          [&](ServoBus& b) { done = b.stats().instructions >= instructions && !b.next_due(); });
       if (!done) std::this_thread::sleep_for(std::chrono::microseconds(50));
       ASSERT_LT(std::chrono::steady_clock::now(), give_up) << "the emulator stopped answering";
     }
@@ -175,7 +182,8 @@ TEST(Soak, OverThePtyEveryFaultIsDetectedAndNothingHangs) {
   const std::uint64_t cycles = armlab::testing::property_count(5000);
   const auto start = std::chrono::steady_clock::now();
   run_cycles(host, cycles, seed, harness, tally);
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::printf("pty soak took %.1f s\n", seconds);
   expect_clean(tally, "pty");
   EXPECT_EQ(tally.cycles, cycles);

@@ -102,7 +102,7 @@ TEST(X430Servo, ReadOnlyGapsPartialItemsAndRangesAreRefused) {
   EXPECT_EQ(write2(s, reg::kModelNumber, 1), ServoError::kAccess);
   EXPECT_EQ(write4(s, reg::kPresentPosition, 0), ServoError::kAccess);
   EXPECT_EQ(write1(s, reg::kHardwareErrorStatus, 0), ServoError::kAccess);
-  EXPECT_EQ(write1(s, 14, 0), ServoError::kAccess);                         // a gap
+  EXPECT_EQ(write1(s, 14, 0), ServoError::kAccess);                        // a gap
   EXPECT_EQ(write2(s, reg::kGoalPosition, 100), ServoError::kDataLength);  // half an item
   EXPECT_EQ(write1(s, reg::kGoalPosition + 1, 0), ServoError::kDataLength);
   EXPECT_EQ(write1(s, reg::kId, 253), ServoError::kDataRange);

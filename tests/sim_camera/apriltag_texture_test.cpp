@@ -1,9 +1,9 @@
-#include <gtest/gtest.h>
+#include "armlab/sim_camera/apriltag_texture.hpp"
 
 #include <apriltag/apriltag.h>
+#include <gtest/gtest.h>
 
 #include "armlab/core/errors.hpp"
-#include "armlab/sim_camera/apriltag_texture.hpp"
 
 namespace armlab::sim {
 namespace {

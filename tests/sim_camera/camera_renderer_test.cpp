@@ -1,16 +1,19 @@
+#include "armlab/sim_camera/camera_renderer.hpp"
+
 #include <gtest/gtest.h>
 
 #include <opencv2/imgproc.hpp>
 
 #include "armlab/core/errors.hpp"
-#include "armlab/sim_camera/camera_renderer.hpp"
 #include "sim_test_scenes.hpp"
 #include "support/property.hpp"
 
 namespace armlab::sim {
 namespace {
 
-camera::CameraConfig d435() { return camera::load_camera_config(armlab::testing::source_path("config/camera.yaml")); }
+camera::CameraConfig d435() {
+  return camera::load_camera_config(armlab::testing::source_path("config/camera.yaml"));
+}
 
 RenderOptions exact() {
   RenderOptions o;
@@ -68,17 +71,21 @@ TEST(CameraRenderer, AKnownWorldPointLandsAtItsProjectedPixel) {
   std::array<Eigen::Vector2d, 4> corners;
   const double h = 0.005;
   const Vec3 offsets[4] = {{-h, -h, 0}, {h, -h, 0}, {h, h, 0}, {-h, h, 0}};
-  for (int k = 0; k < 4; ++k) corners[k] = *config.intrinsics.project(T_world_camera.inverse() * (centre + offsets[k]));
+  for (int k = 0; k < 4; ++k)
+    corners[k] = *config.intrinsics.project(T_world_camera.inverse() * (centre + offsets[k]));
   double area = 0.0;
-  for (int k = 0; k < 4; ++k) area += corners[k].x() * corners[(k + 1) % 4].y() - corners[(k + 1) % 4].x() * corners[k].y();
+  for (int k = 0; k < 4; ++k)
+    area += corners[k].x() * corners[(k + 1) % 4].y() - corners[(k + 1) % 4].x() * corners[k].y();
   area = std::abs(area) / 2.0;
-  const double white = grey.at<std::uint8_t>(cvRound(truth->y()), cvRound(truth->x()));  // fully covered
+  const double white =
+      grey.at<std::uint8_t>(cvRound(truth->y()), cvRound(truth->x()));  // fully covered
   EXPECT_NEAR(m.m00 / white, area, 0.01 * area);
 }
 
 TEST(CameraRenderer, TheBoardIsAtTheRightDistanceExactlyAndWithinTheNoiseModel) {
   const camera::CameraConfig config = d435();
-  const camera::BoardConfig board = camera::load_board_config(armlab::testing::source_path("config/board.yaml"));
+  const camera::BoardConfig board =
+      camera::load_board_config(armlab::testing::source_path("config/board.yaml"));
   TagFamily family(board.tag_family);
   const RenderScene scene = testing::board_scene(board, family);
   const Transform T_world_camera = testing::lab_camera_pose();
@@ -124,7 +131,8 @@ TEST(CameraRenderer, TheBoardIsAtTheRightDistanceExactlyAndWithinTheNoiseModel) 
   }
   ASSERT_GT(count, 10000);
   EXPECT_NEAR(sum / count, 0.0, 0.1);
-  EXPECT_NEAR(std::sqrt(sum_sq / count), std::sqrt(expected_var / count), 0.1 * std::sqrt(expected_var / count));
+  EXPECT_NEAR(std::sqrt(sum_sq / count), std::sqrt(expected_var / count),
+              0.1 * std::sqrt(expected_var / count));
 }
 
 // RMS depth error (mm) over the middle of a plane `distance_m` straight below the camera.
@@ -171,7 +179,8 @@ TEST(CameraRenderer, DepthHasHolesOnTheFarSideOfABlockEdgeOnly) {
       if (z < 0.99f) ++block_holes;  // the block's top face is at 0.962 m
       bool next_to_step = false;
       for (int dv = -1; dv <= 1; ++dv) {
-        for (int du = -1; du <= 1; ++du) next_to_step |= truth.at<float>(v + dv, u + du) < z - 0.012f;
+        for (int du = -1; du <= 1; ++du)
+          next_to_step |= truth.at<float>(v + dv, u + du) < z - 0.012f;
       }
       if (!next_to_step) ++far_from_edge_holes;
     }
@@ -184,7 +193,8 @@ TEST(CameraRenderer, DepthHasHolesOnTheFarSideOfABlockEdgeOnly) {
 }
 
 TEST(CameraRenderer, TheSameSceneTimeAndSeedGiveTheSameImageBitForBit) {
-  const camera::BoardConfig board = camera::load_board_config(armlab::testing::source_path("config/board.yaml"));
+  const camera::BoardConfig board =
+      camera::load_board_config(armlab::testing::source_path("config/board.yaml"));
   TagFamily family(board.tag_family);
   const RenderScene scene = testing::board_scene(board, family, 12);
   const Transform pose = testing::lab_camera_pose();
@@ -215,7 +225,8 @@ TEST(CameraRenderer, TheBoardHasNoCracksBetweenItsTriangles) {
   scene.primitives.push_back(plane(Vec3::Zero(), 1.0));
   camera::Frame f;
   for (double yaw : {0.0, 0.3, 1.1, 2.5}) {
-    const Transform pose = make_transform(rotation_rpy(kPi + 0.1, 0.05, yaw), Vec3(0.01, -0.02, 0.9));
+    const Transform pose =
+        make_transform(rotation_rpy(kPi + 0.1, 0.05, yaw), Vec3(0.01, -0.02, 0.9));
     renderer.render(scene, pose, TimePoint{0}, f);
     EXPECT_EQ(cv::countNonZero(renderer.true_depth_m() == 0.0f), 0) << "yaw " << yaw;
   }
@@ -269,8 +280,8 @@ TEST(CameraRenderer, ADimWarmLightMakesOrangeLookRed) {
   const double red = block_hue(BlockColour::kRed, 0.8, 5000.0);
   const double orange = block_hue(BlockColour::kOrange, 0.8, 5000.0);
   const double dim_orange = block_hue(BlockColour::kOrange, 0.25, 2700.0);
-  EXPECT_GT(orange - red, 6.0);        // told apart in a well-lit lab
-  EXPECT_LT(dim_orange, orange - 3.0); // shifted towards red under the dim warm lamp
+  EXPECT_GT(orange - red, 6.0);         // told apart in a well-lit lab
+  EXPECT_LT(dim_orange, orange - 3.0);  // shifted towards red under the dim warm lamp
   EXPECT_LT(dim_orange - red, 0.5 * (orange - red));
 }
 

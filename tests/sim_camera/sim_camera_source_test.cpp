@@ -1,12 +1,12 @@
+#include "armlab/sim_camera/sim_camera_source.hpp"
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
-
 #include <opencv2/imgproc.hpp>
 
 #include "armlab/camera/replay_source.hpp"
 #include "armlab/camera/snapshot.hpp"
-#include "armlab/sim_camera/sim_camera_source.hpp"
 #include "sim_test_scenes.hpp"
 #include "support/property.hpp"
 
@@ -25,13 +25,16 @@ class MovingBlock final : public RenderSceneProvider {
     board.shape = RenderShape::kPlane;
     board.half_size_m = Vec3(0.5, 0.4, 0.0);
     scene.primitives.push_back(board);
-    scene.primitives.push_back(testing::block(BlockColour::kRed, 0.038, Vec3(to_seconds(now), 0.0, 0.019)));
+    scene.primitives.push_back(
+        testing::block(BlockColour::kRed, 0.038, Vec3(to_seconds(now), 0.0, 0.019)));
   }
   int calls = 0;
   TimePoint last{-1};
 };
 
-camera::CameraConfig d435() { return camera::load_camera_config(armlab::testing::source_path("config/camera.yaml")); }
+camera::CameraConfig d435() {
+  return camera::load_camera_config(armlab::testing::source_path("config/camera.yaml"));
+}
 
 TEST(SimCameraSource, RendersOneFrameAtEachFramePeriod) {
   MovingBlock world;
@@ -71,7 +74,8 @@ TEST(SimCameraSource, TheMovingBlockMovesInTheImage) {
 
 TEST(SimCameraSource, ARenderedFrameSurvivesTheSnapshotRoundTripIntoTheReplaySource) {
   namespace fs = std::filesystem;
-  const camera::BoardConfig board = camera::load_board_config(armlab::testing::source_path("config/board.yaml"));
+  const camera::BoardConfig board =
+      camera::load_board_config(armlab::testing::source_path("config/board.yaml"));
   TagFamily family(board.tag_family);
   const RenderScene scene = testing::board_scene(board, family, 12);
   CameraRenderer renderer(d435(), RenderOptions{21});
@@ -80,7 +84,8 @@ TEST(SimCameraSource, ARenderedFrameSurvivesTheSnapshotRoundTripIntoTheReplaySou
   snap.truth.scene = "board with 12 blocks";
   snap.truth.seed = 21;
   snap.truth.T_world_camera = testing::lab_camera_pose();
-  snap.truth.blocks.push_back(camera::BlockTruth{"block0", "red", 0.038, scene.primitives.back().T_world_geom});
+  snap.truth.blocks.push_back(
+      camera::BlockTruth{"block0", "red", 0.038, scene.primitives.back().T_world_geom});
 
   const fs::path dir = fs::temp_directory_path() / "armlab_sim_snapshot_test";
   fs::remove_all(dir);

@@ -12,8 +12,10 @@ namespace armlab::sim::testing {
 
 // The lab's camera mount (facts/armlab.md): t = (8.8, 150.4, 1001) mm, looking down (180 deg
 // about x) with about 5.5 deg of tilt, plus a little yaw.
-inline Transform lab_camera_pose(double tilt_deg = 5.5, double yaw_deg = 1.0, double height_m = 1.001) {
-  return make_transform(rotation_rpy(0.0, 0.0, deg_to_rad(yaw_deg)) * rotation_rpy(kPi + deg_to_rad(tilt_deg), 0.0, 0.0),
+inline Transform lab_camera_pose(double tilt_deg = 5.5, double yaw_deg = 1.0,
+                                 double height_m = 1.001) {
+  return make_transform(rotation_rpy(0.0, 0.0, deg_to_rad(yaw_deg)) *
+                            rotation_rpy(kPi + deg_to_rad(tilt_deg), 0.0, 0.0),
                         Vec3(0.0088, 0.1504, height_m));
 }
 
@@ -24,7 +26,8 @@ inline void add_lab_lighting(RenderScene& scene, double intensity = 0.8, double 
   scene.ambient_colour_temperature_k = kelvin;
 }
 
-inline RenderPrimitive block(BlockColour colour, double size_m, const Vec3& centre_m, double yaw_rad = 0.0) {
+inline RenderPrimitive block(BlockColour colour, double size_m, const Vec3& centre_m,
+                             double yaw_rad = 0.0) {
   RenderPrimitive p;
   p.shape = RenderShape::kBox;
   p.T_world_geom = make_transform(rotation_rpy(0.0, 0.0, yaw_rad), centre_m);
@@ -35,7 +38,8 @@ inline RenderPrimitive block(BlockColour colour, double size_m, const Vec3& cent
 
 // The board with its tags and `blocks` blocks (at most 12) of alternating size and colour laid out
 // in a grid in front of the arm, resting on the board.
-inline RenderScene board_scene(const camera::BoardConfig& board, const TagFamily& family, int blocks = 0) {
+inline RenderScene board_scene(const camera::BoardConfig& board, const TagFamily& family,
+                               int blocks = 0) {
   RenderScene scene;
   add_board(scene, board, family);
   add_lab_lighting(scene);

@@ -1,11 +1,10 @@
 // Acceptance: the rendered tags decode with libapriltag at the camera's resolution and distance,
 // and each corner lands within 0.5 px of the projection of its true world position.
 
+#include <apriltag/apriltag.h>
 #include <gtest/gtest.h>
 
-#include <apriltag/apriltag.h>
 #include <opencv2/imgproc.hpp>
-
 #include <random>
 
 #include "armlab/sim_camera/camera_renderer.hpp"
@@ -49,7 +48,8 @@ class Detector {
       Detection det;
       det.id = d->id;
       det.hamming = d->hamming;
-      for (int k = 0; k < 4; ++k) det.corners[k] = Eigen::Vector2d(d->p[k][0] - 0.5, d->p[k][1] - 0.5);
+      for (int k = 0; k < 4; ++k)
+        det.corners[k] = Eigen::Vector2d(d->p[k][0] - 0.5, d->p[k][1] - 0.5);
       out.push_back(det);
     }
     apriltag_detections_destroy(found);
@@ -62,8 +62,10 @@ class Detector {
 
 class TagDecoding : public ::testing::Test {
  protected:
-  camera::CameraConfig config = camera::load_camera_config(armlab::testing::source_path("config/camera.yaml"));
-  camera::BoardConfig board = camera::load_board_config(armlab::testing::source_path("config/board.yaml"));
+  camera::CameraConfig config =
+      camera::load_camera_config(armlab::testing::source_path("config/camera.yaml"));
+  camera::BoardConfig board =
+      camera::load_board_config(armlab::testing::source_path("config/board.yaml"));
   TagFamily family{board.tag_family};
   Detector detector{family};
 
@@ -90,8 +92,8 @@ class TagDecoding : public ::testing::Test {
           if (!expected) continue;
           const double error = (d.corners[k] - *expected).norm();
           worst = std::max(worst, error);
-          EXPECT_LT(error, 0.5) << "tag " << tag.id << " corner " << k << " detected at " << d.corners[k].transpose()
-                                << ", truth " << expected->transpose();
+          EXPECT_LT(error, 0.5) << "tag " << tag.id << " corner " << k << " detected at "
+                                << d.corners[k].transpose() << ", truth " << expected->transpose();
         }
       }
       EXPECT_EQ(seen, 1) << "tag " << tag.id << " decoded " << seen << " times";
@@ -113,8 +115,9 @@ TEST_F(TagDecoding, TagsDecodeFromRandomMountsAroundOneMetreWithBlocksOnTheBoard
   const auto count = armlab::testing::property_count(3);
   for (std::uint64_t i = 0; i < count; ++i) {
     const double t = tilt(rng), y = yaw(rng), h = height(rng);
-    SCOPED_TRACE("seed " + std::to_string(seed) + " case " + std::to_string(i) + ": tilt " + std::to_string(t) +
-                 " deg, yaw " + std::to_string(y) + " deg, height " + std::to_string(h) + " m");
+    SCOPED_TRACE("seed " + std::to_string(seed) + " case " + std::to_string(i) + ": tilt " +
+                 std::to_string(t) + " deg, yaw " + std::to_string(y) + " deg, height " +
+                 std::to_string(h) + " m");
     check_all_tags(testing::lab_camera_pose(t, y, h), seed + i, 12);
   }
 }

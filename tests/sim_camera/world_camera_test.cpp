@@ -1,6 +1,7 @@
+#include "armlab/sim_camera/world_camera.hpp"
+
 #include <gtest/gtest.h>
 
-#include "armlab/sim_camera/world_camera.hpp"
 #include "support/property.hpp"
 
 namespace armlab::sim {
@@ -8,13 +9,17 @@ namespace {
 
 class WorldCamera : public ::testing::Test {
  protected:
-  kinematics::RobotModel robot = kinematics::load_robot_model(armlab::testing::source_path("config/rx200.yaml"));
-  camera::CameraConfig camera = camera::load_camera_config(armlab::testing::source_path("config/camera.yaml"));
-  camera::BoardConfig board = camera::load_board_config(armlab::testing::source_path("config/board.yaml"));
+  kinematics::RobotModel robot =
+      kinematics::load_robot_model(armlab::testing::source_path("config/rx200.yaml"));
+  camera::CameraConfig camera =
+      camera::load_camera_config(armlab::testing::source_path("config/camera.yaml"));
+  camera::BoardConfig board =
+      camera::load_board_config(armlab::testing::source_path("config/board.yaml"));
 
   Scene scene(const std::string& name) {
     config::Diagnostics diag;
-    Scene s = load_scene(armlab::testing::source_path("config/sim/" + name + ".yaml"), std::nullopt, diag);
+    Scene s = load_scene(armlab::testing::source_path("config/sim/" + name + ".yaml"), std::nullopt,
+                         diag);
     diag.throw_if_any();
     return s;
   }
@@ -42,8 +47,10 @@ TEST_F(WorldCamera, ASceneSnapshotShowsEveryBlockWhereTheTruthSaysItIs) {
     const Vec3 p = T_camera_world * top;
     const auto px = camera.intrinsics.project(p);
     ASSERT_TRUE(px.has_value());
-    const int u = static_cast<int>(std::lround(px->x())), v = static_cast<int>(std::lround(px->y()));
-    if (u < 0 || v < 0 || u >= camera.intrinsics.width_px || v >= camera.intrinsics.height_px) continue;
+    const int u = static_cast<int>(std::lround(px->x())),
+              v = static_cast<int>(std::lround(px->y()));
+    if (u < 0 || v < 0 || u >= camera.intrinsics.width_px || v >= camera.intrinsics.height_px)
+      continue;
     const double depth_mm = snap.frame.depth_mm.at<std::uint16_t>(v, u);
     if (std::abs(depth_mm - p.z() * 1000.0) <= 2.0) ++seen;
   }
@@ -52,7 +59,8 @@ TEST_F(WorldCamera, ASceneSnapshotShowsEveryBlockWhereTheTruthSaysItIs) {
 
 TEST_F(WorldCamera, TheSimulatedCameraFollowsTheWorldAsItSteps) {
   Scene s;
-  s.blocks.push_back({BlockColour::kRed, BlockSize::kLarge, translation(Vec3(0.0, 0.2, 0.1))});  // in the air
+  s.blocks.push_back(
+      {BlockColour::kRed, BlockSize::kLarge, translation(Vec3(0.0, 0.2, 0.1))});  // in the air
   s.T_world_camera = make_transform(rotation_rpy(kPi, 0.0, 0.0), Vec3(0.0, 0.2, 1.0));
   World world(s.blocks);
   WorldRenderScene view(world, board, s.lighting);

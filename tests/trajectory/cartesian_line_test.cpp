@@ -16,7 +16,8 @@ namespace {
 using kinematics::RobotModel;
 
 const RobotModel& rx200() {
-  static const RobotModel model = kinematics::load_robot_model(armlab::testing::source_path("config/rx200.yaml"));
+  static const RobotModel model =
+      kinematics::load_robot_model(armlab::testing::source_path("config/rx200.yaml"));
   return model;
 }
 
@@ -25,12 +26,15 @@ JointArray pose(const Vec3& p, double psi = kPi / 2) {
   kinematics::IkTarget target;
   target.position_m = p;
   target.psi_rad = psi;
-  const auto chosen = kinematics::choose_solution(rx200(), target, kinematics::solve_ik(rx200(), target), {});
+  const auto chosen =
+      kinematics::choose_solution(rx200(), target, kinematics::solve_ik(rx200(), target), {});
   EXPECT_TRUE(chosen.ok()) << (chosen.ok() ? "" : chosen.error().message);
   return chosen.ok() ? chosen.value().q_rad : JointArray{};
 }
 
-Vec3 tool_point(const JointArray& q) { return kinematics::fk_pox(rx200(), q).translation(); }
+Vec3 tool_point(const JointArray& q) {
+  return kinematics::fk_pox(rx200(), q).translation();
+}
 
 double distance_to_segment(const Vec3& p, const Vec3& a, const Vec3& b) {
   const Vec3 d = b - a;
@@ -43,7 +47,8 @@ TEST(CartesianLine, AVerticalApproachFollowsTheLineAtHeldOrientationWithinTheJoi
   in.start_rad = pose({0.25, 0.05, 0.12});
   in.goal_position_m = point_along_tool_axis(rx200(), in.start_rad, 0.05);
   const Vec3 a = tool_point(in.start_rad);
-  EXPECT_NEAR(in.goal_position_m.z(), a.z() - 0.05, 1e-9) << "a vertical grasp approaches straight down";
+  EXPECT_NEAR(in.goal_position_m.z(), a.z() - 0.05, 1e-9)
+      << "a vertical grasp approaches straight down";
   Trajectory traj;
   CartesianLineReport report;
   ASSERT_EQ(plan_cartesian_line(rx200(), in, traj, &report), PlanResult::kOk);
@@ -67,7 +72,8 @@ TEST(CartesianLine, AVerticalApproachFollowsTheLineAtHeldOrientationWithinTheJoi
     const double along = (p - a).dot((in.goal_position_m - a).normalized());
     ASSERT_GE(along, progress - 1e-7) << "t " << t;
     progress = along;
-    ASSERT_NEAR(s.position_rad[1] + s.position_rad[2] + s.position_rad[3], kPi / 2, 1e-3) << "t " << t;
+    ASSERT_NEAR(s.position_rad[1] + s.position_rad[2] + s.position_rad[3], kPi / 2, 1e-3)
+        << "t " << t;
   }
   EXPECT_LT(report.max_path_error_m, 1e-5);
 }
@@ -78,7 +84,8 @@ TEST(CartesianLine, ARetreatGoesBackUpTheToolAxis) {
   in.goal_position_m = point_along_tool_axis(rx200(), in.start_rad, -0.08);
   Trajectory traj;
   ASSERT_EQ(plan_cartesian_line(rx200(), in, traj), PlanResult::kOk);
-  EXPECT_NEAR(tool_point(traj.end_state().position_rad).z(), tool_point(in.start_rad).z() + 0.08, 1e-9);
+  EXPECT_NEAR(tool_point(traj.end_state().position_rad).z(), tool_point(in.start_rad).z() + 0.08,
+              1e-9);
   EXPECT_TRUE(testing::respects_limits(traj, limits_of(rx200())));
 }
 
@@ -181,15 +188,18 @@ TEST(CartesianLineProperty, RandomApproachesAndRetreatsEitherPlanOnTheLineOrSayW
     kinematics::IkTarget target;
     target.position_m = p;
     target.psi_rad = kPi / 2 - 0.6 * unit(rng);
-    const auto chosen = kinematics::choose_solution(rx200(), target, kinematics::solve_ik(rx200(), target), {});
+    const auto chosen =
+        kinematics::choose_solution(rx200(), target, kinematics::solve_ik(rx200(), target), {});
     if (!chosen.ok()) continue;
     CartesianLineInput in;
     in.start_rad = chosen.value().q_rad;
-    in.goal_position_m = point_along_tool_axis(rx200(), in.start_rad, (unit(rng) < 0.5 ? -1 : 1) * (0.01 + 0.09 * unit(rng)));
+    in.goal_position_m = point_along_tool_axis(
+        rx200(), in.start_rad, (unit(rng) < 0.5 ? -1 : 1) * (0.01 + 0.09 * unit(rng)));
     CartesianLineReport report;
     const PlanResult result = plan_cartesian_line(rx200(), in, traj, &report);
     if (result != PlanResult::kOk) {
-      ASSERT_TRUE(result == PlanResult::kErrorUnreachable || result == PlanResult::kErrorPositionLimit ||
+      ASSERT_TRUE(result == PlanResult::kErrorUnreachable ||
+                  result == PlanResult::kErrorPositionLimit ||
                   result == PlanResult::kErrorJointJump)
           << "case " << n << " seed " << seed << ": " << to_string(result);
       ASSERT_GT(report.fail_distance_m, 0.0) << "case " << n;
@@ -199,7 +209,8 @@ TEST(CartesianLineProperty, RandomApproachesAndRetreatsEitherPlanOnTheLineOrSayW
     ++planned;
     ASSERT_TRUE(testing::respects_limits(traj, limits)) << "case " << n << " seed " << seed;
     ASSERT_LE(report.max_path_error_m, in.path_tolerance_m) << "case " << n;
-    ASSERT_LT((tool_point(traj.end_state().position_rad) - in.goal_position_m).norm(), 1e-9) << "case " << n;
+    ASSERT_LT((tool_point(traj.end_state().position_rad) - in.goal_position_m).norm(), 1e-9)
+        << "case " << n;
   }
   EXPECT_GT(planned, static_cast<int>(count) / 2) << "most approaches over the board should plan";
 }

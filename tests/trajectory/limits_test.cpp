@@ -9,7 +9,8 @@ namespace armlab::trajectory {
 namespace {
 
 TEST(Limits, TheTestFixtureMatchesTheLimitsInConfigRx200) {
-  const kinematics::RobotModel model = kinematics::load_robot_model(armlab::testing::source_path("config/rx200.yaml"));
+  const kinematics::RobotModel model =
+      kinematics::load_robot_model(armlab::testing::source_path("config/rx200.yaml"));
   const JointLimitsArray from_config = limits_of(model);
   const JointLimitsArray fixture = testing::rx200_limits();
   for (std::size_t i = 0; i < kJoints; ++i) {

@@ -27,8 +27,12 @@ void* operator new(std::size_t size) {
   if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
   throw std::bad_alloc();
 }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete(void* p) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::size_t) noexcept {
+  std::free(p);
+}
 #pragma GCC diagnostic pop
 
 namespace armlab::trajectory {
@@ -79,7 +83,8 @@ TEST(NoAllocation, PlanningACartesianLineDoesNotAllocate) {
   kinematics::IkTarget target;
   target.position_m = {0.25, 0.05, 0.12};
   target.psi_rad = kPi / 2;
-  const auto chosen = kinematics::choose_solution(model, target, kinematics::solve_ik(model, target), {});
+  const auto chosen =
+      kinematics::choose_solution(model, target, kinematics::solve_ik(model, target), {});
   ASSERT_TRUE(chosen.ok());
   CartesianLineInput in;
   in.start_rad = chosen.value().q_rad;

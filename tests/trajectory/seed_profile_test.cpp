@@ -46,7 +46,8 @@ TEST(SeedProfile, TravelTimeIsTheLargestDisplacementOverTheMaximumVelocity) {
 }
 
 TEST(SeedProfile, AllJointsArriveTogetherAtTheTarget) {
-  const SeedProfileInput in = seed_move({0.1, 0.2, 0.3, 0.4, 0.5}, {-0.5, 0.4, 0.0, 1.0, -1.0}, 1.0);
+  const SeedProfileInput in =
+      seed_move({0.1, 0.2, 0.3, 0.4, 0.5}, {-0.5, 0.4, 0.0, 1.0, -1.0}, 1.0);
   Trajectory traj;
   ASSERT_EQ(plan_seed_profile(in, traj), PlanResult::kOk);
   const JointState end = traj.end_state();

@@ -1,11 +1,10 @@
-#include "armlab/trajectory/trajectory.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cstring>
 #include <type_traits>
 
 #include "armlab/trajectory/jerk_limited.hpp"
+#include "armlab/trajectory/trajectory.hpp"
 #include "trajectory_check.hpp"
 
 namespace armlab::trajectory {
@@ -64,8 +63,11 @@ TEST(Trajectory, SamplesMatchTheSegmentPolynomialsAtEveryTick) {
     traj.sample(t - h, lo);
     traj.sample(t, mid);
     traj.sample(t + h, hi);
-    EXPECT_NEAR((hi.position_rad[0] - lo.position_rad[0]) / (2 * h), mid.velocity_rad_s[0], 1e-6) << t;
-    EXPECT_NEAR((hi.velocity_rad_s[0] - lo.velocity_rad_s[0]) / (2 * h), mid.acceleration_rad_s2[0], 1e-4) << t;
+    EXPECT_NEAR((hi.position_rad[0] - lo.position_rad[0]) / (2 * h), mid.velocity_rad_s[0], 1e-6)
+        << t;
+    EXPECT_NEAR((hi.velocity_rad_s[0] - lo.velocity_rad_s[0]) / (2 * h), mid.acceleration_rad_s2[0],
+                1e-4)
+        << t;
   }
 }
 

@@ -6,21 +6,24 @@
 #include <random>
 
 #include "armlab/trajectory/jerk_limited.hpp"
-#include "trajectory/fixtures.hpp"
 #include "support/property.hpp"
+#include "trajectory/fixtures.hpp"
 #include "trajectory_check.hpp"
 
 namespace armlab::trajectory {
 namespace {
 
-void expect_passes_each_waypoint(const WaypointInput& in, const Trajectory& traj, const WaypointReport& report) {
+void expect_passes_each_waypoint(const WaypointInput& in, const Trajectory& traj,
+                                 const WaypointReport& report) {
   ASSERT_EQ(report.count, in.count);
   for (int k = 0; k < in.count; ++k) {
     JointState s;
     traj.sample(report.arrival_s[k], s);
     for (std::size_t i = 0; i < kJoints; ++i) {
-      EXPECT_NEAR(s.position_rad[i], in.waypoints_rad[k][i], 1e-9) << "waypoint " << k << " joint " << i;
-      EXPECT_NEAR(s.velocity_rad_s[i], report.via_velocity_rad_s[k][i], 1e-9) << "waypoint " << k << " joint " << i;
+      EXPECT_NEAR(s.position_rad[i], in.waypoints_rad[k][i], 1e-9)
+          << "waypoint " << k << " joint " << i;
+      EXPECT_NEAR(s.velocity_rad_s[i], report.via_velocity_rad_s[k][i], 1e-9)
+          << "waypoint " << k << " joint " << i;
     }
   }
   const JointState end = traj.end_state();
@@ -72,7 +75,8 @@ TEST(Waypoints, AStraightRunOfWaypointsIsPassedAtSpeed) {
   WaypointInput in;
   in.limits = testing::rx200_limits();
   in.count = 4;
-  for (int k = 0; k < in.count; ++k) in.waypoints_rad[k] = {0.5 * (k + 1), 0.0, 0.2 * (k + 1), 0, 0};
+  for (int k = 0; k < in.count; ++k)
+    in.waypoints_rad[k] = {0.5 * (k + 1), 0.0, 0.2 * (k + 1), 0, 0};
   Trajectory traj;
   WaypointReport report;
   ASSERT_EQ(plan_waypoints(in, traj, &report), PlanResult::kOk);
@@ -149,7 +153,8 @@ TEST(Waypoints, BadInputNamesTheProblem) {
   in.count = 5;
   in.waypoints_rad[2][1] = -2.5;
   EXPECT_EQ(plan_waypoints(in, traj), PlanResult::kErrorInvalidInput);
-  EXPECT_NE(in.validate().error().message.find("waypoint"), std::string::npos) << in.validate().error().message;
+  EXPECT_NE(in.validate().error().message.find("waypoint"), std::string::npos)
+      << in.validate().error().message;
   EXPECT_TRUE(traj.empty());
 }
 
@@ -168,12 +173,14 @@ TEST(WaypointsProperty, RandomSequencesInsideTheRX200LimitsAlwaysPlanWithinThem)
     for (int k = 0; k < in.count; ++k) {
       for (std::size_t i = 0; i < kJoints; ++i) {
         // Half the sequences run near the limits, where passing through is refused most.
-        const double u = n % 2 ? unit(rng) : (unit(rng) < 0.5 ? 0.02 * unit(rng) : 1.0 - 0.02 * unit(rng));
+        const double u =
+            n % 2 ? unit(rng) : (unit(rng) < 0.5 ? 0.02 * unit(rng) : 1.0 - 0.02 * unit(rng));
         in.waypoints_rad[k][i] = limits[i].min_rad + u * (limits[i].max_rad - limits[i].min_rad);
       }
     }
     WaypointReport report;
-    ASSERT_EQ(plan_waypoints(in, traj, &report), PlanResult::kOk) << "case " << n << " seed " << seed;
+    ASSERT_EQ(plan_waypoints(in, traj, &report), PlanResult::kOk)
+        << "case " << n << " seed " << seed;
     ASSERT_TRUE(testing::respects_limits(traj, limits)) << "case " << n << " seed " << seed;
     ASSERT_LT(testing::largest_step(traj), 1e-8) << "case " << n << " seed " << seed;
     expect_passes_each_waypoint(in, traj, report);

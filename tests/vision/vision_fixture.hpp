@@ -22,7 +22,8 @@ class BoardFrames : public ::testing::Test {
   // A detector for config/board.yaml, built once for every test (libapriltag's decode table for
   // tagStandard41h12 takes about a second to build).
   static TagDetector& board_detector() {
-    static TagDetector detector(camera::load_board_config(armlab::testing::source_path("config/board.yaml")));
+    static TagDetector detector(
+        camera::load_board_config(armlab::testing::source_path("config/board.yaml")));
     return detector;
   }
 

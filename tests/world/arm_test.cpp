@@ -20,7 +20,8 @@ using kinematics::RobotModel;
 using std::chrono::milliseconds;
 
 const RobotModel& robot() {
-  static const RobotModel model = kinematics::load_robot_model(testing::source_path("config/rx200.yaml"));
+  static const RobotModel model =
+      kinematics::load_robot_model(testing::source_path("config/rx200.yaml"));
   return model;
 }
 
@@ -60,7 +61,9 @@ class ArmDriver {
       world_.step(milliseconds(10));
     }
   }
-  void hold(const JointArray& q, double seconds, double effort = 1.0) { move(q, q, seconds, effort); }
+  void hold(const JointArray& q, double seconds, double effort = 1.0) {
+    move(q, q, seconds, effort);
+  }
 
  private:
   void send(const kinematics::ServoRef& servo, double servo_angle, double effort) {
@@ -73,13 +76,16 @@ class ArmDriver {
 
 JointArray ik_top_down(const Vec3& tool_world, double wrist_rotate = 0.0) {
   const Vec3 tool_base = robot().T_world_base.inverse() * tool_world;
-  auto solved = kinematics::solve_reachable(robot(), tool_base, kPi / 2, wrist_rotate, JointArray{});
+  auto solved =
+      kinematics::solve_reachable(robot(), tool_base, kPi / 2, wrist_rotate, JointArray{});
   EXPECT_TRUE(solved.ok());
   EXPECT_NEAR(solved->psi_rad, kPi / 2, 1e-9);
   return solved->solution.q_rad;
 }
 
-Scene empty_scene() { return Scene{}; }
+Scene empty_scene() {
+  return Scene{};
+}
 
 TEST(Arm, TheMuJoCoArmHasTheRobotModelsKinematics) {
   // With the physics not yet stepped, the tool pose is pure kinematics: it must equal PoX FK.
@@ -160,7 +166,8 @@ TEST(Arm, AJointBlockedByTheBoardShowsFollowingErrorAndRisingTorque) {
   // The fingers are on the board: the tool is stopped above it and the servos strain.
   EXPECT_GT(world.arm().T_world_tool.translation().z(), -0.002);
   double worst_error = 0.0;
-  for (std::size_t j = 1; j < 4; ++j) worst_error = std::max(worst_error, std::abs(arm.reported(j) - below[j]));
+  for (std::size_t j = 1; j < 4; ++j)
+    worst_error = std::max(worst_error, std::abs(arm.reported(j) - below[j]));
   EXPECT_GT(worst_error, 0.05);
   const double pressing_torque = std::abs(arm.state(robot().joints[1].servo.id).torque_nm);
   EXPECT_GT(pressing_torque, free_torque + 0.5);
@@ -168,7 +175,8 @@ TEST(Arm, AJointBlockedByTheBoardShowsFollowingErrorAndRisingTorque) {
 
 TEST(Arm, AGraspedBlockLiftedTenCentimetresStaysInTheGripper) {
   Scene scene;
-  scene.blocks.push_back({BlockColour::kRed, BlockSize::kLarge, translation(Vec3(0.0, 0.25, kLargeBlockSide_m / 2))});
+  scene.blocks.push_back(
+      {BlockColour::kRed, BlockSize::kLarge, translation(Vec3(0.0, 0.25, kLargeBlockSide_m / 2))});
   const double grasp_z = kLargeBlockSide_m / 2 + 0.005;
   const JointArray above = ik_top_down(Vec3(0.0, 0.25, grasp_z + 0.08));
   const JointArray grasp = ik_top_down(Vec3(0.0, 0.25, grasp_z));
@@ -178,8 +186,10 @@ TEST(Arm, AGraspedBlockLiftedTenCentimetresStaysInTheGripper) {
   World world(robot(), scene, options);
   ArmDriver arm(world);
   const auto& g = robot().gripper;
-  const double open = std::asin((g.finger_max_m * g.finger_max_m + g.horn_radius_m * g.horn_radius_m -
-                                 g.link_length_m * g.link_length_m) / (2 * g.finger_max_m * g.horn_radius_m));
+  const double open =
+      std::asin((g.finger_max_m * g.finger_max_m + g.horn_radius_m * g.horn_radius_m -
+                 g.link_length_m * g.link_length_m) /
+                (2 * g.finger_max_m * g.horn_radius_m));
   const double grasp_effort = g.grasp_pwm / 885.0;
   arm.grip(open, grasp_effort);
   arm.hold(above, 0.5);
@@ -198,10 +208,12 @@ TEST(Arm, AGraspedBlockLiftedTenCentimetresStaysInTheGripper) {
   EXPECT_GT(std::abs(gripper.torque_nm), 0.3);
 
   const double start_z = world.block(0).T_world_block.translation().z();
-  const Vec3 in_hand = world.arm().T_world_tool.inverse() * world.block(0).T_world_block.translation();
+  const Vec3 in_hand =
+      world.arm().T_world_tool.inverse() * world.block(0).T_world_block.translation();
   for (int i = 0; i < 150; ++i) {
     JointArray q;
-    for (std::size_t j = 0; j < kNumJoints; ++j) q[j] = grasp[j] + (lifted[j] - grasp[j]) * (i + 1) / 150.0;
+    for (std::size_t j = 0; j < kNumJoints; ++j)
+      q[j] = grasp[j] + (lifted[j] - grasp[j]) * (i + 1) / 150.0;
     arm.grip(-1.0, grasp_effort);
     arm.command(q);
     world.step(milliseconds(10));
@@ -227,8 +239,9 @@ namespace {
 
 TEST(Arm, RenderPrimitivesFollowTheBlocksAndTheArm) {
   Scene scene;
-  scene.blocks.push_back({BlockColour::kBlue, BlockSize::kSmall,
-                          make_transform(rotation_rpy(0, 0, 0.3), Vec3(0.1, 0.3, kSmallBlockSide_m / 2))});
+  scene.blocks.push_back(
+      {BlockColour::kBlue, BlockSize::kSmall,
+       make_transform(rotation_rpy(0, 0, 0.3), Vec3(0.1, 0.3, kSmallBlockSide_m / 2))});
   World world(robot(), scene, WorldOptions{});
   RenderScene render;
   render.primitives.push_back({});  // appended to, not replaced

@@ -26,7 +26,8 @@ using kinematics::RobotModel;
 constexpr Duration kTick{5'000'000};  // 200 Hz, the control rate
 
 const RobotModel& robot() {
-  static const RobotModel model = kinematics::load_robot_model(testing::source_path("config/rx200.yaml"));
+  static const RobotModel model =
+      kinematics::load_robot_model(testing::source_path("config/rx200.yaml"));
   return model;
 }
 
@@ -47,7 +48,7 @@ class EmulatedArm {
     }
     add(robot().gripper.servo, 255);
     for (auto& s : servos_) {
-      write(*s, reg::kProfileVelocity, 60, 4);      // about 1.4 rad/s
+      write(*s, reg::kProfileVelocity, 60, 4);  // about 1.4 rad/s
       write(*s, reg::kProfileAcceleration, 20, 4);
     }
   }
@@ -62,8 +63,11 @@ class EmulatedArm {
 
   static void write(X430Servo& s, std::uint16_t address, std::int64_t value, int bytes) {
     std::uint8_t data[4];
-    for (int i = 0; i < bytes; ++i) data[i] = static_cast<std::uint8_t>((static_cast<std::uint64_t>(value) >> (8 * i)) & 0xFF);
-    ASSERT_EQ(s.write(address, std::span<const std::uint8_t>(data, static_cast<std::size_t>(bytes))), ServoError::kNone)
+    for (int i = 0; i < bytes; ++i)
+      data[i] = static_cast<std::uint8_t>((static_cast<std::uint64_t>(value) >> (8 * i)) & 0xFF);
+    ASSERT_EQ(
+        s.write(address, std::span<const std::uint8_t>(data, static_cast<std::size_t>(bytes))),
+        ServoError::kNone)
         << "servo " << int(s.id()) << " address " << address;
   }
 
@@ -74,8 +78,10 @@ class EmulatedArm {
   // Goal Position for every arm joint; the shadow gets what its primary gets (Secondary ID).
   void goal(const JointArray& q) {
     for (const auto& joint : robot().joints) {
-      const double register_rad = joint.direction * (q[&joint - robot().joints.data()] - joint.zero_offset_rad);
-      const auto counts = static_cast<std::int64_t>(std::llround(2048.0 + register_rad * kCountsPerRad));
+      const double register_rad =
+          joint.direction * (q[&joint - robot().joints.data()] - joint.zero_offset_rad);
+      const auto counts =
+          static_cast<std::int64_t>(std::llround(2048.0 + register_rad * kCountsPerRad));
       write(servo(joint.servo.id), reg::kGoalPosition, counts, 4);
       if (joint.shadow) write(servo(joint.shadow->id), reg::kGoalPosition, counts, 4);
     }
@@ -84,7 +90,9 @@ class EmulatedArm {
   // The joint angle a servo's Present Position gives.
   double present_joint(std::size_t j) {
     const auto& joint = robot().joints[j];
-    const double register_rad = (static_cast<double>(servo(joint.servo.id).value(reg::kPresentPosition)) - 2048.0) / kCountsPerRad;
+    const double register_rad =
+        (static_cast<double>(servo(joint.servo.id).value(reg::kPresentPosition)) - 2048.0) /
+        kCountsPerRad;
     return joint.direction * register_rad + joint.zero_offset_rad;
   }
 
@@ -124,7 +132,8 @@ class EmulatedArm {
 
 Scene one_block() {
   Scene scene;
-  scene.blocks.push_back({BlockColour::kGreen, BlockSize::kLarge, translation(Vec3(0.0, 0.25, kLargeBlockSide_m / 2))});
+  scene.blocks.push_back({BlockColour::kGreen, BlockSize::kLarge,
+                          translation(Vec3(0.0, 0.25, kLargeBlockSide_m / 2))});
   return scene;
 }
 
@@ -140,7 +149,8 @@ TEST(EmulatedArm, GoalPositionsMoveTheSimulatedJointsAndPresentPositionReportsTh
   arm.run(3.0);
   const auto truth = world.arm();
   for (std::size_t j = 0; j < kNumJoints; ++j) {
-    EXPECT_NEAR(arm.present_joint(j), truth.joint_positions_rad[j], 1.0 / kCountsPerRad) << "joint " << j;
+    EXPECT_NEAR(arm.present_joint(j), truth.joint_positions_rad[j], 1.0 / kCountsPerRad)
+        << "joint " << j;
     EXPECT_NEAR(truth.joint_positions_rad[j], target[j], 0.06) << "joint " << j;
   }
   const Vec3 tool = truth.T_world_tool.translation();
@@ -155,7 +165,8 @@ void open_gripper_then_close_in_pwm_mode(EmulatedArm& arm, int goal_pwm) {
   EmulatedArm::write(gripper, reg::kGoalPwm, -goal_pwm, 2);
 }
 
-constexpr double kGraspZ = kLargeBlockSide_m / 2 + 0.005;  // the tool point a little above the centre
+constexpr double kGraspZ =
+    kLargeBlockSide_m / 2 + 0.005;  // the tool point a little above the centre
 
 WorldOptions tool_at(double z) {
   WorldOptions options;
@@ -165,7 +176,8 @@ WorldOptions tool_at(double z) {
 
 // The arm over one block with its tool `height` above the grasp point, the servos holding.
 struct BlockUnderArm {
-  explicit BlockUnderArm(double height) : world(robot(), one_block(), tool_at(kGraspZ + height)), arm(world) {
+  explicit BlockUnderArm(double height)
+      : world(robot(), one_block(), tool_at(kGraspZ + height)), arm(world) {
     arm.torque(true);
   }
   World world;
@@ -180,16 +192,20 @@ TEST(EmulatedArm, TheGripperInPwmModePicksABlockAndHoldsItLiftedTenCentimetres) 
   arm.run(2.0);
   open_gripper_then_close_in_pwm_mode(arm, robot().gripper.grasp_pwm);
   arm.run(1.0);
-  EXPECT_NEAR(world.arm().finger_m, kLargeBlockSide_m / 2, 0.002) << "the fingers stop on the block";
+  EXPECT_NEAR(world.arm().finger_m, kLargeBlockSide_m / 2, 0.002)
+      << "the fingers stop on the block";
   const double before = world.block(0).T_world_block.translation().z();
-  const Vec3 in_hand = world.arm().T_world_tool.inverse() * world.block(0).T_world_block.translation();
+  const Vec3 in_hand =
+      world.arm().T_world_tool.inverse() * world.block(0).T_world_block.translation();
   arm.goal(top_down(Vec3(0.0, 0.25, kGraspZ + 0.10)));
   arm.run(2.5);
   EXPECT_GT(world.block(0).T_world_block.translation().z() - before, 0.09);
   // Held by friction: the block has not slipped in the fingers.
-  const Vec3 still = world.arm().T_world_tool.inverse() * world.block(0).T_world_block.translation();
+  const Vec3 still =
+      world.arm().T_world_tool.inverse() * world.block(0).T_world_block.translation();
   EXPECT_LT((still - in_hand).norm(), 0.003);
-  EXPECT_FALSE(arm.servo(robot().gripper.servo.id).alert()) << "250 of 885 holds without overloading";
+  EXPECT_FALSE(arm.servo(robot().gripper.servo.id).alert())
+      << "250 of 885 holds without overloading";
 }
 
 TEST(EmulatedArm, SqueezingABlockAtFullPwmOverloadsTheGripperServo) {

@@ -38,7 +38,8 @@ TEST(Physics, AStackOfFiveCentredLargeBlocksStandsForTenSeconds) {
   std::vector<BlockState> blocks;
   blocks.reserve(5);
   for (int i = 0; i < 5; ++i) {
-    blocks.push_back(large_at(0.0, 0.25, kLargeBlockSide_m * (i + 0.5), static_cast<BlockColour>(i)));
+    blocks.push_back(
+        large_at(0.0, 0.25, kLargeBlockSide_m * (i + 0.5), static_cast<BlockColour>(i)));
   }
   World world(blocks);
   run_for(world, 10.0);
@@ -56,7 +57,8 @@ TEST(Physics, AStackOfFiveCentredLargeBlocksStandsForTenSeconds) {
 
 TEST(Physics, ABlockTwentyMillimetresOffCentreOnATwoBlockStackFalls) {
   const double s = kLargeBlockSide_m;
-  World world({large_at(0.0, 0.25, s * 0.5), large_at(0.0, 0.25, s * 1.5), large_at(0.020, 0.25, s * 2.5)});
+  World world(
+      {large_at(0.0, 0.25, s * 0.5), large_at(0.0, 0.25, s * 1.5), large_at(0.020, 0.25, s * 2.5)});
   run_for(world, 2.0);
   const Vec3 top = world.block(2).T_world_block.translation();
   EXPECT_LT(top.z(), 2.0 * s) << "the top block should have fallen off";
@@ -68,7 +70,8 @@ TEST(Physics, ABlockTwentyMillimetresOffCentreOnATwoBlockStackFalls) {
 TEST(Physics, ABlockTenMillimetresOffCentreOnATwoBlockStackStays) {
   // The counterpart of the falling case: under half a side off, the centre of mass is supported.
   const double s = kLargeBlockSide_m;
-  World world({large_at(0.0, 0.25, s * 0.5), large_at(0.0, 0.25, s * 1.5), large_at(0.010, 0.25, s * 2.5)});
+  World world(
+      {large_at(0.0, 0.25, s * 0.5), large_at(0.0, 0.25, s * 1.5), large_at(0.010, 0.25, s * 2.5)});
   run_for(world, 2.0);
   EXPECT_NEAR(world.block(2).T_world_block.translation().z(), 2.5 * s, 0.002);
   EXPECT_NEAR(world.block(2).T_world_block.translation().x(), 0.010, 0.001);
@@ -76,7 +79,8 @@ TEST(Physics, ABlockTenMillimetresOffCentreOnATwoBlockStackStays) {
 
 TEST(Physics, DistractorsStandWhereTheyArePutAndAreNoBlocks) {
   config::Diagnostics diag;
-  const Scene scene = load_scene(testing::source_path("config/sim/pick_n_sort_level3.yaml"), std::nullopt, diag);
+  const Scene scene =
+      load_scene(testing::source_path("config/sim/pick_n_sort_level3.yaml"), std::nullopt, diag);
   ASSERT_TRUE(diag.empty());
   World world(scene);
   run_for(world, 1.0);
@@ -115,7 +119,8 @@ TEST(Physics, TwoRunsOfTheSameSceneAndSeedEndWithIdenticalBlockPoses) {
   // And the pre-stacked blocks did move (the test would be empty if nothing happened).
   double moved = 0.0;
   for (std::size_t i = 0; i < scene.blocks.size(); ++i) {
-    moved += (ends[0][i].T_world_block.translation() - scene.blocks[i].T_world_block.translation()).norm();
+    moved += (ends[0][i].T_world_block.translation() - scene.blocks[i].T_world_block.translation())
+                 .norm();
   }
   EXPECT_GT(moved, 0.0);
 }

@@ -1,14 +1,16 @@
+#include "armlab/world/scene.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "armlab/world/scene.hpp"
 #include "support/property.hpp"
 
 namespace armlab::sim {
 namespace {
 
-Scene parse(const std::string& text, std::optional<std::uint64_t> seed, std::vector<std::string>* errors) {
+Scene parse(const std::string& text, std::optional<std::uint64_t> seed,
+            std::vector<std::string>* errors) {
   config::Diagnostics diag;
   Scene scene = parse_scene(text, "scene.yaml", seed, diag);
   for (const auto& d : diag.items()) errors->push_back(d.str());
@@ -79,11 +81,13 @@ random_blocks:
   EXPECT_NE(errors[0].find("triangle"), std::string::npos) << errors[0];
   ASSERT_EQ(scene.distractors.size(), 3u);
   EXPECT_EQ(scene.distractors[0].shape, DistractorShape::kArch);
-  EXPECT_NEAR(scene.distractors[0].T_world_object.translation().z(), kDistractorHeight_m / 2, 1e-12);
+  EXPECT_NEAR(scene.distractors[0].T_world_object.translation().z(), kDistractorHeight_m / 2,
+              1e-12);
   for (const auto& b : scene.blocks) {
     for (std::size_t k = 0; k < 2; ++k) {
       const auto& d = scene.distractors[k];
-      const double apart = (b.T_world_block.translation() - d.T_world_object.translation()).head<2>().norm();
+      const double apart =
+          (b.T_world_block.translation() - d.T_world_object.translation()).head<2>().norm();
       EXPECT_GT(apart, footprint_radius_m(d.shape) + block_side_m(b.size) * std::sqrt(0.5));
     }
   }
@@ -124,7 +128,8 @@ TEST(Scene, RandomBlocksLandInsideTheirRegionApartAndClearOfTheKeepOut) {
       for (std::size_t j = 0; j < i; ++j) {
         const auto& o = scene.blocks[j];
         const double apart = (p - o.T_world_block.translation()).head<2>().norm();
-        EXPECT_GT(apart, (block_side_m(b.size) + block_side_m(o.size)) * std::sqrt(0.5)) << "seed " << seed0 + k;
+        EXPECT_GT(apart, (block_side_m(b.size) + block_side_m(o.size)) * std::sqrt(0.5))
+            << "seed " << seed0 + k;
       }
     }
   }
@@ -170,7 +175,8 @@ random_blocks:
     bool supported = false;
     for (const auto& o : scene.blocks) {
       const Vec3 q = o.T_world_block.translation();
-      if ((p - q).head<2>().norm() < 1e-9 && std::abs(q.z() + block_side_m(o.size) / 2 - (p.z() - h)) < 1e-9) {
+      if ((p - q).head<2>().norm() < 1e-9 &&
+          std::abs(q.z() + block_side_m(o.size) / 2 - (p.z() - h)) < 1e-9) {
         supported = true;
         EXPECT_FALSE(o.size == BlockSize::kSmall && b.size == BlockSize::kLarge);
       }
@@ -203,10 +209,12 @@ colour: red
 }
 
 TEST(Scene, TheSceneFilesInTheRepositoryLoad) {
-  for (const char* name : {"pick_n_stack.yaml", "pick_n_sort.yaml", "line_em_up.yaml", "stack_em_high.yaml",
-                           "to_the_sky.yaml", "accuracy.yaml", "pick_n_sort_level3.yaml"}) {
+  for (const char* name :
+       {"pick_n_stack.yaml", "pick_n_sort.yaml", "line_em_up.yaml", "stack_em_high.yaml",
+        "to_the_sky.yaml", "accuracy.yaml", "pick_n_sort_level3.yaml"}) {
     config::Diagnostics diag;
-    const Scene scene = load_scene(testing::source_path(std::string("config/sim/") + name), std::nullopt, diag);
+    const Scene scene =
+        load_scene(testing::source_path(std::string("config/sim/") + name), std::nullopt, diag);
     EXPECT_TRUE(diag.empty()) << name << ": " << (diag.empty() ? "" : diag.items().front().str());
     EXPECT_FALSE(scene.blocks.empty()) << name;
     EXPECT_FALSE(scene.event.empty() && std::string(name) != "accuracy.yaml") << name;

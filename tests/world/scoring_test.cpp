@@ -1,8 +1,9 @@
 // Scorers on hand-placed ground truth: each event with a solved and an unsolved board.
 
+#include "armlab/world/scoring.hpp"
+
 #include <gtest/gtest.h>
 
-#include "armlab/world/scoring.hpp"
 #include "support/property.hpp"
 
 namespace armlab::sim {
@@ -11,7 +12,8 @@ namespace {
 constexpr double kSide_m = kLargeBlockSide_m;
 
 BlockState at(BlockColour c, BlockSize size, double x, double y, double level_z, double yaw = 0.0) {
-  return {c, size, make_transform(rotation_rpy(0, 0, yaw), Vec3(x, y, level_z + block_side_m(size) / 2))};
+  return {c, size,
+          make_transform(rotation_rpy(0, 0, yaw), Vec3(x, y, level_z + block_side_m(size) / 2))};
 }
 BlockState large(BlockColour c, double x, double y, int level = 0) {
   return at(c, BlockSize::kLarge, x, y, level * kSide_m);
@@ -19,10 +21,10 @@ BlockState large(BlockColour c, double x, double y, int level = 0) {
 
 TEST(Scoring, PickNSortCountsBlocksFullyInsideTheirZone) {
   const std::vector<BlockState> blocks = {
-      at(BlockColour::kRed, BlockSize::kLarge, 0.2, -0.1, 0),     // right zone: good
-      at(BlockColour::kBlue, BlockSize::kSmall, -0.2, -0.1, 0),   // left zone: good
-      at(BlockColour::kGreen, BlockSize::kSmall, 0.2, -0.1, 0),   // small in the large zone
-      at(BlockColour::kRed, BlockSize::kLarge, 0.01, -0.1, 0),    // straddles the zone edge
+      at(BlockColour::kRed, BlockSize::kLarge, 0.2, -0.1, 0),    // right zone: good
+      at(BlockColour::kBlue, BlockSize::kSmall, -0.2, -0.1, 0),  // left zone: good
+      at(BlockColour::kGreen, BlockSize::kSmall, 0.2, -0.1, 0),  // small in the large zone
+      at(BlockColour::kRed, BlockSize::kLarge, 0.01, -0.1, 0),   // straddles the zone edge
   };
   const auto r = score_event(Event::kPickNSort, blocks);
   EXPECT_EQ(r.points, 2);
@@ -36,11 +38,12 @@ TEST(Scoring, PickNSortCountsBlocksFullyInsideTheirZone) {
 }
 
 TEST(Scoring, PickNStackNeedsThreeStandingOnATag) {
-  std::vector<BlockState> blocks = {
-      large(BlockColour::kRed, -0.25, -0.025, 0), large(BlockColour::kGreen, -0.245, -0.02, 1),
-      large(BlockColour::kBlue, -0.25, -0.028, 2),                                         // on tag 1
-      large(BlockColour::kRed, 0.25, 0.275, 0), large(BlockColour::kGreen, 0.25, 0.275, 1),  // 2 on tag 3
-      large(BlockColour::kBlue, 0.1, 0.1, 0)};
+  std::vector<BlockState> blocks = {large(BlockColour::kRed, -0.25, -0.025, 0),
+                                    large(BlockColour::kGreen, -0.245, -0.02, 1),
+                                    large(BlockColour::kBlue, -0.25, -0.028, 2),  // on tag 1
+                                    large(BlockColour::kRed, 0.25, 0.275, 0),
+                                    large(BlockColour::kGreen, 0.25, 0.275, 1),  // 2 on tag 3
+                                    large(BlockColour::kBlue, 0.1, 0.1, 0)};
   auto r = score_event(Event::kPickNStack, blocks);
   EXPECT_EQ(r.points, 1);
   EXPECT_EQ(r.max_points, 2);
@@ -50,16 +53,19 @@ TEST(Scoring, PickNStackNeedsThreeStandingOnATag) {
   EXPECT_EQ(r.points, 2);
   EXPECT_TRUE(r.success);
   // A top block knocked onto its side (tilted 45 degrees) no longer counts.
-  blocks[5].T_world_block = make_transform(rotation_rpy(0.8, 0, 0), Vec3(0.25, 0.275, 2 * kSide_m + 0.027));
+  blocks[5].T_world_block =
+      make_transform(rotation_rpy(0.8, 0, 0), Vec3(0.25, 0.275, 2 * kSide_m + 0.027));
   r = score_event(Event::kPickNStack, blocks);
   EXPECT_EQ(r.points, 1);
 }
 
 TEST(Scoring, StacksNeedTheRightLevelAndCentreOverTheBlockBelow) {
   const std::vector<BlockState> blocks = {
-      large(BlockColour::kRed, 0, 0.2, 0), large(BlockColour::kGreen, 0.025, 0.2, 1),  // 25 mm off: not on it
+      large(BlockColour::kRed, 0, 0.2, 0),
+      large(BlockColour::kGreen, 0.025, 0.2, 1),  // 25 mm off: not on it
       large(BlockColour::kBlue, 0.2, 0.2, 0),
-      at(BlockColour::kRed, BlockSize::kLarge, 0.2, 0.2, kSide_m + 0.02)};  // floating 20 mm up: held, not stacked
+      at(BlockColour::kRed, BlockSize::kLarge, 0.2, 0.2,
+         kSide_m + 0.02)};  // floating 20 mm up: held, not stacked
   const auto stacks = find_stacks(blocks);
   ASSERT_EQ(stacks.size(), 2u);
   EXPECT_EQ(stacks[0].blocks.size(), 1u);
@@ -70,11 +76,14 @@ TEST(Scoring, StacksNeedTheRightLevelAndCentreOverTheBlockBelow) {
 TEST(Scoring, LineEmUpChecksOrderStraightnessAndLengthPerSize) {
   std::vector<BlockState> blocks;
   for (int i = 0; i < 6; ++i) {
-    blocks.push_back(at(static_cast<BlockColour>(i), BlockSize::kLarge, -0.1 + 0.045 * i, 0.3 + 0.002 * i, 0, 0.3));
-    blocks.push_back(at(static_cast<BlockColour>(5 - i), BlockSize::kSmall, -0.1 + 0.03 * i, 0.15, 0));
+    blocks.push_back(at(static_cast<BlockColour>(i), BlockSize::kLarge, -0.1 + 0.045 * i,
+                        0.3 + 0.002 * i, 0, 0.3));
+    blocks.push_back(
+        at(static_cast<BlockColour>(5 - i), BlockSize::kSmall, -0.1 + 0.03 * i, 0.15, 0));
   }
   auto r = score_event(Event::kLineEmUp, blocks);
-  EXPECT_EQ(r.points, 2);  // the small line runs violet to red: reversed order is still rainbow order
+  EXPECT_EQ(r.points,
+            2);  // the small line runs violet to red: reversed order is still rainbow order
   EXPECT_TRUE(r.success);
   std::swap(blocks[0].colour, blocks[2].colour);  // red and orange swapped in the large line
   r = score_event(Event::kLineEmUp, blocks);
@@ -91,7 +100,8 @@ TEST(Scoring, LineEmUpChecksOrderStraightnessAndLengthPerSize) {
 }
 
 TEST(Scoring, StackEmHighScoresTenNForTheNthBlockInRainbowOrder) {
-  std::vector<BlockState> blocks = {large(BlockColour::kRed, 0, 0.25, 0), large(BlockColour::kGreen, 0, 0.25, 1),
+  std::vector<BlockState> blocks = {large(BlockColour::kRed, 0, 0.25, 0),
+                                    large(BlockColour::kGreen, 0, 0.25, 1),
                                     large(BlockColour::kBlue, 0, 0.25, 2)};
   auto r = score_event(Event::kStackEmHigh, blocks);
   EXPECT_EQ(r.points, 10 + 20 + 30);
@@ -121,7 +131,8 @@ TEST(Scoring, ToTheSkyReportsTheTallestStandingStackOfLargeBlocks) {
 }
 
 TEST(Scoring, TableAndJsonCarryTheSameResult) {
-  const std::vector<BlockState> blocks = {large(BlockColour::kRed, 0, 0.25, 0), large(BlockColour::kOrange, 0, 0.25, 1)};
+  const std::vector<BlockState> blocks = {large(BlockColour::kRed, 0, 0.25, 0),
+                                          large(BlockColour::kOrange, 0, 0.25, 1)};
   const auto r = score_event(Event::kStackEmHigh, blocks);
   const auto j = to_json(r);
   EXPECT_EQ(j["event"], "stack_em_high");
@@ -143,7 +154,8 @@ TEST(Scoring, TheLabBoardGivesTheDefaultRules) {
   const ScoringRules defaults;
   ASSERT_EQ(rules.tag_positions_m.size(), defaults.tag_positions_m.size());
   for (std::size_t i = 0; i < rules.tag_positions_m.size(); ++i) {
-    EXPECT_LT((rules.tag_positions_m[i] - defaults.tag_positions_m[i]).norm(), 1e-12) << "tag " << i;
+    EXPECT_LT((rules.tag_positions_m[i] - defaults.tag_positions_m[i]).norm(), 1e-12)
+        << "tag " << i;
   }
   EXPECT_DOUBLE_EQ(rules.small_zone.min_x_m, -0.5);
   EXPECT_DOUBLE_EQ(rules.large_zone.max_x_m, 0.5);

@@ -4,8 +4,8 @@
 //
 // Lifecycle apart from the cycle: start() (ping, model check, EEPROM and mode set-up, torque on)
 // runs outside the control tick (a latched hardware error is cleared in the tick: the controller's
-// reset reboots the alerted servos, reboot_alerted()). The tick calls read_state() (one sync read of
-// address 126, 10 bytes, from every joint servo and the gripper) and write_command() (one sync
+// reset reboots the alerted servos, reboot_alerted()). The tick calls read_state() (one sync read
+// of address 126, 10 bytes, from every joint servo and the gripper) and write_command() (one sync
 // write of Goal Position to the joint servos and the gripper; the shoulder's shadow follows ID 2
 // by its Secondary ID). Those, set_torque() and reboot_alerted() never allocate, lock, log or
 // throw.
@@ -64,7 +64,7 @@ class ArmStartupError : public ArmlabError {
 enum class GripperStatus : std::uint8_t {
   kIdle,  // effort 0
   kMoving,
-  kAtGoal,  // position mode: within 1 mm of the goal
+  kAtGoal,   // position mode: within 1 mm of the goal
   kHolding,  // closing, stalled with the fingers apart: something is between them
   kClosed,   // closing, reached the closed end: nothing grasped
   kOpen,     // opening, reached the open end

@@ -1,7 +1,7 @@
 #pragma once
 // The arm as the control loop sees it each tick: one read of every joint, one write of every goal,
-// in SI joint units. The arm hardware layer implements ArmIo over the Dynamixel bus (a real tty, the
-// emulator on a pty, or the in-memory transport in lockstep); the control loop only uses this.
+// in SI joint units. The arm hardware layer implements ArmIo over the Dynamixel bus (a real tty,
+// the emulator on a pty, or the in-memory transport in lockstep); the control loop only uses this.
 //
 // Both calls are realtime-safe in every implementation: no allocation, no locks, no logging, no
 // file I/O, no exceptions. Start-up, torque switching, mode changes and reboots are separate,
@@ -19,19 +19,23 @@ using kinematics::JointArray;
 using kinematics::kNumJoints;
 using JointFlags = std::array<bool, kNumJoints>;
 
-enum class [[nodiscard]] IoResult : std::uint8_t {
-  kOk = 0,
-  kPartial,       // some servos did not answer (or answered corrupt): their `stale` flags are set
-  kTimeout,       // no servo answered
-  kDisconnected,  // the port is gone (unplugged, closed)
+enum class [[nodiscard]] IoResult : std::uint8_t{
+    kOk = 0,
+    kPartial,       // some servos did not answer (or answered corrupt): their `stale` flags are set
+    kTimeout,       // no servo answered
+    kDisconnected,  // the port is gone (unplugged, closed)
 };
 
 inline const char* to_string(IoResult result) {
   switch (result) {
-    case IoResult::kOk: return "ok";
-    case IoResult::kPartial: return "some servos did not answer";
-    case IoResult::kTimeout: return "no servo answered";
-    case IoResult::kDisconnected: return "the bus port is gone";
+    case IoResult::kOk:
+      return "ok";
+    case IoResult::kPartial:
+      return "some servos did not answer";
+    case IoResult::kTimeout:
+      return "no servo answered";
+    case IoResult::kDisconnected:
+      return "the bus port is gone";
   }
   return "unknown";
 }
@@ -42,9 +46,9 @@ struct ArmState {
   TimePoint time{};
   JointArray position_rad{};
   JointArray velocity_rad_s{};
-  JointArray effort_nm{};         // motor torque estimated from current (XM) or load (XL)
+  JointArray effort_nm{};  // motor torque estimated from current (XM) or load (XL)
   JointFlags stale{};
-  JointFlags alert{};             // the servo's status carried the Alert bit: a latched hardware error
+  JointFlags alert{};  // the servo's status carried the Alert bit: a latched hardware error
   double gripper_position_rad = 0.0;  // gripper servo angle
   double gripper_velocity_rad_s = 0.0;
   double gripper_effort_nm = 0.0;

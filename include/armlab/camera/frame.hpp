@@ -8,9 +8,8 @@
 // (u, v); a camera-frame point (x, y, z) (optical frame: x right, y down, z forward, metres)
 // projects to (fx x / z + cx, fy y / z + cy). Depth is z (along the optical axis), not the range.
 
-#include <opencv2/core.hpp>
-
 #include <cstdint>
+#include <opencv2/core.hpp>
 #include <optional>
 
 #include "armlab/core/clock.hpp"

@@ -29,7 +29,8 @@ class FrameMailbox {
   // when an older, untaken frame was dropped.
   bool post(std::size_t index) {
     posted_.fetch_add(1, std::memory_order_relaxed);
-    const std::int64_t old = slot_.exchange(static_cast<std::int64_t>(index), std::memory_order_acq_rel);
+    const std::int64_t old =
+        slot_.exchange(static_cast<std::int64_t>(index), std::memory_order_acq_rel);
     if (old < 0) return false;
     pool_.release(static_cast<std::size_t>(old));
     dropped_.fetch_add(1, std::memory_order_relaxed);

@@ -35,7 +35,7 @@ class ReplaySource final : public FrameSource {
   std::vector<std::filesystem::path> dirs_;
   ReplayOptions options_;
   Intrinsics intrinsics_;
-  std::size_t next_ = 0;       // index of the next frame to give (counts past the end when looping)
+  std::size_t next_ = 0;  // index of the next frame to give (counts past the end when looping)
   std::uint64_t sequence_ = 0;
   std::string error_;
 };

@@ -22,14 +22,14 @@
 namespace armlab::camera {
 
 struct BlockTruth {
-  std::string name;    // e.g. "block3"
-  std::string colour;  // "red", "orange", ...
-  double size_m = 0.0; // edge length of the cube
+  std::string name;                                 // e.g. "block3"
+  std::string colour;                               // "red", "orange", ...
+  double size_m = 0.0;                              // edge length of the cube
   Transform T_world_block = Transform::Identity();  // block centre
 };
 
 struct SnapshotTruth {
-  std::string scene;   // scene file or name the frame came from
+  std::string scene;  // scene file or name the frame came from
   std::uint64_t seed = 0;
   Transform T_world_camera = Transform::Identity();  // optical frame in world
   std::vector<BlockTruth> blocks;

@@ -27,6 +27,7 @@ bool brake_after_error(Cell& cell, double timeout_s = 3.0) noexcept;
 // what went wrong instead ("" when it arrived): refused, a fault or e-stop, out of time, or
 // `keep_going` saying no.
 std::string wait_for_move(Cell& cell, std::uint32_t move_id, TimePoint until,
-                          const std::function<bool()>& keep_going, const std::function<void()>& advance);
+                          const std::function<bool()>& keep_going,
+                          const std::function<void()>& advance);
 
 }  // namespace armlab::cell

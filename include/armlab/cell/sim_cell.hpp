@@ -50,8 +50,8 @@ struct SimCellOptions {
   sim::FaultConfig faults;
   bool sensor_noise = true;  // camera noise and depth holes (seeded with the scene's seed)
   // Realtime only.
-  bool realtime_scheduling = false;   // SCHED_FIFO and mlockall for the control thread, if allowed
-  int emulator_margin_ms = 8;         // reply timeout slack for the emulator thread on a busy host
+  bool realtime_scheduling = false;  // SCHED_FIFO and mlockall for the control thread, if allowed
+  int emulator_margin_ms = 8;        // reply timeout slack for the emulator thread on a busy host
   std::filesystem::path telemetry_csv;  // the control loop's telemetry (empty: none)
   // Where the control loop's events (every safety transition with its reason, joint, value and
   // limit; refusals; torque) become log lines, on a writer thread (null: spdlog's default logger).
@@ -71,8 +71,10 @@ class SimCell : public Cell, public SimTruth {
   SimCellConfig config_;
 };
 
-std::unique_ptr<SimCell> make_lockstep_cell(SimCellConfig config, const SimCellOptions& options = {});
-std::unique_ptr<SimCell> make_realtime_cell(SimCellConfig config, const SimCellOptions& options = {});
+std::unique_ptr<SimCell> make_lockstep_cell(SimCellConfig config,
+                                            const SimCellOptions& options = {});
+std::unique_ptr<SimCell> make_realtime_cell(SimCellConfig config,
+                                            const SimCellOptions& options = {});
 
 // A scene given as a path, or as a name in the config directory's sim/ folder ("pick_n_stack").
 // Throws ArmlabError naming both places it looked.
@@ -80,7 +82,8 @@ std::filesystem::path find_scene(const std::filesystem::path& config_dir, const 
 
 // Loads config/rx200.yaml, camera.yaml, board.yaml and the scene (a path, or a name in the config
 // directory's sim/ folder); `seed` overrides the scene's. Throws ConfigError on any mistake.
-SimCellConfig load_sim_cell_config(const std::filesystem::path& config_dir, const std::string& scene,
+SimCellConfig load_sim_cell_config(const std::filesystem::path& config_dir,
+                                   const std::string& scene,
                                    std::optional<std::uint64_t> seed = std::nullopt);
 
 }  // namespace armlab::cell

@@ -26,11 +26,12 @@
 namespace armlab::cell {
 
 struct SimRunOptions {
-  bool calibrate = true;         // first find the camera from the board's AprilTags (and say how well)
-  bool stack = true;             // false: keep the arm still (watch the physics, record frames)
-  double time_limit_s = 600.0;   // simulated time before giving up on the task
-  double hold_s = 1.0;           // after the task: let the blocks settle before scoring
-  std::filesystem::path frames_dir;  // non-empty: an image sequence, frame_00000/ ... (snapshot layout)
+  bool calibrate = true;  // first find the camera from the board's AprilTags (and say how well)
+  bool stack = true;      // false: keep the arm still (watch the physics, record frames)
+  double time_limit_s = 600.0;  // simulated time before giving up on the task
+  double hold_s = 1.0;          // after the task: let the blocks settle before scoring
+  std::filesystem::path
+      frames_dir;  // non-empty: an image sequence, frame_00000/ ... (snapshot layout)
   double frame_period_s = 0.5;
   std::function<void(const std::string&)> progress;  // one line per step of the task
   // Asked every control period; when it says yes, a snapshot of the cell as it is goes to
@@ -58,7 +59,8 @@ struct SimRunResult {
 planner::BoardBlock board_block(const sim::BlockState& block);
 planner::BlockPose truth_pose(const sim::BlockState& block);
 
-// An exception from a callback or a step brakes the arm to rest (brake_after_error) and is rethrown.
+// An exception from a callback or a step brakes the arm to rest (brake_after_error) and is
+// rethrown.
 SimRunResult run_sim(SimCell& cell, const SimRunOptions& options);
 
 }  // namespace armlab::cell

@@ -1,7 +1,7 @@
 #pragma once
 // Timing of a fixed-rate loop: achieved rate, cycle time and wake-up latency percentiles, overruns.
-// Fixed-size histograms (1 us bins up to 50 ms), so recording is realtime-safe; percentiles are read
-// off the histogram, exact to the bin.
+// Fixed-size histograms (1 us bins up to 50 ms), so recording is realtime-safe; percentiles are
+// read off the histogram, exact to the bin.
 
 #include <array>
 #include <cstdint>

@@ -22,19 +22,24 @@ class TelemetryWriter {
  public:
   // csv_path empty: no CSV, events only. Throws ArmlabError if the file cannot be created.
   TelemetryWriter(Controller& controller, const std::filesystem::path& csv_path,
-                  std::shared_ptr<spdlog::logger> logger, std::array<std::string, kNumJoints> joint_names);
+                  std::shared_ptr<spdlog::logger> logger,
+                  std::array<std::string, kNumJoints> joint_names);
   ~TelemetryWriter();
 
   // Called with every record drained, on the writer's thread (run summaries). Set before start().
-  void set_observer(std::function<void(const TelemetryRecord&)> observer) { observer_ = std::move(observer); }
+  void set_observer(std::function<void(const TelemetryRecord&)> observer) {
+    observer_ = std::move(observer);
+  }
 
   // Moves everything waiting into the file and the log. Returns the number of records written.
   std::size_t drain();
   void start();
   void stop();
 
-  // "fault: following error: joint not where it was commanded (blocked?) (elbow 12.3 deg, limit 8.6 deg)"
-  static std::string describe(const Transition& t, const std::array<std::string, kNumJoints>& joint_names);
+  // "fault: following error: joint not where it was commanded (blocked?) (elbow 12.3 deg, limit 8.6
+  // deg)"
+  static std::string describe(const Transition& t,
+                              const std::array<std::string, kNumJoints>& joint_names);
 
  private:
   void write_header();

@@ -19,7 +19,8 @@ class TripleBuffer {
   T& write_slot() { return slots_[write_]; }
   void publish() {
     // Hand the written slot over and take back whichever slot was spare.
-    const std::uint8_t previous = shared_.exchange(static_cast<std::uint8_t>(write_ | kFresh), std::memory_order_acq_rel);
+    const std::uint8_t previous =
+        shared_.exchange(static_cast<std::uint8_t>(write_ | kFresh), std::memory_order_acq_rel);
     write_ = previous & kIndex;
   }
   void publish(const T& value) {

@@ -11,7 +11,9 @@ namespace armlab {
 using Duration = std::chrono::nanoseconds;
 using TimePoint = std::chrono::nanoseconds;
 
-constexpr double to_seconds(Duration d) { return std::chrono::duration<double>(d).count(); }
+constexpr double to_seconds(Duration d) {
+  return std::chrono::duration<double>(d).count();
+}
 constexpr Duration from_seconds(double s) {
   return std::chrono::duration_cast<Duration>(std::chrono::duration<double>(s));
 }

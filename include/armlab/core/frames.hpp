@@ -4,7 +4,6 @@
 // optical frame (z forward), tool = between the finger tips.
 
 #include <Eigen/Geometry>
-
 #include <cstdio>
 #include <string>
 
@@ -21,7 +20,9 @@ inline Transform make_transform(const Mat3& rotation, const Vec3& translation) {
   return T;
 }
 
-inline Transform translation(const Vec3& t) { return make_transform(Mat3::Identity(), t); }
+inline Transform translation(const Vec3& t) {
+  return make_transform(Mat3::Identity(), t);
+}
 
 // Rotation from roll, pitch, yaw (rad) as R = Rz(yaw) * Ry(pitch) * Rx(roll).
 inline Mat3 rotation_rpy(double roll, double pitch, double yaw) {

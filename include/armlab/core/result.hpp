@@ -16,8 +16,8 @@ struct Error {
 template <class T>
 class [[nodiscard]] Result {
  public:
-  Result(T value) : storage_(std::move(value)) {}            // NOLINT: implicit by design
-  Result(Error error) : storage_(std::move(error)) {}        // NOLINT: implicit by design
+  Result(T value) : storage_(std::move(value)) {}      // NOLINT: implicit by design
+  Result(Error error) : storage_(std::move(error)) {}  // NOLINT: implicit by design
 
   bool ok() const { return storage_.index() == 0; }
   explicit operator bool() const { return ok(); }
@@ -65,6 +65,8 @@ class [[nodiscard]] Status {
   bool ok_ = true;
 };
 
-inline Error make_error(std::string message) { return Error{std::move(message)}; }
+inline Error make_error(std::string message) {
+  return Error{std::move(message)};
+}
 
 }  // namespace armlab

@@ -1,6 +1,6 @@
 #pragma once
-// SI inside. Config numbers are SI; strings with a unit ("38 mm", "90 deg", "2 rad/s") are converted
-// here. Output helpers format positions in mm and angles in degrees for people.
+// SI inside. Config numbers are SI; strings with a unit ("38 mm", "90 deg", "2 rad/s") are
+// converted here. Output helpers format positions in mm and angles in degrees for people.
 
 #include <string>
 #include <string_view>
@@ -11,26 +11,30 @@ namespace armlab {
 
 inline constexpr double kPi = 3.14159265358979323846;
 
-constexpr double deg_to_rad(double deg) { return deg * kPi / 180.0; }
-constexpr double rad_to_deg(double rad) { return rad * 180.0 / kPi; }
+constexpr double deg_to_rad(double deg) {
+  return deg * kPi / 180.0;
+}
+constexpr double rad_to_deg(double rad) {
+  return rad * 180.0 / kPi;
+}
 
 // What a number measures; decides which unit strings are accepted for it.
 enum class Quantity {
   kDimensionless,
-  kLength,                // m
-  kAngle,                 // rad
-  kTime,                  // s
-  kLinearVelocity,        // m/s
-  kAngularVelocity,       // rad/s
-  kAngularAcceleration,   // rad/s^2
-  kAngularJerk,           // rad/s^3
-  kLinearAcceleration,    // m/s^2
-  kMass,                  // kg
-  kFrequency,             // Hz
-  kForce,                 // N
-  kTorque,                // N m
-  kCurrent,               // A
-  kVoltage,               // V
+  kLength,               // m
+  kAngle,                // rad
+  kTime,                 // s
+  kLinearVelocity,       // m/s
+  kAngularVelocity,      // rad/s
+  kAngularAcceleration,  // rad/s^2
+  kAngularJerk,          // rad/s^3
+  kLinearAcceleration,   // m/s^2
+  kMass,                 // kg
+  kFrequency,            // Hz
+  kForce,                // N
+  kTorque,               // N m
+  kCurrent,              // A
+  kVoltage,              // V
 };
 
 // Name of the SI unit of a quantity, for messages ("m", "rad/s").

@@ -21,8 +21,8 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 
-#include "armlab/daemon/request.hpp"
 #include "armlab/cell/cell.hpp"
+#include "armlab/daemon/request.hpp"
 #include "armlab/planner/pick_place.hpp"
 
 namespace armlab::daemon {

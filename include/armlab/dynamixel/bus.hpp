@@ -40,14 +40,14 @@ namespace armlab::dynamixel {
 
 enum class BusError : std::uint8_t {
   kNone,
-  kTimeout,           // no reply by the deadline
-  kCrc,               // only a reply with a bad CRC came
+  kTimeout,          // no reply by the deadline
+  kCrc,              // only a reply with a bad CRC came
   kWrongId,          // only replies from other IDs came
   kBadReply,         // a reply of the wrong size or kind
   kServoError,       // the servo answered with an error number (ErrorByte::error())
-  kTransport,         // the port is closed or failed
+  kTransport,        // the port is closed or failed
   kInvalidArgument,  // the request cannot be encoded (bad ID, size)
-  kRefused,           // factory reset without FactoryReset::kAllowed
+  kRefused,          // factory reset without FactoryReset::kAllowed
 };
 std::string_view to_string(BusError error);
 
@@ -67,7 +67,7 @@ struct [[nodiscard]] BusResult {
 // The outcome of a multi-servo transaction: per-servo results are in the caller's span.
 struct [[nodiscard]] SyncResult {
   BusError error = BusError::kNone;  // the first failure, in ID order
-  std::uint8_t failed = 0;          // how many servos failed
+  std::uint8_t failed = 0;           // how many servos failed
   std::uint8_t first_failed_id = 0;
   bool any_alert = false;
   constexpr bool ok() const { return error == BusError::kNone; }

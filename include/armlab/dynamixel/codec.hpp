@@ -18,11 +18,11 @@ namespace armlab::dynamixel {
 
 enum class EncodeError : std::uint8_t {
   kNone,
-  kBufferTooSmall,  // `out` cannot hold the frame (kMaxFrameBytes always can)
+  kBufferTooSmall,   // `out` cannot hold the frame (kMaxFrameBytes always can)
   kTooLarge,         // the frame would exceed kMaxFrameBytes
   kInvalidId,        // ID above 252 where a unicast ID is needed, or a repeated sync ID
   kInvalidArgument,  // data size does not match the length, empty ID list, length 0
-  kRefused,           // factory reset without FactoryReset::kAllowed
+  kRefused,          // factory reset without FactoryReset::kAllowed
 };
 
 // Size of the frame written, or why nothing usable was written.
@@ -69,8 +69,8 @@ Encoded encode_reboot(std::uint8_t id, std::span<std::uint8_t> out);
 // name: without FactoryReset::kAllowed the builder returns EncodeError::kRefused.
 enum class FactoryReset : std::uint8_t { kRefused, kAllowed };
 enum class ResetScope : std::uint8_t {
-  kEverything = 0xFF,        // all items, ID and baud too
-  kKeepId = 0x01,           // all but ID
+  kEverything = 0xFF,     // all items, ID and baud too
+  kKeepId = 0x01,         // all but ID
   kKeepIdAndBaud = 0x02,  // all but ID and baud rate
 };
 Encoded encode_factory_reset(std::uint8_t id, ResetScope scope, FactoryReset permission,
@@ -123,9 +123,9 @@ struct Packet {
 enum class DecodeStatus : std::uint8_t {
   kOk,
   kIncomplete,  // fewer bytes than the header or LEN says
-  kBadHeader,  // does not start with FF FF FD 00
-  kBadId,      // ID 253 or 255: never valid
-  kBadLength,  // LEN too small for the packet type, or the frame would exceed kMaxFrameBytes
+  kBadHeader,   // does not start with FF FF FD 00
+  kBadId,       // ID 253 or 255: never valid
+  kBadLength,   // LEN too small for the packet type, or the frame would exceed kMaxFrameBytes
   kBadCrc,
 };
 std::string_view to_string(DecodeStatus status);

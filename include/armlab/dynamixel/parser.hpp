@@ -17,7 +17,7 @@
 namespace armlab::dynamixel {
 
 enum class ParseEvent : std::uint8_t {
-  kPacket,      // `out` holds a good kPacket
+  kPacket,     // `out` holds a good kPacket
   kNeedMore,   // nothing complete in the buffer: feed more bytes
   kBadCrc,     // a frame failed its CRC; it was skipped
   kBadLength,  // a header with an impossible LEN; skipped

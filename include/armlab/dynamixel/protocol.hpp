@@ -45,12 +45,12 @@ std::string_view to_string(Instruction instruction);
 // The error number in the low 7 bits of a status packet's ERR byte.
 enum class ServoError : std::uint8_t {
   kNone = 0,
-  kResultFail = 1,  // the instruction could not be processed
+  kResultFail = 1,   // the instruction could not be processed
   kInstruction = 2,  // undefined kInstruction, or action without reg write
   kCrc = 3,          // the servo saw a bad CRC in our packet
-  kDataRange = 4,   // value out of range (also: goal writes while the bus watchdog tripped)
-  kDataLength = 5,  // data shorter than the item
-  kDataLimit = 6,   // value outside the item's limit
+  kDataRange = 4,    // value out of range (also: goal writes while the bus watchdog tripped)
+  kDataLength = 5,   // data shorter than the item
+  kDataLimit = 6,    // value outside the item's limit
   kAccess = 7,       // read-only item, or an EEPROM write while torque is on
 };
 std::string_view to_string(ServoError error);

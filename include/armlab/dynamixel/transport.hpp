@@ -21,8 +21,8 @@ namespace armlab::dynamixel {
 
 enum class TransportStatus : std::uint8_t {
   kOk,
-  kTimeout,   // the deadline passed with nothing (more) to read
-  kClosed,    // the other end went away (adapter unplugged, pty closed)
+  kTimeout,  // the deadline passed with nothing (more) to read
+  kClosed,   // the other end went away (adapter unplugged, pty closed)
   kIoError,  // any other OS error
 };
 std::string_view to_string(TransportStatus status);

@@ -25,9 +25,9 @@ struct IkTarget {
 
 struct IkSolution {
   JointArray q_rad{};
-  bool forward = true;       // waist turned toward the target
+  bool forward = true;  // waist turned toward the target
   bool elbow_up = true;
-  bool reachable = false;    // the geometry closes (wrist point within the arm's reach)
+  bool reachable = false;  // the geometry closes (wrist point within the arm's reach)
   bool within_limits = false;
   int first_violating_joint = -1;  // when reachable but not within limits
   bool valid() const { return reachable && within_limits; }

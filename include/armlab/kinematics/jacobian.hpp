@@ -13,6 +13,7 @@ using Jacobian = Eigen::Matrix<double, 6, static_cast<int>(kNumJoints)>;
 Jacobian space_jacobian(const RobotModel& model, const JointArray& q_rad);
 
 // Linear velocity (m/s, base frame) of the tool point for joint rates qdot.
-Vec3 tool_point_velocity(const RobotModel& model, const JointArray& q_rad, const JointArray& qdot_rad_s);
+Vec3 tool_point_velocity(const RobotModel& model, const JointArray& q_rad,
+                         const JointArray& qdot_rad_s);
 
 }  // namespace armlab::kinematics

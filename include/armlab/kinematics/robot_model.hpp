@@ -17,7 +17,13 @@ namespace armlab::kinematics {
 inline constexpr std::size_t kNumJoints = 5;
 using JointArray = std::array<double, kNumJoints>;
 
-enum JointIndex : std::size_t { kWaist = 0, kShoulder = 1, kElbow = 2, kWristAngle = 3, kWristRotate = 4 };
+enum JointIndex : std::size_t {
+  kWaist = 0,
+  kShoulder = 1,
+  kElbow = 2,
+  kWristAngle = 3,
+  kWristRotate = 4
+};
 
 struct JointLimits {
   double min_rad = 0.0;
@@ -48,7 +54,7 @@ struct GripperSpec {
   double link_length_m = 0.0;
   double finger_min_m = 0.0;  // each finger from the centre
   double finger_max_m = 0.0;
-  int grasp_pwm = 0;          // of 885
+  int grasp_pwm = 0;  // of 885
   double stall_velocity_rad_s = 0.0;
 };
 
@@ -83,8 +89,8 @@ struct BusSpec {
 };
 
 struct LinkMasses {
-  double base_kg = 0, shoulder_kg = 0, upper_arm_kg = 0, forearm_kg = 0, wrist_kg = 0, gripper_kg = 0,
-         gripper_bar_kg = 0, finger_kg = 0;
+  double base_kg = 0, shoulder_kg = 0, upper_arm_kg = 0, forearm_kg = 0, wrist_kg = 0,
+         gripper_kg = 0, gripper_bar_kg = 0, finger_kg = 0;
 };
 
 // Planar geometry of the shoulder-elbow-wrist chain in the arm's vertical plane, derived from the

@@ -49,21 +49,31 @@ struct PickPlaceRequest {
 };
 
 struct PickPlaceConfig {
-  double hover_m = 0.07;               // approach and retreat: this far above the grasp point
-  double grasp_above_centre_m = 0.005; // the tool point a little above the block's centre
-  double release_drop_m = 0.003;       // let go with the block's bottom this far above its support
-  double gripper_effort = 1.0;         // fraction of the gripper's grasp PWM
-  double settle_s = 0.25;              // after a move finishes, before the next leg
-  double gripper_timeout_s = 3.0;      // the fingers must stall (or open) within this
-  double move_timeout_margin_s = 3.0;  // a move must finish within its duration plus this
+  double hover_m = 0.07;                // approach and retreat: this far above the grasp point
+  double grasp_above_centre_m = 0.005;  // the tool point a little above the block's centre
+  double release_drop_m = 0.003;        // let go with the block's bottom this far above its support
+  double gripper_effort = 1.0;          // fraction of the gripper's grasp PWM
+  double settle_s = 0.25;               // after a move finishes, before the next leg
+  double gripper_timeout_s = 3.0;       // the fingers must stall (or open) within this
+  double move_timeout_margin_s = 3.0;   // a move must finish within its duration plus this
   trajectory::CartesianLimits line_limits{0.10, 0.5, 5.0};
 };
 
 class PickPlace {
  public:
   enum class Phase : std::uint8_t {
-    kIdle, kOpen, kToPick, kDescendPick, kGrasp, kLiftPick, kToPlace, kDescendPlace, kRelease, kLiftPlace,
-    kDone, kFailed
+    kIdle,
+    kOpen,
+    kToPick,
+    kDescendPick,
+    kGrasp,
+    kLiftPick,
+    kToPlace,
+    kDescendPlace,
+    kRelease,
+    kLiftPlace,
+    kDone,
+    kFailed
   };
 
   PickPlace(const kinematics::RobotModel& model, CommandIds& ids, PickPlaceConfig config = {});
@@ -91,10 +101,13 @@ class PickPlace {
     JointArray q_rad{};
   };
 
-  Result<Pose> solve_pose(const char* what, const Vec3& tool_world, double yaw_world_rad, const JointArray& near);
-  std::optional<control::ControlCommand> begin_leg(TimePoint now, const control::ControllerState& state);
+  Result<Pose> solve_pose(const char* what, const Vec3& tool_world, double yaw_world_rad,
+                          const JointArray& near);
+  std::optional<control::ControlCommand> begin_leg(TimePoint now,
+                                                   const control::ControllerState& state);
   // Ends the motion with `message`; returns a stop command when the arm is still moving.
-  std::optional<control::ControlCommand> fail(std::string message, const control::ControllerState& state);
+  std::optional<control::ControlCommand> fail(std::string message,
+                                              const control::ControllerState& state);
 
   const kinematics::RobotModel& model_;
   CommandIds& ids_;
@@ -113,6 +126,7 @@ const char* to_string(PickPlace::Phase phase);
 
 // The wrist rotate that turns the fingers square to a block of yaw `yaw_world_rad` for a vertical
 // grasp at `tool_base_m` (base frame): of the equivalent quarter turns, the one nearest zero.
-double wrist_rotate_for_yaw(const kinematics::RobotModel& model, const Vec3& tool_base_m, double yaw_world_rad);
+double wrist_rotate_for_yaw(const kinematics::RobotModel& model, const Vec3& tool_base_m,
+                            double yaw_world_rad);
 
 }  // namespace armlab::planner

@@ -27,8 +27,9 @@ bool stands_on_board(const BoardBlock& block);
 // Stacks of `height` large blocks standing on the board, each on the free tag (no block within
 // reach of its footprint) nearest the arm, from the blocks nearest that tag. Fewer blocks than a
 // stack are left where they are. The request's indices are into `blocks`.
-std::vector<StackRequest> plan_stacks(const std::vector<BoardBlock>& blocks, const std::vector<Vec3>& tags_m,
-                                      int height, const Vec3& arm_base_world);
+std::vector<StackRequest> plan_stacks(const std::vector<BoardBlock>& blocks,
+                                      const std::vector<Vec3>& tags_m, int height,
+                                      const Vec3& arm_base_world);
 
 // A block's pose for a pick: centre, yaw about the world z axis of whichever face is up.
 BlockPose block_pose(const Transform& T_world_block, double side_m);

@@ -23,16 +23,17 @@ using BlockLocator = std::function<std::optional<BlockPose>(std::size_t index)>;
 
 struct StackRequest {
   std::vector<std::size_t> blocks;  // bottom first
-  Vec3 base_m = Vec3::Zero();       // the spot on the board under the stack (z: the board's surface)
-  double yaw_rad = 0.0;             // of the bottom block
+  Vec3 base_m = Vec3::Zero();  // the spot on the board under the stack (z: the board's surface)
+  double yaw_rad = 0.0;        // of the bottom block
 };
 
 class StackTask final : public Task {
  public:
-  StackTask(const kinematics::RobotModel& model, CommandIds& ids, BlockLocator locate, StackRequest request,
-            PickPlaceConfig config = {});
+  StackTask(const kinematics::RobotModel& model, CommandIds& ids, BlockLocator locate,
+            StackRequest request, PickPlaceConfig config = {});
 
-  std::optional<control::ControlCommand> step(TimePoint now, const control::ControllerState& state) override;
+  std::optional<control::ControlCommand> step(TimePoint now,
+                                              const control::ControllerState& state) override;
   bool finished() const override { return done_ || failed_; }
   bool succeeded() const override { return done_; }
   std::string status() const override;
@@ -51,7 +52,7 @@ class StackTask final : public Task {
   BlockLocator locate_;
   StackRequest request_;
   PickPlace motion_;
-  std::size_t next_ = 0;  // blocks placed so far
+  std::size_t next_ = 0;           // blocks placed so far
   Vec3 placing_m_ = Vec3::Zero();  // where the block being moved goes
   bool moving_ = false;
   bool done_ = false;

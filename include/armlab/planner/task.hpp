@@ -15,7 +15,8 @@ class Task {
  public:
   virtual ~Task() = default;
   // The command to submit now, if any.
-  virtual std::optional<control::ControlCommand> step(TimePoint now, const control::ControllerState& state) = 0;
+  virtual std::optional<control::ControlCommand> step(TimePoint now,
+                                                      const control::ControllerState& state) = 0;
   virtual bool finished() const = 0;
   virtual bool succeeded() const = 0;
   // One line for people: what it is doing now, or what went wrong and where.

@@ -9,10 +9,10 @@
 namespace armlab::sim {
 
 struct PlantCommand {
-  double position_rad = 0.0;      // the servo's profile output (Position Trajectory register)
-  double velocity_rad_s = 0.0;    // its velocity (Velocity Trajectory register)
-  double effort_limit = 1.0;      // fraction of stall torque allowed (PWM limit / Goal PWM over 885)
-  bool torque_enabled = false;    // false: the shaft is free (back-drivable, no holding torque)
+  double position_rad = 0.0;    // the servo's profile output (Position Trajectory register)
+  double velocity_rad_s = 0.0;  // its velocity (Velocity Trajectory register)
+  double effort_limit = 1.0;    // fraction of stall torque allowed (PWM limit / Goal PWM over 885)
+  bool torque_enabled = false;  // false: the shaft is free (back-drivable, no holding torque)
   // The servo's position loop, from its Position P/I/D Gain registers, as drive (fraction of full
   // PWM) per rad of position error, per rad s of integrated error, per rad/s of velocity error.
   // The defaults are an XM430's factory gains (P 800, I 0, D 0). A plant that has its own
@@ -25,7 +25,7 @@ struct PlantCommand {
 struct PlantState {
   double position_rad = 0.0;
   double velocity_rad_s = 0.0;
-  double torque_nm = 0.0;         // what the motor delivers; the servo reports it as current or load
+  double torque_nm = 0.0;  // what the motor delivers; the servo reports it as current or load
 };
 
 class ServoPlant {

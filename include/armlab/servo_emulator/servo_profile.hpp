@@ -16,7 +16,12 @@
 namespace armlab::sim {
 
 // Moving Status bits 4-5.
-enum class ProfileType : std::uint8_t { kStep = 0, kRectangular = 1, kTriangular = 2, kTrapezoidal = 3 };
+enum class ProfileType : std::uint8_t {
+  kStep = 0,
+  kRectangular = 1,
+  kTriangular = 2,
+  kTrapezoidal = 3
+};
 
 class ServoProfile {
  public:

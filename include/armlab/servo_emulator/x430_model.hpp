@@ -24,8 +24,9 @@ const ServoModelSpec& model_spec(Model model);
 // Register units.
 inline constexpr double kCountsPerRev = 4096.0;
 inline constexpr double kCountsPerRad = kCountsPerRev / (2.0 * 3.14159265358979323846);
-inline constexpr double kCountsPerSPerVelocityUnit = 0.229 / 60.0 * kCountsPerRev;     // 0.229 rpm
-inline constexpr double kCountsPerS2PerAccelUnit = 214.577 / 3600.0 * kCountsPerRev;  // 214.577 rev/min^2
+inline constexpr double kCountsPerSPerVelocityUnit = 0.229 / 60.0 * kCountsPerRev;  // 0.229 rpm
+inline constexpr double kCountsPerS2PerAccelUnit =
+    214.577 / 3600.0 * kCountsPerRev;  // 214.577 rev/min^2
 inline constexpr double kRadPerSPerVelocityUnit = kCountsPerSPerVelocityUnit / kCountsPerRad;
 inline constexpr double kAmpsPerCurrentUnit = 0.00269;
 inline constexpr double kPwmFull = 885.0;

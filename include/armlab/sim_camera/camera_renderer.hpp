@@ -18,7 +18,6 @@
 
 #include <cstdint>
 #include <memory>
-
 #include <opencv2/core.hpp>
 
 #include "armlab/camera/camera_config.hpp"
@@ -30,9 +29,9 @@ namespace armlab::sim {
 
 struct RenderOptions {
   std::uint64_t seed = 1;
-  int tag_supersampling = 4;   // n x n samples a pixel on textured faces (area filtering)
-  int round_segments = 24;     // facets around a cylinder, sphere or capsule
-  bool sensor_noise = true;    // false: exact colour and depth (still rounded to 8 bit / 1 mm)
+  int tag_supersampling = 4;  // n x n samples a pixel on textured faces (area filtering)
+  int round_segments = 24;    // facets around a cylinder, sphere or capsule
+  bool sensor_noise = true;   // false: exact colour and depth (still rounded to 8 bit / 1 mm)
 };
 
 class CameraRenderer {

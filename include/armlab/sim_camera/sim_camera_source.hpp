@@ -40,7 +40,8 @@ class SimCameraSource final : public camera::FrameSource {
   const CameraRenderer& renderer() const { return renderer_; }
 
  private:
-  std::mutex render_mutex_;  // the renderer's buffers: grab() and render() may come from two threads
+  std::mutex
+      render_mutex_;  // the renderer's buffers: grab() and render() may come from two threads
   CameraRenderer renderer_;
   Transform T_world_camera_;
   RenderSceneProvider& provider_;

@@ -21,7 +21,8 @@ namespace armlab::sim {
 class WorldRenderScene final : public RenderSceneProvider {
  public:
   // Keeps a reference to `world`, which must outlive this object.
-  WorldRenderScene(const World& world, const camera::BoardConfig& board, const SceneLighting& lighting);
+  WorldRenderScene(const World& world, const camera::BoardConfig& board,
+                   const SceneLighting& lighting);
   // Replaces `scene` with the board, the lights and the world's geoms as they are now (the world
   // is stepped by its owner; `now` is not used to move anything).
   void fill_render_scene(TimePoint now, RenderScene& scene) override;
@@ -36,7 +37,7 @@ class WorldRenderScene final : public RenderSceneProvider {
 camera::SnapshotTruth world_truth(const World& world, const Scene& scene);
 
 struct SceneSnapshotOptions {
-  Duration settle{0};       // physics time before the picture (no servo drives the arm: it is limp)
+  Duration settle{0};  // physics time before the picture (no servo drives the arm: it is limp)
   bool sensor_noise = true;
 };
 
@@ -44,7 +45,8 @@ struct SceneSnapshotOptions {
 // scene's camera (scene.T_world_camera, noise seeded with scene.seed); the truth holds the camera
 // pose and every block's pose and name ("block<i>" in scene order), colour and size.
 camera::Snapshot take_scene_snapshot(const kinematics::RobotModel& robot, const Scene& scene,
-                                     const camera::CameraConfig& camera, const camera::BoardConfig& board,
+                                     const camera::CameraConfig& camera,
+                                     const camera::BoardConfig& board,
                                      const SceneSnapshotOptions& options = {});
 
 }  // namespace armlab::sim

@@ -44,11 +44,11 @@ struct CartesianLineInput {
 struct CartesianLineReport {
   double length_m = 0.0;
   double duration_s = 0.0;
-  double time_scale = 1.0;       // > 1 when joint limits slowed the move down
-  int checked_points = 0;        // IK solutions checked along the line
-  double max_path_error_m = 0.0; // largest distance of the planned tool point from the line
-  double fail_distance_m = -1.0; // on an error: how far along the line it happened (else -1)
-  int fail_joint = -1;           // on a joint-limit error: which joint
+  double time_scale = 1.0;        // > 1 when joint limits slowed the move down
+  int checked_points = 0;         // IK solutions checked along the line
+  double max_path_error_m = 0.0;  // largest distance of the planned tool point from the line
+  double fail_distance_m = -1.0;  // on an error: how far along the line it happened (else -1)
+  int fail_joint = -1;            // on a joint-limit error: which joint
 };
 
 // Plans into `out` (overwritten; cleared on an error). Joint limits come from `model`.
@@ -57,6 +57,7 @@ PlanResult plan_cartesian_line(const kinematics::RobotModel& model, const Cartes
 
 // The point `distance_m` along the tool's approach axis (its x axis) from the tool point at joints
 // q: positive approaches, negative retreats. Base frame, metres.
-Vec3 point_along_tool_axis(const kinematics::RobotModel& model, const JointArray& q_rad, double distance_m);
+Vec3 point_along_tool_axis(const kinematics::RobotModel& model, const JointArray& q_rad,
+                           double distance_m);
 
 }  // namespace armlab::trajectory

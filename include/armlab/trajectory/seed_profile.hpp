@@ -19,8 +19,8 @@ struct SeedProfileInput {
   JointArray start_rad{};
   JointArray start_velocity_rad_s{};  // must be zero: the seed profile starts from rest
   JointArray target_rad{};
-  double max_velocity_rad_s = 1.0;       // the seed's one speed for every joint (> 0)
-  double acceleration_fraction = 0.25;   // share of the time spent accelerating (and decelerating)
+  double max_velocity_rad_s = 1.0;      // the seed's one speed for every joint (> 0)
+  double acceleration_fraction = 0.25;  // share of the time spent accelerating (and decelerating)
   JointLimitsArray limits{};
 
   Status validate() const;

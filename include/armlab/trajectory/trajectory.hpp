@@ -58,6 +58,7 @@ struct Trajectory {
   void clear();
 };
 
-static_assert(std::is_trivially_copyable_v<Trajectory>, "Trajectory must pass through a lock-free queue");
+static_assert(std::is_trivially_copyable_v<Trajectory>,
+              "Trajectory must pass through a lock-free queue");
 
 }  // namespace armlab::trajectory

@@ -29,8 +29,8 @@ constexpr double block_mass_kg(BlockSize size) {
   return kLargeBlockMass_kg * ratio * ratio * ratio;
 }
 
-std::string_view colour_name(BlockColour colour);  // "red" ... "violet"
-std::string_view size_name(BlockSize size);        // "large", "small"
+std::string_view colour_name(BlockColour colour);                    // "red" ... "violet"
+std::string_view size_name(BlockSize size);                          // "large", "small"
 std::optional<BlockColour> colour_from_name(std::string_view name);  // "purple" is violet too
 std::optional<BlockSize> size_from_name(std::string_view name);
 

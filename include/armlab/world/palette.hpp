@@ -12,18 +12,24 @@
 namespace armlab::sim {
 
 inline constexpr std::array<BlockColour, kNumBlockColours> kRainbow = {
-    BlockColour::kRed, BlockColour::kOrange, BlockColour::kYellow,
-    BlockColour::kGreen, BlockColour::kBlue, BlockColour::kViolet};
+    BlockColour::kRed,   BlockColour::kOrange, BlockColour::kYellow,
+    BlockColour::kGreen, BlockColour::kBlue,   BlockColour::kViolet};
 
 // Painted wood, linear reflectance.
 constexpr LinearRgb block_albedo(BlockColour colour) {
   switch (colour) {
-    case BlockColour::kRed: return {0.55f, 0.035f, 0.03f};
-    case BlockColour::kOrange: return {0.80f, 0.17f, 0.02f};
-    case BlockColour::kYellow: return {0.80f, 0.60f, 0.03f};
-    case BlockColour::kGreen: return {0.04f, 0.30f, 0.07f};
-    case BlockColour::kBlue: return {0.025f, 0.08f, 0.45f};
-    case BlockColour::kViolet: return {0.14f, 0.05f, 0.33f};
+    case BlockColour::kRed:
+      return {0.55f, 0.035f, 0.03f};
+    case BlockColour::kOrange:
+      return {0.80f, 0.17f, 0.02f};
+    case BlockColour::kYellow:
+      return {0.80f, 0.60f, 0.03f};
+    case BlockColour::kGreen:
+      return {0.04f, 0.30f, 0.07f};
+    case BlockColour::kBlue:
+      return {0.025f, 0.08f, 0.45f};
+    case BlockColour::kViolet:
+      return {0.14f, 0.05f, 0.33f};
   }
   return {0.5f, 0.5f, 0.5f};
 }

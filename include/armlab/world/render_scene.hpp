@@ -26,7 +26,8 @@ struct LinearRgb {
 
 enum class RenderShape : std::uint8_t {
   kBox,       // half_size_m = (hx, hy, hz)
-  kPlane,     // half_size_m = (hx, hy, -): the rectangle |x| <= hx, |y| <= hy, z = 0, seen from +z only
+  kPlane,     // half_size_m = (hx, hy, -): the rectangle |x| <= hx, |y| <= hy, z = 0, seen from +z
+              // only
   kCylinder,  // half_size_m = (radius, half_length, -), axis along geom z
   kSphere,    // half_size_m = (radius, -, -)
   kCapsule,   // half_size_m = (radius, half_length of the cylinder part, -), axis along geom z

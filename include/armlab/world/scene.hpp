@@ -57,9 +57,9 @@ struct SceneRegion {
 
 struct Scene {
   std::string name;
-  std::string source;       // the file it came from
-  std::string event;        // the lab event it sets up ("pick_n_stack", ...), empty for none
-  std::uint64_t seed = 0;   // the seed the random blocks were placed with
+  std::string source;      // the file it came from
+  std::string event;       // the lab event it sets up ("pick_n_stack", ...), empty for none
+  std::uint64_t seed = 0;  // the seed the random blocks were placed with
   std::vector<BlockState> blocks;
   std::vector<DistractorState> distractors;  // level 3: shapes that are not blocks
   std::vector<SceneRegion> regions;

@@ -11,12 +11,11 @@
 // Not realtime-safe (allocates); run after a task.
 
 #include <cstddef>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "armlab/camera/board.hpp"
 #include "armlab/core/frames.hpp"
@@ -35,13 +34,14 @@ struct ScoringRules {
   SceneRegion small_zone{"small_zone", -0.5, -0.175, 0.0, 0.0};
   SceneRegion large_zone{"large_zone", 0.0, -0.175, 0.5, 0.0};
   // Pick 'n stack: the tags stacks go on (tag centres, world).
-  std::vector<Vec3> tag_positions_m{{-0.25, -0.025, 0.0}, {0.25, -0.025, 0.0}, {0.25, 0.275, 0.0}, {-0.25, 0.275, 0.0}};
+  std::vector<Vec3> tag_positions_m{
+      {-0.25, -0.025, 0.0}, {0.25, -0.025, 0.0}, {0.25, 0.275, 0.0}, {-0.25, 0.275, 0.0}};
   int stack_height = 3;
   double line_tolerance_m = 0.030;
   double line_max_length_m = 0.300;
-  double level_tolerance_m = 0.008;         // a block's bottom against the top of what it sits on
-  double centre_offset_fraction = 0.5;      // horizontal offset over the lower block's side
-  double upright_tolerance_rad = 0.1745;    // 10 degrees
+  double level_tolerance_m = 0.008;       // a block's bottom against the top of what it sits on
+  double centre_offset_fraction = 0.5;    // horizontal offset over the lower block's side
+  double upright_tolerance_rad = 0.1745;  // 10 degrees
 };
 
 // The rules on a given board (config/board.yaml): stacks go on its tags that lie on the board
@@ -56,7 +56,8 @@ struct BlockStack {
 
 // Every standing stack (a lone block on the board is a stack of one). Blocks that are tilted or
 // do not rest on anything (fallen, leaning, held) are in no stack.
-std::vector<BlockStack> find_stacks(const std::vector<BlockState>& blocks, const ScoringRules& rules = {});
+std::vector<BlockStack> find_stacks(const std::vector<BlockState>& blocks,
+                                    const ScoringRules& rules = {});
 
 struct ScoreLine {
   std::string item;    // what was checked ("stack on tag 2", "large line")
@@ -74,7 +75,8 @@ struct ScoreReport {
   std::vector<BlockState> blocks;  // the ground truth scored
 };
 
-ScoreReport score_event(Event event, const std::vector<BlockState>& blocks, const ScoringRules& rules = {});
+ScoreReport score_event(Event event, const std::vector<BlockState>& blocks,
+                        const ScoringRules& rules = {});
 
 // A fixed-width text table for people (mm), one line per check and a total.
 std::string format_table(const ScoreReport& report);

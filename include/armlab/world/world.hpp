@@ -1,17 +1,17 @@
 #pragma once
 // The simulated workcell's physics: MuJoCo 2.2.2 with the board as a plane (world frame = board
-// surface, z up), the blocks and distractors as free bodies, and the RX200 built from its robot model (links as
-// primitive shapes with the link masses, hinge joints on the PoX axes, the two fingers on slide
-// joints coupled to each other and driven through the horn-and-link geometry).
+// surface, z up), the blocks and distractors as free bodies, and the RX200 built from its robot
+// model (links as primitive shapes with the link masses, hinge joints on the PoX axes, the two
+// fingers on slide joints coupled to each other and driven through the horn-and-link geometry).
 //
 // Each servo on the arm is a ServoPlant (servo_plant(id)): its step() latches the servo's profile
 // output, effort limit and loop gains; World::step() then advances the physics, running every
 // servo's position loop (the command's P/I/D gains, drive clipped to the effort limit, torque
 // falling with speed like a DC motor, the scene's backlash) at each physics step. So in lockstep
 // the order is: servos step (latch), then the world steps; what a servo reads back is the state
-// after the previous world step. Position, velocity and torque come back from the joint, so a joint blocked
-// by a block or the board shows as following error and rising torque. The shoulder's two servos
-// (ID 2 and its shadow) each add their torque to the one joint.
+// after the previous world step. Position, velocity and torque come back from the joint, so a joint
+// blocked by a block or the board shows as following error and rising torque. The shoulder's two
+// servos (ID 2 and its shadow) each add their torque to the one joint.
 //
 // Lockstep: step(dt) runs whole physics steps (2 ms by default); the remainder carries over to the
 // next call, so any control rate works and the same inputs give the same state, bit for bit.

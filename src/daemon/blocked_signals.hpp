@@ -4,10 +4,10 @@
 // one at a time. Make it before the command starts any thread. On destruction the ones still
 // pending are taken first, so unblocking cannot kill the process after the fact.
 
-#include <signal.h>
 #include <sys/signalfd.h>
 #include <unistd.h>
 
+#include <csignal>
 #include <initializer_list>
 
 #include "armlab/core/errors.hpp"

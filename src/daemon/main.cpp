@@ -1,12 +1,15 @@
 // armlabd: one binary for the arm cell: the daemon, the simulator and the tools people use at
 // the arm. Subcommands are registered per topic (see commands.hpp).
 
+#include <cstdio>
 #include <iostream>
 
 #include "armlab/core/errors.hpp"
 #include "commands.hpp"
 
-int main(int argc, char** argv) {
+namespace {
+
+int run(int argc, char** argv) {
   CLI::App app{"armlabd: runs the ReactorX-200 arm cell (hardware or simulated)"};
   app.require_subcommand(1);
   int exit_code = armlab::daemon::kExitOk;
@@ -36,4 +39,15 @@ int main(int argc, char** argv) {
     return armlab::daemon::kExitFailure;
   }
   return exit_code;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (...) {  // a failure outside the command (registering, printing the error): no abort
+    std::fputs("armlabd: internal error before or after the command ran\n", stderr);
+    return armlab::daemon::kExitFailure;
+  }
 }

@@ -2,8 +2,8 @@
 // and serves until SIGINT or SIGTERM, so anyone can point a Dynamixel client (this project's
 // `armlabd servo scan --port PATH`, the vendor SDK, a script) at it.
 
-#include <signal.h>
 
+#include <csignal>
 #include <cstdio>
 #include <iostream>
 #include <memory>

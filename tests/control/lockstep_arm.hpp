@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <memory>
 
 #include "armlab/cell/lockstep_arm.hpp"
@@ -60,13 +61,13 @@ class LockstepArm {
     record();
   }
   void run_for(double seconds) {
-    const auto n = static_cast<int>(seconds / dt() + 0.5);
+    const auto n = static_cast<int>(std::lround(seconds / dt()));
     for (int i = 0; i < n; ++i) step();
   }
   // Runs until `done` holds or `timeout_s` passes; false on timeout.
   template <class Pred>
   bool run_until(Pred done, double timeout_s) {
-    const auto n = static_cast<int>(timeout_s / dt() + 0.5);
+    const auto n = static_cast<int>(std::lround(timeout_s / dt()));
     for (int i = 0; i < n; ++i) {
       step();
       if (done(controller().state())) return true;

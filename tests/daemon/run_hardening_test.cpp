@@ -206,7 +206,7 @@ TEST(ArmlabdHardening, AnEstopIsTakenPromptlyWhileAnotherClientFloodsNewlines) {
   Daemon daemon(dir.path);
   ASSERT_TRUE(daemon.wait_ready(60)) << daemon.log();
   SocketClient flooder(daemon.socket());
-  std::jthread flood([&](std::stop_token stop) {  // joined on every way out of the test
+  std::jthread flood([&](const std::stop_token& stop) {  // joined on every way out of the test
     const std::string newlines(1 << 20, '\n');
     for (int i = 0; i < 100 && !stop.stop_requested(); ++i) {
       if (!flooder.send(newlines)) break;
@@ -323,25 +323,25 @@ TEST(ArmlabdHardening, UnderEveryProbeAtOnceStatusAnswersWithin100msAndAnEstopIs
   for (int i = 0; i < 5; ++i) probe_clients.emplace_back(daemon.socket());
   std::list<std::jthread> probes;  // stopped and joined on every way out of the test
   std::atomic<int> pose_replies{0};
-  probes.emplace_back([&, &c = probe_clients[0]](std::stop_token stop) {  // 100 MB of bare newlines
+  probes.emplace_back([&, &c = probe_clients[0]](const std::stop_token& stop) {  // 100 MB of bare newlines
     const std::string newlines(1 << 20, '\n');
     for (int i = 0; i < 100 && !stop.stop_requested(); ++i) {
       if (!c.send(newlines)) break;
     }
   });
   // Status lines as fast as the socket takes them, replies never read.
-  probes.emplace_back([&, &c = probe_clients[1]](std::stop_token stop) {
+  probes.emplace_back([&, &c = probe_clients[1]](const std::stop_token& stop) {
     std::string lines;
     for (int i = 0; i < 1000; ++i) lines += "{\"command\":\"status\"}\n";
     while (!stop.stop_requested()) c.send(lines);  // times out while the daemon holds off
   });
   probes.emplace_back([&, &c = probe_clients[2]](
-                          std::stop_token stop) {  // a status flood that does read its replies
+                          const std::stop_token& stop) {  // a status flood that does read its replies
     while (!stop.stop_requested() && c.ask(R"({"command":"status"})", 1.0)) {
     }
   });
   probes.emplace_back(
-      [&, &c = probe_clients[3]](std::stop_token stop) {  // wrong types, duplicate keys, unknown
+      [&, &c = probe_clients[3]](const std::stop_token& stop) {  // wrong types, duplicate keys, unknown
                                                           // fields, not JSON, not objects
         const char* bad[] = {R"({"command":"pose","name":5})",
                              R"({"command":5})",
@@ -358,7 +358,7 @@ TEST(ArmlabdHardening, UnderEveryProbeAtOnceStatusAnswersWithin100msAndAnEstopIs
         }
       });
   probes.emplace_back(
-      [&, &c = probe_clients[4]](std::stop_token stop) {  // 100 unpaced home/sleep moves
+      [&, &c = probe_clients[4]](const std::stop_token& stop) {  // 100 unpaced home/sleep moves
         for (int i = 0; i < 100 && !stop.stop_requested(); ++i) {
           if (c.ask(i % 2 ? R"({"command":"pose","name":"sleep"})"
                           : R"({"command":"pose","name":"home"})",
@@ -366,7 +366,7 @@ TEST(ArmlabdHardening, UnderEveryProbeAtOnceStatusAnswersWithin100msAndAnEstopIs
             ++pose_replies;
         }
       });
-  probes.emplace_back([&](std::stop_token stop) {  // overlong lines, stalled half requests, clients
+  probes.emplace_back([&](const std::stop_token& stop) {  // overlong lines, stalled half requests, clients
                                                    // that vanish mid-request
     while (!stop.stop_requested()) {
       {

@@ -2,12 +2,12 @@
 // Runs a command line through the shell as a person would, for the tests of armlabd's
 // subcommands: what it printed (stdout and stderr together) and its exit code.
 
-#include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <array>
+#include <csignal>
 #include <cstdio>
 #include <string>
 #include <vector>

@@ -48,7 +48,6 @@ class StackTask final : public Task {
   bool start_next(const control::ControllerState& state);
   std::string which() const;  // "block 2 of 3"
 
-  const kinematics::RobotModel& model_;
   BlockLocator locate_;
   StackRequest request_;
   PickPlace motion_;

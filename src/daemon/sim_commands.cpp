@@ -2,7 +2,6 @@
 // and serves until SIGINT or SIGTERM, so anyone can point a Dynamixel client (this project's
 // `armlabd servo scan --port PATH`, the vendor SDK, a script) at it.
 
-
 #include <csignal>
 #include <cstdio>
 #include <iostream>

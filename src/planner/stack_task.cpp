@@ -15,9 +15,7 @@ constexpr double kPlaceTolerance_m = 0.010;
 
 StackTask::StackTask(const kinematics::RobotModel& model, CommandIds& ids, BlockLocator locate,
                      StackRequest request, PickPlaceConfig config)
-    : locate_(std::move(locate)),
-      request_(std::move(request)),
-      motion_(model, ids, config) {
+    : locate_(std::move(locate)), request_(std::move(request)), motion_(model, ids, config) {
   done_ = request_.blocks.empty();
 }
 

@@ -323,40 +323,42 @@ TEST(ArmlabdHardening, UnderEveryProbeAtOnceStatusAnswersWithin100msAndAnEstopIs
   for (int i = 0; i < 5; ++i) probe_clients.emplace_back(daemon.socket());
   std::list<std::jthread> probes;  // stopped and joined on every way out of the test
   std::atomic<int> pose_replies{0};
-  probes.emplace_back([&, &c = probe_clients[0]](const std::stop_token& stop) {  // 100 MB of bare newlines
-    const std::string newlines(1 << 20, '\n');
-    for (int i = 0; i < 100 && !stop.stop_requested(); ++i) {
-      if (!c.send(newlines)) break;
-    }
-  });
+  probes.emplace_back(
+      [&, &c = probe_clients[0]](const std::stop_token& stop) {  // 100 MB of bare newlines
+        const std::string newlines(1 << 20, '\n');
+        for (int i = 0; i < 100 && !stop.stop_requested(); ++i) {
+          if (!c.send(newlines)) break;
+        }
+      });
   // Status lines as fast as the socket takes them, replies never read.
   probes.emplace_back([&, &c = probe_clients[1]](const std::stop_token& stop) {
     std::string lines;
     for (int i = 0; i < 1000; ++i) lines += "{\"command\":\"status\"}\n";
     while (!stop.stop_requested()) c.send(lines);  // times out while the daemon holds off
   });
-  probes.emplace_back([&, &c = probe_clients[2]](
-                          const std::stop_token& stop) {  // a status flood that does read its replies
-    while (!stop.stop_requested() && c.ask(R"({"command":"status"})", 1.0)) {
-    }
-  });
   probes.emplace_back(
-      [&, &c = probe_clients[3]](const std::stop_token& stop) {  // wrong types, duplicate keys, unknown
-                                                          // fields, not JSON, not objects
-        const char* bad[] = {R"({"command":"pose","name":5})",
-                             R"({"command":5})",
-                             R"({"command":"gripper","action":{}})",
-                             R"({"command":"snapshot","dir":[]})",
-                             R"({"command":"status","command":"estop"})",
-                             R"({"command":"pose","nmae":"home"})",
-                             "{{{",
-                             "[]",
-                             "\"x\"",
-                             "{\"command\":\"st\xff\"}"};
-        for (int i = 0; !stop.stop_requested(); ++i) {
-          if (!c.ask(bad[i % 10], 1.0)) break;
+      [&, &c = probe_clients[2]](
+          const std::stop_token& stop) {  // a status flood that does read its replies
+        while (!stop.stop_requested() && c.ask(R"({"command":"status"})", 1.0)) {
         }
       });
+  probes.emplace_back([&, &c = probe_clients[3]](
+                          const std::stop_token& stop) {  // wrong types, duplicate keys, unknown
+                                                          // fields, not JSON, not objects
+    const char* bad[] = {R"({"command":"pose","name":5})",
+                         R"({"command":5})",
+                         R"({"command":"gripper","action":{}})",
+                         R"({"command":"snapshot","dir":[]})",
+                         R"({"command":"status","command":"estop"})",
+                         R"({"command":"pose","nmae":"home"})",
+                         "{{{",
+                         "[]",
+                         "\"x\"",
+                         "{\"command\":\"st\xff\"}"};
+    for (int i = 0; !stop.stop_requested(); ++i) {
+      if (!c.ask(bad[i % 10], 1.0)) break;
+    }
+  });
   probes.emplace_back(
       [&, &c = probe_clients[4]](const std::stop_token& stop) {  // 100 unpaced home/sleep moves
         for (int i = 0; i < 100 && !stop.stop_requested(); ++i) {
@@ -366,8 +368,8 @@ TEST(ArmlabdHardening, UnderEveryProbeAtOnceStatusAnswersWithin100msAndAnEstopIs
             ++pose_replies;
         }
       });
-  probes.emplace_back([&](const std::stop_token& stop) {  // overlong lines, stalled half requests, clients
-                                                   // that vanish mid-request
+  probes.emplace_back([&](const std::stop_token& stop) {  // overlong lines, stalled half requests,
+                                                          // clients that vanish mid-request
     while (!stop.stop_requested()) {
       {
         SocketClient c(daemon.socket());

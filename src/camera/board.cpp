@@ -56,6 +56,8 @@ BoardConfig read_board_config(config::Map& root) {
     b.tags.push_back(t);
   }
   tags.finish();
+  // The named regions are the task language's (planner::read_board_regions reads them).
+  (void)root.optional("regions");
   return b;
 }
 

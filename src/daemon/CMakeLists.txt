@@ -14,5 +14,8 @@ armlab_target_defaults(armlabd)
 # `armlabd eval` (the vision module's evaluations).
 target_sources(armlabd PRIVATE eval_commands.cpp)
 target_link_libraries(armlabd PRIVATE armlab::vision)
+# `armlabd check-task` (the planner's task files).
+target_sources(armlabd PRIVATE task_commands.cpp)
+target_link_libraries(armlabd PRIVATE armlab::planner)
 install(TARGETS armlabd RUNTIME DESTINATION bin)
 install(FILES ${PROJECT_SOURCE_DIR}/README.md DESTINATION share/doc/armlabd)

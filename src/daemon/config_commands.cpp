@@ -114,6 +114,17 @@ std::vector<ConfigFileCheck> known_files(const fs::path& dir) {
   }
   std::sort(scenes.begin(), scenes.end());
   for (const auto& name : scenes) files.push_back({name, false, check_scene, ""});
+  std::vector<std::string> tasks;
+  if (fs::is_directory(dir / "tasks")) {
+    for (const auto& e : fs::directory_iterator(dir / "tasks")) {
+      if (e.path().extension() == ".yaml") tasks.push_back("tasks/" + e.path().filename().string());
+    }
+  }
+  std::sort(tasks.begin(), tasks.end());
+  const auto check_task = [dir](const fs::path& path, config::Diagnostics& diag) {
+    return check_task_file(dir, path, diag);
+  };
+  for (const auto& name : tasks) files.push_back({name, false, check_task, ""});
   return files;
 }
 

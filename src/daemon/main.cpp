@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   armlab::daemon::add_waypoint_commands(app, exit_code);
   armlab::daemon::add_eval_commands(app, exit_code);
   armlab::daemon::add_run_command(app, exit_code);
+  armlab::daemon::add_task_commands(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

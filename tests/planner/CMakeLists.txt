@@ -1,3 +1,7 @@
 armlab_test(NAME planner_test
   SOURCES pick_place_test.cpp stack_plan_test.cpp
   DEPS armlab::planner)
+# The task language (issue 12): parsing, refusals, validation against the shipped board and arm.
+armlab_test(NAME planner_task_file_test
+  SOURCES task_file_test.cpp
+  DEPS armlab::planner armlab::camera)

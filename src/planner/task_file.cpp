@@ -53,6 +53,12 @@ using config::Map;
 using config::Value;
 using detail::where_of;
 
+// An IK message as the middle of a sentence.
+std::string clause(std::string message) {
+  while (!message.empty() && (message.back() == '.' || message.back() == ' ')) message.pop_back();
+  return message;
+}
+
 std::string mm(const Vec3& p) {
   std::ostringstream s;
   s.precision(1);
@@ -220,7 +226,8 @@ class Reader {
       auto chosen = kinematics::choose_solution(*robot, target, all, robot->home_rad);
       if (!chosen) {
         v.error("the arm cannot reach the tool pose at " + mm(tool_world_m) + ": " +
-                chosen.error().message + "; move the target closer to the arm or change its pitch");
+                clause(chosen.error().message) +
+                "; move the target closer to the arm or change its pitch");
         return t;
       }
       t.q_rad = chosen->q_rad;
@@ -231,7 +238,7 @@ class Reader {
       if (!solved) {
         v.error(
             "the arm cannot reach " + mm(tool_world_m) +
-            " with any approach: " + solved.error().message +
+            " with any approach: " + clause(solved.error().message) +
             "; move the target closer to the arm (its reach is about 0.4 m from the waist axis)");
         return t;
       }

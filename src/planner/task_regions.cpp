@@ -64,6 +64,7 @@ Region read_region(const config::Value& item, const std::vector<TaskContext::Tag
   auto box = m.optional("box");
   auto half = m.optional("half_plane");
   auto tag = m.optional("tag");
+  auto radius = m.optional("radius");
   const int shapes = (box ? 1 : 0) + (half ? 1 : 0) + (tag ? 1 : 0);
   if (item.is_map() && shapes != 1) {
     item.error(std::string(shapes ? "more than one shape" : "no shape") +
@@ -94,14 +95,17 @@ Region read_region(const config::Value& item, const std::vector<TaskContext::Tag
     r.shape = p;
   } else if (tag) {
     TagSurroundRegion t;
-    t.radius_m = m.required("radius").number_in(Quantity::kLength, 0.001, 1.0);
+    if (radius) {
+      t.radius_m = radius->number_in(Quantity::kLength, 0.001, 1.0);
+    } else {
+      item.error("a tag region needs radius: (the disc around the tag's centre)");
+    }
     if (const auto* found = find_tag(tags, *tag)) {
       t.tag_id = found->id;
       t.centre_m = Vec2(found->centre_m.x(), found->centre_m.y());
     }
     r.shape = t;
   }
-  if (!tag) (void)m.optional("radius");
   m.finish();
   return r;
 }

@@ -21,6 +21,7 @@ namespace {
 using namespace armlab;
 using namespace armlab::planner;
 using armlab::testing::source_path;
+using namespace std::string_literals;
 
 struct Shipped {
   kinematics::RobotModel robot = kinematics::load_robot_model(source_path("config/rx200.yaml"));
@@ -212,18 +213,18 @@ TEST(TaskFile, RepeatsUnrollWithTheirPassInTheIndex) {
 TEST(TaskFileErrors, AnUnknownColourNamesTheSixAndTheNearest) {
   expect_one(
       task_with("  - pick: {colour: gren}\n"),
-      "t.yaml:3:21: steps[0].pick.colour: 'gren' is not one of: red, orange, yellow, green, blue, "
+      "t.yaml:3:20: steps[0].pick.colour: 'gren' is not one of: red, orange, yellow, green, blue, "
       "violet, purple (did you mean 'green'?)");
 }
 
 TEST(TaskFileErrors, AnUnknownSizeIsReportedAtItsValue) {
   expect_contains(task_with("  - pick: {size: medium}\n"),
-                  "t.yaml:3:19: steps[0].pick.size:", "'medium' is not one of: large, small");
+                  "t.yaml:3:18: steps[0].pick.size:", "'medium' is not one of: large, small");
 }
 
 TEST(TaskFileErrors, AMisspeltKeyInAStepGetsADidYouMean) {
   expect_one(task_with("  - pick: {colur: red}\n"),
-             "t.yaml:3:13: steps[0].pick.colur: unknown key 'colur' (did you mean 'colour'?)");
+             "t.yaml:3:12: steps[0].pick.colur: unknown key 'colur' (did you mean 'colour'?)");
 }
 
 TEST(TaskFileErrors, AMisspeltStepGetsADidYouMeanAndTheListOfSteps) {
@@ -243,36 +244,37 @@ TEST(TaskFileErrors, TwoActionsInOneStepAreRefused) {
 
 TEST(TaskFileErrors, AnUnknownRegionListsTheKnownOnesAndTheNearest) {
   expect_contains(
-      task_with("  - place: {region: sort_smal}\n"), "t.yaml:3:22: steps[0].place.region:",
+      task_with("  - place: {region: sort_smal}\n"), "t.yaml:3:21: steps[0].place.region:",
       "unknown region 'sort_smal' (did you mean 'sort_small'?); known regions: board, tag_box");
 }
 
 TEST(TaskFileErrors, AnUnknownTagListsTheBoardsTags) {
   expect_one(task_with("  - place: {tag: [1, 9]}\n"),
-             "t.yaml:3:23: steps[0].place.tag[1]: no tag 9 on the board (config/board.yaml has 1, "
+             "t.yaml:3:22: steps[0].place.tag[1]: no tag 9 on the board (config/board.yaml has 1, "
              "2, 3, 4)");
 }
 
 TEST(TaskFileErrors, ARepeatBeyondItsBoundIsRefused) {
   expect_one(task_with("  - repeat: {times: 1000, steps: [wait: 1 s]}\n"),
-             "t.yaml:3:22: steps[0].repeat.times: 1000 is out of range [1, 100]");
+             "t.yaml:3:21: steps[0].repeat.times: 1000 is out of range [1, 100]");
 }
 
 TEST(TaskFileErrors, NestedRepeatsThatUnrollTooFarAreRefused) {
   expect_contains(
       task_with("  - repeat: {times: 100, steps: [repeat: {times: 100, steps: [wait: 1 s]}]}\n"),
-      "t.yaml:2:1: steps:", "lower the repeat counts");
+      "t.yaml:3:3: steps:",
+      "the steps unroll to 2001 steps, more than 2000: lower the repeat counts");
 }
 
 TEST(TaskFileErrors, APlaceOutOfReachIsRefusedAtItsPoint) {
-  expect_contains(task_with("  - place: {at: [0, 450 mm, 300 mm]}\n"),
-                  "t.yaml:3:18: steps[0].place.at:",
-                  "the arm cannot reach (0.0, 450.0, 300.0) mm with any approach");
+  expect_contains(task_with("  - place: {at: [0, 600 mm, 100 mm]}\n"),
+                  "t.yaml:3:17: steps[0].place.at:",
+                  "the arm cannot reach (0.0, 600.0, 100.0) mm with any approach");
 }
 
 TEST(TaskFileErrors, AToolPoseOutOfReachAtItsPitchIsRefused) {
   expect_contains(task_with("  - move: {tool: {position: [0, 420 mm, 40 mm], pitch: 90 deg}}\n"),
-                  "t.yaml:3:19: steps[0].move.tool:",
+                  "t.yaml:3:18: steps[0].move.tool:",
                   "the arm cannot reach the tool pose at (0.0, 420.0, 40.0) mm");
 }
 
@@ -283,7 +285,7 @@ TEST(TaskFileErrors, JointsBeyondTheirLimitsNameTheJointAndItsLimits) {
                 elbow.name.c_str(), rad_to_deg(elbow.limits.min_rad),
                 rad_to_deg(elbow.limits.max_rad));
   expect_one(task_with("  - move: {joints: [0, 0, 170 deg, 0, 0]}\n"),
-             std::string("t.yaml:3:29: steps[0].move.joints[2]: ") + expected);
+             std::string("t.yaml:3:27: steps[0].move.joints[2]: ") + expected);
 }
 
 TEST(TaskFileErrors, AStackWithMoreColoursThanItsHeightIsRefused) {
@@ -300,7 +302,7 @@ TEST(TaskFileErrors, ALineLongerThanItsSegmentIsRefusedAtItsSpacing) {
 
 TEST(TaskFileErrors, AMissingReplayFileIsRefused) {
   expect_contains(task_with("  - replay: {file: nowhere.yaml}\n"),
-                  "t.yaml:3:21: steps[0].replay.file:", "no recorded waypoints at");
+                  "t.yaml:3:20: steps[0].replay.file:", "no recorded waypoints at");
 }
 
 TEST(TaskFileErrors, EveryMistakeInOneFileIsReported) {
@@ -394,7 +396,7 @@ TEST(TaskFileRefusals, AYamlBombIsRefusedQuicklyWithoutExpandingIt) {
 }
 
 TEST(TaskFileRefusals, ANulByteIsBinaryContentAtItsPosition) {
-  expect_one(task_with("  - wait: 1 s\n  - wait: 2\0 s\n"),
+  expect_one(task_with("  - wait: 1 s\n  - wait: 2\0 s\n"s),
              "t.yaml:4:12: binary content (byte 0x0, NUL): a task file is UTF-8 text");
 }
 

@@ -2,6 +2,11 @@ armlab_test(NAME daemon_check_config_test SOURCES check_config_test.cpp)
 target_compile_definitions(daemon_check_config_test PRIVATE ARMLABD_PATH="$<TARGET_FILE:armlabd>")
 add_dependencies(daemon_check_config_test armlabd)
 
+# `armlabd check-task` and check-config on the shipped tasks (issue 12).
+armlab_test(NAME daemon_check_task_test SOURCES check_task_test.cpp)
+target_compile_definitions(daemon_check_task_test PRIVATE ARMLABD_PATH="$<TARGET_FILE:armlabd>")
+add_dependencies(daemon_check_task_test armlabd)
+
 armlab_test(NAME daemon_sim_run_test
   SOURCES sim_run_command_test.cpp
   DEPS armlab::camera nlohmann_json::nlohmann_json

@@ -69,8 +69,7 @@ std::string mm(const Vec3& p) {
 // Reads one task document; `task_` collects the result.
 class Reader {
  public:
-  Reader(const TaskContext& context, config::Diagnostics& diagnostics)
-      : context_(context), diag_(diagnostics) {}
+  explicit Reader(const TaskContext& context) : context_(context) {}
 
   TaskFile read(Map& root, const std::string& file) {
     task_.file = file;
@@ -103,8 +102,6 @@ class Reader {
     for (const auto& n : kStepNames) s += (s.empty() ? "" : ", ") + n;
     return s;
   }
-
-  bool reported_since(std::size_t before) const { return diag_.size() != before; }
 
   std::vector<Step> read_steps(const Value& list) {
     std::vector<Step> out;
@@ -417,6 +414,7 @@ class Reader {
     l.spacing_m = spacing ? spacing->number_in(Quantity::kLength, side, 1.0)
                           : (n > 1 ? length / static_cast<double>(n - 1) : 0.0);
     m.finish();
+    if (from.is_missing() || to.is_missing()) return l;  // reported
     if (n > 1 && l.spacing_m * static_cast<double>(n - 1) > length + 1e-9 &&
         std::isfinite(length)) {
       (spacing ? *spacing : v)
@@ -569,7 +567,6 @@ class Reader {
   }
 
   const TaskContext& context_;
-  config::Diagnostics& diag_;
   TaskFile task_;
   std::size_t planned_ = 0;
 };
@@ -585,7 +582,7 @@ TaskFile parse_task(const std::string& text, const std::string& name, const Task
   if (!doc.parsed()) return empty;
   Map root = doc.root();
   if (root.value().is_missing()) return empty;  // not a mapping: reported by root()
-  Reader reader(context, diagnostics);
+  Reader reader(context);
   TaskFile task = reader.read(root, name);
   root.finish();
   return task;

@@ -300,6 +300,11 @@ TEST(TaskFileErrors, ALineLongerThanItsSegmentIsRefusedAtItsSpacing) {
                   "6 blocks at 50 mm need 250 mm, the segment is 100 mm");
 }
 
+TEST(TaskFileErrors, AMissingKeyIsReportedOnceAndNothingFollowsFromIt) {
+  expect_one(task_with("  - line_up: {colours: rainbow, to: [0, 0]}\n"),
+             "t.yaml:3:14: steps[0].line_up: missing required key 'from'");
+}
+
 TEST(TaskFileErrors, AMissingReplayFileIsRefused) {
   expect_contains(task_with("  - replay: {file: nowhere.yaml}\n"),
                   "t.yaml:3:20: steps[0].replay.file:", "no recorded waypoints at");

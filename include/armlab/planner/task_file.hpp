@@ -94,10 +94,11 @@ struct FixedTarget {
   Vec3 tool_world_m = Vec3::Zero();
   double psi_rad = 0.0;  // approach below horizontal (90 deg: straight down)
   JointArray q_rad{};
-  double clearance_m = 0.0;  // lowest point of the arm's chain above the board
+  double clearance_m = 0.0;  // height of the lowest joint axis, wrist or tool point above the board
   bool solved = false;       // false when no robot model was given to check it
 };
 
+// A stack's fixed targets are at its top block (the highest the arm must reach).
 struct PlaceAtPoint {
   Vec3 centre_m = Vec3::Zero();  // the block's centre; z from the block size when not written
   bool z_given = false;
@@ -105,7 +106,7 @@ struct PlaceAtPoint {
 };
 struct PlaceOnTag {
   std::vector<int> tag_ids;          // the first one without a block on it
-  std::vector<FixedTarget> targets;  // one per tag (a large block on it)
+  std::vector<FixedTarget> targets;  // one per tag, at the placed block's centre
 };
 struct PlaceOnBlock {
   BlockSelector block;  // on top of this block or the stack it tops

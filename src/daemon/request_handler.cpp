@@ -1,10 +1,9 @@
 #include "armlab/daemon/request_handler.hpp"
 
-#include "armlab/cell/sim_truth.hpp"
-#include "armlab/cell/snapshots.hpp"
-
 #include <thread>
 
+#include "armlab/cell/sim_truth.hpp"
+#include "armlab/cell/snapshots.hpp"
 #include "armlab/control/telemetry_writer.hpp"
 #include "armlab/trajectory/jerk_limited.hpp"
 
@@ -130,12 +129,11 @@ std::optional<json> RequestHandler::refuse_if_stopped(const char* what) {
   if (!control::needs_reset(safety) && safety != control::SafetyState::kDisabled) {
     return std::nullopt;
   }
-  return error(
-      std::string(what) + ": the arm is in " + control::to_string(safety) + " (" +
-      control::TelemetryWriter::describe(s.last_transition, cell_.robot().joint_names()) +
-      "): " +
-      (safety == control::SafetyState::kDisabled ? "armlabctl enable first"
-                                                 : "armlabctl reset first"));
+  return error(std::string(what) + ": the arm is in " + control::to_string(safety) + " (" +
+               control::TelemetryWriter::describe(s.last_transition, cell_.robot().joint_names()) +
+               "): " +
+               (safety == control::SafetyState::kDisabled ? "armlabctl enable first"
+                                                          : "armlabctl reset first"));
 }
 
 json RequestHandler::move_to_pose(Request::Pose pose) {
@@ -146,12 +144,14 @@ json RequestHandler::move_to_pose(Request::Pose pose) {
   c.kind = Kind::kMove;
   const control::ControllerState& s = cell_.controller().state();
   // The move this one replaces: the last one sent, if the loop has it running or not yet taken
-  // (IDs only grow, so an active ID below it means not taken yet).
+  // (IDs only grow, so an active ID below it means not taken yet). last_move_ticks_ was read just
+  // after that move was queued: the tick after it may have begun before the queueing and taken
+  // nothing, every later one has taken it.
   std::uint32_t replaces = 0;
   if (last_move_id_ != 0 && s.finished_move_id != last_move_id_ &&
       s.refused_command_id != last_move_id_ && s.superseded_move_id != last_move_id_ &&
       s.active_move_id <= last_move_id_ &&
-      (s.active_move_id == last_move_id_ || s.ticks == last_move_ticks_)) {
+      (s.active_move_id == last_move_id_ || s.ticks <= last_move_ticks_ + 1)) {
     replaces = last_move_id_;
   }
   const kinematics::JointArray& target =
@@ -163,17 +163,17 @@ json RequestHandler::move_to_pose(Request::Pose pose) {
   json reply = submit(c, "pose");
   if (!reply["ok"]) return reply;
   last_move_id_ = reply["id"];
-  last_move_ticks_ = s.ticks;
+  last_move_ticks_ = cell_.controller().state().ticks;  // after the queueing (s is stale from here)
   reply["duration_s"] = c.trajectory.duration_s;
   if (replaces != 0) reply["replaces"] = replaces;
   return reply;
 }
 
-json RequestHandler::handle(const Request& request, std::chrono::steady_clock::time_point received) {
+json RequestHandler::handle(const Request& request,
+                            std::chrono::steady_clock::time_point received) {
   using Command = Request::Command;
   const control::SafetyState safety = cell_.controller().state().safety;
-  const bool stopped =
-      control::needs_reset(safety);
+  const bool stopped = control::needs_reset(safety);
   control::ControlCommand c;
   switch (request.command) {
     case Command::kStatus:

@@ -1,8 +1,9 @@
+#include "armlab/camera/replay_source.hpp"
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
 
-#include "armlab/camera/replay_source.hpp"
 #include "armlab/camera/snapshot.hpp"
 #include "armlab/core/errors.hpp"
 
@@ -14,7 +15,7 @@ const Intrinsics kSmall{16, 12, 15.0, 15.0, 8.0, 6.0};
 
 // Writes snapshots whose colour value is 10 * (index + 1), in subdirectories frame_000, ...
 fs::path write_sequence(const std::string& name, int count) {
-  const fs::path root = fs::temp_directory_path() / ("armlab_replay_test_" + name);
+  fs::path root = fs::temp_directory_path() / ("armlab_replay_test_" + name);
   fs::remove_all(root);
   for (int i = 0; i < count; ++i) {
     Snapshot s;
@@ -28,7 +29,9 @@ fs::path write_sequence(const std::string& name, int count) {
   return root;
 }
 
-int colour_of(const Frame& f) { return f.color_bgr.at<cv::Vec3b>(0, 0)[0]; }
+int colour_of(const Frame& f) {
+  return f.color_bgr.at<cv::Vec3b>(0, 0)[0];
+}
 
 TEST(ReplaySource, PlaysSnapshotsInNameOrderAtTheRate) {
   const fs::path root = write_sequence("order", 3);

@@ -10,6 +10,7 @@ add_dependencies(daemon_check_task_test armlabd)
 armlab_test(NAME daemon_sim_run_test
   SOURCES sim_run_command_test.cpp
   DEPS armlab::camera nlohmann_json::nlohmann_json
+  LABELS realtime
   SERIAL)
 target_compile_definitions(daemon_sim_run_test PRIVATE ARMLABD_PATH="$<TARGET_FILE:armlabd>")
 add_dependencies(daemon_sim_run_test armlabd)
@@ -17,6 +18,7 @@ add_dependencies(daemon_sim_run_test armlabd)
 # The daemon and armlabctl end to end (realtime: alone).
 armlab_test(NAME daemon_run_test
   SOURCES run_test.cpp
+  LABELS realtime
   SERIAL)
 target_compile_definitions(daemon_run_test PRIVATE ARMLABD_PATH="$<TARGET_FILE:armlabd>" ARMLABCTL_PATH="$<TARGET_FILE:armlabctl>")
 add_dependencies(daemon_run_test armlabd armlabctl)
@@ -31,6 +33,7 @@ armlab_test(NAME daemon_run_hardening_test
   SOURCES run_hardening_test.cpp
   DEPS nlohmann_json::nlohmann_json
   TIMEOUT 600
+  LABELS realtime
   SERIAL)
 target_compile_definitions(daemon_run_hardening_test PRIVATE ARMLABD_PATH="$<TARGET_FILE:armlabd>" ARMLABCTL_PATH="$<TARGET_FILE:armlabctl>")
 add_dependencies(daemon_run_hardening_test armlabd armlabctl)
@@ -45,6 +48,7 @@ armlab_test(NAME daemon_control_server_test
 armlab_test(NAME daemon_run_hardware_test
   SOURCES run_hardware_test.cpp
   TIMEOUT 600
+  LABELS realtime
   SERIAL)
 target_compile_definitions(daemon_run_hardware_test PRIVATE ARMLABD_PATH="$<TARGET_FILE:armlabd>" ARMLABCTL_PATH="$<TARGET_FILE:armlabctl>")
 add_dependencies(daemon_run_hardware_test armlabd armlabctl)

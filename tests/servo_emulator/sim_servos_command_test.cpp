@@ -1,12 +1,12 @@
 // `armlabd sim servos` as people run it: it prints the tty path, a Dynamixel client finds the
 // arm's seven servos there, and SIGTERM stops it cleanly.
 #include <gtest/gtest.h>
-#include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <array>
+#include <csignal>
 #include <cstdio>
 #include <string>
 
@@ -36,10 +36,13 @@ TEST(SimServosCommand, ServesTheArmsSevenServosUntilSigterm) {
   const std::string path = child.line();
   ASSERT_EQ(path.rfind("/dev/pts/", 0), 0u) << "first line: " << path;
   std::string listing;
-  for (std::string l = child.line(); !l.empty() && l.find("stops") == std::string::npos; l = child.line()) {
+  for (std::string l = child.line(); !l.empty() && l.find("stops") == std::string::npos;
+       l = child.line()) {
     listing += l + "\n";
   }
-  EXPECT_NE(listing.find("ID   3  XM430-W350  1000000 baud  reversed  shadow of ID 2"), std::string::npos) << listing;
+  EXPECT_NE(listing.find("ID   3  XM430-W350  1000000 baud  reversed  shadow of ID 2"),
+            std::string::npos)
+      << listing;
 
   MonotonicClock clock;
   dxl::SerialTransport port(path, dxl::SerialOptions{}, clock);

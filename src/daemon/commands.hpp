@@ -18,7 +18,7 @@ inline constexpr int kExitOk = 0;
 inline constexpr int kExitFailure = 1;
 inline constexpr int kExitUsage = 64;
 inline constexpr int kExitCantCreate = 73;  // EX_CANTCREAT: an output folder or file cannot be made
-inline constexpr int kExitDataError = 65;  // EX_DATAERR: an input file (a task) is wrong
+inline constexpr int kExitDataError = 65;   // EX_DATAERR: an input file (a task) is wrong
 inline constexpr int kExitConfig = 78;  // EX_CONFIG: systemd's RestartPreventExitStatus stops here
 
 // Adds `--seed` to a command: a whole number 0 .. 2^64-1, unset when not given. A negative number,
@@ -62,8 +62,8 @@ void add_eval_commands(CLI::App& app, int& exit_code);
 void add_run_command(CLI::App& app, int& exit_code);
 // `check-task` (task_commands.cpp).
 void add_task_commands(CLI::App& app, int& exit_code);
-// Checks one task file against the config in `dir` (check-config runs it on every task); problems go
-// to `diagnostics`; returns a one-line summary.
+// Checks one task file against the config in `dir` (check-config runs it on every task); problems
+// go to `diagnostics`; returns a one-line summary.
 std::string check_task_file(const std::filesystem::path& dir, const std::filesystem::path& task,
                             config::Diagnostics& diagnostics);
 

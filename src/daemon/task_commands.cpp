@@ -38,7 +38,7 @@ LoadedContext load_context(const fs::path& dir, config::Diagnostics& diag) {
 fs::path resolve_task(const fs::path& dir, const std::string& file_or_name) {
   std::error_code ec;
   if (fs::is_regular_file(file_or_name, ec)) return file_or_name;
-  const fs::path named = dir / "tasks" / file_or_name;
+  fs::path named = dir / "tasks" / file_or_name;
   if (fs::is_regular_file(named, ec)) return named;
   if (named.extension() != ".yaml") return fs::path(named).concat(".yaml");
   return named;

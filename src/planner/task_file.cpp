@@ -181,7 +181,7 @@ class Reader {
   }
 
   std::string region(const Value& v) {
-    const std::string name = v.string();
+    std::string name = v.string();
     if (v.is_missing() || !v.is_scalar()) return name;
     if (task_.find_region(name)) return name;
     std::vector<std::string> names;
@@ -419,9 +419,9 @@ class Reader {
         std::isfinite(length)) {
       (spacing ? *spacing : v)
           .error(std::to_string(n) + " blocks at " +
-                 std::to_string(static_cast<int>(l.spacing_m * 1e3 + 0.5)) + " mm need " +
-                 std::to_string(static_cast<int>(l.spacing_m * (n - 1) * 1e3 + 0.5)) +
-                 " mm, the segment is " + std::to_string(static_cast<int>(length * 1e3 + 0.5)) +
+                 std::to_string(std::lround(l.spacing_m * 1e3)) + " mm need " +
+                 std::to_string(std::lround(l.spacing_m * (n - 1) * 1e3)) + " mm, the segment is " +
+                 std::to_string(std::lround(length * 1e3)) +
                  " mm: lengthen it or lower the spacing");
       return l;
     }

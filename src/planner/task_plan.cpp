@@ -1,6 +1,7 @@
 // A task's steps as they would run (repeats unrolled) and one line per step for check-task.
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <sstream>
 
@@ -143,7 +144,7 @@ struct Describe {
   std::string operator()(const GripperStep& g) const {
     std::string s = g.open ? "open the gripper" : "close the gripper";
     if (g.width_m) s += " to " + mm(*g.width_m) + " mm";
-    if (g.effort) s += ", effort " + std::to_string(static_cast<int>(*g.effort * 100 + 0.5)) + " %";
+    if (g.effort) s += ", effort " + std::to_string(std::lround(*g.effort * 100)) + " %";
     return s;
   }
   std::string operator()(const WaitStep& w) const {
@@ -155,8 +156,8 @@ struct Describe {
     return "repeat " + std::to_string(r.times) + " times";
   }
   std::string operator()(const ReplayStep& r) const {
-    return "replay " + r.file.string() + " at " +
-           std::to_string(static_cast<int>(r.speed * 100 + 0.5)) + " % speed";
+    return "replay " + r.file.string() + " at " + std::to_string(std::lround(r.speed * 100)) +
+           " % speed";
   }
 };
 

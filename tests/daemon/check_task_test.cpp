@@ -26,7 +26,7 @@ CommandRun armlabd(const std::string& args) {
 }
 
 fs::path write_task(const std::string& name, const std::string& text) {
-  const fs::path path =
+  fs::path path =
       fs::temp_directory_path() / ("armlab_check_task_" + std::to_string(::getpid()) + "_" + name);
   std::ofstream(path) << text;
   return path;

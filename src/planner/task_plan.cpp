@@ -49,11 +49,11 @@ std::string target(const FixedTarget& t) {
          " deg below horizontal, clearance " + mm(t.clearance_m) + " mm";
 }
 
-std::string selector(const BlockSelector& b) {
+std::string selector(const BlockSelector& b, bool plural = false) {
   std::string s;
   if (b.size) s += std::string(size_name(*b.size)) + " ";
   if (b.colour) s += std::string(colour_name(*b.colour)) + " ";
-  s += "block";
+  s += plural ? "blocks" : "block";
   if (!b.region.empty()) s += " in " + b.region;
   return s;
 }
@@ -96,7 +96,7 @@ struct Describe {
     out += s.height == StackStep::kAsHighAsPossible ? std::string("as high as the arm reaches")
                                                     : std::to_string(s.height) + " high";
     if (!s.colours.empty()) out += " (" + colours(s.colours) + ", bottom first)";
-    out += " from " + selector(s.from) + "s, " + place_target(s.where);
+    out += " from " + selector(s.from, true) + ", " + place_target(s.where);
     if (std::holds_alternative<PlaceAtPoint>(s.where) ||
         std::holds_alternative<PlaceOnTag>(s.where)) {
       out += "\n      (targets at the top block's height)";
@@ -122,8 +122,8 @@ struct Describe {
     return out;
   }
   std::string operator()(const LineUpStep& l) const {
-    std::string out = "line up " + colours(l.order) + " (" + selector(l.from) + "s), spacing " +
-                      mm(l.spacing_m) + " mm";
+    std::string out = "line up " + colours(l.order) + " (" + selector(l.from, true) +
+                      "), spacing " + mm(l.spacing_m) + " mm";
     for (std::size_t i = 0; i < l.slots.size(); ++i) {
       out += "\n      " + std::string(colour_name(l.order[i])) + " " + target(l.slots[i]);
     }

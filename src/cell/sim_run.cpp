@@ -145,6 +145,7 @@ SimRunResult run_sim_steps(SimCell& cell, const SimRunOptions& o) {
   if (o.stack && result.task_ok) {
     const std::vector<sim::BlockState> start = cell.blocks();
     std::vector<planner::BoardBlock> seen;
+    seen.reserve(start.size());
     for (const sim::BlockState& b : start) seen.push_back(board_block(b));
     const auto stacks = planner::plan_stacks(seen, rules.tag_positions_m, rules.stack_height,
                                              config.robot.T_world_base.translation());

@@ -57,7 +57,8 @@ std::string quoted(const std::string& s) {
 }
 
 // Parses one JSON value, noting the first duplicate key and whether it nests too deep.
-struct Checked {
+// (json's destructor is noexcept; clang-tidy sees the allocation it may do while flattening.)
+struct Checked {  // NOLINT(bugprone-exception-escape)
   json value;
   std::string duplicate_key;
   bool too_deep = false;
@@ -161,7 +162,8 @@ Result<Request> parse_request(std::string_view line) {
                                  [&](const CommandSpec& s) { return *name == s.name; });
   if (spec == kCommands.end()) {
     std::vector<std::string> names;
-    for (const CommandSpec& s : kCommands) names.push_back(s.name);
+    names.reserve(kCommands.size());
+    for (const CommandSpec& s : kCommands) names.emplace_back(s.name);
     return Error{"unknown command " + quoted(*name) + did_you_mean(*name, names) +
                  ": the commands are " + kCommandList};
   }

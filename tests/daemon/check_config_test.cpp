@@ -29,8 +29,7 @@ CommandRun check_config(const fs::path& dir) {
 
 // A copy of config/ with one line of one file replaced.
 fs::path broken_copy(const std::string& file, const std::string& from, const std::string& to) {
-  const fs::path dir =
-      fs::temp_directory_path() / ("armlab_check_config_" + std::to_string(::getpid()));
+  fs::path dir = fs::temp_directory_path() / ("armlab_check_config_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::copy(armlab::testing::source_path("config"), dir, fs::copy_options::recursive);
   std::ifstream in(dir / file);

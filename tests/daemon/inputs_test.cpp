@@ -48,7 +48,7 @@ std::string read_text(const fs::path& path) {
 
 // A copy of config/ with one piece of text in one file replaced.
 fs::path broken_config(const std::string& file, const std::string& from, const std::string& to) {
-  const fs::path dir = scratch("config_" + fs::path(file).stem().string());
+  fs::path dir = scratch("config_" + fs::path(file).stem().string());
   fs::remove_all(dir);
   fs::copy(armlab::testing::source_path("config"), dir, fs::copy_options::recursive);
   std::string s = read_text(dir / file);
@@ -130,7 +130,7 @@ TEST(SerialPorts, APortThatIsNotATtyIsRefusedAsNotASerialPortWithExit1) {
 
 // Runs armlabd with `args`; expects its exit code and a piece of what it printed.
 CommandRun expect_run(const std::string& args, int exit_code, const std::string& text) {
-  const CommandRun r = armlabd_run(args);
+  CommandRun r = armlabd_run(args);
   EXPECT_EQ(r.exit_code, exit_code) << "armlabd " << args << "\n" << r.output;
   EXPECT_NE(r.output.find(text), std::string::npos)
       << "armlabd " << args << ": no '" << text << "' in\n"

@@ -127,6 +127,7 @@ TEST(ArmlabdHardening, OutOfDescriptorsClientsAreRefusedWithAReasonAndTheDaemonD
   };
   const double idle_share = cpu_share();  // the control loop and the emulated servos
   std::vector<SocketClient> idle;
+  idle.reserve(80);
   for (int i = 0; i < 80; ++i) idle.emplace_back(daemon.socket(), /*nonblocking=*/true);
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   const double full_share = cpu_share();
@@ -320,6 +321,7 @@ TEST(ArmlabdHardening, UnderEveryProbeAtOnceStatusAnswersWithin100msAndAnEstopIs
 
   // So do the probes' own connections (they would be refused over the cap otherwise).
   std::vector<SocketClient> probe_clients;
+  probe_clients.reserve(5);
   for (int i = 0; i < 5; ++i) probe_clients.emplace_back(daemon.socket());
   std::list<std::jthread> probes;  // stopped and joined on every way out of the test
   std::atomic<int> pose_replies{0};
@@ -383,6 +385,7 @@ TEST(ArmlabdHardening, UnderEveryProbeAtOnceStatusAnswersWithin100msAndAnEstopIs
     }
   });
   std::vector<SocketClient> idle;  // until it is out of descriptors
+  idle.reserve(60);
   for (int i = 0; i < 60; ++i) idle.emplace_back(daemon.socket(), /*nonblocking=*/true);
   SocketClient late(daemon.socket());
   const json late_reply = reply_of(late.ask(R"({"command":"status"})", 2.0));

@@ -60,7 +60,7 @@ void write_file(const fs::path& path, const std::string& text) {
 
 // A config folder of the shipped robot, camera and board files and an armlabd.yaml of our own.
 fs::path config_with(const fs::path& dir, const std::string& armlabd_yaml) {
-  const fs::path config = dir / "config";
+  fs::path config = dir / "config";
   fs::create_directories(config);
   const fs::path shipped = armlab::testing::source_path("config");
   for (const char* f : {"rx200.yaml", "camera.yaml", "board.yaml"})

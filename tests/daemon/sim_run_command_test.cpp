@@ -24,7 +24,7 @@ CommandRun armlabd(const std::string& args) {
 }
 
 fs::path fresh_dir(const std::string& name) {
-  const fs::path dir =
+  fs::path dir =
       fs::temp_directory_path() / ("armlab_sim_run_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   return dir;

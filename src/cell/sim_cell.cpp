@@ -86,14 +86,15 @@ class LockstepSimCell final : public SimCell {
       : SimCell(std::move(config)),
         world_(config_.robot, config_.scene, world_options(config_)),
         arm_(
-            config_.robot, o.faults, 1.0 / o.control_rate_hz,
+            config_.robot, o.faults, 1.0 / o.stack.rate_hz,
             [this](const sim::ServoConfig& c) { return world_.servo_plant_handle(c.id); },
             [&o](control::ControllerConfig& cc) {
-              if (o.safety) cc.safety = *o.safety;
+              if (o.stack.safety) cc.safety = *o.stack.safety;
+              if (o.stack.configure) o.stack.configure(cc);
             }),
         camera_(world_, config_, o),
-        period_(from_seconds(1.0 / o.control_rate_hz)),
-        rate_hz_(o.control_rate_hz) {}
+        period_(from_seconds(1.0 / o.stack.rate_hz)),
+        rate_hz_(o.stack.rate_hz) {}
 
   TimePoint now() const override { return arm_.clock().now(); }
   void advance() override {
@@ -128,7 +129,7 @@ class RealtimeSimCell final : public SimCell {
       : SimCell(std::move(config)),
         world_(config_.robot, config_.scene, world_options(config_)),
         camera_(world_, config_, o),
-        rate_hz_(o.control_rate_hz) {
+        rate_hz_(o.stack.rate_hz) {
     auto bus = std::make_unique<sim::ServoBus>(o.faults);
     sim::add_arm_servos(*bus, config_.robot, [this](const sim::ServoConfig& c) {
       return world_.servo_plant_handle(c.id);
@@ -149,13 +150,7 @@ class RealtimeSimCell final : public SimCell {
     RealtimeArmOptions arm_options;
     arm_options.reply_margin = std::chrono::milliseconds(o.emulator_margin_ms);
     arm_options.on_started = [this] { physics_on_.store(true, std::memory_order_release); };
-    ControlStackOptions& stack = arm_options.stack;
-    stack.rate_hz = o.control_rate_hz;
-    stack.safety = o.safety;
-    stack.realtime_scheduling = o.realtime_scheduling;
-    stack.telemetry_csv = o.telemetry_csv;
-    stack.logger = o.logger;
-    stack.control_tick_hook = o.control_tick_hook;
+    arm_options.stack = o.stack;
     arm_ = std::make_unique<RealtimeArm>(config_.robot, server_->path(), arm_options);
   }
 

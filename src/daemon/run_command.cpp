@@ -118,10 +118,7 @@ std::unique_ptr<cell::Cell> start_cell(const cell::CellConfig& c, const std::fil
         cell::load_sim_cell_config(dir, c.sim.scene_file.string(), c.sim.seed);
     log->info("the simulated cell: scene {} (seed {})", sim.scene.name, sim.scene.seed);
     cell::SimCellOptions options;
-    options.control_rate_hz = stack.rate_hz;
-    options.safety = stack.safety;
-    options.realtime_scheduling = stack.realtime_scheduling;
-    options.logger = log;
+    options.stack = stack;
     return cell::make_realtime_cell(std::move(sim), options);
   }
   const cell::HardwareBodyConfig& hw = *c.hardware;

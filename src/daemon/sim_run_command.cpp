@@ -90,7 +90,8 @@ int run_command(const RunCommandOptions& o) {
   cell::SimCellOptions cell_options;
   cell_options.sensor_noise = !o.no_noise;
   if (o.realtime) {
-    cell_options.telemetry_csv = fs::path(o.telemetry) / ("sim_run_" + config.scene.name + ".csv");
+    cell_options.stack.telemetry_csv =
+        fs::path(o.telemetry) / ("sim_run_" + config.scene.name + ".csv");
   }
   BlockedSignals usr1{SIGUSR1};
   BlockedSignals stop{SIGINT, SIGTERM};

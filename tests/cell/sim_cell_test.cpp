@@ -242,7 +242,7 @@ TEST(RealtimeSimCell, PicksABlockWithTheServosBehindAPty) {
 TEST(RealtimeSimCell, LogsEachSafetyTransitionWithItsReason) {
   auto sink = std::make_shared<spdlog::sinks::ringbuffer_sink_mt>(64);
   SimCellOptions options;
-  options.logger = std::make_shared<spdlog::logger>("cell", sink);
+  options.stack.logger = std::make_shared<spdlog::logger>("cell", sink);
   auto cell = make_realtime_cell(with_blocks({}), options);
   until_idle(*cell);
   (void)cell->controller().request_estop();
@@ -526,7 +526,7 @@ INSTANTIATE_TEST_SUITE_P(BothCallbacks, SimRunThrow,
 TEST(RealtimeSimCell, AThrowInsideTheControlThreadMidMoveBrakesTheArmToRestAndIsRethrownNotFatal) {
   std::atomic<bool> throw_now{false};
   SimCellOptions options;
-  options.control_tick_hook = [&] {
+  options.stack.control_tick_hook = [&] {
     if (throw_now.exchange(false)) throw std::runtime_error("tick hook failed");
   };
   auto cell = make_realtime_cell(with_blocks({}), options);

@@ -30,6 +30,7 @@
 #include "armlab/camera/camera_config.hpp"
 #include "armlab/camera/snapshot.hpp"
 #include "armlab/cell/cell.hpp"
+#include "armlab/cell/control_stack.hpp"
 #include "armlab/cell/sim_truth.hpp"
 #include "armlab/control/safety.hpp"
 #include "armlab/servo_emulator/faults.hpp"
@@ -45,19 +46,13 @@ struct SimCellConfig {
 };
 
 struct SimCellOptions {
-  double control_rate_hz = 200.0;
-  std::optional<control::SafetyConfig> safety;  // empty: the controller's defaults
+  // The control stack's rate and safety; in realtime also its scheduling, telemetry CSV, logger
+  // and tick hook (tests throw from it mid-move).
+  ControlStackOptions stack;
   sim::FaultConfig faults;
   bool sensor_noise = true;  // camera noise and depth holes (seeded with the scene's seed)
-  // Realtime only.
-  bool realtime_scheduling = false;  // SCHED_FIFO and mlockall for the control thread, if allowed
-  int emulator_margin_ms = 8;        // reply timeout slack for the emulator thread on a busy host
-  std::filesystem::path telemetry_csv;  // the control loop's telemetry (empty: none)
-  // Where the control loop's events (every safety transition with its reason, joint, value and
-  // limit; refusals; torque) become log lines, on a writer thread (null: spdlog's default logger).
-  std::shared_ptr<spdlog::logger> logger;
-  // Called on the control thread after every tick (tests throw from it mid-move). Empty: none.
-  std::function<void()> control_tick_hook;
+  int emulator_margin_ms =
+      8;  // realtime: reply timeout slack for the emulator thread on a busy host
 };
 
 class SimCell : public Cell, public SimTruth {

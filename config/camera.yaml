@@ -5,6 +5,8 @@ model: RealSense D435
 width: 640
 height: 480
 intrinsics: {fx: 608.0704, fy: 608.2894, cx: 317.8551, cy: 239.5375}
+# Brown-Conrady lens distortion, OpenCV's coefficients (missing terms are 0; all 0 is a pinhole).
+distortion: {k1: 0, k2: 0, p1: 0, p2: 0, k3: 0}
 frame_rate: 30 Hz
 
 # What the simulated camera reproduces of the real one.

@@ -40,7 +40,7 @@ void add_arm(RenderScene& scene) {
 
 void render_board(benchmark::State& state, bool noise, int width, int height, double fx) {
   camera::CameraConfig config = camera::load_camera_config(source("config/camera.yaml"));
-  config.intrinsics = camera::Intrinsics{width, height, fx, fx, width / 2.0, height / 2.0};
+  config.intrinsics = camera::Intrinsics{width, height, fx, fx, width / 2.0, height / 2.0, {}};
   const camera::BoardConfig board = camera::load_board_config(source("config/board.yaml"));
   TagFamily family(board.tag_family);
   RenderScene scene = testing::board_scene(board, family, 12);

@@ -29,7 +29,7 @@ struct LabFrame {
 
   // The camera.yaml D435 at 640x480, or an L515 at 1280x720 (fx 902, facts/armlab.md).
   explicit LabFrame(bool l515) {
-    if (l515) camera.intrinsics = camera::Intrinsics{1280, 720, 902.0, 902.0, 639.5, 359.5};
+    if (l515) camera.intrinsics = camera::Intrinsics{1280, 720, 902.0, 902.0, 639.5, 359.5, {}};
     const sim::TagFamily family(board.tag_family);
     sim::CameraRenderer renderer(camera);
     renderer.render(sim::testing::board_scene(board, family, 12), sim::testing::lab_camera_pose(),

@@ -1,5 +1,6 @@
 #include "armlab/camera/camera_config.hpp"
 
+#include <cmath>
 #include <sstream>
 
 #include "camera/load_config.hpp"
@@ -17,6 +18,18 @@ void check(std::vector<ConfigDiagnostic>& out, bool ok, const std::string& field
 
 }  // namespace
 
+Distortion read_distortion(config::Map m) {
+  Distortion d;
+  // Radial terms beyond +-1 or tangential beyond +-0.1 are no camera lens (a typo or a unit slip).
+  d.k1 = m.number_or("k1", Quantity::kDimensionless, 0.0);
+  d.k2 = m.number_or("k2", Quantity::kDimensionless, 0.0);
+  d.p1 = m.number_or("p1", Quantity::kDimensionless, 0.0);
+  d.p2 = m.number_or("p2", Quantity::kDimensionless, 0.0);
+  d.k3 = m.number_or("k3", Quantity::kDimensionless, 0.0);
+  m.finish();
+  return d;
+}
+
 void CameraConfig::validate() const {
   std::vector<ConfigDiagnostic> d;
   const Intrinsics& in = intrinsics;
@@ -28,6 +41,12 @@ void CameraConfig::validate() const {
         "inside the image width");
   check(d, in.cy_px >= 0.0 && in.cy_px <= in.height_px, "intrinsics.cy", in.cy_px,
         "inside the image height");
+  const Distortion& lens = in.distortion;
+  check(d, std::abs(lens.k1) <= 1.0, "distortion.k1", lens.k1, "in [-1, 1]");
+  check(d, std::abs(lens.k2) <= 1.0, "distortion.k2", lens.k2, "in [-1, 1]");
+  check(d, std::abs(lens.k3) <= 1.0, "distortion.k3", lens.k3, "in [-1, 1]");
+  check(d, std::abs(lens.p1) <= 0.1, "distortion.p1", lens.p1, "in [-0.1, 0.1]");
+  check(d, std::abs(lens.p2) <= 0.1, "distortion.p2", lens.p2, "in [-0.1, 0.1]");
   check(d, frame_rate_hz > 0.0, "frame_rate", frame_rate_hz, "> 0 Hz");
   check(d, depth.min_range_m >= 0.0, "depth.min_range", depth.min_range_m, ">= 0 m");
   check(d, depth.max_range_m > depth.min_range_m, "depth.max_range", depth.max_range_m,
@@ -62,6 +81,7 @@ CameraConfig read_camera_config(config::Map& root) {
     c.intrinsics.cy_px = m.required("cy").number_in(Quantity::kDimensionless, 0.0, 16384.0);
     m.finish();
   }
+  if (auto v = root.optional("distortion")) c.intrinsics.distortion = read_distortion(v->map());
   if (auto v = root.optional("frame_rate"))
     c.frame_rate_hz = v->number_in(Quantity::kFrequency, 0.1, 1000.0);
   if (auto v = root.optional("depth")) {

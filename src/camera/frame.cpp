@@ -4,11 +4,12 @@ namespace armlab::camera {
 
 std::optional<Eigen::Vector2d> Intrinsics::project(const Vec3& p) const {
   if (p.z() <= 0.0) return std::nullopt;
-  return Eigen::Vector2d(fx_px * p.x() / p.z() + cx_px, fy_px * p.y() / p.z() + cy_px);
+  return pixel({p.x() / p.z(), p.y() / p.z()});
 }
 
 Vec3 Intrinsics::unproject(double u_px, double v_px, double z_m) const {
-  return Vec3((u_px - cx_px) / fx_px * z_m, (v_px - cy_px) / fy_px * z_m, z_m);
+  const Eigen::Vector2d n = normalised(u_px, v_px);
+  return Vec3(n.x() * z_m, n.y() * z_m, z_m);
 }
 
 bool Frame::matches(const Intrinsics& in) const {

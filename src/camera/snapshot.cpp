@@ -6,6 +6,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
+#include "armlab/camera/camera_config.hpp"
 #include "armlab/core/config.hpp"
 
 namespace armlab::camera {
@@ -75,13 +76,17 @@ Status write_snapshot(const fs::path& dir, const Snapshot& s) {
 
   std::ostringstream y;
   y << std::setprecision(17);
-  y << "# Intrinsics of color.png and depth.png (pinhole, pixel centres at integer coordinates).\n"
+  y << "# Intrinsics of color.png and depth.png (pinhole and lens, pixel centres at integer "
+       "coordinates).\n"
     << "width: " << f.intrinsics.width_px << "\n"
     << "height: " << f.intrinsics.height_px << "\n"
     << "fx: " << f.intrinsics.fx_px << "\n"
     << "fy: " << f.intrinsics.fy_px << "\n"
     << "cx: " << f.intrinsics.cx_px << "\n"
     << "cy: " << f.intrinsics.cy_px << "\n"
+    << "distortion: {k1: " << f.intrinsics.distortion.k1 << ", k2: " << f.intrinsics.distortion.k2
+    << ", p1: " << f.intrinsics.distortion.p1 << ", p2: " << f.intrinsics.distortion.p2
+    << ", k3: " << f.intrinsics.distortion.k3 << "}   # Brown-Conrady, OpenCV's order\n"
     << "depth_unit: " << kDepthUnitM << "   # m per count of depth.png\n"
     << "time_ns: " << f.time.count() << "\n"
     << "sequence: " << f.sequence << "\n";
@@ -120,6 +125,7 @@ Result<Snapshot> read_snapshot(const fs::path& dir) {
     in.fy_px = m.required("fy").number_in(Quantity::kDimensionless, 1.0, 1e5);
     in.cx_px = m.required("cx").number();
     in.cy_px = m.required("cy").number();
+    if (auto v = m.optional("distortion")) in.distortion = read_distortion(v->map());
     const double unit = m.number_or("depth_unit", Quantity::kLength, kDepthUnitM);
     if (std::abs(unit - kDepthUnitM) > 1e-12) {
       m.required("depth_unit").error("depth_unit must be 0.001 m (depth.png in millimetres)");

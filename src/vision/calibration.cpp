@@ -150,7 +150,9 @@ Result<ExtrinsicCalibration> calibrate_extrinsics(const TagDetections& detection
     const auto corners = camera::tag_corners_world(*tag);
     for (int c = 0; c < 4; ++c) {
       world.emplace_back(corners[c].x(), corners[c].y(), corners[c].z());
-      image.emplace_back(d.corners_px[c].x(), d.corners_px[c].y());
+      // PnP on the pinhole: the corner where an ideal lens would have put it.
+      const Eigen::Vector2d n = k.normalised(d.corners_px[c].x(), d.corners_px[c].y());
+      image.emplace_back(k.fx_px * n.x() + k.cx_px, k.fy_px * n.y() + k.cy_px);
     }
   }
   const cv::Matx33d K(k.fx_px, 0.0, k.cx_px, 0.0, k.fy_px, k.cy_px, 0.0, 0.0, 1.0);

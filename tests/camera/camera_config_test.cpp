@@ -68,5 +68,32 @@ TEST(CameraConfig, ValidateNamesTheFieldOutOfRange) {
   }
 }
 
+TEST(CameraConfig, LensDistortionIsReadAndAnImplausibleTermIsRefused) {
+  CameraConfig c = parse(
+      "width: 640\nheight: 480\nintrinsics: {fx: 600, fy: 600, cx: 320, cy: 240}\n"
+      "distortion: {k1: 0.11, k2: -0.24, p1: 0.001, p2: -0.0005}\n");
+  EXPECT_DOUBLE_EQ(c.intrinsics.distortion.k1, 0.11);
+  EXPECT_DOUBLE_EQ(c.intrinsics.distortion.k2, -0.24);
+  EXPECT_DOUBLE_EQ(c.intrinsics.distortion.p1, 0.001);
+  EXPECT_DOUBLE_EQ(c.intrinsics.distortion.p2, -0.0005);
+  EXPECT_DOUBLE_EQ(c.intrinsics.distortion.k3, 0.0);
+  EXPECT_NO_THROW(c.validate());
+  c.intrinsics.distortion.p2 = 0.5;
+  try {
+    c.validate();
+    FAIL() << "a tangential term of 0.5 must not validate";
+  } catch (const ConfigError& e) {
+    ASSERT_EQ(e.diagnostics().size(), 1u);
+    EXPECT_EQ(e.diagnostics()[0].key_path, "distortion.p2");
+  }
+  std::vector<std::string> errors;
+  (void)parse(
+      "width: 640\nheight: 480\nintrinsics: {fx: 600, fy: 600, cx: 320, cy: 240}\n"
+      "distortion: {k4: 0.1}\n",
+      &errors);
+  ASSERT_EQ(errors.size(), 1u);
+  EXPECT_NE(errors[0].find("camera.yaml:4"), std::string::npos) << errors[0];
+}
+
 }  // namespace
 }  // namespace armlab::camera

@@ -10,7 +10,7 @@
 namespace armlab::camera {
 namespace {
 
-const Intrinsics kSmall{32, 24, 30.0, 30.0, 16.0, 12.0};
+const Intrinsics kSmall{32, 24, 30.0, 30.0, 16.0, 12.0, {}};
 
 TEST(FramePool, AllocatesEveryFrameUpFront) {
   FramePool pool(3, kSmall);

@@ -11,7 +11,7 @@ namespace armlab::camera {
 namespace {
 namespace fs = std::filesystem;
 
-const Intrinsics kSmall{16, 12, 15.0, 15.0, 8.0, 6.0};
+const Intrinsics kSmall{16, 12, 15.0, 15.0, 8.0, 6.0, {}};
 
 // Writes snapshots whose colour value is 10 * (index + 1), in subdirectories frame_000, ...
 fs::path write_sequence(const std::string& name, int count) {

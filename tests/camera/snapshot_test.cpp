@@ -21,7 +21,8 @@ fs::path fresh_dir(const std::string& name) {
 Snapshot random_snapshot(std::uint64_t seed) {
   std::mt19937_64 rng(seed);
   Snapshot s;
-  s.frame.allocate(Intrinsics{64, 48, 60.25, 61.5, 31.7, 23.9});
+  s.frame.allocate(Intrinsics{64, 48, 60.25, 61.5, 31.7, 23.9,
+                              Distortion{0.0625, -0.21, 0.00125, -0.0007, 0.043}});
   cv::RNG cvrng(seed);
   cvrng.fill(s.frame.color_bgr, cv::RNG::UNIFORM, 0, 256);
   cvrng.fill(s.frame.depth_mm, cv::RNG::UNIFORM, 0, 65536);
@@ -64,6 +65,12 @@ TEST(Snapshot, RoundTripsImagesIntrinsicsAndTruthExactly) {
   EXPECT_DOUBLE_EQ(r->frame.intrinsics.fy_px, 61.5);
   EXPECT_DOUBLE_EQ(r->frame.intrinsics.cx_px, 31.7);
   EXPECT_DOUBLE_EQ(r->frame.intrinsics.cy_px, 23.9);
+  const Distortion& lens = r->frame.intrinsics.distortion;
+  EXPECT_DOUBLE_EQ(lens.k1, 0.0625);
+  EXPECT_DOUBLE_EQ(lens.k2, -0.21);
+  EXPECT_DOUBLE_EQ(lens.p1, 0.00125);
+  EXPECT_DOUBLE_EQ(lens.p2, -0.0007);
+  EXPECT_DOUBLE_EQ(lens.k3, 0.043);
   EXPECT_EQ(r->frame.time, s.frame.time);
   EXPECT_EQ(r->frame.sequence, 17u);
   EXPECT_EQ(r->truth.scene, s.truth.scene);

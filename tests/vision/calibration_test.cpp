@@ -199,7 +199,7 @@ TEST_F(CalibrationTest, BoardPixelsWithTheirDepthLandOnTheBoardPlaneWithinTheDep
 }
 
 TEST_F(CalibrationTest, AnL515At1280x720CalibratesAsWell) {
-  camera.intrinsics = camera::Intrinsics{1280, 720, 902.0, 902.0, 639.5, 359.5};
+  camera.intrinsics = camera::Intrinsics{1280, 720, 902.0, 902.0, 639.5, 359.5, {}};
   const Transform truth = random_camera_mount(31, board);
   const camera::Frame frame = render(truth, 15, 12);
   const auto cal = calibrate(frame);

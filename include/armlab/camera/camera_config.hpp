@@ -45,6 +45,8 @@ struct CameraConfig {
 };
 
 CameraConfig read_camera_config(config::Map& root);
+// A `distortion: {k1, k2, p1, p2, k3}` map (missing terms are 0); ranges are checked by validate().
+Distortion read_distortion(config::Map map);
 CameraConfig load_camera_config(const std::filesystem::path& path);
 
 }  // namespace armlab::camera

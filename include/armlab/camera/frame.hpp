@@ -1,12 +1,13 @@
 #pragma once
 // One camera frame: 8-bit colour in BGR order (OpenCV's native order, so cv::imwrite and the
 // OpenCV colour conversions take it as is) and depth aligned to it pixel for pixel (uint16, mm,
-// 0 = no data, as the RealSense delivers it), with the pinhole intrinsics of the colour stream
-// and the time the frame was taken.
+// 0 = no data, as the RealSense delivers it), with the intrinsics of the colour stream (pinhole
+// plus Brown-Conrady lens distortion) and the time the frame was taken.
 //
 // Pixel convention (OpenCV's): the centre of pixel (column u, row v) is at image coordinates
-// (u, v); a camera-frame point (x, y, z) (optical frame: x right, y down, z forward, metres)
-// projects to (fx x / z + cx, fy y / z + cy). Depth is z (along the optical axis), not the range.
+// (u, v); a camera-frame point (x, y, z) (optical frame: x right, y down, z forward, metres) has
+// normalised coordinates (x / z, y / z), which the lens distorts (Distortion::distort) and the
+// pinhole maps to (fx xd + cx, fy yd + cy). Depth is z (along the optical axis), not the range.
 
 #include <cstdint>
 #include <opencv2/core.hpp>
@@ -17,6 +18,48 @@
 
 namespace armlab::camera {
 
+// Brown-Conrady lens distortion with OpenCV's coefficients and order (k1, k2, p1, p2, k3), on
+// normalised image coordinates. All zero is a pinhole. Inline and allocation-free: the vision
+// thread undistorts pixel by pixel.
+struct Distortion {
+  double k1 = 0.0;
+  double k2 = 0.0;
+  double p1 = 0.0;
+  double p2 = 0.0;
+  double k3 = 0.0;
+
+  bool any() const noexcept {
+    return k1 != 0.0 || k2 != 0.0 || p1 != 0.0 || p2 != 0.0 || k3 != 0.0;
+  }
+
+  // Ideal (pinhole) normalised coordinates to where the lens puts them.
+  Eigen::Vector2d distort(const Eigen::Vector2d& ideal) const noexcept {
+    const double x = ideal.x();
+    const double y = ideal.y();
+    const double r2 = x * x + y * y;
+    const double radial = 1.0 + r2 * (k1 + r2 * (k2 + r2 * k3));
+    return {x * radial + 2.0 * p1 * x * y + p2 * (r2 + 2.0 * x * x),
+            y * radial + p1 * (r2 + 2.0 * y * y) + 2.0 * p2 * x * y};
+  }
+
+  // The inverse of distort(): a fixed-point iteration (OpenCV's undistortPoints scheme), which
+  // converges to well under 1e-6 for the few per cent of distortion a camera lens has.
+  Eigen::Vector2d undistort(const Eigen::Vector2d& distorted) const noexcept {
+    if (!any()) return distorted;
+    Eigen::Vector2d ideal = distorted;
+    for (int i = 0; i < 20; ++i) {
+      const double x = ideal.x();
+      const double y = ideal.y();
+      const double r2 = x * x + y * y;
+      const double radial = 1.0 + r2 * (k1 + r2 * (k2 + r2 * k3));
+      const double dx = 2.0 * p1 * x * y + p2 * (r2 + 2.0 * x * x);
+      const double dy = p1 * (r2 + 2.0 * y * y) + 2.0 * p2 * x * y;
+      ideal = {(distorted.x() - dx) / radial, (distorted.y() - dy) / radial};
+    }
+    return ideal;
+  }
+};
+
 struct Intrinsics {
   int width_px = 0;
   int height_px = 0;
@@ -24,11 +67,22 @@ struct Intrinsics {
   double fy_px = 0.0;
   double cx_px = 0.0;
   double cy_px = 0.0;
+  Distortion distortion;
 
-  // Pixel coordinates of a camera-frame point, or nothing if it is not in front of the camera.
+  // Pixel coordinates of a camera-frame point (through the lens), or nothing if it is not in front
+  // of the camera.
   std::optional<Eigen::Vector2d> project(const Vec3& p_camera_m) const;
-  // The camera-frame point at depth z_m (> 0) seen at pixel (u, v).
+  // The camera-frame point at depth z_m (> 0) seen at pixel (u, v) (the lens undone).
   Vec3 unproject(double u_px, double v_px, double z_m) const;
+
+  // Pixel to ideal normalised coordinates (x / z, y / z) and back, the lens included.
+  Eigen::Vector2d normalised(double u_px, double v_px) const noexcept {
+    return distortion.undistort({(u_px - cx_px) / fx_px, (v_px - cy_px) / fy_px});
+  }
+  Eigen::Vector2d pixel(const Eigen::Vector2d& ideal) const noexcept {
+    const Eigen::Vector2d d = distortion.distort(ideal);
+    return {fx_px * d.x() + cx_px, fy_px * d.y() + cy_px};
+  }
 };
 
 // Depth unit of the depth images: one count is one millimetre.

@@ -1,7 +1,8 @@
 #pragma once
 // Pixels and the world: a pixel with its aligned depth to a world point, a pixel's ray onto a
-// horizontal plane, and a world point back to its pixel, for a pinhole camera (camera/frame.hpp's
-// pixel convention and intrinsics) whose optical frame sits at T_world_camera in the world.
+// horizontal plane, and a world point back to its pixel, for a camera with camera/frame.hpp's
+// pixel convention and intrinsics (pinhole and lens distortion) whose optical frame sits at
+// T_world_camera in the world.
 //
 // Units: pixels (u right, v down), depth in mm along the optical axis (the depth image's counts,
 // 0 = no data), world in metres. Realtime-safe: inline, noexcept, no allocation.
@@ -15,9 +16,10 @@
 
 namespace armlab::vision {
 
-// The camera-frame direction of pixel (u, v), scaled so its z is 1.
+// The camera-frame direction of pixel (u, v) (the lens undone), scaled so its z is 1.
 inline Vec3 pixel_ray_camera(double u_px, double v_px, const camera::Intrinsics& k) noexcept {
-  return Vec3((u_px - k.cx_px) / k.fx_px, (v_px - k.cy_px) / k.fy_px, 1.0);
+  const Eigen::Vector2d n = k.normalised(u_px, v_px);
+  return Vec3(n.x(), n.y(), 1.0);
 }
 
 // The world point seen at pixel (u, v) at depth depth_mm, or nothing when there is no depth
@@ -49,7 +51,7 @@ inline std::optional<Eigen::Vector2d> world_to_pixel(const Vec3& p_world_m,
                                                      const Transform& T_world_camera) noexcept {
   const Vec3 p = T_world_camera.linear().transpose() * (p_world_m - T_world_camera.translation());
   if (!(p.z() > 0.0)) return std::nullopt;
-  return Eigen::Vector2d(k.fx_px * p.x() / p.z() + k.cx_px, k.fy_px * p.y() / p.z() + k.cy_px);
+  return k.pixel({p.x() / p.z(), p.y() / p.z()});
 }
 
 // The depth (mm, along the optical axis) the camera would read for a world point.

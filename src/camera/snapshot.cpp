@@ -92,6 +92,16 @@ Status write_snapshot(const fs::path& dir, const Snapshot& s) {
     << "sequence: " << f.sequence << "\n";
   if (auto st = write_text(dir / kSnapshotIntrinsicsFile, y.str()); !st) return st;
 
+  if (!s.arm_joints_rad.empty()) {
+    std::ostringstream jy;
+    jy << std::setprecision(17) << "# The arm's measured joint angles when the frame was taken.\n"
+       << "joints_rad: [";
+    for (std::size_t i = 0; i < s.arm_joints_rad.size(); ++i)
+      jy << (i ? ", " : "") << s.arm_joints_rad[i];
+    jy << "]\n";
+    if (auto st = write_text(dir / kSnapshotJointsFile, jy.str()); !st) return st;
+  }
+
   json blocks = json::array();
   for (const auto& b : s.truth.blocks) {
     json jb = pose_to_json(b.T_world_block);
@@ -159,6 +169,20 @@ Result<Snapshot> read_snapshot(const fs::path& dir) {
                       "x" + std::to_string(s.frame.color_bgr.rows) + " but intrinsics.yaml says " +
                       std::to_string(s.frame.intrinsics.width_px) + "x" +
                       std::to_string(s.frame.intrinsics.height_px) + "; fix one of them");
+  }
+
+  const fs::path joints_path = dir / kSnapshotJointsFile;
+  if (fs::exists(joints_path)) {
+    config::Diagnostics diag;
+    auto doc = config::Document::load_file(joints_path, diag);
+    config::Map m = doc.root();
+    s.arm_joints_rad = m.required("joints_rad").numbers(Quantity::kAngle);
+    m.finish();
+    if (!diag.empty()) {
+      std::string msg;
+      for (const auto& d : diag.items()) msg += (msg.empty() ? "" : "; ") + d.str();
+      return make_error(msg);
+    }
   }
 
   const fs::path truth_path = dir / kSnapshotTruthFile;

@@ -14,7 +14,7 @@ armlab_module(NAME cell
   DEPS armlab::cell_arm armlab::camera armlab::kinematics)
 
 armlab_module(NAME cell_sim
-  SOURCES sim_cell.cpp sim_run.cpp
+  SOURCES sim_cell.cpp sim_run.cpp vision_eval.cpp
   DEPS armlab::cell armlab::world armlab::sim_camera armlab::vision armlab::planner)
 
 # The daemon config file (armlabd.yaml): its own target, so check-config and the tests read it

@@ -55,6 +55,8 @@ class WorldCamera final : public sim::RenderSceneProvider {
     held([&] {
       view_.fill_render_scene(now, snapshot_scene_);
       s.truth = sim::world_truth(world_, config_.scene);
+      const auto q = world_.arm().joint_positions_rad;
+      s.arm_joints_rad.assign(q.begin(), q.end());
     });
     source_.render(snapshot_scene_, now, s.frame);
     s.frame.sequence = ++snapshots_;

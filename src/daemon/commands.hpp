@@ -59,6 +59,9 @@ void add_sim_snapshot_command(CLI::App& sim, int& exit_code);
 void add_sim_run_command(CLI::App& sim, int& exit_code);
 void add_waypoint_commands(CLI::App& app, int& exit_code);
 void add_eval_commands(CLI::App& app, int& exit_code);
+// `detect` and `eval vision` (vision_commands.cpp); eval vision is registered by add_eval_commands.
+void add_detect_command(CLI::App& app, int& exit_code);
+void add_eval_vision_command(CLI::App& eval, int& exit_code);
 void add_run_command(CLI::App& app, int& exit_code);
 // `check-task` (task_commands.cpp).
 void add_task_commands(CLI::App& app, int& exit_code);

@@ -190,6 +190,7 @@ void add_eval_commands(CLI::App& app, int& exit_code) {
   cal->add_option("--config", options->config,
                   "config directory (default: $ARMLABD_CONFIG_DIR, /etc/armlabd, config/)");
   cal->callback([options, &exit_code] { exit_code = run_eval_calibration(*options); });
+  add_eval_vision_command(*eval, exit_code);
 }
 
 }  // namespace armlab::daemon

@@ -45,6 +45,8 @@ camera::Snapshot take_scene_snapshot(const kinematics::RobotModel& robot, const 
   camera::Snapshot snapshot;
   renderer.render(render, scene.T_world_camera, world.time(), snapshot.frame);
   snapshot.truth = world_truth(world, scene);
+  const auto q = world.arm().joint_positions_rad;
+  snapshot.arm_joints_rad.assign(q.begin(), q.end());
   return snapshot;
 }
 

@@ -7,6 +7,8 @@
 //   DIR/intrinsics.yaml  width, height, fx, fy, cx, cy (px), depth_unit (m), time (s), sequence
 //   DIR/truth.json       ground truth: camera pose, block poses (world frame, metres,
 //                        quaternions [w, x, y, z]), scene name and seed
+//   DIR/joints.yaml      the arm's measured joint angles (rad) at the frame's time, when known
+//                        (vision masks the arm with them)
 //
 // Set-up/tooling code (file I/O, allocates): never on a realtime path.
 
@@ -38,6 +40,8 @@ struct SnapshotTruth {
 struct Snapshot {
   Frame frame;
   SnapshotTruth truth;
+  // The arm's joint angles (rad, waist first) when the frame was taken; empty when unknown.
+  std::vector<double> arm_joints_rad;
 };
 
 // File names inside a snapshot directory.
@@ -45,8 +49,9 @@ inline constexpr const char* kSnapshotColourFile = "color.png";
 inline constexpr const char* kSnapshotDepthFile = "depth.png";
 inline constexpr const char* kSnapshotIntrinsicsFile = "intrinsics.yaml";
 inline constexpr const char* kSnapshotTruthFile = "truth.json";
+inline constexpr const char* kSnapshotJointsFile = "joints.yaml";
 
-// Writes the four files into `dir` (created if missing). Errors name the file that failed.
+// Writes the files into `dir` (created if missing). Errors name the file that failed.
 Status write_snapshot(const std::filesystem::path& dir, const Snapshot& snapshot);
 // Reads a directory written by write_snapshot; checks that the images match the intrinsics.
 Result<Snapshot> read_snapshot(const std::filesystem::path& dir);

@@ -1,0 +1,768 @@
+#include "armlab/vision/block_detector.hpp"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <cstdio>
+#include <limits>
+#include <opencv2/imgproc.hpp>
+#include <optional>
+
+#include "armlab/core/errors.hpp"
+#include "armlab/vision/projection.hpp"
+
+namespace armlab::vision {
+namespace {
+
+constexpr float kNoHeight = std::numeric_limits<float>::quiet_NaN();
+constexpr double kHistogramBinM = 0.002;
+constexpr int kHistogramBins = 600;  // 1.2 m: taller than the tallest stack the arm can build
+// A face's pixel count below this share of the smallest block's face is a fragment (a corner
+// showing between taller neighbours, flying pixels at an edge).
+constexpr double kMinFaceShare = 0.3;
+// A height combination this much worse than the best still wins if it is all one size (stacks
+// are usually of one size, and 2 x 38 mm against 3 x 25 mm differ by 1 mm).
+constexpr double kSameSizePreferenceM = 0.004;
+// Heights that no combination of blocks explains within this are not a stack of blocks.
+constexpr double kMaxStackErrorM = 0.009;
+
+struct FaceShape {
+  int pixels = 0;
+  double x_m = 0.0;
+  double y_m = 0.0;
+  double side_m = 0.0;
+  double elongation = 0.0;
+  double squareness = 0.0;
+  double yaw_rad = 0.0;
+  double pitch_m = 0.0;  // a pixel's footprint on the face
+  Eigen::Vector2d centre_px = Eigen::Vector2d::Zero();
+};
+
+}  // namespace
+
+void BlockDetectorOptions::validate() const {
+  auto fail = [](const std::string& what) { throw ArmlabError("vision: blocks." + what); };
+  if (block_sides_m.empty()) fail("sizes must list at least one block size");
+  for (double s : block_sides_m) {
+    if (!(s > 0.005 && s < 0.2)) fail("sizes: " + std::to_string(s) + " m is not a block size");
+  }
+  if (!(stacked_height_ratio > 0.9 && stacked_height_ratio <= 1.0))
+    fail("stacked_height_ratio must be in (0.9, 1]");
+  if (!(min_height_m > 0.0)) fail("min_height must be > 0 m");
+  if (!(face_tolerance_m > 0.0)) fail("face_tolerance must be > 0 m");
+  if (!(max_face_step_m > 0.0)) fail("max_face_step must be > 0 m");
+  if (!(side_tolerance_m > 0.0)) fail("side_tolerance must be > 0 m");
+  if (!(max_elongation > 0.0 && max_elongation < 1.0)) fail("max_elongation must be in (0, 1)");
+  if (!(min_squareness >= 0.0 && min_squareness < 0.6)) fail("min_squareness must be in [0, 0.6)");
+  if (!(plane_window_m > 0.0)) fail("plane_window must be > 0 m");
+  if (plane_stride_px < 1) fail("plane_stride must be >= 1 px");
+  if (!(white_percentile > 0.0 && white_percentile < 1.0))
+    fail("white_percentile must be in (0, 1)");
+  if (colours.empty()) fail("colours must list at least one colour");
+}
+
+struct BlockDetector::Impl {
+  camera::BoardConfig board;
+  BlockDetectorOptions options;
+  ColourClassifier classifier;
+
+  camera::Intrinsics rays_for;
+  bool rays_ready = false;
+  std::vector<Eigen::Vector2f> rays;  // each pixel's ideal normalised coordinates
+
+  cv::Mat wx, wy, wz;  // CV_32FC1: each pixel's world point from its depth
+  cv::Mat height;      // CV_32FC1: above the fitted board plane (m), NaN without depth
+  cv::Mat above;       // CV_8UC1: candidate pixels
+  cv::Mat steep;       // CV_8UC1: candidate pixels on a slope (the side of a block)
+  cv::Mat blob_labels, blob_stats, blob_centroids;
+  cv::Mat face_mask, face_labels, face_stats, face_centroids, eroded, kernel;
+  std::vector<Eigen::Vector3f> plane_sample;
+  std::array<std::vector<float>, 3> board_sample;
+  std::vector<float> histogram, window;
+  std::vector<float> zs;
+  std::vector<double> peaks;
+  std::vector<cv::Point> face_pixels;
+  std::vector<std::vector<cv::Point>> parts;
+
+  // This frame's camera.
+  Eigen::Matrix3d R;
+  Vec3 t;
+  const camera::Intrinsics* k = nullptr;
+
+  Impl(const camera::BoardConfig& b, BlockDetectorOptions o)
+      : board(b), options(std::move(o)), classifier(options.colours) {
+    options.validate();
+    kernel = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3));
+  }
+
+  void build_rays(const camera::Intrinsics& in) {
+    if (rays_ready && in.width_px == rays_for.width_px && in.height_px == rays_for.height_px &&
+        in.fx_px == rays_for.fx_px && in.fy_px == rays_for.fy_px && in.cx_px == rays_for.cx_px &&
+        in.cy_px == rays_for.cy_px && in.distortion.k1 == rays_for.distortion.k1 &&
+        in.distortion.k2 == rays_for.distortion.k2 && in.distortion.p1 == rays_for.distortion.p1 &&
+        in.distortion.p2 == rays_for.distortion.p2 && in.distortion.k3 == rays_for.distortion.k3) {
+      return;
+    }
+    rays.resize(static_cast<std::size_t>(in.width_px) * in.height_px);
+    for (int v = 0; v < in.height_px; ++v) {
+      for (int u = 0; u < in.width_px; ++u) {
+        const Eigen::Vector2d n = in.normalised(u, v);
+        rays[static_cast<std::size_t>(v) * in.width_px + u] = n.cast<float>();
+      }
+    }
+    rays_for = in;
+    rays_ready = true;
+  }
+
+  bool on_board(double x, double y, double margin) const {
+    return x >= board.x_min_m + margin && x <= board.x_max_m - margin &&
+           y >= board.y_min_m + margin && y <= board.y_max_m - margin;
+  }
+
+  // Steps 1 and 2: world heights, the board plane, the white reference.
+  bool measure_heights(const camera::Frame& frame, const cv::Mat& arm_mask, BlockDetections& out) {
+    const int w = k->width_px;
+    const int h = k->height_px;
+    const cv::Mat& depth = frame.depth_mm;
+    // World points from depth (float is ample: 0.1 mm at 1 m).
+    wx.create(h, w, CV_32FC1);
+    wy.create(h, w, CV_32FC1);
+    wz.create(h, w, CV_32FC1);
+    const Eigen::Matrix3f Rf = R.cast<float>();
+    const Eigen::Vector3f tf = t.cast<float>();
+    plane_sample.clear();
+    const int stride = options.plane_stride_px;
+    for (int v = 0; v < h; ++v) {
+      const auto* d = depth.ptr<std::uint16_t>(v);
+      auto* px = wx.ptr<float>(v);
+      auto* py = wy.ptr<float>(v);
+      auto* pz = wz.ptr<float>(v);
+      const Eigen::Vector2f* ray = &rays[static_cast<std::size_t>(v) * w];
+      for (int u = 0; u < w; ++u) {
+        if (d[u] == 0) {
+          pz[u] = kNoHeight;
+          continue;
+        }
+        const float z = static_cast<float>(d[u]) * static_cast<float>(camera::kDepthUnitM);
+        const Eigen::Vector3f p = Rf * Eigen::Vector3f(ray[u].x() * z, ray[u].y() * z, z) + tf;
+        px[u] = p.x();
+        py[u] = p.y();
+        pz[u] = p.z();
+        if (v % stride == 0 && u % stride == 0 && on_board(p.x(), p.y(), 0.0) &&
+            (arm_mask.empty() || arm_mask.at<std::uint8_t>(v, u) == 0)) {
+          plane_sample.push_back(p);
+        }
+      }
+    }
+    if (plane_sample.size() < 100) {
+      out.problem = "too little depth on the board (" + std::to_string(plane_sample.size()) +
+                    " sampled pixels): is the camera looking at the board, and is depth on?";
+      return false;
+    }
+    // Median height first (the board is most of what is on the board), then least squares on the
+    // pixels near the current plane, the window shrinking as the plane firms up.
+    zs.clear();
+    for (const auto& p : plane_sample) zs.push_back(p.z());
+    std::nth_element(zs.begin(), zs.begin() + static_cast<long>(zs.size() / 2), zs.end());
+    BoardPlane plane;
+    plane.offset_m = zs[zs.size() / 2];
+    for (double window : {options.plane_window_m, 0.010, 0.005}) {
+      Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+      Eigen::Vector3d b = Eigen::Vector3d::Zero();
+      int n = 0;
+      for (const auto& p : plane_sample) {
+        if (std::abs(p.z() - plane.at(p.x(), p.y())) > window) continue;
+        const Eigen::Vector3d row(1.0, p.x(), p.y());
+        A += row * row.transpose();
+        b += row * static_cast<double>(p.z());
+        ++n;
+      }
+      if (n < 50) break;
+      const Eigen::Vector3d s = A.ldlt().solve(b);
+      plane.offset_m = s[0];
+      plane.slope_x = s[1];
+      plane.slope_y = s[2];
+      plane.pixels = n;
+    }
+    double sq = 0.0;
+    int n = 0;
+    for (const auto& p : plane_sample) {
+      const double r = p.z() - plane.at(p.x(), p.y());
+      if (std::abs(r) > 0.005) continue;
+      sq += r * r;
+      ++n;
+    }
+    plane.rms_m = n > 0 ? std::sqrt(sq / n) : 0.0;
+    out.plane = plane;
+
+    height.create(h, w, CV_32FC1);
+    above.create(h, w, CV_8UC1);
+    for (auto& s : board_sample) s.clear();
+    const auto a0 = static_cast<float>(plane.offset_m);
+    const auto ax = static_cast<float>(plane.slope_x);
+    const auto ay = static_cast<float>(plane.slope_y);
+    const auto min_height = static_cast<float>(options.min_height_m);
+    for (int v = 0; v < h; ++v) {
+      const auto* px = wx.ptr<float>(v);
+      const auto* py = wy.ptr<float>(v);
+      const auto* pz = wz.ptr<float>(v);
+      auto* ph = height.ptr<float>(v);
+      auto* pa = above.ptr<std::uint8_t>(v);
+      const std::uint8_t* arm = arm_mask.empty() ? nullptr : arm_mask.ptr<std::uint8_t>(v);
+      const cv::Vec3b* colour = frame.color_bgr.ptr<cv::Vec3b>(v);
+      for (int u = 0; u < w; ++u) {
+        pa[u] = 0;
+        if (std::isnan(pz[u])) {
+          ph[u] = kNoHeight;
+          continue;
+        }
+        const float hh = pz[u] - (a0 + ax * px[u] + ay * py[u]);
+        ph[u] = hh;
+        if ((arm != nullptr && arm[u] != 0) || !on_board(px[u], py[u], 0.0)) continue;
+        if (hh > min_height) {
+          pa[u] = 255;
+        } else if (std::abs(hh) < 0.003f && v % stride == 0 && u % stride == 0) {
+          board_sample[0].push_back(static_cast<float>(srgb_to_linear(colour[u][2])));
+          board_sample[1].push_back(static_cast<float>(srgb_to_linear(colour[u][1])));
+          board_sample[2].push_back(static_cast<float>(srgb_to_linear(colour[u][0])));
+        }
+      }
+    }
+    // Sides of blocks seen at an angle: the height changes by several mm a pixel there, while a
+    // top face only shows the depth noise. A side's pixels near a lower face's height must not
+    // join that face.
+    steep.create(h, w, CV_8UC1);
+    steep.setTo(0);
+    const auto max_step = static_cast<float>(options.max_face_step_m);
+    for (int v = 1; v < h - 1; ++v) {
+      const auto* pa = above.ptr<std::uint8_t>(v);
+      const float* up = height.ptr<float>(v - 1);
+      const float* mid = height.ptr<float>(v);
+      const float* down = height.ptr<float>(v + 1);
+      auto* ps = steep.ptr<std::uint8_t>(v);
+      for (int u = 1; u < w - 1; ++u) {
+        if (pa[u] == 0) continue;
+        // On a slope the height runs through the pixel from one neighbour to the other; at a
+        // face's edge it steps once (to the board or a lower face), which is no slope. A
+        // neighbour without depth says nothing (NaN compares false).
+        auto ramp = [max_step](float a, float b, float c) {
+          return (b - a) * (c - b) > 0.0f && std::abs(c - a) > max_step;
+        };
+        if (ramp(mid[u - 1], mid[u], mid[u + 1]) || ramp(up[u], mid[u], down[u])) ps[u] = 255;
+      }
+    }
+    if (board_sample[0].size() < 50) {
+      out.problem = "too little of the board is visible to measure its colour";
+      return false;
+    }
+    for (int c = 0; c < 3; ++c) {
+      auto& s = board_sample[c];
+      const auto rank = static_cast<long>(options.white_percentile * (s.size() - 1));
+      std::nth_element(s.begin(), s.begin() + rank, s.end());
+      out.board_colour[c] = std::max(1e-4, static_cast<double>(s[rank]));
+    }
+    return true;
+  }
+
+  // The world point on the horizontal plane z = z_m seen at pixel (u, v).
+  Eigen::Vector2d on_plane(int u, int v, double z_m) const {
+    const Eigen::Vector2f& n = rays[static_cast<std::size_t>(v) * k->width_px + u];
+    const Vec3 dir = R * Vec3(n.x(), n.y(), 1.0);
+    const double s = (z_m - t.z()) / dir.z();
+    return {t.x() + s * dir.x(), t.y() + s * dir.y()};
+  }
+
+  FaceShape shape_of(const std::vector<cv::Point>& pixels, double z_m) const {
+    FaceShape f;
+    f.pixels = static_cast<int>(pixels.size());
+    double sx = 0.0, sy = 0.0, su = 0.0, sv = 0.0;
+    for (const auto& p : pixels) {
+      const Eigen::Vector2d xy = on_plane(p.x, p.y, z_m);
+      sx += xy.x();
+      sy += xy.y();
+      su += p.x;
+      sv += p.y;
+    }
+    const double n = std::max(1, f.pixels);
+    f.x_m = sx / n;
+    f.y_m = sy / n;
+    f.centre_px = {su / n, sv / n};
+    double r2 = 0.0;
+    std::complex<double> m2{0.0, 0.0}, m4{0.0, 0.0};
+    for (const auto& p : pixels) {
+      const Eigen::Vector2d xy = on_plane(p.x, p.y, z_m);
+      const std::complex<double> c(xy.x() - f.x_m, xy.y() - f.y_m);
+      const std::complex<double> c2 = c * c;
+      r2 += std::norm(c);
+      m2 += c2;
+      m4 += c2 * c2;
+    }
+    const double mean_r2 = r2 / n;
+    // Distance along the optical axis to the face, for the size of a pixel on it.
+    const Vec3 centre_camera = R.transpose() * (Vec3(f.x_m, f.y_m, z_m) - t);
+    f.pitch_m = centre_camera.z() / k->fx_px;
+    // A square of side a has a mean squared radius of a^2 / 6; the boundary's lost half pixel
+    // (depth holes at the edge) comes back as one pitch.
+    f.side_m = std::sqrt(6.0 * mean_r2) + f.pitch_m;
+    f.elongation = r2 > 0.0 ? std::abs(m2) / r2 : 1.0;
+    f.squareness = mean_r2 > 0.0 ? std::abs(m4) / (n * mean_r2 * mean_r2) : 0.0;
+    // For a square at yaw theta the fourth moment is -C e^{4 i theta}.
+    f.yaw_rad = std::arg(-m4) / 4.0;
+    if (f.yaw_rad >= M_PI / 4.0) f.yaw_rad -= M_PI / 2.0;
+    return f;
+  }
+
+  // The stack under a top face at world height z of a block of side `top_side`: how many blocks
+  // (the top one included) and how far the best combination is from z.
+  std::pair<int, double> stack_level(double z_m, int top_class) const {
+    const double ratio = options.stacked_height_ratio;
+    const auto& sides = options.block_sides_m;
+    const double below = z_m - sides[top_class] * ratio;
+    double best_error = std::numeric_limits<double>::infinity();
+    int best_count = 1;
+    double same_error = std::numeric_limits<double>::infinity();
+    int same_count = 1;
+    // Two sizes at most in practice; a general search over up to two classes keeps it simple.
+    const int classes = static_cast<int>(sides.size());
+    const int max_per_class = 30;
+    for (int a = 0; a <= max_per_class; ++a) {
+      const double ha = classes > 0 ? a * sides[0] * ratio : 0.0;
+      if (ha > below + 0.02) break;
+      for (int b = 0; b <= (classes > 1 ? max_per_class : 0); ++b) {
+        const double hb = classes > 1 ? b * sides[1] * ratio : 0.0;
+        if (ha + hb > below + 0.02) break;
+        const double error = std::abs(ha + hb - below);
+        if (error < best_error) {
+          best_error = error;
+          best_count = a + b + 1;
+        }
+        const bool same = (top_class == 0 && b == 0) || (top_class == 1 && a == 0);
+        if (same && error < same_error) {
+          same_error = error;
+          same_count = a + b + 1;
+        }
+      }
+    }
+    if (same_error <= best_error + kSameSizePreferenceM) return {same_count, same_error};
+    return {best_count, best_error};
+  }
+
+  // True when the top face of a larger block (side big_m, its top at z_m) shows as a rim around a
+  // face of side top_m centred at (x, y) turned by yaw: the middle of the rim, along the middle of
+  // each side (a turned top block leaves the corners of the rim unreliable), is at z_m.
+  bool rim_below(double x, double y, double yaw, double top_m, double z_m, double big_m) const {
+    const double r = 0.5 * top_m + 0.25 * (big_m - top_m);
+    const double c = std::cos(yaw);
+    const double sn = std::sin(yaw);
+    int looked = 0;
+    int on_rim = 0;
+    for (int side = 0; side < 4; ++side) {
+      for (int i = -3; i <= 3; ++i) {
+        const double along = 0.6 * 0.5 * top_m * i / 3.0;
+        double lx = 0.0, ly = 0.0;
+        switch (side) {
+          case 0:
+            lx = r, ly = along;
+            break;
+          case 1:
+            lx = -r, ly = along;
+            break;
+          case 2:
+            lx = along, ly = r;
+            break;
+          default:
+            lx = along, ly = -r;
+            break;
+        }
+        const Vec3 p(x + c * lx - sn * ly, y + sn * lx + c * ly, z_m);
+        const auto px = world_to_pixel(p, *k, T_world_camera());
+        if (!px) continue;
+        const int u = static_cast<int>(std::lround(px->x()));
+        const int v = static_cast<int>(std::lround(px->y()));
+        if (u < 0 || v < 0 || u >= k->width_px || v >= k->height_px) continue;
+        const float hh = height.at<float>(v, u);
+        if (std::isnan(hh)) continue;
+        ++looked;
+        if (std::abs(hh - z_m) < options.face_tolerance_m) ++on_rim;
+      }
+    }
+    return looked >= 8 && on_rim * 5 >= looked * 2;
+  }
+
+  // The stack under a top face of class `top_class` at world height z_m: blocks of its size under
+  // it until a larger block's rim shows round a smaller one. The level (1 on the board) and how far
+  // the heights are from adding up; nothing when they do not.
+  std::optional<std::pair<int, double>> level_from_rims(double x, double y, double yaw, double z_m,
+                                                        int top_class) const {
+    const double ratio = options.stacked_height_ratio;
+    const auto& sides = options.block_sides_m;
+    int cls = top_class;
+    double z = z_m;
+    int level = 1;
+    for (int guard = 0; guard < 40; ++guard) {
+      const double below = z - sides[cls] * ratio;  // top of the block under this one
+      if (std::abs(below) < options.face_tolerance_m) return std::pair{level, std::abs(below)};
+      if (below < 0.0) return std::nullopt;
+      int next = cls;
+      for (int c = 0; c < static_cast<int>(sides.size()); ++c) {
+        if (sides[c] > sides[cls] + 1e-4 && (next == cls || sides[c] < sides[next]) &&
+            rim_below(x, y, yaw, sides[cls], below, sides[c])) {
+          next = c;
+        }
+      }
+      cls = next;
+      z = below;
+      ++level;
+    }
+    return std::nullopt;
+  }
+
+  Transform T_world_camera() const {
+    Transform T = Transform::Identity();
+    T.linear() = R;
+    T.translation() = t;
+    return T;
+  }
+
+  int nearest_class(double side_m) const {
+    int best = 0;
+    for (int i = 1; i < static_cast<int>(options.block_sides_m.size()); ++i) {
+      if (std::abs(options.block_sides_m[i] - side_m) <
+          std::abs(options.block_sides_m[best] - side_m)) {
+        best = i;
+      }
+    }
+    return best;
+  }
+
+  LinearColour mean_colour(const camera::Frame& frame, const std::vector<cv::Point>& pixels,
+                           const cv::Rect& roi) {
+    // The face's inside only: its edge pixels mix with the sides and the board.
+    face_mask.create(roi.height, roi.width, CV_8UC1);
+    face_mask.setTo(0);
+    for (const auto& p : pixels) face_mask.at<std::uint8_t>(p.y - roi.y, p.x - roi.x) = 255;
+    cv::erode(face_mask, eroded, kernel);
+    LinearColour sum{0.0, 0.0, 0.0};
+    int n = 0;
+    auto add = [&](const cv::Point& p) {
+      const cv::Vec3b c = frame.color_bgr.at<cv::Vec3b>(p.y, p.x);
+      sum[0] += srgb_to_linear(c[2]);
+      sum[1] += srgb_to_linear(c[1]);
+      sum[2] += srgb_to_linear(c[0]);
+      ++n;
+    };
+    for (const auto& p : pixels) {
+      if (eroded.at<std::uint8_t>(p.y - roi.y, p.x - roi.x) != 0) add(p);
+    }
+    if (n == 0) {
+      for (const auto& p : pixels) add(p);
+    }
+    for (double& s : sum) s /= std::max(1, n);
+    return sum;
+  }
+
+  // Splits a face that is two blocks touching: erode until it falls apart, then give every pixel
+  // back to the nearest part (a geodesic dilation inside the face). False when it does not part.
+  bool split(const std::vector<cv::Point>& pixels, const cv::Rect& roi, int max_erosions,
+             int min_part_pixels) {
+    parts.clear();
+    cv::Mat work(roi.height + 2, roi.width + 2, CV_8UC1, cv::Scalar(0));
+    for (const auto& p : pixels) work.at<std::uint8_t>(p.y - roi.y + 1, p.x - roi.x + 1) = 255;
+    const cv::Mat original = work.clone();
+    cv::Mat labels;
+    int found = 0;
+    int erosions = 0;
+    for (erosions = 1; erosions <= max_erosions; ++erosions) {
+      cv::erode(work, work, kernel);
+      cv::Mat stats, centroids;
+      const int n = cv::connectedComponentsWithStats(work, labels, stats, centroids, 4, CV_32S);
+      int big = 0;
+      for (int i = 1; i < n; ++i) {
+        if (stats.at<int>(i, cv::CC_STAT_AREA) >= min_part_pixels / 4) ++big;
+      }
+      if (n <= 1) return false;
+      if (big >= 2) {
+        // Drop the crumbs, keep the parts.
+        for (int v = 0; v < labels.rows; ++v) {
+          for (int u = 0; u < labels.cols; ++u) {
+            int& l = labels.at<int>(v, u);
+            if (l > 0 && stats.at<int>(l, cv::CC_STAT_AREA) < min_part_pixels / 4) l = 0;
+          }
+        }
+        found = n - 1;
+        break;
+      }
+    }
+    if (found < 2) return false;
+    // Grow the parts back inside the original face.
+    for (int pass = 0; pass < erosions + 2; ++pass) {
+      cv::Mat next = labels.clone();
+      for (int v = 1; v < labels.rows - 1; ++v) {
+        for (int u = 1; u < labels.cols - 1; ++u) {
+          if (labels.at<int>(v, u) != 0 || original.at<std::uint8_t>(v, u) == 0) continue;
+          const int l = std::max({labels.at<int>(v - 1, u), labels.at<int>(v + 1, u),
+                                  labels.at<int>(v, u - 1), labels.at<int>(v, u + 1)});
+          if (l > 0) next.at<int>(v, u) = l;
+        }
+      }
+      labels = next;
+    }
+    std::vector<std::vector<cv::Point>> by_label(static_cast<std::size_t>(found) + 1);
+    for (const auto& p : pixels) {
+      const int l = labels.at<int>(p.y - roi.y + 1, p.x - roi.x + 1);
+      if (l > 0 && l <= found) by_label[l].push_back(p);
+    }
+    for (auto& part : by_label) {
+      if (static_cast<int>(part.size()) >= min_part_pixels) parts.push_back(std::move(part));
+    }
+    return parts.size() >= 2;
+  }
+
+  // Turns one top face into a block or a rejection; may split it (once) into touching blocks.
+  void classify_face(const camera::Frame& frame, const std::vector<cv::Point>& pixels,
+                     const cv::Rect& roi, double z_m, int min_face_pixels, bool may_split,
+                     BlockDetections& out) {
+    const FaceShape f = shape_of(pixels, z_m);
+    const Vec3 centre(f.x_m, f.y_m, z_m);
+    if (options.trace) {
+      char line[200];
+      std::snprintf(line, sizeof line,
+                    "face at (%.0f, %.0f, %.1f) mm: %d px, side %.1f mm, elongation %.2f, "
+                    "squareness %.2f, yaw %.1f deg%s",
+                    f.x_m * 1e3, f.y_m * 1e3, z_m * 1e3, f.pixels, f.side_m * 1e3, f.elongation,
+                    f.squareness, f.yaw_rad * 180.0 / M_PI, may_split ? "" : " (a split part)");
+      out.trace.emplace_back(line);
+    }
+    const auto& sides = options.block_sides_m;
+    const double largest = *std::max_element(sides.begin(), sides.end());
+    const bool too_long = f.elongation > options.max_elongation;
+    const bool too_big = f.side_m > largest + options.side_tolerance_m;
+    if (too_long || too_big) {
+      const int max_erosions =
+          static_cast<int>(std::ceil(0.5 * largest / std::max(f.pitch_m, 1e-4)));
+      if (may_split && split(pixels, roi, max_erosions, min_face_pixels)) {
+        const auto pieces = parts;  // split() reuses `parts`
+        for (const auto& piece : pieces) {
+          classify_face(frame, piece, roi, z_m, min_face_pixels, false, out);
+        }
+        return;
+      }
+      out.rejected.push_back(
+          {centre, too_long ? "a long top face (" + std::to_string(f.elongation).substr(0, 4) +
+                                  " elongation): an arch or blocks in a row?"
+                            : "a top face too large for a block (" +
+                                  std::to_string(std::lround(f.side_m * 1000.0)) + " mm)"});
+      return;
+    }
+    if (f.squareness < options.min_squareness) {
+      out.rejected.push_back({centre, "a round top face: a cylinder?"});
+      return;
+    }
+    const int size_class = nearest_class(f.side_m);
+    const double side_error = std::abs(f.side_m - sides[size_class]);
+    if (side_error > options.side_tolerance_m) {
+      out.rejected.push_back({centre, "a top face of " +
+                                          std::to_string(std::lround(f.side_m * 1000.0)) +
+                                          " mm, no block size (partly hidden?)"});
+      return;
+    }
+    if (!on_board(f.x_m, f.y_m, options.board_margin_m)) {
+      out.rejected.push_back({centre, "off the board"});
+      return;
+    }
+    auto [level, height_error] = stack_level(z_m, size_class);
+    if (const auto rims = level_from_rims(f.x_m, f.y_m, f.yaw_rad, z_m, size_class)) {
+      level = rims->first;
+      height_error = rims->second;
+    }
+    if (height_error > kMaxStackErrorM) {
+      out.rejected.push_back({centre, "stands " + std::to_string(std::lround(z_m * 1000.0)) +
+                                          " mm high, which no stack of blocks does"});
+      return;
+    }
+    const LinearColour colour = mean_colour(frame, pixels, roi);
+    LinearColour relative{};
+    for (int c = 0; c < 3; ++c) relative[c] = colour[c] / out.board_colour[c];
+    const ColourMatch match = classifier.classify(relative);
+
+    DetectedBlock b;
+    b.top_centre_world_m = centre;
+    b.yaw_rad = f.yaw_rad;
+    b.size_class = size_class;
+    b.side_m = sides[size_class];
+    b.measured_side_m = f.side_m;
+    b.level = level;
+    b.colour = match.index;
+    b.colour_margin = match.margin;
+    b.colour_relative = relative;
+    b.centre_px = f.centre_px;
+    b.pixels = f.pixels;
+    const double size_fit = 1.0 - side_error / options.side_tolerance_m;
+    const double height_fit = 1.0 - height_error / kMaxStackErrorM;
+    const double square_fit = std::min(1.0, f.squareness / 0.55);
+    const double colour_fit = std::min(1.0, match.margin / 0.1);
+    b.confidence =
+        std::clamp(0.25 + 0.75 * std::cbrt(std::max(0.0, size_fit * height_fit * square_fit)) *
+                              (0.5 + 0.5 * colour_fit),
+                   0.0, 1.0);
+    out.blocks.push_back(b);
+  }
+
+  void find_blocks(const camera::Frame& frame, BlockDetections& out) {
+    const int n_blobs =
+        cv::connectedComponentsWithStats(above, blob_labels, blob_stats, blob_centroids, 8, CV_32S);
+    const double smallest =
+        *std::min_element(options.block_sides_m.begin(), options.block_sides_m.end());
+    const double tolerance = options.face_tolerance_m;
+    histogram.resize(kHistogramBins);
+    for (int blob = 1; blob < n_blobs; ++blob) {
+      const cv::Rect roi(blob_stats.at<int>(blob, cv::CC_STAT_LEFT),
+                         blob_stats.at<int>(blob, cv::CC_STAT_TOP),
+                         blob_stats.at<int>(blob, cv::CC_STAT_WIDTH),
+                         blob_stats.at<int>(blob, cv::CC_STAT_HEIGHT));
+      const int area = blob_stats.at<int>(blob, cv::CC_STAT_AREA);
+      // The smallest face at the far edge of the view is still well above this.
+      if (area < 20) continue;
+      std::fill(histogram.begin(), histogram.end(), 0.0f);
+      for (int v = roi.y; v < roi.y + roi.height; ++v) {
+        const int* l = blob_labels.ptr<int>(v);
+        const float* hh = height.ptr<float>(v);
+        for (int u = roi.x; u < roi.x + roi.width; ++u) {
+          if (l[u] != blob) continue;
+          const int bin = static_cast<int>(hh[u] / kHistogramBinM);
+          if (bin >= 0 && bin < kHistogramBins) histogram[bin] += 1.0f;
+        }
+      }
+      // Peaks of the histogram summed over a face's tolerance: each is a candidate top face.
+      // Sums over 3 bins (6 mm), local maxima over +-2 bins: faces 10 mm apart (a small block
+      // beside a large one) are two peaks.
+      const int half = 1;
+      peaks.clear();
+      window.resize(kHistogramBins);
+      for (int i = 0; i < kHistogramBins; ++i) {
+        float s = 0.0f;
+        for (int j = std::max(0, i - half); j <= std::min(kHistogramBins - 1, i + half); ++j)
+          s += histogram[j];
+        window[i] = s;
+      }
+      for (int i = 0; i < kHistogramBins; ++i) {
+        const double z = (i + 0.5) * kHistogramBinM;
+        const double distance = t.z() - z;
+        const double side_px = smallest * k->fx_px / std::max(distance, 0.1);
+        const float min_pixels = static_cast<float>(kMinFaceShare * side_px * side_px);
+        if (window[i] < min_pixels) continue;
+        bool peak = true;
+        for (int j = std::max(0, i - 2); j <= std::min(kHistogramBins - 1, i + 2); ++j) {
+          if (window[j] > window[i] || (window[j] == window[i] && j < i)) {
+            peak = false;
+            break;
+          }
+        }
+        if (peak) peaks.push_back(z);
+      }
+      if (options.trace) {
+        std::string line = "blob " + std::to_string(blob) + " of " + std::to_string(area) +
+                           " px at pixel (" + std::to_string(roi.x) + ", " + std::to_string(roi.y) +
+                           "): peaks at";
+        for (double z : peaks) line += " " + std::to_string(std::lround(z * 1e3)) + " mm";
+        line += "; heights (2 mm bins from 0):";
+        int last = 0;
+        for (int i = 0; i < kHistogramBins; ++i) {
+          if (histogram[i] > 0.0f) last = i;
+        }
+        for (int i = 0; i <= last; ++i)
+          line += " " + std::to_string(static_cast<int>(histogram[i]));
+        out.trace.push_back(line);
+      }
+      for (double z_peak : peaks) {
+        // The face's height: the mean of the blob's pixels near the peak.
+        double sum = 0.0;
+        int count = 0;
+        for (int v = roi.y; v < roi.y + roi.height; ++v) {
+          const int* l = blob_labels.ptr<int>(v);
+          const float* hh = height.ptr<float>(v);
+          for (int u = roi.x; u < roi.x + roi.width; ++u) {
+            if (l[u] == blob && std::abs(hh[u] - z_peak) < tolerance) {
+              sum += hh[u];
+              ++count;
+            }
+          }
+        }
+        if (count == 0) continue;
+        const double z_face = sum / count;
+        face_mask.create(roi.height, roi.width, CV_8UC1);
+        for (int v = 0; v < roi.height; ++v) {
+          const int* l = blob_labels.ptr<int>(v + roi.y);
+          const float* hh = height.ptr<float>(v + roi.y);
+          auto* m = face_mask.ptr<std::uint8_t>(v);
+          for (int u = 0; u < roi.width; ++u) {
+            const int uu = u + roi.x;
+            m[u] = (l[uu] == blob && std::abs(hh[uu] - z_face) < tolerance &&
+                    steep.at<std::uint8_t>(v + roi.y, uu) == 0)
+                       ? 255
+                       : 0;
+          }
+        }
+        // Thin rings of flying pixels at the edges of taller things are not faces.
+        cv::morphologyEx(face_mask, face_mask, cv::MORPH_OPEN, kernel);
+        const cv::Mat faces = face_mask.clone();
+        const int n_faces = cv::connectedComponentsWithStats(faces, face_labels, face_stats,
+                                                             face_centroids, 8, CV_32S);
+        const double distance = t.z() - z_face;
+        const double side_px = smallest * k->fx_px / std::max(distance, 0.1);
+        const int min_face = static_cast<int>(kMinFaceShare * side_px * side_px);
+        for (int face = 1; face < n_faces; ++face) {
+          if (face_stats.at<int>(face, cv::CC_STAT_AREA) < min_face) continue;
+          face_pixels.clear();
+          for (int v = 0; v < roi.height; ++v) {
+            const int* l = face_labels.ptr<int>(v);
+            for (int u = 0; u < roi.width; ++u) {
+              if (l[u] == face) face_pixels.emplace_back(u + roi.x, v + roi.y);
+            }
+          }
+          const std::vector<cv::Point> pixels = face_pixels;
+          classify_face(frame, pixels, roi, z_face, min_face, true, out);
+        }
+      }
+    }
+  }
+};
+
+BlockDetector::BlockDetector(const camera::BoardConfig& board, BlockDetectorOptions options)
+    : impl_(std::make_unique<Impl>(board, std::move(options))) {}
+
+BlockDetector::~BlockDetector() = default;
+
+const BlockDetectorOptions& BlockDetector::options() const {
+  return impl_->options;
+}
+const ColourClassifier& BlockDetector::colours() const {
+  return impl_->classifier;
+}
+
+void BlockDetector::detect(const camera::Frame& frame, const Transform& T_world_camera,
+                           const cv::Mat& arm_mask, BlockDetections& out) {
+  out.clear();
+  out.time = frame.time;
+  Impl& m = *impl_;
+  const camera::Intrinsics& in = frame.intrinsics;
+  if (!frame.matches(in)) {
+    out.problem = "the frame's images do not match its intrinsics (" + std::to_string(in.width_px) +
+                  "x" + std::to_string(in.height_px) + ")";
+    return;
+  }
+  if (!arm_mask.empty() && (arm_mask.type() != CV_8UC1 || arm_mask.cols != in.width_px ||
+                            arm_mask.rows != in.height_px)) {
+    out.problem = "the arm mask is not an 8-bit image of the frame's size";
+    return;
+  }
+  m.build_rays(in);
+  m.k = &in;
+  m.R = T_world_camera.linear();
+  m.t = T_world_camera.translation();
+  if (!m.measure_heights(frame, arm_mask, out)) return;
+  m.find_blocks(frame, out);
+}
+
+}  // namespace armlab::vision

@@ -156,17 +156,20 @@ sim::Scene random_vision_scene(std::uint64_t seed, const camera::BoardConfig& bo
   scene.T_world_camera = vision::random_camera_mount(seed, board);
 
   // Light: one lamp from a random direction up to 45 deg off vertical, dim to bright, warm to
-  // cool, and an ambient share: the brightest scene gets about 5 times the light of the dimmest.
+  // cool, and an ambient share: the brightest scene gets 5 times the light of the dimmest.
   sim::SceneLighting lighting;
   const double zenith = random.uniform(0.0, 45.0) * M_PI / 180.0;
   const double azimuth = random.uniform(-M_PI, M_PI);
   sim::RenderLight lamp;
   lamp.direction_world = -Vec3(std::sin(zenith) * std::cos(azimuth),
                                std::sin(zenith) * std::sin(azimuth), std::cos(zenith));
-  lamp.intensity = random.uniform(0.25, 1.1);
+  // Brightness log-uniform over a factor of 5, shared out between the lamp and the room.
+  const double brightness = 0.35 * std::exp(random.uniform(0.0, std::log(5.0)));
+  const double lamp_share = random.uniform(0.65, 0.85);
+  lamp.intensity = brightness * lamp_share;
   lamp.colour_temperature_k = random.uniform(2700.0, 6500.0);
   lighting.lights = {lamp};
-  lighting.ambient_intensity = random.uniform(0.08, 0.3);
+  lighting.ambient_intensity = brightness * (1.0 - lamp_share);
   lighting.ambient_colour_temperature_k = random.uniform(3000.0, 6500.0);
   scene.lighting = lighting;
 

@@ -4,6 +4,6 @@ pkg_check_modules(APRILTAG REQUIRED IMPORTED_TARGET apriltag)
 # AprilTag calibration of the camera, pixel-to-world, block detection and the world model.
 armlab_module(NAME vision
   SOURCES tag_detector.cpp calibration.cpp calibration_check.cpp colour_classifier.cpp
-          arm_mask.cpp block_detector.cpp perception.cpp
+          arm_mask.cpp block_detector.cpp perception.cpp world_model.cpp
   DEPS armlab::camera armlab::core armlab::kinematics opencv_core opencv_imgproc
   PRIVATE_DEPS opencv_calib3d PkgConfig::APRILTAG)

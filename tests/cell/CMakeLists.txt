@@ -7,6 +7,10 @@ armlab_test(NAME cell_sim_cell_test
   LABELS realtime
   SERIAL)
 
+armlab_test(NAME cell_vision_eval_test
+  SOURCES vision_eval_test.cpp
+  DEPS armlab::cell_sim)
+
 armlab_test(NAME cell_config_test
   SOURCES cell_config_test.cpp
   DEPS armlab::cell_config)

@@ -2,8 +2,11 @@
 armlab_test(NAME vision_test
   SOURCES projection_test.cpp tag_detector_test.cpp calibration_test.cpp
   DEPS armlab::vision armlab::sim_camera armlab::kinematics)
+armlab_test(NAME vision_blocks_test
+  SOURCES block_detector_test.cpp colour_classifier_test.cpp world_model_test.cpp
+  DEPS armlab::vision armlab::sim_camera armlab::world armlab::kinematics)
 armlab_test(NAME vision_eval_command_test
-  SOURCES eval_command_test.cpp
-  DEPS armlab::core)
+  SOURCES eval_command_test.cpp detect_command_test.cpp
+  DEPS armlab::core armlab::camera opencv_imgcodecs nlohmann_json::nlohmann_json)
 target_compile_definitions(vision_eval_command_test PRIVATE ARMLABD_PATH="$<TARGET_FILE:armlabd>")
 add_dependencies(vision_eval_command_test armlabd)

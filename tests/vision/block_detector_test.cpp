@@ -1,0 +1,278 @@
+// Block detection on frames the real renderer draws of a MuJoCo world built from scenes written
+// here: the test knows where it put each block, and the detector only gets the frame, the camera
+// pose and the arm's mask.
+
+#include "armlab/vision/block_detector.hpp"
+
+#include <gtest/gtest.h>
+
+#include "armlab/camera/board.hpp"
+#include "armlab/camera/camera_config.hpp"
+#include "armlab/kinematics/forward.hpp"
+#include "armlab/kinematics/robot_model.hpp"
+#include "armlab/sim_camera/world_camera.hpp"
+#include "armlab/vision/arm_mask.hpp"
+#include "armlab/vision/perception.hpp"
+#include "armlab/vision/projection.hpp"
+#include "armlab/world/palette.hpp"
+#include "support/property.hpp"
+
+namespace armlab::vision {
+namespace {
+
+using sim::BlockColour;
+using sim::BlockSize;
+
+class BlockDetection : public ::testing::Test {
+ protected:
+  kinematics::RobotModel robot =
+      kinematics::load_robot_model(armlab::testing::source_path("config/rx200.yaml"));
+  camera::CameraConfig camera =
+      camera::load_camera_config(armlab::testing::source_path("config/camera.yaml"));
+  camera::BoardConfig board =
+      camera::load_board_config(armlab::testing::source_path("config/board.yaml"));
+
+  sim::Scene scene() const {
+    sim::Scene s;
+    s.name = "test";
+    s.seed = 7;
+    // The lab's mount (facts/armlab.md): 1 m up, looking down, 5.5 deg of tilt.
+    s.T_world_camera = make_transform(
+        (Eigen::AngleAxisd(M_PI, Vec3::UnitX()) * Eigen::AngleAxisd(0.096, Vec3::UnitY()))
+            .toRotationMatrix(),
+        Vec3(0.0088, 0.1504, 1.001));
+    return s;
+  }
+  static void add_block(sim::Scene& s, BlockColour colour, BlockSize size, double x, double y,
+                        double yaw, double bottom_z = 0.0) {
+    sim::BlockState b;
+    b.colour = colour;
+    b.size = size;
+    b.T_world_block = make_transform(Eigen::AngleAxisd(yaw, Vec3::UnitZ()).toRotationMatrix(),
+                                     Vec3(x, y, bottom_z + 0.5 * sim::block_side_m(size)));
+    s.blocks.push_back(b);
+  }
+  camera::Snapshot snap(const sim::Scene& s) const {
+    return sim::take_scene_snapshot(robot, s, camera, board);
+  }
+  BlockDetections detect(const camera::Snapshot& shot, BlockDetectorOptions options = {}) {
+    BlockDetector detector(board, std::move(options));
+    ArmMask arm(robot);
+    cv::Mat mask;
+    kinematics::JointArray q{};
+    for (std::size_t i = 0; i < q.size(); ++i) q[i] = shot.arm_joints_rad.at(i);
+    arm.draw(q, shot.frame.intrinsics, shot.truth.T_world_camera, mask);
+    BlockDetections out;
+    detector.detect(shot.frame, shot.truth.T_world_camera, mask, out);
+    return out;
+  }
+  static const DetectedBlock* near(const BlockDetections& d, double x, double y) {
+    for (const auto& b : d.blocks) {
+      if (std::hypot(b.top_centre_world_m.x() - x, b.top_centre_world_m.y() - y) < 0.012) return &b;
+    }
+    return nullptr;
+  }
+  static std::string colour_of(const BlockDetector& detector, const DetectedBlock& b) {
+    return detector.colours().classes().at(b.colour).name;
+  }
+  static double yaw_error(double a, double b) {
+    return std::abs(std::remainder(a - b, M_PI / 2.0));
+  }
+};
+
+TEST_F(BlockDetection, FindsEveryBlockWithItsColourSizeYawAndTopCentre) {
+  sim::Scene s = scene();
+  struct Placed {
+    BlockColour colour;
+    BlockSize size;
+    double x, y, yaw;
+  };
+  const std::vector<Placed> placed = {
+      {BlockColour::kRed, BlockSize::kLarge, -0.20, 0.20, 0.3},
+      {BlockColour::kOrange, BlockSize::kLarge, -0.05, 0.30, -0.6},
+      {BlockColour::kYellow, BlockSize::kSmall, 0.12, 0.25, 0.1},
+      {BlockColour::kGreen, BlockSize::kSmall, 0.30, 0.10, 0.7},
+      {BlockColour::kBlue, BlockSize::kLarge, -0.32, 0.05, -0.2},
+      {BlockColour::kViolet, BlockSize::kSmall, 0.20, 0.38, 0.45},
+  };
+  for (const auto& p : placed) add_block(s, p.colour, p.size, p.x, p.y, p.yaw);
+  const camera::Snapshot shot = snap(s);
+  BlockDetector names(board);
+  const BlockDetections found = detect(shot);
+  ASSERT_TRUE(found.problem.empty()) << found.problem;
+  EXPECT_EQ(found.blocks.size(), placed.size());
+  for (const auto& p : placed) {
+    const DetectedBlock* b = near(found, p.x, p.y);
+    ASSERT_NE(b, nullptr) << sim::colour_name(p.colour) << " at " << p.x << ", " << p.y;
+    const double side = sim::block_side_m(p.size);
+    EXPECT_NEAR(b->side_m, side, 1e-9);
+    EXPECT_EQ(colour_of(names, *b), sim::colour_name(p.colour));
+    EXPECT_EQ(b->level, 1);
+    EXPECT_LT((b->top_centre_world_m - Vec3(p.x, p.y, side)).norm(), 0.003)
+        << sim::colour_name(p.colour);
+    EXPECT_LT(yaw_error(b->yaw_rad, p.yaw), 5.0 * M_PI / 180.0) << sim::colour_name(p.colour);
+    EXPECT_GT(b->confidence, 0.5);
+  }
+}
+
+TEST_F(BlockDetection, StackLevelsComeFromTheHeightAndTheRimsOfLargerBlocks) {
+  sim::Scene s = scene();
+  // Four small (level 4, 100 mm: as high as two large and one small, which shows a rim).
+  for (int i = 0; i < 4; ++i)
+    add_block(s, BlockColour::kGreen, BlockSize::kSmall, -0.2, 0.3, 0.1 * i, 0.025 * i);
+  // Large, large, small: 101 mm, level 3.
+  add_block(s, BlockColour::kRed, BlockSize::kLarge, 0.15, 0.3, 0.0, 0.0);
+  add_block(s, BlockColour::kYellow, BlockSize::kLarge, 0.15, 0.3, 0.1, 0.038);
+  add_block(s, BlockColour::kBlue, BlockSize::kSmall, 0.15, 0.3, -0.1, 0.076);
+  // Large, small, small: 88 mm, level 3.
+  add_block(s, BlockColour::kOrange, BlockSize::kLarge, 0.3, 0.15, 0.0, 0.0);
+  add_block(s, BlockColour::kViolet, BlockSize::kSmall, 0.3, 0.15, 0.2, 0.038);
+  add_block(s, BlockColour::kRed, BlockSize::kSmall, 0.3, 0.15, 0.3, 0.063);
+  const BlockDetections found = detect(snap(s));
+  BlockDetector names(board);
+  ASSERT_EQ(found.blocks.size(), 3u);  // only the tops: the rest is covered
+  const DetectedBlock* four = near(found, -0.2, 0.3);
+  const DetectedBlock* lls = near(found, 0.15, 0.3);
+  const DetectedBlock* lss = near(found, 0.3, 0.15);
+  ASSERT_TRUE(four && lls && lss);
+  EXPECT_EQ(four->level, 4);
+  EXPECT_EQ(lls->level, 3);
+  EXPECT_EQ(lss->level, 3);
+  EXPECT_NEAR(four->top_centre_world_m.z(), 0.100, 0.003);
+  EXPECT_NEAR(lls->top_centre_world_m.z(), 0.101, 0.003);
+  EXPECT_EQ(colour_of(names, *lls), "blue");
+  EXPECT_EQ(colour_of(names, *lss), "red");
+}
+
+TEST_F(BlockDetection, TouchingBlocksAreSplitAndDistractorsAndOffBoardThingsRefused) {
+  sim::Scene s = scene();
+  // A small block's corner against a large block's face (the small one turned 30 deg).
+  add_block(s, BlockColour::kBlue, BlockSize::kLarge, 0.20, 0.22, 0.0);
+  const double reach = 0.5 * 0.025 * (std::cos(0.52) + std::sin(0.52));
+  add_block(s, BlockColour::kYellow, BlockSize::kSmall, 0.20 + 0.019 + reach + 0.0005, 0.22, 0.52);
+  sim::DistractorState cylinder;
+  cylinder.shape = sim::DistractorShape::kCylinder;
+  cylinder.colour = BlockColour::kOrange;
+  cylinder.T_world_object = translation(Vec3(-0.15, 0.32, 0.019));
+  sim::DistractorState arch;
+  arch.shape = sim::DistractorShape::kArch;
+  arch.colour = BlockColour::kGreen;
+  arch.T_world_object = make_transform(Eigen::AngleAxisd(0.4, Vec3::UnitZ()).toRotationMatrix(),
+                                       Vec3(-0.3, 0.15, 0.019));
+  s.distractors = {cylinder, arch};
+  // Beyond the board's +x edge (board.yaml: 500 mm), still in the camera's view.
+  add_block(s, BlockColour::kRed, BlockSize::kLarge, 0.53, 0.15, 0.0);
+  const BlockDetections found = detect(snap(s));
+  ASSERT_TRUE(found.problem.empty()) << found.problem;
+  EXPECT_NE(near(found, 0.20, 0.22), nullptr);
+  EXPECT_NE(near(found, 0.20 + 0.019 + reach, 0.22), nullptr);
+  EXPECT_EQ(found.blocks.size(), 2u);
+  EXPECT_EQ(near(found, -0.15, 0.32), nullptr);
+  EXPECT_EQ(near(found, -0.3, 0.15), nullptr);
+  EXPECT_EQ(near(found, 0.53, 0.15), nullptr);
+  // Both distractors are looked at and refused with a reason.
+  int refused = 0;
+  for (const auto& r : found.rejected) {
+    if (std::hypot(r.centre_world_m.x() + 0.15, r.centre_world_m.y() - 0.32) < 0.02 ||
+        std::hypot(r.centre_world_m.x() + 0.3, r.centre_world_m.y() - 0.15) < 0.03) {
+      ++refused;
+      EXPECT_FALSE(r.reason.empty());
+    }
+  }
+  EXPECT_GE(refused, 2);
+}
+
+TEST_F(BlockDetection, ADepthOffsetAndTiltAreTakenOutByTheBoardPlane) {
+  sim::Scene s = scene();
+  add_block(s, BlockColour::kGreen, BlockSize::kLarge, 0.1, 0.25, 0.2);
+  add_block(s, BlockColour::kGreen, BlockSize::kLarge, 0.1, 0.25, 0.25, 0.038);
+  camera::Snapshot shot = snap(s);
+  const BlockDetections before = detect(shot);
+  // What a D435 does: 25 mm too far in the middle and 30 mm more from one side to the other.
+  for (int v = 0; v < shot.frame.depth_mm.rows; ++v) {
+    for (int u = 0; u < shot.frame.depth_mm.cols; ++u) {
+      auto& d = shot.frame.depth_mm.at<std::uint16_t>(v, u);
+      if (d != 0) d = static_cast<std::uint16_t>(d + 25 + (u - 320) * 30 / 640);
+    }
+  }
+  const BlockDetections after = detect(shot);
+  ASSERT_EQ(before.blocks.size(), 1u);
+  ASSERT_EQ(after.blocks.size(), 1u);
+  EXPECT_EQ(after.blocks[0].level, 2);
+  EXPECT_NEAR(after.blocks[0].top_centre_world_m.z(), 0.076, 0.004);
+  EXPECT_LT((after.blocks[0].top_centre_world_m - Vec3(0.1, 0.25, 0.076)).norm(), 0.004);
+  EXPECT_GT(std::abs(after.plane.offset_m), 0.015);  // it was measured, not assumed
+}
+
+TEST_F(BlockDetection, TheArmIsMaskedByItsKinematicsNotByItsShape) {
+  sim::Scene s = scene();
+  add_block(s, BlockColour::kRed, BlockSize::kLarge, -0.25, 0.3, 0.0);
+  const camera::Snapshot shot = snap(s);
+  // Without the mask the sleeping arm's links stand above the board; with the mask nothing of
+  // the arm is looked at, and the block is still found.
+  BlockDetector detector(board);
+  BlockDetections unmasked;
+  detector.detect(shot.frame, shot.truth.T_world_camera, cv::Mat(), unmasked);
+  const BlockDetections masked = detect(shot);
+  auto near_arm = [](const Vec3& p) { return std::hypot(p.x(), p.y()) < 0.2; };
+  int arm_things = 0;
+  for (const auto& r : unmasked.rejected) arm_things += near_arm(r.centre_world_m) ? 1 : 0;
+  for (const auto& b : unmasked.blocks) arm_things += near_arm(b.top_centre_world_m) ? 1 : 0;
+  EXPECT_GT(arm_things, 0) << "the unmasked arm should show up as something above the board";
+  for (const auto& r : masked.rejected) EXPECT_FALSE(near_arm(r.centre_world_m)) << r.reason;
+  for (const auto& b : masked.blocks) EXPECT_FALSE(near_arm(b.top_centre_world_m));
+  ASSERT_EQ(masked.blocks.size(), 1u);
+}
+
+TEST_F(BlockDetection, AFrameWithoutDepthIsAProblemNotAGuess) {
+  sim::Scene s = scene();
+  add_block(s, BlockColour::kRed, BlockSize::kLarge, -0.25, 0.3, 0.0);
+  camera::Snapshot shot = snap(s);
+  shot.frame.depth_mm.setTo(0);
+  const BlockDetections found = detect(shot);
+  EXPECT_TRUE(found.blocks.empty());
+  EXPECT_NE(found.problem.find("depth"), std::string::npos) << found.problem;
+}
+
+TEST_F(BlockDetection, PerceptionCalibratesFromTheTagsThenDetectsWithThatPose) {
+  sim::Scene s = scene();
+  add_block(s, BlockColour::kViolet, BlockSize::kSmall, 0.05, 0.2, 0.3);
+  const camera::Snapshot shot = snap(s);
+  Perception perception(robot, board);
+  const BlockDetections& before = perception.detect(shot.frame, shot.arm_joints_rad);
+  EXPECT_NE(before.problem.find("not calibrated"), std::string::npos) << before.problem;
+  auto cal = perception.calibrate(shot.frame);
+  ASSERT_TRUE(cal.ok()) << cal.error().message;
+  const BlockDetections& found = perception.detect(shot.frame, shot.arm_joints_rad);
+  ASSERT_EQ(found.blocks.size(), 1u);
+  EXPECT_LT((found.blocks[0].top_centre_world_m - Vec3(0.05, 0.2, 0.025)).norm(), 0.003);
+  EXPECT_FALSE(perception.arm_mask().empty());
+}
+
+TEST(ArmMaskTest, CoversTheToolAndTheElbowAtEveryPoseAndLittleElse) {
+  const auto robot =
+      kinematics::load_robot_model(armlab::testing::source_path("config/rx200.yaml"));
+  const camera::Intrinsics k{640, 480, 608.0704, 608.2894, 317.8551, 239.5375, {}};
+  const Transform T_world_camera = make_transform(
+      Eigen::AngleAxisd(M_PI, Vec3::UnitX()).toRotationMatrix(), Vec3(0.0, 0.15, 1.0));
+  ArmMask arm(robot);
+  cv::Mat mask;
+  for (const kinematics::JointArray& q :
+       {robot.sleep_rad, robot.home_rad, kinematics::JointArray{0.8, 0.3, 0.4, 0.6, 0.0},
+        kinematics::JointArray{-1.2, -0.2, 0.9, 0.8, 1.0}}) {
+    arm.draw(q, k, T_world_camera, mask);
+    const auto fk = kinematics::fk_pox_frames(robot, q);
+    for (const Vec3& p : {Vec3(robot.T_world_base * fk.T_base_tool.translation()),
+                          Vec3(robot.T_world_base * fk.T_base_joint[2].translation())}) {
+      const auto px = world_to_pixel(p, k, T_world_camera);
+      ASSERT_TRUE(px.has_value());
+      if (!in_image(*px, k)) continue;
+      EXPECT_NE(mask.at<std::uint8_t>(static_cast<int>(px->y()), static_cast<int>(px->x())), 0);
+    }
+    // The arm is a few links, not the board.
+    EXPECT_LT(cv::countNonZero(mask), mask.total() / 5);
+  }
+}
+
+}  // namespace
+}  // namespace armlab::vision

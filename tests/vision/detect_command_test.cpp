@@ -11,29 +11,18 @@
 #include <opencv2/imgcodecs.hpp>
 #include <string>
 
+#include "support/command.hpp"
 #include "support/property.hpp"
 
 namespace armlab::vision {
 namespace {
 namespace fs = std::filesystem;
+using armlab::testing::CommandRun;
 
-struct CommandRun {
-  int exit_code = -1;
-  std::string output;
-};
-
-CommandRun armlabd(const std::string& args, bool with_stderr = true) {
-  const std::string command = std::string(ARMLABD_PATH) + " " + args + " --config " +
-                              armlab::testing::source_path("config") +
-                              (with_stderr ? " 2>&1" : " 2>/dev/null");
-  CommandRun r;
-  FILE* pipe = ::popen(command.c_str(), "r");
-  if (pipe == nullptr) return r;
-  char buf[4096];
-  while (std::fgets(buf, sizeof buf, pipe) != nullptr) r.output += buf;
-  const int status = ::pclose(pipe);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
+// stdout and stderr together; the JSON forms print nothing on stderr when they succeed.
+CommandRun armlabd(const std::string& args) {
+  return armlab::testing::run_command(std::string(ARMLABD_PATH) + " " + args + " --config " +
+                                      armlab::testing::source_path("config"));
 }
 
 class DetectCommand : public ::testing::Test {
@@ -56,7 +45,7 @@ TEST_F(DetectCommand, PrintsEveryBlockWithItsErrorAgainstTheTruth) {
   EXPECT_NE(r.output.find("calibrated from 4 tags"), std::string::npos) << r.output;
   EXPECT_EQ(r.output.find("missed"), std::string::npos) << r.output;
   EXPECT_EQ(r.output.find("false positive"), std::string::npos) << r.output;
-  const CommandRun j = armlabd("detect --json " + dir.string(), false);
+  const CommandRun j = armlabd("detect --json " + dir.string());
   ASSERT_EQ(j.exit_code, 0) << j.output;
   const auto out = nlohmann::json::parse(j.output);
   std::ifstream truth_file(dir / "truth.json");
@@ -101,7 +90,7 @@ TEST_F(DetectCommand, AnImageOfTheWrongSizeIsRefusedWithBothSizes) {
 }
 
 TEST(EvalVisionCommand, JsonHasTheFiguresTheIssueAsksFor) {
-  const CommandRun r = armlabd("eval vision --scenes 3 --seed 11 --json", false);
+  const CommandRun r = armlabd("eval vision --scenes 3 --seed 11 --json");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const auto out = nlohmann::json::parse(r.output);
   EXPECT_EQ(out["scenes"], 3);
@@ -117,7 +106,7 @@ TEST(EvalVisionCommand, JsonHasTheFiguresTheIssueAsksFor) {
   EXPECT_TRUE(out["time_ms_per_frame"].contains("p95"));
   // The same seeds give the same figures (time aside).
   const auto again =
-      nlohmann::json::parse(armlabd("eval vision --scenes 3 --seed 11 --json", false).output);
+      nlohmann::json::parse(armlabd("eval vision --scenes 3 --seed 11 --json").output);
   EXPECT_EQ(again["blocks"], out["blocks"]);
 }
 

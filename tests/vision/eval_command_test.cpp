@@ -6,27 +6,16 @@
 #include <cstdio>
 #include <string>
 
+#include "support/command.hpp"
 #include "support/property.hpp"
 
 namespace armlab::vision {
 namespace {
-
-struct CommandRun {
-  int exit_code = -1;
-  std::string output;
-};
+using armlab::testing::CommandRun;
 
 CommandRun run(const std::string& args) {
-  const std::string command = std::string(ARMLABD_PATH) + " eval calibration --config " +
-                              armlab::testing::source_path("config") + " " + args + " 2>&1";
-  CommandRun r;
-  FILE* pipe = ::popen(command.c_str(), "r");
-  if (pipe == nullptr) return r;
-  char buf[4096];
-  while (std::fgets(buf, sizeof buf, pipe) != nullptr) r.output += buf;
-  const int status = ::pclose(pipe);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
+  return armlab::testing::run_command(std::string(ARMLABD_PATH) + " eval calibration --config " +
+                                      armlab::testing::source_path("config") + " " + args);
 }
 
 // Rows whose mount column reads `mount` ("scene" or "random").

@@ -69,12 +69,14 @@ struct BlockDetector::Impl {
 
   camera::Intrinsics rays_for;
   bool rays_ready = false;
-  std::vector<Eigen::Vector2f> rays;  // each pixel's ideal normalised coordinates
+  std::vector<Eigen::Vector2f> rays;        // each pixel's ideal normalised coordinates
+  std::vector<Eigen::Vector3f> world_rays;  // the same rays turned into the world
+  Eigen::Matrix3d world_rays_for = Eigen::Matrix3d::Zero();
+  bool world_rays_ready = false;
 
-  cv::Mat wx, wy, wz;  // CV_32FC1: each pixel's world point from its depth
-  cv::Mat height;      // CV_32FC1: above the fitted board plane (m), NaN without depth
-  cv::Mat above;       // CV_8UC1: candidate pixels
-  cv::Mat steep;       // CV_8UC1: candidate pixels on a slope (the side of a block)
+  cv::Mat height;  // CV_32FC1: above the fitted board plane (m), NaN without depth
+  cv::Mat above;   // CV_8UC1: candidate pixels
+  cv::Mat steep;   // CV_8UC1: candidate pixels on a slope (the side of a block)
   cv::Mat blob_labels, blob_stats, blob_centroids;
   cv::Mat face_mask, face_labels, face_stats, face_centroids, eroded, kernel;
   std::vector<Eigen::Vector3f> plane_sample;
@@ -96,14 +98,17 @@ struct BlockDetector::Impl {
     kernel = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3));
   }
 
+  bool rays_match(const camera::Intrinsics& in) const {
+    return in.width_px == rays_for.width_px && in.height_px == rays_for.height_px &&
+           in.fx_px == rays_for.fx_px && in.fy_px == rays_for.fy_px && in.cx_px == rays_for.cx_px &&
+           in.cy_px == rays_for.cy_px && in.distortion.k1 == rays_for.distortion.k1 &&
+           in.distortion.k2 == rays_for.distortion.k2 &&
+           in.distortion.p1 == rays_for.distortion.p1 &&
+           in.distortion.p2 == rays_for.distortion.p2 && in.distortion.k3 == rays_for.distortion.k3;
+  }
+
   void build_rays(const camera::Intrinsics& in) {
-    if (rays_ready && in.width_px == rays_for.width_px && in.height_px == rays_for.height_px &&
-        in.fx_px == rays_for.fx_px && in.fy_px == rays_for.fy_px && in.cx_px == rays_for.cx_px &&
-        in.cy_px == rays_for.cy_px && in.distortion.k1 == rays_for.distortion.k1 &&
-        in.distortion.k2 == rays_for.distortion.k2 && in.distortion.p1 == rays_for.distortion.p1 &&
-        in.distortion.p2 == rays_for.distortion.p2 && in.distortion.k3 == rays_for.distortion.k3) {
-      return;
-    }
+    if (rays_ready && rays_match(in)) return;
     rays.resize(static_cast<std::size_t>(in.width_px) * in.height_px);
     for (int v = 0; v < in.height_px; ++v) {
       for (int u = 0; u < in.width_px; ++u) {
@@ -120,39 +125,43 @@ struct BlockDetector::Impl {
            y >= board.y_min_m + margin && y <= board.y_max_m - margin;
   }
 
-  // Steps 1 and 2: world heights, the board plane, the white reference.
+  // Each pixel's ray in the world (R times its camera ray, z = 1 in the camera), rebuilt when the
+  // camera pose or the intrinsics change: a point at depth d is then t + d * ray, three
+  // multiply-adds a pixel.
+  void build_world_rays() {
+    if (world_rays_ready && R == world_rays_for) return;
+    world_rays.resize(rays.size());
+    const Eigen::Matrix3f Rf = R.cast<float>();
+    for (std::size_t i = 0; i < rays.size(); ++i) {
+      world_rays[i] = Rf * Eigen::Vector3f(rays[i].x(), rays[i].y(), 1.0f);
+    }
+    world_rays_for = R;
+    world_rays_ready = true;
+  }
+
+  // Steps 1 and 2: the board plane from a sample of the depth, every pixel's height above it, the
+  // white reference.
   bool measure_heights(const camera::Frame& frame, const cv::Mat& arm_mask, BlockDetections& out) {
     const int w = k->width_px;
     const int h = k->height_px;
     const cv::Mat& depth = frame.depth_mm;
-    // World points from depth (float is ample: 0.1 mm at 1 m).
-    wx.create(h, w, CV_32FC1);
-    wy.create(h, w, CV_32FC1);
-    wz.create(h, w, CV_32FC1);
-    const Eigen::Matrix3f Rf = R.cast<float>();
     const Eigen::Vector3f tf = t.cast<float>();
+    const auto unit = static_cast<float>(camera::kDepthUnitM);
+    const auto x0 = static_cast<float>(board.x_min_m), x1 = static_cast<float>(board.x_max_m);
+    const auto y0 = static_cast<float>(board.y_min_m), y1 = static_cast<float>(board.y_max_m);
+    auto world_at = [&](int u, int v, std::uint16_t d) {
+      const float z = static_cast<float>(d) * unit;
+      return Eigen::Vector3f(tf + z * world_rays[static_cast<std::size_t>(v) * w + u]);
+    };
     plane_sample.clear();
     const int stride = options.plane_stride_px;
-    for (int v = 0; v < h; ++v) {
+    for (int v = 0; v < h; v += stride) {
       const auto* d = depth.ptr<std::uint16_t>(v);
-      auto* px = wx.ptr<float>(v);
-      auto* py = wy.ptr<float>(v);
-      auto* pz = wz.ptr<float>(v);
-      const Eigen::Vector2f* ray = &rays[static_cast<std::size_t>(v) * w];
-      for (int u = 0; u < w; ++u) {
-        if (d[u] == 0) {
-          pz[u] = kNoHeight;
-          continue;
-        }
-        const float z = static_cast<float>(d[u]) * static_cast<float>(camera::kDepthUnitM);
-        const Eigen::Vector3f p = Rf * Eigen::Vector3f(ray[u].x() * z, ray[u].y() * z, z) + tf;
-        px[u] = p.x();
-        py[u] = p.y();
-        pz[u] = p.z();
-        if (v % stride == 0 && u % stride == 0 && on_board(p.x(), p.y(), 0.0) &&
-            (arm_mask.empty() || arm_mask.at<std::uint8_t>(v, u) == 0)) {
-          plane_sample.push_back(p);
-        }
+      const std::uint8_t* arm = arm_mask.empty() ? nullptr : arm_mask.ptr<std::uint8_t>(v);
+      for (int u = 0; u < w; u += stride) {
+        if (d[u] == 0 || (arm != nullptr && arm[u] != 0)) continue;
+        const Eigen::Vector3f p = world_at(u, v, d[u]);
+        if (p.x() >= x0 && p.x() <= x1 && p.y() >= y0 && p.y() <= y1) plane_sample.push_back(p);
       }
     }
     if (plane_sample.size() < 100) {
@@ -196,37 +205,51 @@ struct BlockDetector::Impl {
     plane.rms_m = n > 0 ? std::sqrt(sq / n) : 0.0;
     out.plane = plane;
 
+    // Height above the plane: z - (a0 + ax x + ay y) with (x, y, z) = t + d ray.
     height.create(h, w, CV_32FC1);
     above.create(h, w, CV_8UC1);
-    for (auto& s : board_sample) s.clear();
     const auto a0 = static_cast<float>(plane.offset_m);
     const auto ax = static_cast<float>(plane.slope_x);
     const auto ay = static_cast<float>(plane.slope_y);
+    const float h0 = tf.z() - (a0 + ax * tf.x() + ay * tf.y());
     const auto min_height = static_cast<float>(options.min_height_m);
     for (int v = 0; v < h; ++v) {
-      const auto* px = wx.ptr<float>(v);
-      const auto* py = wy.ptr<float>(v);
-      const auto* pz = wz.ptr<float>(v);
+      const auto* d = depth.ptr<std::uint16_t>(v);
       auto* ph = height.ptr<float>(v);
       auto* pa = above.ptr<std::uint8_t>(v);
       const std::uint8_t* arm = arm_mask.empty() ? nullptr : arm_mask.ptr<std::uint8_t>(v);
-      const cv::Vec3b* colour = frame.color_bgr.ptr<cv::Vec3b>(v);
+      const Eigen::Vector3f* ray = &world_rays[static_cast<std::size_t>(v) * w];
       for (int u = 0; u < w; ++u) {
         pa[u] = 0;
-        if (std::isnan(pz[u])) {
+        if (d[u] == 0) {
           ph[u] = kNoHeight;
           continue;
         }
-        const float hh = pz[u] - (a0 + ax * px[u] + ay * py[u]);
+        const float z = static_cast<float>(d[u]) * unit;
+        const float x = tf.x() + z * ray[u].x();
+        const float y = tf.y() + z * ray[u].y();
+        const float hh = h0 + z * (ray[u].z() - ax * ray[u].x() - ay * ray[u].y());
         ph[u] = hh;
-        if ((arm != nullptr && arm[u] != 0) || !on_board(px[u], py[u], 0.0)) continue;
-        if (hh > min_height) {
+        if (hh > min_height && x >= x0 && x <= x1 && y >= y0 && y <= y1 &&
+            (arm == nullptr || arm[u] == 0)) {
           pa[u] = 255;
-        } else if (std::abs(hh) < 0.003f && v % stride == 0 && u % stride == 0) {
-          board_sample[0].push_back(static_cast<float>(srgb_to_linear(colour[u][2])));
-          board_sample[1].push_back(static_cast<float>(srgb_to_linear(colour[u][1])));
-          board_sample[2].push_back(static_cast<float>(srgb_to_linear(colour[u][0])));
         }
+      }
+    }
+    // The white reference: the board's own pixels (on the plane, on the board, not the arm).
+    for (auto& s : board_sample) s.clear();
+    for (int v = 0; v < h; v += stride) {
+      const auto* d = depth.ptr<std::uint16_t>(v);
+      const float* ph = height.ptr<float>(v);
+      const std::uint8_t* arm = arm_mask.empty() ? nullptr : arm_mask.ptr<std::uint8_t>(v);
+      const cv::Vec3b* colour = frame.color_bgr.ptr<cv::Vec3b>(v);
+      for (int u = 0; u < w; u += stride) {
+        if (d[u] == 0 || !(std::abs(ph[u]) < 0.003f) || (arm != nullptr && arm[u] != 0)) continue;
+        const Eigen::Vector3f p = world_at(u, v, d[u]);
+        if (!(p.x() >= x0 && p.x() <= x1 && p.y() >= y0 && p.y() <= y1)) continue;
+        board_sample[0].push_back(static_cast<float>(srgb_to_linear(colour[u][2])));
+        board_sample[1].push_back(static_cast<float>(srgb_to_linear(colour[u][1])));
+        board_sample[2].push_back(static_cast<float>(srgb_to_linear(colour[u][0])));
       }
     }
     // Sides of blocks seen at an angle: the height changes by several mm a pixel there, while a
@@ -757,10 +780,12 @@ void BlockDetector::detect(const camera::Frame& frame, const Transform& T_world_
     out.problem = "the arm mask is not an 8-bit image of the frame's size";
     return;
   }
-  m.build_rays(in);
   m.k = &in;
   m.R = T_world_camera.linear();
   m.t = T_world_camera.translation();
+  if (!m.rays_ready || !m.rays_match(in)) m.world_rays_ready = false;
+  m.build_rays(in);
+  m.build_world_rays();
   if (!m.measure_heights(frame, arm_mask, out)) return;
   m.find_blocks(frame, out);
 }

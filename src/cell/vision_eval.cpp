@@ -176,6 +176,7 @@ sim::Scene random_vision_scene(std::uint64_t seed, const camera::BoardConfig& bo
   std::vector<Footprint> placed;
   // The sleeping arm and the tags stay clear (the tags are needed for calibration).
   placed.push_back({0.0, 0.0, 0.16});
+  placed.push_back({0.0, 0.13, 0.09});  // the gripper of the sleeping arm (tool at y = 123 mm)
   for (const auto& tag : board.tags) {
     placed.push_back({tag.T_world_tag.translation().x(), tag.T_world_tag.translation().y(), 0.04});
   }

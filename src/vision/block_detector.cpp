@@ -36,6 +36,11 @@ struct FaceShape {
   double squareness = 0.0;
   double yaw_rad = 0.0;
   double pitch_m = 0.0;  // a pixel's footprint on the face
+  // The rectangle with the face's second moments: its long and short sides, and how much of it
+  // the face's pixels fill (about 1 for a rectangle, less for two squares touching at an angle).
+  double long_m = 0.0;
+  double short_m = 0.0;
+  double fill = 0.0;
   Eigen::Vector2d centre_px = Eigen::Vector2d::Zero();
 };
 
@@ -331,6 +336,11 @@ struct BlockDetector::Impl {
     f.elongation = r2 > 0.0 ? std::abs(m2) / r2 : 1.0;
     f.squareness = mean_r2 > 0.0 ? std::abs(m4) / (n * mean_r2 * mean_r2) : 0.0;
     // For a square at yaw theta the fourth moment is -C e^{4 i theta}.
+    // A rectangle a x b has mean r^2 = (a^2 + b^2) / 12 and |m2| / n = |a^2 - b^2| / 12.
+    const double m2n = std::abs(m2) / n;
+    f.long_m = std::sqrt(6.0 * (mean_r2 + m2n)) + f.pitch_m;
+    f.short_m = std::sqrt(std::max(0.0, 6.0 * (mean_r2 - m2n))) + f.pitch_m;
+    f.fill = n * f.pitch_m * f.pitch_m / std::max(1e-9, f.long_m * f.short_m);
     f.yaw_rad = std::arg(-m4) / 4.0;
     if (f.yaw_rad >= M_PI / 4.0) f.yaw_rad -= M_PI / 2.0;
     return f;
@@ -549,18 +559,28 @@ struct BlockDetector::Impl {
     const FaceShape f = shape_of(pixels, z_m);
     const Vec3 centre(f.x_m, f.y_m, z_m);
     if (options.trace) {
-      char line[200];
+      char line[260];
       std::snprintf(line, sizeof line,
                     "face at (%.0f, %.0f, %.1f) mm: %d px, side %.1f mm, elongation %.2f, "
-                    "squareness %.2f, yaw %.1f deg%s",
+                    "squareness %.2f, yaw %.1f deg, rectangle %.1f x %.1f mm filled %.2f%s",
                     f.x_m * 1e3, f.y_m * 1e3, z_m * 1e3, f.pixels, f.side_m * 1e3, f.elongation,
-                    f.squareness, f.yaw_rad * 180.0 / M_PI, may_split ? "" : " (a split part)");
+                    f.squareness, f.yaw_rad * 180.0 / M_PI, f.long_m * 1e3, f.short_m * 1e3, f.fill,
+                    may_split ? "" : " (a split part)");
       out.trace.emplace_back(line);
     }
     const auto& sides = options.block_sides_m;
     const double largest = *std::max_element(sides.begin(), sides.end());
     const bool too_long = f.elongation > options.max_elongation;
     const bool too_big = f.side_m > largest + options.side_tolerance_m;
+    if (too_long && std::abs(f.long_m - 2.0 * largest) < options.side_tolerance_m * 1.5 &&
+        std::abs(f.short_m - largest) < options.side_tolerance_m && f.fill > 0.85) {
+      // One clean rectangle the size of two blocks side by side: an arch's top (two blocks that
+      // touch line up this well only by design, and an arch must never be picked).
+      out.rejected.push_back(
+          {centre, "a top face of " + std::to_string(std::lround(f.long_m * 1e3)) + " x " +
+                       std::to_string(std::lround(f.short_m * 1e3)) + " mm: an arch?"});
+      return;
+    }
     if (too_long || too_big) {
       const int max_erosions =
           static_cast<int>(std::ceil(0.5 * largest / std::max(f.pitch_m, 1e-4)));

@@ -49,8 +49,11 @@ struct BlockDetectorOptions {
   double face_tolerance_m = 0.0055;  // a top face's pixels lie this close to its height
   double max_face_step_m = 0.0055;   // and their neighbours either side differ by less than this
   double side_tolerance_m = 0.0065;  // a face this far from every size class is no block
-  double max_elongation = 0.2;       // |second moment| over the spread: 0 square, 0.6 for 2:1
-  double min_squareness = 0.32;      // fourth moment, normalised: 0.6 a square, 0 a disc
+  // |second moment| over the spread: 0 a square, 0.6 a 2:1 rectangle (an arch's top, two blocks
+  // in a row); a small block's ragged outline (edge holes) reaches 0.2-0.3.
+  double max_elongation = 0.35;
+  // Fourth moment, normalised: 0.6 a square, 0.3 a ragged small one, under 0.16 a cylinder's disc.
+  double min_squareness = 0.2;
   double board_margin_m = 0.0;       // a block centre this far inside the board's edge, or more
   double plane_window_m = 0.03;      // board plane fit: pixels this close to the median first
   int plane_stride_px = 4;           // every n-th pixel of every n-th row fits the plane

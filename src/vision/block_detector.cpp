@@ -26,6 +26,8 @@ constexpr double kMinFaceShare = 0.3;
 constexpr double kSameSizePreferenceM = 0.004;
 // Heights that no combination of blocks explains within this are not a stack of blocks.
 constexpr double kMaxStackErrorM = 0.009;
+// Two touching blocks whose cores differ by this much (8-bit BGR distance) are split by colour.
+constexpr double kColourSplitDn = 40.0;
 
 struct FaceShape {
   int pixels = 0;
@@ -497,8 +499,8 @@ struct BlockDetector::Impl {
 
   // Splits a face that is two blocks touching: erode until it falls apart, then give every pixel
   // back to the nearest part (a geodesic dilation inside the face). False when it does not part.
-  bool split(const std::vector<cv::Point>& pixels, const cv::Rect& roi, int max_erosions,
-             int min_part_pixels) {
+  bool split(const camera::Frame& frame, const std::vector<cv::Point>& pixels, const cv::Rect& roi,
+             int max_erosions, int min_part_pixels) {
     parts.clear();
     cv::Mat work(roi.height + 2, roi.width + 2, CV_8UC1, cv::Scalar(0));
     for (const auto& p : pixels) work.at<std::uint8_t>(p.y - roi.y + 1, p.x - roi.x + 1) = 255;
@@ -510,36 +512,68 @@ struct BlockDetector::Impl {
       cv::erode(work, work, kernel);
       cv::Mat stats, centroids;
       const int n = cv::connectedComponentsWithStats(work, labels, stats, centroids, 4, CV_32S);
-      int big = 0;
-      for (int i = 1; i < n; ++i) {
-        if (stats.at<int>(i, cv::CC_STAT_AREA) >= min_part_pixels / 4) ++big;
-      }
       if (n <= 1) return false;
-      if (big >= 2) {
-        // Drop the crumbs, keep the parts.
+      // Cores: pieces at least a third the size of the largest (a neck that survived a step
+      // longer than the blocks' corners is a crumb, and must not claim pixels as a part).
+      int largest = 0;
+      for (int i = 1; i < n; ++i) largest = std::max(largest, stats.at<int>(i, cv::CC_STAT_AREA));
+      const int core = std::max(min_part_pixels / 4, largest / 3);
+      std::vector<int> renumber(static_cast<std::size_t>(n), 0);
+      int cores = 0;
+      for (int i = 1; i < n; ++i) {
+        if (stats.at<int>(i, cv::CC_STAT_AREA) >= core) renumber[i] = ++cores;
+      }
+      if (cores >= 2) {
         for (int v = 0; v < labels.rows; ++v) {
           for (int u = 0; u < labels.cols; ++u) {
             int& l = labels.at<int>(v, u);
-            if (l > 0 && stats.at<int>(l, cv::CC_STAT_AREA) < min_part_pixels / 4) l = 0;
+            l = renumber[l];
           }
         }
-        found = n - 1;
+        found = cores;
         break;
       }
     }
     if (found < 2) return false;
-    // Grow the parts back inside the original face.
+    const cv::Mat seeds = labels.clone();
+    // Grow the parts back inside the original face (8 neighbours, as the erosion took them).
     for (int pass = 0; pass < erosions + 2; ++pass) {
       cv::Mat next = labels.clone();
       for (int v = 1; v < labels.rows - 1; ++v) {
         for (int u = 1; u < labels.cols - 1; ++u) {
           if (labels.at<int>(v, u) != 0 || original.at<std::uint8_t>(v, u) == 0) continue;
-          const int l = std::max({labels.at<int>(v - 1, u), labels.at<int>(v + 1, u),
-                                  labels.at<int>(v, u - 1), labels.at<int>(v, u + 1)});
+          int l = 0;
+          for (int dv = -1; dv <= 1; ++dv) {
+            for (int du = -1; du <= 1; ++du) l = std::max(l, labels.at<int>(v + dv, u + du));
+          }
           if (l > 0) next.at<int>(v, u) = l;
         }
       }
       labels = next;
+    }
+    // Blocks of different colours: each pixel goes to the part whose core it looks like, which
+    // puts the seam where the paint changes rather than halfway along the erosion.
+    if (found == 2) {
+      std::array<cv::Vec3d, 3> mean{};
+      std::array<int, 3> count{};
+      for (const auto& p : pixels) {
+        const int l = labels.at<int>(p.y - roi.y + 1, p.x - roi.x + 1);
+        if (l < 1 || l > 2 || seeds.at<int>(p.y - roi.y + 1, p.x - roi.x + 1) == 0) continue;
+        mean[l] += cv::Vec3d(frame.color_bgr.at<cv::Vec3b>(p.y, p.x));
+        ++count[l];
+      }
+      if (count[1] > 0 && count[2] > 0) {
+        mean[1] /= count[1];
+        mean[2] /= count[2];
+        if (cv::norm(mean[1] - mean[2]) > kColourSplitDn) {
+          for (const auto& p : pixels) {
+            int& l = labels.at<int>(p.y - roi.y + 1, p.x - roi.x + 1);
+            if (l < 1 || l > 2) continue;
+            const cv::Vec3d c(frame.color_bgr.at<cv::Vec3b>(p.y, p.x));
+            l = cv::norm(c - mean[1]) < cv::norm(c - mean[2]) ? 1 : 2;
+          }
+        }
+      }
     }
     std::vector<std::vector<cv::Point>> by_label(static_cast<std::size_t>(found) + 1);
     for (const auto& p : pixels) {
@@ -550,6 +584,63 @@ struct BlockDetector::Impl {
       if (static_cast<int>(part.size()) >= min_part_pixels) parts.push_back(std::move(part));
     }
     return parts.size() >= 2;
+  }
+
+  // Splits a face of two blocks side by side with no neck between them by their paint: two
+  // colour means (started from the pixels at either end of the face's long axis, refined a few
+  // times); a split only when the means are far apart and each side is a block's worth of pixels.
+  bool split_by_colour(const camera::Frame& frame, const std::vector<cv::Point>& pixels,
+                       int min_part_pixels) {
+    parts.clear();
+    if (pixels.size() < 2) return false;
+    double su = 0.0, sv = 0.0;
+    for (const auto& p : pixels) {
+      su += p.x;
+      sv += p.y;
+    }
+    const double n = static_cast<double>(pixels.size());
+    su /= n;
+    sv /= n;
+    std::complex<double> m2{0.0, 0.0};
+    for (const auto& p : pixels) {
+      const std::complex<double> c(p.x - su, p.y - sv);
+      m2 += c * c;
+    }
+    const double axis = std::arg(m2) / 2.0;
+    const double ax = std::cos(axis), ay = std::sin(axis);
+    std::array<cv::Vec3d, 2> mean{};
+    std::array<int, 2> count{};
+    for (const auto& p : pixels) {
+      const double along = (p.x - su) * ax + (p.y - sv) * ay;
+      const int side = along < 0.0 ? 0 : 1;
+      mean[side] += cv::Vec3d(frame.color_bgr.at<cv::Vec3b>(p.y, p.x));
+      ++count[side];
+    }
+    if (count[0] == 0 || count[1] == 0) return false;
+    mean[0] /= count[0];
+    mean[1] /= count[1];
+    std::vector<int> side_of(pixels.size(), 0);
+    for (int iteration = 0; iteration < 5; ++iteration) {
+      std::array<cv::Vec3d, 2> sum{};
+      count = {0, 0};
+      for (std::size_t i = 0; i < pixels.size(); ++i) {
+        const cv::Vec3d c(frame.color_bgr.at<cv::Vec3b>(pixels[i].y, pixels[i].x));
+        side_of[i] = cv::norm(c - mean[0]) < cv::norm(c - mean[1]) ? 0 : 1;
+        sum[side_of[i]] += c;
+        ++count[side_of[i]];
+      }
+      if (count[0] == 0 || count[1] == 0) return false;
+      mean[0] = sum[0] / count[0];
+      mean[1] = sum[1] / count[1];
+    }
+    if (cv::norm(mean[0] - mean[1]) <= kColourSplitDn) return false;
+    std::array<std::vector<cv::Point>, 2> sides;
+    for (std::size_t i = 0; i < pixels.size(); ++i) sides[side_of[i]].push_back(pixels[i]);
+    for (auto& side : sides) {
+      if (static_cast<int>(side.size()) < min_part_pixels) return false;
+    }
+    parts = {std::move(sides[0]), std::move(sides[1])};
+    return true;
   }
 
   // Turns one top face into a block or a rejection; may split it (once) into touching blocks.
@@ -584,7 +675,8 @@ struct BlockDetector::Impl {
     if (too_long || too_big) {
       const int max_erosions =
           static_cast<int>(std::ceil(0.5 * largest / std::max(f.pitch_m, 1e-4)));
-      if (may_split && split(pixels, roi, max_erosions, min_face_pixels)) {
+      if (may_split && (split(frame, pixels, roi, max_erosions, min_face_pixels) ||
+                        split_by_colour(frame, pixels, min_face_pixels))) {
         const auto pieces = parts;  // split() reuses `parts`
         for (const auto& piece : pieces) {
           classify_face(frame, piece, roi, z_m, min_face_pixels, false, out);

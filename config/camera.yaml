@@ -6,7 +6,12 @@ width: 640
 height: 480
 intrinsics: {fx: 608.0704, fy: 608.2894, cx: 317.8551, cy: 239.5375}
 # Brown-Conrady lens distortion, OpenCV's coefficients (missing terms are 0; all 0 is a pinhole).
-distortion: {k1: 0, k2: 0, p1: 0, p2: 0, k3: 0}
+# The D435's factory calibration reports all five as 0 for the colour stream; Intel says that
+# leaves about 1 px uncorrected at the image's extremes (librealsense issue #1430). These are the
+# size an OpenCV checkerboard calibration of a small wide lens gives (k1 ~ 0.1, k2 ~ -0.2, a few
+# 1e-4 of decentring): up to 4 px of displacement at mid radius, so vision has to undo it. Replace
+# them with your own camera's calibration (`armlabd calibrate intrinsics`).
+distortion: {k1: 0.10, k2: -0.20, p1: 0.0008, p2: -0.0005, k3: 0}
 frame_rate: 30 Hz
 
 # What the simulated camera reproduces of the real one.

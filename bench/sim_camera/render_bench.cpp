@@ -1,7 +1,8 @@
-// Render time of one 640x480 colour + aligned depth frame of the lab board: the board, its four
-// AprilTags, 12 blocks and an arm made of 6 capsules and cylinders, with the sensor model on.
-// Target (issue 5): under 10 ms a frame on one core. Run with --benchmark_repetitions=N for the
-// median.
+// Render time of one 640x480 colour + aligned depth frame of the lab board: the board with its
+// grid, its four AprilTags, 12 shiny blocks and an arm made of 6 capsules and cylinders, lit by
+// one lamp with shadows, through camera.yaml's lens (distortion and defocus), with the sensor
+// model on. Target (issues 5 and 11): under 10 ms a frame on one core. Run with
+// --benchmark_repetitions=N for the median.
 
 #include <benchmark/benchmark.h>
 
@@ -40,11 +41,16 @@ void add_arm(RenderScene& scene) {
 
 void render_board(benchmark::State& state, bool noise, int width, int height, double fx) {
   camera::CameraConfig config = camera::load_camera_config(source("config/camera.yaml"));
-  config.intrinsics = camera::Intrinsics{width, height, fx, fx, width / 2.0, height / 2.0, {}};
+  const camera::Distortion lens = config.intrinsics.distortion;
+  config.intrinsics = camera::Intrinsics{width, height, fx, fx, width / 2.0, height / 2.0, lens};
   const camera::BoardConfig board = camera::load_board_config(source("config/board.yaml"));
   TagFamily family(board.tag_family);
   RenderScene scene = testing::board_scene(board, family, 12);
   add_arm(scene);
+  for (RenderPrimitive& p : scene.primitives) {
+    if (p.shape != RenderShape::kPlane && p.grid.pitch_m == 0.0) p.specular = kPaintSpecular;
+  }
+  scene.depth_error = RenderDepthError{0.01, 0.01, -0.01};
   RenderOptions options;
   options.sensor_noise = noise;
   CameraRenderer renderer(config, options);

@@ -8,6 +8,10 @@ lighting:
   lights: [{direction: [-0.3, 0.1, -1], intensity: 0.35, colour_temperature_k: 2700}]
   ambient_intensity: 0.1
   ambient_colour_temperature_k: 2700
+# The depth camera's error plane, drawn from the seed (docs/sim/camera.md).
+camera:
+  depth_offset: {random: [-15 mm, 15 mm]}
+  depth_tilt: {random: [-1.2 deg, 1.2 deg]}
 regions:
   - {name: tag_box, min: [-250 mm, -25 mm], max: [250 mm, 275 mm]}
 keep_out:

@@ -38,7 +38,7 @@ class WorldCamera final : public sim::RenderSceneProvider {
   WorldCamera(const sim::World& world, const SimCellConfig& c, const SimCellOptions& o)
       : world_(world),
         config_(c),
-        view_(world, c.board, c.scene.lighting),
+        view_(world, c.board, c.scene),
         source_(c.camera, c.scene.T_world_camera, *this, render_options(c, o)) {}
 
   void set_hold(Hold hold) { hold_ = std::move(hold); }

@@ -52,7 +52,9 @@ int run_snapshot(const SnapshotOptions& o) {
             << camera.intrinsics.height_px
             << " color.png and depth.png, intrinsics.yaml, truth.json with "
             << snapshot.truth.blocks.size() << " blocks (scene " << scene.name << ", seed "
-            << scene.seed << ", t = " << to_seconds(snapshot.frame.time) << " s)\n";
+            << scene.seed << ", t = " << to_seconds(snapshot.frame.time) << " s)\n"
+            << "  light and camera: " << sim::describe_appearance(scene.lighting, scene.depth_error)
+            << "\n";
   return kExitOk;
 }
 

@@ -5,21 +5,34 @@
 namespace armlab::sim {
 namespace {
 
-constexpr int kPaperMarginCells = 1;
+// The tag printed on a sheet: 3 cells (15 mm) of white paper around the 45 mm tag.
+constexpr int kPaperMarginCells = 3;
 constexpr double kRaisedTagM = 0.001;  // a tag centre this far above the board stands on a post
 constexpr double kPostHalfWidthM = 0.02;
+constexpr double kBoardThicknessM = 0.012;  // its edges show in perspective near the image rim
+// facts/armlab.md: lines every 50 mm, through x = 0 and offset 25 mm from the origin in y.
+constexpr double kGridPitchM = 0.05;
+constexpr double kGridLineWidthM = 0.002;
+constexpr double kGridLineYM = 0.025;
 
 }  // namespace
 
 void add_board(RenderScene& scene, const camera::BoardConfig& board, const TagFamily& family) {
-  RenderPrimitive plane;
-  plane.shape = RenderShape::kPlane;
-  plane.T_world_geom = translation(
-      Vec3(0.5 * (board.x_min_m + board.x_max_m), 0.5 * (board.y_min_m + board.y_max_m), 0.0));
-  plane.half_size_m =
-      Vec3(0.5 * (board.x_max_m - board.x_min_m), 0.5 * (board.y_max_m - board.y_min_m), 0.0);
-  plane.albedo = kBoardAlbedo;
-  scene.primitives.push_back(plane);
+  RenderPrimitive slab;
+  slab.shape = RenderShape::kBox;
+  const Vec3 centre(0.5 * (board.x_min_m + board.x_max_m), 0.5 * (board.y_min_m + board.y_max_m),
+                    -0.5 * kBoardThicknessM);
+  slab.T_world_geom = translation(centre);
+  slab.half_size_m = Vec3(0.5 * (board.x_max_m - board.x_min_m),
+                          0.5 * (board.y_max_m - board.y_min_m), 0.5 * kBoardThicknessM);
+  slab.albedo = kBoardAlbedo;
+  slab.casts_shadow = false;  // nothing lies under it
+  slab.grid.pitch_m = kGridPitchM;
+  slab.grid.line_width_m = kGridLineWidthM;
+  slab.grid.origin_x_m = -centre.x();
+  slab.grid.origin_y_m = kGridLineYM - centre.y();
+  slab.grid.line_albedo = kBoardLineAlbedo;
+  scene.primitives.push_back(slab);
 
   for (const camera::TagConfig& tag : board.tags) {
     scene.textures.push_back(family.texture(tag.id, kPaperMarginCells));

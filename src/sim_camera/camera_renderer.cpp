@@ -3,25 +3,47 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <opencv2/imgproc.hpp>
 #include <vector>
 
 #include "armlab/core/errors.hpp"
+#include "sim_camera/lens.hpp"
 #include "sim_camera/meshes.hpp"
 #include "sim_camera/rasterizer.hpp"
 #include "sim_camera/sensor_model.hpp"
+#include "sim_camera/shadow_map.hpp"
 
 namespace armlab::sim {
 namespace {
 
 constexpr double kNearPlaneM = 0.02;
 constexpr float kDecalDepthBias = 1.000002f;  // ~2 um nearer at 1 m
+// A receiver is in shadow where a caster is this much nearer the lamp than it, plus a share of
+// the texel for faces the light grazes (their depth changes fast across one texel).
+constexpr double kShadowBiasM = 0.002;
+constexpr double kShadowSlopeTexels = 1.5;
+constexpr double kShadowBiasMaxM = 0.02;
+// Four scratch pixels whose inverse depths differ by less than this share lie on one surface:
+// their depth is interpolated; otherwise the nearest one is taken (no mixed truth at edges).
+constexpr float kSameSurface = 0.005f;
+
+// Map a pixel (x, y, 1) to (a w, b w, w) with a homography: a, b = the face's coordinates.
+using Homography = std::array<double, 9>;
 
 struct TriangleShade {
-  std::array<std::uint8_t, 3> bgr{};  // the flat colour, encoded
-  LinearRgb linear;                   // the shaded colour before the texture
+  LinearRgb base;                                     // albedo x ambient
+  std::array<LinearRgb, kMaxRenderLights> diffuse{};  // albedo x light x cosine
+  std::array<float, kMaxRenderLights> shadow_bias_m{};
+  std::array<bool, kMaxRenderLights> lit{};          // faces the light
+  Eigen::Vector3f normal = Eigen::Vector3f::Zero();  // camera frame
+  float specular = 0.0f;
+  int shininess = 32;
   int texture = kNoTexture;
-  // Pixel (x, y, 1) to (column w, row w, w) of the texture: a homography per textured face.
-  std::array<double, 9> H{};
+  Homography H{};  // pixel to texel (column, row)
+  bool grid = false;
+  Homography G{};               // pixel to grid coordinates (pitches from a crossing)
+  float grid_half_line = 0.0f;  // half the line width, in pitches
+  LinearRgb grid_line_ratio;    // line albedo over the face's albedo
 };
 
 LinearRgb operator*(const LinearRgb& a, const LinearRgb& b) {
@@ -30,18 +52,49 @@ LinearRgb operator*(const LinearRgb& a, const LinearRgb& b) {
 LinearRgb scaled(const LinearRgb& a, double s) {
   return {static_cast<float>(a.r * s), static_cast<float>(a.g * s), static_cast<float>(a.b * s)};
 }
-void accumulate(LinearRgb& into, const LinearRgb& a) {
-  into.r += a.r;
-  into.g += a.g;
-  into.b += a.b;
+void add_scaled(LinearRgb& into, const LinearRgb& a, float s) {
+  into.r += a.r * s;
+  into.g += a.g * s;
+  into.b += a.b * s;
+}
+float ratio(float a, float b) {
+  return b > 0.0f ? a / b : 0.0f;
+}
+
+// a minus the nearest integer, for |a| < 2^20 (a grid's coordinates in pitches); no libm call.
+double from_nearest_line(double a) {
+  constexpr double kShift = 1048576.5;
+  const double shifted = a + kShift;
+  return shifted - static_cast<double>(static_cast<std::int64_t>(shifted)) - 0.5;
+}
+
+float power(float x, int n) {
+  float r = 1.0f;
+  while (n > 0) {
+    if (n & 1) r *= x;
+    x *= x;
+    n >>= 1;
+  }
+  return r;
+}
+
+// Share of a footprint [m - half_footprint, m + half_footprint] (in pitches, m measured from the
+// nearest line's centre) covered by the line of half width `half_line`.
+float line_coverage(double m, double half_footprint, float half_line) {
+  const double lo = std::max(m - half_footprint, -static_cast<double>(half_line));
+  const double hi = std::min(m + half_footprint, static_cast<double>(half_line));
+  return hi > lo ? static_cast<float>((hi - lo) / (2.0 * half_footprint)) : 0.0f;
 }
 
 }  // namespace
 
 struct CameraRenderer::Impl {
   Impl(const camera::CameraConfig& c, RenderOptions o)
-      : config(c), options(o), meshes(o.round_segments), srgb(c.colour.black_level) {
-    config.validate();
+      : config(c),
+        options(o),
+        lens((c.validate(), c.intrinsics)),
+        meshes(o.round_segments),
+        srgb(c.colour.black_level) {
     if (options.tag_supersampling < 1 || options.tag_supersampling > 16) {
       throw ArmlabError("CameraRenderer: tag_supersampling " +
                         std::to_string(options.tag_supersampling) + " must be within 1..16");
@@ -50,10 +103,17 @@ struct CameraRenderer::Impl {
       throw ArmlabError("CameraRenderer: round_segments " + std::to_string(options.round_segments) +
                         " must be at least 6");
     }
+    if (!(options.defocus_sigma_px >= 0.0 && options.defocus_sigma_px <= 3.0)) {
+      throw ArmlabError("CameraRenderer: defocus_sigma_px " +
+                        std::to_string(options.defocus_sigma_px) + " must be within 0..3 px");
+    }
     const camera::Intrinsics& in = config.intrinsics;
-    raster.reset(in, kNearPlaneM);
+    const camera::Intrinsics& sc = lens.scratch();
+    raster.reset(sc, kNearPlaneM);
+    scratch_bgr.create(sc.height_px, sc.width_px, CV_8UC3);
+    blurred_bgr.create(sc.height_px, sc.width_px, CV_8UC3);
     true_depth.create(in.height_px, in.width_px, CV_32FC1);
-    K_inv << 1.0 / in.fx_px, 0.0, -in.cx_px / in.fx_px, 0.0, 1.0 / in.fy_px, -in.cy_px / in.fy_px,
+    K_inv << 1.0 / sc.fx_px, 0.0, -sc.cx_px / sc.fx_px, 0.0, 1.0 / sc.fy_px, -sc.cy_px / sc.fy_px,
         0.0, 0.0, 1.0;
     // Colour noise in whole counts: adding a rounded Gaussian to an integer value is the same as
     // rounding the noisy value.
@@ -63,7 +123,6 @@ struct CameraRenderer::Impl {
     }
     shades.reserve(4096);
     vertices.reserve(1024);
-    lights.reserve(8);
   }
 
   LinearRgb light_colour(double intensity, double kelvin) const {
@@ -74,16 +133,11 @@ struct CameraRenderer::Impl {
             static_cast<float>(c.b / wb.b * gain)};
   }
 
-  // Texture homography of a primitive's textured face (see TriangleShade::H).
-  std::array<double, 9> face_homography(const RenderPrimitive& p, const Transform& T_cg,
-                                        const RenderTexture& tex, double face_z) const {
-    const double hx = p.half_size_m.x(), hy = p.half_size_m.y();
-    const Vec3 o = T_cg * Vec3(-hx, hy, face_z);  // texel (0, 0) corner
-    const Vec3 ex = T_cg.linear() * Vec3::UnitX();
-    const Vec3 ey = -(T_cg.linear() * Vec3::UnitY());
-    const Vec3 n = T_cg.linear() * Vec3::UnitZ();
-    const double kx = tex.width_texels / (2.0 * hx), ky = tex.height_texels / (2.0 * hy);
-    // For a pixel ray r: column = A.r / n.r, row = B.r / n.r (intersecting the face plane).
+  // The homography from scratch pixels to coordinates on a face: a = kx ex.(p - o), b = ky
+  // ey.(p - o) for the point p where the pixel's ray meets the face's plane (normal n).
+  Homography face_homography(const Vec3& o, const Vec3& ex, const Vec3& ey, const Vec3& n,
+                             double kx, double ky) const {
+    // For a ray r: a = A.r / n.r, b = B.r / n.r.
     const Vec3 A = kx * (n.dot(o) * ex - ex.dot(o) * n);
     const Vec3 B = ky * (n.dot(o) * ey - ey.dot(o) * n);
     const Vec3 hA = K_inv.transpose() * A, hB = K_inv.transpose() * B, hC = K_inv.transpose() * n;
@@ -95,18 +149,26 @@ struct CameraRenderer::Impl {
     const detail::UnitMesh& mesh = meshes.mesh(p.shape);
     const detail::ShapeScale sc = detail::unit_scale(p);
     const Transform T_cg = T_cw * p.T_world_geom;
-    vertices.resize(mesh.vertices.size());
-    for (std::size_t i = 0; i < mesh.vertices.size(); ++i) {
-      Vec3 local = sc.scale.cwiseProduct(mesh.vertices[i]);
-      local.z() += mesh.shift[i] * sc.shift_m;
-      vertices[i] = T_cg * local;
+    detail::place_vertices(mesh, p, T_cg, vertices);
+    const bool flat_face = p.shape == RenderShape::kPlane || p.shape == RenderShape::kBox;
+    const bool has_texture =
+        flat_face && p.texture_id >= 0 && p.texture_id < static_cast<int>(scene.textures.size());
+    const bool has_grid = flat_face && p.grid.pitch_m > 0.0;
+    const Vec3 ex = T_cg.linear() * Vec3::UnitX();
+    const Vec3 ey = T_cg.linear() * Vec3::UnitY();
+    const Vec3 ez = T_cg.linear() * Vec3::UnitZ();
+    Homography H{}, G{};
+    if (has_texture) {
+      // Texel (0, 0) at the face's (-x, +y) corner, rows going down -y.
+      const RenderTexture& tex = scene.textures[p.texture_id];
+      const double hx = p.half_size_m.x(), hy = p.half_size_m.y();
+      H = face_homography(T_cg * Vec3(-hx, hy, sc.textured_face_z_m), ex, -ey, ez,
+                          tex.width_texels / (2.0 * hx), tex.height_texels / (2.0 * hy));
     }
-    const bool has_texture = p.texture_id >= 0 &&
-                             p.texture_id < static_cast<int>(scene.textures.size()) &&
-                             (p.shape == RenderShape::kPlane || p.shape == RenderShape::kBox);
-    std::array<double, 9> H{};
-    if (has_texture)
-      H = face_homography(p, T_cg, scene.textures[p.texture_id], sc.textured_face_z_m);
+    if (has_grid) {
+      const Vec3 crossing = T_cg * Vec3(p.grid.origin_x_m, p.grid.origin_y_m, sc.textured_face_z_m);
+      G = face_homography(crossing, ex, ey, ez, 1.0 / p.grid.pitch_m, 1.0 / p.grid.pitch_m);
+    }
     const float bias = p.decal ? kDecalDepthBias : 1.0f;
 
     for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
@@ -118,17 +180,33 @@ struct CameraRenderer::Impl {
       const double norm = n.norm();
       if (norm == 0.0) continue;
       n /= norm;
-      LinearRgb irradiance = ambient;
-      for (const auto& [direction, colour] : lights) {
-        const double cosine = -n.dot(direction);
-        if (cosine > 0.0) accumulate(irradiance, scaled(colour, cosine));
-      }
       TriangleShade s;
-      s.linear = p.albedo * irradiance;
-      s.bgr = {srgb(s.linear.b), srgb(s.linear.g), srgb(s.linear.r)};
-      if (has_texture && mesh.textured[t]) {
+      s.base = p.albedo * ambient;
+      for (std::size_t l = 0; l < light_count; ++l) {
+        const double cosine = -n.dot(light_direction[l]);
+        if (cosine <= 0.0) continue;
+        s.lit[l] = true;
+        s.diffuse[l] = scaled(p.albedo * light_rgb[l], cosine);
+        const double tangent = std::sqrt(std::max(0.0, 1.0 - cosine * cosine)) / cosine;
+        s.shadow_bias_m[l] = static_cast<float>(
+            std::min(kShadowBiasMaxM,
+                     kShadowBiasM + kShadowSlopeTexels * shadow_maps[l].texel_m() * tangent));
+      }
+      s.normal = n.cast<float>();
+      s.specular = p.specular;
+      s.shininess = p.shininess;
+      const bool on_face = mesh.textured[t];
+      if (has_texture && on_face) {
         s.texture = p.texture_id;
         s.H = H;
+      }
+      if (has_grid && on_face) {
+        s.grid = true;
+        s.G = G;
+        s.grid_half_line = static_cast<float>(0.5 * p.grid.line_width_m / p.grid.pitch_m);
+        s.grid_line_ratio = {ratio(p.grid.line_albedo.r, p.albedo.r),
+                             ratio(p.grid.line_albedo.g, p.albedo.g),
+                             ratio(p.grid.line_albedo.b, p.albedo.b)};
       }
       shades.push_back(s);
       raster.draw(a, b, c, static_cast<std::uint32_t>(shades.size() - 1), bias);
@@ -139,10 +217,9 @@ struct CameraRenderer::Impl {
   // homography) of the encoded colour. Filtering the encoded values, not the linear ones, keeps a
   // half-covered pixel at the mid grey between ink and paper, where a tag detector's threshold puts
   // the edge; filtering linear light would move every tag edge about 0.2 px into the black cells.
-  std::array<std::uint8_t, 3> textured_colour(const TriangleShade& s, const RenderTexture& tex,
-                                              int x, int y) const {
+  std::array<std::uint8_t, 3> textured_colour(const LinearRgb& linear, const Homography& H,
+                                              const RenderTexture& tex, int x, int y) const {
     const int n = options.tag_supersampling;
-    const auto& H = s.H;
     // Texel coordinates at the pixel centre and their derivatives; across one pixel the homography
     // is affine to within a few 1e-6 texel at the distances a camera sees tags.
     const double w = H[6] * x + H[7] * y + H[8];
@@ -150,20 +227,36 @@ struct CameraRenderer::Impl {
     const double row0 = (H[3] * x + H[4] * y + H[5]) / w;
     const double col_x = (H[0] - col0 * H[6]) / w, col_y = (H[1] - col0 * H[7]) / w;
     const double row_x = (H[3] - row0 * H[6]) / w, row_y = (H[4] - row0 * H[7]) / w;
+    const auto texel_at = [&](double ox, double oy) {
+      const double col = col0 + col_x * ox + col_y * oy;
+      const double row = row0 + row_x * ox + row_y * oy;
+      // Truncation is the floor here: what it rounds up (-1 < v < 0) clamps to 0 either way.
+      const int c = std::clamp(static_cast<int>(col), 0, tex.width_texels - 1);
+      const int r = std::clamp(static_cast<int>(row), 0, tex.height_texels - 1);
+      return static_cast<std::size_t>(r) * tex.width_texels + c;
+    };
+    // A pixel whose four corners fall in one texel lies wholly inside it (a texel is convex).
+    const std::size_t corner = texel_at(-0.5, -0.5);
+    if (corner == texel_at(0.5, -0.5) && corner == texel_at(-0.5, 0.5) &&
+        corner == texel_at(0.5, 0.5)) {
+      const float t = tex.texels[corner] * (1.0f / 255.0f);
+      return {srgb(linear.b * t), srgb(linear.g * t), srgb(linear.r * t)};
+    }
     std::array<std::uint32_t, 3> sum{};
+    std::uint8_t last_texel = 0;
+    std::array<std::uint8_t, 3> last{srgb(0.0f), srgb(0.0f), srgb(0.0f)};
     for (int j = 0; j < n; ++j) {
       const double oy = (j + 0.5) / n - 0.5;
       for (int i = 0; i < n; ++i) {
-        const double ox = (i + 0.5) / n - 0.5;
-        const double col = col0 + col_x * ox + col_y * oy;
-        const double row = row0 + row_x * ox + row_y * oy;
-        const int c = std::clamp(static_cast<int>(std::floor(col)), 0, tex.width_texels - 1);
-        const int r = std::clamp(static_cast<int>(std::floor(row)), 0, tex.height_texels - 1);
-        const float t =
-            tex.texels[static_cast<std::size_t>(r) * tex.width_texels + c] * (1.0f / 255.0f);
-        sum[0] += srgb(s.linear.b * t);
-        sum[1] += srgb(s.linear.g * t);
-        sum[2] += srgb(s.linear.r * t);
+        const std::uint8_t texel = tex.texels[texel_at((i + 0.5) / n - 0.5, oy)];
+        if (texel != last_texel) {  // neighbouring samples mostly share a texel: encode once
+          const float t = texel * (1.0f / 255.0f);
+          last = {srgb(linear.b * t), srgb(linear.g * t), srgb(linear.r * t)};
+          last_texel = texel;
+        }
+        sum[0] += last[0];
+        sum[1] += last[1];
+        sum[2] += last[2];
       }
     }
     const std::uint32_t count = static_cast<std::uint32_t>(n * n);
@@ -172,38 +265,65 @@ struct CameraRenderer::Impl {
             static_cast<std::uint8_t>((sum[2] + count / 2) / count)};
   }
 
-  void resolve_colour(const RenderScene& scene, std::uint64_t key, camera::Frame& out) {
+  // Darkens `c` by the grid lines' coverage of the pixel's footprint (a box filter: each family's
+  // coverage along its axis, combined as independent).
+  void apply_grid(const TriangleShade& s, int x, int y, LinearRgb& c) const {
+    const auto& G = s.G;
+    const double inv_w = 1.0 / (G[6] * x + G[7] * y + G[8]);
+    const double a = (G[0] * x + G[1] * y + G[2]) * inv_w;
+    const double b = (G[3] * x + G[4] * y + G[5]) * inv_w;
+    const double half_a =
+        0.5 * (std::abs((G[0] - a * G[6]) * inv_w) + std::abs((G[1] - a * G[7]) * inv_w)) + 1e-9;
+    const double half_b =
+        0.5 * (std::abs((G[3] - b * G[6]) * inv_w) + std::abs((G[4] - b * G[7]) * inv_w)) + 1e-9;
+    const float ca = line_coverage(from_nearest_line(a), half_a, s.grid_half_line);
+    const float cb = line_coverage(from_nearest_line(b), half_b, s.grid_half_line);
+    const float cover = 1.0f - (1.0f - ca) * (1.0f - cb);
+    if (cover <= 0.0f) return;
+    c.r *= 1.0f - cover * (1.0f - s.grid_line_ratio.r);
+    c.g *= 1.0f - cover * (1.0f - s.grid_line_ratio.g);
+    c.b *= 1.0f - cover * (1.0f - s.grid_line_ratio.b);
+  }
+
+  // The scratch (pinhole) image's colour: ambient, each lamp where it is not shadowed, the lamps'
+  // highlights, the grid lines and the tags' print, encoded to sRGB.
+  void shade_scratch(const RenderScene& scene) {
     const int W = raster.width(), Hh = raster.height();
     const auto& ids = raster.ids();
     const auto& inv = raster.inverse_depth();
     const std::array<std::uint8_t, 3> background = {
         srgb(scene.background.b), srgb(scene.background.g), srgb(scene.background.r)};
-    const bool noise = options.sensor_noise && config.colour.noise_rms_dn > 0.0;
-    const std::uint64_t colour_key = detail::mix64(key ^ 0xc01005eedull);
+    std::array<Eigen::Vector3f, kMaxRenderLights> to_light;
+    for (std::size_t l = 0; l < light_count; ++l) to_light[l] = -light_direction[l].cast<float>();
+    const float fx_inv = static_cast<float>(K_inv(0, 0)), fy_inv = static_cast<float>(K_inv(1, 1));
+    const float cx_n = static_cast<float>(K_inv(0, 2)), cy_n = static_cast<float>(K_inv(1, 2));
     for (int y = 0; y < Hh; ++y) {
-      std::uint8_t* row = out.color_bgr.ptr<std::uint8_t>(y);
-      float* depth = true_depth.ptr<float>(y);
+      std::uint8_t* row = scratch_bgr.ptr<std::uint8_t>(y);
       for (int x = 0; x < W; ++x) {
         const std::size_t i = static_cast<std::size_t>(y) * W + x;
         const std::uint32_t id = ids[i];
         std::array<std::uint8_t, 3> bgr = background;
-        if (id == detail::kNoTriangle) {
-          depth[x] = 0.0f;
-        } else {
+        if (id != detail::kNoTriangle) {
           const TriangleShade& s = shades[id];
-          if (s.texture == kNoTexture) {
-            bgr = s.bgr;
-          } else {
-            bgr = textured_colour(s, scene.textures[s.texture], x, y);
+          LinearRgb c = s.base;
+          for (std::size_t l = 0; l < light_count; ++l) {
+            if (!s.lit[l]) continue;
+            const float visible = shadow_maps[l].visibility(x, y, inv[i], s.shadow_bias_m[l]);
+            if (visible <= 0.0f) continue;
+            add_scaled(c, s.diffuse[l], visible);
+            if (s.specular > 0.0f) {
+              const Eigen::Vector3f view =
+                  -Eigen::Vector3f(x * fx_inv + cx_n, y * fy_inv + cy_n, 1.0f).normalized();
+              const float n_h = s.normal.dot((view + to_light[l]).normalized());
+              if (n_h > 0.0f)
+                add_scaled(c, light_rgb[l], visible * s.specular * power(n_h, s.shininess));
+            }
           }
-          depth[x] = 1.0f / inv[i];
-        }
-        if (noise) {
-          const std::uint64_t bits = detail::mix64(colour_key + i);
-          for (int c = 0; c < 3; ++c) {
-            const int v = bgr[c] + colour_noise_dn[(bits >> (detail::NormalQuantiles::kBits * c)) &
-                                                   detail::NormalQuantiles::kMask];
-            bgr[c] = static_cast<std::uint8_t>(v < 0 ? 0 : (v > 255 ? 255 : v));
+          if (s.grid) apply_grid(s, x, y, c);
+          if (s.texture == kNoTexture) {
+            bgr = {srgb(c.b), srgb(c.g), srgb(c.r)};
+          } else {
+            bgr = textured_colour(c, s.H, scene.textures[s.texture], x, y);
           }
         }
         row[3 * x + 0] = bgr[0];
@@ -213,42 +333,125 @@ struct CameraRenderer::Impl {
     }
   }
 
-  void resolve_depth(std::uint64_t key, camera::Frame& out) {
+  // Defocus, then the lens: each output pixel samples the scratch image where its ray falls; then
+  // the sensor's noise.
+  void resolve_colour(const RenderScene& scene, std::uint64_t key, camera::Frame& out) {
+    const cv::Mat* source = &scratch_bgr;
+    if (options.defocus_sigma_px > 0.0) {
+      const int k = 2 * static_cast<int>(std::ceil(2.0 * options.defocus_sigma_px)) + 1;
+      cv::GaussianBlur(scratch_bgr, blurred_bgr, cv::Size(k, k), options.defocus_sigma_px,
+                       options.defocus_sigma_px, cv::BORDER_REPLICATE);
+      source = &blurred_bgr;
+    }
+    const cv::Scalar background(srgb(scene.background.b), srgb(scene.background.g),
+                                srgb(scene.background.r));
+    cv::remap(*source, out.color_bgr, lens.map_xy(), lens.map_fraction(), cv::INTER_LINEAR,
+              cv::BORDER_CONSTANT, background);
+    if (!options.sensor_noise || config.colour.noise_rms_dn <= 0.0) return;
+    const int W = out.color_bgr.cols, Hh = out.color_bgr.rows;
+    const std::uint64_t colour_key = detail::mix64(key ^ 0xc01005eedull);
+    for (int y = 0; y < Hh; ++y) {
+      std::uint8_t* row = out.color_bgr.ptr<std::uint8_t>(y);
+      for (int x = 0; x < W; ++x) {
+        const std::size_t i = static_cast<std::size_t>(y) * W + x;
+        const std::uint64_t bits = detail::mix64(colour_key + i);
+        for (int c = 0; c < 3; ++c) {
+          const int v =
+              row[3 * x + c] + colour_noise_dn[(bits >> (detail::NormalQuantiles::kBits * c)) &
+                                               detail::NormalQuantiles::kMask];
+          row[3 * x + c] = static_cast<std::uint8_t>(v < 0 ? 0 : (v > 255 ? 255 : v));
+        }
+      }
+    }
+  }
+
+  // The true depth of each output pixel through the lens: inverse depth interpolated between the
+  // four scratch pixels around its ray where they lie on one surface (exact for a plane), the
+  // nearest of them across an edge.
+  void resolve_true_depth() {
+    const auto& inv = raster.inverse_depth();
+    const std::size_t Ws = static_cast<std::size_t>(raster.width());
+    const auto& index = lens.index();
+    const auto& fx = lens.fraction_x();
+    const auto& fy = lens.fraction_y();
+    float* depth = true_depth.ptr<float>(0);  // continuous
+    for (std::size_t i = 0; i < index.size(); ++i) {
+      const std::size_t k = static_cast<std::size_t>(index[i]);
+      const float w00 = inv[k], w10 = inv[k + 1], w01 = inv[k + Ws], w11 = inv[k + Ws + 1];
+      const float lo = std::min({w00, w10, w01, w11}), hi = std::max({w00, w10, w01, w11});
+      const float ax = fx[i], ay = fy[i];
+      float w;
+      if (lo > 0.0f && hi - lo < kSameSurface * lo) {
+        w = (w00 * (1.0f - ax) + w10 * ax) * (1.0f - ay) + (w01 * (1.0f - ax) + w11 * ax) * ay;
+      } else {
+        w = ay < 0.5f ? (ax < 0.5f ? w00 : w10) : (ax < 0.5f ? w01 : w11);
+      }
+      depth[i] = w > 0.0f ? 1.0f / w : 0.0f;
+    }
+  }
+
+  void resolve_depth(const RenderScene& scene, std::uint64_t key, camera::Frame& out) {
     const camera::DepthModel& m = config.depth;
-    const int W = raster.width(), Hh = raster.height();
+    const camera::Intrinsics& in = config.intrinsics;
+    const int W = in.width_px, Hh = in.height_px;
     const float min_z = static_cast<float>(m.min_range_m),
                 max_z = static_cast<float>(m.max_range_m);
     const float step = static_cast<float>(m.edge_step_m);
-    const float sigma_1m = options.sensor_noise ? static_cast<float>(m.noise_rms_at_1m_m) : 0.0f;
-    const float holes = options.sensor_noise ? static_cast<float>(m.edge_hole_fraction) : 0.0f;
+    const bool sensor = options.sensor_noise;
+    const float sigma_1m = sensor ? static_cast<float>(m.noise_rms_at_1m_m) : 0.0f;
+    const float holes = sensor ? static_cast<float>(m.edge_hole_fraction) : 0.0f;
+    const float flying = sensor ? detail::kFlyingPixelFraction : 0.0f;
+    const RenderDepthError& e = scene.depth_error;
+    const float offset = sensor ? static_cast<float>(e.offset_m) : 0.0f;
+    const float tilt_x = sensor ? static_cast<float>(std::tan(e.tilt_x_rad) / in.fx_px) : 0.0f;
+    const float tilt_y = sensor ? static_cast<float>(std::tan(e.tilt_y_rad) / in.fy_px) : 0.0f;
+    const float cx = static_cast<float>(in.cx_px), cy = static_cast<float>(in.cy_px);
     const std::uint64_t depth_key = detail::mix64(key ^ 0xde9740ull);
     for (int y = 0; y < Hh; ++y) {
       const float* z_row = true_depth.ptr<float>(y);
       std::uint16_t* out_row = out.depth_mm.ptr<std::uint16_t>(y);
       for (int x = 0; x < W; ++x) {
-        const float z = z_row[x];
+        float z = z_row[x];
         if (z <= 0.0f || z < min_z || z > max_z) {
           out_row[x] = 0;
           continue;
         }
         const std::uint64_t bits = detail::mix64(depth_key + static_cast<std::uint64_t>(y) * W + x);
-        if (holes > 0.0f) {
-          // The far side of a depth step (or the rim of what was drawn) loses its return.
-          bool edge = false;
+        if (holes > 0.0f || flying > 0.0f) {
+          // The far side of a depth step (or the rim of what was drawn) loses its return; a pixel
+          // on either side of a step may read a depth in between.
+          bool far_side = false;
+          float across = 0.0f;  // the neighbour across the largest step, 0 for none
+          float largest = step;
           const std::array<std::pair<int, int>, 4> around = {
               {{x - 1, y}, {x + 1, y}, {x, y - 1}, {x, y + 1}}};
           for (const auto& [nx, ny] : around) {
             if (nx < 0 || ny < 0 || nx >= W || ny >= Hh) continue;
             const float zn = true_depth.ptr<float>(ny)[nx];
-            if (zn <= 0.0f || zn < z - step) edge = true;
+            if (zn <= 0.0f || zn < z - step) far_side = true;
+            if (zn > 0.0f && std::abs(zn - z) > largest) {
+              largest = std::abs(zn - z);
+              across = zn;
+            }
           }
-          if (edge && detail::uniform_from_bits(bits << 24) < holes) {  // bits 16..39
+          if (far_side && detail::uniform_from_bits(bits << 24) < holes) {  // bits 16..39
             out_row[x] = 0;
             continue;
           }
+          if (across > 0.0f) {
+            const std::uint64_t more = detail::mix64(bits);
+            if (detail::uniform_from_bits(more) < flying) {
+              const float t = 0.15f + 0.7f * detail::uniform_from_bits(more << 24);
+              z += t * (across - z);
+            }
+          }
         }
-        const float noisy = z + sigma_1m * z * z * normal(bits >> 40);
-        const float counts = noisy * static_cast<float>(1.0 / camera::kDepthUnitM) + 0.5f;
+        if (sensor) {
+          z += offset +
+               z * (tilt_x * (static_cast<float>(x) - cx) + tilt_y * (static_cast<float>(y) - cy));
+          z = detail::quantise_stereo_depth(z + sigma_1m * z * z * normal(bits >> 40));
+        }
+        const float counts = z * static_cast<float>(1.0 / camera::kDepthUnitM) + 0.5f;
         out_row[x] = static_cast<std::uint16_t>(
             counts < 1.0f ? 1.0f : (counts > 65535.0f ? 65535.0f : counts));
       }
@@ -264,33 +467,46 @@ struct CameraRenderer::Impl {
     const Transform T_cw = T_world_camera.inverse();
     const LinearRgb ambient =
         light_colour(scene.ambient_intensity, scene.ambient_colour_temperature_k);
-    lights.clear();
+    light_count = 0;
     for (const RenderLight& l : scene.lights) {
       const double len = l.direction_world.norm();
-      if (len == 0.0) continue;
-      lights.emplace_back(T_cw.linear() * (l.direction_world / len),
-                          light_colour(l.intensity, l.colour_temperature_k));
+      if (len == 0.0 || light_count == kMaxRenderLights) continue;
+      if (shadow_maps.size() <= light_count) shadow_maps.emplace_back();  // first frame only
+      detail::ShadowMap& map = shadow_maps[light_count];
+      map.build(scene, l.direction_world / len, meshes);
+      map.set_view(T_world_camera, K_inv);
+      light_direction[light_count] = T_cw.linear() * (l.direction_world / len);
+      light_rgb[light_count] = light_colour(l.intensity, l.colour_temperature_k);
+      ++light_count;
     }
     for (const RenderPrimitive& p : scene.primitives) draw_primitive(scene, p, T_cw, ambient);
 
     const std::uint64_t key =
         detail::mix64(options.seed ^ detail::mix64(static_cast<std::uint64_t>(now.count())));
+    shade_scratch(scene);
     resolve_colour(scene, key, out);
-    resolve_depth(key, out);
+    resolve_true_depth();
+    resolve_depth(scene, key, out);
   }
 
   camera::CameraConfig config;
   RenderOptions options;
+  detail::LensMaps lens;
   detail::Rasterizer raster;
   detail::UnitMeshes meshes;
   detail::SrgbEncoder srgb;
   detail::NormalQuantiles normal;
   std::array<std::int16_t, 1u << detail::NormalQuantiles::kBits> colour_noise_dn{};
-  Mat3 K_inv;
+  Mat3 K_inv;  // of the scratch (pinhole) image
+  cv::Mat scratch_bgr;
+  cv::Mat blurred_bgr;
   cv::Mat true_depth;
   std::vector<TriangleShade> shades;
   std::vector<Vec3> vertices;
-  std::vector<std::pair<Vec3, LinearRgb>> lights;  // direction in the camera frame, colour
+  std::size_t light_count = 0;
+  std::array<Vec3, kMaxRenderLights> light_direction{};  // camera frame, the way the light goes
+  std::array<LinearRgb, kMaxRenderLights> light_rgb{};
+  std::vector<detail::ShadowMap> shadow_maps;
 };
 
 CameraRenderer::CameraRenderer(const camera::CameraConfig& config, RenderOptions options)

@@ -124,4 +124,15 @@ ShapeScale unit_scale(const RenderPrimitive& p) {
   return {};
 }
 
+void place_vertices(const UnitMesh& mesh, const RenderPrimitive& primitive,
+                    const Transform& T_frame_geom, std::vector<Vec3>& vertices) {
+  const ShapeScale sc = unit_scale(primitive);
+  vertices.resize(mesh.vertices.size());
+  for (std::size_t i = 0; i < mesh.vertices.size(); ++i) {
+    Vec3 local = sc.scale.cwiseProduct(mesh.vertices[i]);
+    local.z() += mesh.shift[i] * sc.shift_m;
+    vertices[i] = T_frame_geom * local;
+  }
+}
+
 }  // namespace armlab::sim::detail

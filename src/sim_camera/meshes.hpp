@@ -36,4 +36,9 @@ class UnitMeshes {
 
 ShapeScale unit_scale(const RenderPrimitive& primitive);
 
+// The mesh of `primitive` at its size, each vertex mapped by T_frame_geom into `vertices` (resized;
+// no allocation once it has the capacity).
+void place_vertices(const UnitMesh& mesh, const RenderPrimitive& primitive,
+                    const Transform& T_frame_geom, std::vector<Vec3>& vertices);
+
 }  // namespace armlab::sim::detail

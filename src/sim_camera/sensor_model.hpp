@@ -3,6 +3,7 @@
 // colour temperature to RGB, the sRGB encoding and counter-based noise (a hash of seed, frame and
 // pixel, so a frame's noise does not depend on what was rendered before it).
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -41,6 +42,25 @@ class NormalQuantiles {
 inline float uniform_from_bits(std::uint64_t bits) {
   return static_cast<float>(bits >> 40) * (1.0f / 16777216.0f);
 }
+
+// The D435's stereo depth: depth is f B / disparity, and the disparity comes in steps of 1/32 px
+// (the D4 processor's sub-pixel resolution), so the depth step grows with the square of the
+// distance: 0.4 mm at 0.5 m, 1.6 mm at 1 m, 6.5 mm at 2 m. f is the depth imager's focal length
+// at 640x480 (about 385 px for its 87 deg field of view), B the 50 mm baseline.
+inline constexpr double kStereoFocalPx = 385.0;
+inline constexpr double kStereoBaselineM = 0.050;
+inline constexpr double kDisparitySteps = 32.0;  // per pixel of disparity
+
+inline float quantise_stereo_depth(float z_m) {
+  constexpr float kFB = static_cast<float>(kStereoFocalPx * kStereoBaselineM * kDisparitySteps);
+  if (z_m <= 0.0f) return z_m;
+  const float steps = std::max(1.0f, static_cast<float>(static_cast<int>(kFB / z_m + 0.5f)));
+  return kFB / steps;
+}
+
+// Share of the pixels beside a depth step (that keep a return) reading a depth between the two
+// sides: the stereo matcher's window straddles the edge ("flying pixels").
+inline constexpr float kFlyingPixelFraction = 0.35f;
 
 // Linear [0, 1] to 8-bit sRGB through a table, after the black clamp: (linear - black) / (1 -
 // black).

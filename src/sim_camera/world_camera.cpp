@@ -6,13 +6,12 @@
 namespace armlab::sim {
 
 WorldRenderScene::WorldRenderScene(const World& world, const camera::BoardConfig& board,
-                                   const SceneLighting& lighting)
+                                   const Scene& scene)
     : world_(world) {
   const TagFamily family(board.tag_family);
   add_board(fixed_, board, family);
-  fixed_.lights = lighting.lights;
-  fixed_.ambient_intensity = lighting.ambient_intensity;
-  fixed_.ambient_colour_temperature_k = lighting.ambient_colour_temperature_k;
+  scene.lighting.apply_to(fixed_);
+  fixed_.depth_error = scene.depth_error;
 }
 
 void WorldRenderScene::fill_render_scene(TimePoint, RenderScene& scene) {
@@ -22,6 +21,7 @@ void WorldRenderScene::fill_render_scene(TimePoint, RenderScene& scene) {
   scene.ambient_intensity = fixed_.ambient_intensity;
   scene.ambient_colour_temperature_k = fixed_.ambient_colour_temperature_k;
   scene.background = fixed_.background;
+  scene.depth_error = fixed_.depth_error;
   world_.append_render_primitives(scene);
 }
 
@@ -34,7 +34,7 @@ camera::Snapshot take_scene_snapshot(const kinematics::RobotModel& robot, const 
   World world(robot, scene, world_options);
   world.step(options.settle);
 
-  WorldRenderScene view(world, board, scene.lighting);
+  WorldRenderScene view(world, board, scene);
   RenderScene render;
   view.fill_render_scene(world.time(), render);
   RenderOptions render_options;

@@ -9,6 +9,39 @@
 
 namespace armlab::sim {
 
+void SceneLighting::apply_to(RenderScene& scene) const {
+  scene.lights.assign(lights.begin(), lights.end());
+  for (RenderLight& light : scene.lights) light.intensity *= brightness;
+  scene.ambient_intensity = ambient_intensity * brightness;
+  scene.ambient_colour_temperature_k = ambient_colour_temperature_k;
+}
+
+std::string describe_appearance(const SceneLighting& lighting, const RenderDepthError& depth) {
+  std::ostringstream out;
+  out.setf(std::ios::fixed);
+  out.precision(2);
+  out << "brightness " << lighting.brightness;
+  if (!lighting.lights.empty()) {
+    const RenderLight& lamp = lighting.lights.front();
+    const Vec3& d = lamp.direction_world;
+    out.precision(0);
+    out << ", lamp " << lamp.colour_temperature_k << " K at azimuth "
+        << rad_to_deg(std::atan2(-d.y(), -d.x())) << " deg, elevation "
+        << rad_to_deg(std::asin(std::clamp(-d.z(), -1.0, 1.0))) << " deg";
+    out.precision(2);
+    out << " (intensity " << lamp.intensity * lighting.brightness << ")";
+  }
+  out.precision(0);
+  out << ", ambient " << lighting.ambient_colour_temperature_k << " K";
+  out.precision(1);
+  out << "; depth error: offset " << depth.offset_m * 1000.0 << " mm, tilt "
+      << rad_to_deg(depth.tilt_x_rad) << " / " << rad_to_deg(depth.tilt_y_rad) << " deg";
+  out.precision(0);
+  // How far apart the error plane puts the board's near and far sides at 1 m, in the image's width.
+  out << " (" << 1000.0 * std::abs(std::tan(depth.tilt_x_rad)) * 0.53 * 2.0 << " mm across at 1 m)";
+  return out.str();
+}
+
 bool ArmDifferences::any() const {
   const auto nonzero = [](const std::array<double, kinematics::kNumJoints>& a) {
     return std::any_of(a.begin(), a.end(), [](double v) { return v != 0.0; });
@@ -244,9 +277,43 @@ void read_regions(config::Map& root, Scene& scene) {
   }
 }
 
+// FNV-1a of a key: each randomised field draws from its own stream of the scene's seed, so adding
+// a random field to a file leaves the others (and the blocks) as they were.
+std::uint64_t key_hash(std::string_view key) {
+  std::uint64_t h = 0xcbf29ce484222325ull;
+  for (char c : key) h = (h ^ static_cast<unsigned char>(c)) * 0x100000001b3ull;
+  return h;
+}
+
+// A number within [lo, hi], or `{random: [a, b]}` with lo <= a <= b <= hi, drawn uniformly from the
+// scene's seed (stream `key`, draw `draw` of it).
+double ranged_number(const config::Value& value, Quantity quantity, double lo, double hi,
+                     std::uint64_t seed, std::string_view key, int draw = 0) {
+  if (!value.is_map()) return value.number_in(quantity, lo, hi);
+  config::Map m = value.map();
+  const config::Value range = m.required("random");
+  const auto bounds = range.numbers(quantity, 2);
+  m.finish();
+  if (bounds.size() != 2) return lo;
+  if (!(lo <= bounds[0] && bounds[0] <= bounds[1] && bounds[1] <= hi)) {
+    std::ostringstream msg;
+    msg << "expected {random: [a, b]} with " << lo << " <= a <= b <= " << hi << " (SI units)";
+    range.error(msg.str());
+    return lo;
+  }
+  SeededRandom random(seed ^ key_hash(key));
+  double v = random.uniform(bounds[0], bounds[1]);
+  for (int i = 0; i < draw; ++i) v = random.uniform(bounds[0], bounds[1]);
+  return v;
+}
+
 // lighting: {lights: [{direction: [x, y, z], intensity: 0.8, colour_temperature_k: 5000}],
-//            ambient_intensity: 0.25, ambient_colour_temperature_k: 5000}
-void read_lighting(const config::Value& value, SceneLighting& lighting) {
+//            ambient_intensity: 0.25, ambient_colour_temperature_k: 5000,
+//            brightness: 1, colour_temperature: 5000, light_azimuth: 30 deg, light_elevation: 70
+//            deg}
+// The last four may each be {random: [lo, hi]}; colour_temperature sets every light and the
+// ambient, azimuth (from +x towards +y, where the lamp is) and elevation set the first light's.
+void read_lighting(const config::Value& value, std::uint64_t seed, SceneLighting& lighting) {
   config::Map l = value.map();
   if (auto lights = l.optional("lights")) {
     lighting.lights.clear();
@@ -267,6 +334,8 @@ void read_lighting(const config::Value& value, SceneLighting& lighting) {
       m.finish();
       lighting.lights.push_back(light);
     }
+    if (static_cast<int>(lighting.lights.size()) > kMaxRenderLights)
+      lights->error("at most " + std::to_string(kMaxRenderLights) + " lights are drawn");
   }
   if (l.has("ambient_intensity")) {
     lighting.ambient_intensity =
@@ -277,7 +346,60 @@ void read_lighting(const config::Value& value, SceneLighting& lighting) {
         l.required("ambient_colour_temperature_k")
             .number_in(Quantity::kDimensionless, 1000.0, 20000.0);
   }
+  if (auto v = l.optional("brightness"))
+    lighting.brightness =
+        ranged_number(*v, Quantity::kDimensionless, 0.05, 10.0, seed, "brightness");
+  if (auto v = l.optional("colour_temperature")) {
+    const double kelvin =
+        ranged_number(*v, Quantity::kDimensionless, 1000.0, 20000.0, seed, "colour_temperature");
+    for (RenderLight& light : lighting.lights) light.colour_temperature_k = kelvin;
+    lighting.ambient_colour_temperature_k = kelvin;
+  }
+  const auto azimuth = l.optional("light_azimuth");
+  const auto elevation = l.optional("light_elevation");
+  if ((azimuth || elevation) && !lighting.lights.empty()) {
+    const Vec3& d = lighting.lights.front().direction_world;
+    double az = std::atan2(-d.y(), -d.x());
+    double el = std::asin(std::clamp(-d.z(), -1.0, 1.0));
+    if (azimuth)
+      az = ranged_number(*azimuth, Quantity::kAngle, -2.0 * kPi, 2.0 * kPi, seed, "light_azimuth");
+    if (elevation)
+      el = ranged_number(*elevation, Quantity::kAngle, 5.0 * kPi / 180.0, kPi / 2.0, seed,
+                         "light_elevation");
+    // The light travels from the lamp (at azimuth az, elevation el seen from the board) down.
+    lighting.lights.front().direction_world =
+        -Vec3(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
+  }
   l.finish();
+}
+
+// camera: {depth_offset: 5 mm, depth_tilt: [0.5 deg, -0.3 deg]}; each may be {random: [lo, hi]}
+// (the tilt's two angles drawn apart from one range).
+void read_camera_errors(const config::Value& value, std::uint64_t seed, RenderDepthError& error) {
+  config::Map c = value.map();
+  constexpr double kMaxOffsetM = 0.1;
+  constexpr double kMaxTiltRad = 5.0 * kPi / 180.0;
+  if (auto v = c.optional("depth_offset"))
+    error.offset_m =
+        ranged_number(*v, Quantity::kLength, -kMaxOffsetM, kMaxOffsetM, seed, "depth_offset");
+  if (auto v = c.optional("depth_tilt")) {
+    if (v->is_map()) {
+      error.tilt_x_rad =
+          ranged_number(*v, Quantity::kAngle, -kMaxTiltRad, kMaxTiltRad, seed, "depth_tilt", 0);
+      error.tilt_y_rad =
+          ranged_number(*v, Quantity::kAngle, -kMaxTiltRad, kMaxTiltRad, seed, "depth_tilt", 1);
+    } else {
+      const auto xy = v->numbers(Quantity::kAngle, 2);
+      if (xy.size() == 2) {
+        for (double a : xy) {
+          if (std::abs(a) > kMaxTiltRad) v->error("each depth tilt must be within +-5 deg");
+        }
+        error.tilt_x_rad = xy[0];
+        error.tilt_y_rad = xy[1];
+      }
+    }
+  }
+  c.finish();
 }
 
 Scene read_scene(config::Map root, const std::string& source, std::optional<std::uint64_t> seed) {
@@ -299,7 +421,10 @@ Scene read_scene(config::Map root, const std::string& source, std::optional<std:
   if (auto camera = root.optional("T_world_camera"))
     scene.T_world_camera = config::read_transform(*camera);
 
-  if (auto lighting = root.optional("lighting")) read_lighting(*lighting, scene.lighting);
+  if (auto lighting = root.optional("lighting"))
+    read_lighting(*lighting, scene.seed, scene.lighting);
+  if (auto camera = root.optional("camera"))
+    read_camera_errors(*camera, scene.seed, scene.depth_error);
 
   if (auto diff = root.optional("arm_differences")) {
     config::Map d = diff->map();

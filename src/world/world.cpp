@@ -7,6 +7,7 @@
 #include <cstring>
 
 #include "armlab/core/errors.hpp"
+#include "armlab/world/palette.hpp"
 #include "world/arm_geometry.hpp"
 #include "world/mjcf_builder.hpp"
 
@@ -423,6 +424,7 @@ void World::append_render_primitives(RenderScene& out) const {
     p.half_size_m = Vec3(m->geom_size[3 * g], m->geom_size[3 * g + 1], m->geom_size[3 * g + 2]);
     const float* rgba = m->geom_rgba + 4 * g;
     p.albedo = {rgba[0], rgba[1], rgba[2]};
+    p.specular = kPaintSpecular;  // painted blocks, the arm's plastic and anodised links
     out.primitives.push_back(p);
   }
 }

@@ -62,14 +62,21 @@ TEST(SimCameraSource, TheMovingBlockMovesInTheImage) {
   camera::Frame a, b;
   ASSERT_EQ(source.grab(TimePoint{0}, a), camera::GrabResult::kFrame);
   ASSERT_EQ(source.grab(from_seconds(0.1), b), camera::GrabResult::kFrame);
-  // 0.1 s later the block is 0.1 m further along +x: its red pixels moved right by about 61 px.
+  // 0.1 s later the block is 0.1 m further along +x: its red pixels moved right by about 63 px.
   auto red_centroid = [](const camera::Frame& f) {
     cv::Mat mask;
     cv::inRange(f.color_bgr, cv::Scalar(0, 0, 100), cv::Scalar(80, 80, 255), mask);
     const cv::Moments m = cv::moments(mask, true);
     return m.m10 / m.m00;
   };
-  EXPECT_NEAR(red_centroid(b) - red_centroid(a), 60.8, 3.0);
+  // Through the lens (camera.yaml's distortion stretches the image this far from its centre).
+  const camera::Intrinsics& in = source.intrinsics();
+  const Transform T_camera_world = testing::lab_camera_pose().inverse();
+  const double expected = in.project(T_camera_world * Vec3(0.1, 0.0, 0.019))->x() -
+                          in.project(T_camera_world * Vec3(0.0, 0.0, 0.019))->x();
+  EXPECT_GT(expected, 61.5);  // a pinhole would give 60.8 px
+  EXPECT_LT(expected, 66.0);
+  EXPECT_NEAR(red_centroid(b) - red_centroid(a), expected, 1.5);
 }
 
 TEST(SimCameraSource, ARenderedFrameSurvivesTheSnapshotRoundTripIntoTheReplaySource) {

@@ -63,7 +63,7 @@ TEST_F(WorldCamera, TheSimulatedCameraFollowsTheWorldAsItSteps) {
       {BlockColour::kRed, BlockSize::kLarge, translation(Vec3(0.0, 0.2, 0.1))});  // in the air
   s.T_world_camera = make_transform(rotation_rpy(kPi, 0.0, 0.0), Vec3(0.0, 0.2, 1.0));
   World world(s.blocks);
-  WorldRenderScene view(world, board, s.lighting);
+  WorldRenderScene view(world, board, s);
   SimCameraSource source(camera, s.T_world_camera, view, RenderOptions{1, 4, 24, false});
   camera::Frame before, after;
   ASSERT_EQ(source.grab(TimePoint{0}, before), camera::GrabResult::kFrame);

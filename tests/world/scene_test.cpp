@@ -221,5 +221,114 @@ TEST(Scene, TheSceneFilesInTheRepositoryLoad) {
   }
 }
 
+const char* const kAppearance = R"(
+name: appearance
+seed: 1
+regions:
+  - {name: tag_box, min: [-250 mm, -25 mm], max: [250 mm, 275 mm]}
+random_blocks:
+  - {region: tag_box, count: [3, 6]}
+lighting:
+  brightness: {random: [0.35, 1.4]}
+  colour_temperature: {random: [2700, 6500]}
+  light_azimuth: {random: [0 deg, 360 deg]}
+  light_elevation: {random: [50 deg, 85 deg]}
+camera:
+  depth_offset: {random: [-15 mm, 15 mm]}
+  depth_tilt: {random: [-1.2 deg, 1.2 deg]}
+)";
+
+TEST(Scene, LightingAndDepthErrorAreDrawnFromTheSeedOverTheirWholeRange) {
+  const auto seeds = static_cast<int>(armlab::testing::property_count(200));
+  double dimmest = 10.0, brightest = 0.0, warmest = 1e5, coolest = 0.0, lowest = 90.0;
+  double largest_tilt = 0.0;
+  for (int seed = 1; seed <= seeds; ++seed) {
+    std::vector<std::string> errors;
+    const Scene s = parse(kAppearance, static_cast<std::uint64_t>(seed), &errors);
+    ASSERT_TRUE(errors.empty()) << errors.front();
+    const SceneLighting& l = s.lighting;
+    ASSERT_EQ(l.lights.size(), 1u);
+    ASSERT_GE(l.brightness, 0.35);
+    ASSERT_LE(l.brightness, 1.4);
+    const double kelvin = l.lights[0].colour_temperature_k;
+    ASSERT_GE(kelvin, 2700.0);
+    ASSERT_LE(kelvin, 6500.0);
+    EXPECT_DOUBLE_EQ(l.ambient_colour_temperature_k, kelvin);  // one colour for the room
+    const Vec3& d = l.lights[0].direction_world;
+    ASSERT_NEAR(d.norm(), 1.0, 1e-12);
+    const double elevation = rad_to_deg(std::asin(-d.z()));
+    ASSERT_GE(elevation, 50.0 - 1e-9);
+    ASSERT_LE(elevation, 85.0 + 1e-9);
+    ASSERT_LE(std::abs(s.depth_error.offset_m), 0.015);
+    ASSERT_LE(std::abs(s.depth_error.tilt_x_rad), deg_to_rad(1.2));
+    ASSERT_LE(std::abs(s.depth_error.tilt_y_rad), deg_to_rad(1.2));
+    EXPECT_NE(s.depth_error.tilt_x_rad, s.depth_error.tilt_y_rad);  // two draws, not one
+    dimmest = std::min(dimmest, l.brightness);
+    brightest = std::max(brightest, l.brightness);
+    warmest = std::min(warmest, kelvin);
+    coolest = std::max(coolest, kelvin);
+    lowest = std::min(lowest, elevation);
+    largest_tilt = std::max(largest_tilt, std::abs(s.depth_error.tilt_x_rad));
+  }
+  EXPECT_GT(brightest / dimmest, 3.5);  // dim to bright, a factor of 4 over the range
+  EXPECT_LT(warmest, 3200.0);
+  EXPECT_GT(coolest, 6000.0);
+  EXPECT_LT(lowest, 55.0);
+  EXPECT_GT(largest_tilt, deg_to_rad(1.0));
+}
+
+TEST(Scene, RandomLightingNeitherMovesTheBlocksNorChangesForTheSameSeed) {
+  std::vector<std::string> errors;
+  const std::string plain =
+      std::string(kAppearance).substr(0, std::string(kAppearance).find("lighting:"));
+  const Scene a = parse(kAppearance, 7, &errors);
+  const Scene b = parse(kAppearance, 7, &errors);
+  const Scene c = parse(plain, 7, &errors);
+  const Scene other = parse(kAppearance, 8, &errors);
+  ASSERT_TRUE(errors.empty()) << errors.front();
+  EXPECT_EQ(a.lighting.brightness, b.lighting.brightness);
+  EXPECT_EQ(a.depth_error.offset_m, b.depth_error.offset_m);
+  EXPECT_NE(a.lighting.brightness, other.lighting.brightness);
+  ASSERT_EQ(a.blocks.size(), c.blocks.size());
+  for (std::size_t i = 0; i < a.blocks.size(); ++i) {
+    EXPECT_TRUE(a.blocks[i].T_world_block.isApprox(c.blocks[i].T_world_block, 0.0));
+  }
+  EXPECT_EQ(c.lighting.brightness, 1.0);  // without the fields: the defaults
+  EXPECT_EQ(c.depth_error.offset_m, 0.0);
+}
+
+TEST(Scene, ALightingRangeOutsideItsLimitsIsAnErrorWithItsLine) {
+  std::vector<std::string> errors;
+  parse("name: x\nlighting:\n  brightness: {random: [0.5, 20]}\n", std::nullopt, &errors);
+  ASSERT_EQ(errors.size(), 1u);
+  EXPECT_NE(errors[0].find("scene.yaml:3"), std::string::npos) << errors[0];
+  EXPECT_NE(errors[0].find("random"), std::string::npos) << errors[0];
+  errors.clear();
+  parse("name: x\ncamera:\n  depth_tilt: [9 deg, 0]\n", std::nullopt, &errors);
+  ASSERT_EQ(errors.size(), 1u);
+  EXPECT_NE(errors[0].find("5 deg"), std::string::npos) << errors[0];
+}
+
+TEST(Scene, TheAppearanceLineNamesBrightnessTemperatureLampAndDepthError) {
+  std::vector<std::string> errors;
+  const Scene s = parse(kAppearance, 3, &errors);
+  const std::string line = describe_appearance(s.lighting, s.depth_error);
+  EXPECT_NE(line.find("brightness"), std::string::npos) << line;
+  EXPECT_NE(line.find(" K at azimuth"), std::string::npos) << line;
+  EXPECT_NE(line.find("depth error: offset"), std::string::npos) << line;
+}
+
+TEST(Scene, BrightnessScalesEveryLightAndTheAmbient) {
+  SceneLighting l;
+  l.lights = {RenderLight{-Vec3::UnitZ(), 0.8, 4000.0}};
+  l.ambient_intensity = 0.25;
+  l.brightness = 0.5;
+  RenderScene scene;
+  l.apply_to(scene);
+  ASSERT_EQ(scene.lights.size(), 1u);
+  EXPECT_DOUBLE_EQ(scene.lights[0].intensity, 0.4);
+  EXPECT_DOUBLE_EQ(scene.ambient_intensity, 0.125);
+}
+
 }  // namespace
 }  // namespace armlab::sim

@@ -1,7 +1,8 @@
 #pragma once
-// Puts the board of config/board.yaml into a render scene: the board as a plane at z = 0 and each
-// AprilTag as a printed decal (its 5-cell border square of the configured size, the data ring and
-// a one-cell paper margin around it). A tag configured above the board stands on a grey post.
+// Puts the board of config/board.yaml into a render scene: the board as a 12 mm grey slab with its
+// top at z = 0 and the lab's black grid lines (every 50 mm, offset 25 mm in y), and each AprilTag
+// as a printed decal (its 5-cell border square of the configured size, the data ring and three
+// cells of white paper around it). A tag configured above the board stands on a grey post.
 // Set-up only (allocates textures); throws ArmlabError when a tag id is not in the family.
 
 #include "armlab/camera/board.hpp"

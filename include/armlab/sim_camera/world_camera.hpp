@@ -1,8 +1,9 @@
 #pragma once
 // The camera's view of the MuJoCo world: WorldRenderScene turns a World into render scenes (the
-// board and its tags from config/board.yaml, the scene's lighting, every geom of the world at its
-// current pose), and take_scene_snapshot renders one scene file's cell into the snapshot layout
-// (camera/snapshot.hpp) with its ground truth. `armlabd sim snapshot` is a thin wrapper of it.
+// board and its tags from config/board.yaml, the scene's lighting and depth error, every geom of
+// the world at its current pose), and take_scene_snapshot renders one scene file's cell into the
+// snapshot layout (camera/snapshot.hpp) with its ground truth. `armlabd sim snapshot` is a thin
+// wrapper of it.
 //
 // Not realtime-safe at set-up (textures, the world model); fill_render_scene() allocates only
 // while the scene's vectors grow. Throws ArmlabError/ConfigError at set-up.
@@ -20,9 +21,9 @@ namespace armlab::sim {
 
 class WorldRenderScene final : public RenderSceneProvider {
  public:
-  // Keeps a reference to `world`, which must outlive this object.
-  WorldRenderScene(const World& world, const camera::BoardConfig& board,
-                   const SceneLighting& lighting);
+  // Keeps a reference to `world`, which must outlive this object; copies what it needs of `scene`
+  // (its lighting, brightness applied, and its depth error).
+  WorldRenderScene(const World& world, const camera::BoardConfig& board, const Scene& scene);
   // Replaces `scene` with the board, the lights and the world's geoms as they are now (the world
   // is stepped by its owner; `now` is not used to move anything).
   void fill_render_scene(TimePoint now, RenderScene& scene) override;

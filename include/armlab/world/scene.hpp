@@ -39,12 +39,23 @@ struct ArmDifferences {
   bool any() const;
 };
 
-// Light for the renderer (the physics does not use it), in render_scene.hpp's terms.
+// Light for the renderer (the physics does not use it), in render_scene.hpp's terms. A scene file
+// gives each light, or the lab's one lamp by `brightness`, `colour_temperature`, `light_azimuth`
+// and `light_elevation` (each a value or `{random: [lo, hi]}`, drawn from the scene's seed).
 struct SceneLighting {
   std::vector<RenderLight> lights{RenderLight{}};
   double ambient_intensity = 0.25;
   double ambient_colour_temperature_k = 5000.0;
+  // Scales every light and the ambient (the lamp's intensity and the room's): 0.35 a dim lab,
+  // 1.4 a bright one. apply_to() applies it.
+  double brightness = 1.0;
+
+  // The lights and ambient as the renderer takes them (brightness applied).
+  void apply_to(RenderScene& scene) const;
 };
+
+// One line for people: brightness, colour temperature, where the lamp is, the depth plane error.
+std::string describe_appearance(const SceneLighting& lighting, const RenderDepthError& depth);
 
 // Where random blocks go: an axis-aligned rectangle on the board.
 struct SceneRegion {
@@ -66,6 +77,8 @@ struct Scene {
   // Camera optical frame (z forward, x right, y down in the image) in the world frame.
   Transform T_world_camera = Transform::Identity();
   SceneLighting lighting;
+  // The depth camera's error plane in this scene (`camera: {depth_offset, depth_tilt}`).
+  RenderDepthError depth_error;
   ArmDifferences arm_differences;
 };
 

@@ -29,6 +29,7 @@ constexpr float kSameSurface = 0.005f;
 
 // Map a pixel (x, y, 1) to (a w, b w, w) with a homography: a, b = the face's coordinates.
 using Homography = std::array<double, 9>;
+using HomographyF = std::array<float, 9>;
 
 struct TriangleShade {
   LinearRgb base;                                     // albedo x ambient
@@ -61,11 +62,11 @@ float ratio(float a, float b) {
   return b > 0.0f ? a / b : 0.0f;
 }
 
-// a minus the nearest integer, for |a| < 2^20 (a grid's coordinates in pitches); no libm call.
-double from_nearest_line(double a) {
-  constexpr double kShift = 1048576.5;
-  const double shifted = a + kShift;
-  return shifted - static_cast<double>(static_cast<std::int64_t>(shifted)) - 0.5;
+// a minus the nearest integer, for |a| < 2^12 (a grid's coordinates in pitches); no libm call.
+float from_nearest_line(float a) {
+  constexpr float kShift = 4096.5f;
+  const float shifted = a + kShift;
+  return shifted - static_cast<float>(static_cast<std::int32_t>(shifted)) - 0.5f;
 }
 
 float power(float x, int n) {
@@ -80,10 +81,10 @@ float power(float x, int n) {
 
 // Share of a footprint [m - half_footprint, m + half_footprint] (in pitches, m measured from the
 // nearest line's centre) covered by the line of half width `half_line`.
-float line_coverage(double m, double half_footprint, float half_line) {
-  const double lo = std::max(m - half_footprint, -static_cast<double>(half_line));
-  const double hi = std::min(m + half_footprint, static_cast<double>(half_line));
-  return hi > lo ? static_cast<float>((hi - lo) / (2.0 * half_footprint)) : 0.0f;
+float line_coverage(float m, float half_footprint, float half_line) {
+  const float lo = std::max(m - half_footprint, -half_line);
+  const float hi = std::min(m + half_footprint, half_line);
+  return hi > lo ? (hi - lo) / (2.0f * half_footprint) : 0.0f;
 }
 
 }  // namespace
@@ -202,7 +203,7 @@ struct CameraRenderer::Impl {
       }
       if (has_grid && on_face) {
         s.grid = true;
-        s.G = G;
+        for (std::size_t k = 0; k < G.size(); ++k) s.G[k] = static_cast<float>(G[k]);
         s.grid_half_line = static_cast<float>(0.5 * p.grid.line_width_m / p.grid.pitch_m);
         s.grid_line_ratio = {ratio(p.grid.line_albedo.r, p.albedo.r),
                              ratio(p.grid.line_albedo.g, p.albedo.g),
@@ -268,18 +269,20 @@ struct CameraRenderer::Impl {
   // Darkens `c` by the grid lines' coverage of the pixel's footprint (a box filter: each family's
   // coverage along its axis, combined as independent).
   void apply_grid(const TriangleShade& s, int x, int y, LinearRgb& c) const {
+    // In float: grid coordinates are tens of pitches, so 1e-6 of relative error is a micrometre.
     const auto& G = s.G;
-    const double inv_w = 1.0 / (G[6] * x + G[7] * y + G[8]);
-    const double a = (G[0] * x + G[1] * y + G[2]) * inv_w;
-    const double b = (G[3] * x + G[4] * y + G[5]) * inv_w;
-    const double half_a =
-        0.5 * (std::abs((G[0] - a * G[6]) * inv_w) + std::abs((G[1] - a * G[7]) * inv_w)) + 1e-9;
-    const double half_b =
-        0.5 * (std::abs((G[3] - b * G[6]) * inv_w) + std::abs((G[4] - b * G[7]) * inv_w)) + 1e-9;
+    const float fx = static_cast<float>(x), fy = static_cast<float>(y);
+    const float inv_w = 1.0f / (G[6] * fx + G[7] * fy + G[8]);
+    const float a = (G[0] * fx + G[1] * fy + G[2]) * inv_w;
+    const float b = (G[3] * fx + G[4] * fy + G[5]) * inv_w;
+    const float half_a =
+        0.5f * (std::abs((G[0] - a * G[6]) * inv_w) + std::abs((G[1] - a * G[7]) * inv_w)) + 1e-9f;
+    const float half_b =
+        0.5f * (std::abs((G[3] - b * G[6]) * inv_w) + std::abs((G[4] - b * G[7]) * inv_w)) + 1e-9f;
     const float ca = line_coverage(from_nearest_line(a), half_a, s.grid_half_line);
     const float cb = line_coverage(from_nearest_line(b), half_b, s.grid_half_line);
+    if (ca <= 0.0f && cb <= 0.0f) return;
     const float cover = 1.0f - (1.0f - ca) * (1.0f - cb);
-    if (cover <= 0.0f) return;
     c.r *= 1.0f - cover * (1.0f - s.grid_line_ratio.r);
     c.g *= 1.0f - cover * (1.0f - s.grid_line_ratio.g);
     c.b *= 1.0f - cover * (1.0f - s.grid_line_ratio.b);
@@ -449,7 +452,7 @@ struct CameraRenderer::Impl {
         if (sensor) {
           z += offset +
                z * (tilt_x * (static_cast<float>(x) - cx) + tilt_y * (static_cast<float>(y) - cy));
-          z = detail::quantise_stereo_depth(z + sigma_1m * z * z * normal(bits >> 40));
+          z = quantise(z + sigma_1m * z * z * normal(bits >> 40));
         }
         const float counts = z * static_cast<float>(1.0 / camera::kDepthUnitM) + 0.5f;
         out_row[x] = static_cast<std::uint16_t>(
@@ -496,6 +499,7 @@ struct CameraRenderer::Impl {
   detail::UnitMeshes meshes;
   detail::SrgbEncoder srgb;
   detail::NormalQuantiles normal;
+  detail::StereoQuantiser quantise;
   std::array<std::int16_t, 1u << detail::NormalQuantiles::kBits> colour_noise_dn{};
   Mat3 K_inv;  // of the scratch (pinhole) image
   cv::Mat scratch_bgr;

@@ -31,6 +31,11 @@ NormalQuantiles::NormalQuantiles() {
   }
 }
 
+StereoQuantiser::StereoQuantiser() {
+  for (int k = 1; k < kMaxSteps; ++k) depth_[k] = kFB / static_cast<float>(k);
+  depth_[0] = depth_[1];
+}
+
 SrgbEncoder::SrgbEncoder(double black_level) {
   for (int i = 0; i < kSize; ++i) {
     const double c =

@@ -51,12 +51,22 @@ inline constexpr double kStereoFocalPx = 385.0;
 inline constexpr double kStereoBaselineM = 0.050;
 inline constexpr double kDisparitySteps = 32.0;  // per pixel of disparity
 
-inline float quantise_stereo_depth(float z_m) {
-  constexpr float kFB = static_cast<float>(kStereoFocalPx * kStereoBaselineM * kDisparitySteps);
-  if (z_m <= 0.0f) return z_m;
-  const float steps = std::max(1.0f, static_cast<float>(static_cast<int>(kFB / z_m + 0.5f)));
-  return kFB / steps;
-}
+// z_m rounded to the nearest depth the disparity steps allow (a table: one division a pixel).
+class StereoQuantiser {
+ public:
+  static constexpr int kMaxSteps = 8192;  // down to 7.5 cm
+  StereoQuantiser();
+  float operator()(float z_m) const {
+    if (z_m <= 0.0f) return z_m;
+    const int steps = static_cast<int>(kFB / z_m + 0.5f);
+    return depth_[steps < 1 ? 1 : (steps >= kMaxSteps ? kMaxSteps - 1 : steps)];
+  }
+
+ private:
+  static constexpr float kFB =
+      static_cast<float>(kStereoFocalPx * kStereoBaselineM * kDisparitySteps);
+  std::array<float, kMaxSteps> depth_{};
+};
 
 // Share of the pixels beside a depth step (that keep a return) reading a depth between the two
 // sides: the stereo matcher's window straddles the edge ("flying pixels").

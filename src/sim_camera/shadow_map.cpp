@@ -51,6 +51,8 @@ void ShadowMap::build(const RenderScene& scene, const Vec3& direction_world,
     ++casters;
   }
   empty_ = casters == 0;
+  receiver_z_lo_m_ = std::min(0.0, lo.z()) - 0.05;
+  caster_z_hi_m_ = hi.z();
   width_ = height_ = 0;
   if (empty_) return;
   const Vec3 z = direction_world.normalized();
@@ -107,6 +109,40 @@ void ShadowMap::set_view(const Transform& T_world_camera, const Mat3& K_inv) {
   K << f_px_, 0.0, cx_px_, 0.0, f_px_, cy_px_, 0.0, 0.0, 1.0;
   A_ = K * T_light_camera.linear() * K_inv;
   b_ = K * T_light_camera.translation();
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) a_[3 * r + c] = static_cast<float>(A_(r, c));
+    a_[9 + r] = static_cast<float>(b_(r));
+  }
+
+  // Where in the camera's image a shadow can fall: the map's corner rays between the lowest
+  // receiver (the board's underside, with room) and the highest caster, projected.
+  x_lo_ = y_lo_ = -1e30;
+  x_hi_ = y_hi_ = 1e30;
+  if (empty_) return;
+  const Transform T_world_light = T_light_world_.inverse();
+  const Transform T_camera_world = T_world_camera.inverse();
+  const Mat3 K_camera = K_inv.inverse();
+  double x_lo = 1e30, x_hi = -1e30, y_lo = 1e30, y_hi = -1e30;
+  for (const double u : {0.0, static_cast<double>(width_)}) {
+    for (const double v : {0.0, static_cast<double>(height_)}) {
+      const Vec3 ray =
+          T_world_light.linear() * Vec3((u - cx_px_) / f_px_, (v - cy_px_) / f_px_, 1.0);
+      for (const double z : {receiver_z_lo_m_, caster_z_hi_m_}) {
+        const double t = (z - T_world_light.translation().z()) / ray.z();
+        const Vec3 p = T_camera_world * (T_world_light.translation() + t * ray);
+        if (p.z() <= 0.0) return;  // behind the camera: no bound, test every pixel
+        const Vec3 px = K_camera * (p / p.z());
+        x_lo = std::min(x_lo, px.x());
+        x_hi = std::max(x_hi, px.x());
+        y_lo = std::min(y_lo, px.y());
+        y_hi = std::max(y_hi, px.y());
+      }
+    }
+  }
+  x_lo_ = x_lo - 2.0;
+  x_hi_ = x_hi + 2.0;
+  y_lo_ = y_lo - 2.0;
+  y_hi_ = y_hi + 2.0;
 }
 
 }  // namespace armlab::sim::detail

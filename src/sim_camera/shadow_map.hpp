@@ -31,19 +31,21 @@ class ShadowMap {
   // `inverse_depth` (1/m); `bias_m` is how far nearer the lamp a caster must be to count.
   float visibility(double x, double y, float inverse_depth, float bias_m) const {
     if (empty_ || inverse_depth <= 0.0f) return 1.0f;
-    const double w = inverse_depth;
-    const double qx = A_(0, 0) * x + A_(0, 1) * y + A_(0, 2) + b_.x() * w;
-    const double qy = A_(1, 0) * x + A_(1, 1) * y + A_(1, 2) + b_.y() * w;
-    const double qz = A_(2, 0) * x + A_(2, 1) * y + A_(2, 2) + b_.z() * w;
-    if (qz <= 0.0) return 1.0f;
-    const double inv_qz = 1.0 / qz;
-    const double u = qx * inv_qz, v = qy * inv_qz;
-    if (!(u >= 0.0 && v >= 0.0 && u < width_ - 1 && v < height_ - 1)) return 1.0f;
+    if (x < x_lo_ || x > x_hi_ || y < y_lo_ || y > y_hi_) return 1.0f;
+    // In float: light pixels are ~1e3 and depths ~100 m, so 1e-7 of relative error is 0.1 mm.
+    const float w = inverse_depth, fx = static_cast<float>(x), fy = static_cast<float>(y);
+    const float qx = a_[0] * fx + a_[1] * fy + a_[2] + a_[9] * w;
+    const float qy = a_[3] * fx + a_[4] * fy + a_[5] + a_[10] * w;
+    const float qz = a_[6] * fx + a_[7] * fy + a_[8] + a_[11] * w;
+    if (qz <= 0.0f) return 1.0f;
+    const float inv_qz = 1.0f / qz;
+    const float u = qx * inv_qz, v = qy * inv_qz;
+    if (!(u >= 0.0f && v >= 0.0f && u < width_ - 1 && v < height_ - 1)) return 1.0f;
     const int u0 = static_cast<int>(u), v0 = static_cast<int>(v);
-    const float fu = static_cast<float>(u - u0), fv = static_cast<float>(v - v0);
+    const float fu = u - static_cast<float>(u0), fv = v - static_cast<float>(v0);
     // The receiver is at depth qz / w from the lamp; a caster's inverse depth s shadows it when
     // 1 / s < qz / w - bias, i.e. s (qz - bias w) > w.
-    const float scale = static_cast<float>(qz - bias_m * w), limit = static_cast<float>(w);
+    const float scale = qz - bias_m * w, limit = w;
     const float* row = raster_.inverse_depth().data() + static_cast<std::size_t>(v0) * width_ + u0;
     const float lit00 = row[0] * scale > limit ? 0.0f : 1.0f;
     const float lit10 = row[1] * scale > limit ? 0.0f : 1.0f;
@@ -66,8 +68,12 @@ class ShadowMap {
   double texel_m_ = kTexelM;
   int width_ = 0;
   int height_ = 0;
+  double receiver_z_lo_m_ = 0.0;  // world heights the map's rays are bounded by
+  double caster_z_hi_m_ = 0.0;
+  double x_lo_ = 0.0, x_hi_ = 0.0, y_lo_ = 0.0, y_hi_ = 0.0;  // camera pixels a shadow can reach
   Mat3 A_ = Mat3::Identity();  // camera pixel (x, y, 1) to light pixel (homogeneous), over depth
   Vec3 b_ = Vec3::Zero();      // ... plus b times the camera pixel's inverse depth
+  std::array<float, 12> a_{};  // A row-major, then b: what visibility() uses
   std::vector<Vec3> vertices_;
 };
 

@@ -2,6 +2,7 @@
 // source reads it, and a bad scene name is a message and a failing exit code, not a crash.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <string>
@@ -37,6 +38,32 @@ TEST(SimSnapshotCommand, WritesTheSnapshotOfAScene) {
   camera::Frame f;
   EXPECT_EQ(replay.grab(TimePoint{0}, f), camera::GrabResult::kFrame);
   fs::remove_all(out);
+}
+
+TEST(SimSnapshotCommand, PrintsTheScenesLightAndDepthErrorDrawnFromTheSeed) {
+  const fs::path out = fs::temp_directory_path() / "armlab_sim_snapshot_command_light";
+  const auto output = [&](int seed) {
+    const std::string command = std::string(ARMLABD_PATH) + " sim snapshot --scene pick_n_stack " +
+                                "--seed " + std::to_string(seed) + " --out " + out.string() +
+                                " --config " + armlab::testing::source_path("config") + " 2>&1";
+    std::string text;
+    FILE* pipe = popen(command.c_str(), "r");
+    if (pipe == nullptr) return text;
+    char buffer[512];
+    while (std::fgets(buffer, sizeof buffer, pipe) != nullptr) text += buffer;
+    pclose(pipe);
+    return text;
+  };
+  const std::string one = output(1), two = output(2);
+  fs::remove_all(out);
+  EXPECT_NE(one.find("light and camera: brightness "), std::string::npos) << one;
+  EXPECT_NE(one.find(" K at azimuth "), std::string::npos) << one;
+  EXPECT_NE(one.find("depth error: offset "), std::string::npos) << one;
+  const auto light = [](const std::string& text) {
+    const auto at = text.find("light and");
+    return at == std::string::npos ? std::string() : text.substr(at);
+  };
+  EXPECT_NE(light(one), light(two)) << "pick_n_stack draws its light from the seed";
 }
 
 TEST(SimSnapshotCommand, AnUnknownSceneFailsWithoutWritingAnything) {

@@ -10,9 +10,10 @@
 // warm dim light tints the scene as it does on the real cell). docs/sim/camera.md has the model.
 //
 // Why a rasterizer and not MuJoCo's OSMesa renderer: facts/sim.md measured 23-29 ms a 640x480
-// frame with OSMesa; this renderer draws the board, four tags, a dozen blocks and an arm of six
-// links with shadows, lens and sensor model in well under 10 ms of CPU on one core
-// (bench/sim_camera/render_bench.cpp), and exactly the same pixels for the same inputs.
+// frame with OSMesa (without shadows or a lens); this renderer draws the board, four tags, a dozen
+// blocks and an arm of six links with shadows, lens and sensor model on one core in the time
+// bench/sim_camera/render_bench.cpp reports (docs/sim/camera.md has the figures), and exactly the
+// same pixels for the same inputs.
 //
 // Deterministic: the image is a function of (scene, camera pose, time, seed) only; the noise is
 // drawn from a counter-based hash of the seed, the frame time and the pixel.

@@ -62,6 +62,30 @@ void BM_DetectTags1280x720(benchmark::State& state) {
   detect_tags(state, true);
 }
 
+// libapriltag's quad_decimate (the argument in tenths): quads on the smaller image, edges refined
+// and bits decoded at full resolution.
+void BM_DetectTagsDecimated640x480(benchmark::State& state) {
+  LabFrame& f = lab();
+  TagDetectorOptions options;
+  options.quad_decimate = static_cast<double>(state.range(0)) / 10.0;
+  TagDetector detector(f.board, options);
+  TagDetections out;
+  for (auto _ : state) {
+    detector.detect(f.frame, out);
+    benchmark::DoNotOptimize(out.tags.data());
+  }
+  state.counters["tags"] = static_cast<double>(out.tags.size());
+}
+
+// A detector after the first of its family: the decode table is shared, not built again.
+void BM_MakeDetector(benchmark::State& state) {
+  LabFrame& f = lab();
+  for (auto _ : state) {
+    TagDetector detector(f.board);
+    benchmark::DoNotOptimize(&detector);
+  }
+}
+
 void calibrate(benchmark::State& state, PnpSolver solver, bool refine) {
   LabFrame& f = lab();
   CalibrationOptions options;
@@ -114,6 +138,13 @@ void BM_PixelToWorld(benchmark::State& state) {
 
 BENCHMARK(BM_DetectTags640x480)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_DetectTags1280x720)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_DetectTagsDecimated640x480)
+    ->Arg(15)
+    ->Arg(20)
+    ->Arg(30)
+    ->Arg(40)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_MakeDetector)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_CalibrateIppeLm)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_CalibrateIppe)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_CalibrateSqpnpLm)->Unit(benchmark::kMicrosecond);

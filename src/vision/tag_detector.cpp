@@ -1,14 +1,21 @@
 #include "armlab/vision/tag_detector.hpp"
 
 #include <apriltag/apriltag.h>
+#include <apriltag/common/zarray.h>
 #include <apriltag/tag16h5.h>
 #include <apriltag/tag25h9.h>
 #include <apriltag/tag36h11.h>
 #include <apriltag/tagStandard41h12.h>
 
 #include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <map>
+#include <memory>
+#include <mutex>
 #include <opencv2/imgproc.hpp>
 #include <string>
+#include <utility>
 
 #include "armlab/core/errors.hpp"
 
@@ -34,6 +41,48 @@ FamilyMaker family_maker(const std::string& name) {
       "', which the detector does not know; use tagStandard41h12, tag36h11, tag25h9 or tag16h5");
 }
 
+// A family with its decode table (libapriltag keeps the table in family->impl). The table for
+// tagStandard41h12 with 2 bits corrected holds about 10 million entries (170 MB) and takes about
+// 0.6 s to build, so a process builds it once per (family, bits) and every detector shares it:
+// decoding only reads it. The owner detector is the one libapriltag frees the table with.
+class SharedFamily {
+ public:
+  SharedFamily(const FamilyMaker& maker, int bits_corrected)
+      : family_(maker.create()), destroy_(maker.destroy), owner_(apriltag_detector_create()) {
+    apriltag_detector_add_family_bits(owner_, family_, bits_corrected);
+  }
+  ~SharedFamily() {
+    apriltag_detector_destroy(owner_);
+    destroy_(family_);
+  }
+  SharedFamily(const SharedFamily&) = delete;
+  SharedFamily& operator=(const SharedFamily&) = delete;
+
+  apriltag_family* family() const { return family_; }
+
+ private:
+  apriltag_family* family_;
+  void (*destroy_)(apriltag_family*);
+  apriltag_detector* owner_;
+};
+
+std::atomic<int> tables_built{0};
+
+// Lives until the process ends; detectors made from function-local statics are made after it
+// and so destroyed before it.
+apriltag_family* shared_family(const std::string& name, int bits_corrected) {
+  static std::mutex mutex;
+  static std::map<std::pair<std::string, int>, std::unique_ptr<SharedFamily>> families;
+  const FamilyMaker maker = family_maker(name);
+  const std::lock_guard lock(mutex);
+  auto& entry = families[{name, bits_corrected}];
+  if (!entry) {
+    entry = std::make_unique<SharedFamily>(maker, bits_corrected);
+    ++tables_built;
+  }
+  return entry->family();
+}
+
 bool contains(const std::vector<int>& ids, int id) {
   return std::find(ids.begin(), ids.end(), id) != ids.end();
 }
@@ -57,9 +106,15 @@ void TagDetectorOptions::validate() const {
     fail("decode_sharpening", decode_sharpening, "must be 0..2");
   if (!(quad_sigma_px >= 0.0 && quad_sigma_px <= 5.0))
     fail("quad_sigma_px", quad_sigma_px, "must be 0..5 px");
+  if (!(quad_decimate >= 1.0 && quad_decimate <= 4.0))
+    fail("quad_decimate", quad_decimate, "must be 1..4");
   if (!(min_decision_margin >= 0.0 && min_decision_margin <= 255.0)) {
     fail("min_decision_margin", min_decision_margin, "must be 0..255");
   }
+}
+
+int tag_decode_tables_built() {
+  return tables_built.load();
 }
 
 const TagDetection* TagDetections::find(int id) const {
@@ -75,31 +130,33 @@ TagDetector::TagDetector(const camera::BoardConfig& board, const TagDetectorOpti
   if (board_.tags.empty())
     throw ArmlabError(
         "tag detector: board.yaml lists no tags; add the board's tags under tags.list");
+  // The family's id range is known without its decode table; check the ids before building it.
   const FamilyMaker maker = family_maker(board_.tag_family);
-  family_ = maker.create();
-  destroy_family_ = maker.destroy;
+  apriltag_family* bare = maker.create();
+  const auto ncodes = static_cast<int>(bare->ncodes);
+  maker.destroy(bare);
   for (const auto& tag : board_.tags) {
-    if (tag.id < 0 || tag.id >= static_cast<int>(family_->ncodes)) {
-      const std::string message = "tag detector: board.yaml lists tag id " +
-                                  std::to_string(tag.id) + ", but " + board_.tag_family +
-                                  " has ids 0.." + std::to_string(family_->ncodes - 1) +
-                                  "; fix the id in tags.list";
-      destroy_family_(family_);
-      throw ArmlabError(message);
+    if (tag.id < 0 || tag.id >= ncodes) {
+      throw ArmlabError("tag detector: board.yaml lists tag id " + std::to_string(tag.id) +
+                        ", but " + board_.tag_family + " has ids 0.." + std::to_string(ncodes - 1) +
+                        "; fix the id in tags.list");
     }
   }
   detector_ = apriltag_detector_create();
-  apriltag_detector_add_family_bits(detector_, family_, options_.max_bits_corrected);
+  // Attached without apriltag_detector_add_family_bits, which would tie the table's life to this
+  // detector (apriltag_detector_destroy frees the tables of its families).
+  apriltag_family* family = shared_family(board_.tag_family, options_.max_bits_corrected);
+  zarray_add(detector_->tag_families, &family);
   detector_->nthreads = options_.threads;
-  detector_->quad_decimate = 1.0f;  // tag cells are about 3 px at 1 m: no decimation
+  detector_->quad_decimate = static_cast<float>(options_.quad_decimate);
   detector_->quad_sigma = static_cast<float>(options_.quad_sigma_px);
   detector_->refine_edges = options_.refine_edges;
   detector_->decode_sharpening = options_.decode_sharpening;
 }
 
 TagDetector::~TagDetector() {
+  zarray_clear(detector_->tag_families);
   apriltag_detector_destroy(detector_);
-  destroy_family_(family_);
 }
 
 void TagDetector::detect(const cv::Mat& image, TagDetections& out) {
@@ -111,12 +168,60 @@ void TagDetector::detect(const cv::Mat& image, TagDetections& out) {
     throw ArmlabError("tag detector: the image must be 8-bit BGR or grey (OpenCV type " +
                       std::to_string(image.type()) + " given)");
   }
+  const image_u8_t im{grey->cols, grey->rows, static_cast<int32_t>(grey->step), grey->data};
+  detect_grey(im, out);
+  if (options_.quad_decimate <= 1.0) return;
+  detector_->quad_decimate = 1.0f;
+  if (options_.full_resolution_retry && out.tags.size() < board_.tags.size()) {
+    detect_grey(im, retry_);
+    if (retry_.tags.size() > out.tags.size()) std::swap(out, retry_);
+  }
+  if (options_.refine_at_full_resolution) refine_at_full_resolution(*grey, out);
+  detector_->quad_decimate = static_cast<float>(options_.quad_decimate);
+}
+
+void TagDetector::refine_at_full_resolution(const cv::Mat& grey, TagDetections& out) {
+  const cv::Rect image_box(0, 0, grey.cols, grey.rows);
+  for (TagDetection& t : out.tags) {
+    Eigen::Vector2d lo = t.corners_px[0], hi = t.corners_px[0];
+    for (const auto& c : t.corners_px) {
+      lo = lo.cwiseMin(c);
+      hi = hi.cwiseMax(c);
+    }
+    // The printed tag reaches 2 of the border's 5 cells beyond it on each side; half the border's
+    // width more keeps the white around it in the crop, so the border is a whole quad there.
+    const double margin = 0.5 * (hi - lo).maxCoeff() + 4.0;
+    const cv::Rect box = cv::Rect(cv::Point(static_cast<int>(std::floor(lo.x() - margin)),
+                                            static_cast<int>(std::floor(lo.y() - margin))),
+                                  cv::Point(static_cast<int>(std::ceil(hi.x() + margin)) + 1,
+                                            static_cast<int>(std::ceil(hi.y() + margin)) + 1)) &
+                         image_box;
+    if (box.empty()) continue;
+    const cv::Mat crop = grey(box);
+    image_u8_t im{crop.cols, crop.rows, static_cast<int32_t>(crop.step), crop.data};
+    zarray_t* found = apriltag_detector_detect(detector_, &im);
+    const Eigen::Vector2d offset(box.x, box.y);
+    for (int i = 0; i < zarray_size(found); ++i) {
+      apriltag_detection_t* d = nullptr;
+      zarray_get(found, i, &d);
+      if (d->id != t.id || d->decision_margin < options_.min_decision_margin) continue;
+      for (int k = 0; k < 4; ++k) t.corners_px[k] = to_frame_px(d->p[k]) + offset;
+      t.centre_px = to_frame_px(d->c) + offset;
+      t.decision_margin = d->decision_margin;
+      t.hamming = d->hamming;
+      break;
+    }
+    apriltag_detections_destroy(found);
+  }
+}
+
+void TagDetector::detect_grey(const image_u8_t& grey, TagDetections& out) {
   out.clear();
   out.tags.reserve(board_.tags.size());
   out.unknown_ids.reserve(kReservedStrayIds);
   out.repeated_ids.reserve(board_.tags.size());
-
-  image_u8_t im{grey->cols, grey->rows, static_cast<int32_t>(grey->step), grey->data};
+  // libapriltag takes a non-const image but only reads it.
+  image_u8_t im = grey;
   zarray_t* found = apriltag_detector_detect(detector_, &im);
   for (int i = 0; i < zarray_size(found); ++i) {
     apriltag_detection_t* d = nullptr;

@@ -4,9 +4,12 @@
 
 #include "armlab/vision/tag_detector.hpp"
 
+#include <algorithm>
+#include <iostream>
 #include <opencv2/imgproc.hpp>
 
 #include "armlab/core/errors.hpp"
+#include "armlab/vision/calibration_check.hpp"
 #include "armlab/vision/projection.hpp"
 #include "vision_fixture.hpp"
 
@@ -108,6 +111,85 @@ TEST_F(TagDetectorTest, DetectingAgainReusesTheOutputsBuffers) {
   EXPECT_EQ(found.tags.size(), board.tags.size());
 }
 
+TEST_F(TagDetectorTest, EveryDetectorOfAFamilyAfterTheFirstSharesItsDecodeTable) {
+  TagDetector& first = board_detector();
+  const int built = tag_decode_tables_built();
+  EXPECT_GE(built, 1);
+  for (int i = 0; i < 3; ++i) {
+    TagDetector again(board);
+    EXPECT_EQ(tag_decode_tables_built(), built);
+  }
+  // Another number of bits corrected is another table, built once too.
+  TagDetectorOptions one_bit;
+  one_bit.max_bits_corrected = 1;
+  { TagDetector a(board, one_bit); }
+  const TagDetector b(board, one_bit);
+  EXPECT_EQ(tag_decode_tables_built(), built + 1);
+  // The detectors gone, the first still decodes with the shared table.
+  TagDetections found;
+  first.detect(render(sim::testing::lab_camera_pose(), 6), found);
+  EXPECT_EQ(found.tags.size(), board.tags.size());
+}
+
+// The RMS distance of the detected corners from the true projections of the board's tags.
+double corner_rms_px(const TagDetections& found, const camera::BoardConfig& board,
+                     const camera::Intrinsics& k, const Transform& T_world_camera) {
+  double sum_sq = 0.0;
+  int n = 0;
+  for (const auto& t : found.tags) {
+    const auto truth = camera::tag_corners_world(*board.find_tag(t.id));
+    for (int c = 0; c < 4; ++c) {
+      sum_sq += (t.corners_px[c] - *world_to_pixel(truth[c], k, T_world_camera)).squaredNorm();
+      ++n;
+    }
+  }
+  return n == 0 ? 1e9 : std::sqrt(sum_sq / n);
+}
+
+TEST_F(TagDetectorTest, DecimatedQuadsTakeTheirCornersFromAFullResolutionPass) {
+  TagDetectorOptions full;
+  full.quad_decimate = 1.0;
+  TagDetectorOptions coarse;
+  coarse.refine_at_full_resolution = false;
+  TagDetector& decimated = board_detector();
+  ASSERT_GT(decimated.options().quad_decimate, 1.0);
+  TagDetector full_detector(board, full);
+  TagDetector coarse_detector(board, coarse);
+  double refined = 0.0, full_resolution = 0.0, coarse_only = 0.0;
+  constexpr int kFrames = 6;
+  for (std::uint64_t seed = 20; seed < 20 + kFrames; ++seed) {
+    const Transform T_world_camera = random_camera_mount(seed, board);
+    const camera::Frame frame = render(T_world_camera, seed, 12);
+    TagDetections a, b, c;
+    decimated.detect(frame, a);
+    full_detector.detect(frame, b);
+    coarse_detector.detect(frame, c);
+    ASSERT_EQ(a.tags.size(), b.tags.size()) << "seed " << seed;
+    refined += corner_rms_px(a, board, frame.intrinsics, T_world_camera) / kFrames;
+    full_resolution += corner_rms_px(b, board, frame.intrinsics, T_world_camera) / kFrames;
+    coarse_only += corner_rms_px(c, board, frame.intrinsics, T_world_camera) / kFrames;
+  }
+  std::cout << "mean corner RMS against the truth: decimated and refined " << refined
+            << " px, full resolution " << full_resolution << " px, decimated only " << coarse_only
+            << " px\n";
+  EXPECT_LT(refined, 1.05 * full_resolution);
+  EXPECT_GT(coarse_only, 1.1 * refined);
+}
+
+TEST_F(TagDetectorTest, TagsTheDecimatedPassMissesAreFoundByTheFullResolutionRetry) {
+  // At a quarter of the resolution the lab board's 15 px tags are too small to find.
+  TagDetectorOptions options;
+  options.quad_decimate = 4.0;
+  options.full_resolution_retry = false;
+  const camera::Frame frame = render(sim::testing::lab_camera_pose(), 7);
+  TagDetections without_retry, with_retry;
+  TagDetector(board, options).detect(frame, without_retry);
+  options.full_resolution_retry = true;
+  TagDetector(board, options).detect(frame, with_retry);
+  EXPECT_LT(without_retry.tags.size(), board.tags.size());
+  EXPECT_EQ(with_retry.tags.size(), board.tags.size());
+}
+
 TEST_F(TagDetectorTest, ABoardIdOutsideTheFamilyIsRefusedAtSetUp) {
   camera::BoardConfig wrong = board;
   wrong.tag_family = "tag36h11";  // 587 codes
@@ -127,6 +209,9 @@ TEST_F(TagDetectorTest, BadOptionsAndAnEmptyTagTableAreRefusedAtSetUp) {
   EXPECT_THROW(TagDetector(board, options), ArmlabError);
   options = {};
   options.min_decision_margin = -1.0;
+  EXPECT_THROW(TagDetector(board, options), ArmlabError);
+  options = {};
+  options.quad_decimate = 0.5;
   EXPECT_THROW(TagDetector(board, options), ArmlabError);
   camera::BoardConfig empty = board;
   empty.tags.clear();

@@ -1,6 +1,8 @@
 #pragma once
-// The board's AprilTags in a camera frame: libapriltag (Debian's apriltag package) at full
-// resolution, the family named in config/board.yaml, created once and reused frame after frame.
+// The board's AprilTags in a camera frame: libapriltag (Debian's apriltag package), the family
+// named in config/board.yaml. The family's decode table (about 0.6 s to build for
+// tagStandard41h12 with 2 bits corrected) is built once per process and shared by every detector
+// of that family and bit count, so making a detector after the first costs next to nothing.
 //
 // Pixel convention: frame.hpp's (the centre of pixel (u, v) is at (u, v)); libapriltag puts it at
 // (u + 0.5, v + 0.5) and the detector converts. Corners come in tag_corners_world()'s order
@@ -11,7 +13,8 @@
 //
 // Not realtime-safe (the vision thread's per-frame work): detect() does not allocate once its
 // output and grey buffer have been sized by a first frame of the same size, beyond what
-// libapriltag allocates inside apriltag_detector_detect. Not thread-safe: one detector per thread.
+// libapriltag allocates inside apriltag_detector_detect. Not thread-safe: one detector per thread
+// (detectors on different threads may share the table: decoding only reads it).
 // The constructor throws ArmlabError (bad options, a family libapriltag does not have, a board id
 // outside the family).
 
@@ -25,7 +28,7 @@
 #include "armlab/camera/frame.hpp"
 
 struct apriltag_detector;
-struct apriltag_family;
+struct image_u8;
 
 namespace armlab::vision {
 
@@ -37,6 +40,19 @@ struct TagDetectorOptions {
   // Edge-snapping of the quads and the decoder's sharpening (libapriltag's defaults).
   bool refine_edges = true;
   double decode_sharpening = 0.25;
+  // libapriltag's quad_decimate: quads are found on an image this many times smaller, then their
+  // edges are refined (refine_edges) and the bits decoded at full resolution.
+  // 1.5 finds every tag of the lab board in the simulated frames in a tenth of the full-resolution
+  // time (bench/vision); see refine_at_full_resolution for the corners.
+  double quad_decimate = 1.5;
+  // With quad_decimate above 1 and fewer board tags found than board.yaml lists, detect again at
+  // full resolution and keep whichever found more (small or blurred tags; costs a full-resolution
+  // pass on every frame where a tag is covered).
+  bool full_resolution_retry = true;
+  // With quad_decimate above 1: each tag found is detected again at full resolution in a crop
+  // around it, and its corners taken from there (the decimated quads' corners are off by up to a
+  // few tenths of a pixel even after refine_edges; a crop costs a few hundred microseconds).
+  bool refine_at_full_resolution = true;
   // Gaussian blur (px) before quad detection; 0 keeps the 3 px tag cells at 1 m sharp.
   double quad_sigma_px = 0.0;
   // Detections with a lower decision margin (the weakest bit's contrast, 0..255) are refused.
@@ -71,6 +87,9 @@ struct TagDetections {
   const TagDetection* find(int id) const;
 };
 
+// How many decode tables this process has built (one per family and bits corrected).
+int tag_decode_tables_built();
+
 class TagDetector {
  public:
   explicit TagDetector(const camera::BoardConfig& board, const TagDetectorOptions& options = {});
@@ -89,10 +108,12 @@ class TagDetector {
  private:
   camera::BoardConfig board_;
   TagDetectorOptions options_;
-  apriltag_family* family_ = nullptr;
-  void (*destroy_family_)(apriltag_family*) = nullptr;
+  void detect_grey(const image_u8& grey, TagDetections& out);
+  void refine_at_full_resolution(const cv::Mat& grey, TagDetections& out);
+
   apriltag_detector* detector_ = nullptr;
   cv::Mat grey_;
+  TagDetections retry_;
 };
 
 }  // namespace armlab::vision

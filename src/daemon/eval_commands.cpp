@@ -30,6 +30,7 @@ struct EvalCalibrationOptions {
   bool quick = false;
   std::string solver = "auto";
   bool no_refine = false;
+  double quad_decimate = 1.0;
 };
 
 struct Row {
@@ -40,6 +41,7 @@ struct Row {
   std::string refusal;
   vision::PoseError error;
   vision::TagCentreCheck tags;
+  vision::LeaveOneOutCheck left_out;
 };
 
 std::vector<fs::path> scene_files(const fs::path& dir, const std::vector<std::string>& names) {
@@ -70,19 +72,20 @@ void print_row(const Row& r, std::size_t board_tags) {
   const std::string seed = r.random_mount ? std::to_string(r.seed) : "-";
   const char* mount = r.random_mount ? "random" : "scene";
   if (!r.calibration) {
-    std::printf("%-20s %5s %-7s %8s %8s %7s %5s %8s %8s  refused\n", r.scene.c_str(), seed.c_str(),
-                mount, "-", "-", "-", "-", "-", "-");
+    std::printf("%-20s %5s %-7s %8s %8s %7s %5s %8s %8s %8s  refused\n", r.scene.c_str(),
+                seed.c_str(), mount, "-", "-", "-", "-", "-", "-", "-");
     return;
   }
   const auto& c = *r.calibration;
-  std::printf("%-20s %5s %-7s %8.2f %8.3f %7.3f %3d/%zu %8.2f %8.2f  ok\n", r.scene.c_str(),
+  std::printf("%-20s %5s %-7s %8.2f %8.3f %7.3f %3d/%zu %8.2f %8.2f %8.2f  ok\n", r.scene.c_str(),
               seed.c_str(), mount, r.error.position_m * 1e3, rad_to_deg(r.error.rotation_rad),
               c.reprojection_rms_px, c.tags_used, board_tags, r.tags.max_xy_with_depth_m * 1e3,
-              r.tags.max_z_with_depth_m * 1e3);
+              r.tags.max_z_with_depth_m * 1e3, r.left_out.max_xy_m * 1e3);
 }
 
 void print_summary(const std::vector<Row>& rows) {
-  std::vector<double> position, rotation, rms, tag_xy, tag_z;
+  std::vector<double> position, rotation, rms, tag_xy, tag_z, left_out;
+  int left_out_tags = 0, left_out_refused = 0;
   for (const Row& r : rows) {
     if (!r.calibration) continue;
     position.push_back(r.error.position_m * 1e3);
@@ -90,6 +93,9 @@ void print_summary(const std::vector<Row>& rows) {
     rms.push_back(r.calibration->reprojection_rms_px);
     tag_xy.push_back(r.tags.max_xy_with_depth_m * 1e3);
     tag_z.push_back(r.tags.max_z_with_depth_m * 1e3);
+    left_out.push_back(r.left_out.max_xy_m * 1e3);
+    left_out_tags += static_cast<int>(r.left_out.tags.size());
+    left_out_refused += r.left_out.refused;
   }
   std::printf(
       "summary: %zu of %zu frames calibrated; position error median %.2f mm, max %.2f mm; rotation "
@@ -99,6 +105,10 @@ void print_summary(const std::vector<Row>& rows) {
       "%.2f mm x/y, %.2f mm z (the seed report: 7 mm x/y, 3 mm z)\n",
       position.size(), rows.size(), median(position), largest(position), median(rotation),
       largest(rotation), median(rms), largest(rms), largest(tag_xy), largest(tag_z));
+  std::printf(
+      "left out: each tag's centre on the board through a fit on the other tags, %d tags (%d "
+      "without a pose); worst tag per frame median %.2f mm, max %.2f mm\n",
+      left_out_tags, left_out_refused, median(left_out), largest(left_out));
 }
 
 std::optional<vision::PnpSolver> solver_from_name(const std::string& name) {
@@ -124,12 +134,14 @@ int run_eval_calibration(const EvalCalibrationOptions& o) {
   vision::CalibrationOptions options;
   options.solver = *solver;
   options.refine_lm = !o.no_refine;
-  vision::TagDetector detector(board);
+  vision::TagDetectorOptions detector_options;
+  detector_options.quad_decimate = o.quad_decimate;
+  vision::TagDetector detector(board, detector_options);
   vision::TagDetections found;
   const int seeds = o.quick ? 0 : o.seeds;
 
-  std::printf("%-20s %5s %-7s %8s %8s %7s %5s %8s %8s  %s\n", "scene", "seed", "mount", "pos mm",
-              "rot deg", "RMS px", "tags", "tag xy", "tag z", "result");
+  std::printf("%-20s %5s %-7s %8s %8s %7s %5s %8s %8s %8s  %s\n", "scene", "seed", "mount",
+              "pos mm", "rot deg", "RMS px", "tags", "tag xy", "tag z", "left out", "result");
   std::vector<Row> rows;
   for (const fs::path& file : files) {
     for (int i = 0; i <= seeds; ++i) {
@@ -141,12 +153,13 @@ int run_eval_calibration(const EvalCalibrationOptions& o) {
       if (i > 0) scene.T_world_camera = vision::random_camera_mount(seed, board);
       const camera::Snapshot snap = sim::take_scene_snapshot(robot, scene, camera, board);
       detector.detect(snap.frame, found);
-      Row row{file.stem().string(), seed, i > 0, std::nullopt, "", {}, {}};
+      Row row{file.stem().string(), seed, i > 0, std::nullopt, "", {}, {}, {}};
       auto cal = vision::calibrate_extrinsics(found, board, snap.frame, options);
       if (cal) {
         row.error = vision::pose_error(cal->T_world_camera, snap.truth.T_world_camera);
         row.tags =
             vision::check_tag_centres(*cal, found, board, snap.frame, options.depth_window_px);
+        row.left_out = vision::check_tags_left_out(found, board, snap.frame.intrinsics, options);
         row.calibration = std::move(cal).value();
       } else {
         row.refusal = cal.error().message;
@@ -187,6 +200,9 @@ void add_eval_commands(CLI::App& app, int& exit_code) {
   cal->add_option("--solver", options->solver,
                   "PnP start: auto (IPPE on a flat board), ippe, sqpnp, iterative");
   cal->add_flag("--no-refine", options->no_refine, "skip the Levenberg-Marquardt refinement");
+  cal->add_option("--quad-decimate", options->quad_decimate,
+                  "find the tags' quads on an image this many times smaller (default 1)")
+      ->check(CLI::Range(1.0, 4.0));
   cal->add_option("--config", options->config,
                   "config directory (default: $ARMLABD_CONFIG_DIR, /etc/armlabd, config/)");
   cal->callback([options, &exit_code] { exit_code = run_eval_calibration(*options); });

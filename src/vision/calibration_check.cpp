@@ -1,6 +1,7 @@
 #include "armlab/vision/calibration_check.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <random>
 
@@ -46,6 +47,63 @@ TagCentreCheck check_tag_centres(const ExtrinsicCalibration& calibration,
       }
     }
     check.tags.push_back(e);
+  }
+  return check;
+}
+
+std::optional<Eigen::Vector2d> tag_centre_px(const TagDetection& detection,
+                                             const camera::Intrinsics& k) {
+  std::array<Vec3, 4> h;
+  for (int c = 0; c < 4; ++c) {
+    const Eigen::Vector2d n =
+        k.normalised(detection.corners_px[c].x(), detection.corners_px[c].y());
+    h[c] = Vec3(n.x(), n.y(), 1.0);
+  }
+  // In homogeneous coordinates the line through two points and the meeting point of two lines are
+  // both cross products.
+  const Vec3 centre = h[0].cross(h[2]).cross(h[1].cross(h[3]));
+  if (!(std::abs(centre.z()) > 1e-12)) return std::nullopt;
+  return k.pixel({centre.x() / centre.z(), centre.y() / centre.z()});
+}
+
+LeaveOneOutCheck check_tags_left_out(const TagDetections& detections,
+                                     const camera::BoardConfig& board,
+                                     const camera::Intrinsics& intrinsics,
+                                     const CalibrationOptions& options) {
+  LeaveOneOutCheck check;
+  // The full fit needed min_tags with this tag among them; the rest may be one fewer.
+  CalibrationOptions rest_options = options;
+  rest_options.min_tags = std::max(1, options.min_tags - 1);
+  TagDetections rest = detections;
+  for (const TagDetection& left_out : detections.tags) {
+    rest.tags.clear();
+    for (const TagDetection& d : detections.tags) {
+      if (d.id != left_out.id) rest.tags.push_back(d);
+    }
+    LeftOutTag tag;
+    tag.id = left_out.id;
+    const camera::TagConfig* config = board.find_tag(left_out.id);
+    auto fit = calibrate_extrinsics(rest, board, intrinsics, rest_options);
+    const auto centre = tag_centre_px(left_out, intrinsics);
+    if (!fit) {
+      tag.refusal = fit.error().message;
+      ++check.refused;
+    } else if (config == nullptr || !centre) {
+      tag.refusal = "the left-out tag's corners give no centre";
+      ++check.refused;
+    } else {
+      const Vec3 truth = config->T_world_tag.translation();
+      const auto seen = pixel_to_world_plane(centre->x(), centre->y(), truth.z(), intrinsics,
+                                             fit->T_world_camera);
+      if (seen) {
+        tag.centre_error_m = *seen - truth;
+        check.max_xy_m = std::max(check.max_xy_m, tag.centre_error_m->head<2>().norm());
+      } else {
+        tag.refusal = "the left-out tag's centre ray misses its plane";
+        ++check.refused;
+      }
+    }
+    check.tags.push_back(std::move(tag));
   }
   return check;
 }

@@ -1,6 +1,6 @@
 # Detection and calibration on frames from the real renderer (sim_camera) decoded by the real libapriltag.
 armlab_test(NAME vision_test
-  SOURCES projection_test.cpp tag_detector_test.cpp calibration_test.cpp
+  SOURCES projection_test.cpp tag_detector_test.cpp calibration_test.cpp calibration_left_out_test.cpp
   DEPS armlab::vision armlab::sim_camera armlab::kinematics)
 armlab_test(NAME vision_eval_command_test
   SOURCES eval_command_test.cpp

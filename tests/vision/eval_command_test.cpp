@@ -48,6 +48,8 @@ TEST(EvalCalibrationCommand, QuickCalibratesEverySceneFromItsOwnMount) {
   }
   EXPECT_EQ(count_rows(r.output, "random"), 0) << r.output;
   EXPECT_NE(r.output.find("summary: 7 of 7 frames calibrated"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("left out: each tag's centre on the board"), std::string::npos)
+      << r.output;
   EXPECT_EQ(r.output.find("refused"), std::string::npos) << r.output;
 }
 

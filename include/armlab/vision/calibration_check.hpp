@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "armlab/camera/board.hpp"
@@ -46,6 +47,35 @@ TagCentreCheck check_tag_centres(const ExtrinsicCalibration& calibration,
                                  const TagDetections& detections, const camera::BoardConfig& board,
                                  const camera::Frame& frame,
                                  int depth_window_px = CalibrationOptions{}.depth_window_px);
+
+// One tag left out of the calibration: the pose fitted on every other tag the detector saw, and
+// that pose's view of the left-out tag's centre on its plane against board.yaml (out of sample:
+// the tag's own corners took no part in the fit). The centre pixel is where the tag's diagonals
+// cross once its corners are undistorted, which is exactly the image of its centre.
+struct LeftOutTag {
+  int id = -1;
+  std::optional<Vec3> centre_error_m;  // predicted minus board.yaml's centre; nothing if refused
+  std::string refusal;                 // why the fit without this tag was refused
+};
+
+struct LeaveOneOutCheck {
+  std::vector<LeftOutTag> tags;  // one per detected board tag, in detection order
+  double max_xy_m = 0.0;         // largest horizontal error over the tags whose fit succeeded
+  int refused = 0;               // fits without one tag that calibrate_extrinsics refused
+};
+
+// Calibrates once per detected board tag with that tag removed from `detections` (the same
+// options, but min_tags one fewer: the full fit counted the left-out tag), and measures the
+// left-out tag as above.
+LeaveOneOutCheck check_tags_left_out(const TagDetections& detections,
+                                     const camera::BoardConfig& board,
+                                     const camera::Intrinsics& intrinsics,
+                                     const CalibrationOptions& options = {});
+
+// The image of a tag's centre from its detected corners: the undistorted corners' diagonals
+// crossed, then put back through the lens. Nothing for a degenerate quad.
+std::optional<Eigen::Vector2d> tag_centre_px(const TagDetection& detection,
+                                             const camera::Intrinsics& intrinsics);
 
 // A camera mount as a lab sets one up, drawn from `seed`: 0.95 to 1.05 m above the board, looking
 // down (180 degrees about x) tilted 2 to 8 degrees in any direction and turned up to 10 degrees

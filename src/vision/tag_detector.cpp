@@ -15,6 +15,7 @@
 #include <mutex>
 #include <opencv2/imgproc.hpp>
 #include <string>
+#include <tuple>
 #include <utility>
 
 #include "armlab/core/errors.hpp"
@@ -41,28 +42,41 @@ FamilyMaker family_maker(const std::string& name) {
       "', which the detector does not know; use tagStandard41h12, tag36h11, tag25h9 or tag16h5");
 }
 
-// A family with its decode table (libapriltag keeps the table in family->impl). The table for
-// tagStandard41h12 with 2 bits corrected holds about 10 million entries (170 MB) and takes about
-// 0.6 s to build, so a process builds it once per (family, bits) and every detector shares it:
-// decoding only reads it. The owner detector is the one libapriltag frees the table with.
-class SharedFamily {
+// The decode tables of one board: its own tags' codes with bits corrected, and the whole family
+// exact, only to name stray tags. libapriltag's table holds every code with every pattern of up
+// to `bits` flipped bits, three slots each: the whole of tagStandard41h12 with 2 bits is about 10
+// million entries (170 MB, 0.6 s to build, a third of a lockstep `sim run`); the lab board's
+// four codes make 20 thousand. A process builds the tables once per (family, bits, ids) and every
+// detector shares them: decoding only reads them. The owner detector frees them (libapriltag
+// frees a detector's families' tables with it).
+class DecodeTables {
  public:
-  SharedFamily(const FamilyMaker& maker, int bits_corrected)
-      : family_(maker.create()), destroy_(maker.destroy), owner_(apriltag_detector_create()) {
-    apriltag_detector_add_family_bits(owner_, family_, bits_corrected);
+  DecodeTables(const FamilyMaker& maker, int bits_corrected, const std::vector<int>& ids)
+      : full_(maker.create()), destroy_(maker.destroy), owner_(apriltag_detector_create()) {
+    for (const int id : ids) codes_.push_back(full_->codes[id]);
+    // The board's codes with the family's bit layout (the layout stays the full family's).
+    board_ = *full_;
+    board_.impl = nullptr;
+    board_.ncodes = static_cast<uint32_t>(codes_.size());
+    board_.codes = codes_.data();
+    apriltag_detector_add_family_bits(owner_, &board_, bits_corrected);
+    apriltag_detector_add_family_bits(owner_, full_, 0);
   }
-  ~SharedFamily() {
+  ~DecodeTables() {
     apriltag_detector_destroy(owner_);
-    destroy_(family_);
+    destroy_(full_);
   }
-  SharedFamily(const SharedFamily&) = delete;
-  SharedFamily& operator=(const SharedFamily&) = delete;
+  DecodeTables(const DecodeTables&) = delete;
+  DecodeTables& operator=(const DecodeTables&) = delete;
 
-  apriltag_family* family() const { return family_; }
+  apriltag_family* board() { return &board_; }
+  apriltag_family* full() { return full_; }
 
  private:
-  apriltag_family* family_;
+  apriltag_family* full_;
   void (*destroy_)(apriltag_family*);
+  std::vector<uint64_t> codes_;
+  apriltag_family board_{};
   apriltag_detector* owner_;
 };
 
@@ -70,17 +84,19 @@ std::atomic<int> tables_built{0};
 
 // Lives until the process ends; detectors made from function-local statics are made after it
 // and so destroyed before it.
-apriltag_family* shared_family(const std::string& name, int bits_corrected) {
+DecodeTables& shared_tables(const std::string& name, int bits_corrected,
+                            const std::vector<int>& ids) {
   static std::mutex mutex;
-  static std::map<std::pair<std::string, int>, std::unique_ptr<SharedFamily>> families;
+  static std::map<std::tuple<std::string, int, std::vector<int>>, std::unique_ptr<DecodeTables>>
+      tables;
   const FamilyMaker maker = family_maker(name);
   const std::lock_guard lock(mutex);
-  auto& entry = families[{name, bits_corrected}];
+  auto& entry = tables[{name, bits_corrected, ids}];
   if (!entry) {
-    entry = std::make_unique<SharedFamily>(maker, bits_corrected);
+    entry = std::make_unique<DecodeTables>(maker, bits_corrected, ids);
     ++tables_built;
   }
-  return entry->family();
+  return *entry;
 }
 
 bool contains(const std::vector<int>& ids, int id) {
@@ -142,11 +158,17 @@ TagDetector::TagDetector(const camera::BoardConfig& board, const TagDetectorOpti
                         "; fix the id in tags.list");
     }
   }
+  for (const auto& tag : board_.tags) code_ids_.push_back(tag.id);
+  std::sort(code_ids_.begin(), code_ids_.end());
+  code_ids_.erase(std::unique(code_ids_.begin(), code_ids_.end()), code_ids_.end());
+  DecodeTables& tables = shared_tables(board_.tag_family, options_.max_bits_corrected, code_ids_);
+  board_family_ = tables.board();
+  apriltag_family* full = tables.full();
   detector_ = apriltag_detector_create();
-  // Attached without apriltag_detector_add_family_bits, which would tie the table's life to this
-  // detector (apriltag_detector_destroy frees the tables of its families).
-  apriltag_family* family = shared_family(board_.tag_family, options_.max_bits_corrected);
-  zarray_add(detector_->tag_families, &family);
+  // Attached without apriltag_detector_add_family_bits, which would tie the tables' life to this
+  // detector.
+  zarray_add(detector_->tag_families, &board_family_);
+  zarray_add(detector_->tag_families, &full);
   detector_->nthreads = options_.threads;
   detector_->quad_decimate = static_cast<float>(options_.quad_decimate);
   detector_->quad_sigma = static_cast<float>(options_.quad_sigma_px);
@@ -204,7 +226,10 @@ void TagDetector::refine_at_full_resolution(const cv::Mat& grey, TagDetections& 
     for (int i = 0; i < zarray_size(found); ++i) {
       apriltag_detection_t* d = nullptr;
       zarray_get(found, i, &d);
-      if (d->id != t.id || d->decision_margin < options_.min_decision_margin) continue;
+      if (d->family != board_family_ || code_ids_[static_cast<std::size_t>(d->id)] != t.id ||
+          d->decision_margin < options_.min_decision_margin) {
+        continue;
+      }
       for (int k = 0; k < 4; ++k) t.corners_px[k] = to_frame_px(d->p[k]) + offset;
       t.centre_px = to_frame_px(d->c) + offset;
       t.decision_margin = d->decision_margin;
@@ -226,24 +251,28 @@ void TagDetector::detect_grey(const image_u8_t& grey, TagDetections& out) {
   for (int i = 0; i < zarray_size(found); ++i) {
     apriltag_detection_t* d = nullptr;
     zarray_get(found, i, &d);
+    // A board tag decodes in both tables; its copy from the whole family's is dropped.
+    const bool board_code = d->family == board_family_;
+    const int id = board_code ? code_ids_[static_cast<std::size_t>(d->id)] : d->id;
+    if (!board_code && board_.find_tag(id) != nullptr) continue;
     if (d->decision_margin < options_.min_decision_margin) {
       ++out.weak;
       continue;
     }
-    if (board_.find_tag(d->id) == nullptr) {
-      if (!contains(out.unknown_ids, d->id)) out.unknown_ids.push_back(d->id);
+    if (!board_code) {
+      if (!contains(out.unknown_ids, id)) out.unknown_ids.push_back(id);
       continue;
     }
-    if (contains(out.repeated_ids, d->id)) continue;
+    if (contains(out.repeated_ids, id)) continue;
     const auto same = std::find_if(out.tags.begin(), out.tags.end(),
-                                   [&](const TagDetection& t) { return t.id == d->id; });
+                                   [&](const TagDetection& t) { return t.id == id; });
     if (same != out.tags.end()) {
       out.tags.erase(same);
-      out.repeated_ids.push_back(d->id);
+      out.repeated_ids.push_back(id);
       continue;
     }
     TagDetection t;
-    t.id = d->id;
+    t.id = id;
     for (int k = 0; k < 4; ++k) t.corners_px[k] = to_frame_px(d->p[k]);
     t.centre_px = to_frame_px(d->c);
     t.decision_margin = d->decision_margin;

@@ -1,15 +1,17 @@
 #pragma once
 // The board's AprilTags in a camera frame: libapriltag (Debian's apriltag package), the family
-// named in config/board.yaml. The family's decode table (about 0.6 s to build for
-// tagStandard41h12 with 2 bits corrected) is built once per process and shared by every detector
-// of that family and bit count, so making a detector after the first costs next to nothing.
+// named in config/board.yaml. The decoder knows the board's own codes with max_bits_corrected
+// bits corrected, and the rest of the family only exactly (to name a stray tag): the whole of
+// tagStandard41h12 with 2 bits takes 0.6 s and 170 MB to tabulate, the lab board's four codes
+// under a millisecond. The tables are built once per process for a family, bit count and set of
+// ids, and shared by every detector with those.
 //
 // Pixel convention: frame.hpp's (the centre of pixel (u, v) is at (u, v)); libapriltag puts it at
 // (u + 0.5, v + 0.5) and the detector converts. Corners come in tag_corners_world()'s order
 // (camera/board.hpp), so corner k of a detection is the image of corner k of the board's tag.
 //
-// Only tags the board lists are returned; any other decoded id is refused and reported (a stray
-// tag, or a tag table with a wrong id), and so is a board id decoded more than once.
+// Only tags the board lists are returned; any other id decoded exactly is refused and reported (a
+// stray tag, or a tag table with a wrong id), and so is a board id decoded more than once.
 //
 // Not realtime-safe (the vision thread's per-frame work): detect() does not allocate once its
 // output and grey buffer have been sized by a first frame of the same size, beyond what
@@ -28,6 +30,7 @@
 #include "armlab/camera/frame.hpp"
 
 struct apriltag_detector;
+struct apriltag_family;
 struct image_u8;
 
 namespace armlab::vision {
@@ -87,7 +90,8 @@ struct TagDetections {
   const TagDetection* find(int id) const;
 };
 
-// How many decode tables this process has built (one per family and bits corrected).
+// How many sets of decode tables this process has built (one per family, bits corrected and
+// board ids).
 int tag_decode_tables_built();
 
 class TagDetector {
@@ -112,6 +116,8 @@ class TagDetector {
   void refine_at_full_resolution(const cv::Mat& grey, TagDetections& out);
 
   apriltag_detector* detector_ = nullptr;
+  apriltag_family* board_family_ = nullptr;  // the board's codes, shared (see above)
+  std::vector<int> code_ids_;                // the id of each code of board_family_
   cv::Mat grey_;
   TagDetections retry_;
 };

@@ -11,8 +11,8 @@ add_executable(armlabd main.cpp config_commands.cpp kinematics_commands.cpp serv
 target_link_libraries(armlabd PRIVATE armlab::daemon armlab::cell_config armlab::kinematics armlab::dynamixel armlab::servo_emulator armlab::world armlab::sim_camera armlab::camera armlab::arm armlab::control CLI11::CLI11 nlohmann_json::nlohmann_json PkgConfig::SYSTEMD)
 target_compile_definitions(armlabd PRIVATE ARMLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 armlab_target_defaults(armlabd)
-# `armlabd eval` (the vision module's evaluations).
-target_sources(armlabd PRIVATE eval_commands.cpp)
+# `armlabd eval` (the vision module's evaluations) and `armlabd calibrate`.
+target_sources(armlabd PRIVATE eval_commands.cpp calibrate_commands.cpp)
 target_link_libraries(armlabd PRIVATE armlab::vision)
 # `armlabd check-task` (the planner's task files).
 target_sources(armlabd PRIVATE task_commands.cpp)

@@ -59,6 +59,8 @@ void add_sim_snapshot_command(CLI::App& sim, int& exit_code);
 void add_sim_run_command(CLI::App& sim, int& exit_code);
 void add_waypoint_commands(CLI::App& app, int& exit_code);
 void add_eval_commands(CLI::App& app, int& exit_code);
+// `calibrate intrinsics` (calibrate_commands.cpp).
+void add_calibrate_commands(CLI::App& app, int& exit_code);
 void add_run_command(CLI::App& app, int& exit_code);
 // `check-task` (task_commands.cpp).
 void add_task_commands(CLI::App& app, int& exit_code);

@@ -20,6 +20,7 @@ int run(int argc, char** argv) {
   armlab::daemon::add_sim_commands(app, exit_code);
   armlab::daemon::add_waypoint_commands(app, exit_code);
   armlab::daemon::add_eval_commands(app, exit_code);
+  armlab::daemon::add_calibrate_commands(app, exit_code);
   armlab::daemon::add_run_command(app, exit_code);
   armlab::daemon::add_task_commands(app, exit_code);
   try {

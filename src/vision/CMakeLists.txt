@@ -1,8 +1,8 @@
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc calib3d)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
 pkg_check_modules(APRILTAG REQUIRED IMPORTED_TARGET apriltag)
 
-# AprilTag calibration of the camera and pixel-to-world (later: block detection, the world model).
+# AprilTag calibration of the camera, checkerboard calibration of its intrinsics, pixel-to-world (later: block detection, the world model).
 armlab_module(NAME vision
-  SOURCES tag_detector.cpp calibration.cpp calibration_check.cpp
+  SOURCES tag_detector.cpp calibration.cpp calibration_check.cpp intrinsics_calibration.cpp
   DEPS armlab::camera armlab::core opencv_core opencv_imgproc
-  PRIVATE_DEPS opencv_calib3d PkgConfig::APRILTAG)
+  PRIVATE_DEPS opencv_calib3d opencv_imgcodecs PkgConfig::APRILTAG)

@@ -7,3 +7,12 @@ armlab_test(NAME vision_eval_command_test
   DEPS armlab::core)
 target_compile_definitions(vision_eval_command_test PRIVATE ARMLABD_PATH="$<TARGET_FILE:armlabd>")
 add_dependencies(vision_eval_command_test armlabd)
+# The intrinsics calibration on checkerboard pictures the simulated camera renders.
+armlab_test(NAME vision_intrinsics_test
+  SOURCES intrinsics_calibration_test.cpp
+  DEPS armlab::vision armlab::sim_camera opencv_imgcodecs)
+armlab_test(NAME vision_calibrate_command_test
+  SOURCES intrinsics_command_test.cpp
+  DEPS armlab::vision armlab::sim_camera opencv_imgcodecs)
+target_compile_definitions(vision_calibrate_command_test PRIVATE ARMLABD_PATH="$<TARGET_FILE:armlabd>")
+add_dependencies(vision_calibrate_command_test armlabd)

@@ -83,8 +83,11 @@ void print_row(const Row& r, std::size_t board_tags) {
               r.tags.max_z_with_depth_m * 1e3, r.left_out.max_xy_m * 1e3);
 }
 
-void print_summary(const std::vector<Row>& rows) {
+void print_summary(const std::vector<Row>& rows, std::size_t board_tags) {
   std::vector<double> position, rotation, rms, tag_xy, tag_z, left_out;
+  // Frames with a board tag hidden fit each left-out tag on the remaining ones (two of the lab's
+  // four), which fixes the pose far less well: their figures apart.
+  std::vector<double> position_all, position_hidden, left_out_all, left_out_hidden;
   int left_out_tags = 0, left_out_refused = 0;
   for (const Row& r : rows) {
     if (!r.calibration) continue;
@@ -96,6 +99,9 @@ void print_summary(const std::vector<Row>& rows) {
     left_out.push_back(r.left_out.max_xy_m * 1e3);
     left_out_tags += static_cast<int>(r.left_out.tags.size());
     left_out_refused += r.left_out.refused;
+    const bool all = static_cast<std::size_t>(r.calibration->tags_used) == board_tags;
+    (all ? position_all : position_hidden).push_back(r.error.position_m * 1e3);
+    (all ? left_out_all : left_out_hidden).push_back(r.left_out.max_xy_m * 1e3);
   }
   std::printf(
       "summary: %zu of %zu frames calibrated; position error median %.2f mm, max %.2f mm; rotation "
@@ -109,6 +115,11 @@ void print_summary(const std::vector<Row>& rows) {
       "left out: each tag's centre on the board through a fit on the other tags, %d tags (%d "
       "without a pose); worst tag per frame median %.2f mm, max %.2f mm\n",
       left_out_tags, left_out_refused, median(left_out), largest(left_out));
+  std::printf(
+      "with all %zu tags seen (%zu frames): position error max %.2f mm, left out max %.2f mm; with "
+      "a tag hidden (%zu frames): position error max %.2f mm, left out max %.2f mm\n",
+      board_tags, position_all.size(), largest(position_all), largest(left_out_all),
+      position_hidden.size(), largest(position_hidden), largest(left_out_hidden));
 }
 
 std::optional<vision::PnpSolver> solver_from_name(const std::string& name) {
@@ -169,7 +180,7 @@ int run_eval_calibration(const EvalCalibrationOptions& o) {
       rows.push_back(std::move(row));
     }
   }
-  print_summary(rows);
+  print_summary(rows, board.tags.size());
   bool refused = false;
   for (const Row& r : rows) {
     if (r.calibration) continue;

@@ -6,6 +6,7 @@
 // rest are fitted on two tags.
 
 #include <cmath>
+#include <cstdint>
 #include <iostream>
 
 #include "armlab/vision/calibration.hpp"
@@ -66,6 +67,29 @@ TEST_F(LeaveOneOutTest, EachTagLeftOutLandsWithinAMillimetreAndAHalfOfBoardYaml)
     }
     EXPECT_DOUBLE_EQ(check.max_xy_m, worst);
     std::cout << "case " << i << ": worst tag left out " << worst * 1e3 << " mm\n";
+  }
+}
+
+TEST_F(LeaveOneOutTest, InADimWarmSceneEveryTagIsFoundAndLandsAsClose) {
+  // A quarter of the lab's light, a warm bulb, and the camera's fixed white balance.
+  sim::RenderScene scene = sim::testing::board_scene(board, family, 12);
+  for (auto& light : scene.lights) {
+    light.intensity *= 0.25;
+    light.colour_temperature_k = 2700.0;
+  }
+  scene.ambient_intensity *= 0.25;
+  for (std::uint64_t seed = 40; seed < 44; ++seed) {
+    const Transform truth = random_camera_mount(seed, board);
+    sim::CameraRenderer renderer(camera, sim::RenderOptions{seed});
+    camera::Frame frame;
+    renderer.render(scene, truth, TimePoint{0}, frame);
+    const TagDetections tags = detect(frame);
+    ASSERT_EQ(tags.tags.size(), board.tags.size()) << "seed " << seed;
+    const LeaveOneOutCheck check = check_tags_left_out(tags, board, frame.intrinsics);
+    EXPECT_EQ(check.refused, 0);
+    EXPECT_LT(check.max_xy_m, kMaxLeftOutXyM) << "seed " << seed;
+    std::cout << "dim, seed " << seed << ": worst tag left out " << check.max_xy_m * 1e3
+              << " mm\n";
   }
 }
 

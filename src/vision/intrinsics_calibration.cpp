@@ -196,10 +196,14 @@ Result<IntrinsicsCalibration> calibrate_intrinsics_folder(const fs::path& dir,
       size = image.size();
       first = name;
     } else if (image.size() != size) {
-      return make_error(what + file.string() + " is " + size_name(image.size()) + " but " + first +
-                        " is " + size_name(size) +
-                        "; every picture must come from the same camera mode. Remove the "
-                        "pictures of the other size");
+      std::string message = what + file.string();
+      message += " is " + size_name(image.size());
+      message += " but " + first;
+      message += " is " + size_name(size);
+      message +=
+          "; every picture must come from the same camera mode. Remove the pictures of the other "
+          "size";
+      return make_error(std::move(message));
     }
     std::vector<Eigen::Vector2d> corners = find_checkerboard(image, options);
     if (corners.empty()) {

@@ -81,7 +81,7 @@ TEST_F(IntrinsicsCalibrationTest, ADistortingLensIsRecoveredFromItsCorners) {
         const Vec3 p_world(x * board.square_m, y * board.square_m, 0.0);
         const auto px = truth.project(T_world_camera.inverse() * p_world);
         ASSERT_TRUE(px.has_value());
-        v.corners_px.push_back(*px + Eigen::Vector2d(noise(rng), noise(rng)));
+        v.corners_px.emplace_back(*px + Eigen::Vector2d(noise(rng), noise(rng)));
       }
     }
     views.push_back(std::move(v));

@@ -88,8 +88,7 @@ TEST_F(LeaveOneOutTest, InADimWarmSceneEveryTagIsFoundAndLandsAsClose) {
     const LeaveOneOutCheck check = check_tags_left_out(tags, board, frame.intrinsics);
     EXPECT_EQ(check.refused, 0);
     EXPECT_LT(check.max_xy_m, kMaxLeftOutXyM) << "seed " << seed;
-    std::cout << "dim, seed " << seed << ": worst tag left out " << check.max_xy_m * 1e3
-              << " mm\n";
+    std::cout << "dim, seed " << seed << ": worst tag left out " << check.max_xy_m * 1e3 << " mm\n";
   }
 }
 

@@ -42,7 +42,8 @@ struct TriangleShade {
   int texture = kNoTexture;
   Homography H{};  // pixel to texel (column, row)
   bool grid = false;
-  Homography G{};               // pixel to grid coordinates (pitches from a crossing)
+  bool grid_cached = false;     // its coverage is in Impl::grid_cache
+  HomographyF G{};              // pixel to grid coordinates (pitches from a crossing)
   float grid_half_line = 0.0f;  // half the line width, in pitches
   LinearRgb grid_line_ratio;    // line albedo over the face's albedo
 };
@@ -205,6 +206,7 @@ struct CameraRenderer::Impl {
         s.grid = true;
         for (std::size_t k = 0; k < G.size(); ++k) s.G[k] = static_cast<float>(G[k]);
         s.grid_half_line = static_cast<float>(0.5 * p.grid.line_width_m / p.grid.pitch_m);
+        s.grid_cached = use_grid_cache(s.G, s.grid_half_line);
         s.grid_line_ratio = {ratio(p.grid.line_albedo.r, p.albedo.r),
                              ratio(p.grid.line_albedo.g, p.albedo.g),
                              ratio(p.grid.line_albedo.b, p.albedo.b)};
@@ -266,11 +268,10 @@ struct CameraRenderer::Impl {
             static_cast<std::uint8_t>((sum[2] + count / 2) / count)};
   }
 
-  // Darkens `c` by the grid lines' coverage of the pixel's footprint (a box filter: each family's
-  // coverage along its axis, combined as independent).
-  void apply_grid(const TriangleShade& s, int x, int y, LinearRgb& c) const {
+  // The grid lines' coverage of the pixel's footprint (a box filter: each family's coverage along
+  // its axis, combined as independent).
+  static float grid_cover(const HomographyF& G, float half_line, int x, int y) {
     // In float: grid coordinates are tens of pitches, so 1e-6 of relative error is a micrometre.
-    const auto& G = s.G;
     const float fx = static_cast<float>(x), fy = static_cast<float>(y);
     const float inv_w = 1.0f / (G[6] * fx + G[7] * fy + G[8]);
     const float a = (G[0] * fx + G[1] * fy + G[2]) * inv_w;
@@ -279,10 +280,35 @@ struct CameraRenderer::Impl {
         0.5f * (std::abs((G[0] - a * G[6]) * inv_w) + std::abs((G[1] - a * G[7]) * inv_w)) + 1e-9f;
     const float half_b =
         0.5f * (std::abs((G[3] - b * G[6]) * inv_w) + std::abs((G[4] - b * G[7]) * inv_w)) + 1e-9f;
-    const float ca = line_coverage(from_nearest_line(a), half_a, s.grid_half_line);
-    const float cb = line_coverage(from_nearest_line(b), half_b, s.grid_half_line);
-    if (ca <= 0.0f && cb <= 0.0f) return;
-    const float cover = 1.0f - (1.0f - ca) * (1.0f - cb);
+    const float ca = line_coverage(from_nearest_line(a), half_a, half_line);
+    const float cb = line_coverage(from_nearest_line(b), half_b, half_line);
+    return 1.0f - (1.0f - ca) * (1.0f - cb);
+  }
+
+  // The board and the camera stay put from frame to frame, so one grid's coverage of every
+  // scratch pixel is kept and refilled only when its face moves in the image (at most once a
+  // frame; a second grid is computed pixel by pixel). True if `G` is the one kept.
+  bool use_grid_cache(const HomographyF& G, float half_line) {
+    if (grid_cache_valid && G == grid_cache_G && half_line == grid_cache_half_line) return true;
+    if (grid_cache_filled_this_frame) return false;
+    const int W = raster.width(), Hh = raster.height();
+    grid_cache.resize(static_cast<std::size_t>(W) * Hh);  // allocates on the first frame only
+    for (int y = 0; y < Hh; ++y) {
+      for (int x = 0; x < W; ++x)
+        grid_cache[static_cast<std::size_t>(y) * W + x] = grid_cover(G, half_line, x, y);
+    }
+    grid_cache_G = G;
+    grid_cache_half_line = half_line;
+    grid_cache_valid = true;
+    grid_cache_filled_this_frame = true;
+    return true;
+  }
+
+  // Darkens `c` towards the line colour by the lines' coverage of scratch pixel (x, y).
+  void apply_grid(const TriangleShade& s, int x, int y, LinearRgb& c) const {
+    const float cover = s.grid_cached ? grid_cache[static_cast<std::size_t>(y) * raster.width() + x]
+                                      : grid_cover(s.G, s.grid_half_line, x, y);
+    if (cover <= 0.0f) return;
     c.r *= 1.0f - cover * (1.0f - s.grid_line_ratio.r);
     c.g *= 1.0f - cover * (1.0f - s.grid_line_ratio.g);
     c.b *= 1.0f - cover * (1.0f - s.grid_line_ratio.b);
@@ -467,6 +493,7 @@ struct CameraRenderer::Impl {
     out.time = now;
     raster.clear();
     shades.clear();
+    grid_cache_filled_this_frame = false;
     const Transform T_cw = T_world_camera.inverse();
     const LinearRgb ambient =
         light_colour(scene.ambient_intensity, scene.ambient_colour_temperature_k);
@@ -511,6 +538,11 @@ struct CameraRenderer::Impl {
   std::array<Vec3, kMaxRenderLights> light_direction{};  // camera frame, the way the light goes
   std::array<LinearRgb, kMaxRenderLights> light_rgb{};
   std::vector<detail::ShadowMap> shadow_maps;
+  std::vector<float> grid_cache;  // per scratch pixel
+  HomographyF grid_cache_G{};
+  float grid_cache_half_line = -1.0f;
+  bool grid_cache_valid = false;
+  bool grid_cache_filled_this_frame = false;
 };
 
 CameraRenderer::CameraRenderer(const camera::CameraConfig& config, RenderOptions options)

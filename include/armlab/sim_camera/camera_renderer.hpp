@@ -57,7 +57,8 @@ class CameraRenderer {
               camera::Frame& out);
 
   // The depth of the last render before the sensor model: CV_32FC1, metres along the optical
-  // axis, 0 where nothing was drawn. Ground truth for tests and evaluations.
+  // axis, 0 where nothing was drawn, pixel for pixel with the output (through the lens). Ground
+  // truth for tests and evaluations.
   const cv::Mat& true_depth_m() const;
   const camera::CameraConfig& config() const;
 

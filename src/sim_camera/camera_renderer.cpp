@@ -115,6 +115,7 @@ struct CameraRenderer::Impl {
     scratch_bgr.create(sc.height_px, sc.width_px, CV_8UC3);
     blurred_bgr.create(sc.height_px, sc.width_px, CV_8UC3);
     true_depth.create(in.height_px, in.width_px, CV_32FC1);
+    true_inverse_depth.create(in.height_px, in.width_px, CV_32FC1);
     K_inv << 1.0 / sc.fx_px, 0.0, -sc.cx_px / sc.fx_px, 0.0, 1.0 / sc.fy_px, -sc.cy_px / sc.fy_px,
         0.0, 0.0, 1.0;
     // Colour noise in whole counts: adding a rounded Gaussian to an integer value is the same as
@@ -404,6 +405,7 @@ struct CameraRenderer::Impl {
     const auto& fx = lens.fraction_x();
     const auto& fy = lens.fraction_y();
     float* depth = true_depth.ptr<float>(0);  // continuous
+    float* inverse = true_inverse_depth.ptr<float>(0);
     for (std::size_t i = 0; i < index.size(); ++i) {
       const std::size_t k = static_cast<std::size_t>(index[i]);
       const float w00 = inv[k], w10 = inv[k + 1], w01 = inv[k + Ws], w11 = inv[k + Ws + 1];
@@ -416,6 +418,7 @@ struct CameraRenderer::Impl {
         w = ay < 0.5f ? (ax < 0.5f ? w00 : w10) : (ax < 0.5f ? w01 : w11);
       }
       depth[i] = w > 0.0f ? 1.0f / w : 0.0f;
+      inverse[i] = w;
     }
   }
 
@@ -438,6 +441,9 @@ struct CameraRenderer::Impl {
     const std::uint64_t depth_key = detail::mix64(key ^ 0xde9740ull);
     for (int y = 0; y < Hh; ++y) {
       const float* z_row = true_depth.ptr<float>(y);
+      const float* w_row = true_inverse_depth.ptr<float>(y);
+      const float* above = y > 0 ? true_depth.ptr<float>(y - 1) : nullptr;
+      const float* below = y + 1 < Hh ? true_depth.ptr<float>(y + 1) : nullptr;
       std::uint16_t* out_row = out.depth_mm.ptr<std::uint16_t>(y);
       for (int x = 0; x < W; ++x) {
         float z = z_row[x];
@@ -449,19 +455,18 @@ struct CameraRenderer::Impl {
         if (holes > 0.0f || flying > 0.0f) {
           // The far side of a depth step (or the rim of what was drawn) loses its return; a pixel
           // on either side of a step may read a depth in between.
-          bool far_side = false;
-          float across = 0.0f;  // the neighbour across the largest step, 0 for none
-          float largest = step;
-          const std::array<std::pair<int, int>, 4> around = {
-              {{x - 1, y}, {x + 1, y}, {x, y - 1}, {x, y + 1}}};
-          for (const auto& [nx, ny] : around) {
-            if (nx < 0 || ny < 0 || nx >= W || ny >= Hh) continue;
-            const float zn = true_depth.ptr<float>(ny)[nx];
-            if (zn <= 0.0f || zn < z - step) far_side = true;
-            if (zn > 0.0f && std::abs(zn - z) > largest) {
-              largest = std::abs(zn - z);
-              across = zn;
-            }
+          // Neighbours off the image count as this pixel's own depth (no step).
+          const float zl = x > 0 ? z_row[x - 1] : z, zr = x + 1 < W ? z_row[x + 1] : z;
+          const float zu = above != nullptr ? above[x] : z, zd = below != nullptr ? below[x] : z;
+          const float nearer = z - step;
+          const bool far_side = (zl <= 0.0f) | (zr <= 0.0f) | (zu <= 0.0f) | (zd <= 0.0f) |
+                                (zl < nearer) | (zr < nearer) | (zu < nearer) | (zd < nearer);
+          // The neighbour across the largest step (beyond `step`), 0 for none.
+          float across = 0.0f, largest = step;
+          for (const float zn : {zl, zr, zu, zd}) {
+            const float d = zn > 0.0f ? std::abs(zn - z) : 0.0f;
+            across = d > largest ? zn : across;
+            largest = d > largest ? d : largest;
           }
           if (far_side && detail::uniform_from_bits(bits << 24) < holes) {  // bits 16..39
             out_row[x] = 0;
@@ -478,7 +483,11 @@ struct CameraRenderer::Impl {
         if (sensor) {
           z += offset +
                z * (tilt_x * (static_cast<float>(x) - cx) + tilt_y * (static_cast<float>(y) - cy));
-          z = quantise(z + sigma_1m * z * z * normal(bits >> 40));
+          z += sigma_1m * z * z * normal(bits >> 40);
+          // 1 / z from the true inverse depth w: 1 / (z_true (1 + d)) with d = (z - z_true) w
+          // a few per cent at most, to third order (1e-6 of the depth).
+          const float w = w_row[x], d = (z - z_row[x]) * w;
+          z = quantise.from_inverse(w * (1.0f - d * (1.0f - d * (1.0f - d))));
         }
         const float counts = z * static_cast<float>(1.0 / camera::kDepthUnitM) + 0.5f;
         out_row[x] = static_cast<std::uint16_t>(
@@ -532,6 +541,7 @@ struct CameraRenderer::Impl {
   cv::Mat scratch_bgr;
   cv::Mat blurred_bgr;
   cv::Mat true_depth;
+  cv::Mat true_inverse_depth;
   std::vector<TriangleShade> shades;
   std::vector<Vec3> vertices;
   std::size_t light_count = 0;

@@ -51,14 +51,15 @@ inline constexpr double kStereoFocalPx = 385.0;
 inline constexpr double kStereoBaselineM = 0.050;
 inline constexpr double kDisparitySteps = 32.0;  // per pixel of disparity
 
-// z_m rounded to the nearest depth the disparity steps allow (a table: one division a pixel).
+// A depth rounded to the nearest one the disparity steps allow (a table).
 class StereoQuantiser {
  public:
   static constexpr int kMaxSteps = 8192;  // down to 7.5 cm
   StereoQuantiser();
-  float operator()(float z_m) const {
-    if (z_m <= 0.0f) return z_m;
-    const int steps = static_cast<int>(kFB / z_m + 0.5f);
+  // From the inverse of the depth (1/m), so no division is needed.
+  float from_inverse(float inverse_depth) const {
+    if (inverse_depth <= 0.0f) return 0.0f;
+    const int steps = static_cast<int>(kFB * inverse_depth + 0.5f);
     return depth_[steps < 1 ? 1 : (steps >= kMaxSteps ? kMaxSteps - 1 : steps)];
   }
 

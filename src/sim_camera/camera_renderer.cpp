@@ -42,7 +42,8 @@ struct TriangleShade {
   int texture = kNoTexture;
   Homography H{};  // pixel to texel (column, row)
   bool grid = false;
-  Homography G{};               // pixel to grid coordinates (pitches from a crossing)
+  bool grid_cached = false;     // its coverage is in Impl::grid_cache
+  HomographyF G{};              // pixel to grid coordinates (pitches from a crossing)
   float grid_half_line = 0.0f;  // half the line width, in pitches
   LinearRgb grid_line_ratio;    // line albedo over the face's albedo
 };
@@ -114,6 +115,7 @@ struct CameraRenderer::Impl {
     scratch_bgr.create(sc.height_px, sc.width_px, CV_8UC3);
     blurred_bgr.create(sc.height_px, sc.width_px, CV_8UC3);
     true_depth.create(in.height_px, in.width_px, CV_32FC1);
+    true_inverse_depth.create(in.height_px, in.width_px, CV_32FC1);
     K_inv << 1.0 / sc.fx_px, 0.0, -sc.cx_px / sc.fx_px, 0.0, 1.0 / sc.fy_px, -sc.cy_px / sc.fy_px,
         0.0, 0.0, 1.0;
     // Colour noise in whole counts: adding a rounded Gaussian to an integer value is the same as
@@ -205,6 +207,7 @@ struct CameraRenderer::Impl {
         s.grid = true;
         for (std::size_t k = 0; k < G.size(); ++k) s.G[k] = static_cast<float>(G[k]);
         s.grid_half_line = static_cast<float>(0.5 * p.grid.line_width_m / p.grid.pitch_m);
+        s.grid_cached = use_grid_cache(s.G, s.grid_half_line);
         s.grid_line_ratio = {ratio(p.grid.line_albedo.r, p.albedo.r),
                              ratio(p.grid.line_albedo.g, p.albedo.g),
                              ratio(p.grid.line_albedo.b, p.albedo.b)};
@@ -266,11 +269,10 @@ struct CameraRenderer::Impl {
             static_cast<std::uint8_t>((sum[2] + count / 2) / count)};
   }
 
-  // Darkens `c` by the grid lines' coverage of the pixel's footprint (a box filter: each family's
-  // coverage along its axis, combined as independent).
-  void apply_grid(const TriangleShade& s, int x, int y, LinearRgb& c) const {
+  // The grid lines' coverage of the pixel's footprint (a box filter: each family's coverage along
+  // its axis, combined as independent).
+  static float grid_cover(const HomographyF& G, float half_line, int x, int y) {
     // In float: grid coordinates are tens of pitches, so 1e-6 of relative error is a micrometre.
-    const auto& G = s.G;
     const float fx = static_cast<float>(x), fy = static_cast<float>(y);
     const float inv_w = 1.0f / (G[6] * fx + G[7] * fy + G[8]);
     const float a = (G[0] * fx + G[1] * fy + G[2]) * inv_w;
@@ -279,10 +281,35 @@ struct CameraRenderer::Impl {
         0.5f * (std::abs((G[0] - a * G[6]) * inv_w) + std::abs((G[1] - a * G[7]) * inv_w)) + 1e-9f;
     const float half_b =
         0.5f * (std::abs((G[3] - b * G[6]) * inv_w) + std::abs((G[4] - b * G[7]) * inv_w)) + 1e-9f;
-    const float ca = line_coverage(from_nearest_line(a), half_a, s.grid_half_line);
-    const float cb = line_coverage(from_nearest_line(b), half_b, s.grid_half_line);
-    if (ca <= 0.0f && cb <= 0.0f) return;
-    const float cover = 1.0f - (1.0f - ca) * (1.0f - cb);
+    const float ca = line_coverage(from_nearest_line(a), half_a, half_line);
+    const float cb = line_coverage(from_nearest_line(b), half_b, half_line);
+    return 1.0f - (1.0f - ca) * (1.0f - cb);
+  }
+
+  // The board and the camera stay put from frame to frame, so one grid's coverage of every
+  // scratch pixel is kept and refilled only when its face moves in the image (at most once a
+  // frame; a second grid is computed pixel by pixel). True if `G` is the one kept.
+  bool use_grid_cache(const HomographyF& G, float half_line) {
+    if (grid_cache_valid && G == grid_cache_G && half_line == grid_cache_half_line) return true;
+    if (grid_cache_filled_this_frame) return false;
+    const int W = raster.width(), Hh = raster.height();
+    grid_cache.resize(static_cast<std::size_t>(W) * Hh);  // allocates on the first frame only
+    for (int y = 0; y < Hh; ++y) {
+      for (int x = 0; x < W; ++x)
+        grid_cache[static_cast<std::size_t>(y) * W + x] = grid_cover(G, half_line, x, y);
+    }
+    grid_cache_G = G;
+    grid_cache_half_line = half_line;
+    grid_cache_valid = true;
+    grid_cache_filled_this_frame = true;
+    return true;
+  }
+
+  // Darkens `c` towards the line colour by the lines' coverage of scratch pixel (x, y).
+  void apply_grid(const TriangleShade& s, int x, int y, LinearRgb& c) const {
+    const float cover = s.grid_cached ? grid_cache[static_cast<std::size_t>(y) * raster.width() + x]
+                                      : grid_cover(s.G, s.grid_half_line, x, y);
+    if (cover <= 0.0f) return;
     c.r *= 1.0f - cover * (1.0f - s.grid_line_ratio.r);
     c.g *= 1.0f - cover * (1.0f - s.grid_line_ratio.g);
     c.b *= 1.0f - cover * (1.0f - s.grid_line_ratio.b);
@@ -378,6 +405,7 @@ struct CameraRenderer::Impl {
     const auto& fx = lens.fraction_x();
     const auto& fy = lens.fraction_y();
     float* depth = true_depth.ptr<float>(0);  // continuous
+    float* inverse = true_inverse_depth.ptr<float>(0);
     for (std::size_t i = 0; i < index.size(); ++i) {
       const std::size_t k = static_cast<std::size_t>(index[i]);
       const float w00 = inv[k], w10 = inv[k + 1], w01 = inv[k + Ws], w11 = inv[k + Ws + 1];
@@ -390,6 +418,7 @@ struct CameraRenderer::Impl {
         w = ay < 0.5f ? (ax < 0.5f ? w00 : w10) : (ax < 0.5f ? w01 : w11);
       }
       depth[i] = w > 0.0f ? 1.0f / w : 0.0f;
+      inverse[i] = w;
     }
   }
 
@@ -412,6 +441,9 @@ struct CameraRenderer::Impl {
     const std::uint64_t depth_key = detail::mix64(key ^ 0xde9740ull);
     for (int y = 0; y < Hh; ++y) {
       const float* z_row = true_depth.ptr<float>(y);
+      const float* w_row = true_inverse_depth.ptr<float>(y);
+      const float* above = y > 0 ? true_depth.ptr<float>(y - 1) : nullptr;
+      const float* below = y + 1 < Hh ? true_depth.ptr<float>(y + 1) : nullptr;
       std::uint16_t* out_row = out.depth_mm.ptr<std::uint16_t>(y);
       for (int x = 0; x < W; ++x) {
         float z = z_row[x];
@@ -423,19 +455,18 @@ struct CameraRenderer::Impl {
         if (holes > 0.0f || flying > 0.0f) {
           // The far side of a depth step (or the rim of what was drawn) loses its return; a pixel
           // on either side of a step may read a depth in between.
-          bool far_side = false;
-          float across = 0.0f;  // the neighbour across the largest step, 0 for none
-          float largest = step;
-          const std::array<std::pair<int, int>, 4> around = {
-              {{x - 1, y}, {x + 1, y}, {x, y - 1}, {x, y + 1}}};
-          for (const auto& [nx, ny] : around) {
-            if (nx < 0 || ny < 0 || nx >= W || ny >= Hh) continue;
-            const float zn = true_depth.ptr<float>(ny)[nx];
-            if (zn <= 0.0f || zn < z - step) far_side = true;
-            if (zn > 0.0f && std::abs(zn - z) > largest) {
-              largest = std::abs(zn - z);
-              across = zn;
-            }
+          // Neighbours off the image count as this pixel's own depth (no step).
+          const float zl = x > 0 ? z_row[x - 1] : z, zr = x + 1 < W ? z_row[x + 1] : z;
+          const float zu = above != nullptr ? above[x] : z, zd = below != nullptr ? below[x] : z;
+          const float nearer = z - step;
+          const bool far_side = (zl <= 0.0f) | (zr <= 0.0f) | (zu <= 0.0f) | (zd <= 0.0f) |
+                                (zl < nearer) | (zr < nearer) | (zu < nearer) | (zd < nearer);
+          // The neighbour across the largest step (beyond `step`), 0 for none.
+          float across = 0.0f, largest = step;
+          for (const float zn : {zl, zr, zu, zd}) {
+            const float d = zn > 0.0f ? std::abs(zn - z) : 0.0f;
+            across = d > largest ? zn : across;
+            largest = d > largest ? d : largest;
           }
           if (far_side && detail::uniform_from_bits(bits << 24) < holes) {  // bits 16..39
             out_row[x] = 0;
@@ -452,7 +483,11 @@ struct CameraRenderer::Impl {
         if (sensor) {
           z += offset +
                z * (tilt_x * (static_cast<float>(x) - cx) + tilt_y * (static_cast<float>(y) - cy));
-          z = quantise(z + sigma_1m * z * z * normal(bits >> 40));
+          z += sigma_1m * z * z * normal(bits >> 40);
+          // 1 / z from the true inverse depth w: 1 / (z_true (1 + d)) with d = (z - z_true) w
+          // a few per cent at most, to third order (1e-6 of the depth).
+          const float w = w_row[x], d = (z - z_row[x]) * w;
+          z = quantise.from_inverse(w * (1.0f - d * (1.0f - d * (1.0f - d))));
         }
         const float counts = z * static_cast<float>(1.0 / camera::kDepthUnitM) + 0.5f;
         out_row[x] = static_cast<std::uint16_t>(
@@ -467,6 +502,7 @@ struct CameraRenderer::Impl {
     out.time = now;
     raster.clear();
     shades.clear();
+    grid_cache_filled_this_frame = false;
     const Transform T_cw = T_world_camera.inverse();
     const LinearRgb ambient =
         light_colour(scene.ambient_intensity, scene.ambient_colour_temperature_k);
@@ -505,12 +541,18 @@ struct CameraRenderer::Impl {
   cv::Mat scratch_bgr;
   cv::Mat blurred_bgr;
   cv::Mat true_depth;
+  cv::Mat true_inverse_depth;
   std::vector<TriangleShade> shades;
   std::vector<Vec3> vertices;
   std::size_t light_count = 0;
   std::array<Vec3, kMaxRenderLights> light_direction{};  // camera frame, the way the light goes
   std::array<LinearRgb, kMaxRenderLights> light_rgb{};
   std::vector<detail::ShadowMap> shadow_maps;
+  std::vector<float> grid_cache;  // per scratch pixel
+  HomographyF grid_cache_G{};
+  float grid_cache_half_line = -1.0f;
+  bool grid_cache_valid = false;
+  bool grid_cache_filled_this_frame = false;
 };
 
 CameraRenderer::CameraRenderer(const camera::CameraConfig& config, RenderOptions options)

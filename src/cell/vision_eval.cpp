@@ -155,23 +155,26 @@ sim::Scene random_vision_scene(std::uint64_t seed, const camera::BoardConfig& bo
   scene.seed = seed;
   scene.T_world_camera = vision::random_camera_mount(seed, board);
 
-  // Light: one lamp from a random direction up to 45 deg off vertical, dim to bright, warm to
-  // cool, and an ambient share: the brightest scene gets 5 times the light of the dimmest.
+  // Light: one lamp from a random direction up to 40 deg off vertical, warm to cool, and the
+  // room's ambient; the scene's brightness log-uniform from dim (0.35) to bright (1.4), a factor
+  // of 4, as the shipped scenes' `lighting.brightness` range.
   sim::SceneLighting lighting;
-  const double zenith = random.uniform(0.0, 45.0) * M_PI / 180.0;
+  const double zenith = random.uniform(5.0, 40.0) * M_PI / 180.0;
   const double azimuth = random.uniform(-M_PI, M_PI);
   sim::RenderLight lamp;
   lamp.direction_world = -Vec3(std::sin(zenith) * std::cos(azimuth),
                                std::sin(zenith) * std::sin(azimuth), std::cos(zenith));
-  // Brightness log-uniform over a factor of 5, shared out between the lamp and the room.
-  const double brightness = 0.35 * std::exp(random.uniform(0.0, std::log(5.0)));
-  const double lamp_share = random.uniform(0.65, 0.85);
-  lamp.intensity = brightness * lamp_share;
+  lamp.intensity = random.uniform(0.7, 0.9);
   lamp.colour_temperature_k = random.uniform(2700.0, 6500.0);
   lighting.lights = {lamp};
-  lighting.ambient_intensity = brightness * (1.0 - lamp_share);
+  lighting.ambient_intensity = random.uniform(0.15, 0.3);
   lighting.ambient_colour_temperature_k = random.uniform(3000.0, 6500.0);
+  lighting.brightness = 0.35 * std::exp(random.uniform(0.0, std::log(4.0)));
   scene.lighting = lighting;
+  // The D435's own depth error: an offset and a tilt of the depth plane (tens of mm across).
+  scene.depth_error.offset_m = random.uniform(-0.015, 0.015);
+  scene.depth_error.tilt_x_rad = random.uniform(-1.2, 1.2) * M_PI / 180.0;
+  scene.depth_error.tilt_y_rad = random.uniform(-1.2, 1.2) * M_PI / 180.0;
 
   std::vector<Footprint> placed;
   // The sleeping arm and the tags stay clear (the tags are needed for calibration).

@@ -237,7 +237,7 @@ int run_eval_vision(const EvalVisionOptions& o) {
   const std::uint64_t first = o.seed.value_or(1);
   std::vector<std::pair<Vec3, double>> errors;
   std::vector<std::string> refusals;
-  // --fit-colours: the mean log colour (over the board's) of every true colour's detections.
+  // --fit-colours: every true colour's mean chromaticity and log brightness (over the board's).
   std::map<std::string, std::pair<std::array<double, 3>, int>> colour_logs;
   for (int i = 0; i < o.scenes; ++i) {
     const std::uint64_t seed = first + static_cast<std::uint64_t>(i);
@@ -271,10 +271,14 @@ int run_eval_vision(const EvalVisionOptions& o) {
     score.add(truth, found, matches);
     for (const auto& m : matches.matched) {
       errors.emplace_back(truth[m.truth].top_centre_m, m.position_error_m * 1000.0);
+      // Averaged in the classifier's own terms: each channel's share of the sum, and the sum's
+      // log.
       auto& [sum, n] = colour_logs[truth[m.truth].colour];
-      for (int c = 0; c < 3; ++c) {
-        sum[c] += std::log(std::max(1e-3, found.blocks[m.detection].colour_relative[c]));
-      }
+      const auto& c = found.blocks[m.detection].colour_relative;
+      const double total = std::max(1e-4, c[0] + c[1] + c[2]);
+      sum[0] += c[0] / total;
+      sum[1] += c[1] / total;
+      sum[2] += std::log(total);
       ++n;
     }
     if (o.verbose) {
@@ -285,11 +289,12 @@ int run_eval_vision(const EvalVisionOptions& o) {
             m.yaw_error_rad > 3.0 * M_PI / 180.0) {
           std::fprintf(stderr,
                        "seed %llu %s %s %.0fmm L%d: err %.1f mm yaw %.1f deg, seen %s %.0fmm "
-                       "(measured %.1f) L%d\n",
+                       "(measured %.1f) L%d, colour/board (%.3f, %.3f, %.3f)\n",
                        static_cast<unsigned long long>(seed), t.name.c_str(), t.colour.c_str(),
                        t.side_m * 1000, t.level, m.position_error_m * 1000, deg(m.yaw_error_rad),
                        d.colour >= 0 ? colours[d.colour].c_str() : "?", d.side_m * 1000,
-                       d.measured_side_m * 1000, d.level);
+                       d.measured_side_m * 1000, d.level, d.colour_relative[0],
+                       d.colour_relative[1], d.colour_relative[2]);
         }
       }
       for (int t : matches.missed) {
@@ -359,8 +364,9 @@ int run_eval_vision(const EvalVisionOptions& o) {
       const auto it = colour_logs.find(name);
       if (it == colour_logs.end() || it->second.second == 0) continue;
       const auto& [sum, n] = it->second;
-      std::printf("  %s: [%.4f, %.4f, %.4f]   # %d blocks\n", name.c_str(), std::exp(sum[0] / n),
-                  std::exp(sum[1] / n), std::exp(sum[2] / n), n);
+      const double r = sum[0] / n, g = sum[1] / n, total = std::exp(sum[2] / n);
+      std::printf("  %s: [%.4f, %.4f, %.4f]   # %d blocks\n", name.c_str(), r * total, g * total,
+                  std::max(0.0, 1.0 - r - g) * total, n);
     }
   }
   for (const auto& r : refusals) std::fprintf(stderr, "calibration refused, %s\n", r.c_str());

@@ -90,6 +90,7 @@ struct BlockDetector::Impl {
   std::array<std::vector<float>, 3> board_sample;
   std::vector<float> histogram, window;
   std::vector<float> zs;
+  std::array<std::vector<std::uint8_t>, 3> channel_values;
   std::vector<double> peaks;
   std::vector<cv::Point> face_pixels;
   std::vector<std::vector<cv::Point>> parts;
@@ -471,30 +472,36 @@ struct BlockDetector::Impl {
     return best;
   }
 
-  LinearColour mean_colour(const camera::Frame& frame, const std::vector<cv::Point>& pixels,
+  // The face's colour: the median of each channel over its inside (its edge pixels mix with the
+  // sides and the board), so a highlight on part of the face does not wash the paint out.
+  LinearColour face_colour(const camera::Frame& frame, const std::vector<cv::Point>& pixels,
                            const cv::Rect& roi) {
-    // The face's inside only: its edge pixels mix with the sides and the board.
     face_mask.create(roi.height, roi.width, CV_8UC1);
     face_mask.setTo(0);
     for (const auto& p : pixels) face_mask.at<std::uint8_t>(p.y - roi.y, p.x - roi.x) = 255;
     cv::erode(face_mask, eroded, kernel);
-    LinearColour sum{0.0, 0.0, 0.0};
-    int n = 0;
+    for (auto& c : channel_values) c.clear();
     auto add = [&](const cv::Point& p) {
       const cv::Vec3b c = frame.color_bgr.at<cv::Vec3b>(p.y, p.x);
-      sum[0] += srgb_to_linear(c[2]);
-      sum[1] += srgb_to_linear(c[1]);
-      sum[2] += srgb_to_linear(c[0]);
-      ++n;
+      channel_values[0].push_back(c[2]);
+      channel_values[1].push_back(c[1]);
+      channel_values[2].push_back(c[0]);
     };
     for (const auto& p : pixels) {
       if (eroded.at<std::uint8_t>(p.y - roi.y, p.x - roi.x) != 0) add(p);
     }
-    if (n == 0) {
+    if (channel_values[0].empty()) {
       for (const auto& p : pixels) add(p);
     }
-    for (double& s : sum) s /= std::max(1, n);
-    return sum;
+    LinearColour out{0.0, 0.0, 0.0};
+    for (int c = 0; c < 3; ++c) {
+      auto& v = channel_values[c];
+      if (v.empty()) continue;
+      const auto mid = v.begin() + static_cast<long>(v.size() / 2);
+      std::nth_element(v.begin(), mid, v.end());
+      out[c] = srgb_to_linear(*mid);
+    }
+    return out;
   }
 
   // Splits a face that is two blocks touching: erode until it falls apart, then give every pixel
@@ -716,7 +723,7 @@ struct BlockDetector::Impl {
                                           " mm high, which no stack of blocks does"});
       return;
     }
-    const LinearColour colour = mean_colour(frame, pixels, roi);
+    const LinearColour colour = face_colour(frame, pixels, roi);
     LinearColour relative{};
     for (int c = 0; c < 3; ++c) relative[c] = colour[c] / out.board_colour[c];
     const ColourMatch match = classifier.classify(relative);

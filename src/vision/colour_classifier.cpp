@@ -17,20 +17,25 @@ constexpr double kFloor = 1e-4;
 }  // namespace
 
 std::vector<ColourClass> default_colour_classes() {
-  // `armlabd eval vision --scenes 40 --seed 5000 --fit-colours`.
+  // `armlabd eval vision --scenes 80 --seed 5000 --fit-colours` on the simulated camera (the
+  // board's grey, painted-block hues, dim to bright, 2700 to 6500 K).
   return {
-      {"red", {0.9834, 0.0029, 0.0012}},    {"orange", {1.4112, 0.2583, 0.0010}},
-      {"yellow", {1.4285, 1.1254, 0.0012}}, {"green", {0.0109, 0.5267, 0.0380}},
-      {"blue", {0.0017, 0.0635, 0.9128}},   {"violet", {0.2032, 0.0204, 0.6417}},
+      {"red", {3.8702, 0.0171, 0.0193}},    {"orange", {5.5288, 0.5321, 0.0119}},
+      {"yellow", {5.8885, 4.0920, 0.0352}}, {"green", {0.0581, 1.6455, 0.1410}},
+      {"blue", {0.0238, 0.2859, 3.2317}},   {"violet", {0.6020, 0.1003, 2.3506}},
   };
 }
 
 std::array<double, 3> ColourClassifier::feature(const LinearColour& c) {
   // Chromaticity, not log ratios: a channel the camera's black clamp crushed to nothing (the green
   // of a red block in dim light) would make a log ratio anything; its share of the sum is simply 0.
-  const double r = std::max(c[0], 0.0);
-  const double g = std::max(c[1], 0.0);
-  const double b = std::max(c[2], 0.0);
+  // A highlight adds the light's own colour, about equally to every channel once the board's
+  // colour is divided out; every block paint has one channel near zero, so the smallest channel
+  // is the highlight's share and comes off first (the dichromatic model, for saturated paints).
+  const double white = std::max(0.0, std::min({c[0], c[1], c[2]}));
+  const double r = std::max(c[0] - white, 0.0);
+  const double g = std::max(c[1] - white, 0.0);
+  const double b = std::max(c[2] - white, 0.0);
   const double sum = std::max(r + g + b, kFloor);
   return {r / sum, g / sum, kLightnessWeight * std::log(sum)};
 }

@@ -91,6 +91,7 @@ struct BlockDetector::Impl {
   std::vector<float> histogram, window;
   std::vector<float> zs;
   std::array<std::vector<std::uint8_t>, 3> channel_values;
+  cv::Mat band_mask, band_outer, band_inner, grey_roi, grad_x, grad_y;
   std::vector<double> peaks;
   std::vector<cv::Point> face_pixels;
   std::vector<std::vector<cv::Point>> parts;
@@ -472,6 +473,61 @@ struct BlockDetector::Impl {
     return best;
   }
 
+  // The yaw from the colour image's edges round the face. Depth gives the face's outline to a
+  // pixel, ragged by the holes at depth steps; the colour edge between the top and what surrounds
+  // it is continuous. Each gradient in a band across the outline becomes a normal on the face's
+  // plane (through the image-to-plane Jacobian at the centre), and the square's four edge normals
+  // are averaged as e^{4 i angle}, weighted by the squared gradient. Depth's yaw when the edges
+  // do not agree (a face in shadow, a low-contrast neighbour).
+  double edge_yaw(const camera::Frame& frame, const std::vector<cv::Point>& pixels,
+                  const Vec3& centre, double depth_yaw) {
+    int u0 = k->width_px, v0 = k->height_px, u1 = 0, v1 = 0;
+    for (const auto& p : pixels) {
+      u0 = std::min(u0, p.x);
+      v0 = std::min(v0, p.y);
+      u1 = std::max(u1, p.x);
+      v1 = std::max(v1, p.y);
+    }
+    const int pad = 4;
+    const cv::Rect roi =
+        cv::Rect(u0 - pad, v0 - pad, u1 - u0 + 1 + 2 * pad, v1 - v0 + 1 + 2 * pad) &
+        cv::Rect(0, 0, k->width_px, k->height_px);
+    band_mask.create(roi.height, roi.width, CV_8UC1);
+    band_mask.setTo(0);
+    for (const auto& p : pixels) band_mask.at<std::uint8_t>(p.y - roi.y, p.x - roi.x) = 255;
+    cv::dilate(band_mask, band_outer, kernel, cv::Point(-1, -1), options.edge_band_px);
+    cv::erode(band_mask, band_inner, kernel, cv::Point(-1, -1), options.edge_band_px);
+    cv::cvtColor(frame.color_bgr(roi), grey_roi, cv::COLOR_BGR2GRAY);
+    cv::Sobel(grey_roi, grad_x, CV_32F, 1, 0, 3);
+    cv::Sobel(grey_roi, grad_y, CV_32F, 0, 1, 3);
+    const Transform T = T_world_camera();
+    const auto c = world_to_pixel(centre, *k, T);
+    const auto cx = world_to_pixel(centre + Vec3(0.001, 0.0, 0.0), *k, T);
+    const auto cy = world_to_pixel(centre + Vec3(0.0, 0.001, 0.0), *k, T);
+    if (!c || !cx || !cy) return depth_yaw;
+    Eigen::Matrix2d J;  // d pixel / d world (x, y) on the face's plane
+    J.col(0) = *cx - *c;
+    J.col(1) = *cy - *c;
+    std::complex<double> sum{0.0, 0.0};
+    double weight = 0.0;
+    for (int v = 0; v < roi.height; ++v) {
+      for (int u = 0; u < roi.width; ++u) {
+        if (band_outer.at<std::uint8_t>(v, u) == 0 || band_inner.at<std::uint8_t>(v, u) != 0)
+          continue;
+        const Eigen::Vector2d g(grad_x.at<float>(v, u), grad_y.at<float>(v, u));
+        const double w = g.squaredNorm();
+        if (w < 1.0) continue;
+        const Eigen::Vector2d n = J.transpose() * g;  // the edge's normal on the plane
+        sum += w * std::polar(1.0, 4.0 * std::atan2(n.y(), n.x()));
+        weight += w;
+      }
+    }
+    if (weight <= 0.0 || std::abs(sum) < options.edge_agreement * weight) return depth_yaw;
+    double yaw = std::arg(sum) / 4.0;
+    if (yaw >= M_PI / 4.0) yaw -= M_PI / 2.0;
+    return yaw;
+  }
+
   // The face's colour: the median of each channel over its inside (its edge pixels mix with the
   // sides and the board), so a highlight on part of the face does not wash the paint out.
   LinearColour face_colour(const camera::Frame& frame, const std::vector<cv::Point>& pixels,
@@ -697,7 +753,12 @@ struct BlockDetector::Impl {
                                   std::to_string(std::lround(f.side_m * 1000.0)) + " mm)"});
       return;
     }
-    if (f.squareness < options.min_squareness) {
+    // A small face's ragged outline makes its fourth moment noisy (about 1 / sqrt(pixels)): the
+    // limit is eased below 400 pixels, a large block's face at 1 m (a cylinder's disc is 38 mm
+    // across, never smaller).
+    const double squareness_limit =
+        options.min_squareness * std::min(1.0, std::sqrt(f.pixels / 400.0));
+    if (f.squareness < squareness_limit) {
       out.rejected.push_back({centre, "a round top face: a cylinder?"});
       return;
     }
@@ -730,7 +791,7 @@ struct BlockDetector::Impl {
 
     DetectedBlock b;
     b.top_centre_world_m = centre;
-    b.yaw_rad = f.yaw_rad;
+    b.yaw_rad = options.edge_band_px > 0 ? edge_yaw(frame, pixels, centre, f.yaw_rad) : f.yaw_rad;
     b.size_class = size_class;
     b.side_m = sides[size_class];
     b.measured_side_m = f.side_m;

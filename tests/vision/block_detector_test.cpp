@@ -98,9 +98,14 @@ TEST_F(BlockDetection, FindsEveryBlockWithItsColourSizeYawAndTopCentre) {
   for (const auto& p : placed) add_block(s, p.colour, p.size, p.x, p.y, p.yaw);
   const camera::Snapshot shot = snap(s);
   BlockDetector names(board);
-  const BlockDetections found = detect(shot);
+  BlockDetectorOptions traced;
+  traced.trace = true;
+  const BlockDetections found = detect(shot, traced);
   ASSERT_TRUE(found.problem.empty()) << found.problem;
-  EXPECT_EQ(found.blocks.size(), placed.size());
+  std::string trace;
+  for (const auto& line : found.trace) trace += line + "\n";
+  for (const auto& r : found.rejected) trace += "rejected: " + r.reason + "\n";
+  EXPECT_EQ(found.blocks.size(), placed.size()) << trace;
   for (const auto& p : placed) {
     const DetectedBlock* b = near(found, p.x, p.y);
     ASSERT_NE(b, nullptr) << sim::colour_name(p.colour) << " at " << p.x << ", " << p.y;

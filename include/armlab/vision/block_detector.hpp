@@ -54,10 +54,14 @@ struct BlockDetectorOptions {
   double max_elongation = 0.35;
   // Fourth moment, normalised: 0.6 a square, 0.3 a ragged small one, under 0.16 a cylinder's disc.
   double min_squareness = 0.2;
-  double board_margin_m = 0.0;       // a block centre this far inside the board's edge, or more
-  double plane_window_m = 0.03;      // board plane fit: pixels this close to the median first
-  int plane_stride_px = 4;           // every n-th pixel of every n-th row fits the plane
-  double white_percentile = 0.65;    // of the board's pixels, the white reference's rank
+  double board_margin_m = 0.0;     // a block centre this far inside the board's edge, or more
+  double plane_window_m = 0.03;    // board plane fit: pixels this close to the median first
+  int plane_stride_px = 4;         // every n-th pixel of every n-th row fits the plane
+  double white_percentile = 0.65;  // of the board's pixels, the white reference's rank
+  // Yaw from the colour edges in a band this wide either side of the face's outline (0: from the
+  // depth outline's fourth moment only), kept when the edges agree this well (|mean e^{4 i a}|).
+  int edge_band_px = 1;
+  double edge_agreement = 0.3;
   bool trace = false;  // BlockDetections::trace gets a line for every face looked at (allocates)
   std::vector<ColourClass> colours = default_colour_classes();
 

@@ -358,7 +358,7 @@ int run_eval_vision(const EvalVisionOptions& o) {
                 out["time_ms_per_frame"]["p95"].get<double>());
   }
   if (o.fit_colours) {
-    std::printf("# colours fitted on %d scenes from seed %llu (config/vision.yaml):\ncolours:\n",
+    std::printf("# colours fitted on %d scenes from seed %llu (relative to the board):\ncolours:\n",
                 o.scenes, static_cast<unsigned long long>(first));
     for (const auto& name : colours) {
       const auto it = colour_logs.find(name);
@@ -404,7 +404,7 @@ void add_eval_vision_command(CLI::App& eval, int& exit_code) {
                   "write the position error by 50 mm board cell as a PNG");
   cmd->add_flag("--verbose", options->verbose, "every miss, error and rejection on stderr");
   cmd->add_flag("--fit-colours", options->fit_colours,
-                "print each colour's mean measured colour (for config/vision.yaml's colours)");
+                "print each colour's mean measured colour relative to the board (the classifier's centres)");
   cmd->add_option("--snapshots", options->snapshots,
                   "write each scene's snapshot into DIR/seed_N (for armlabd detect)");
   cmd->add_option("--config", options->config,

@@ -25,7 +25,7 @@ struct ColourClass {
 };
 
 // The lab's six block colours in rainbow order, measured on the simulated cell
-// (`armlabd eval vision --fit-colours`); config/vision.yaml may replace them.
+// (`armlabd eval vision --fit-colours` prints them for another camera or paint).
 std::vector<ColourClass> default_colour_classes();
 
 struct ColourMatch {

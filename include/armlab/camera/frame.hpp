@@ -34,12 +34,9 @@ struct Distortion {
 
   // Ideal (pinhole) normalised coordinates to where the lens puts them.
   Eigen::Vector2d distort(const Eigen::Vector2d& ideal) const noexcept {
-    const double x = ideal.x();
-    const double y = ideal.y();
-    const double r2 = x * x + y * y;
-    const double radial = 1.0 + r2 * (k1 + r2 * (k2 + r2 * k3));
-    return {x * radial + 2.0 * p1 * x * y + p2 * (r2 + 2.0 * x * x),
-            y * radial + p1 * (r2 + 2.0 * y * y) + 2.0 * p2 * x * y};
+    double radial = 0.0;
+    const Eigen::Vector2d tangential = terms(ideal, radial);
+    return ideal * radial + tangential;
   }
 
   // The inverse of distort(): a fixed-point iteration (OpenCV's undistortPoints scheme), which
@@ -48,15 +45,21 @@ struct Distortion {
     if (!any()) return distorted;
     Eigen::Vector2d ideal = distorted;
     for (int i = 0; i < 20; ++i) {
-      const double x = ideal.x();
-      const double y = ideal.y();
-      const double r2 = x * x + y * y;
-      const double radial = 1.0 + r2 * (k1 + r2 * (k2 + r2 * k3));
-      const double dx = 2.0 * p1 * x * y + p2 * (r2 + 2.0 * x * x);
-      const double dy = p1 * (r2 + 2.0 * y * y) + 2.0 * p2 * x * y;
-      ideal = {(distorted.x() - dx) / radial, (distorted.y() - dy) / radial};
+      double radial = 0.0;
+      const Eigen::Vector2d tangential = terms(ideal, radial);
+      ideal = (distorted - tangential) / radial;
     }
     return ideal;
+  }
+
+ private:
+  // The radial factor (out) and the tangential shift at a point.
+  Eigen::Vector2d terms(const Eigen::Vector2d& p, double& radial) const noexcept {
+    const double x = p.x();
+    const double y = p.y();
+    const double r2 = x * x + y * y;
+    radial = 1.0 + r2 * (k1 + r2 * (k2 + r2 * k3));
+    return {2.0 * p1 * x * y + p2 * (r2 + 2.0 * x * x), p1 * (r2 + 2.0 * y * y) + 2.0 * p2 * x * y};
   }
 };
 

@@ -42,10 +42,25 @@ function(armlab_test)
   if(NOT T_TIMEOUT)
     set(T_TIMEOUT 300)
   endif()
+  if(ARMLAB_SANITIZE)
+    # An instrumented build runs several times slower: realtime tests read ARMLAB_SANITIZED
+    # (tests/support/sanitized.hpp) to run their cells at a rate the build can hold, and ctest
+    # allows them three times as long. The normal build's rates and timeouts are untouched.
+    target_compile_definitions(${T_NAME} PRIVATE ARMLAB_SANITIZED=1)
+    math(EXPR T_TIMEOUT "${T_TIMEOUT} * 3")
+  endif()
   # (An empty value would shift the list: add each property only when it has one.)
   set(T_PROPERTIES TIMEOUT ${T_TIMEOUT})
   if(T_LABELS)
     list(APPEND T_PROPERTIES LABELS "${T_LABELS}")
+  endif()
+  if("realtime" IN_LIST T_LABELS)
+    # `cmake --build --target realtime_tests`: what `ctest -L realtime` runs (the TSan tree
+    # builds only these).
+    if(NOT TARGET realtime_tests)
+      add_custom_target(realtime_tests)
+    endif()
+    add_dependencies(realtime_tests ${T_NAME})
   endif()
   if(T_SERIAL)
     list(APPEND T_PROPERTIES RUN_SERIAL TRUE)

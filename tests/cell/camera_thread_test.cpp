@@ -15,7 +15,9 @@
 #include "armlab/cell/sim_cell.hpp"
 #include "armlab/core/errors.hpp"
 #include "armlab/sim_camera/world_camera.hpp"
+#include "realtime_cell.hpp"
 #include "support/property.hpp"
+#include "support/sanitized.hpp"
 
 namespace armlab::cell {
 namespace {
@@ -58,7 +60,10 @@ TEST(CameraThread, PostsEveryFrameOfARecordingThenStops) {
     ASSERT_TRUE(camera::write_snapshot(dir / ("f" + std::to_string(i)), snapshot).ok());
 
   MonotonicClock clock;
-  camera::ReplaySource replay(dir, {10.0, false, clock.now()});
+  // 10 Hz; 2 Hz under a sanitizer, whose PNG decode of a frame can take longer than 100 ms (the
+  // thread hands over the newest due frame, so a slower grab would skip one).
+  const double rate_hz = testing::unless_sanitized(10.0, 2.0);
+  camera::ReplaySource replay(dir, {rate_hz, false, clock.now()});
   camera::FramePool pool(3, replay.intrinsics());
   camera::FrameMailbox mailbox(pool);
   CameraThread thread(replay, pool, mailbox, clock, 100.0);
@@ -69,7 +74,7 @@ TEST(CameraThread, PostsEveryFrameOfARecordingThenStops) {
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
   thread.stop();
   fs::remove_all(dir);
-  // At 10 Hz and a consumer that takes within a millisecond, nothing is dropped.
+  // At that rate and a consumer that takes within a millisecond, nothing is dropped.
   ASSERT_EQ(seen.sequences.size(), 4u);
   for (std::size_t i = 1; i < seen.sequences.size(); ++i)
     EXPECT_EQ(seen.sequences[i], seen.sequences[i - 1] + 1);
@@ -90,7 +95,7 @@ TEST(CameraThread, RefusesAPoolTooSmallToHandOverTheNewestFrame) {
 }
 
 TEST(CameraThread, FeedsVisionFromTheRealtimeCellNewestFirst) {
-  auto cell = make_realtime_cell(cell_config());
+  auto cell = paced_realtime_cell(cell_config());
   MonotonicClock clock;
   camera::FramePool pool(3, cell->camera().intrinsics());
   camera::FrameMailbox mailbox(pool);

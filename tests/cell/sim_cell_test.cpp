@@ -15,6 +15,7 @@
 #include "armlab/cell/sim_run.hpp"
 #include "armlab/planner/pick_place.hpp"
 #include "armlab/trajectory/jerk_limited.hpp"
+#include "realtime_cell.hpp"
 #include "support/property.hpp"
 
 namespace armlab::cell {
@@ -221,7 +222,7 @@ TEST(SimCell, TheLockstepCameraGivesAFrameEachFramePeriodOfTheVirtualClock) {
 }
 
 TEST(RealtimeSimCell, PicksABlockWithTheServosBehindAPty) {
-  auto cell = make_realtime_cell(
+  auto cell = paced_realtime_cell(
       with_blocks({large(sim::BlockColour::kOrange, 0.08, 0.22, deg_to_rad(-20))}));
   EXPECT_NE(cell->describe().find("/dev/pts/"), std::string::npos) << cell->describe();
   until_idle(*cell);
@@ -243,7 +244,7 @@ TEST(RealtimeSimCell, LogsEachSafetyTransitionWithItsReason) {
   auto sink = std::make_shared<spdlog::sinks::ringbuffer_sink_mt>(64);
   SimCellOptions options;
   options.stack.logger = std::make_shared<spdlog::logger>("cell", sink);
-  auto cell = make_realtime_cell(with_blocks({}), options);
+  auto cell = paced_realtime_cell(with_blocks({}), options);
   until_idle(*cell);
   (void)cell->controller().request_estop();
   for (int i = 0; i < 20; ++i) cell->advance();
@@ -276,7 +277,7 @@ TEST(RealtimeSimCell, StartsOnANoisyBusWhateverTheSeed) {
     options.faults.corrupt_byte_fraction = 0.001;
     std::unique_ptr<SimCell> cell;
     try {
-      cell = make_realtime_cell(with_blocks({}), options);
+      cell = paced_realtime_cell(with_blocks({}), options);
     } catch (const std::exception& e) {
       ADD_FAILURE() << "fault seed " << seed << ": " << e.what();
       continue;
@@ -412,7 +413,7 @@ TEST_P(EStopHolds, NoJointMovesHalfADegreeInTheFiveSecondsAfterTheBrake) {
   const auto [realtime, when, path] = GetParam();
   SimCellConfig config = with_blocks({});
   auto cell =
-      realtime ? make_realtime_cell(std::move(config)) : make_lockstep_cell(std::move(config));
+      realtime ? paced_realtime_cell(std::move(config)) : make_lockstep_cell(std::move(config));
   const EStopHold r = estop_and_watch(*cell, when, path);
   expect_held(r, *cell);
   RecordProperty("brake_s", std::to_string(r.brake_s));
@@ -529,7 +530,7 @@ TEST(RealtimeSimCell, AThrowInsideTheControlThreadMidMoveBrakesTheArmToRestAndIs
   options.stack.control_tick_hook = [&] {
     if (throw_now.exchange(false)) throw std::runtime_error("tick hook failed");
   };
-  auto cell = make_realtime_cell(with_blocks({}), options);
+  auto cell = paced_realtime_cell(with_blocks({}), options);
   until_idle(*cell);
   const std::uint32_t id = 43;
   ASSERT_TRUE(submit_move(*cell, cell->config().robot.home_rad, id));

@@ -11,6 +11,7 @@
 #include <thread>
 
 #include "daemon_process.hpp"
+#include "support/sanitized.hpp"
 
 namespace {
 
@@ -427,10 +428,12 @@ TEST(ArmlabdHardening, UnderEveryProbeAtOnceStatusAnswersWithin100msAndAnEstopIs
     if (round_trips_ms[i] >= 50.0)
       slow += " #" + std::to_string(i) + ": " + std::to_string(round_trips_ms[i]) + " ms";
   }
-  EXPECT_LT(worst, 100.0)
+  // The budgets; three times them under a sanitizer, whose daemon does the same work 3-10x slower.
+  const double budget_scale = armlab::testing::unless_sanitized(1.0, 3.0);
+  EXPECT_LT(worst, 100.0 * budget_scale)
       << "slow status round trips (SIGUSR1 at #40, SIGHUP at #50, estop at #60):" << slow;
   EXPECT_TRUE(estop.value("taken", false)) << estop.dump();
-  EXPECT_LT(estop.value("latency_ms", 1e9), 50.0) << estop.dump();
+  EXPECT_LT(estop.value("latency_ms", 1e9), 50.0 * budget_scale) << estop.dump();
   EXPECT_EQ(reply_of(status_client.ask(R"({"command":"status"})")).value("safety", ""), "e-stop");
   EXPECT_EQ(pose_replies.load(), 100);
   EXPECT_TRUE(daemon.running());

@@ -399,8 +399,11 @@ TEST(ArmlabdHardening, UnderEveryProbeAtOnceStatusAnswersWithin100msAndAnEstopIs
   std::vector<double> round_trips_ms;
   json estop;
   double estop_round_trip_ms = -1;
+  // The budgets; three times them under a sanitizer, whose daemon does the same work 3-10x slower
+  // (and the window too, for the same 60 round trips before the e-stop).
+  const double budget_scale = armlab::testing::unless_sanitized(1.0, 3.0);
   const auto start = Clock::now();
-  for (int i = 0; ms_since(start) < 6000; ++i) {
+  for (int i = 0; ms_since(start) < 6000 * budget_scale; ++i) {
     if (i == 40) daemon.signal(SIGUSR1);
     if (i == 50) daemon.signal(SIGHUP);
     if (i == 60) {
@@ -428,8 +431,6 @@ TEST(ArmlabdHardening, UnderEveryProbeAtOnceStatusAnswersWithin100msAndAnEstopIs
     if (round_trips_ms[i] >= 50.0)
       slow += " #" + std::to_string(i) + ": " + std::to_string(round_trips_ms[i]) + " ms";
   }
-  // The budgets; three times them under a sanitizer, whose daemon does the same work 3-10x slower.
-  const double budget_scale = armlab::testing::unless_sanitized(1.0, 3.0);
   EXPECT_LT(worst, 100.0 * budget_scale)
       << "slow status round trips (SIGUSR1 at #40, SIGHUP at #50, estop at #60):" << slow;
   EXPECT_TRUE(estop.value("taken", false)) << estop.dump();

@@ -13,6 +13,7 @@
 
 #include "daemon_process.hpp"
 #include "support/property.hpp"
+#include "support/sanitized.hpp"
 
 namespace {
 
@@ -70,6 +71,12 @@ fs::path config_with(const fs::path& dir, const std::string& armlabd_yaml) {
   return config;
 }
 
+// The daemon's control rate: the shipped 200 Hz; 100 Hz under a sanitizer, whose daemon holds
+// about that and, overrunning a 200 Hz loop, sends goals late enough to drive the shoulder past
+// its velocity limit (docs/sanitizers.md).
+const std::string kRate = armlab::testing::kSanitized ? "100 Hz" : "200 Hz";
+const std::string kControl = armlab::testing::kSanitized ? "control:\n  rate: 100 Hz\n" : "";
+
 // Drives a started daemon through what a person does first: status, home, sleep, a snapshot.
 void home_and_sleep(Daemon& daemon, const std::string& body, const fs::path& dir) {
   const CommandRun status = daemon.ctl("status");
@@ -116,17 +123,19 @@ TEST(ArmlabdRunHardware, TheHardwareBodyOnAServoPtyWithAReplayCameraStartsMovesA
                       "    dir: " +
                       (dir.path / "replay").string() +
                       "\n"
-                      "    frame_rate: 10 Hz\n");
+                      "    frame_rate: 10 Hz\n" +
+                      kControl);
 
   NotifySocket notify(dir.path / "notify.sock");
   ASSERT_TRUE(notify.bound());
   Daemon daemon(dir.path, {"--config", config.string()});
   ASSERT_TRUE(daemon.wait_ready(60)) << daemon.log();
   EXPECT_NE(notify.received().find("READY=1"), std::string::npos) << notify.received();
-  EXPECT_NE(notify.received().find("hardware at 200 Hz, servos on " + port), std::string::npos)
+  EXPECT_NE(notify.received().find("hardware at " + kRate + ", servos on " + port),
+            std::string::npos)
       << notify.received();
 
-  home_and_sleep(daemon, "hardware at 200 Hz, servos on " + port, dir.path);
+  home_and_sleep(daemon, "hardware at " + kRate + ", servos on " + port, dir.path);
   // No truth on the real arm: the blocks are refused, saying why.
   const CommandRun blocks = daemon.ctl("blocks");
   EXPECT_EQ(blocks.exit_code, 1) << blocks.output;
@@ -150,12 +159,13 @@ TEST(ArmlabdRunHardware, TheSameConfigWithCellSimRunsTheSimulatedCell) {
                                       "  port: /dev/ttyDXL\n"
                                       "  camera:\n"
                                       "    source: replay\n"
-                                      "    dir: replay\n");
+                                      "    dir: replay\n" +
+                                          kControl);
   NotifySocket notify(dir.path / "notify.sock");
   Daemon daemon(dir.path, {"--config", config.string()});
   ASSERT_TRUE(daemon.wait_ready(60)) << daemon.log();
   EXPECT_NE(notify.received().find("READY=1"), std::string::npos) << notify.received();
-  home_and_sleep(daemon, "realtime at 200 Hz, servos on /dev/pts/", dir.path);
+  home_and_sleep(daemon, "realtime at " + kRate + ", servos on /dev/pts/", dir.path);
   EXPECT_TRUE(fs::exists(dir.path / "snap" / "truth.json"))
       << "the simulator's snapshot has its truth";
   EXPECT_EQ(daemon.terminate(), 0) << daemon.log();

@@ -124,6 +124,10 @@ struct CameraRenderer::Impl {
       const double v = std::round(normal(k) * config.colour.noise_rms_dn);
       colour_noise_dn[k] = static_cast<std::int16_t>(std::clamp(v, -255.0, 255.0));
     }
+    colour_noise_row.resize(3 * static_cast<std::size_t>(in.width_px));
+    depth_gauss_row.resize(static_cast<std::size_t>(in.width_px));
+    depth_sensed_row.resize(static_cast<std::size_t>(in.width_px));
+    depth_step_row.resize(static_cast<std::size_t>(in.width_px));
     shades.reserve(4096);
     vertices.reserve(1024);
   }
@@ -380,17 +384,22 @@ struct CameraRenderer::Impl {
     if (!options.sensor_noise || config.colour.noise_rms_dn <= 0.0) return;
     const int W = out.color_bgr.cols, Hh = out.color_bgr.rows;
     const std::uint64_t colour_key = detail::mix64(key ^ 0xc01005eedull);
+    std::int16_t* noise = colour_noise_row.data();
     for (int y = 0; y < Hh; ++y) {
-      std::uint8_t* row = out.color_bgr.ptr<std::uint8_t>(y);
+      // The hash and its table lookups first, then a plain saturating add over the row (which the
+      // compiler vectorises).
+      const std::uint64_t row_key = colour_key + static_cast<std::uint64_t>(y) * W;
       for (int x = 0; x < W; ++x) {
-        const std::size_t i = static_cast<std::size_t>(y) * W + x;
-        const std::uint64_t bits = detail::mix64(colour_key + i);
+        const std::uint64_t bits = detail::mix64(row_key + static_cast<std::uint64_t>(x));
         for (int c = 0; c < 3; ++c) {
-          const int v =
-              row[3 * x + c] + colour_noise_dn[(bits >> (detail::NormalQuantiles::kBits * c)) &
-                                               detail::NormalQuantiles::kMask];
-          row[3 * x + c] = static_cast<std::uint8_t>(v < 0 ? 0 : (v > 255 ? 255 : v));
+          noise[3 * x + c] = colour_noise_dn[(bits >> (detail::NormalQuantiles::kBits * c)) &
+                                             detail::NormalQuantiles::kMask];
         }
+      }
+      std::uint8_t* row = out.color_bgr.ptr<std::uint8_t>(y);
+      for (int k = 0; k < 3 * W; ++k) {
+        const int v = row[k] + noise[k];
+        row[k] = static_cast<std::uint8_t>(v < 0 ? 0 : (v > 255 ? 255 : v));
       }
     }
   }
@@ -422,6 +431,10 @@ struct CameraRenderer::Impl {
     }
   }
 
+  // The D435's depth from the true depth, in passes over each row: the per-pixel hash's Gaussian
+  // (a table), then the sensor's error plane, noise and disparity steps and the test for a depth
+  // step beside the pixel as plain float loops (vectorised), then the rare pixels beside a step
+  // (holes and flying pixels) and the disparity table.
   void resolve_depth(const RenderScene& scene, std::uint64_t key, camera::Frame& out) {
     const camera::DepthModel& m = config.depth;
     const camera::Intrinsics& in = config.intrinsics;
@@ -433,29 +446,72 @@ struct CameraRenderer::Impl {
     const float sigma_1m = sensor ? static_cast<float>(m.noise_rms_at_1m_m) : 0.0f;
     const float holes = sensor ? static_cast<float>(m.edge_hole_fraction) : 0.0f;
     const float flying = sensor ? detail::kFlyingPixelFraction : 0.0f;
+    const bool edges = holes > 0.0f || flying > 0.0f;
     const RenderDepthError& e = scene.depth_error;
     const float offset = sensor ? static_cast<float>(e.offset_m) : 0.0f;
     const float tilt_x = sensor ? static_cast<float>(std::tan(e.tilt_x_rad) / in.fx_px) : 0.0f;
     const float tilt_y = sensor ? static_cast<float>(std::tan(e.tilt_y_rad) / in.fy_px) : 0.0f;
     const float cx = static_cast<float>(in.cx_px), cy = static_cast<float>(in.cy_px);
     const std::uint64_t depth_key = detail::mix64(key ^ 0xde9740ull);
+    float* gauss = depth_gauss_row.data();
+    float* sensed = depth_sensed_row.data();
+    std::uint8_t* near_step = depth_step_row.data();
+    // The inverse of the sensed depth for true depth z_true (inverse w) read as z: the error
+    // plane, then the noise; 1 / z from w: 1 / (z_true (1 + d)) with d = (z - z_true) w a few per
+    // cent at most, to third order (1e-6 of the depth).
+    const auto sensed_inverse = [&](float z, float z_true, float w, float x, float tilt_row,
+                                    float n) {
+      z += offset + z * (tilt_x * (x - cx) + tilt_row);
+      z += sigma_1m * z * z * n;
+      const float d = (z - z_true) * w;
+      return w * (1.0f - d * (1.0f - d * (1.0f - d)));
+    };
+    // Whether a neighbour's depth may make this pixel a hole or a flying pixel (a superset of
+    // both tests below; off the image a neighbour counts as the pixel itself).
+    const auto beside_step = [step](float z, float zl, float zr, float zu, float zd) {
+      const float nearer = z - step;
+      bool any = false;
+      for (const float zn : {zl, zr, zu, zd})
+        any |= (zn <= 0.0f) | (zn < nearer) | (std::abs(zn - z) > step);
+      return static_cast<std::uint8_t>(any);
+    };
     for (int y = 0; y < Hh; ++y) {
       const float* z_row = true_depth.ptr<float>(y);
       const float* w_row = true_inverse_depth.ptr<float>(y);
       const float* above = y > 0 ? true_depth.ptr<float>(y - 1) : nullptr;
       const float* below = y + 1 < Hh ? true_depth.ptr<float>(y + 1) : nullptr;
       std::uint16_t* out_row = out.depth_mm.ptr<std::uint16_t>(y);
+      const std::uint64_t row_key = depth_key + static_cast<std::uint64_t>(y) * W;
+      if (sensor) {
+        for (int x = 0; x < W; ++x)
+          gauss[x] = normal(detail::mix64(row_key + static_cast<std::uint64_t>(x)) >> 40);
+        const float tilt_row = tilt_y * (static_cast<float>(y) - cy);
+        for (int x = 0; x < W; ++x) {
+          sensed[x] = sensed_inverse(z_row[x], z_row[x], w_row[x], static_cast<float>(x), tilt_row,
+                                     gauss[x]);
+        }
+      }
+      if (edges && W < 2) {
+        near_step[0] = 1;  // the full test below handles a one-pixel row
+      } else if (edges) {
+        const float* up = above != nullptr ? above : z_row;
+        const float* down = below != nullptr ? below : z_row;
+        near_step[0] = beside_step(z_row[0], z_row[0], z_row[1], up[0], down[0]);
+        for (int x = 1; x + 1 < W; ++x)
+          near_step[x] = beside_step(z_row[x], z_row[x - 1], z_row[x + 1], up[x], down[x]);
+        near_step[W - 1] =
+            beside_step(z_row[W - 1], z_row[W - 2], z_row[W - 1], up[W - 1], down[W - 1]);
+      }
       for (int x = 0; x < W; ++x) {
         float z = z_row[x];
         if (z <= 0.0f || z < min_z || z > max_z) {
           out_row[x] = 0;
           continue;
         }
-        const std::uint64_t bits = detail::mix64(depth_key + static_cast<std::uint64_t>(y) * W + x);
-        if (holes > 0.0f || flying > 0.0f) {
+        if (edges && near_step[x] != 0) {
           // The far side of a depth step (or the rim of what was drawn) loses its return; a pixel
           // on either side of a step may read a depth in between.
-          // Neighbours off the image count as this pixel's own depth (no step).
+          const std::uint64_t bits = detail::mix64(row_key + static_cast<std::uint64_t>(x));
           const float zl = x > 0 ? z_row[x - 1] : z, zr = x + 1 < W ? z_row[x + 1] : z;
           const float zu = above != nullptr ? above[x] : z, zd = below != nullptr ? below[x] : z;
           const float nearer = z - step;
@@ -477,18 +533,12 @@ struct CameraRenderer::Impl {
             if (detail::uniform_from_bits(more) < flying) {
               const float t = 0.15f + 0.7f * detail::uniform_from_bits(more << 24);
               z += t * (across - z);
+              sensed[x] = sensed_inverse(z, z_row[x], w_row[x], static_cast<float>(x),
+                                         tilt_y * (static_cast<float>(y) - cy), gauss[x]);
             }
           }
         }
-        if (sensor) {
-          z += offset +
-               z * (tilt_x * (static_cast<float>(x) - cx) + tilt_y * (static_cast<float>(y) - cy));
-          z += sigma_1m * z * z * normal(bits >> 40);
-          // 1 / z from the true inverse depth w: 1 / (z_true (1 + d)) with d = (z - z_true) w
-          // a few per cent at most, to third order (1e-6 of the depth).
-          const float w = w_row[x], d = (z - z_row[x]) * w;
-          z = quantise.from_inverse(w * (1.0f - d * (1.0f - d * (1.0f - d))));
-        }
+        if (sensor) z = quantise.from_inverse(sensed[x]);
         const float counts = z * static_cast<float>(1.0 / camera::kDepthUnitM) + 0.5f;
         out_row[x] = static_cast<std::uint16_t>(
             counts < 1.0f ? 1.0f : (counts > 65535.0f ? 65535.0f : counts));
@@ -549,6 +599,11 @@ struct CameraRenderer::Impl {
   std::array<LinearRgb, kMaxRenderLights> light_rgb{};
   std::vector<detail::ShadowMap> shadow_maps;
   std::vector<float> grid_cache;  // per scratch pixel
+  // One output row each, for the sensor passes.
+  std::vector<std::int16_t> colour_noise_row;  // 3 a pixel
+  std::vector<float> depth_gauss_row;
+  std::vector<float> depth_sensed_row;
+  std::vector<std::uint8_t> depth_step_row;
   HomographyF grid_cache_G{};
   float grid_cache_half_line = -1.0f;
   bool grid_cache_valid = false;

@@ -33,6 +33,7 @@ constexpr double kMaxRotationErrorDeg = 0.3;
 constexpr double kMaxPositionErrorThreeTagsM = 0.010;
 constexpr double kMaxRotationErrorThreeTagsDeg = 0.5;
 constexpr double kMaxRmsPx = 0.5;
+constexpr double kMaxPositionErrorUnrefinedIppeM = 0.010;
 constexpr double kMaxTagXyOnPlaneM = 0.001;
 constexpr double kMaxTagXyWithDepthM = 0.002;
 constexpr double kMaxTagZWithDepthM = 0.0035;
@@ -89,10 +90,34 @@ class CalibrationTest : public BoardFrames {
     return ids;
   }
 
+  // The frame's depth with the scene's depth error plane (known to the simulator, what a D435's
+  // own calibration leaves: offset and tilt) taken out, so what remains is the noise and the
+  // disparity steps.
+  static camera::Frame without_depth_plane(const camera::Frame& frame,
+                                           const sim::RenderDepthError& e) {
+    camera::Frame flat = frame;
+    const camera::Intrinsics& k = frame.intrinsics;
+    const double tx = std::tan(e.tilt_x_rad) / k.fx_px, ty = std::tan(e.tilt_y_rad) / k.fy_px;
+    for (int v = 0; v < flat.depth_mm.rows; ++v) {
+      auto* row = flat.depth_mm.ptr<std::uint16_t>(v);
+      for (int u = 0; u < flat.depth_mm.cols; ++u) {
+        if (row[u] == 0) continue;
+        const double read_m = row[u] * camera::kDepthUnitM;
+        const double z_m = (read_m - e.offset_m) / (1.0 + tx * (u - k.cx_px) + ty * (v - k.cy_px));
+        row[u] = static_cast<std::uint16_t>(
+            std::clamp(std::lround(z_m / camera::kDepthUnitM), 1L, 65535L));
+      }
+    }
+    return flat;
+  }
+
   // Calibrates a snapshot and checks it against its truth; returns the figures for the log. Every
   // tag in view and not covered by a block must be used; with one covered, three tags fix the pose
-  // less well.
-  std::string expect_accurate(const camera::Snapshot& snap) {
+  // less well. The raw depth at the tags is off by the scene's depth error plane (up to 15 mm and
+  // 1.2 deg), which the calibration's gross-error check (40 mm) lets through; the depth checks
+  // are made once the known plane is taken out, so a wrong depth scale or tag size still fails
+  // them.
+  std::string expect_accurate(const camera::Snapshot& snap, const sim::RenderDepthError& plane) {
     const auto cal = calibrate(snap.frame);
     if (!cal) {
       ADD_FAILURE() << cal.error().message;
@@ -121,20 +146,28 @@ class CalibrationTest : public BoardFrames {
       return per_tag;
     }();
     EXPECT_TRUE(cal->depth_disagreement_mm.has_value());
-    EXPECT_LT(cal->depth_disagreement_mm.value_or(1e9), 4.0);
-    const TagCentreCheck tags = check_tag_centres(*cal, found, board, snap.frame);
+    const camera::Frame flat = without_depth_plane(snap.frame, plane);
+    const auto flat_cal = calibrate_extrinsics(found, board, flat);
+    if (!flat_cal) {
+      ADD_FAILURE() << flat_cal.error().message;
+      return "refused without the depth plane";
+    }
+    EXPECT_TRUE(flat_cal->T_world_camera.isApprox(cal->T_world_camera, 0.0));
+    EXPECT_LT(flat_cal->depth_disagreement_mm.value_or(1e9), 4.0)
+        << "raw " << cal->depth_disagreement_mm.value_or(-1) << " mm";
+    const TagCentreCheck tags = check_tag_centres(*flat_cal, found, board, flat);
     EXPECT_EQ(static_cast<int>(tags.tags.size()), cal->tags_used);
     EXPECT_LT(tags.max_xy_on_plane_m, kMaxTagXyOnPlaneM);
     EXPECT_LT(tags.max_xy_with_depth_m, kMaxTagXyWithDepthM);
     EXPECT_LT(tags.max_z_with_depth_m, kMaxTagZWithDepthM);
-    char line[200];
+    char line[300];
     std::snprintf(
         line, sizeof line,
         "position %.2f mm, rotation %.3f deg, RMS %.3f px, tags %d, tag centres xy %.2f mm (plane) "
-        "%.2f mm (depth), z %.2f mm",
+        "%.2f mm (depth), z %.2f mm; depth at the tags %.1f mm raw, %.1f mm without its plane",
         e.position_m * 1e3, rad_to_deg(e.rotation_rad), cal->reprojection_rms_px, cal->tags_used,
-        tags.max_xy_on_plane_m * 1e3, tags.max_xy_with_depth_m * 1e3,
-        tags.max_z_with_depth_m * 1e3);
+        tags.max_xy_on_plane_m * 1e3, tags.max_xy_with_depth_m * 1e3, tags.max_z_with_depth_m * 1e3,
+        cal->depth_disagreement_mm.value_or(-1), flat_cal->depth_disagreement_mm.value_or(-1));
     return line;
   }
 };
@@ -148,8 +181,9 @@ TEST_F(CalibrationTest, EverySimSceneCalibratesCloseToItsTrueCameraPose) {
   ASSERT_GE(scenes.size(), 5u);
   for (const fs::path& path : scenes) {
     SCOPED_TRACE(path.filename().string());
-    const camera::Snapshot snap = sim::take_scene_snapshot(robot, scene(path), camera, board);
-    std::cout << path.stem().string() << ": " << expect_accurate(snap) << "\n";
+    const sim::Scene s = scene(path);
+    const camera::Snapshot snap = sim::take_scene_snapshot(robot, s, camera, board);
+    std::cout << path.stem().string() << ": " << expect_accurate(snap, s.depth_error) << "\n";
   }
 }
 
@@ -161,7 +195,7 @@ TEST_F(CalibrationTest, SeededRandomMountsAboutOneMetreUpCalibrateCloseToTheTrut
     s.T_world_camera = random_camera_mount(seed + i, board);
     SCOPED_TRACE("seed " + std::to_string(seed) + " case " + std::to_string(i));
     const camera::Snapshot snap = sim::take_scene_snapshot(robot, s, camera, board);
-    std::cout << "mount " << i << ": " << expect_accurate(snap) << "\n";
+    std::cout << "mount " << i << ": " << expect_accurate(snap, s.depth_error) << "\n";
   }
 }
 
@@ -320,8 +354,13 @@ TEST_F(CalibrationTest, EverySolverFindsTheSamePoseOnTheBoard) {
       const auto cal = calibrate(frame, options);
       ASSERT_TRUE(cal) << cal.error().message;
       const PoseError e = pose_error(cal->T_world_camera, truth);
-      EXPECT_LT(e.position_m, kMaxPositionErrorM)
-          << static_cast<int>(solver) << " refine " << refine;
+      // IPPE takes its pose from the homography fitted to the corners (an algebraic fit), not
+      // from their reprojection error; with the lens's corners, each off by its own residual
+      // after undistortion, its unrefined pose lands 8 mm from the truth here, and the refinement
+      // (on by default, what calibrate uses) brings it to the others' 0.6 mm.
+      const double limit_m = solver == PnpSolver::kIppe && !refine ? kMaxPositionErrorUnrefinedIppeM
+                                                                   : kMaxPositionErrorM;
+      EXPECT_LT(e.position_m, limit_m) << static_cast<int>(solver) << " refine " << refine;
       EXPECT_LT(cal->reprojection_rms_px, kMaxRmsPx);
     }
   }

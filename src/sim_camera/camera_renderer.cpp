@@ -124,6 +124,8 @@ struct CameraRenderer::Impl {
       const double v = std::round(normal(k) * config.colour.noise_rms_dn);
       colour_noise_dn[k] = static_cast<std::int16_t>(std::clamp(v, -255.0, 255.0));
     }
+    linear_bgr_row.resize(3 * static_cast<std::size_t>(sc.width_px));
+    textured_x.reserve(static_cast<std::size_t>(sc.width_px));
     colour_noise_row.resize(3 * static_cast<std::size_t>(in.width_px));
     depth_gauss_row.resize(static_cast<std::size_t>(in.width_px));
     depth_sensed_row.resize(static_cast<std::size_t>(in.width_px));
@@ -325,21 +327,23 @@ struct CameraRenderer::Impl {
     const int W = raster.width(), Hh = raster.height();
     const auto& ids = raster.ids();
     const auto& inv = raster.inverse_depth();
-    const std::array<std::uint8_t, 3> background = {
-        srgb(scene.background.b), srgb(scene.background.g), srgb(scene.background.r)};
     std::array<Eigen::Vector3f, kMaxRenderLights> to_light;
     for (std::size_t l = 0; l < light_count; ++l) to_light[l] = -light_direction[l].cast<float>();
     const float fx_inv = static_cast<float>(K_inv(0, 0)), fy_inv = static_cast<float>(K_inv(1, 1));
     const float cx_n = static_cast<float>(K_inv(0, 2)), cy_n = static_cast<float>(K_inv(1, 2));
+    // Row by row: the linear colour of every pixel (blue, green, red), then one tight loop encodes
+    // the row, then the textured pixels are filtered over their texels.
+    float* linear = linear_bgr_row.data();
     for (int y = 0; y < Hh; ++y) {
       std::uint8_t* row = scratch_bgr.ptr<std::uint8_t>(y);
+      textured_x.clear();
       for (int x = 0; x < W; ++x) {
         const std::size_t i = static_cast<std::size_t>(y) * W + x;
         const std::uint32_t id = ids[i];
-        std::array<std::uint8_t, 3> bgr = background;
+        LinearRgb c = scene.background;
         if (id != detail::kNoTriangle) {
           const TriangleShade& s = shades[id];
-          LinearRgb c = s.base;
+          c = s.base;
           for (std::size_t l = 0; l < light_count; ++l) {
             if (!s.lit[l]) continue;
             const float visible = shadow_maps[l].visibility(x, y, inv[i], s.shadow_bias_m[l]);
@@ -354,12 +358,18 @@ struct CameraRenderer::Impl {
             }
           }
           if (s.grid) apply_grid(s, x, y, c);
-          if (s.texture == kNoTexture) {
-            bgr = {srgb(c.b), srgb(c.g), srgb(c.r)};
-          } else {
-            bgr = textured_colour(c, s.H, scene.textures[s.texture], x, y);
-          }
+          if (s.texture != kNoTexture) textured_x.push_back(x);  // reserved: no allocation
         }
+        linear[3 * x + 0] = c.b;
+        linear[3 * x + 1] = c.g;
+        linear[3 * x + 2] = c.r;
+      }
+      for (int k = 0; k < 3 * W; ++k) row[k] = srgb(linear[k]);
+      for (const int x : textured_x) {
+        const TriangleShade& s = shades[ids[static_cast<std::size_t>(y) * W + x]];
+        const LinearRgb c{linear[3 * x + 2], linear[3 * x + 1], linear[3 * x + 0]};
+        const std::array<std::uint8_t, 3> bgr =
+            textured_colour(c, s.H, scene.textures[s.texture], x, y);
         row[3 * x + 0] = bgr[0];
         row[3 * x + 1] = bgr[1];
         row[3 * x + 2] = bgr[2];
@@ -426,9 +436,11 @@ struct CameraRenderer::Impl {
       } else {
         w = ay < 0.5f ? (ax < 0.5f ? w00 : w10) : (ax < 0.5f ? w01 : w11);
       }
-      depth[i] = w > 0.0f ? 1.0f / w : 0.0f;
       inverse[i] = w;
     }
+    // Apart from the gathers above, so the divisions go four at a time.
+    for (std::size_t i = 0; i < index.size(); ++i)
+      depth[i] = inverse[i] > 0.0f ? 1.0f / inverse[i] : 0.0f;
   }
 
   // The D435's depth from the true depth, in passes over each row: the per-pixel hash's Gaussian
@@ -598,7 +610,9 @@ struct CameraRenderer::Impl {
   std::array<Vec3, kMaxRenderLights> light_direction{};  // camera frame, the way the light goes
   std::array<LinearRgb, kMaxRenderLights> light_rgb{};
   std::vector<detail::ShadowMap> shadow_maps;
-  std::vector<float> grid_cache;  // per scratch pixel
+  std::vector<float> grid_cache;      // per scratch pixel
+  std::vector<float> linear_bgr_row;  // one scratch row, 3 a pixel
+  std::vector<int> textured_x;        // the row's pixels on a textured face
   // One output row each, for the sensor passes.
   std::vector<std::int16_t> colour_noise_row;  // 3 a pixel
   std::vector<float> depth_gauss_row;

@@ -146,6 +146,21 @@ double corner_rms_px(const TagDetections& found, const camera::BoardConfig& boar
   return n == 0 ? 1e9 : std::sqrt(sum_sq / n);
 }
 
+// The RMS distance between the corners of the tags two detectors both found.
+double corner_rms_between_px(const TagDetections& a, const TagDetections& b) {
+  double sum_sq = 0.0;
+  int n = 0;
+  for (const auto& t : a.tags) {
+    const TagDetection* other = b.find(t.id);
+    if (other == nullptr) continue;
+    for (int c = 0; c < 4; ++c) {
+      sum_sq += (t.corners_px[c] - other->corners_px[c]).squaredNorm();
+      ++n;
+    }
+  }
+  return n == 0 ? 1e9 : std::sqrt(sum_sq / n);
+}
+
 TEST_F(TagDetectorTest, DecimatedQuadsTakeTheirCornersFromAFullResolutionPass) {
   TagDetectorOptions full;
   full.quad_decimate = 1.0;
@@ -156,6 +171,7 @@ TEST_F(TagDetectorTest, DecimatedQuadsTakeTheirCornersFromAFullResolutionPass) {
   TagDetector full_detector(board, full);
   TagDetector coarse_detector(board, coarse);
   double refined = 0.0, full_resolution = 0.0, coarse_only = 0.0;
+  double refined_from_full = 0.0, coarse_from_full = 0.0;
   constexpr int kFrames = 6;
   for (std::uint64_t seed = 20; seed < 20 + kFrames; ++seed) {
     const Transform T_world_camera = random_camera_mount(seed, board);
@@ -168,12 +184,19 @@ TEST_F(TagDetectorTest, DecimatedQuadsTakeTheirCornersFromAFullResolutionPass) {
     refined += corner_rms_px(a, board, frame.intrinsics, T_world_camera) / kFrames;
     full_resolution += corner_rms_px(b, board, frame.intrinsics, T_world_camera) / kFrames;
     coarse_only += corner_rms_px(c, board, frame.intrinsics, T_world_camera) / kFrames;
+    refined_from_full += corner_rms_between_px(a, b) / kFrames;
+    coarse_from_full += corner_rms_between_px(c, b) / kFrames;
   }
   std::cout << "mean corner RMS against the truth: decimated and refined " << refined
             << " px, full resolution " << full_resolution << " px, decimated only " << coarse_only
-            << " px\n";
+            << " px; from the full-resolution corners: refined " << refined_from_full
+            << " px, decimated only " << coarse_from_full << " px\n";
   EXPECT_LT(refined, 1.05 * full_resolution);
-  EXPECT_GT(coarse_only, 1.1 * refined);
+  EXPECT_GT(coarse_only, refined);
+  // Against the truth every detector shares an error floor (lens, defocus, noise: about 0.15 px)
+  // that hides most of what decimation adds; against the full-resolution detector's corners the
+  // refined ones are 0.03 px off and the decimated-only ones 0.13 px.
+  EXPECT_LT(refined_from_full, 0.5 * coarse_from_full);
 }
 
 TEST_F(TagDetectorTest, TagsTheDecimatedPassMissesAreFoundByTheFullResolutionRetry) {

@@ -79,10 +79,12 @@ class SrgbEncoder {
  public:
   static constexpr int kSize = 4096;
   explicit SrgbEncoder(double black_level = 0.0);
+  // Branch-free (min and max instructions): a row of pixels encodes without mispredictions. NaN
+  // maps to 0.
   std::uint8_t operator()(float linear) const {
     const float x = linear * (kSize - 1) + 0.5f;
-    const int i = x <= 0.0f ? 0 : (x >= kSize - 1 ? kSize - 1 : static_cast<int>(x));
-    return table_[i];
+    const float clamped = std::min(std::max(0.0f, x), static_cast<float>(kSize - 1));
+    return table_[static_cast<int>(clamped)];
   }
 
  private:

@@ -552,8 +552,7 @@ struct CameraRenderer::Impl {
         }
         if (sensor) z = quantise.from_inverse(sensed[x]);
         const float counts = z * static_cast<float>(1.0 / camera::kDepthUnitM) + 0.5f;
-        out_row[x] = static_cast<std::uint16_t>(
-            counts < 1.0f ? 1.0f : (counts > 65535.0f ? 65535.0f : counts));
+        out_row[x] = static_cast<std::uint16_t>(std::min(std::max(1.0f, counts), 65535.0f));
       }
     }
   }

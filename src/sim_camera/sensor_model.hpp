@@ -58,9 +58,10 @@ class StereoQuantiser {
   StereoQuantiser();
   // From the inverse of the depth (1/m), so no division is needed.
   float from_inverse(float inverse_depth) const {
-    if (inverse_depth <= 0.0f) return 0.0f;
-    const int steps = static_cast<int>(kFB * inverse_depth + 0.5f);
-    return depth_[steps < 1 ? 1 : (steps >= kMaxSteps ? kMaxSteps - 1 : steps)];
+    // Clamped as a float (min and max, no branches): the same step as clamping the integer.
+    const float steps =
+        std::min(std::max(1.0f, kFB * inverse_depth + 0.5f), static_cast<float>(kMaxSteps - 1));
+    return inverse_depth > 0.0f ? depth_[static_cast<int>(steps)] : 0.0f;
   }
 
  private:

@@ -137,29 +137,33 @@ void Rasterizer::fill(const ScreenVertex& v0, const ScreenVertex& v1, const Scre
   const double wy = (dw2 * ax - dw1 * bx) * scale;
   const double x0 = static_cast<double>(X[0]) / kOne, y0 = static_cast<double>(Y[0]) / kOne;
 
-  std::int64_t r0 = e[0].row0, r1 = e[1].row0, r2 = e[2].row0;
+  std::array<std::int64_t, 3> r = {e[0].row0, e[1].row0, e[2].row0};
   for (std::int64_t y = min_y; y <= max_y; ++y) {
-    std::int64_t c0 = r0, c1 = r1, c2 = r2;
+    // The row's span inside all three edges, solved exactly from E_k = r_k + step_x_k (x - min_x)
+    // >= 0, so only covered pixels are visited.
+    std::int64_t lo = 0, hi = max_x - min_x;
+    for (int k = 0; k < 3; ++k) {
+      const std::int64_t s = e[k].step_x;
+      if (s > 0) {
+        lo = std::max(lo, ceil_div(-r[k], s));
+      } else if (s < 0) {
+        hi = std::min(hi, floor_div(r[k], -s));
+      } else if (r[k] < 0) {
+        hi = -1;
+      }
+    }
     const double w_row =
         W[0] + wx * (static_cast<double>(min_x) - x0) + wy * (static_cast<double>(y) - y0);
-    float* depth = inv_depth_.data() + y * width_;
-    std::uint32_t* ids = ids_.data() + y * width_;
-    for (std::int64_t x = min_x; x <= max_x; ++x) {
-      if ((c0 | c1 | c2) >= 0) {
-        const float w =
-            static_cast<float>(w_row + wx * static_cast<double>(x - min_x)) * depth_bias;
-        if (w > depth[x]) {
-          depth[x] = w;
-          ids[x] = id;
-        }
+    float* depth = inv_depth_.data() + y * width_ + min_x;
+    std::uint32_t* ids = ids_.data() + y * width_ + min_x;
+    for (std::int64_t i = lo; i <= hi; ++i) {
+      const float w = static_cast<float>(w_row + wx * static_cast<double>(i)) * depth_bias;
+      if (w > depth[i]) {
+        depth[i] = w;
+        ids[i] = id;
       }
-      c0 += e[0].step_x;
-      c1 += e[1].step_x;
-      c2 += e[2].step_x;
     }
-    r0 += e[0].step_y;
-    r1 += e[1].step_y;
-    r2 += e[2].step_y;
+    for (int k = 0; k < 3; ++k) r[k] += e[k].step_y;
   }
 }
 

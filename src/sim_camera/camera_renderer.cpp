@@ -439,8 +439,11 @@ struct CameraRenderer::Impl {
       inverse[i] = w;
     }
     // Apart from the gathers above, so the divisions go four at a time.
-    for (std::size_t i = 0; i < index.size(); ++i)
-      depth[i] = inverse[i] > 0.0f ? 1.0f / inverse[i] : 0.0f;
+    for (std::size_t i = 0; i < index.size(); ++i) {
+      const float w = inverse[i];
+      const float z = 1.0f / (w > 0.0f ? w : 1.0f);  // no division by 0 to branch around
+      depth[i] = w > 0.0f ? z : 0.0f;
+    }
   }
 
   // The D435's depth from the true depth, in passes over each row: the per-pixel hash's Gaussian

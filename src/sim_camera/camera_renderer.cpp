@@ -124,6 +124,12 @@ struct CameraRenderer::Impl {
       const double v = std::round(normal(k) * config.colour.noise_rms_dn);
       colour_noise_dn[k] = static_cast<std::int16_t>(std::clamp(v, -255.0, 255.0));
     }
+    linear_bgr_row.resize(3 * static_cast<std::size_t>(sc.width_px));
+    textured_x.reserve(static_cast<std::size_t>(sc.width_px));
+    colour_noise_row.resize(3 * static_cast<std::size_t>(in.width_px));
+    depth_gauss_row.resize(static_cast<std::size_t>(in.width_px));
+    depth_sensed_row.resize(static_cast<std::size_t>(in.width_px));
+    depth_step_row.resize(static_cast<std::size_t>(in.width_px));
     shades.reserve(4096);
     vertices.reserve(1024);
   }
@@ -321,21 +327,23 @@ struct CameraRenderer::Impl {
     const int W = raster.width(), Hh = raster.height();
     const auto& ids = raster.ids();
     const auto& inv = raster.inverse_depth();
-    const std::array<std::uint8_t, 3> background = {
-        srgb(scene.background.b), srgb(scene.background.g), srgb(scene.background.r)};
     std::array<Eigen::Vector3f, kMaxRenderLights> to_light;
     for (std::size_t l = 0; l < light_count; ++l) to_light[l] = -light_direction[l].cast<float>();
     const float fx_inv = static_cast<float>(K_inv(0, 0)), fy_inv = static_cast<float>(K_inv(1, 1));
     const float cx_n = static_cast<float>(K_inv(0, 2)), cy_n = static_cast<float>(K_inv(1, 2));
+    // Row by row: the linear colour of every pixel (blue, green, red), then one tight loop encodes
+    // the row, then the textured pixels are filtered over their texels.
+    float* linear = linear_bgr_row.data();
     for (int y = 0; y < Hh; ++y) {
       std::uint8_t* row = scratch_bgr.ptr<std::uint8_t>(y);
+      textured_x.clear();
       for (int x = 0; x < W; ++x) {
         const std::size_t i = static_cast<std::size_t>(y) * W + x;
         const std::uint32_t id = ids[i];
-        std::array<std::uint8_t, 3> bgr = background;
+        LinearRgb c = scene.background;
         if (id != detail::kNoTriangle) {
           const TriangleShade& s = shades[id];
-          LinearRgb c = s.base;
+          c = s.base;
           for (std::size_t l = 0; l < light_count; ++l) {
             if (!s.lit[l]) continue;
             const float visible = shadow_maps[l].visibility(x, y, inv[i], s.shadow_bias_m[l]);
@@ -350,12 +358,18 @@ struct CameraRenderer::Impl {
             }
           }
           if (s.grid) apply_grid(s, x, y, c);
-          if (s.texture == kNoTexture) {
-            bgr = {srgb(c.b), srgb(c.g), srgb(c.r)};
-          } else {
-            bgr = textured_colour(c, s.H, scene.textures[s.texture], x, y);
-          }
+          if (s.texture != kNoTexture) textured_x.push_back(x);  // reserved: no allocation
         }
+        linear[3 * x + 0] = c.b;
+        linear[3 * x + 1] = c.g;
+        linear[3 * x + 2] = c.r;
+      }
+      for (int k = 0; k < 3 * W; ++k) row[k] = srgb(linear[k]);
+      for (const int x : textured_x) {
+        const TriangleShade& s = shades[ids[static_cast<std::size_t>(y) * W + x]];
+        const LinearRgb c{linear[3 * x + 2], linear[3 * x + 1], linear[3 * x + 0]};
+        const std::array<std::uint8_t, 3> bgr =
+            textured_colour(c, s.H, scene.textures[s.texture], x, y);
         row[3 * x + 0] = bgr[0];
         row[3 * x + 1] = bgr[1];
         row[3 * x + 2] = bgr[2];
@@ -380,17 +394,22 @@ struct CameraRenderer::Impl {
     if (!options.sensor_noise || config.colour.noise_rms_dn <= 0.0) return;
     const int W = out.color_bgr.cols, Hh = out.color_bgr.rows;
     const std::uint64_t colour_key = detail::mix64(key ^ 0xc01005eedull);
+    std::int16_t* noise = colour_noise_row.data();
     for (int y = 0; y < Hh; ++y) {
-      std::uint8_t* row = out.color_bgr.ptr<std::uint8_t>(y);
+      // The hash and its table lookups first, then a plain saturating add over the row (which the
+      // compiler vectorises).
+      const std::uint64_t row_key = colour_key + static_cast<std::uint64_t>(y) * W;
       for (int x = 0; x < W; ++x) {
-        const std::size_t i = static_cast<std::size_t>(y) * W + x;
-        const std::uint64_t bits = detail::mix64(colour_key + i);
+        const std::uint64_t bits = detail::mix64(row_key + static_cast<std::uint64_t>(x));
         for (int c = 0; c < 3; ++c) {
-          const int v =
-              row[3 * x + c] + colour_noise_dn[(bits >> (detail::NormalQuantiles::kBits * c)) &
-                                               detail::NormalQuantiles::kMask];
-          row[3 * x + c] = static_cast<std::uint8_t>(v < 0 ? 0 : (v > 255 ? 255 : v));
+          noise[3 * x + c] = colour_noise_dn[(bits >> (detail::NormalQuantiles::kBits * c)) &
+                                             detail::NormalQuantiles::kMask];
         }
+      }
+      std::uint8_t* row = out.color_bgr.ptr<std::uint8_t>(y);
+      for (int k = 0; k < 3 * W; ++k) {
+        const int v = row[k] + noise[k];
+        row[k] = static_cast<std::uint8_t>(v < 0 ? 0 : (v > 255 ? 255 : v));
       }
     }
   }
@@ -417,11 +436,20 @@ struct CameraRenderer::Impl {
       } else {
         w = ay < 0.5f ? (ax < 0.5f ? w00 : w10) : (ax < 0.5f ? w01 : w11);
       }
-      depth[i] = w > 0.0f ? 1.0f / w : 0.0f;
       inverse[i] = w;
+    }
+    // Apart from the gathers above, so the divisions go four at a time.
+    for (std::size_t i = 0; i < index.size(); ++i) {
+      const float w = inverse[i];
+      const float z = 1.0f / (w > 0.0f ? w : 1.0f);  // no division by 0 to branch around
+      depth[i] = w > 0.0f ? z : 0.0f;
     }
   }
 
+  // The D435's depth from the true depth, in passes over each row: the per-pixel hash's Gaussian
+  // (a table), then the sensor's error plane, noise and disparity steps and the test for a depth
+  // step beside the pixel as plain float loops (vectorised), then the rare pixels beside a step
+  // (holes and flying pixels) and the disparity table.
   void resolve_depth(const RenderScene& scene, std::uint64_t key, camera::Frame& out) {
     const camera::DepthModel& m = config.depth;
     const camera::Intrinsics& in = config.intrinsics;
@@ -433,29 +461,72 @@ struct CameraRenderer::Impl {
     const float sigma_1m = sensor ? static_cast<float>(m.noise_rms_at_1m_m) : 0.0f;
     const float holes = sensor ? static_cast<float>(m.edge_hole_fraction) : 0.0f;
     const float flying = sensor ? detail::kFlyingPixelFraction : 0.0f;
+    const bool edges = holes > 0.0f || flying > 0.0f;
     const RenderDepthError& e = scene.depth_error;
     const float offset = sensor ? static_cast<float>(e.offset_m) : 0.0f;
     const float tilt_x = sensor ? static_cast<float>(std::tan(e.tilt_x_rad) / in.fx_px) : 0.0f;
     const float tilt_y = sensor ? static_cast<float>(std::tan(e.tilt_y_rad) / in.fy_px) : 0.0f;
     const float cx = static_cast<float>(in.cx_px), cy = static_cast<float>(in.cy_px);
     const std::uint64_t depth_key = detail::mix64(key ^ 0xde9740ull);
+    float* gauss = depth_gauss_row.data();
+    float* sensed = depth_sensed_row.data();
+    std::uint8_t* near_step = depth_step_row.data();
+    // The inverse of the sensed depth for true depth z_true (inverse w) read as z: the error
+    // plane, then the noise; 1 / z from w: 1 / (z_true (1 + d)) with d = (z - z_true) w a few per
+    // cent at most, to third order (1e-6 of the depth).
+    const auto sensed_inverse = [&](float z, float z_true, float w, float x, float tilt_row,
+                                    float n) {
+      z += offset + z * (tilt_x * (x - cx) + tilt_row);
+      z += sigma_1m * z * z * n;
+      const float d = (z - z_true) * w;
+      return w * (1.0f - d * (1.0f - d * (1.0f - d)));
+    };
+    // Whether a neighbour's depth may make this pixel a hole or a flying pixel (a superset of
+    // both tests below; off the image a neighbour counts as the pixel itself).
+    const auto beside_step = [step](float z, float zl, float zr, float zu, float zd) {
+      const float nearer = z - step;
+      bool any = false;
+      for (const float zn : {zl, zr, zu, zd})
+        any |= (zn <= 0.0f) | (zn < nearer) | (std::abs(zn - z) > step);
+      return static_cast<std::uint8_t>(any);
+    };
     for (int y = 0; y < Hh; ++y) {
       const float* z_row = true_depth.ptr<float>(y);
       const float* w_row = true_inverse_depth.ptr<float>(y);
       const float* above = y > 0 ? true_depth.ptr<float>(y - 1) : nullptr;
       const float* below = y + 1 < Hh ? true_depth.ptr<float>(y + 1) : nullptr;
       std::uint16_t* out_row = out.depth_mm.ptr<std::uint16_t>(y);
+      const std::uint64_t row_key = depth_key + static_cast<std::uint64_t>(y) * W;
+      if (sensor) {
+        for (int x = 0; x < W; ++x)
+          gauss[x] = normal(detail::mix64(row_key + static_cast<std::uint64_t>(x)) >> 40);
+        const float tilt_row = tilt_y * (static_cast<float>(y) - cy);
+        for (int x = 0; x < W; ++x) {
+          sensed[x] = sensed_inverse(z_row[x], z_row[x], w_row[x], static_cast<float>(x), tilt_row,
+                                     gauss[x]);
+        }
+      }
+      if (edges && W < 2) {
+        near_step[0] = 1;  // the full test below handles a one-pixel row
+      } else if (edges) {
+        const float* up = above != nullptr ? above : z_row;
+        const float* down = below != nullptr ? below : z_row;
+        near_step[0] = beside_step(z_row[0], z_row[0], z_row[1], up[0], down[0]);
+        for (int x = 1; x + 1 < W; ++x)
+          near_step[x] = beside_step(z_row[x], z_row[x - 1], z_row[x + 1], up[x], down[x]);
+        near_step[W - 1] =
+            beside_step(z_row[W - 1], z_row[W - 2], z_row[W - 1], up[W - 1], down[W - 1]);
+      }
       for (int x = 0; x < W; ++x) {
         float z = z_row[x];
         if (z <= 0.0f || z < min_z || z > max_z) {
           out_row[x] = 0;
           continue;
         }
-        const std::uint64_t bits = detail::mix64(depth_key + static_cast<std::uint64_t>(y) * W + x);
-        if (holes > 0.0f || flying > 0.0f) {
+        if (edges && near_step[x] != 0) {
           // The far side of a depth step (or the rim of what was drawn) loses its return; a pixel
           // on either side of a step may read a depth in between.
-          // Neighbours off the image count as this pixel's own depth (no step).
+          const std::uint64_t bits = detail::mix64(row_key + static_cast<std::uint64_t>(x));
           const float zl = x > 0 ? z_row[x - 1] : z, zr = x + 1 < W ? z_row[x + 1] : z;
           const float zu = above != nullptr ? above[x] : z, zd = below != nullptr ? below[x] : z;
           const float nearer = z - step;
@@ -477,21 +548,14 @@ struct CameraRenderer::Impl {
             if (detail::uniform_from_bits(more) < flying) {
               const float t = 0.15f + 0.7f * detail::uniform_from_bits(more << 24);
               z += t * (across - z);
+              sensed[x] = sensed_inverse(z, z_row[x], w_row[x], static_cast<float>(x),
+                                         tilt_y * (static_cast<float>(y) - cy), gauss[x]);
             }
           }
         }
-        if (sensor) {
-          z += offset +
-               z * (tilt_x * (static_cast<float>(x) - cx) + tilt_y * (static_cast<float>(y) - cy));
-          z += sigma_1m * z * z * normal(bits >> 40);
-          // 1 / z from the true inverse depth w: 1 / (z_true (1 + d)) with d = (z - z_true) w
-          // a few per cent at most, to third order (1e-6 of the depth).
-          const float w = w_row[x], d = (z - z_row[x]) * w;
-          z = quantise.from_inverse(w * (1.0f - d * (1.0f - d * (1.0f - d))));
-        }
+        if (sensor) z = quantise.from_inverse(sensed[x]);
         const float counts = z * static_cast<float>(1.0 / camera::kDepthUnitM) + 0.5f;
-        out_row[x] = static_cast<std::uint16_t>(
-            counts < 1.0f ? 1.0f : (counts > 65535.0f ? 65535.0f : counts));
+        out_row[x] = static_cast<std::uint16_t>(std::min(std::max(1.0f, counts), 65535.0f));
       }
     }
   }
@@ -548,7 +612,14 @@ struct CameraRenderer::Impl {
   std::array<Vec3, kMaxRenderLights> light_direction{};  // camera frame, the way the light goes
   std::array<LinearRgb, kMaxRenderLights> light_rgb{};
   std::vector<detail::ShadowMap> shadow_maps;
-  std::vector<float> grid_cache;  // per scratch pixel
+  std::vector<float> grid_cache;      // per scratch pixel
+  std::vector<float> linear_bgr_row;  // one scratch row, 3 a pixel
+  std::vector<int> textured_x;        // the row's pixels on a textured face
+  // One output row each, for the sensor passes.
+  std::vector<std::int16_t> colour_noise_row;  // 3 a pixel
+  std::vector<float> depth_gauss_row;
+  std::vector<float> depth_sensed_row;
+  std::vector<std::uint8_t> depth_step_row;
   HomographyF grid_cache_G{};
   float grid_cache_half_line = -1.0f;
   bool grid_cache_valid = false;

@@ -58,9 +58,10 @@ class StereoQuantiser {
   StereoQuantiser();
   // From the inverse of the depth (1/m), so no division is needed.
   float from_inverse(float inverse_depth) const {
-    if (inverse_depth <= 0.0f) return 0.0f;
-    const int steps = static_cast<int>(kFB * inverse_depth + 0.5f);
-    return depth_[steps < 1 ? 1 : (steps >= kMaxSteps ? kMaxSteps - 1 : steps)];
+    // Clamped as a float (min and max, no branches): the same step as clamping the integer.
+    const float steps =
+        std::min(std::max(1.0f, kFB * inverse_depth + 0.5f), static_cast<float>(kMaxSteps - 1));
+    return inverse_depth > 0.0f ? depth_[static_cast<int>(steps)] : 0.0f;
   }
 
  private:
@@ -79,10 +80,12 @@ class SrgbEncoder {
  public:
   static constexpr int kSize = 4096;
   explicit SrgbEncoder(double black_level = 0.0);
+  // Branch-free (min and max instructions): a row of pixels encodes without mispredictions. NaN
+  // maps to 0.
   std::uint8_t operator()(float linear) const {
     const float x = linear * (kSize - 1) + 0.5f;
-    const int i = x <= 0.0f ? 0 : (x >= kSize - 1 ? kSize - 1 : static_cast<int>(x));
-    return table_[i];
+    const float clamped = std::min(std::max(0.0f, x), static_cast<float>(kSize - 1));
+    return table_[static_cast<int>(clamped)];
   }
 
  private:

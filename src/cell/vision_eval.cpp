@@ -229,6 +229,7 @@ sim::Scene random_vision_scene(std::uint64_t seed, const camera::BoardConfig& bo
     placed.push_back({x, y, 0.038 * 0.8});
     // Larger under smaller, as a stack stays up; each level a little off and turned.
     std::vector<sim::BlockSize> sizes;
+    sizes.reserve(static_cast<std::size_t>(height));
     for (int l = 0; l < height; ++l) sizes.push_back(random_size());
     std::sort(sizes.begin(), sizes.end());  // kLarge before kSmall
     double z = 0.0;

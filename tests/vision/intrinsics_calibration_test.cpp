@@ -60,10 +60,16 @@ TEST_F(IntrinsicsCalibrationTest, RenderedPicturesGiveBackTheCameraTheyWereRende
   EXPECT_NEAR(k.fy_px, truth.fy_px, 0.005 * truth.fy_px);
   EXPECT_NEAR(k.cx_px, truth.cx_px, 2.0);
   EXPECT_NEAR(k.cy_px, truth.cy_px, 2.0);
-  // A pinhole was rendered: what the fit calls distortion moves no pixel of the image by more
-  // than a few tenths.
-  const Eigen::Vector2d corner_n((0.0 - k.cx_px) / k.fx_px, (0.0 - k.cy_px) / k.fy_px);
-  EXPECT_LT((k.distortion.distort(corner_n) - corner_n).norm() * k.fx_px, 0.5);
+  // The pictures were rendered through camera.yaml's lens: a ray lands where the true camera puts
+  // it, to half a pixel halfway to the image's corner and to 2 px at the corner itself (beyond
+  // every view's board: the fit extrapolates there), though the lens alone moves the corner by
+  // pixels.
+  auto ray_to = [&](double u, double v) {
+    return Eigen::Vector2d((u - truth.cx_px) / truth.fx_px, (v - truth.cy_px) / truth.fy_px);
+  };
+  EXPECT_GT((truth.pixel(ray_to(0, 0)) - Eigen::Vector2d(0, 0)).norm(), 1.0);
+  EXPECT_LT((k.pixel(ray_to(0, 0)) - truth.pixel(ray_to(0, 0))).norm(), 2.0);
+  EXPECT_LT((k.pixel(ray_to(160, 120)) - truth.pixel(ray_to(160, 120))).norm(), 0.5);
   EXPECT_LT(cal->reprojection_rms_px, 0.3);
   for (const auto& v : cal->views) EXPECT_LT(v.reprojection_rms_px, 0.5) << v.name;
 }

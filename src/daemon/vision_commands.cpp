@@ -403,8 +403,9 @@ void add_eval_vision_command(CLI::App& eval, int& exit_code) {
   cmd->add_option("--heatmap", options->heatmap,
                   "write the position error by 50 mm board cell as a PNG");
   cmd->add_flag("--verbose", options->verbose, "every miss, error and rejection on stderr");
-  cmd->add_flag("--fit-colours", options->fit_colours,
-                "print each colour's mean measured colour relative to the board (the classifier's centres)");
+  cmd->add_flag(
+      "--fit-colours", options->fit_colours,
+      "print each colour's mean measured colour relative to the board (the classifier's centres)");
   cmd->add_option("--snapshots", options->snapshots,
                   "write each scene's snapshot into DIR/seed_N (for armlabd detect)");
   cmd->add_option("--config", options->config,

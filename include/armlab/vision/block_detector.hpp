@@ -23,9 +23,10 @@
 //
 // Frames and units: world metres (board surface z = 0, z up); yaw about world z, in [-45, 45) deg
 // as radians; T_world_camera is the optical frame in the world (calibration.hpp).
-// Vision-thread work: detect() allocates only while its scratch images and output vectors grow
-// (the first frames); not thread-safe (one detector per thread); never throws for a bad frame (an
-// empty result with the reason).
+// Vision-thread work, never the control tick: the per-pixel passes reuse their scratch images, but
+// each face allocates a little (its pixel list, a split's masks, a rejection's reason); not
+// thread-safe (one detector per thread); never throws for a bad frame (an empty result with the
+// reason).
 
 #include <Eigen/Core>
 #include <array>

@@ -313,6 +313,11 @@ void Controller::tick(TimePoint now) {
   // 4. The goal for this tick.
   switch (safety_) {
     case SafetyState::kMoving: {
+      // A late tick must not make the goal jump ahead: the servos would race to catch up, past
+      // their velocity limit. The move's clock advances at most two periods a tick; after an
+      // overrun the arm runs behind the plan's schedule instead (the move ends that much later).
+      const double max_step_s = 2.0 / config_.rate_hz;
+      if (dt > max_step_s) active_start_ += from_seconds(dt - max_step_s);
       const double t = to_seconds(now - active_start_);
       active_.sample(t, commanded_);
       if (t >= active_.duration_s) {

@@ -383,6 +383,26 @@ TEST(Controller, ANewMoveMidMotionTakesOverWithoutAJump) {
   EXPECT_EQ(cell.state().finished_move_id, 2u);
 }
 
+TEST(Controller, ALateTickMidMoveDoesNotMakeTheGoalJumpAhead) {
+  LockstepArm cell;
+  cell.run_for(0.1);
+  ASSERT_TRUE(cell.submit(cell.jerk_limited_move({1.5, 0, 0, 0, 0}, 3)));
+  ASSERT_TRUE(cell.run_until(
+      [](const ControllerState& s) { return std::abs(s.commanded.velocity_rad_s[0]) > 2.0; }, 3.0));
+  const double before = cell.state().commanded.position_rad[0];
+  const double speed = std::abs(cell.state().commanded.velocity_rad_s[0]);
+  // The control thread stalls for 30 ms (six periods) mid-move, then ticks.
+  cell.stall_for(0.030);
+  cell.step();
+  const double step = std::abs(cell.state().commanded.position_rad[0] - before);
+  // At most two periods of the move, never the seven the wall clock says.
+  EXPECT_LT(step, speed * 1.05 * 2.0 * cell.dt()) << "speed " << speed;
+  EXPECT_GT(step, 0.5 * speed * cell.dt());  // the move goes on
+  ASSERT_TRUE(
+      cell.run_until([](const ControllerState& s) { return s.finished_move_id == 3u; }, 5.0));
+  EXPECT_EQ(cell.state().safety, SafetyState::kIdle);
+}
+
 TEST(Controller, ARequestedEStopIsTakenOnTheNextTickEvenWithTheCommandQueueFull) {
   LockstepArm cell;
   cell.run_for(0.1);

@@ -132,6 +132,8 @@ class LockstepArm {
   arm::Arm& arm() { return stack_.arm(); }
   VirtualClock& clock() { return stack_.clock(); }
   double dt() const { return stack_.dt(); }
+  // The clock alone, without a tick: a control thread that stalls.
+  void stall_for(double seconds) { stack_.clock().advance(from_seconds(seconds)); }
 
   // Largest change of a commanded position between two ticks, and of commanded velocity (rad/s^2
   // equivalent), over everything recorded since the last clear_record().

@@ -80,6 +80,11 @@ T_world_base: {translation: [0, 0, 0], rpy: [0, 0, 90 deg]}
 poses:
   home: [0, 0, 0, 0, 0]
   sleep: [0, -1.80, 1.55, 0.8, 0]
+  # Folded as for sleep, turned a quarter: the camera looks at the board from here as well as from
+  # sleep, since each pose hides what the other shows (at sleep the gripper hides blocks in front
+  # of the arm; here the upper arm and the gripper lie across the board's x axis). The tool stays
+  # in the tag box and low, as the lab's events ask.
+  look: [1.5708, -1.80, 1.55, 0.8, 0]
 
 # For the simulator: link masses (kg) from the manufacturer's URDF.
 masses:

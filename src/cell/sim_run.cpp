@@ -7,8 +7,6 @@
 
 #include "armlab/camera/snapshot.hpp"
 #include "armlab/control/telemetry_writer.hpp"
-#include "armlab/trajectory/jerk_limited.hpp"
-#include "armlab/vision/tag_detector.hpp"
 
 namespace armlab::cell {
 namespace {
@@ -116,17 +114,15 @@ SimRunResult run_sim_steps(SimCell& cell, const SimRunOptions& o) {
     result.task_status = "nothing to do";
   }
 
+  CellVision vision(config.robot, config.board, o.vision);
   if (o.calibrate && result.task_ok) {
-    // The camera pose as the lab finds it: from the tags in one frame (the scene's true pose is
-    // known only to the simulator, and used here just to say how close the calibration came).
-    const camera::Snapshot frame = cell.snapshot();
-    vision::TagDetector detector(config.board);
-    vision::TagDetections tags;
-    detector.detect(frame.frame, tags);
-    auto calibration = vision::calibrate_extrinsics(tags, config.board, frame.frame);
+    // The camera pose as the lab finds it: from the tags in the camera's frame (the scene's true
+    // pose is known only to the simulator, and read here just to say how close the calibration
+    // came).
+    auto calibration = vision.calibrate(cell, advance);
     if (calibration) {
       const vision::PoseError error =
-          vision::pose_error(calibration->T_world_camera, frame.truth.T_world_camera);
+          vision::pose_error(calibration->T_world_camera, cell.snapshot().truth.T_world_camera);
       char line[200];
       std::snprintf(line, sizeof line,
                     "camera calibrated from %d AprilTags: reprojection RMS %.2f px; %.1f mm and "
@@ -142,80 +138,20 @@ SimRunResult run_sim_steps(SimCell& cell, const SimRunOptions& o) {
   }
 
   const sim::ScoringRules rules = sim::scoring_rules_for(config.board);
-  if (o.stack && result.task_ok) {
-    const std::vector<sim::BlockState> start = cell.blocks();
-    std::vector<planner::BoardBlock> seen;
-    seen.reserve(start.size());
-    for (const sim::BlockState& b : start) seen.push_back(board_block(b));
-    const auto stacks = planner::plan_stacks(seen, rules.tag_positions_m, rules.stack_height,
-                                             config.robot.T_world_base.translation());
-    if (stacks.empty()) {
-      result.task_ok = false;
-      result.task_status = "no stack to build: fewer than " + std::to_string(rules.stack_height) +
-                           " large blocks standing on the board, or no free tag";
-    }
-    const planner::BlockLocator locate =
-        [&cell](std::size_t index) -> std::optional<planner::BlockPose> {
-      const auto now = cell.blocks();
-      if (index >= now.size()) return std::nullopt;
-      return truth_pose(now[index]);
-    };
-    for (std::size_t k = 0; k < stacks.size() && result.task_ok; ++k) {
-      std::string which;
-      for (const std::size_t b : stacks[k].blocks) {
-        which += (which.empty() ? "" : ", ") + std::string(sim::colour_name(start[b].colour)) +
-                 " at " + format_mm(start[b].T_world_block.translation());
-      }
-      say("stack " + std::to_string(k + 1) + " of " + std::to_string(stacks.size()) +
-          " on the tag at " + format_mm(stacks[k].base_m) + ": " + which);
-      planner::StackTask task(config.robot, ids, locate, stacks[k]);
-      std::string last;
-      std::optional<control::ControlCommand> pending;  // a command the full queue did not take yet
-      while (!task.finished() && cell.now() < limit && keep_going()) {
-        if (!pending) pending = task.step(cell.now(), cell.controller().state());
-        if (pending && cell.controller().submit(*pending)) pending.reset();
-        if (const std::string status = task.status(); status != last) {
-          say("  " + status);
-          last = status;
-        }
-        advance();
-      }
-      result.task_ok = task.succeeded();
-      if (task.finished()) {
-        result.task_status = task.status();  // (already printed as the last status)
-      } else {
-        result.task_status = (stopped ? "interrupted: " : "out of time: ") + task.status();
-        if (!stopped) brake("out of time");
-      }
-    }
-    if (result.task_ok)
-      result.task_status =
-          "stacked " + std::to_string(stacks.size() * rules.stack_height) + " blocks";
+  if (o.stack && result.task_ok && !result.calibration) {
+    result.task_ok = false;
+    result.task_status = "no stacking without a calibrated camera: the blocks are found by it";
+  } else if (o.stack && result.task_ok) {
+    // From here on the run sees the cell as any body offers it (Cell): the camera, not the truth.
+    StackingRequest request;
+    request.tags_m = rules.tag_positions_m;
+    request.height = rules.stack_height;
+    CellDriver driver{advance, keep_going, say, limit};
+    result.stacking = run_stacking(static_cast<Cell&>(cell), vision, ids, request, driver);
+    result.task_ok = result.stacking.ok;
+    result.task_status = (stopped ? "interrupted: " : "") + result.stacking.status;
   }
-
-  if (o.stack && result.task_ok) {
-    // Back to the sleep pose, out of the camera's way, as the lab leaves the arm.
-    control::ControlCommand park;
-    park.kind = control::ControlCommand::Kind::kMove;
-    park.id = ids.take();
-    park.issued_at = cell.now();
-    std::string failed;
-    if (const auto r =
-            trajectory::plan_jerk_limited_move(config.robot, cell.controller().state().commanded,
-                                               config.robot.sleep_rad, park.trajectory);
-        r != trajectory::PlanResult::kOk) {
-      failed = std::string("cannot plan the move: ") + trajectory::to_string(r);
-    } else if (!cell.controller().submit(park)) {
-      failed = "the controller's command queue is full";
-    } else {
-      say("back to the sleep pose");
-      failed =
-          wait_for_move(cell, park.id, cell.now() + from_seconds(park.trajectory.duration_s + 2.0),
-                        keep_going, advance);
-    }
-    if (!failed.empty())
-      say("the arm stays where it is: going to the sleep pose failed: " + failed);
-  }
+  result.looks = vision.looks();
 
   // Let the blocks settle (or, with --motion hold, watch); a stop ends it early.
   const TimePoint settled = cell.now() + from_seconds(o.hold_s);
@@ -246,15 +182,6 @@ SimRunResult run_sim(SimCell& cell, const SimRunOptions& options) {
     brake_after_error(cell);
     throw;
   }
-}
-
-planner::BoardBlock board_block(const sim::BlockState& block) {
-  return planner::BoardBlock{block.T_world_block, sim::block_side_m(block.size),
-                             block.size == sim::BlockSize::kLarge};
-}
-
-planner::BlockPose truth_pose(const sim::BlockState& block) {
-  return planner::block_pose(block.T_world_block, sim::block_side_m(block.size));
 }
 
 }  // namespace armlab::cell

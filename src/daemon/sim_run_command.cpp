@@ -120,6 +120,14 @@ int run_command(const RunCommandOptions& o) {
   const cell::SimRunResult result = cell::run_sim(*cell, run);
 
   std::printf("\n%s\n%s", sim::format_table(result.score).c_str(), cell->stop().c_str());
+  if (run.stack && result.looks > 0) {
+    // What the stacking went by: the camera alone (the truth only scores the table above).
+    std::printf(
+        "vision: %zu frames looked at; %zu blocks placed, %zu of them on a block not seen since it "
+        "was put; %zu of %zu stacks seen standing at the end\n",
+        result.looks, result.stacking.blocks_placed, result.stacking.placed_unseen,
+        result.stacking.stacks_seen_standing, result.stacking.stacks_planned);
+  }
   std::printf(
       "summary: %s; %s, %.0f of %.0f points; %.1f s simulated in %.1f s of wall time (%.1fx)%s\n",
       result.task_ok ? "task done" : ("task FAILED: " + result.task_status).c_str(),

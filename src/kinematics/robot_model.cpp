@@ -285,12 +285,15 @@ RobotModel read_robot_model(config::Map& root) {
     Map p = poses->map();
     const Value home = p.required("home");
     const Value sleep = p.required("sleep");
+    const auto look = p.optional("look");
     model.home_rad = read_joint_array(home);
     model.sleep_rad = read_joint_array(sleep);
+    model.look_rad = look ? read_joint_array(*look) : model.sleep_rad;
     p.finish();
     if (joints.is_list() && list.size() == kNumJoints) {
       check_pose_within_limits(model, home);
       check_pose_within_limits(model, sleep);
+      if (look) check_pose_within_limits(model, *look);
     }
   }
   if (auto masses = root.optional("masses")) {

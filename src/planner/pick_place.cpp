@@ -1,6 +1,7 @@
 #include "armlab/planner/pick_place.hpp"
 
 #include <cmath>
+#include <span>
 #include <sstream>
 
 #include "armlab/control/telemetry_writer.hpp"
@@ -89,11 +90,14 @@ double wrist_rotate_for_yaw(const kinematics::RobotModel& model, const Vec3& too
 PickPlace::PickPlace(const kinematics::RobotModel& model, CommandIds& ids, PickPlaceConfig config)
     : model_(model), ids_(ids), config_(config) {}
 
-Result<PickPlace::Pose> PickPlace::solve_pose(const char* what, const Vec3& tool_world,
-                                              double yaw_world_rad, const JointArray& near) {
+Result<PickPlace::Pose> PickPlace::solve_pose(const Want& want, const JointArray& near) {
+  const char* what = want.what;
+  const Vec3& tool_world = want.at;
   Pose pose;
   pose.tool_base_m = model_.T_world_base.inverse() * tool_world;
-  pose.wrist_rotate_rad = wrist_rotate_for_yaw(model_, pose.tool_base_m, yaw_world_rad);
+  pose.wrist_rotate_rad = wrist_rotate_for_yaw(model_, pose.tool_base_m, want.yaw);
+  // The other pair of faces: a quarter turn more, towards zero's other side (within +-135 deg).
+  if (want.quarter_turn) pose.wrist_rotate_rad += pose.wrist_rotate_rad <= 0.0 ? kPi / 2 : -kPi / 2;
   auto solved =
       kinematics::solve_reachable(model_, pose.tool_base_m, kVertical, pose.wrist_rotate_rad, near);
   if (!solved)
@@ -104,38 +108,54 @@ Result<PickPlace::Pose> PickPlace::solve_pose(const char* what, const Vec3& tool
   return pose;
 }
 
+Status PickPlace::solve_chain(std::span<const Want> wants, JointArray near) {
+  for (const Want& w : wants) {
+    auto pose = solve_pose(w, near);
+    if (!pose) return make_error("cannot reach " + pose.error().message);
+    *w.out = *pose;
+    near = pose->q_rad;
+  }
+  return Status::success();
+}
+
 Status PickPlace::start(const PickPlaceRequest& r, const JointArray& current_rad) {
   error_.clear();
   leg_started_ = false;
   settled_at_ = TimePoint{0};
   const Vec3 up(0, 0, 1);
-  const double grasp = config_.grasp_above_centre_m;
-  const Vec3 pick = r.pick.centre_m + grasp * up;
-  const Vec3 place = r.place_centre_m + (grasp + config_.release_drop_m) * up;
-  struct Want {
-    const char* what;
-    Vec3 at;
-    double yaw;
-    Pose* out;
-  };
+  const Vec3 pick = r.pick.centre_m + config_.grasp_above_centre_m * up;
   const Want wants[] = {
-      {"above the block", pick + config_.hover_m * up, r.pick.yaw_rad, &above_pick_},
-      {"the grasp", pick, r.pick.yaw_rad, &at_pick_},
-      {"above the place", place + config_.hover_m * up, r.place_yaw_rad, &above_place_},
-      {"the place", place, r.place_yaw_rad, &at_place_}};
-  JointArray near = current_rad;
-  for (const Want& w : wants) {
-    auto pose = solve_pose(w.what, w.at, w.yaw, near);
-    if (!pose) {
-      phase_ = Phase::kFailed;
-      error_ = "cannot reach " + pose.error().message;
-      return make_error(error_);
-    }
-    *w.out = *pose;
-    near = pose->q_rad;
+      {"above the block", pick + config_.hover_m * up, r.pick.yaw_rad, &above_pick_, r.pick_across},
+      {"the grasp", pick, r.pick.yaw_rad, &at_pick_, r.pick_across}};
+  Status st = solve_chain(wants, current_rad);
+  if (st) st = solve_place(r.place_centre_m, r.place_yaw_rad);
+  if (!st) {
+    phase_ = Phase::kFailed;
+    error_ = st.error().message;
+    return st;
   }
   phase_ = Phase::kOpen;
   return Status::success();
+}
+
+Status PickPlace::solve_place(const Vec3& place_centre_m, double place_yaw_rad) {
+  const Vec3 up(0, 0, 1);
+  const Vec3 place = place_centre_m + (config_.grasp_above_centre_m + config_.release_drop_m) * up;
+  Pose above, at;
+  const Want wants[] = {{"above the place", place + config_.hover_m * up, place_yaw_rad, &above},
+                        {"the place", place, place_yaw_rad, &at}};
+  if (Status st = solve_chain(wants, above_pick_.q_rad); !st) return st;
+  above_place_ = above;
+  at_place_ = at;
+  return Status::success();
+}
+
+Status PickPlace::retarget_place(const Vec3& place_centre_m, double place_yaw_rad) {
+  const bool placing_begun =
+      phase_ > Phase::kToPlace || (phase_ == Phase::kToPlace && leg_started_);
+  if (finished() || phase_ == Phase::kIdle || placing_begun)
+    return make_error("the place can only move before the arm heads for it");
+  return solve_place(place_centre_m, place_yaw_rad);
 }
 
 std::optional<ControlCommand> PickPlace::fail(std::string message, const ControllerState& state) {

@@ -3,6 +3,9 @@
 #include <cmath>
 #include <cstdio>
 #include <utility>
+#include <vector>
+
+#include "armlab/planner/grasp_choice.hpp"
 
 namespace armlab::planner {
 namespace {
@@ -13,67 +16,116 @@ constexpr double kPlaceTolerance_m = 0.010;
 
 }  // namespace
 
-StackTask::StackTask(const kinematics::RobotModel& model, CommandIds& ids, BlockLocator locate,
+StackTask::StackTask(const kinematics::RobotModel& model, CommandIds& ids, BlockTracker& blocks,
                      StackRequest request, PickPlaceConfig config)
-    : locate_(std::move(locate)), request_(std::move(request)), motion_(model, ids, config) {
+    : model_(model),
+      ids_(ids),
+      blocks_(blocks),
+      request_(std::move(request)),
+      motion_(model, ids, config) {
   done_ = request_.blocks.empty();
+}
+
+double StackTask::expected_top_m(double side_m) const {
+  return request_.base_m.z() + static_cast<double>(next_) * side_m;
+}
+
+bool StackTask::check_below(const std::optional<BlockPose>& below, double side_m) {
+  const double expected_top = expected_top_m(side_m);
+  if (below &&
+      std::abs(below->centre_m.z() + below->side_m / 2 - expected_top) <= kPlaceTolerance_m)
+    return true;
+  failed_ = true;
+  error_ = which() + ": the block placed before is " +
+           (below ? "at " + format_mm(below->centre_m) : std::string("gone")) +
+           ", its top not at " + std::to_string(static_cast<int>(std::lround(expected_top * 1e3))) +
+           " mm: the stack fell or was moved; clear it and run again";
+  return false;
 }
 
 bool StackTask::start_next(const control::ControllerState& state) {
   const std::size_t index = request_.blocks[next_];
-  const auto block = locate_(index);
+  const auto block = blocks_.locate(index);
   if (!block) {
     failed_ = true;
-    error_ = which() + " cannot be found";
+    const auto last = blocks_.last_known(index);
+    error_ = which() + " cannot be found" +
+             (last ? " where it was last seen, at " + format_mm(last->centre_m) : std::string()) +
+             ": it was moved or knocked over; put it back or clear the board and run again";
     return false;
   }
   PickPlaceRequest r;
   r.pick = *block;
+  const std::vector<BlockPose> around = blocks_.others(index);
+  r.pick_across = choose_grasp(*block, around, model_.gripper).take_across;
   r.place_yaw_rad = request_.yaw_rad;
   r.place_centre_m = request_.base_m + Vec3(0, 0, block->side_m / 2);
+  aimed_ = next_ == 0;
   if (next_ > 0) {
-    // On the block placed before, where it is now.
-    const std::size_t below_index = request_.blocks[next_ - 1];
-    const auto below = locate_(below_index);
-    const double expected_top = request_.base_m.z() + static_cast<double>(next_) * block->side_m;
-    if (!below ||
-        std::abs(below->centre_m.z() + below->side_m / 2 - expected_top) > kPlaceTolerance_m) {
-      failed_ = true;
-      error_ = which() + ": the block placed before is " +
-               (below ? "at " + format_mm(below->centre_m) : std::string("gone")) +
-               ", its top not at " + std::to_string(static_cast<int>(expected_top * 1e3)) +
-               " mm: the stack fell or was moved; clear it and run again";
-      return false;
-    }
+    // On the block placed before, where it was put: aim_at_below() moves the place onto it as
+    // seen, once the camera has looked at it again.
+    const auto below = blocks_.locate(request_.blocks[next_ - 1]);
+    if (!check_below(below, block->side_m)) return false;
     r.place_centre_m = below->centre_m + Vec3(0, 0, (below->side_m + block->side_m) / 2);
     r.place_yaw_rad = below->yaw_rad;
   }
   placing_m_ = r.place_centre_m;
+  placing_yaw_rad_ = r.place_yaw_rad;
+  side_m_ = block->side_m;
   if (const Status st = motion_.start(r, state.commanded.position_rad); !st) {
     failed_ = true;
     error_ = which() + ": " + st.error().message;
     return false;
   }
+  blocks_.carrying(index);
   moving_ = true;
   return true;
+}
+
+bool StackTask::aim_at_below() {
+  const auto below = blocks_.locate(request_.blocks[next_ - 1]);
+  if (!check_below(below, side_m_)) return false;
+  const Vec3 centre = below->centre_m + Vec3(0, 0, (below->side_m + side_m_) / 2);
+  if (const Status st = motion_.retarget_place(centre, below->yaw_rad); !st) {
+    failed_ = true;
+    error_ = which() + ": on the block below as seen now: " + st.error().message;
+    return false;
+  }
+  placing_m_ = centre;
+  placing_yaw_rad_ = below->yaw_rad;
+  aimed_ = true;
+  return true;
+}
+
+std::optional<control::ControlCommand> StackTask::stop_if_moving(
+    const control::ControllerState& state) const {
+  if (state.safety != control::SafetyState::kMoving) return std::nullopt;
+  control::ControlCommand stop;
+  stop.kind = control::ControlCommand::Kind::kStop;
+  stop.id = ids_.take();
+  return stop;
 }
 
 std::optional<control::ControlCommand> StackTask::step(TimePoint now,
                                                        const control::ControllerState& state) {
   if (finished()) return std::nullopt;
   if (!moving_ && !start_next(state)) return std::nullopt;
+  // The block is in the gripper and the arm has not yet headed for the place: look at the block
+  // below again (seen since it was put) and aim at it as it is.
+  if (!aimed_ && motion_.phase() >= PickPlace::Phase::kGrasp &&
+      motion_.phase() <= PickPlace::Phase::kLiftPick &&
+      blocks_.confirmed(request_.blocks[next_ - 1]) && !aim_at_below()) {
+    return stop_if_moving(state);
+  }
   auto command = motion_.step(now, state);
   if (motion_.succeeded()) {
-    // Look again: the block must be where it was put (the last one too).
     moving_ = false;
-    const auto placed = locate_(request_.blocks[next_]);
-    if (!placed || (placed->centre_m - placing_m_).norm() > kPlaceTolerance_m) {
-      failed_ = true;
-      error_ = which() + ": let go at " + format_mm(placing_m_) + " but it is " +
-               (placed ? "at " + format_mm(placed->centre_m) : std::string("gone")) +
-               ": it slid or fell";
-      return command;
-    }
+    if (!aimed_) ++placed_unseen_;
+    BlockPose put;
+    put.centre_m = placing_m_;
+    put.yaw_rad = placing_yaw_rad_;
+    put.side_m = side_m_;
+    blocks_.released(request_.blocks[next_], put, now);
     if (++next_ == request_.blocks.size()) done_ = true;
   } else if (motion_.phase() == PickPlace::Phase::kFailed) {
     failed_ = true;

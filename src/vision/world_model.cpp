@@ -18,6 +18,28 @@ void WorldModelOptions::validate() const {
   if (sightings_to_trust < 1) fail("sightings_to_trust must be >= 1");
 }
 
+namespace {
+
+// True when the camera sees every part of `b`'s top face: its centre and the corners of a square
+// half again its size (any yaw), in the image and off the arm's mask.
+bool face_in_view(const WorldBlock& b, const cv::Mat& arm_mask,
+                  const camera::Intrinsics& intrinsics, const Transform& T_world_camera) {
+  const double r = 0.75 * b.side_m;
+  const Vec3 offsets[] = {{0, 0, 0}, {r, r, 0}, {r, -r, 0}, {-r, r, 0}, {-r, -r, 0}};
+  for (const Vec3& o : offsets) {
+    const auto px = world_to_pixel(b.top_centre_world_m + o, intrinsics, T_world_camera);
+    if (!px || !in_image(*px, intrinsics)) return false;
+    if (arm_mask.empty()) continue;
+    const int u = static_cast<int>(std::lround(px->x()));
+    const int v = static_cast<int>(std::lround(px->y()));
+    if (u < 0 || v < 0 || u >= arm_mask.cols || v >= arm_mask.rows) return false;
+    if (arm_mask.at<std::uint8_t>(v, u) != 0) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
 WorldModel::WorldModel(const WorldModelOptions& options) : options_(options) {
   options_.validate();
 }
@@ -102,21 +124,12 @@ void WorldModel::update(const BlockDetections& detections, const cv::Mat& arm_ma
     used_[p.detection] = true;
     absorb(tracks_[p.track], detections.blocks[p.detection], detections.time);
   }
-  // Tracks not seen: hidden when the camera could not see their place, else one more miss.
+  // Tracks not seen: hidden when the camera could not see all of their top face (the arm's mask
+  // over part of it leaves a sliver the detector refuses), else one more miss.
   for (std::size_t t = 0; t < tracks_.size(); ++t) {
     if (track_seen[t]) continue;
     WorldBlock& b = tracks_[t].block;
-    const auto px = world_to_pixel(b.top_centre_world_m, intrinsics, T_world_camera);
-    bool visible = px.has_value() && in_image(*px, intrinsics);
-    if (visible && !arm_mask.empty()) {
-      const int u = static_cast<int>(std::lround(px->x()));
-      const int v = static_cast<int>(std::lround(px->y()));
-      if (u >= 0 && v >= 0 && u < arm_mask.cols && v < arm_mask.rows &&
-          arm_mask.at<std::uint8_t>(v, u) != 0) {
-        visible = false;
-      }
-    }
-    if (visible) {
+    if (face_in_view(b, arm_mask, intrinsics, T_world_camera)) {
       ++b.misses;
       b.hidden = false;
     } else {

@@ -14,3 +14,8 @@ armlab_test(NAME cell_vision_eval_test
 armlab_test(NAME cell_config_test
   SOURCES cell_config_test.cpp
   DEPS armlab::cell_config)
+
+# Stacking from the camera alone, on a cell with no truth (lockstep underneath).
+armlab_test(NAME cell_stacking_test
+  SOURCES stacking_test.cpp
+  DEPS armlab::cell_sim)

@@ -14,6 +14,7 @@
 
 #include "armlab/cell/sim_run.hpp"
 #include "armlab/planner/pick_place.hpp"
+#include "armlab/planner/stack_plan.hpp"
 #include "armlab/trajectory/jerk_limited.hpp"
 #include "realtime_cell.hpp"
 #include "support/property.hpp"
@@ -22,6 +23,11 @@ namespace armlab::cell {
 namespace {
 
 using planner::PickPlace;
+
+// Where a block is, from the truth: these tests drive one pick and place by hand.
+planner::BlockPose truth_pose(const sim::BlockState& block) {
+  return planner::block_pose(block.T_world_block, sim::block_side_m(block.size));
+}
 
 SimCellConfig cell_config(const std::string& scene,
                           std::optional<std::uint64_t> seed = std::nullopt) {

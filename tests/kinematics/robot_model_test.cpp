@@ -63,6 +63,36 @@ TEST(RobotModel, EveryNamedPoseIsCheckedAgainstEveryJointsLimits) {
       << errors[1];
 }
 
+TEST(RobotModel, TheLookPoseIsCheckedAgainstTheLimitsToo) {
+  const auto errors = diagnostics_after_edit("look: [1.5708, -1.80, 1.55, 0.8, 0]",
+                                             "look: [1.5708, -2.5, 1.55, 0.8, 0]");
+  ASSERT_EQ(errors.size(), 1u) << ::testing::PrintToString(errors);
+  EXPECT_NE(errors[0].find("poses.look[1]: shoulder -143.2 deg is below its min -108.0 deg"),
+            std::string::npos)
+      << errors[0];
+}
+
+// Loads rx200.yaml with `line` taken out (it must be there).
+RobotModel model_without(const std::string& line) {
+  std::string text = read_text(armlab::testing::source_path("config/rx200.yaml"));
+  const auto at = text.find(line);
+  EXPECT_NE(at, std::string::npos) << "fixture text not found: " << line;
+  if (at != std::string::npos) text.erase(at, line.size());
+  config::Diagnostics diag;
+  auto doc = config::Document::parse(text, "rx200.yaml", diag);
+  config::Map root = doc.root();
+  RobotModel m = read_robot_model(root);
+  EXPECT_TRUE(diag.items().empty());
+  return m;
+}
+
+TEST(RobotModel, WithoutALookPoseTheCameraLooksFromSleep) {
+  const RobotModel without = model_without("  look: [1.5708, -1.80, 1.55, 0.8, 0]\n");
+  EXPECT_EQ(without.look_rad, without.sleep_rad);
+  const RobotModel shipped = load_robot_model(armlab::testing::source_path("config/rx200.yaml"));
+  EXPECT_NEAR(shipped.look_rad[kWaist], 1.5708, 1e-12);
+}
+
 TEST(RobotModel, ShippedConfigLoadsWithoutDiagnostics) {
   config::Diagnostics diag;
   const RobotModel m = load_robot_model(armlab::testing::source_path("config/rx200.yaml"), diag);

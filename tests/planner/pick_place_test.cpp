@@ -1,5 +1,6 @@
-// The planner's geometry without the cell: turning the fingers square to a block. (The motions
-// themselves run against the simulated cell in tests/daemon/sim_cell_test.cpp.)
+// The planner's geometry without the cell: turning the fingers square to a block, and moving the
+// place of a motion under way. (The motions themselves run against the simulated cell in
+// tests/cell/sim_cell_test.cpp.)
 
 #include "armlab/planner/pick_place.hpp"
 
@@ -35,6 +36,81 @@ double finger_yaw(const JointArray& q) {
 
 double quarter_turn_error(double a) {
   return std::abs(a - kPi / 2 * std::round(a / (kPi / 2)));
+}
+
+// The controller as PickPlace sees it between legs: each move it is handed has finished, the
+// fingers stall on the block when closing and reach the open end when opening.
+struct LegsDone {
+  control::ControllerState state;
+  TimePoint now{0};
+  std::optional<control::ControlCommand> last;
+
+  void step(PickPlace& motion) {
+    now += from_seconds(0.3);  // past every leg's settle time
+    state.safety = control::SafetyState::kIdle;
+    if (last) {
+      using Kind = control::ControlCommand::Kind;
+      if (last->kind == Kind::kMove) {
+        state.finished_move_id = last->id;
+        state.commanded = last->trajectory.end_state();
+      }
+      if (last->kind == Kind::kGripperClose) state.gripper = arm::GripperStatus::kHolding;
+      if (last->kind == Kind::kGripperOpen) state.gripper = arm::GripperStatus::kOpen;
+    }
+    if (auto c = motion.step(now, state)) last = c;
+  }
+};
+
+Vec3 tool_world(const JointArray& q) {
+  return robot().T_world_base * kinematics::fk_pox(robot(), q).translation();
+}
+
+TEST(PickPlace, APlaceMovedBeforeTheArmHeadsForItIsWhereTheArmGoes) {
+  CommandIds ids;
+  PickPlace motion(robot(), ids);
+  PickPlaceRequest r;
+  r.pick.centre_m = Vec3(0.10, 0.20, 0.019);
+  r.place_centre_m = Vec3(-0.10, 0.20, 0.019);
+  LegsDone arm;
+  arm.state.commanded.position_rad = robot().home_rad;
+  ASSERT_TRUE(motion.start(r, arm.state.commanded.position_rad).ok());
+  // The block below was seen 12 mm further out and 4 mm lower than where it was put.
+  const Vec3 moved(-0.10, 0.212, 0.015);
+  while (motion.phase() != PickPlace::Phase::kLiftPick) arm.step(motion);
+  ASSERT_TRUE(motion.retarget_place(moved, 0.2).ok());
+  while (motion.phase() != PickPlace::Phase::kToPlace) arm.step(motion);
+  ASSERT_TRUE(arm.last && arm.last->kind == control::ControlCommand::Kind::kMove);
+  const PickPlaceConfig config;
+  const Vec3 above =
+      moved + Vec3(0, 0, config.grasp_above_centre_m + config.release_drop_m + config.hover_m);
+  EXPECT_LT((tool_world(arm.last->trajectory.end_state().position_rad) - above).norm(), 1e-6);
+  // Once it is on its way there, the place stays.
+  const Status late = motion.retarget_place(r.place_centre_m, 0.0);
+  EXPECT_FALSE(late.ok());
+  while (motion.phase() != PickPlace::Phase::kRelease) arm.step(motion);
+  const Vec3 at = moved + Vec3(0, 0, config.grasp_above_centre_m + config.release_drop_m);
+  EXPECT_LT((tool_world(arm.state.commanded.position_rad) - at).norm(), 1e-4);
+}
+
+TEST(PickPlace, AnUnreachablePlaceAfterThePickIsRefusedAndTheOldOneKept) {
+  CommandIds ids;
+  PickPlace motion(robot(), ids);
+  PickPlaceRequest r;
+  r.pick.centre_m = Vec3(0.10, 0.20, 0.019);
+  r.place_centre_m = Vec3(-0.10, 0.20, 0.019);
+  LegsDone arm;
+  arm.state.commanded.position_rad = robot().home_rad;
+  ASSERT_TRUE(motion.start(r, arm.state.commanded.position_rad).ok());
+  while (motion.phase() != PickPlace::Phase::kLiftPick) arm.step(motion);
+  const Status far = motion.retarget_place(Vec3(0.0, 0.9, 0.019), 0.0);
+  ASSERT_FALSE(far.ok());
+  EXPECT_NE(far.error().message.find("cannot reach above the place"), std::string::npos)
+      << far.error().message;
+  while (motion.phase() != PickPlace::Phase::kRelease) arm.step(motion);
+  const PickPlaceConfig config;
+  const Vec3 at =
+      r.place_centre_m + Vec3(0, 0, config.grasp_above_centre_m + config.release_drop_m);
+  EXPECT_LT((tool_world(arm.state.commanded.position_rad) - at).norm(), 1e-4);
 }
 
 TEST(WristRotateForYaw, TurnsTheFingersSquareToTheBlockWithTheSmallestTurn) {

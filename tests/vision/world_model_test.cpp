@@ -93,6 +93,24 @@ TEST(WorldModel, ABlockUnderTheArmIsKeptAndOneSeenGoneIsForgotten) {
   EXPECT_TRUE(model.blocks().empty());
 }
 
+TEST(WorldModel, ABlockWhoseFaceTheArmCoversInPartIsHiddenNotMissed) {
+  WorldModel model;
+  model.update(frame({block(0.1, 0.2, 0.038, 0)}, 0.0), cv::Mat(), kCamera, kLookingDown);
+  // The gripper's mask reaches over one edge of the face; its centre is clear. The detector sees
+  // a sliver there and refuses it: no detection, but the block has not gone.
+  cv::Mat arm(480, 640, CV_8UC1, cv::Scalar(0));
+  const auto edge = kCamera.project(kLookingDown.inverse() * Vec3(0.1 + 0.015, 0.2, 0.038));
+  const auto centre = kCamera.project(kLookingDown.inverse() * Vec3(0.1, 0.2, 0.038));
+  ASSERT_TRUE(edge && centre);
+  const int u = static_cast<int>(edge->x());
+  cv::rectangle(arm, cv::Point(u, 0), cv::Point(639, 479), cv::Scalar(255), cv::FILLED);
+  ASSERT_EQ(arm.at<std::uint8_t>(static_cast<int>(centre->y()), static_cast<int>(centre->x())), 0);
+  for (int i = 1; i <= 5; ++i) model.update(frame({}, i * 0.1), arm, kCamera, kLookingDown);
+  ASSERT_EQ(model.blocks().size(), 1u);
+  EXPECT_TRUE(model.blocks()[0].hidden);
+  EXPECT_EQ(model.blocks()[0].misses, 0);
+}
+
 TEST(WorldModel, ABlockThatMovedIsANewBlockAndIdsAreNeverReused) {
   WorldModel model;
   model.update(frame({block(0.1, 0.2, 0.038, 0)}, 0.0), cv::Mat(), kCamera, kLookingDown);

@@ -1,10 +1,11 @@
 #pragma once
 // Drives a simulated cell (sim_cell.hpp) through a run: waits for the controller to come up,
-// calibrates the camera from the board's AprilTags (vision), stacks the scene's large blocks on
-// the board's tags (one StackTask per stack, blocks located from the ground truth until the
-// vision module gives the world model), lets everything settle,
-// writes an image sequence if asked, and scores the scene's event from MuJoCo's ground truth.
-// The same function drives the lockstep and the realtime cell.
+// calibrates the camera from the board's AprilTags, stacks the large blocks the camera sees on the
+// board's free tags (stacking.hpp: planned and checked from vision's world model only), lets
+// everything settle, writes an image sequence if asked, and scores the scene's event from
+// MuJoCo's ground truth. The truth is read for the score and for the errors reported against it
+// (calibration), never by the stacking. The same function drives the lockstep and the realtime
+// cell.
 //
 // Not realtime (the planner side of the cell); allocates.
 
@@ -14,11 +15,11 @@
 #include <string>
 #include <vector>
 
+#include "armlab/cell/cell_vision.hpp"
 #include "armlab/cell/motion.hpp"
 #include "armlab/cell/sim_cell.hpp"
 #include "armlab/cell/snapshots.hpp"
-#include "armlab/planner/stack_plan.hpp"
-#include "armlab/planner/stack_task.hpp"
+#include "armlab/cell/stacking.hpp"
 #include "armlab/vision/calibration.hpp"
 #include "armlab/vision/calibration_check.hpp"
 #include "armlab/world/scoring.hpp"
@@ -41,6 +42,7 @@ struct SimRunOptions {
   // still settles and scores (the command answers it from SIGINT and SIGTERM).
   std::function<bool()> stop_requested;
   std::filesystem::path snapshot_dir = "runs";
+  CellVisionOptions vision;  // the camera's look rate, the detector and the world model
 };
 
 struct SimRunResult {
@@ -53,11 +55,9 @@ struct SimRunResult {
   double wall_time_s = 0.0;
   std::size_t frames_written = 0;
   std::vector<sim::BlockState> blocks;  // at the end
+  StackingResult stacking;              // what the stacking saw and did
+  std::size_t looks = 0;                // frames vision looked at
 };
-
-// The truth as the planner takes it (vision's world model stands in for it on the arm).
-planner::BoardBlock board_block(const sim::BlockState& block);
-planner::BlockPose truth_pose(const sim::BlockState& block);
 
 // An exception from a callback or a step brakes the arm to rest (brake_after_error) and is
 // rethrown.

@@ -115,6 +115,9 @@ struct RobotModel {
   Transform T_world_base = Transform::Identity();
   JointArray home_rad{};
   JointArray sleep_rad{};
+  // A second pose the camera looks at the board from (poses.look; sleep when not given): the
+  // arm hides other parts of the board there than at sleep.
+  JointArray look_rad{};
   LinkMasses masses;
 
   Transform T_wrist_tool() const { return translation(Vec3(tool_length_m, 0.0, 0.0)); }

@@ -15,6 +15,7 @@
 
 #include <cstdint>
 #include <optional>
+#include <span>
 #include <string>
 
 #include "armlab/control/controller.hpp"
@@ -43,6 +44,9 @@ struct BlockPose {
 
 struct PickPlaceRequest {
   BlockPose pick;
+  // Close the fingers across the block's other pair of faces (grasp_choice.hpp): the wrist turns a
+  // quarter more for the pick.
+  bool pick_across = false;
   // Where the block's centre goes, and its yaw there.
   Vec3 place_centre_m = Vec3::Zero();
   double place_yaw_rad = 0.0;
@@ -81,6 +85,10 @@ class PickPlace {
   // Solves the four poses (above and at the pick, above and at the place) from `current_rad`.
   // An error names the pose and why (unreachable, which joint limit); nothing has moved then.
   Status start(const PickPlaceRequest& request, const JointArray& current_rad);
+  // Moves the place (the block's centre there, and its yaw) of a motion under way, while the arm
+  // has not yet headed for it (a stack's top seen again after the pick): re-solves the two place
+  // poses. An error keeps the old ones and names the pose.
+  Status retarget_place(const Vec3& place_centre_m, double place_yaw_rad);
 
   // Advances the sequence; returns the command to submit now, if any. When the arm is stopped by
   // anything else (fault, e-stop, a stop, torque off), a command is refused, the grasp closes on
@@ -101,8 +109,18 @@ class PickPlace {
     JointArray q_rad{};
   };
 
-  Result<Pose> solve_pose(const char* what, const Vec3& tool_world, double yaw_world_rad,
-                          const JointArray& near);
+  struct Want {
+    const char* what;
+    Vec3 at;
+    double yaw;
+    Pose* out;
+    bool quarter_turn = false;  // the fingers across the other pair of faces
+  };
+  Result<Pose> solve_pose(const Want& want, const JointArray& near);
+  // Solves each pose in turn, each from the one before (the first from `near`).
+  Status solve_chain(std::span<const Want> wants, JointArray near);
+  // Above the place and at it, from above the pick.
+  Status solve_place(const Vec3& place_centre_m, double place_yaw_rad);
   std::optional<control::ControlCommand> begin_leg(TimePoint now,
                                                    const control::ControllerState& state);
   // Ends the motion with `message`; returns a stop command when the arm is still moving.

@@ -1,25 +1,22 @@
 #pragma once
 // Stacks blocks one on another: picks each block in turn (PickPlace) and puts it on the one placed
-// before, the first on a given spot on the board. Where a block is comes from a locator, asked
-// right before its pick and again for the block below before each place, so a block that moved
-// (nudged, or the stack settled) is taken where it is now. In the simulator the locator reads the
-// ground truth; on the arm it is the vision's world model.
+// before, the first on a given spot on the board. Where a block is comes from the block tracker
+// (what the camera sees, block_tracker.hpp), asked right before its pick, and for the block below
+// again once the next block is in the gripper (the arm is away from the stack then, so the camera
+// has looked at it since it was put): a block that moved (nudged, or the stack settled) is taken
+// where it is now, and a stack that fell is seen to have fallen before anything goes on it.
 //
 // World frame, metres. Not for the control tick (see task.hpp).
 
 #include <cstddef>
-#include <functional>
-#include <memory>
 #include <optional>
 #include <vector>
 
+#include "armlab/planner/block_tracker.hpp"
 #include "armlab/planner/pick_place.hpp"
 #include "armlab/planner/task.hpp"
 
 namespace armlab::planner {
-
-// Where block `index` is now, or nothing when it cannot be found.
-using BlockLocator = std::function<std::optional<BlockPose>(std::size_t index)>;
 
 struct StackRequest {
   std::vector<std::size_t> blocks;  // bottom first
@@ -29,7 +26,8 @@ struct StackRequest {
 
 class StackTask final : public Task {
  public:
-  StackTask(const kinematics::RobotModel& model, CommandIds& ids, BlockLocator locate,
+  // The request's indices are the tracker's.
+  StackTask(const kinematics::RobotModel& model, CommandIds& ids, BlockTracker& blocks,
             StackRequest request, PickPlaceConfig config = {});
 
   std::optional<control::ControlCommand> step(TimePoint now,
@@ -39,6 +37,8 @@ class StackTask final : public Task {
   std::string status() const override;
 
   std::size_t placed() const { return next_; }
+  // Places made on a block below that no frame had seen since it was put (the arm hid it).
+  std::size_t placed_unseen() const { return placed_unseen_; }
   std::size_t size() const { return request_.blocks.size(); }
   // The block being moved now (while not finished).
   std::size_t current_block() const { return request_.blocks[next_]; }
@@ -46,14 +46,29 @@ class StackTask final : public Task {
 
  private:
   bool start_next(const control::ControllerState& state);
+  // Once the block is in the gripper: the block below as seen now, and the place moved onto it.
+  bool aim_at_below();
+  // Where the top of the stack should be before block next_ goes on it.
+  double expected_top_m(double side_m) const;
+  // True when `below` tops the stack where it should; otherwise fails the task, saying so.
+  bool check_below(const std::optional<BlockPose>& below, double side_m);
+  std::optional<control::ControlCommand> stop_if_moving(
+      const control::ControllerState& state) const;
   std::string which() const;  // "block 2 of 3"
 
-  BlockLocator locate_;
+  const kinematics::RobotModel& model_;
+  CommandIds& ids_;
+  BlockTracker& blocks_;
   StackRequest request_;
   PickPlace motion_;
   std::size_t next_ = 0;           // blocks placed so far
   Vec3 placing_m_ = Vec3::Zero();  // where the block being moved goes
+  double placing_yaw_rad_ = 0.0;
+  double side_m_ = 0.0;  // of the block being moved
   bool moving_ = false;
+  bool aimed_ = false;         // the place was set from a look at the block below since it was put
+  bool aimed_unseen_ = false;  // ... from where it was put (no frame had seen it yet)
+  std::size_t placed_unseen_ = 0;
   bool done_ = false;
   bool failed_ = false;
   std::string error_;

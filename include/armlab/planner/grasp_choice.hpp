@@ -1,0 +1,28 @@
+#pragma once
+// Which pair of a block's faces the fingers close on. A cube can be taken across either pair; the
+// open fingers stand out past the block on two sides, and a neighbour a few centimetres away on one
+// of those sides is hit by a finger on the way down (it is pushed away, or the fingers close on
+// its corner and the block slips). So of the two, the grasp whose open fingers keep farther from
+// every other block is taken, the usual one (fingers across the faces at the block's yaw) unless
+// the other clears by a margin more.
+//
+// World frame, metres. Plain geometry; allocates nothing.
+
+#include <span>
+
+#include "armlab/kinematics/robot_model.hpp"
+#include "armlab/planner/pick_place.hpp"
+
+namespace armlab::planner {
+
+struct GraspClearance {
+  double along_m = 0.0;   // nearest other block to the open fingers, closing across the yaw faces
+  double across_m = 0.0;  // ... closing across the other pair
+  bool take_across = false;
+};
+
+// How near the open fingers come to `others` for each grasp of `block`, and which to take.
+GraspClearance choose_grasp(const BlockPose& block, std::span<const BlockPose> others,
+                            const kinematics::GripperSpec& gripper);
+
+}  // namespace armlab::planner

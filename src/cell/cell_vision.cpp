@@ -1,0 +1,64 @@
+#include "armlab/cell/cell_vision.hpp"
+
+namespace armlab::cell {
+
+CellVision::CellVision(const kinematics::RobotModel& robot, const camera::BoardConfig& board,
+                       const CellVisionOptions& options)
+    : perception_(robot, board, options.perception),
+      world_(options.world),
+      look_period_(from_seconds(options.look_period_s)) {}
+
+bool CellVision::grab(Cell& cell) {
+  switch (cell.camera().grab(cell.now(), frame_)) {
+    case camera::GrabResult::kFrame:
+      return true;
+    case camera::GrabResult::kError:
+      last_error_ = cell.camera().last_error();
+      return false;
+    case camera::GrabResult::kNotReady:
+    case camera::GrabResult::kEnd:
+      return false;
+  }
+  return false;
+}
+
+Result<vision::ExtrinsicCalibration> CellVision::calibrate(Cell& cell,
+                                                           const std::function<void()>& advance,
+                                                           int attempts) {
+  Result<vision::ExtrinsicCalibration> result = make_error(
+      "no camera frame came: " + (last_error_.empty() ? "the camera is silent" : last_error_));
+  // A frame every camera period; give up after a second's worth of control periods per attempt.
+  for (int tries = 0, waited = 0; tries < attempts && waited < attempts * 1000; ++waited) {
+    if (grab(cell)) {
+      ++tries;
+      result = perception_.calibrate(frame_);
+      if (result) break;
+    }
+    advance();
+  }
+  if (result) world_.clear();
+  return result;
+}
+
+bool CellVision::poll(Cell& cell) {
+  if (cell.now() < next_look_ || !perception_.calibration()) return false;
+  if (!grab(cell)) return false;
+  next_look_ = cell.now() + look_period_;
+  const control::ControllerState& state = cell.controller().state();
+  const auto& q = state.measured.position_rad;
+  const vision::BlockDetections& found = perception_.detect(frame_, q);
+  world_.update(found, perception_.arm_mask(), frame_.intrinsics,
+                perception_.calibration()->T_world_camera);
+  ++looks_;
+  return true;
+}
+
+void CellVision::look(Cell& cell, const std::function<void()>& advance, int frames) {
+  // Each look waits for the next frame and the look period (a bounded wait: 2 s of periods).
+  for (int seen = 0, waited = 0; seen < frames && waited < frames * 400; ++waited) {
+    if (poll(cell)) ++seen;
+    advance();
+  }
+}
+
+}  // namespace armlab::cell

@@ -1,0 +1,100 @@
+#include "armlab/planner/block_tracker.hpp"
+
+#include <cmath>
+#include <limits>
+
+namespace armlab::planner {
+
+bool trusted(const vision::WorldBlock& block, int sightings) {
+  return block.sightings >= sightings;
+}
+
+BlockPose pose_of(const vision::WorldBlock& block) {
+  BlockPose pose;
+  pose.centre_m = block.top_centre_world_m - Vec3(0.0, 0.0, 0.5 * block.side_m);
+  pose.yaw_rad = block.yaw_rad;
+  pose.side_m = block.side_m;
+  return pose;
+}
+
+BlockTracker::BlockTracker(const BlockTrackerOptions& options) : options_(options) {}
+
+std::size_t BlockTracker::follow(const vision::WorldBlock& seen) {
+  Followed f;
+  f.pose = pose_of(seen);
+  f.colour = seen.colour;
+  f.world_id = seen.id;
+  followed_.push_back(f);
+  return followed_.size() - 1;
+}
+
+void BlockTracker::update(std::span<const vision::WorldBlock> blocks) {
+  for (Followed& f : followed_) {
+    if (f.carried) continue;
+    const Vec3 top = f.pose.centre_m + Vec3(0.0, 0.0, 0.5 * f.pose.side_m);
+    const vision::WorldBlock* best = nullptr;
+    double best_distance = std::numeric_limits<double>::infinity();
+    for (const vision::WorldBlock& b : blocks) {
+      if (std::abs(b.side_m - f.pose.side_m) > 1e-4) continue;
+      if (f.colour >= 0 && b.colour >= 0 && b.colour != f.colour) continue;
+      // Just let go of: only a sighting after the release says where it came to rest.
+      if (!f.confirmed && b.last_seen <= f.released_at) continue;
+      const Vec3 e = b.top_centre_world_m - top;
+      const double distance = std::hypot(e.x(), e.y());
+      if (distance > options_.search_radius_m || std::abs(e.z()) > options_.height_tolerance_m)
+        continue;
+      if (distance < best_distance) {
+        best_distance = distance;
+        best = &b;
+      }
+    }
+    if (best != nullptr) {
+      f.pose = pose_of(*best);
+      if (f.colour < 0) f.colour = best->colour;
+      f.world_id = best->id;
+      f.lost = false;
+      f.confirmed = true;
+    } else if (f.confirmed) {
+      f.lost = true;  // seen before, and the world no longer has it there
+    }
+  }
+}
+
+std::optional<BlockPose> BlockTracker::locate(std::size_t index) const {
+  if (index >= followed_.size() || followed_[index].lost) return std::nullopt;
+  return followed_[index].pose;
+}
+
+std::vector<BlockPose> BlockTracker::others(std::size_t index) const {
+  std::vector<BlockPose> out;
+  for (std::size_t i = 0; i < followed_.size(); ++i) {
+    const Followed& f = followed_[i];
+    if (i != index && !f.carried && !f.lost) out.push_back(f.pose);
+  }
+  return out;
+}
+
+std::optional<BlockPose> BlockTracker::last_known(std::size_t index) const {
+  if (index >= followed_.size()) return std::nullopt;
+  return followed_[index].pose;
+}
+
+void BlockTracker::carrying(std::size_t index) {
+  if (index < followed_.size()) followed_[index].carried = true;
+}
+
+void BlockTracker::released(std::size_t index, const BlockPose& where, TimePoint time) {
+  if (index >= followed_.size()) return;
+  Followed& f = followed_[index];
+  f.pose = where;
+  f.carried = false;
+  f.lost = false;
+  f.confirmed = false;
+  f.released_at = time;
+}
+
+bool BlockTracker::confirmed(std::size_t index) const {
+  return index < followed_.size() && followed_[index].confirmed && !followed_[index].lost;
+}
+
+}  // namespace armlab::planner

@@ -1,0 +1,54 @@
+#include "armlab/planner/grasp_choice.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace armlab::planner {
+namespace {
+
+// A finger pad's thickness past the finger's travel, and its width across it (the RX200's pads).
+constexpr double kPadThickness_m = 0.008;
+constexpr double kPadHalfWidth_m = 0.010;
+// The other grasp is taken only when it clears the blocks around by this much more.
+constexpr double kPreferMargin_m = 0.003;
+
+// Distance (horizontal) from `p` to the footprint of `block`, a square at its yaw; 0 inside.
+double distance_to_footprint(const Eigen::Vector2d& p, const BlockPose& block) {
+  const Eigen::Vector2d d = p - block.centre_m.head<2>();
+  const double c = std::cos(block.yaw_rad);
+  const double s = std::sin(block.yaw_rad);
+  const Eigen::Vector2d local(c * d.x() + s * d.y(), -s * d.x() + c * d.y());
+  const Eigen::Vector2d outside = (local.cwiseAbs().array() - block.side_m / 2).max(0.0).matrix();
+  return outside.norm();
+}
+
+// Nearest other block to the two open fingers, closing along `axis_rad` through the block.
+double clearance(const BlockPose& block, std::span<const BlockPose> others, double axis_rad,
+                 const kinematics::GripperSpec& gripper) {
+  const Eigen::Vector2d u(std::cos(axis_rad), std::sin(axis_rad));
+  const Eigen::Vector2d across(-u.y(), u.x());
+  const double reach = gripper.finger_max_m + kPadThickness_m;
+  double nearest = std::numeric_limits<double>::infinity();
+  for (const double side : {-1.0, 1.0}) {
+    for (const double w : {-kPadHalfWidth_m, 0.0, kPadHalfWidth_m}) {
+      const Eigen::Vector2d finger = block.centre_m.head<2>() + side * reach * u + w * across;
+      for (const BlockPose& other : others)
+        nearest = std::min(nearest, distance_to_footprint(finger, other));
+    }
+  }
+  return nearest;
+}
+
+}  // namespace
+
+GraspClearance choose_grasp(const BlockPose& block, std::span<const BlockPose> others,
+                            const kinematics::GripperSpec& gripper) {
+  GraspClearance g;
+  g.along_m = clearance(block, others, block.yaw_rad, gripper);
+  g.across_m = clearance(block, others, block.yaw_rad + kPi / 2, gripper);
+  g.take_across = g.across_m > g.along_m + kPreferMargin_m;
+  return g;
+}
+
+}  // namespace armlab::planner

@@ -1,0 +1,90 @@
+// Stacking from the camera alone: run_stacking on a cell that offers no ground truth at all (as the
+// hardware body), wrapped round a lockstep simulated cell whose truth only this test reads, after
+// the run, to score it.
+
+#include "armlab/cell/stacking.hpp"
+
+#include <gtest/gtest.h>
+
+#include "armlab/cell/sim_cell.hpp"
+#include "armlab/world/scoring.hpp"
+#include "support/property.hpp"
+
+namespace armlab::cell {
+namespace {
+
+// Everything a Cell offers, from `body`, but no truth(): what the hardware body gives a task.
+class BlindCell final : public Cell {
+ public:
+  explicit BlindCell(Cell& body) : body_(body) {}
+  TimePoint now() const override { return body_.now(); }
+  void advance() override { body_.advance(); }
+  control::Controller& controller() override { return body_.controller(); }
+  camera::FrameSource& camera() override { return body_.camera(); }
+  const kinematics::RobotModel& robot() const override { return body_.robot(); }
+  std::string stop() override { return body_.stop(); }
+  std::string describe() const override { return "blind: " + body_.describe(); }
+
+ private:
+  Cell& body_;
+};
+
+struct Outcome {
+  StackingResult stacking;
+  sim::ScoreReport score;
+};
+
+Outcome stack_blind(std::uint64_t seed) {
+  auto sim_cell = make_lockstep_cell(
+      load_sim_cell_config(testing::source_path("config"), "pick_n_stack", seed));
+  BlindCell cell(*sim_cell);
+  EXPECT_EQ(cell.truth(), nullptr);
+  for (int i = 0; i < 400 && cell.controller().state().safety != control::SafetyState::kIdle; ++i)
+    cell.advance();
+  const auto& config = sim_cell->config();
+  CellVision vision(config.robot, config.board);
+  const auto advance = [&cell] { cell.advance(); };
+  const auto calibrated = vision.calibrate(cell, advance);
+  EXPECT_TRUE(calibrated.ok()) << (calibrated ? "" : calibrated.error().message);
+
+  const sim::ScoringRules rules = sim::scoring_rules_for(config.board);
+  StackingRequest request;
+  request.tags_m = rules.tag_positions_m;
+  request.height = rules.stack_height;
+  CellDriver driver;
+  driver.advance = advance;
+  driver.keep_going = [] { return true; };
+  driver.say = [](const std::string&) {};
+  driver.deadline = cell.now() + from_seconds(120.0);
+  planner::CommandIds ids;
+  Outcome out;
+  out.stacking = run_stacking(cell, vision, ids, request, driver);
+  for (int i = 0; i < 200; ++i) cell.advance();  // the blocks settle
+  // Only now, and only here, the truth: to score what the camera-driven run did.
+  out.score = sim::score_event(sim::Event::kPickNStack, sim_cell->blocks(), rules);
+  return out;
+}
+
+TEST(Stacking, BuildsTheStackFromTheCameraAloneOnACellThatHasNoTruth) {
+  const Outcome out = stack_blind(3);
+  ASSERT_TRUE(out.stacking.ok) << out.stacking.status;
+  EXPECT_EQ(out.stacking.stacks_planned, 1u);
+  EXPECT_EQ(out.stacking.blocks_placed, 3u);
+  EXPECT_EQ(out.stacking.stacks_seen_standing, 1u);
+  EXPECT_TRUE(out.stacking.parked);
+  // Each block after the first went on one the camera had seen since it was put.
+  EXPECT_EQ(out.stacking.placed_unseen, 0u);
+  EXPECT_TRUE(out.score.success) << sim::format_table(out.score);
+}
+
+TEST(Stacking, AScenesTwoStacksAreBothBuiltAndSeenStanding) {
+  // Seed 101 lays out six large blocks: two stacks, the second on the far tag.
+  const Outcome out = stack_blind(101);
+  ASSERT_TRUE(out.stacking.ok) << out.stacking.status;
+  EXPECT_EQ(out.stacking.stacks_planned, 2u);
+  EXPECT_EQ(out.stacking.stacks_seen_standing, 2u);
+  EXPECT_TRUE(out.score.success) << sim::format_table(out.score);
+}
+
+}  // namespace
+}  // namespace armlab::cell

@@ -1,0 +1,119 @@
+// Following blocks across the arm's own moves, from world-model snapshots.
+
+#include "armlab/planner/block_tracker.hpp"
+
+#include <gtest/gtest.h>
+
+#include <vector>
+
+namespace armlab::planner {
+namespace {
+
+constexpr double kLarge_m = 0.038;
+constexpr double kSmall_m = 0.025;
+
+vision::WorldBlock seen(int id, const Vec3& top, double side_m, double seconds) {
+  vision::WorldBlock b;
+  b.id = id;
+  b.top_centre_world_m = top;
+  b.side_m = side_m;
+  b.size_class = side_m > 0.03 ? 1 : 0;
+  b.sightings = 5;
+  b.last_seen = TimePoint{from_seconds(seconds)};
+  return b;
+}
+
+TimePoint at(double seconds) {
+  return TimePoint{from_seconds(seconds)};
+}
+
+TEST(BlockTracker, FollowsANudgedBlockAndGivesItsCentreBelowTheTopFace) {
+  BlockTracker tracker;
+  const std::size_t i = tracker.follow(seen(7, {0.10, 0.20, kLarge_m}, kLarge_m, 1.0));
+  ASSERT_TRUE(tracker.locate(i));
+  EXPECT_NEAR(tracker.locate(i)->centre_m.z(), kLarge_m / 2, 1e-12);
+  // Brushed by the fingers, 25 mm: the world model started a new track there.
+  const std::vector<vision::WorldBlock> now{seen(9, {0.075, 0.203, kLarge_m}, kLarge_m, 2.0)};
+  tracker.update(now);
+  ASSERT_TRUE(tracker.locate(i));
+  EXPECT_NEAR(tracker.locate(i)->centre_m.x(), 0.075, 1e-12);
+}
+
+TEST(BlockTracker, ABlockOfAnotherColourNearbyIsNotTheOneFollowed) {
+  BlockTracker tracker;
+  vision::WorldBlock red = seen(7, {0.10, 0.20, kLarge_m}, kLarge_m, 1.0);
+  red.colour = 0;
+  const std::size_t i = tracker.follow(red);
+  vision::WorldBlock blue = seen(8, {0.11, 0.20, kLarge_m}, kLarge_m, 2.0);
+  blue.colour = 4;
+  tracker.update(std::vector<vision::WorldBlock>{blue});
+  EXPECT_FALSE(tracker.locate(i));
+  // An unknown colour (a frame too dark to tell) does not rule it out.
+  blue.colour = -1;
+  tracker.update(std::vector<vision::WorldBlock>{blue});
+  EXPECT_TRUE(tracker.locate(i));
+}
+
+TEST(BlockTracker, ABlockTheWorldNoLongerHasIsGoneAndNotAnotherSizeOrHeight) {
+  BlockTracker tracker;
+  const std::size_t i = tracker.follow(seen(7, {0.10, 0.20, kLarge_m}, kLarge_m, 1.0));
+  // Near it only a small block, and a large one a block higher (on a stack): neither is it.
+  const std::vector<vision::WorldBlock> now{seen(8, {0.105, 0.20, kSmall_m}, kSmall_m, 2.0),
+                                            seen(9, {0.10, 0.205, 2 * kLarge_m}, kLarge_m, 2.0)};
+  tracker.update(now);
+  EXPECT_FALSE(tracker.locate(i));
+  EXPECT_FALSE(tracker.confirmed(i));
+}
+
+TEST(BlockTracker, APutBlockIsConfirmedOnlyBySightingsAfterTheRelease) {
+  BlockTracker tracker;
+  const std::size_t i = tracker.follow(seen(7, {0.10, 0.20, kLarge_m}, kLarge_m, 1.0));
+  tracker.carrying(i);
+  // While carried, its old place empty says nothing.
+  tracker.update(std::vector<vision::WorldBlock>{});
+  ASSERT_TRUE(tracker.locate(i));
+  BlockPose put;
+  put.centre_m = Vec3(-0.25, -0.025, kLarge_m / 2);
+  put.side_m = kLarge_m;
+  tracker.released(i, put, at(5.0));
+  EXPECT_FALSE(tracker.confirmed(i));
+  // A track there last seen before the release (the arm's shadow, a stale frame) is no proof,
+  // and without any sighting the block is where it was put.
+  tracker.update(
+      std::vector<vision::WorldBlock>{seen(11, {-0.25, -0.025, kLarge_m}, kLarge_m, 4.9)});
+  EXPECT_FALSE(tracker.confirmed(i));
+  ASSERT_TRUE(tracker.locate(i));
+  EXPECT_NEAR(tracker.locate(i)->centre_m.x(), -0.25, 1e-12);
+  // Seen there after the release, 3 mm off: confirmed, where it is.
+  tracker.update(
+      std::vector<vision::WorldBlock>{seen(12, {-0.247, -0.025, kLarge_m - 0.001}, kLarge_m, 5.2)});
+  EXPECT_TRUE(tracker.confirmed(i));
+  EXPECT_NEAR(tracker.locate(i)->centre_m.x(), -0.247, 1e-12);
+  // Then it falls off: gone.
+  tracker.update(
+      std::vector<vision::WorldBlock>{seen(13, {-0.20, -0.025, kLarge_m}, kLarge_m, 6.0)});
+  EXPECT_FALSE(tracker.locate(i));
+}
+
+TEST(BlockTracker, TwoFollowedBlocksNearEachOtherKeepTheirOwnSightings) {
+  BlockTracker tracker;
+  const std::size_t a = tracker.follow(seen(1, {0.100, 0.20, kLarge_m}, kLarge_m, 1.0));
+  const std::size_t b = tracker.follow(seen(2, {0.140, 0.20, kLarge_m}, kLarge_m, 1.0));
+  tracker.update(std::vector<vision::WorldBlock>{seen(1, {0.102, 0.20, kLarge_m}, kLarge_m, 2.0),
+                                                 seen(2, {0.138, 0.20, kLarge_m}, kLarge_m, 2.0)});
+  EXPECT_NEAR(tracker.locate(a)->centre_m.x(), 0.102, 1e-12);
+  EXPECT_NEAR(tracker.locate(b)->centre_m.x(), 0.138, 1e-12);
+}
+
+TEST(BlockTracker, OnlyBlocksSeenOftenAreTrustedEvenWhileTheArmHidesThem) {
+  vision::WorldBlock b = seen(1, {0.1, 0.2, kLarge_m}, kLarge_m, 1.0);
+  EXPECT_TRUE(trusted(b, 3));
+  b.sightings = 2;
+  EXPECT_FALSE(trusted(b, 3));
+  b.sightings = 3;
+  b.hidden = true;
+  EXPECT_TRUE(trusted(b, 3));
+}
+
+}  // namespace
+}  // namespace armlab::planner

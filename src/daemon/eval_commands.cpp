@@ -304,7 +304,7 @@ int run_eval_calibration(const EvalCalibrationOptions& o) {
         row.error = vision::pose_error(cal->T_world_camera, snap.truth.T_world_camera);
         row.tags =
             vision::check_tag_centres(*cal, found, board, snap.frame, options.depth_window_px);
-        row.left_out = vision::check_tags_left_out(found, board, snap.frame.intrinsics, options);
+        row.left_out = vision::check_tags_left_out(found, board, snap.frame, options);
         row.calibration = std::move(cal).value();
       } else {
         row.refusal = cal.error().message;

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
+#include <opencv2/imgproc.hpp>
 #include <string>
 
 #include "armlab/core/errors.hpp"
@@ -85,6 +86,139 @@ Transform to_transform(const cv::Mat& rvec, const cv::Mat& tvec) {
   return make_transform(R, t);
 }
 
+// A tag corner for the joint fit: its world point and where the image shows it, undistorted.
+struct CornerObservation {
+  Vec3 world = Vec3::Zero();
+  Eigen::Vector2d seen_normalised = Eigen::Vector2d::Zero();
+};
+
+using Pose6 = Eigen::Matrix<double, 6, 1>;
+
+// A small motion (rotation vector, then translation) applied on the left of T_camera_world.
+Transform perturbed(const Transform& T_camera_world, const Pose6& delta) {
+  const double angle = delta.head<3>().norm();
+  const Mat3 R = angle > 0.0 ? Eigen::AngleAxisd(angle, delta.head<3>() / angle).toRotationMatrix()
+                             : Mat3::Identity();
+  return make_transform(R * T_camera_world.linear(),
+                        R * T_camera_world.translation() + delta.tail<3>());
+}
+
+// Residuals in px of the pinhole (fx for x and the grid, fy for y): each corner's two, then each
+// grid point's distance from its line times its weight. Nothing when a point falls behind.
+std::optional<Eigen::VectorXd> joint_residuals(const Transform& T_camera_world,
+                                               const std::vector<CornerObservation>& corners,
+                                               const std::vector<GridObservation>& grid,
+                                               const std::vector<double>& weights,
+                                               const camera::Intrinsics& k) {
+  Eigen::VectorXd r(static_cast<Eigen::Index>(2 * corners.size() + grid.size()));
+  Eigen::Index i = 0;
+  for (const auto& c : corners) {
+    const Vec3 p = T_camera_world * c.world;
+    if (!(p.z() > 0.0)) return std::nullopt;
+    r[i++] = k.fx_px * (p.x() / p.z() - c.seen_normalised.x());
+    r[i++] = k.fy_px * (p.y() / p.z() - c.seen_normalised.y());
+  }
+  for (std::size_t g = 0; g < grid.size(); ++g) {
+    const auto d = grid_residual(grid[g], T_camera_world);
+    if (!d) return std::nullopt;
+    r[i++] = weights[g] * k.fx_px * *d;
+  }
+  return r;
+}
+
+// Gauss-Newton with a little damping on the joint residuals (numeric Jacobian: six parameters).
+Transform solve_joint(Transform T, const std::vector<CornerObservation>& corners,
+                      const std::vector<GridObservation>& grid, const std::vector<double>& weights,
+                      const camera::Intrinsics& k) {
+  constexpr double kStep = 1e-7;
+  for (int iteration = 0; iteration < 10; ++iteration) {
+    const auto r0 = joint_residuals(T, corners, grid, weights, k);
+    if (!r0) return T;
+    Eigen::MatrixXd J(r0->size(), 6);
+    for (int j = 0; j < 6; ++j) {
+      Pose6 delta = Pose6::Zero();
+      delta[j] = kStep;
+      const auto r = joint_residuals(perturbed(T, delta), corners, grid, weights, k);
+      if (!r) return T;
+      J.col(j) = (*r - *r0) / kStep;
+    }
+    Eigen::Matrix<double, 6, 6> H = J.transpose() * J;
+    H.diagonal() *= 1.0 + 1e-6;
+    const Pose6 step = H.ldlt().solve(-J.transpose() * *r0);
+    const Transform next = perturbed(T, step);
+    const auto r1 = joint_residuals(next, corners, grid, weights, k);
+    if (!r1 || r1->squaredNorm() > r0->squaredNorm()) return T;
+    T = next;
+    if (step.norm() < 1e-10) break;
+  }
+  return T;
+}
+
+// The tags' pose refined with the board's grid lines: search about the lines' projections, fit,
+// and search again closer, each time weighting the points by how far they sit from their line
+// (Huber) and dropping the ones far off (a block's or the arm's edge). Returns the pose
+// (T_camera_world) and the points kept, or nothing when too few lines were found.
+struct GridFit {
+  Transform T_camera_world = Transform::Identity();
+  int points = 0;
+  double rms_px = 0.0;
+};
+
+std::optional<GridFit> refine_with_grid(const Transform& T_camera_world_tags,
+                                        const std::vector<CornerObservation>& corners,
+                                        const cv::Mat& grey, const camera::BoardConfig& board,
+                                        const camera::Intrinsics& k,
+                                        const BoardGridOptions& options) {
+  constexpr double kHuberPx = 0.5;
+  constexpr double kRejectPx = 1.5;
+  Transform T = T_camera_world_tags;
+  std::vector<GridObservation> grid;
+  std::vector<double> weights;
+  const std::array<double, 3> search_px{options.search_px, 3.0, 2.0};
+  for (const double search : search_px) {
+    grid = find_grid_points(grey, board, k, T.inverse(), options, search);
+    if (static_cast<int>(grid.size()) < options.min_points) return std::nullopt;
+    weights.assign(grid.size(), 1.0);
+    for (int reweight = 0; reweight < 3; ++reweight) {
+      for (std::size_t g = 0; g < grid.size(); ++g) {
+        const auto d = grid_residual(grid[g], T);
+        const double px = d ? std::abs(*d) * k.fx_px : 1e9;
+        weights[g] = px > kRejectPx ? 0.0 : px > kHuberPx ? std::sqrt(kHuberPx / px) : 1.0;
+      }
+      T = solve_joint(T, corners, grid, weights, k);
+    }
+  }
+  GridFit fit;
+  fit.T_camera_world = T;
+  double sum_sq = 0.0;
+  for (const auto& o : grid) {
+    const auto d = grid_residual(o, T);
+    if (!d || std::abs(*d) * k.fx_px > kRejectPx) continue;
+    sum_sq += (*d * k.fx_px) * (*d * k.fx_px);
+    ++fit.points;
+  }
+  if (fit.points < options.min_points) return std::nullopt;
+  fit.rms_px = std::sqrt(sum_sq / fit.points);
+  return fit;
+}
+
+// RMS over every board tag corner detected of its distance from its projection through the pose.
+double tag_rms_px(const TagDetections& detections, const camera::BoardConfig& board,
+                  const camera::Intrinsics& k, const Transform& T_world_camera) {
+  double sum_sq = 0.0;
+  int n = 0;
+  for (const auto& d : detections.tags) {
+    const camera::TagConfig* tag = board.find_tag(d.id);
+    if (tag == nullptr) continue;
+    const auto corners = camera::tag_corners_world(*tag);
+    for (int c = 0; c < 4; ++c) {
+      const auto px = world_to_pixel(corners[c], k, T_world_camera);
+      sum_sq += px ? (*px - d.corners_px[c]).squaredNorm() : 1e12;
+      ++n;
+    }
+  }
+  return n > 0 ? std::sqrt(sum_sq / n) : 0.0;
+}
 }  // namespace
 
 void CalibrationOptions::validate() const {
@@ -99,6 +233,7 @@ void CalibrationOptions::validate() const {
   if (depth_window_px < 0 || depth_window_px > kMaxDepthWindow) {
     fail("depth_window_px", depth_window_px, "must be 0.." + std::to_string(kMaxDepthWindow));
   }
+  grid.validate();
 }
 
 std::optional<double> median_depth_mm(const cv::Mat& depth_mm, double u_px, double v_px,
@@ -120,10 +255,14 @@ std::optional<double> median_depth_mm(const cv::Mat& depth_mm, double u_px, doub
   return static_cast<double>(*mid);
 }
 
-Result<ExtrinsicCalibration> calibrate_extrinsics(const TagDetections& detections,
-                                                  const camera::BoardConfig& board,
-                                                  const camera::Intrinsics& k,
-                                                  const CalibrationOptions& options) {
+namespace {
+
+// Both overloads: the tags' pose, refined with the grid lines when `colour` is given.
+Result<ExtrinsicCalibration> solve_extrinsics(const TagDetections& detections,
+                                              const camera::BoardConfig& board,
+                                              const camera::Intrinsics& k,
+                                              const CalibrationOptions& options,
+                                              const cv::Mat* colour) {
   options.validate();
   const std::string what = "camera calibration: ";
   if (options.refuse_unknown_tags && !detections.unknown_ids.empty()) {
@@ -183,6 +322,28 @@ Result<ExtrinsicCalibration> calibrate_extrinsics(const TagDetections& detection
   ExtrinsicCalibration cal;
   const Transform T_camera_world = to_transform(rvec, tvec);
   cal.T_world_camera = T_camera_world.inverse();
+  if (colour != nullptr && !colour->empty() && options.grid.pitch_m > 0.0) {
+    cv::Mat grey = *colour;
+    if (colour->type() == CV_8UC3) cv::cvtColor(*colour, grey, cv::COLOR_BGR2GRAY);
+    std::vector<CornerObservation> corners;
+    for (std::size_t i = 0; i < world.size(); ++i) {
+      corners.push_back(CornerObservation{
+          Vec3(world[i].x, world[i].y, world[i].z),
+          Eigen::Vector2d((image[i].x - k.cx_px) / k.fx_px, (image[i].y - k.cy_px) / k.fy_px)});
+    }
+    if (grey.type() == CV_8UC1) {
+      const auto fit = refine_with_grid(T_camera_world, corners, grey, board, k, options.grid);
+      if (fit) {
+        ExtrinsicCalibration refined;
+        refined.T_world_camera = fit->T_camera_world.inverse();
+        refined.grid_points = fit->points;
+        refined.grid_rms_px = fit->rms_px;
+        // Kept only when the tags agree with it (checked below with the tags' own RMS).
+        if (tag_rms_px(detections, board, k, refined.T_world_camera) <= options.max_rms_px)
+          cal = refined;
+      }
+    }
+  }
   double sum_sq = 0.0;
   const TagFit* worst = nullptr;
   for (const auto& d : detections.tags) {
@@ -215,12 +376,21 @@ Result<ExtrinsicCalibration> calibrate_extrinsics(const TagDetections& detection
   return cal;
 }
 
+}  // namespace
+
+Result<ExtrinsicCalibration> calibrate_extrinsics(const TagDetections& detections,
+                                                  const camera::BoardConfig& board,
+                                                  const camera::Intrinsics& intrinsics,
+                                                  const CalibrationOptions& options) {
+  return solve_extrinsics(detections, board, intrinsics, options, nullptr);
+}
+
 Result<ExtrinsicCalibration> calibrate_extrinsics(const TagDetections& detections,
                                                   const camera::BoardConfig& board,
                                                   const camera::Frame& frame,
                                                   const CalibrationOptions& options) {
   Result<ExtrinsicCalibration> result =
-      calibrate_extrinsics(detections, board, frame.intrinsics, options);
+      solve_extrinsics(detections, board, frame.intrinsics, options, &frame.color_bgr);
   if (!result || frame.depth_mm.empty()) return result;
   ExtrinsicCalibration cal = std::move(result).value();
   std::vector<double> disagreement;

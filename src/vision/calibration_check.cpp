@@ -9,6 +9,19 @@
 #include "armlab/vision/projection.hpp"
 
 namespace armlab::vision {
+namespace {
+
+// The frame's colour and intrinsics, its depth left out (cv::Mat copies share the pixels).
+camera::Frame without_depth(const camera::Frame& frame) {
+  camera::Frame f;
+  f.color_bgr = frame.color_bgr;
+  f.intrinsics = frame.intrinsics;
+  f.time = frame.time;
+  f.sequence = frame.sequence;
+  return f;
+}
+
+}  // namespace
 
 PoseError pose_error(const Transform& estimate, const Transform& truth) {
   const Eigen::AngleAxisd delta(Mat3(truth.linear().transpose() * estimate.linear()));
@@ -66,10 +79,12 @@ std::optional<Eigen::Vector2d> tag_centre_px(const TagDetection& detection,
   return k.pixel({centre.x() / centre.z(), centre.y() / centre.z()});
 }
 
-LeaveOneOutCheck check_tags_left_out(const TagDetections& detections,
-                                     const camera::BoardConfig& board,
-                                     const camera::Intrinsics& intrinsics,
-                                     const CalibrationOptions& options) {
+namespace {
+
+// Both overloads: `frame` (when given) lends the fits its colour image for the grid lines.
+LeaveOneOutCheck left_out(const TagDetections& detections, const camera::BoardConfig& board,
+                          const camera::Intrinsics& intrinsics, const camera::Frame* frame,
+                          const CalibrationOptions& options) {
   LeaveOneOutCheck check;
   // The full fit needed min_tags with this tag among them; the rest may be one fewer.
   CalibrationOptions rest_options = options;
@@ -83,7 +98,10 @@ LeaveOneOutCheck check_tags_left_out(const TagDetections& detections,
     LeftOutTag tag;
     tag.id = left_out.id;
     const camera::TagConfig* config = board.find_tag(left_out.id);
-    auto fit = calibrate_extrinsics(rest, board, intrinsics, rest_options);
+    // The pose alone: the depth check is the full calibration's.
+    auto fit = frame != nullptr
+                   ? calibrate_extrinsics(rest, board, without_depth(*frame), rest_options)
+                   : calibrate_extrinsics(rest, board, intrinsics, rest_options);
     const auto centre = tag_centre_px(left_out, intrinsics);
     if (!fit) {
       tag.refusal = fit.error().message;
@@ -106,6 +124,21 @@ LeaveOneOutCheck check_tags_left_out(const TagDetections& detections,
     check.tags.push_back(std::move(tag));
   }
   return check;
+}
+
+}  // namespace
+
+LeaveOneOutCheck check_tags_left_out(const TagDetections& detections,
+                                     const camera::BoardConfig& board,
+                                     const camera::Intrinsics& intrinsics,
+                                     const CalibrationOptions& options) {
+  return left_out(detections, board, intrinsics, nullptr, options);
+}
+
+LeaveOneOutCheck check_tags_left_out(const TagDetections& detections,
+                                     const camera::BoardConfig& board, const camera::Frame& frame,
+                                     const CalibrationOptions& options) {
+  return left_out(detections, board, frame.intrinsics, &frame, options);
 }
 
 Transform random_camera_mount(std::uint64_t seed, const camera::BoardConfig& board) {

@@ -7,9 +7,12 @@
 // reprojection RMS is too high) or, given the depth image, the depth at the tags disagrees with
 // the pose (a wrong tag size or depth scale).
 //
+// Given the colour image, the board's printed grid lines then refine that pose (board_grid.hpp):
+// with a tag covered, the two or three left fix the rotation about the line through them badly.
+//
 // Frames and units: T_world_camera is the camera's optical frame (x right, y down, z forward) in
-// the world (board surface, z up), metres; errors in px and mm. No lens distortion (the
-// intrinsics are a pinhole, as camera.yaml gives them).
+// the world (board surface, z up), metres; errors in px and mm. The detected corners are
+// undistorted through camera.yaml's lens before the fit.
 // Set-up/calibration time only: allocates, not realtime-safe. Never throws for bad input (a
 // value with a message); validate() throws ArmlabError for bad options.
 
@@ -20,6 +23,7 @@
 #include "armlab/camera/frame.hpp"
 #include "armlab/core/frames.hpp"
 #include "armlab/core/result.hpp"
+#include "armlab/vision/board_grid.hpp"
 #include "armlab/vision/tag_detector.hpp"
 
 namespace armlab::vision {
@@ -47,6 +51,11 @@ struct CalibrationOptions {
   // is off by up to tens of mm (facts/armlab.md), so this only catches gross errors.
   double max_depth_disagreement_mm = 40.0;
   int depth_window_px = 2;  // median depth over a (2n+1)^2 window at each tag centre
+  // With the colour image (the frame overload), the board's grid lines refine the tags' pose
+  // (board_grid.hpp): the tag corners and the line points in one robust least-squares fit. The
+  // refined pose is kept only when the tag corners still fit it within max_rms_px.
+  // grid.pitch_m = 0 leaves the tags' pose alone.
+  BoardGridOptions grid;
 
   // Throws ArmlabError naming the field and the value.
   void validate() const;
@@ -64,6 +73,8 @@ struct ExtrinsicCalibration {
   double reprojection_rms_px = 0.0;  // over every corner used
   int tags_used = 0;
   std::optional<double> depth_disagreement_mm;  // median |depth residual| over tags, with depth
+  int grid_points = 0;                          // grid line points in the fit (0: the tags alone)
+  double grid_rms_px = 0.0;                     // their distance from the lines, RMS, after the fit
 };
 
 // Solves the camera pose from the detections of the board's tags.

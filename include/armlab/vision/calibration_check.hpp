@@ -71,6 +71,11 @@ LeaveOneOutCheck check_tags_left_out(const TagDetections& detections,
                                      const camera::BoardConfig& board,
                                      const camera::Intrinsics& intrinsics,
                                      const CalibrationOptions& options = {});
+// The same with the frame's colour image: each fit also takes the board's grid lines
+// (CalibrationOptions::grid; the depth check is left to the full calibration).
+LeaveOneOutCheck check_tags_left_out(const TagDetections& detections,
+                                     const camera::BoardConfig& board, const camera::Frame& frame,
+                                     const CalibrationOptions& options = {});
 
 // The image of a tag's centre from its detected corners: the undistorted corners' diagonals
 // crossed, then put back through the lens. Nothing for a degenerate quad.

@@ -36,6 +36,8 @@ struct EvalCalibrationOptions {
   bool no_refine = false;
   double quad_decimate = 1.0;
   int bits_corrected = vision::TagDetectorOptions{}.max_bits_corrected;
+  int min_tags = vision::CalibrationOptions{}.min_tags;
+  bool no_grid = false;
 };
 
 // Why a board tag is missing from a frame, from the truth: the scene's own doing (out of the view,
@@ -262,6 +264,8 @@ int run_eval_calibration(const EvalCalibrationOptions& o) {
   vision::CalibrationOptions options;
   options.solver = *solver;
   options.refine_lm = !o.no_refine;
+  options.min_tags = o.min_tags;
+  if (o.no_grid) options.grid.pitch_m = 0.0;
   vision::TagDetectorOptions detector_options;
   detector_options.quad_decimate = o.quad_decimate;
   detector_options.max_bits_corrected = o.bits_corrected;
@@ -357,6 +361,12 @@ void add_eval_commands(CLI::App& app, int& exit_code) {
   cal->add_option("--bits-corrected", options->bits_corrected,
                   "bits the tag decoder may correct (default 2)")
       ->check(CLI::Range(0, 3));
+  cal->add_option("--min-tags", options->min_tags,
+                  "fewer board tags seen refuse a frame, unless the grid lines fix the pose "
+                  "(default 3)")
+      ->check(CLI::Range(1, 64));
+  cal->add_flag("--no-grid", options->no_grid,
+                "the tags alone: the board's grid lines do not refine the pose");
   cal->add_option("--config", options->config,
                   "config directory (default: $ARMLABD_CONFIG_DIR, /etc/armlabd, config/)");
   cal->callback([options, &exit_code] { exit_code = run_eval_calibration(*options); });

@@ -101,7 +101,8 @@ void BoardGridOptions::validate() const {
 std::vector<GridObservation> find_grid_points(const cv::Mat& grey, const camera::BoardConfig& board,
                                               const camera::Intrinsics& k,
                                               const Transform& T_world_camera,
-                                              const BoardGridOptions& options, double search_px) {
+                                              const BoardGridOptions& options, double search_px,
+                                              const std::vector<Vec3>& anchors, double within_m) {
   std::vector<GridObservation> found;
   if (!(options.pitch_m > 0.0) || grey.empty()) return found;
   const double edge = options.edge_clearance_m;
@@ -128,6 +129,9 @@ std::vector<GridObservation> find_grid_points(const cv::Mat& grey, const camera:
       const bool crossing = direction.x() != 0.0 ? near_crossing(p.x(), options.origin_x_m)
                                                  : near_crossing(p.y(), options.origin_y_m);
       if (crossing || under_a_tag(p, board, options.tag_clearance_m)) continue;
+      bool near = false;
+      for (const Vec3& a : anchors) near = near || (a - p).head<2>().norm() <= within_m;
+      if (!near) continue;
       const auto px = world_to_pixel(p, k, T_world_camera);
       const auto px_next = world_to_pixel(p + 0.001 * direction, k, T_world_camera);
       if (!px || !px_next || !in_image(*px, k)) continue;

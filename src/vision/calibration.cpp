@@ -166,18 +166,28 @@ struct GridFit {
 
 std::optional<GridFit> refine_with_grid(const Transform& T_camera_world_tags,
                                         const std::vector<CornerObservation>& corners,
-                                        const cv::Mat& grey, const camera::BoardConfig& board,
+                                        const std::vector<Vec3>& anchors, const cv::Mat& grey,
+                                        const camera::BoardConfig& board,
                                         const camera::Intrinsics& k,
                                         const BoardGridOptions& options) {
   constexpr double kHuberPx = 0.5;
   constexpr double kRejectPx = 1.5;
+  constexpr int kMinPassPoints = 12;
+  constexpr double kWholeBoardM = 1e3;
   Transform T = T_camera_world_tags;
   std::vector<GridObservation> grid;
   std::vector<double> weights;
-  const std::array<double, 3> search_px{options.search_px, 3.0, 2.0};
-  for (const double search : search_px) {
-    grid = find_grid_points(grey, board, k, T.inverse(), options, search);
-    if (static_cast<int>(grid.size()) < options.min_points) return std::nullopt;
+  // Near the tags first, where their pose is good, then the whole board, searching closer each
+  // time. A pass that finds too few points leaves the pose for the next.
+  struct Pass {
+    double search_px, within_m;
+  };
+  const std::array<Pass, 4> passes{Pass{options.search_px, 0.15}, Pass{4.0, 0.3},
+                                   Pass{3.0, kWholeBoardM}, Pass{2.0, kWholeBoardM}};
+  for (const Pass& pass : passes) {
+    grid = find_grid_points(grey, board, k, T.inverse(), options, pass.search_px, anchors,
+                            pass.within_m);
+    if (static_cast<int>(grid.size()) < kMinPassPoints) continue;
     weights.assign(grid.size(), 1.0);
     for (int reweight = 0; reweight < 3; ++reweight) {
       for (std::size_t g = 0; g < grid.size(); ++g) {
@@ -227,6 +237,7 @@ void CalibrationOptions::validate() const {
   };
   if (min_tags < 1)
     fail("min_tags", min_tags, "must be 1 or more (one tag's four corners fix a pose, badly)");
+  if (min_tags_with_grid < 1) fail("min_tags_with_grid", min_tags_with_grid, "must be 1 or more");
   if (!(max_rms_px > 0.0)) fail("max_rms_px", max_rms_px, "must be above 0 px");
   if (!(max_depth_disagreement_mm >= 0.0))
     fail("max_depth_disagreement_mm", max_depth_disagreement_mm, "must be 0 (off) or more");
@@ -273,9 +284,13 @@ Result<ExtrinsicCalibration> solve_extrinsics(const TagDetections& detections,
         ". Fix the ids in board.yaml's tags.list to match the printed tags, or take the stray tags "
         "off the board");
   }
-  if (static_cast<int>(detections.tags.size()) < options.min_tags) {
+  const bool grid_possible = colour != nullptr && !colour->empty() && options.grid.pitch_m > 0.0;
+  const int needed =
+      grid_possible ? std::min(options.min_tags, options.min_tags_with_grid) : options.min_tags;
+  const int seen = static_cast<int>(detections.tags.size());
+  if (seen < needed) {
     return make_error(what + seen_summary(detections, board) + "; at least " +
-                      std::to_string(options.min_tags) +
+                      std::to_string(needed) +
                       " are needed. Uncover the missing tags (blocks, the arm, a hand in the way), "
                       "check that they "
                       "are in the camera's view and lit, then calibrate again");
@@ -332,17 +347,50 @@ Result<ExtrinsicCalibration> solve_extrinsics(const TagDetections& detections,
           Eigen::Vector2d((image[i].x - k.cx_px) / k.fx_px, (image[i].y - k.cy_px) / k.fy_px)});
     }
     if (grey.type() == CV_8UC1) {
-      const auto fit = refine_with_grid(T_camera_world, corners, grey, board, k, options.grid);
-      if (fit) {
+      std::vector<Vec3> anchors;
+      for (const auto& d : detections.tags) {
+        if (const camera::TagConfig* tag = board.find_tag(d.id))
+          anchors.push_back(tag->T_world_tag.translation());
+      }
+      // One tag's four corners leave IPPE two poses to choose from, by a fraction of a pixel;
+      // the grid tells them apart (the wrong one finds few lines).
+      std::vector<Transform> starts{T_camera_world};
+      if (detections.tags.size() == 1 && coplanar) {
+        std::vector<cv::Mat> rvecs, tvecs;
+        try {
+          cv::solvePnPGeneric(world, image, K, cv::noArray(), rvecs, tvecs, false,
+                              cv::SOLVEPNP_IPPE);
+        } catch (const cv::Exception&) {
+          rvecs.clear();
+        }
+        for (std::size_t i = 0; i < rvecs.size() && i < tvecs.size(); ++i)
+          starts.push_back(to_transform(rvecs[i], tvecs[i]));
+      }
+      std::optional<GridFit> best;
+      for (const Transform& start : starts) {
+        const auto fit = refine_with_grid(start, corners, anchors, grey, board, k, options.grid);
+        // Kept only when the tags agree with it.
+        if (!fit ||
+            tag_rms_px(detections, board, k, fit->T_camera_world.inverse()) > options.max_rms_px) {
+          continue;
+        }
+        if (!best || fit->points > best->points) best = fit;
+      }
+      if (best) {
         ExtrinsicCalibration refined;
-        refined.T_world_camera = fit->T_camera_world.inverse();
-        refined.grid_points = fit->points;
-        refined.grid_rms_px = fit->rms_px;
-        // Kept only when the tags agree with it (checked below with the tags' own RMS).
-        if (tag_rms_px(detections, board, k, refined.T_world_camera) <= options.max_rms_px)
-          cal = refined;
+        refined.T_world_camera = best->T_camera_world.inverse();
+        refined.grid_points = best->points;
+        refined.grid_rms_px = best->rms_px;
+        cal = refined;
       }
     }
+  }
+  if (seen < options.min_tags && cal.grid_points == 0) {
+    return make_error(what + seen_summary(detections, board) + "; with fewer than " +
+                      std::to_string(options.min_tags) +
+                      " the board's grid lines must fix the pose, and too few of them were found "
+                      "where the tags put them. Uncover the missing tags (blocks, the arm, a hand "
+                      "in the way), check that the board is lit, then calibrate again");
   }
   double sum_sq = 0.0;
   const TagFit* worst = nullptr;

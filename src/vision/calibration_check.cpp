@@ -89,6 +89,7 @@ LeaveOneOutCheck left_out(const TagDetections& detections, const camera::BoardCo
   // The full fit needed min_tags with this tag among them; the rest may be one fewer.
   CalibrationOptions rest_options = options;
   rest_options.min_tags = std::max(1, options.min_tags - 1);
+  rest_options.min_tags_with_grid = std::max(1, options.min_tags_with_grid - 1);
   TagDetections rest = detections;
   for (const TagDetection& left_out : detections.tags) {
     rest.tags.clear();

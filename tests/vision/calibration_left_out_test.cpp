@@ -162,5 +162,34 @@ TEST_F(LeaveOneOutTest, WithOneTagCoveredTheRestAreFittedOnTwoTags) {
   }
 }
 
+// Issue 11's acceptance with a tag covered (a block on it, as the lab calibrates with blocks
+// anywhere): every mount, each tag covered in turn, and each of the other three left out in turn
+// lands within 1.5 mm; the camera within 3 mm. Two tags alone left the rotation about the line
+// through them loose (up to 12 mm left out, 7 mm of camera); the grid lines fix it.
+TEST_F(LeaveOneOutTest, WithATagCoveredEveryOtherTagLeftOutLandsWithinAMillimetreAndAHalf) {
+  const auto seed = armlab::testing::property_seed();
+  for (std::uint64_t i = 0; i < armlab::testing::property_count(3); ++i) {
+    const Transform truth = random_camera_mount(seed + 100 + i, board);
+    for (const auto& covered : board.tags) {
+      SCOPED_TRACE("seed " + std::to_string(seed) + " case " + std::to_string(i) + ", tag " +
+                   std::to_string(covered.id) + " covered");
+      const camera::Frame frame =
+          render(truth, seed + i, 0,
+                 {sim::testing::block(sim::BlockColour::kGreen, 0.038,
+                                      covered.T_world_tag.translation() + Vec3(0, 0, 0.019), 0.4)});
+      const TagDetections tags = detect(frame);
+      ASSERT_EQ(tags.tags.size(), board.tags.size() - 1);
+      const auto cal = calibrate_extrinsics(tags, board, frame);
+      ASSERT_TRUE(cal) << cal.error().message;
+      EXPECT_LT(pose_error(cal->T_world_camera, truth).position_m, 0.003);
+      const LeaveOneOutCheck check = check_tags_left_out(tags, board, frame);
+      EXPECT_EQ(check.refused, 0);
+      EXPECT_LT(check.max_xy_m, kMaxLeftOutXyM);
+      std::cout << "case " << i << ", tag " << covered.id << " covered: worst left out "
+                << check.max_xy_m * 1e3 << " mm\n";
+    }
+  }
+}
+
 }  // namespace
 }  // namespace armlab::vision

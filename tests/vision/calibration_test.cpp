@@ -33,6 +33,7 @@ constexpr double kMaxRotationErrorDeg = 0.3;
 constexpr double kMaxPositionErrorThreeTagsM = 0.010;
 constexpr double kMaxRotationErrorThreeTagsDeg = 0.5;
 constexpr double kMaxRmsPx = 0.5;
+constexpr double kMaxPositionErrorGridM = 0.003;  // issue 11's camera position bound
 constexpr double kMaxPositionErrorUnrefinedIppeM = 0.010;
 constexpr double kMaxTagXyOnPlaneM = 0.001;
 constexpr double kMaxTagXyWithDepthM = 0.002;
@@ -261,9 +262,36 @@ TEST_F(CalibrationTest, ThreeTagsAreEnoughWhenOneIsCovered) {
             kMaxPositionErrorThreeTagsM);
 }
 
-TEST_F(CalibrationTest, OccludedTagsAreRefusedSayingWhichAreMissingAndWhatToDo) {
+TEST_F(CalibrationTest, TwoTagsAndTheGridLinesFixThePoseAndTheTagsAloneAreRefused) {
   std::vector<sim::RenderPrimitive> covers;
   for (int id : {2, 4}) {
+    covers.push_back(
+        sim::testing::block(sim::BlockColour::kBlue, 0.038,
+                            board.find_tag(id)->T_world_tag.translation() + Vec3(0, 0, 0.019)));
+  }
+  const Transform truth = random_camera_mount(31, board);
+  const camera::Frame frame = render(truth, 9, 0, covers);
+  const auto cal = calibrate(frame);
+  ASSERT_TRUE(cal) << cal.error().message;
+  EXPECT_EQ(cal->tags_used, 2);
+  EXPECT_GT(cal->grid_points, CalibrationOptions{}.grid.min_points);
+  EXPECT_LT(cal->grid_rms_px, kMaxRmsPx);
+  EXPECT_LT(pose_error(cal->T_world_camera, truth).position_m, kMaxPositionErrorGridM);
+
+  CalibrationOptions tags_alone;
+  tags_alone.grid.pitch_m = 0.0;
+  const auto refused = calibrate(frame, tags_alone);
+  ASSERT_FALSE(refused);
+  const std::string& m = refused.error().message;
+  EXPECT_TRUE(mentions(m, "saw 2 of the board's 4 tags")) << m;
+  EXPECT_TRUE(mentions(m, "missing: 2, 4")) << m;
+  EXPECT_TRUE(mentions(m, "at least 3")) << m;
+  EXPECT_TRUE(mentions(m, "Uncover")) << m;
+}
+
+TEST_F(CalibrationTest, OccludedTagsAreRefusedSayingWhichAreMissingAndWhatToDo) {
+  std::vector<sim::RenderPrimitive> covers;
+  for (int id : {2, 3, 4}) {
     covers.push_back(
         sim::testing::block(sim::BlockColour::kBlue, 0.038,
                             board.find_tag(id)->T_world_tag.translation() + Vec3(0, 0, 0.019)));
@@ -271,10 +299,28 @@ TEST_F(CalibrationTest, OccludedTagsAreRefusedSayingWhichAreMissingAndWhatToDo) 
   const auto cal = calibrate(render(sim::testing::lab_camera_pose(), 9, 0, covers));
   ASSERT_FALSE(cal);
   const std::string& m = cal.error().message;
-  EXPECT_TRUE(mentions(m, "saw 2 of the board's 4 tags")) << m;
-  EXPECT_TRUE(mentions(m, "missing: 2, 4")) << m;
-  EXPECT_TRUE(mentions(m, "at least 3")) << m;
+  EXPECT_TRUE(mentions(m, "saw 1 of the board's 4 tags")) << m;
+  EXPECT_TRUE(mentions(m, "missing: 2, 3, 4")) << m;
+  EXPECT_TRUE(mentions(m, "at least 2")) << m;
   EXPECT_TRUE(mentions(m, "Uncover")) << m;
+}
+
+TEST_F(CalibrationTest, ABoardWithoutGridLinesCalibratesOnItsTagsAndRefusesTwo) {
+  sim::RenderScene scene = sim::testing::board_scene(board, family, 0);
+  for (auto& p : scene.primitives) p.grid.pitch_m = 0.0;
+  sim::CameraRenderer renderer(camera, sim::RenderOptions{5});
+  camera::Frame frame;
+  renderer.render(scene, sim::testing::lab_camera_pose(), TimePoint{0}, frame);
+  const auto cal = calibrate(frame);
+  ASSERT_TRUE(cal) << cal.error().message;
+  EXPECT_EQ(cal->tags_used, 4);
+  EXPECT_EQ(cal->grid_points, 0);  // nothing found: the tags' pose, as it was
+
+  TagDetections two = found;
+  two.tags.resize(2);
+  const auto refused = calibrate_extrinsics(two, board, frame);
+  ASSERT_FALSE(refused);
+  EXPECT_TRUE(mentions(refused.error().message, "grid lines")) << refused.error().message;
 }
 
 TEST_F(CalibrationTest, ABoardYamlWithAWrongTagIdIsRefused) {

@@ -14,6 +14,7 @@
 
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
+#include <optional>
 #include <vector>
 
 #include "armlab/camera/board.hpp"
@@ -46,11 +47,14 @@ struct GridObservation {
 };
 
 // Searches `grey` (CV_8UC1) within search_px either side of each grid sample's projection through
-// T_world_camera for a thin dark line, and returns the points found.
+// T_world_camera for a thin dark line, and returns the points found. Only samples within
+// within_m (on the board) of one of `anchors` are searched: a pose from the tags is good near
+// them and worse away from them, so a fit starts near the tags and grows.
 std::vector<GridObservation> find_grid_points(const cv::Mat& grey, const camera::BoardConfig& board,
                                               const camera::Intrinsics& intrinsics,
                                               const Transform& T_world_camera,
-                                              const BoardGridOptions& options, double search_px);
+                                              const BoardGridOptions& options, double search_px,
+                                              const std::vector<Vec3>& anchors, double within_m);
 
 // Signed distance (ideal normalised units) of the seen point from the world line's projection
 // through T_camera_world (world to camera); nothing when the line is behind the camera.

@@ -41,8 +41,9 @@ enum class PnpSolver {
 };
 
 struct CalibrationOptions {
-  int min_tags = 3;         // fewer seen board tags are refused
-  double max_rms_px = 1.5;  // reprojection RMS over all corners used
+  int min_tags = 3;  // fewer seen board tags are refused, unless the grid lines fix the pose:
+  int min_tags_with_grid = 2;  // then this many suffice (with the colour image and a grid)
+  double max_rms_px = 1.5;     // reprojection RMS over all corners used
   PnpSolver solver = PnpSolver::kAuto;
   bool refine_lm = true;            // cv::solvePnPRefineLM after the first pose
   bool refuse_unknown_tags = true;  // a decoded id the board does not list refuses the calibration

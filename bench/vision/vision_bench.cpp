@@ -114,6 +114,16 @@ void BM_CalibrateIterative(benchmark::State& state) {
   calibrate(state, PnpSolver::kIterative, false);
 }
 
+// The tags' pose refined with the board's grid lines and checked against depth (no detection).
+void BM_CalibrateWithGridAndDepth640x480(benchmark::State& state) {
+  LabFrame& f = lab();
+  for (auto _ : state) {
+    auto cal = calibrate_extrinsics(f.found, f.board, f.frame);
+    if (!cal) state.SkipWithError(cal.error().message.c_str());
+    benchmark::DoNotOptimize(cal);
+  }
+}
+
 void BM_DetectAndCalibrateWithDepth640x480(benchmark::State& state) {
   LabFrame& f = lab();
   TagDetections out;
@@ -150,6 +160,7 @@ BENCHMARK(BM_CalibrateIppe)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_CalibrateSqpnpLm)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_CalibrateSqpnp)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_CalibrateIterative)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_CalibrateWithGridAndDepth640x480)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_DetectAndCalibrateWithDepth640x480)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PixelToWorld);
 

@@ -38,6 +38,7 @@ struct EvalCalibrationOptions {
   int bits_corrected = vision::TagDetectorOptions{}.max_bits_corrected;
   int min_tags = vision::CalibrationOptions{}.min_tags;
   bool no_grid = false;
+  bool no_shadow_retry = false;
 };
 
 // Why a board tag is missing from a frame, from the truth: the scene's own doing (out of the view,
@@ -269,6 +270,7 @@ int run_eval_calibration(const EvalCalibrationOptions& o) {
   vision::TagDetectorOptions detector_options;
   detector_options.quad_decimate = o.quad_decimate;
   detector_options.max_bits_corrected = o.bits_corrected;
+  detector_options.shadow_retry = !o.no_shadow_retry;
   vision::TagDetector detector(board, detector_options);
   vision::TagDetections found;
   const int seeds = o.quick ? 0 : o.seeds;
@@ -367,6 +369,8 @@ void add_eval_commands(CLI::App& app, int& exit_code) {
       ->check(CLI::Range(1, 64));
   cal->add_flag("--no-grid", options->no_grid,
                 "the tags alone: the board's grid lines do not refine the pose");
+  cal->add_flag("--no-shadow-retry", options->no_shadow_retry,
+                "no second tag detection on the image with its shadows divided out");
   cal->add_option("--config", options->config,
                   "config directory (default: $ARMLABD_CONFIG_DIR, /etc/armlabd, config/)");
   cal->callback([options, &exit_code] { exit_code = run_eval_calibration(*options); });

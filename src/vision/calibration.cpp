@@ -131,7 +131,7 @@ Transform solve_joint(Transform T, const std::vector<CornerObservation>& corners
                       const std::vector<GridObservation>& grid, const std::vector<double>& weights,
                       const camera::Intrinsics& k) {
   constexpr double kStep = 1e-7;
-  for (int iteration = 0; iteration < 10; ++iteration) {
+  for (int iteration = 0; iteration < 6; ++iteration) {
     const auto r0 = joint_residuals(T, corners, grid, weights, k);
     if (!r0) return T;
     Eigen::MatrixXd J(r0->size(), 6);
@@ -149,7 +149,7 @@ Transform solve_joint(Transform T, const std::vector<CornerObservation>& corners
     const auto r1 = joint_residuals(next, corners, grid, weights, k);
     if (!r1 || r1->squaredNorm() > r0->squaredNorm()) return T;
     T = next;
-    if (step.norm() < 1e-10) break;
+    if (step.norm() < 1e-8) break;  // 10 nm, 10 nrad
   }
   return T;
 }
@@ -182,14 +182,16 @@ std::optional<GridFit> refine_with_grid(const Transform& T_camera_world_tags,
   struct Pass {
     double search_px, within_m;
   };
-  const std::array<Pass, 4> passes{Pass{options.search_px, 0.15}, Pass{4.0, 0.3},
-                                   Pass{3.0, kWholeBoardM}, Pass{2.0, kWholeBoardM}};
+  // A line's centre comes from its dark core wherever the search window finds it, so a closer
+  // search after the whole board's would find the same points.
+  const std::array<Pass, 3> passes{Pass{options.search_px, 0.15}, Pass{4.0, 0.3},
+                                   Pass{3.0, kWholeBoardM}};
   for (const Pass& pass : passes) {
     grid = find_grid_points(grey, board, k, T.inverse(), options, pass.search_px, anchors,
                             pass.within_m);
     if (static_cast<int>(grid.size()) < kMinPassPoints) continue;
     weights.assign(grid.size(), 1.0);
-    for (int reweight = 0; reweight < 3; ++reweight) {
+    for (int reweight = 0; reweight < 2; ++reweight) {
       for (std::size_t g = 0; g < grid.size(); ++g) {
         const auto d = grid_residual(grid[g], T);
         const double px = d ? std::abs(*d) * k.fx_px : 1e9;

@@ -124,6 +124,8 @@ void TagDetectorOptions::validate() const {
     fail("quad_sigma_px", quad_sigma_px, "must be 0..5 px");
   if (!(quad_decimate >= 1.0 && quad_decimate <= 4.0))
     fail("quad_decimate", quad_decimate, "must be 1..4");
+  if (shadow_kernel_px < 3 || shadow_kernel_px > 63)
+    fail("shadow_kernel_px", shadow_kernel_px, "must be 3..63 px");
   if (!(min_decision_margin >= 0.0 && min_decision_margin <= 255.0)) {
     fail("min_decision_margin", min_decision_margin, "must be 0..255");
   }
@@ -192,14 +194,32 @@ void TagDetector::detect(const cv::Mat& image, TagDetections& out) {
   }
   const image_u8_t im{grey->cols, grey->rows, static_cast<int32_t>(grey->step), grey->data};
   detect_grey(im, out);
-  if (options_.quad_decimate <= 1.0) return;
-  detector_->quad_decimate = 1.0f;
-  if (options_.full_resolution_retry && out.tags.size() < board_.tags.size()) {
-    detect_grey(im, retry_);
-    if (retry_.tags.size() > out.tags.size()) std::swap(out, retry_);
+  if (options_.quad_decimate > 1.0) {
+    detector_->quad_decimate = 1.0f;
+    if (options_.full_resolution_retry && out.tags.size() < board_.tags.size()) {
+      detect_grey(im, retry_);
+      if (retry_.tags.size() > out.tags.size()) std::swap(out, retry_);
+    }
+    if (options_.refine_at_full_resolution) refine_at_full_resolution(*grey, out);
+    detector_->quad_decimate = static_cast<float>(options_.quad_decimate);
   }
-  if (options_.refine_at_full_resolution) refine_at_full_resolution(*grey, out);
+  if (options_.shadow_retry && out.tags.size() < board_.tags.size()) detect_in_shadow(*grey, out);
+}
+
+void TagDetector::detect_in_shadow(const cv::Mat& grey, TagDetections& out) {
+  const cv::Mat kernel = cv::getStructuringElement(
+      cv::MORPH_RECT, cv::Size(options_.shadow_kernel_px, options_.shadow_kernel_px));
+  cv::morphologyEx(grey, white_level_, cv::MORPH_CLOSE, kernel);
+  // The paper reads about 230 wherever it lies, in light or shade.
+  cv::divide(grey, cv::max(white_level_, 1), flattened_, 230.0, CV_8U);
+  const image_u8_t im{flattened_.cols, flattened_.rows, static_cast<int32_t>(flattened_.step),
+                      flattened_.data};
+  detector_->quad_decimate = 1.0f;
+  detect_grey(im, retry_);
   detector_->quad_decimate = static_cast<float>(options_.quad_decimate);
+  for (const TagDetection& t : retry_.tags) {
+    if (out.find(t.id) == nullptr && !contains(out.repeated_ids, t.id)) out.tags.push_back(t);
+  }
 }
 
 void TagDetector::refine_at_full_resolution(const cv::Mat& grey, TagDetections& out) {

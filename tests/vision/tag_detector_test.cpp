@@ -9,6 +9,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "armlab/core/errors.hpp"
+#include "armlab/sim_camera/world_camera.hpp"
 #include "armlab/vision/calibration_check.hpp"
 #include "armlab/vision/projection.hpp"
 #include "vision_fixture.hpp"
@@ -204,6 +205,7 @@ TEST_F(TagDetectorTest, TagsTheDecimatedPassMissesAreFoundByTheFullResolutionRet
   TagDetectorOptions options;
   options.quad_decimate = 4.0;
   options.full_resolution_retry = false;
+  options.shadow_retry = false;  // a full-resolution pass of its own
   const camera::Frame frame = render(sim::testing::lab_camera_pose(), 7);
   TagDetections without_retry, with_retry;
   TagDetector(board, options).detect(frame, without_retry);
@@ -211,6 +213,42 @@ TEST_F(TagDetectorTest, TagsTheDecimatedPassMissesAreFoundByTheFullResolutionRet
   TagDetector(board, options).detect(frame, with_retry);
   EXPECT_LT(without_retry.tags.size(), board.tags.size());
   EXPECT_EQ(with_retry.tags.size(), board.tags.size());
+}
+
+// Frames of `armlabd eval calibration` (a scene of config/sim/ with its seed and a random mount)
+// where a block's shadow falls across an uncovered tag: the shaded paper joins the border under
+// libapriltag's local threshold and the tag is lost, though nothing covers it (the eval's
+// diagnosis: in view, uncovered, not detected). Divided by the image's local white level it is
+// found, its corners on their true projections.
+TEST_F(TagDetectorTest, ATagInABlocksShadowIsFoundByTheShadowRetry) {
+  const kinematics::RobotModel robot =
+      kinematics::load_robot_model(armlab::testing::source_path("config/rx200.yaml"));
+  struct Case {
+    const char* scene;
+    std::uint64_t seed;
+    int shaded_tag;
+  };
+  for (const Case& c : {Case{"line_em_up", 20014, 1}, Case{"pick_n_sort", 20045, 3},
+                        Case{"to_the_sky", 20023, 3}}) {
+    SCOPED_TRACE(std::string(c.scene) + " seed " + std::to_string(c.seed));
+    config::Diagnostics diag;
+    sim::Scene scene = sim::load_scene(
+        armlab::testing::source_path("config/sim/" + std::string(c.scene) + ".yaml"), c.seed, diag);
+    diag.throw_if_any();
+    scene.T_world_camera = random_camera_mount(c.seed, board);
+    const camera::Snapshot snap = sim::take_scene_snapshot(robot, scene, camera, board);
+    TagDetectorOptions options;
+    options.shadow_retry = false;
+    TagDetections without_retry, with_retry;
+    TagDetector(board, options).detect(snap.frame, without_retry);
+    options.shadow_retry = true;
+    TagDetector(board, options).detect(snap.frame, with_retry);
+    EXPECT_EQ(without_retry.find(c.shaded_tag), nullptr);
+    ASSERT_NE(with_retry.find(c.shaded_tag), nullptr);
+    TagDetections shaded;
+    shaded.tags.push_back(*with_retry.find(c.shaded_tag));
+    EXPECT_LT(corner_rms_px(shaded, board, snap.frame.intrinsics, scene.T_world_camera), 0.5);
+  }
 }
 
 TEST_F(TagDetectorTest, ABoardIdOutsideTheFamilyIsRefusedAtSetUp) {

@@ -24,10 +24,10 @@
 namespace armlab::vision {
 
 struct BoardGridOptions {
-  double pitch_m = 0.05;        // line spacing; 0 turns the grid off
-  double origin_x_m = 0.0;      // a line of the x family (x = const) passes here
-  double origin_y_m = 0.025;    // and one of the y family (y = const) here
-  double sample_step_m = 0.02;  // between the points searched along a line
+  double pitch_m = 0.05;         // line spacing; 0 turns the grid off
+  double origin_x_m = 0.0;       // a line of the x family (x = const) passes here
+  double origin_y_m = 0.025;     // and one of the y family (y = const) here
+  double sample_step_m = 0.025;  // between the points searched along a line
   // Points this close to a board tag's centre (along its axes) lie under its paper (75 mm square).
   double tag_clearance_m = 0.045;
   double edge_clearance_m = 0.015;  // and this close to the board's edge are not searched

@@ -56,6 +56,14 @@ struct TagDetectorOptions {
   // around it, and its corners taken from there (the decimated quads' corners are off by up to a
   // few tenths of a pixel even after refine_edges; a crop costs a few hundred microseconds).
   bool refine_at_full_resolution = true;
+  // With fewer board tags found than board.yaml lists, detect again on the image divided by its
+  // local white level (a grey closing over shadow_kernel_px, which keeps the paper and shadows
+  // wider than the kernel and drops the tags' black cells) and add the board tags found only
+  // there. A shadow across a tag (a block beside it, the arm) makes libapriltag's local threshold
+  // call the shaded paper black and join it to the border, so the quad is lost; divided out, the
+  // tag reads as if evenly lit. Costs a closing and a full-resolution pass on those frames only.
+  bool shadow_retry = true;
+  int shadow_kernel_px = 11;  // wider than the tag's black runs (about 3 cells of 3 px at 1 m)
   // Gaussian blur (px) before quad detection; 0 keeps the 3 px tag cells at 1 m sharp.
   double quad_sigma_px = 0.0;
   // Detections with a lower decision margin (the weakest bit's contrast, 0..255) are refused.
@@ -114,11 +122,14 @@ class TagDetector {
   TagDetectorOptions options_;
   void detect_grey(const image_u8& grey, TagDetections& out);
   void refine_at_full_resolution(const cv::Mat& grey, TagDetections& out);
+  void detect_in_shadow(const cv::Mat& grey, TagDetections& out);
 
   apriltag_detector* detector_ = nullptr;
   apriltag_family* board_family_ = nullptr;  // the board's codes, shared (see above)
   std::vector<int> code_ids_;                // the id of each code of board_family_
   cv::Mat grey_;
+  cv::Mat white_level_;  // the shadow retry's buffers
+  cv::Mat flattened_;
   TagDetections retry_;
 };
 

@@ -2,7 +2,9 @@
 // simulated cell. For every scene of <config>/sim/ (or those given), its own camera mount and N
 // seeded random mounts about 1 m up (vision::random_camera_mount), each rendered with its blocks
 // and arm (sim::take_scene_snapshot), detected, calibrated and compared with the true camera pose.
-// Prints a row per frame (mm, degrees, px) and a summary line; exits 1 when any frame is refused.
+// Prints a row per frame (mm, degrees, px) and a summary line, then each board tag missing from a
+// frame with its cause (from the noise-free depth through the true pose); exits 1 when any frame
+// is refused.
 
 #include <algorithm>
 #include <cstdio>

@@ -50,6 +50,25 @@ TEST(EvalCalibrationCommand, SeedsAddRandomMountsToTheChosenScenes) {
   EXPECT_NE(r.output.find("summary: 3 of 3 frames calibrated"), std::string::npos) << r.output;
 }
 
+TEST(EvalCalibrationCommand, SeedPicksTheFirstRandomMount) {
+  const CommandRun r = run("--scenes pick_n_stack --seeds 2 --seed 31000");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find(" 31000 random "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find(" 31001 random "), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find(" 31002 random "), std::string::npos) << r.output;
+}
+
+// pick_n_sort's own layout puts a block on tag 3: the eval says so, and calibrates on the rest.
+TEST(EvalCalibrationCommand, AMissingTagIsReportedWithWhatHidesIt) {
+  const CommandRun r = run("--quick --scenes pick_n_sort");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("missing pick_n_sort: tag 3 covered by a block"), std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("missing tags: 1 frames; covered by a block 1;"), std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("summary: 1 of 1 frames calibrated"), std::string::npos) << r.output;
+}
+
 TEST(EvalCalibrationCommand, AnUnknownSceneOrSolverIsAnErrorNotACrash) {
   const CommandRun scene = run("--quick --scenes no_such_scene");
   EXPECT_NE(scene.exit_code, 0);

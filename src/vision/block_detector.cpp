@@ -28,6 +28,11 @@ constexpr double kSameSizePreferenceM = 0.004;
 constexpr double kMaxStackErrorM = 0.009;
 // Two touching blocks whose cores differ by this much (8-bit BGR distance) are split by colour.
 constexpr double kColourSplitDn = 40.0;
+// The colour edges give the yaw when the best turn's response is this much above the mean over
+// every turn (a square on plain paint responds the same at every turn).
+constexpr double kEdgeContrast = 1.15;
+// How far the colour edges may move a face's centre from the depth's (mm).
+constexpr double kMaxEdgeShiftMm = 1.0;
 
 struct FaceShape {
   int pixels = 0;
@@ -91,7 +96,7 @@ struct BlockDetector::Impl {
   std::vector<float> histogram, window;
   std::vector<float> zs;
   std::array<std::vector<std::uint8_t>, 3> channel_values;
-  cv::Mat band_mask, band_outer, band_inner, grey_roi, grad_x, grad_y;
+  cv::Mat grad_x, grad_y, tensor;  // CV_32FC3: the colour gradients round a face
   std::vector<double> peaks;
   std::vector<cv::Point> face_pixels;
   std::vector<std::vector<cv::Point>> parts;
@@ -186,17 +191,32 @@ struct BlockDetector::Impl {
     BoardPlane plane;
     plane.offset_m = zs[zs.size() / 2];
     for (double window : {options.plane_window_m, 0.010, 0.005}) {
-      Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
-      Eigen::Vector3d b = Eigen::Vector3d::Zero();
+      // The normal equations' sums in scalars (an Eigen matrix accumulated in the loop lives in
+      // memory: this loop was a fifth of a frame).
+      const auto o = static_cast<float>(plane.offset_m);
+      const auto sx = static_cast<float>(plane.slope_x);
+      const auto sy = static_cast<float>(plane.slope_y);
+      const auto win = static_cast<float>(window);
+      double xx = 0.0, xy = 0.0, yy = 0.0, sum_x = 0.0, sum_y = 0.0, sum_z = 0.0, xz = 0.0,
+             yz = 0.0;
       int n = 0;
       for (const auto& p : plane_sample) {
-        if (std::abs(p.z() - plane.at(p.x(), p.y())) > window) continue;
-        const Eigen::Vector3d row(1.0, p.x(), p.y());
-        A += row * row.transpose();
-        b += row * static_cast<double>(p.z());
+        if (std::abs(p.z() - (o + sx * p.x() + sy * p.y())) > win) continue;
+        const double x = p.x(), y = p.y(), z = p.z();
+        xx += x * x;
+        xy += x * y;
+        yy += y * y;
+        sum_x += x;
+        sum_y += y;
+        sum_z += z;
+        xz += x * z;
+        yz += y * z;
         ++n;
       }
       if (n < 50) break;
+      Eigen::Matrix3d A;
+      A << n, sum_x, sum_y, sum_x, xx, xy, sum_y, xy, yy;
+      const Eigen::Vector3d b(sum_z, xz, yz);
       const Eigen::Vector3d s = A.ldlt().solve(b);
       plane.offset_m = s[0];
       plane.slope_x = s[1];
@@ -473,59 +493,149 @@ struct BlockDetector::Impl {
     return best;
   }
 
-  // The yaw from the colour image's edges round the face. Depth gives the face's outline to a
-  // pixel, ragged by the holes at depth steps; the colour edge between the top and what surrounds
-  // it is continuous. Each gradient in a band across the outline becomes a normal on the face's
-  // plane (through the image-to-plane Jacobian at the centre), and the square's four edge normals
-  // are averaged as e^{4 i angle}, weighted by the squared gradient. Depth's yaw when the edges
-  // do not agree (a face in shadow, a low-contrast neighbour).
-  double edge_yaw(const camera::Frame& frame, const std::vector<cv::Point>& pixels,
-                  const Vec3& centre, double depth_yaw) {
-    int u0 = k->width_px, v0 = k->height_px, u1 = 0, v1 = 0;
-    for (const auto& p : pixels) {
-      u0 = std::min(u0, p.x);
-      v0 = std::min(v0, p.y);
-      u1 = std::max(u1, p.x);
-      v1 = std::max(v1, p.y);
-    }
-    const int pad = 4;
-    const cv::Rect roi =
-        cv::Rect(u0 - pad, v0 - pad, u1 - u0 + 1 + 2 * pad, v1 - v0 + 1 + 2 * pad) &
-        cv::Rect(0, 0, k->width_px, k->height_px);
-    band_mask.create(roi.height, roi.width, CV_8UC1);
-    band_mask.setTo(0);
-    for (const auto& p : pixels) band_mask.at<std::uint8_t>(p.y - roi.y, p.x - roi.x) = 255;
-    cv::dilate(band_mask, band_outer, kernel, cv::Point(-1, -1), options.edge_band_px);
-    cv::erode(band_mask, band_inner, kernel, cv::Point(-1, -1), options.edge_band_px);
-    cv::cvtColor(frame.color_bgr(roi), grey_roi, cv::COLOR_BGR2GRAY);
-    cv::Sobel(grey_roi, grad_x, CV_32F, 1, 0, 3);
-    cv::Sobel(grey_roi, grad_y, CV_32F, 0, 1, 3);
+  // The yaw (and the centre) from the colour image's edges: the square of the block's side at the
+  // face's height, turned and moved until its four edges lie on the strongest colour edges (the
+  // sum, over samples along the middle 80 % of each edge, of each channel's gradient across it).
+  // Depth gives the face's outline to a pixel, ragged by the holes at depth steps; the colour edge
+  // between the top and what surrounds it is continuous, and a square the block's size fits the
+  // top's own edges, not the side's bottom edge, a shadow or a neighbour. The square is projected
+  // through the image-to-plane Jacobian at the centre (the lens bends a face's 40 px by a small
+  // fraction of a pixel). Depth's yaw and centre when no turn stands out (a face in shadow
+  // against a dark board).
+  struct EdgeFit {
+    double yaw_rad = 0.0;
+    Eigen::Vector2d shift_m = Eigen::Vector2d::Zero();  // of the centre, on the face's plane
+  };
+  EdgeFit edge_fit(const camera::Frame& frame, const Vec3& centre, double side_m,
+                   double depth_yaw) {
+    EdgeFit fit{depth_yaw, Eigen::Vector2d::Zero()};
     const Transform T = T_world_camera();
     const auto c = world_to_pixel(centre, *k, T);
     const auto cx = world_to_pixel(centre + Vec3(0.001, 0.0, 0.0), *k, T);
     const auto cy = world_to_pixel(centre + Vec3(0.0, 0.001, 0.0), *k, T);
-    if (!c || !cx || !cy) return depth_yaw;
-    Eigen::Matrix2d J;  // d pixel / d world (x, y) on the face's plane
+    if (!c || !cx || !cy) return fit;
+    Eigen::Matrix2d J;  // pixels per mm on the face's plane
     J.col(0) = *cx - *c;
     J.col(1) = *cy - *c;
-    std::complex<double> sum{0.0, 0.0};
-    double weight = 0.0;
+    const double half_mm = 0.5 * side_m * 1e3;
+    const double reach_px = (half_mm * std::sqrt(2.0) + kMaxEdgeShiftMm + 2.0) * J.norm();
+    const int pad = 2;
+    const cv::Rect roi = cv::Rect(static_cast<int>(std::floor(c->x() - reach_px)) - pad,
+                                  static_cast<int>(std::floor(c->y() - reach_px)) - pad,
+                                  static_cast<int>(2.0 * reach_px) + 2 * pad + 2,
+                                  static_cast<int>(2.0 * reach_px) + 2 * pad + 2) &
+                         cv::Rect(0, 0, k->width_px, k->height_px);
+    if (roi.width < 4 || roi.height < 4) return fit;
+    cv::Sobel(frame.color_bgr(roi), grad_x, CV_32F, 1, 0, 3);
+    cv::Sobel(frame.color_bgr(roi), grad_y, CV_32F, 0, 1, 3);
+    // The colour structure tensor (xx, xy, yy summed over the channels): the squared gradient
+    // across a normal n is n' T n, three numbers a pixel to interpolate instead of six.
+    tensor.create(roi.height, roi.width, CV_32FC3);
     for (int v = 0; v < roi.height; ++v) {
+      const cv::Vec3f* gx = grad_x.ptr<cv::Vec3f>(v);
+      const cv::Vec3f* gy = grad_y.ptr<cv::Vec3f>(v);
+      cv::Vec3f* tv = tensor.ptr<cv::Vec3f>(v);
       for (int u = 0; u < roi.width; ++u) {
-        if (band_outer.at<std::uint8_t>(v, u) == 0 || band_inner.at<std::uint8_t>(v, u) != 0)
-          continue;
-        const Eigen::Vector2d g(grad_x.at<float>(v, u), grad_y.at<float>(v, u));
-        const double w = g.squaredNorm();
-        if (w < 1.0) continue;
-        const Eigen::Vector2d n = J.transpose() * g;  // the edge's normal on the plane
-        sum += w * std::polar(1.0, 4.0 * std::atan2(n.y(), n.x()));
-        weight += w;
+        tv[u] = cv::Vec3f(gx[u].dot(gx[u]), gx[u].dot(gy[u]), gy[u].dot(gy[u]));
       }
     }
-    if (weight <= 0.0 || std::abs(sum) < options.edge_agreement * weight) return depth_yaw;
-    double yaw = std::arg(sum) / 4.0;
+    const Eigen::Vector2d origin = *c - Eigen::Vector2d(roi.x, roi.y);
+    constexpr int kSamples = 12;
+    // One edge's response: the square's edge with this outward normal, the square centred at
+    // shift (mm), the edge moved out along its normal by out_mm; its image normal from the
+    // Jacobian, the colour gradient across it (bilinear in the tensor) summed along it.
+    auto edge_response = [&](const Eigen::Vector2d& normal, const Eigen::Vector2d& shift_mm,
+                             double out_mm) {
+      const Eigen::Vector2d along(-normal.y(), normal.x());
+      const Eigen::Vector2d along_px = J * along;
+      const Eigen::Vector2d n_px = Eigen::Vector2d(-along_px.y(), along_px.x()).normalized();
+      const auto nxx = static_cast<float>(n_px.x() * n_px.x());
+      const auto nxy = static_cast<float>(2.0 * n_px.x() * n_px.y());
+      const auto nyy = static_cast<float>(n_px.y() * n_px.y());
+      const Eigen::Vector2d mid_px = origin + J * (shift_mm + (half_mm + out_mm) * normal);
+      double total = 0.0;
+      for (int i = 0; i < kSamples; ++i) {
+        const double s = half_mm * 0.8 * ((2.0 * i + 1.0) / kSamples - 1.0);
+        const Eigen::Vector2d p = mid_px + s * along_px;
+        const int u = static_cast<int>(std::floor(p.x()));
+        const int v = static_cast<int>(std::floor(p.y()));
+        if (u < 0 || v < 0 || u + 1 >= roi.width || v + 1 >= roi.height) continue;
+        const auto fu = static_cast<float>(p.x() - u);
+        const auto fv = static_cast<float>(p.y() - v);
+        const cv::Vec3f* t0 = tensor.ptr<cv::Vec3f>(v);
+        const cv::Vec3f* t1 = tensor.ptr<cv::Vec3f>(v + 1);
+        const cv::Vec3f tt = (1 - fv) * ((1 - fu) * t0[u] + fu * t0[u + 1]) +
+                             fv * ((1 - fu) * t1[u] + fu * t1[u + 1]);
+        total += std::sqrt(std::max(0.0f, nxx * tt[0] + nxy * tt[1] + nyy * tt[2]));
+      }
+      return total;
+    };
+    // The edges' normals turn by a quarter each.
+    auto normals = [](double yaw) {
+      const Eigen::Vector2d n(std::cos(yaw), std::sin(yaw));
+      return std::array<Eigen::Vector2d, 4>{n, Eigen::Vector2d(-n.y(), n.x()), -n,
+                                            Eigen::Vector2d(n.y(), -n.x())};
+    };
+    auto response = [&](double yaw, const Eigen::Vector2d& shift_mm) {
+      double total = 0.0;
+      for (const auto& n : normals(yaw)) total += edge_response(n, shift_mm, 0.0);
+      return total;
+    };
+    // Every 5 deg of the quarter turn; then, twice, each edge moved along its normal to its best
+    // place (the centre follows the mean of opposite edges) and the turn refined round the best,
+    // 1 deg steps then 0.25.
+    constexpr int kCoarse = 18;
+    const double coarse_step = (M_PI / 2.0) / kCoarse;
+    Eigen::Vector2d shift = Eigen::Vector2d::Zero();
+    double yaw = depth_yaw;
+    double best = response(depth_yaw, shift);
+    double sum = 0.0;
+    for (int i = 0; i < kCoarse; ++i) {
+      const double turn = -M_PI / 4.0 + i * coarse_step;
+      const double r = response(turn, shift);
+      sum += r;
+      if (r > best) {
+        best = r;
+        yaw = turn;
+      }
+    }
+    if (!(best > 0.0) || best < kEdgeContrast * sum / kCoarse) return fit;
+    constexpr double kDeg = M_PI / 180.0;
+    for (int pass = 0; pass < 2; ++pass) {
+      if (options.edge_centre) {
+        const auto n = normals(yaw);
+        std::array<double, 4> out{};
+        for (int edge = 0; edge < 4; ++edge) {
+          double edge_best = -1.0;
+          for (double o = -kMaxEdgeShiftMm; o <= kMaxEdgeShiftMm + 1e-9; o += 0.25) {
+            const double r = edge_response(n[edge], shift, o);
+            if (r > edge_best) {
+              edge_best = r;
+              out[edge] = o;
+            }
+          }
+        }
+        shift += 0.5 * (out[0] - out[2]) * n[0] + 0.5 * (out[1] - out[3]) * n[1];
+        if (shift.norm() > kMaxEdgeShiftMm) shift *= kMaxEdgeShiftMm / shift.norm();
+        best = response(yaw, shift);
+      }
+      for (double step : {1.0 * kDeg, 0.25 * kDeg}) {
+        const double from = yaw;
+        for (int i = -3; i <= 3; ++i) {
+          if (i == 0) continue;
+          const double r = response(from + i * step, shift);
+          if (r > best) {
+            best = r;
+            yaw = from + i * step;
+          }
+        }
+      }
+    }
+    yaw = std::remainder(yaw, M_PI / 2.0);
     if (yaw >= M_PI / 4.0) yaw -= M_PI / 2.0;
-    return yaw;
+    fit.yaw_rad = yaw;
+    fit.shift_m = shift * 1e-3;
+    return fit;
   }
 
   // The face's colour: the median of each channel over its inside (its edge pixels mix with the
@@ -791,7 +901,13 @@ struct BlockDetector::Impl {
 
     DetectedBlock b;
     b.top_centre_world_m = centre;
-    b.yaw_rad = options.edge_band_px > 0 ? edge_yaw(frame, pixels, centre, f.yaw_rad) : f.yaw_rad;
+    b.yaw_rad = f.yaw_rad;
+    if (options.edge_yaw) {
+      const EdgeFit fit = edge_fit(frame, centre, sides[size_class], f.yaw_rad);
+      b.yaw_rad = fit.yaw_rad;
+      b.top_centre_world_m.x() += fit.shift_m.x();
+      b.top_centre_world_m.y() += fit.shift_m.y();
+    }
     b.size_class = size_class;
     b.side_m = sides[size_class];
     b.measured_side_m = f.side_m;

@@ -4,7 +4,7 @@ armlab_test(NAME vision_test
   DEPS armlab::vision armlab::sim_camera armlab::kinematics)
 armlab_test(NAME vision_blocks_test
   SOURCES block_detector_test.cpp colour_classifier_test.cpp world_model_test.cpp
-  DEPS armlab::vision armlab::sim_camera armlab::world armlab::kinematics)
+  DEPS armlab::vision armlab::sim_camera armlab::world armlab::kinematics armlab::cell_sim)
 armlab_test(NAME vision_eval_command_test
   SOURCES eval_command_test.cpp detect_command_test.cpp
   DEPS armlab::core armlab::camera opencv_imgcodecs nlohmann_json::nlohmann_json)

@@ -8,6 +8,7 @@
 
 #include "armlab/camera/board.hpp"
 #include "armlab/camera/camera_config.hpp"
+#include "armlab/cell/vision_eval.hpp"
 #include "armlab/kinematics/forward.hpp"
 #include "armlab/kinematics/robot_model.hpp"
 #include "armlab/sim_camera/world_camera.hpp"
@@ -118,6 +119,92 @@ TEST_F(BlockDetection, FindsEveryBlockWithItsColourSizeYawAndTopCentre) {
     EXPECT_LT(yaw_error(b->yaw_rad, p.yaw), 5.0 * M_PI / 180.0) << sim::colour_name(p.colour);
     EXPECT_GT(b->confidence, 0.5);
   }
+}
+
+// Small blocks are about 15 px across at 1 m: their yaw and centre from the depth outline alone
+// (ragged by the holes at its edges) and from a band of image edges round it (which takes in the
+// sides' bottom edges and the shadows) were 3-5 deg and 1-2 mm off. A lamp well off vertical, dim
+// and warm, throws a shadow beside each block; the square fitted to the colour edges still finds
+// each top.
+TEST_F(BlockDetection, SmallBlocksYawAndCentreComeFromTheirColourEdges) {
+  sim::Scene s = scene();
+  s.seed = 11;
+  sim::SceneLighting lighting;
+  sim::RenderLight lamp;
+  const double zenith = 35.0 * M_PI / 180.0;
+  lamp.direction_world =
+      -Vec3(std::sin(zenith) * std::cos(0.8), std::sin(zenith) * std::sin(0.8), std::cos(zenith));
+  lamp.intensity = 0.8;
+  lamp.colour_temperature_k = 3000.0;
+  lighting.lights = {lamp};
+  lighting.ambient_intensity = 0.2;
+  lighting.ambient_colour_temperature_k = 4000.0;
+  lighting.brightness = 0.5;
+  s.lighting = lighting;
+  const std::array colours = {BlockColour::kRed,   BlockColour::kOrange, BlockColour::kYellow,
+                              BlockColour::kGreen, BlockColour::kBlue,   BlockColour::kViolet};
+  struct Placed {
+    double x, y, yaw;
+  };
+  std::vector<Placed> placed;
+  for (int row = 0; row < 3; ++row) {
+    for (int col = 0; col < 4; ++col) {
+      const int i = row * 4 + col;
+      // Clear of the sleeping arm and its gripper (x = 0, y up to 0.13 m).
+      placed.push_back({(col < 2 ? -0.32 : 0.16) + 0.12 * (col % 2) + 0.01 * row, 0.06 + 0.12 * row,
+                        -0.7 + 0.13 * i});
+      add_block(s, colours[i % colours.size()], BlockSize::kSmall, placed.back().x, placed.back().y,
+                placed.back().yaw);
+    }
+  }
+  const BlockDetections found = detect(snap(s));
+  ASSERT_TRUE(found.problem.empty()) << found.problem;
+  std::vector<double> yaw_deg, centre_mm;
+  for (const auto& p : placed) {
+    const DetectedBlock* b = near(found, p.x, p.y);
+    ASSERT_NE(b, nullptr) << "the block at " << p.x << ", " << p.y;
+    yaw_deg.push_back(yaw_error(b->yaw_rad, p.yaw) * 180.0 / M_PI);
+    centre_mm.push_back(
+        std::hypot(b->top_centre_world_m.x() - p.x, b->top_centre_world_m.y() - p.y) * 1e3);
+  }
+  for (std::size_t i = 0; i < placed.size(); ++i) {
+    EXPECT_LT(yaw_deg[i], 2.0) << "the block at " << placed[i].x << ", " << placed[i].y;
+    EXPECT_LT(centre_mm[i], 1.5) << "the block at " << placed[i].x << ", " << placed[i].y;
+  }
+}
+
+// The figures issue 11 asks for, on the detector alone (the true camera pose): over random
+// scenes of `armlabd eval vision` (lighting dim to bright, warm to cool, stacks, touching pairs,
+// distractors), the yaw's 95th percentile under 3 deg and the centre's under 3 mm. Before the
+// square was fitted to the colour edges the yaw's was 3.9 deg.
+TEST_F(BlockDetection, YawAndCentreOverRandomScenesMeetIssue11) {
+  std::vector<double> yaw_deg, centre_mm;
+  BlockDetector detector(board);
+  ArmMask arm(robot);
+  cv::Mat mask;
+  BlockDetections found;
+  for (std::uint64_t seed = 20900; seed < 20930; ++seed) {
+    const camera::Snapshot shot = snap(cell::random_vision_scene(seed, board));
+    kinematics::JointArray q{};
+    for (std::size_t i = 0; i < q.size(); ++i) q[i] = shot.arm_joints_rad.at(i);
+    arm.draw(q, shot.frame.intrinsics, shot.truth.T_world_camera, mask);
+    detector.detect(shot.frame, shot.truth.T_world_camera, mask, found);
+    ASSERT_TRUE(found.problem.empty()) << "seed " << seed << ": " << found.problem;
+    const auto truth = cell::visible_blocks(shot.truth);
+    const auto matches = cell::match_blocks(truth, found, detector.colours().classes());
+    for (const auto& m : matches.matched) {
+      yaw_deg.push_back(m.yaw_error_rad * 180.0 / M_PI);
+      const Vec3 e = found.blocks[m.detection].top_centre_world_m - truth[m.truth].top_centre_m;
+      centre_mm.push_back(std::hypot(e.x(), e.y()) * 1e3);
+    }
+  }
+  ASSERT_GT(yaw_deg.size(), 150u);
+  auto p95 = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v[static_cast<std::size_t>(0.95 * static_cast<double>(v.size() - 1))];
+  };
+  EXPECT_LT(p95(yaw_deg), 2.5) << yaw_deg.size() << " blocks";
+  EXPECT_LT(p95(centre_mm), 1.5) << centre_mm.size() << " blocks";
 }
 
 TEST_F(BlockDetection, StackLevelsComeFromTheHeightAndTheRimsOfLargerBlocks) {

@@ -59,10 +59,10 @@ struct BlockDetectorOptions {
   double plane_window_m = 0.03;    // board plane fit: pixels this close to the median first
   int plane_stride_px = 4;         // every n-th pixel of every n-th row fits the plane
   double white_percentile = 0.65;  // of the board's pixels, the white reference's rank
-  // Yaw from the colour edges in a band this wide either side of the face's outline (0: from the
-  // depth outline's fourth moment only), kept when the edges agree this well (|mean e^{4 i a}|).
-  int edge_band_px = 1;
-  double edge_agreement = 0.3;
+  // Yaw from the colour edges: the block's square turned to lie on them (false: from the depth
+  // outline's fourth moment only).
+  bool edge_yaw = true;
+  bool edge_centre = true;  // and the centre moved onto them (at most 3 mm)
   bool trace = false;  // BlockDetections::trace gets a line for every face looked at (allocates)
   std::vector<ColourClass> colours = default_colour_classes();
 

@@ -33,6 +33,8 @@ constexpr double kColourSplitDn = 40.0;
 constexpr double kEdgeContrast = 1.15;
 // How far the colour edges may move a face's centre from the depth's (mm).
 constexpr double kMaxEdgeShiftMm = 1.0;
+// A face with no square in its colour edges and a depth outline this far from square is round.
+constexpr double kRoundSquareness = 0.35;
 
 struct FaceShape {
   int pixels = 0;
@@ -505,10 +507,15 @@ struct BlockDetector::Impl {
   struct EdgeFit {
     double yaw_rad = 0.0;
     Eigen::Vector2d shift_m = Eigen::Vector2d::Zero();  // of the centre, on the face's plane
+    // The best turn's response over the mean over every turn: about 1 for a disc or plain paint,
+    // 1.5-3 for a block's top against what surrounds it.
+    double contrast = 0.0;
+    bool fitted = false;  // false: too little contrast, the depth's yaw and centre kept
   };
   EdgeFit edge_fit(const camera::Frame& frame, const Vec3& centre, double side_m,
                    double depth_yaw) {
-    EdgeFit fit{depth_yaw, Eigen::Vector2d::Zero()};
+    EdgeFit fit;
+    fit.yaw_rad = depth_yaw;
     const Transform T = T_world_camera();
     const auto c = world_to_pixel(centre, *k, T);
     const auto cx = world_to_pixel(centre + Vec3(0.001, 0.0, 0.0), *k, T);
@@ -599,7 +606,9 @@ struct BlockDetector::Impl {
         yaw = turn;
       }
     }
-    if (!(best > 0.0) || best < kEdgeContrast * sum / kCoarse) return fit;
+    fit.contrast = sum > 0.0 ? best * kCoarse / sum : 0.0;
+    if (!(best > 0.0) || fit.contrast < kEdgeContrast) return fit;
+    fit.fitted = true;
     constexpr double kDeg = M_PI / 180.0;
     for (int pass = 0; pass < 2; ++pass) {
       if (options.edge_centre) {
@@ -904,6 +913,21 @@ struct BlockDetector::Impl {
     b.yaw_rad = f.yaw_rad;
     if (options.edge_yaw) {
       const EdgeFit fit = edge_fit(frame, centre, sides[size_class], f.yaw_rad);
+      if (options.trace) {
+        char line[160];
+        std::snprintf(line, sizeof line,
+                      "  colour edges: contrast %.2f, %s yaw %.1f deg, centre moved %.1f mm",
+                      fit.contrast, fit.fitted ? "fitted" : "too weak, depth's",
+                      fit.yaw_rad * 180.0 / M_PI, fit.shift_m.norm() * 1e3);
+        out.trace.emplace_back(line);
+      }
+      // A disc (a cylinder's top, 38 mm across: it measures as a large block's face) has no
+      // turn its edges prefer, and its depth outline is only ragged-square; a block's top in
+      // shadow still has square corners in depth. Small faces' outlines are too ragged to tell.
+      if (!fit.fitted && sides[size_class] == largest && f.squareness < kRoundSquareness) {
+        out.rejected.push_back({centre, "a round top face (no square edges): a cylinder?"});
+        return;
+      }
       b.yaw_rad = fit.yaw_rad;
       b.top_centre_world_m.x() += fit.shift_m.x();
       b.top_centre_world_m.y() += fit.shift_m.y();

@@ -207,6 +207,34 @@ TEST_F(BlockDetection, YawAndCentreOverRandomScenesMeetIssue11) {
   EXPECT_LT(p95(centre_mm), 1.5) << centre_mm.size() << " blocks";
 }
 
+// A cylinder's top (38 mm across) measures 32-33 mm by its spread, within the large size's
+// tolerance, and its ragged outline's fourth moment reaches 0.2-0.26, over the squareness limit:
+// in these scenes each was reported as a large block. Its colour edges prefer no turn.
+TEST_F(BlockDetection, ACylinderWithARaggedOutlineIsNotTakenForALargeBlock) {
+  BlockDetector detector(board);
+  ArmMask arm(robot);
+  cv::Mat mask;
+  BlockDetections found;
+  int cylinders = 0;
+  for (std::uint64_t seed : {20040u, 20126u, 20129u, 20161u, 20216u, 20236u}) {
+    const sim::Scene s = cell::random_vision_scene(seed, board);
+    const camera::Snapshot shot = snap(s);
+    kinematics::JointArray q{};
+    for (std::size_t i = 0; i < q.size(); ++i) q[i] = shot.arm_joints_rad.at(i);
+    arm.draw(q, shot.frame.intrinsics, shot.truth.T_world_camera, mask);
+    detector.detect(shot.frame, shot.truth.T_world_camera, mask, found);
+    ASSERT_TRUE(found.problem.empty()) << "seed " << seed << ": " << found.problem;
+    for (const auto& o : s.distractors) {
+      if (o.shape != sim::DistractorShape::kCylinder) continue;
+      ++cylinders;
+      const Vec3 at = o.T_world_object.translation();
+      EXPECT_EQ(near(found, at.x(), at.y()), nullptr)
+          << "seed " << seed << ": the cylinder at " << at.x() << ", " << at.y();
+    }
+  }
+  EXPECT_GE(cylinders, 6);
+}
+
 TEST_F(BlockDetection, StackLevelsComeFromTheHeightAndTheRimsOfLargerBlocks) {
   sim::Scene s = scene();
   // Four small (level 4, 100 mm: as high as two large and one small, which shows a rim).

@@ -495,6 +495,24 @@ struct BlockDetector::Impl {
     return best;
   }
 
+  // True when the face's pixels (on the plane of its height) lie in the square of this side,
+  // centre and yaw, within a pixel's slack, and fill at least half of it.
+  bool inside_square(const std::vector<cv::Point>& pixels, const Vec3& centre, double yaw,
+                     double side_m) const {
+    const double c = std::cos(yaw), s = std::sin(yaw);
+    const Vec3 camera_centre = R.transpose() * (centre - t);
+    const double pitch = camera_centre.z() / k->fx_px;
+    const double half = 0.5 * side_m + 1.5 * pitch;
+    int outside = 0;
+    for (const auto& p : pixels) {
+      const Eigen::Vector2d xy = on_plane(p.x, p.y, centre.z());
+      const double dx = xy.x() - centre.x(), dy = xy.y() - centre.y();
+      if (std::abs(c * dx + s * dy) > half || std::abs(-s * dx + c * dy) > half) ++outside;
+    }
+    const double area = static_cast<double>(pixels.size()) * pitch * pitch;
+    return outside * 20 <= static_cast<int>(pixels.size()) && area > 0.5 * side_m * side_m;
+  }
+
   // The yaw (and the centre) from the colour image's edges: the square of the block's side at the
   // face's height, turned and moved until its four edges lie on the strongest colour edges (the
   // sum, over samples along the middle 80 % of each edge, of each channel's gradient across it).
@@ -512,8 +530,8 @@ struct BlockDetector::Impl {
     double contrast = 0.0;
     bool fitted = false;  // false: too little contrast, the depth's yaw and centre kept
   };
-  EdgeFit edge_fit(const camera::Frame& frame, const Vec3& centre, double side_m,
-                   double depth_yaw) {
+  EdgeFit edge_fit(const camera::Frame& frame, const Vec3& centre, double side_m, double depth_yaw,
+                   double max_shift_mm) {
     EdgeFit fit;
     fit.yaw_rad = depth_yaw;
     const Transform T = T_world_camera();
@@ -525,7 +543,7 @@ struct BlockDetector::Impl {
     J.col(0) = *cx - *c;
     J.col(1) = *cy - *c;
     const double half_mm = 0.5 * side_m * 1e3;
-    const double reach_px = (half_mm * std::sqrt(2.0) + kMaxEdgeShiftMm + 2.0) * J.norm();
+    const double reach_px = (half_mm * std::sqrt(2.0) + max_shift_mm + 2.0) * J.norm();
     const int pad = 2;
     const cv::Rect roi = cv::Rect(static_cast<int>(std::floor(c->x() - reach_px)) - pad,
                                   static_cast<int>(std::floor(c->y() - reach_px)) - pad,
@@ -616,7 +634,7 @@ struct BlockDetector::Impl {
         std::array<double, 4> out{};
         for (int edge = 0; edge < 4; ++edge) {
           double edge_best = -1.0;
-          for (double o = -kMaxEdgeShiftMm; o <= kMaxEdgeShiftMm + 1e-9; o += 0.25) {
+          for (double o = -max_shift_mm; o <= max_shift_mm + 1e-9; o += 0.25) {
             const double r = edge_response(n[edge], shift, o);
             if (r > edge_best) {
               edge_best = r;
@@ -625,7 +643,7 @@ struct BlockDetector::Impl {
           }
         }
         shift += 0.5 * (out[0] - out[2]) * n[0] + 0.5 * (out[1] - out[3]) * n[1];
-        if (shift.norm() > kMaxEdgeShiftMm) shift *= kMaxEdgeShiftMm / shift.norm();
+        if (shift.norm() > max_shift_mm) shift *= max_shift_mm / shift.norm();
         best = response(yaw, shift);
       }
       for (double step : {1.0 * kDeg, 0.25 * kDeg}) {
@@ -854,7 +872,19 @@ struct BlockDetector::Impl {
                        std::to_string(std::lround(f.short_m * 1e3)) + " mm: an arch?"});
       return;
     }
-    if (too_long || too_big) {
+    // A small block's top partly hidden (by a taller neighbour's side in perspective, near the
+    // edges of the view): a rectangle no longer than the small block's side and at least half as
+    // wide. Two blocks in a row or an arch are twice as long. Its centre comes from the colour
+    // edges of the sides that show, allowed to move as far as half the hidden part.
+    const double smallest = *std::min_element(sides.begin(), sides.end());
+    const bool partly_hidden = too_long && !too_big &&
+                               f.long_m < smallest + options.side_tolerance_m &&
+                               f.short_m > 0.5 * smallest;
+    double max_shift_mm = kMaxEdgeShiftMm;
+    if (partly_hidden) {
+      max_shift_mm = std::max(max_shift_mm, 0.5e3 * (f.long_m - f.short_m) + kMaxEdgeShiftMm);
+    }
+    if ((too_long && !partly_hidden) || too_big) {
       const int max_erosions =
           static_cast<int>(std::ceil(0.5 * largest / std::max(f.pitch_m, 1e-4)));
       if (may_split && (split(frame, pixels, roi, max_erosions, min_face_pixels) ||
@@ -877,11 +907,14 @@ struct BlockDetector::Impl {
     // across, never smaller).
     const double squareness_limit =
         options.min_squareness * std::min(1.0, std::sqrt(f.pixels / 400.0));
-    if (f.squareness < squareness_limit) {
+    // A cylinder's disc is 38 mm across: a small face with a ragged outline (a corner lost to a
+    // depth hole) is a block when its colour edges hold a square, checked below.
+    const int size_class = nearest_class(f.side_m);
+    const bool ragged = f.squareness < squareness_limit;
+    if (ragged && sides[size_class] != smallest) {
       out.rejected.push_back({centre, "a round top face: a cylinder?"});
       return;
     }
-    const int size_class = nearest_class(f.side_m);
     const double side_error = std::abs(f.side_m - sides[size_class]);
     if (side_error > options.side_tolerance_m) {
       out.rejected.push_back({centre, "a top face of " +
@@ -911,8 +944,9 @@ struct BlockDetector::Impl {
     DetectedBlock b;
     b.top_centre_world_m = centre;
     b.yaw_rad = f.yaw_rad;
+    bool fitted = false;
     if (options.edge_yaw) {
-      const EdgeFit fit = edge_fit(frame, centre, sides[size_class], f.yaw_rad);
+      const EdgeFit fit = edge_fit(frame, centre, sides[size_class], f.yaw_rad, max_shift_mm);
       if (options.trace) {
         char line[160];
         std::snprintf(line, sizeof line,
@@ -928,9 +962,25 @@ struct BlockDetector::Impl {
         out.rejected.push_back({centre, "a round top face (no square edges): a cylinder?"});
         return;
       }
+      fitted = fit.fitted;
       b.yaw_rad = fit.yaw_rad;
       b.top_centre_world_m.x() += fit.shift_m.x();
       b.top_centre_world_m.y() += fit.shift_m.y();
+    }
+    if (ragged &&
+        !(fitted && inside_square(pixels, b.top_centre_world_m, b.yaw_rad, sides[size_class]))) {
+      out.rejected.push_back({centre, "a round top face: a cylinder?"});
+      return;
+    }
+    if (partly_hidden &&
+        !(level == 1 && fitted &&
+          inside_square(pixels, b.top_centre_world_m, b.yaw_rad, sides[size_class]))) {
+      // Only a block on the board (a fragment higher up is as likely a lower block's rim round a
+      // smaller one), and only when the square on its colour edges holds the fragment.
+      out.rejected.push_back({centre, "a long top face (" +
+                                          std::to_string(f.elongation).substr(0, 4) +
+                                          " elongation): an arch or blocks in a row?"});
+      return;
     }
     b.size_class = size_class;
     b.side_m = sides[size_class];

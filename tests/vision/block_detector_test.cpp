@@ -235,6 +235,38 @@ TEST_F(BlockDetection, ACylinderWithARaggedOutlineIsNotTakenForALargeBlock) {
   EXPECT_GE(cylinders, 6);
 }
 
+// Small blocks whose top the depth shows only in part (a taller neighbour's side hides a strip
+// in perspective: a rectangle 27 x 17 mm, which read as "long") or with a ragged outline (a corner
+// lost to the depth's holes: "round"), in scenes where each was missed. The square on their colour
+// edges places them.
+TEST_F(BlockDetection, SmallBlocksPartlyHiddenOrRaggedInDepthAreFoundByTheirColourEdges) {
+  struct Case {
+    std::uint64_t seed;
+    double x_m, y_m;
+  };
+  const std::vector<Case> cases = {{20003, -0.218, 0.390}, {20012, 0.356, 0.028},
+                                   {20154, 0.057, 0.273},  {20344, 0.378, -0.026},
+                                   {20385, 0.314, 0.154},  {20422, -0.141, 0.188}};
+  BlockDetector detector(board);
+  ArmMask arm(robot);
+  cv::Mat mask;
+  BlockDetections found;
+  for (const Case& c : cases) {
+    const camera::Snapshot shot = snap(cell::random_vision_scene(c.seed, board));
+    kinematics::JointArray q{};
+    for (std::size_t i = 0; i < q.size(); ++i) q[i] = shot.arm_joints_rad.at(i);
+    arm.draw(q, shot.frame.intrinsics, shot.truth.T_world_camera, mask);
+    detector.detect(shot.frame, shot.truth.T_world_camera, mask, found);
+    const DetectedBlock* b = near(found, c.x_m, c.y_m);
+    ASSERT_NE(b, nullptr) << "seed " << c.seed << ": the small block at " << c.x_m << ", " << c.y_m;
+    EXPECT_NEAR(b->side_m, 0.025, 1e-9) << "seed " << c.seed;
+    EXPECT_EQ(b->level, 1) << "seed " << c.seed;
+    EXPECT_LT(std::hypot(b->top_centre_world_m.x() - c.x_m, b->top_centre_world_m.y() - c.y_m),
+              0.004)
+        << "seed " << c.seed;
+  }
+}
+
 TEST_F(BlockDetection, StackLevelsComeFromTheHeightAndTheRimsOfLargerBlocks) {
   sim::Scene s = scene();
   // Four small (level 4, 100 mm: as high as two large and one small, which shows a rim).

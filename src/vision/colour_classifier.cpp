@@ -9,10 +9,16 @@
 namespace armlab::vision {
 namespace {
 
-// Lightness separates what chromaticity alone cannot (yellow from a pale orange); it weighs less
-// because shade on a top face (the arm's shadow) changes it without changing the paint.
-constexpr double kLightnessWeight = 0.1;
+// Lightness separates what chromaticity alone cannot (yellow from a pale orange, orange from red);
+// it weighs less because shade on a top face (the arm's shadow) changes it without changing the
+// paint.
+constexpr double kLightnessWeight = 0.2;
 constexpr double kFloor = 1e-4;
+// Shares of the channels' powers, not of the channels: under warm light the board has little blue,
+// so a violet's blue over the board's is 3-30 times its centre's and swamped its red share (violet
+// read blue; orange's green likewise). Tuned on seeds 20000-20999 (0.5 amplified red's noise in
+// green: red read orange).
+constexpr double kPower = 0.7;
 
 }  // namespace
 
@@ -37,7 +43,9 @@ std::array<double, 3> ColourClassifier::feature(const LinearColour& c) {
   const double g = std::max(c[1] - white, 0.0);
   const double b = std::max(c[2] - white, 0.0);
   const double sum = std::max(r + g + b, kFloor);
-  return {r / sum, g / sum, kLightnessWeight * std::log(sum)};
+  const double rs = std::pow(r, kPower), gs = std::pow(g, kPower), bs = std::pow(b, kPower);
+  const double ssum = std::max(rs + gs + bs, kFloor);
+  return {rs / ssum, gs / ssum, kLightnessWeight * std::log(sum)};
 }
 
 ColourClassifier::ColourClassifier(std::vector<ColourClass> classes)

@@ -32,6 +32,28 @@ TEST(ColourClassifier, ACrushedChannelDoesNotThrowTheClassOff) {
   EXPECT_EQ(classifier.classes()[classifier.classify({0.9, 0.0, 0.0}).index].name, "red");
 }
 
+// Colours measured on blocks in warm scenes (over the board's colour, which has almost no blue
+// there, so a block's blue is several times its centre's): the violets have a clear red share and
+// no green, the oranges a little green; by plain chromaticity the inflated channel swamped that
+// and they read blue and red. The shares of the channels' 0.7th powers keep the small channel
+// visible. (The most extreme, blue 8 times the board's and green 0.135 of 6.3, still read wrong.)
+TEST(ColourClassifier, VioletAndOrangeInWarmLightAreNotReadBlueAndRed) {
+  const ColourClassifier classifier(default_colour_classes());
+  auto name = [&](const LinearColour& c) {
+    return classifier.classes().at(static_cast<std::size_t>(classifier.classify(c).index)).name;
+  };
+  for (const LinearColour& violet :
+       {LinearColour{0.337, 0.0, 5.273}, LinearColour{0.378, 0.0, 6.571},
+        LinearColour{0.360, 0.0, 6.298}}) {
+    EXPECT_EQ(name(violet), "violet") << violet[0] << ", " << violet[1] << ", " << violet[2];
+  }
+  for (const LinearColour& orange :
+       {LinearColour{6.303, 0.228, 0.0}, LinearColour{6.177, 0.197, 0.0},
+        LinearColour{6.536, 0.229, 0.0}}) {
+    EXPECT_EQ(name(orange), "orange") << orange[0] << ", " << orange[1] << ", " << orange[2];
+  }
+}
+
 TEST(ColourClassifier, ReferencesThatAreNotPositiveAreRefusedWithTheName) {
   try {
     ColourClassifier bad({{"grey", {0.5, 0.0, 0.5}}});

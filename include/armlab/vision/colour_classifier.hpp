@@ -3,9 +3,9 @@
 // the white reference (the board is the one surface whose colour is known and that is in every
 // frame), divides each block's linear colour by it channel by channel, and classifies the result
 // against the colour classes' reference reflectances (relative to the board) by the nearest
-// centre in chromaticity (each channel's share of the sum) plus a weak lightness term. Dividing
-// by the board takes out the light's brightness and colour temperature; chromaticity stays put
-// when the camera's black clamp crushes a weak channel in dim light.
+// centre in chromaticity (each channel's share, of the channels' 0.7th powers) plus a lightness
+// term. Dividing by the board takes out the light's brightness and colour temperature; chromaticity
+// stays put when the camera's black clamp crushes a weak channel in dim light.
 //
 // Units: colours are linear RGB (sRGB decoded), [0, 1]. Realtime-safe after construction (no
 // allocation in classify()).
@@ -43,8 +43,10 @@ class ColourClassifier {
   ColourMatch classify(const LinearColour& relative) const;
   const std::vector<ColourClass>& classes() const { return classes_; }
 
-  // The feature the distance is measured in: (r / sum, g / sum, lightness weight * log(sum)),
-  // sum = r + g + b; exposed for tests.
+  // The feature the distance is measured in, after the smallest channel (the highlight) is taken
+  // off: each of r and g's share of the channels' 0.7th powers (a weak channel, which tells
+  // orange from red and violet from blue, stays visible when another is inflated by a board with
+  // little of it in warm light), and lightness weight * log(r + g + b); exposed for tests.
   static std::array<double, 3> feature(const LinearColour& relative);
 
  private:

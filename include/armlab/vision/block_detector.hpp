@@ -14,6 +14,8 @@
 //  4. Each face's pixel rays meet the horizontal plane at its height, so its shape is in world
 //     millimetres without depth noise: the centroid is the centre, the second complex moment says
 //     how elongated it is, the fourth how square and at what yaw (mod 90 deg), the spread its size.
+//     The yaw and centre are then refined on the colour image: the block's square turned and moved
+//     until its edges lie on the strongest colour edges (no turn standing out: a disc, refused).
 //     Faces that are two blocks touching are split at their neck (erosion until they part);
 //     round faces (cylinders), long ones (arches) and blocks off the board are refused with the
 //     reason.

@@ -28,6 +28,13 @@ constexpr double kSameSizePreferenceM = 0.004;
 constexpr double kMaxStackErrorM = 0.009;
 // Two touching blocks whose cores differ by this much (8-bit BGR distance) are split by colour.
 constexpr double kColourSplitDn = 40.0;
+// The colour edges give the yaw when the best turn's response is this much above the mean over
+// every turn (a square on plain paint responds the same at every turn).
+constexpr double kEdgeContrast = 1.15;
+// How far the colour edges may move a face's centre from the depth's (mm).
+constexpr double kMaxEdgeShiftMm = 1.0;
+// A face with no square in its colour edges and a depth outline this far from square is round.
+constexpr double kRoundSquareness = 0.35;
 
 struct FaceShape {
   int pixels = 0;
@@ -91,7 +98,7 @@ struct BlockDetector::Impl {
   std::vector<float> histogram, window;
   std::vector<float> zs;
   std::array<std::vector<std::uint8_t>, 3> channel_values;
-  cv::Mat band_mask, band_outer, band_inner, grey_roi, grad_x, grad_y;
+  cv::Mat grad_x, grad_y, tensor;  // CV_32FC3: the colour gradients round a face
   std::vector<double> peaks;
   std::vector<cv::Point> face_pixels;
   std::vector<std::vector<cv::Point>> parts;
@@ -186,17 +193,32 @@ struct BlockDetector::Impl {
     BoardPlane plane;
     plane.offset_m = zs[zs.size() / 2];
     for (double window : {options.plane_window_m, 0.010, 0.005}) {
-      Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
-      Eigen::Vector3d b = Eigen::Vector3d::Zero();
+      // The normal equations' sums in scalars (an Eigen matrix accumulated in the loop lives in
+      // memory: this loop was a fifth of a frame).
+      const auto o = static_cast<float>(plane.offset_m);
+      const auto sx = static_cast<float>(plane.slope_x);
+      const auto sy = static_cast<float>(plane.slope_y);
+      const auto win = static_cast<float>(window);
+      double xx = 0.0, xy = 0.0, yy = 0.0, sum_x = 0.0, sum_y = 0.0, sum_z = 0.0, xz = 0.0,
+             yz = 0.0;
       int n = 0;
       for (const auto& p : plane_sample) {
-        if (std::abs(p.z() - plane.at(p.x(), p.y())) > window) continue;
-        const Eigen::Vector3d row(1.0, p.x(), p.y());
-        A += row * row.transpose();
-        b += row * static_cast<double>(p.z());
+        if (std::abs(p.z() - (o + sx * p.x() + sy * p.y())) > win) continue;
+        const double x = p.x(), y = p.y(), z = p.z();
+        xx += x * x;
+        xy += x * y;
+        yy += y * y;
+        sum_x += x;
+        sum_y += y;
+        sum_z += z;
+        xz += x * z;
+        yz += y * z;
         ++n;
       }
       if (n < 50) break;
+      Eigen::Matrix3d A;
+      A << n, sum_x, sum_y, sum_x, xx, xy, sum_y, xy, yy;
+      const Eigen::Vector3d b(sum_z, xz, yz);
       const Eigen::Vector3d s = A.ldlt().solve(b);
       plane.offset_m = s[0];
       plane.slope_x = s[1];
@@ -473,59 +495,174 @@ struct BlockDetector::Impl {
     return best;
   }
 
-  // The yaw from the colour image's edges round the face. Depth gives the face's outline to a
-  // pixel, ragged by the holes at depth steps; the colour edge between the top and what surrounds
-  // it is continuous. Each gradient in a band across the outline becomes a normal on the face's
-  // plane (through the image-to-plane Jacobian at the centre), and the square's four edge normals
-  // are averaged as e^{4 i angle}, weighted by the squared gradient. Depth's yaw when the edges
-  // do not agree (a face in shadow, a low-contrast neighbour).
-  double edge_yaw(const camera::Frame& frame, const std::vector<cv::Point>& pixels,
-                  const Vec3& centre, double depth_yaw) {
-    int u0 = k->width_px, v0 = k->height_px, u1 = 0, v1 = 0;
+  // True when the face's pixels (on the plane of its height) lie in the square of this side,
+  // centre and yaw, within a pixel's slack, and fill at least half of it.
+  bool inside_square(const std::vector<cv::Point>& pixels, const Vec3& centre, double yaw,
+                     double side_m) const {
+    const double c = std::cos(yaw), s = std::sin(yaw);
+    const Vec3 camera_centre = R.transpose() * (centre - t);
+    const double pitch = camera_centre.z() / k->fx_px;
+    const double half = 0.5 * side_m + 1.5 * pitch;
+    int outside = 0;
     for (const auto& p : pixels) {
-      u0 = std::min(u0, p.x);
-      v0 = std::min(v0, p.y);
-      u1 = std::max(u1, p.x);
-      v1 = std::max(v1, p.y);
+      const Eigen::Vector2d xy = on_plane(p.x, p.y, centre.z());
+      const double dx = xy.x() - centre.x(), dy = xy.y() - centre.y();
+      if (std::abs(c * dx + s * dy) > half || std::abs(-s * dx + c * dy) > half) ++outside;
     }
-    const int pad = 4;
-    const cv::Rect roi =
-        cv::Rect(u0 - pad, v0 - pad, u1 - u0 + 1 + 2 * pad, v1 - v0 + 1 + 2 * pad) &
-        cv::Rect(0, 0, k->width_px, k->height_px);
-    band_mask.create(roi.height, roi.width, CV_8UC1);
-    band_mask.setTo(0);
-    for (const auto& p : pixels) band_mask.at<std::uint8_t>(p.y - roi.y, p.x - roi.x) = 255;
-    cv::dilate(band_mask, band_outer, kernel, cv::Point(-1, -1), options.edge_band_px);
-    cv::erode(band_mask, band_inner, kernel, cv::Point(-1, -1), options.edge_band_px);
-    cv::cvtColor(frame.color_bgr(roi), grey_roi, cv::COLOR_BGR2GRAY);
-    cv::Sobel(grey_roi, grad_x, CV_32F, 1, 0, 3);
-    cv::Sobel(grey_roi, grad_y, CV_32F, 0, 1, 3);
+    const double area = static_cast<double>(pixels.size()) * pitch * pitch;
+    return outside * 20 <= static_cast<int>(pixels.size()) && area > 0.5 * side_m * side_m;
+  }
+
+  // The yaw (and the centre) from the colour image's edges: the square of the block's side at the
+  // face's height, turned and moved until its four edges lie on the strongest colour edges (the
+  // sum, over samples along the middle 80 % of each edge, of each channel's gradient across it).
+  // Depth gives the face's outline to a pixel, ragged by the holes at depth steps; the colour edge
+  // between the top and what surrounds it is continuous, and a square the block's size fits the
+  // top's own edges, not the side's bottom edge, a shadow or a neighbour. The square is projected
+  // through the image-to-plane Jacobian at the centre (the lens bends a face's 40 px by a small
+  // fraction of a pixel). Depth's yaw and centre when no turn stands out (a face in shadow
+  // against a dark board).
+  struct EdgeFit {
+    double yaw_rad = 0.0;
+    Eigen::Vector2d shift_m = Eigen::Vector2d::Zero();  // of the centre, on the face's plane
+    // The best turn's response over the mean over every turn: about 1 for a disc or plain paint,
+    // 1.5-3 for a block's top against what surrounds it.
+    double contrast = 0.0;
+    bool fitted = false;  // false: too little contrast, the depth's yaw and centre kept
+  };
+  EdgeFit edge_fit(const camera::Frame& frame, const Vec3& centre, double side_m, double depth_yaw,
+                   double max_shift_mm) {
+    EdgeFit fit;
+    fit.yaw_rad = depth_yaw;
     const Transform T = T_world_camera();
     const auto c = world_to_pixel(centre, *k, T);
     const auto cx = world_to_pixel(centre + Vec3(0.001, 0.0, 0.0), *k, T);
     const auto cy = world_to_pixel(centre + Vec3(0.0, 0.001, 0.0), *k, T);
-    if (!c || !cx || !cy) return depth_yaw;
-    Eigen::Matrix2d J;  // d pixel / d world (x, y) on the face's plane
+    if (!c || !cx || !cy) return fit;
+    Eigen::Matrix2d J;  // pixels per mm on the face's plane
     J.col(0) = *cx - *c;
     J.col(1) = *cy - *c;
-    std::complex<double> sum{0.0, 0.0};
-    double weight = 0.0;
+    const double half_mm = 0.5 * side_m * 1e3;
+    const double reach_px = (half_mm * std::sqrt(2.0) + max_shift_mm + 2.0) * J.norm();
+    const int pad = 2;
+    const cv::Rect roi = cv::Rect(static_cast<int>(std::floor(c->x() - reach_px)) - pad,
+                                  static_cast<int>(std::floor(c->y() - reach_px)) - pad,
+                                  static_cast<int>(2.0 * reach_px) + 2 * pad + 2,
+                                  static_cast<int>(2.0 * reach_px) + 2 * pad + 2) &
+                         cv::Rect(0, 0, k->width_px, k->height_px);
+    if (roi.width < 4 || roi.height < 4) return fit;
+    cv::Sobel(frame.color_bgr(roi), grad_x, CV_32F, 1, 0, 3);
+    cv::Sobel(frame.color_bgr(roi), grad_y, CV_32F, 0, 1, 3);
+    // The colour structure tensor (xx, xy, yy summed over the channels): the squared gradient
+    // across a normal n is n' T n, three numbers a pixel to interpolate instead of six.
+    tensor.create(roi.height, roi.width, CV_32FC3);
     for (int v = 0; v < roi.height; ++v) {
+      const cv::Vec3f* gx = grad_x.ptr<cv::Vec3f>(v);
+      const cv::Vec3f* gy = grad_y.ptr<cv::Vec3f>(v);
+      cv::Vec3f* tv = tensor.ptr<cv::Vec3f>(v);
       for (int u = 0; u < roi.width; ++u) {
-        if (band_outer.at<std::uint8_t>(v, u) == 0 || band_inner.at<std::uint8_t>(v, u) != 0)
-          continue;
-        const Eigen::Vector2d g(grad_x.at<float>(v, u), grad_y.at<float>(v, u));
-        const double w = g.squaredNorm();
-        if (w < 1.0) continue;
-        const Eigen::Vector2d n = J.transpose() * g;  // the edge's normal on the plane
-        sum += w * std::polar(1.0, 4.0 * std::atan2(n.y(), n.x()));
-        weight += w;
+        tv[u] = cv::Vec3f(gx[u].dot(gx[u]), gx[u].dot(gy[u]), gy[u].dot(gy[u]));
       }
     }
-    if (weight <= 0.0 || std::abs(sum) < options.edge_agreement * weight) return depth_yaw;
-    double yaw = std::arg(sum) / 4.0;
+    const Eigen::Vector2d origin = *c - Eigen::Vector2d(roi.x, roi.y);
+    constexpr int kSamples = 12;
+    // One edge's response: the square's edge with this outward normal, the square centred at
+    // shift (mm), the edge moved out along its normal by out_mm; its image normal from the
+    // Jacobian, the colour gradient across it (bilinear in the tensor) summed along it.
+    auto edge_response = [&](const Eigen::Vector2d& normal, const Eigen::Vector2d& shift_mm,
+                             double out_mm) {
+      const Eigen::Vector2d along(-normal.y(), normal.x());
+      const Eigen::Vector2d along_px = J * along;
+      const Eigen::Vector2d n_px = Eigen::Vector2d(-along_px.y(), along_px.x()).normalized();
+      const auto nxx = static_cast<float>(n_px.x() * n_px.x());
+      const auto nxy = static_cast<float>(2.0 * n_px.x() * n_px.y());
+      const auto nyy = static_cast<float>(n_px.y() * n_px.y());
+      const Eigen::Vector2d mid_px = origin + J * (shift_mm + (half_mm + out_mm) * normal);
+      double total = 0.0;
+      for (int i = 0; i < kSamples; ++i) {
+        const double s = half_mm * 0.8 * ((2.0 * i + 1.0) / kSamples - 1.0);
+        const Eigen::Vector2d p = mid_px + s * along_px;
+        const int u = static_cast<int>(std::floor(p.x()));
+        const int v = static_cast<int>(std::floor(p.y()));
+        if (u < 0 || v < 0 || u + 1 >= roi.width || v + 1 >= roi.height) continue;
+        const auto fu = static_cast<float>(p.x() - u);
+        const auto fv = static_cast<float>(p.y() - v);
+        const cv::Vec3f* t0 = tensor.ptr<cv::Vec3f>(v);
+        const cv::Vec3f* t1 = tensor.ptr<cv::Vec3f>(v + 1);
+        const cv::Vec3f tt = (1 - fv) * ((1 - fu) * t0[u] + fu * t0[u + 1]) +
+                             fv * ((1 - fu) * t1[u] + fu * t1[u + 1]);
+        total += std::sqrt(std::max(0.0f, nxx * tt[0] + nxy * tt[1] + nyy * tt[2]));
+      }
+      return total;
+    };
+    // The edges' normals turn by a quarter each.
+    auto normals = [](double yaw) {
+      const Eigen::Vector2d n(std::cos(yaw), std::sin(yaw));
+      return std::array<Eigen::Vector2d, 4>{n, Eigen::Vector2d(-n.y(), n.x()), -n,
+                                            Eigen::Vector2d(n.y(), -n.x())};
+    };
+    auto response = [&](double yaw, const Eigen::Vector2d& shift_mm) {
+      double total = 0.0;
+      for (const auto& n : normals(yaw)) total += edge_response(n, shift_mm, 0.0);
+      return total;
+    };
+    // Every 5 deg of the quarter turn; then, twice, each edge moved along its normal to its best
+    // place (the centre follows the mean of opposite edges) and the turn refined round the best,
+    // 1 deg steps then 0.25.
+    constexpr int kCoarse = 18;
+    const double coarse_step = (M_PI / 2.0) / kCoarse;
+    Eigen::Vector2d shift = Eigen::Vector2d::Zero();
+    double yaw = depth_yaw;
+    double best = response(depth_yaw, shift);
+    double sum = 0.0;
+    for (int i = 0; i < kCoarse; ++i) {
+      const double turn = -M_PI / 4.0 + i * coarse_step;
+      const double r = response(turn, shift);
+      sum += r;
+      if (r > best) {
+        best = r;
+        yaw = turn;
+      }
+    }
+    fit.contrast = sum > 0.0 ? best * kCoarse / sum : 0.0;
+    if (!(best > 0.0) || fit.contrast < kEdgeContrast) return fit;
+    fit.fitted = true;
+    constexpr double kDeg = M_PI / 180.0;
+    for (int pass = 0; pass < 2; ++pass) {
+      if (options.edge_centre) {
+        const auto n = normals(yaw);
+        std::array<double, 4> out{};
+        for (int edge = 0; edge < 4; ++edge) {
+          double edge_best = -1.0;
+          for (double o = -max_shift_mm; o <= max_shift_mm + 1e-9; o += 0.25) {
+            const double r = edge_response(n[edge], shift, o);
+            if (r > edge_best) {
+              edge_best = r;
+              out[edge] = o;
+            }
+          }
+        }
+        shift += 0.5 * (out[0] - out[2]) * n[0] + 0.5 * (out[1] - out[3]) * n[1];
+        if (shift.norm() > max_shift_mm) shift *= max_shift_mm / shift.norm();
+        best = response(yaw, shift);
+      }
+      for (double step : {1.0 * kDeg, 0.25 * kDeg}) {
+        const double from = yaw;
+        for (int i = -3; i <= 3; ++i) {
+          if (i == 0) continue;
+          const double r = response(from + i * step, shift);
+          if (r > best) {
+            best = r;
+            yaw = from + i * step;
+          }
+        }
+      }
+    }
+    yaw = std::remainder(yaw, M_PI / 2.0);
     if (yaw >= M_PI / 4.0) yaw -= M_PI / 2.0;
-    return yaw;
+    fit.yaw_rad = yaw;
+    fit.shift_m = shift * 1e-3;
+    return fit;
   }
 
   // The face's colour: the median of each channel over its inside (its edge pixels mix with the
@@ -735,7 +872,19 @@ struct BlockDetector::Impl {
                        std::to_string(std::lround(f.short_m * 1e3)) + " mm: an arch?"});
       return;
     }
-    if (too_long || too_big) {
+    // A small block's top partly hidden (by a taller neighbour's side in perspective, near the
+    // edges of the view): a rectangle no longer than the small block's side and at least half as
+    // wide. Two blocks in a row or an arch are twice as long. Its centre comes from the colour
+    // edges of the sides that show, allowed to move as far as half the hidden part.
+    const double smallest = *std::min_element(sides.begin(), sides.end());
+    const bool partly_hidden = too_long && !too_big &&
+                               f.long_m < smallest + options.side_tolerance_m &&
+                               f.short_m > 0.5 * smallest;
+    double max_shift_mm = kMaxEdgeShiftMm;
+    if (partly_hidden) {
+      max_shift_mm = std::max(max_shift_mm, 0.5e3 * (f.long_m - f.short_m) + kMaxEdgeShiftMm);
+    }
+    if ((too_long && !partly_hidden) || too_big) {
       const int max_erosions =
           static_cast<int>(std::ceil(0.5 * largest / std::max(f.pitch_m, 1e-4)));
       if (may_split && (split(frame, pixels, roi, max_erosions, min_face_pixels) ||
@@ -758,11 +907,14 @@ struct BlockDetector::Impl {
     // across, never smaller).
     const double squareness_limit =
         options.min_squareness * std::min(1.0, std::sqrt(f.pixels / 400.0));
-    if (f.squareness < squareness_limit) {
+    // A cylinder's disc is 38 mm across: a small face with a ragged outline (a corner lost to a
+    // depth hole) is a block when its colour edges hold a square, checked below.
+    const int size_class = nearest_class(f.side_m);
+    const bool ragged = f.squareness < squareness_limit;
+    if (ragged && sides[size_class] != smallest) {
       out.rejected.push_back({centre, "a round top face: a cylinder?"});
       return;
     }
-    const int size_class = nearest_class(f.side_m);
     const double side_error = std::abs(f.side_m - sides[size_class]);
     if (side_error > options.side_tolerance_m) {
       out.rejected.push_back({centre, "a top face of " +
@@ -791,7 +943,45 @@ struct BlockDetector::Impl {
 
     DetectedBlock b;
     b.top_centre_world_m = centre;
-    b.yaw_rad = options.edge_band_px > 0 ? edge_yaw(frame, pixels, centre, f.yaw_rad) : f.yaw_rad;
+    b.yaw_rad = f.yaw_rad;
+    bool fitted = false;
+    if (options.edge_yaw) {
+      const EdgeFit fit = edge_fit(frame, centre, sides[size_class], f.yaw_rad, max_shift_mm);
+      if (options.trace) {
+        char line[160];
+        std::snprintf(line, sizeof line,
+                      "  colour edges: contrast %.2f, %s yaw %.1f deg, centre moved %.1f mm",
+                      fit.contrast, fit.fitted ? "fitted" : "too weak, depth's",
+                      fit.yaw_rad * 180.0 / M_PI, fit.shift_m.norm() * 1e3);
+        out.trace.emplace_back(line);
+      }
+      // A disc (a cylinder's top, 38 mm across: it measures as a large block's face) has no
+      // turn its edges prefer, and its depth outline is only ragged-square; a block's top in
+      // shadow still has square corners in depth. Small faces' outlines are too ragged to tell.
+      if (!fit.fitted && sides[size_class] == largest && f.squareness < kRoundSquareness) {
+        out.rejected.push_back({centre, "a round top face (no square edges): a cylinder?"});
+        return;
+      }
+      fitted = fit.fitted;
+      b.yaw_rad = fit.yaw_rad;
+      b.top_centre_world_m.x() += fit.shift_m.x();
+      b.top_centre_world_m.y() += fit.shift_m.y();
+    }
+    if (ragged &&
+        !(fitted && inside_square(pixels, b.top_centre_world_m, b.yaw_rad, sides[size_class]))) {
+      out.rejected.push_back({centre, "a round top face: a cylinder?"});
+      return;
+    }
+    if (partly_hidden &&
+        !(level == 1 && fitted &&
+          inside_square(pixels, b.top_centre_world_m, b.yaw_rad, sides[size_class]))) {
+      // Only a block on the board (a fragment higher up is as likely a lower block's rim round a
+      // smaller one), and only when the square on its colour edges holds the fragment.
+      out.rejected.push_back({centre, "a long top face (" +
+                                          std::to_string(f.elongation).substr(0, 4) +
+                                          " elongation): an arch or blocks in a row?"});
+      return;
+    }
     b.size_class = size_class;
     b.side_m = sides[size_class];
     b.measured_side_m = f.side_m;

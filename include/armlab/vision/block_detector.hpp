@@ -14,6 +14,8 @@
 //  4. Each face's pixel rays meet the horizontal plane at its height, so its shape is in world
 //     millimetres without depth noise: the centroid is the centre, the second complex moment says
 //     how elongated it is, the fourth how square and at what yaw (mod 90 deg), the spread its size.
+//     The yaw and centre are then refined on the colour image: the block's square turned and moved
+//     until its edges lie on the strongest colour edges (no turn standing out: a disc, refused).
 //     Faces that are two blocks touching are split at their neck (erosion until they part);
 //     round faces (cylinders), long ones (arches) and blocks off the board are refused with the
 //     reason.
@@ -59,10 +61,10 @@ struct BlockDetectorOptions {
   double plane_window_m = 0.03;    // board plane fit: pixels this close to the median first
   int plane_stride_px = 4;         // every n-th pixel of every n-th row fits the plane
   double white_percentile = 0.65;  // of the board's pixels, the white reference's rank
-  // Yaw from the colour edges in a band this wide either side of the face's outline (0: from the
-  // depth outline's fourth moment only), kept when the edges agree this well (|mean e^{4 i a}|).
-  int edge_band_px = 1;
-  double edge_agreement = 0.3;
+  // Yaw from the colour edges: the block's square turned to lie on them (false: from the depth
+  // outline's fourth moment only).
+  bool edge_yaw = true;
+  bool edge_centre = true;  // and the centre moved onto them (at most 3 mm)
   bool trace = false;  // BlockDetections::trace gets a line for every face looked at (allocates)
   std::vector<ColourClass> colours = default_colour_classes();
 

@@ -149,7 +149,7 @@ SimRunResult run_sim_steps(SimCell& cell, const SimRunOptions& o) {
     CellDriver driver{advance, keep_going, say, limit};
     result.stacking = run_stacking(static_cast<Cell&>(cell), vision, ids, request, driver);
     result.task_ok = result.stacking.ok;
-    result.task_status = (stopped ? "interrupted: " : "") + result.stacking.status;
+    result.task_status = result.stacking.status;  // (says "interrupted: ..." after a stop)
   }
   result.looks = vision.looks();
 

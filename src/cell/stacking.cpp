@@ -67,6 +67,10 @@ StackingResult run_stacking(Cell& cell, CellVision& vision, planner::CommandIds&
     return result;
   }
   vision.look(cell, driver.advance, request.looks_before);
+  if (!driver.keep_going()) {
+    result.status = "interrupted: while looking, before the first pick";
+    return result;
+  }
   const auto& sides = vision.perception().blocks().options().block_sides_m;
   const double large_side = sides.empty() ? 0.0 : *std::max_element(sides.begin(), sides.end());
 

@@ -472,7 +472,6 @@ TEST_P(SimRunThrow, ACallbackThrowingMidMoveBrakesTheLockstepArmToRestWithinItsL
   };
   std::size_t thrown_at = 0;
   SimRunOptions o;
-  o.calibrate = false;
   // Throws from the chosen callback the first time it is called while the arm moves.
   const auto maybe_throw = [&] {
     drain();

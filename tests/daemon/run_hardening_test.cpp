@@ -409,11 +409,13 @@ TEST(ArmlabdHardening, UnderEveryProbeAtOnceStatusAnswersWithin100msAndAnEstopIs
     if (i == 60) {
       const auto sent = Clock::now();
       estop = reply_of(estop_client.ask(R"({"command":"estop"})", 2.0));
+      if (!estop.is_object()) estop = json::object();  // no reply in 2 s: fails below, not throws
       estop_round_trip_ms = ms_since(sent);
     }
     const auto sent = Clock::now();
     const json r = reply_of(status_client.ask(R"({"command":"status"})", 2.0));
-    round_trips_ms.push_back(r.value("ok", false) ? ms_since(sent) : 1e9);
+    // No reply in 2 s (null) counts as a failed round trip, reported below with the others.
+    round_trips_ms.push_back(r.is_object() && r.value("ok", false) ? ms_since(sent) : 1e9);
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
   for (std::jthread& t : probes) t.request_stop();
@@ -435,7 +437,8 @@ TEST(ArmlabdHardening, UnderEveryProbeAtOnceStatusAnswersWithin100msAndAnEstopIs
       << "slow status round trips (SIGUSR1 at #40, SIGHUP at #50, estop at #60):" << slow;
   EXPECT_TRUE(estop.value("taken", false)) << estop.dump();
   EXPECT_LT(estop.value("latency_ms", 1e9), 50.0 * budget_scale) << estop.dump();
-  EXPECT_EQ(reply_of(status_client.ask(R"({"command":"status"})")).value("safety", ""), "e-stop");
+  const json after = reply_of(status_client.ask(R"({"command":"status"})"));
+  EXPECT_EQ(after.is_object() ? after.value("safety", "") : "(no reply)", "e-stop");
   EXPECT_EQ(pose_replies.load(), 100);
   EXPECT_TRUE(daemon.running());
   EXPECT_EQ(daemon.terminate(), 0) << daemon.log();

@@ -390,7 +390,7 @@ TEST(ArmlabdHardening, UnderEveryProbeAtOnceStatusAnswersWithin100msAndAnEstopIs
   for (int i = 0; i < 60; ++i) idle.emplace_back(daemon.socket(), /*nonblocking=*/true);
   SocketClient late(daemon.socket());
   const json late_reply = reply_of(late.ask(R"({"command":"status"})", 2.0));
-  ASSERT_TRUE(late_reply.is_object());
+  ASSERT_TRUE(late_reply.is_object()) << daemon.log();
   EXPECT_NE(late_reply.value("error", "").find("out of file descriptors"), std::string::npos)
       << late_reply.dump();
   SocketClient stalled(daemon.socket());

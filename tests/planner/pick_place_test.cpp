@@ -65,15 +65,23 @@ Vec3 tool_world(const JointArray& q) {
   return robot().T_world_base * kinematics::fk_pox(robot(), q).translation();
 }
 
-TEST(PickPlace, APlaceMovedBeforeTheArmHeadsForItIsWhereTheArmGoes) {
+// A pick and place started from home: a block 200 mm out, 100 mm right of the arm's plane, to go
+// 100 mm left of it.
+class PickPlaceUnderWay : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    r.pick.centre_m = Vec3(0.10, 0.20, 0.019);
+    r.place_centre_m = Vec3(-0.10, 0.20, 0.019);
+    arm.state.commanded.position_rad = robot().home_rad;
+    ASSERT_TRUE(motion.start(r, arm.state.commanded.position_rad).ok());
+  }
   CommandIds ids;
-  PickPlace motion(robot(), ids);
+  PickPlace motion{robot(), ids};
   PickPlaceRequest r;
-  r.pick.centre_m = Vec3(0.10, 0.20, 0.019);
-  r.place_centre_m = Vec3(-0.10, 0.20, 0.019);
   LegsDone arm;
-  arm.state.commanded.position_rad = robot().home_rad;
-  ASSERT_TRUE(motion.start(r, arm.state.commanded.position_rad).ok());
+};
+
+TEST_F(PickPlaceUnderWay, APlaceMovedBeforeTheArmHeadsForItIsWhereTheArmGoes) {
   // The block below was seen 12 mm further out and 4 mm lower than where it was put.
   const Vec3 moved(-0.10, 0.212, 0.015);
   while (motion.phase() != PickPlace::Phase::kLiftPick) arm.step(motion);
@@ -92,15 +100,7 @@ TEST(PickPlace, APlaceMovedBeforeTheArmHeadsForItIsWhereTheArmGoes) {
   EXPECT_LT((tool_world(arm.state.commanded.position_rad) - at).norm(), 1e-4);
 }
 
-TEST(PickPlace, AnUnreachablePlaceAfterThePickIsRefusedAndTheOldOneKept) {
-  CommandIds ids;
-  PickPlace motion(robot(), ids);
-  PickPlaceRequest r;
-  r.pick.centre_m = Vec3(0.10, 0.20, 0.019);
-  r.place_centre_m = Vec3(-0.10, 0.20, 0.019);
-  LegsDone arm;
-  arm.state.commanded.position_rad = robot().home_rad;
-  ASSERT_TRUE(motion.start(r, arm.state.commanded.position_rad).ok());
+TEST_F(PickPlaceUnderWay, AnUnreachablePlaceAfterThePickIsRefusedAndTheOldOneKept) {
   while (motion.phase() != PickPlace::Phase::kLiftPick) arm.step(motion);
   const Status far = motion.retarget_place(Vec3(0.0, 0.9, 0.019), 0.0);
   ASSERT_FALSE(far.ok());

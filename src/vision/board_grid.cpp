@@ -51,9 +51,13 @@ std::optional<double> find_line(const cv::Mat& grey, const Eigen::Vector2d& cent
     const Eigen::Vector2d p = centre + (i * kProfileStepPx) * normal;
     const auto g = grey_at(grey, p.x(), p.y());
     if (!g) return std::nullopt;
-    profile[static_cast<std::size_t>(i + half)] = *g;
+    const int k = i + half;  // 0 at the profile's start
+    profile[static_cast<std::size_t>(k)] = *g;
   }
-  auto at = [&](int i) { return profile[static_cast<std::size_t>(i + half)]; };
+  auto at = [&](int i) {
+    const int k = i + half;
+    return profile[static_cast<std::size_t>(k)];
+  };
   const int search = static_cast<int>(std::floor(search_px / kProfileStepPx));
   int darkest = -search;
   for (int i = -search; i <= search; ++i) {

@@ -352,7 +352,7 @@ Result<ExtrinsicCalibration> solve_extrinsics(const TagDetections& detections,
       std::vector<Vec3> anchors;
       for (const auto& d : detections.tags) {
         if (const camera::TagConfig* tag = board.find_tag(d.id))
-          anchors.push_back(tag->T_world_tag.translation());
+          anchors.emplace_back(tag->T_world_tag.translation());
       }
       // One tag's four corners leave IPPE two poses to choose from, by a fraction of a pixel;
       // the grid tells them apart (the wrong one finds few lines).

@@ -66,8 +66,7 @@ class StackTask final : public Task {
   double placing_yaw_rad_ = 0.0;
   double side_m_ = 0.0;  // of the block being moved
   bool moving_ = false;
-  bool aimed_ = false;         // the place was set from a look at the block below since it was put
-  bool aimed_unseen_ = false;  // ... from where it was put (no frame had seen it yet)
+  bool aimed_ = false;  // the place was set from a look at the block below since it was put
   std::size_t placed_unseen_ = 0;
   bool done_ = false;
   bool failed_ = false;

@@ -1,5 +1,8 @@
 #include "armlab/cell/cell_vision.hpp"
 
+#include <optional>
+#include <utility>
+
 namespace armlab::cell {
 
 CellVision::CellVision(const kinematics::RobotModel& robot, const camera::BoardConfig& board,
@@ -25,19 +28,22 @@ bool CellVision::grab(Cell& cell) {
 Result<vision::ExtrinsicCalibration> CellVision::calibrate(Cell& cell,
                                                            const std::function<void()>& advance,
                                                            int attempts) {
-  Result<vision::ExtrinsicCalibration> result = make_error(
-      "no camera frame came: " + (last_error_.empty() ? "the camera is silent" : last_error_));
+  std::optional<Result<vision::ExtrinsicCalibration>> result;
   // A frame every camera period; give up after a second's worth of control periods per attempt.
   for (int tries = 0, waited = 0; tries < attempts && waited < attempts * 1000; ++waited) {
     if (grab(cell)) {
       ++tries;
       result = perception_.calibrate(frame_);
-      if (result) break;
+      if (*result) break;
     }
     advance();
   }
-  if (result) world_.clear();
-  return result;
+  // (Said after the wait, so a camera error met during it is in the message.)
+  if (!result)
+    return make_error("no camera frame came: " +
+                      (last_error_.empty() ? "the camera is silent" : last_error_));
+  if (*result) world_.clear();
+  return std::move(*result);
 }
 
 bool CellVision::poll(Cell& cell) {

@@ -12,10 +12,6 @@
 namespace armlab::cell {
 namespace {
 
-// How far a stack's top block may sit from where it was put and still count as standing (the
-// same allowance StackTask gives the block below).
-constexpr double kStandingTolerance_m = 0.010;
-
 std::string colour_of(const CellVision& vision, int colour) {
   const auto& classes = vision.perception().blocks().options().colours;
   if (colour < 0 || static_cast<std::size_t>(colour) >= classes.size()) return "unknown colour";
@@ -154,11 +150,11 @@ StackingResult run_stacking(Cell& cell, CellVision& vision, planner::CommandIds&
     const auto pose = tracker.locate(top);
     const double expected_top =
         stacks[k].base_m.z() + static_cast<double>(stacks[k].blocks.size()) * seen[top].side_m;
-    const bool standing =
-        tracker.confirmed(top) && pose &&
-        std::abs(pose->centre_m.z() + pose->side_m / 2 - expected_top) <= kStandingTolerance_m &&
-        (pose->centre_m - stacks[k].base_m).head<2>().norm() <=
-            kStandingTolerance_m + 0.5 * pose->side_m;
+    const bool standing = tracker.confirmed(top) && pose &&
+                          std::abs(pose->centre_m.z() + pose->side_m / 2 - expected_top) <=
+                              planner::kStackedTolerance_m &&
+                          (pose->centre_m - stacks[k].base_m).head<2>().norm() <=
+                              planner::kStackedTolerance_m + 0.5 * pose->side_m;
     if (standing) {
       ++result.stacks_seen_standing;
     } else {

@@ -8,13 +8,6 @@
 #include "armlab/planner/grasp_choice.hpp"
 
 namespace armlab::planner {
-namespace {
-
-// How far a placed block may sit from where it was put (the arm's few mm of sag, the drop on
-// release) before the stack counts as not standing.
-constexpr double kPlaceTolerance_m = 0.010;
-
-}  // namespace
 
 StackTask::StackTask(const kinematics::RobotModel& model, CommandIds& ids, BlockTracker& blocks,
                      StackRequest request, PickPlaceConfig config)
@@ -33,7 +26,7 @@ double StackTask::expected_top_m(double side_m) const {
 bool StackTask::check_below(const std::optional<BlockPose>& below, double side_m) {
   const double expected_top = expected_top_m(side_m);
   if (below &&
-      std::abs(below->centre_m.z() + below->side_m / 2 - expected_top) <= kPlaceTolerance_m)
+      std::abs(below->centre_m.z() + below->side_m / 2 - expected_top) <= kStackedTolerance_m)
     return true;
   failed_ = true;
   error_ = which() + ": the block placed before is " +

@@ -24,6 +24,10 @@ struct StackRequest {
   double yaw_rad = 0.0;        // of the bottom block
 };
 
+// How far a placed block may sit from where it was put (the arm's few mm of sag, the drop on
+// release) before the stack counts as not standing.
+inline constexpr double kStackedTolerance_m = 0.010;
+
 class StackTask final : public Task {
  public:
   // The request's indices are the tracker's.

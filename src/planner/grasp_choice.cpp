@@ -7,9 +7,10 @@
 namespace armlab::planner {
 namespace {
 
-// A finger pad's thickness past the finger's travel, and its width across it (the RX200's pads).
+// A finger pad's thickness past the finger's travel, and its half width across it (the RX200's
+// pads, as the simulator's gripper has them: world/arm_geometry.hpp).
 constexpr double kPadThickness_m = 0.008;
-constexpr double kPadHalfWidth_m = 0.010;
+constexpr double kPadHalfWidth_m = 0.012;
 // The other grasp is taken only when it clears the blocks around by this much more.
 constexpr double kPreferMargin_m = 0.003;
 
@@ -42,12 +43,13 @@ double clearance(const BlockPose& block, std::span<const BlockPose> others, doub
 
 }  // namespace
 
-GraspClearance choose_grasp(const BlockPose& block, std::span<const BlockPose> others,
+GraspClearance choose_grasp(const BlockPose& block, double usual_axis_rad,
+                            std::span<const BlockPose> others,
                             const kinematics::GripperSpec& gripper) {
   GraspClearance g;
-  g.along_m = clearance(block, others, block.yaw_rad, gripper);
-  g.across_m = clearance(block, others, block.yaw_rad + kPi / 2, gripper);
-  g.take_across = g.across_m > g.along_m + kPreferMargin_m;
+  g.usual_m = clearance(block, others, usual_axis_rad, gripper);
+  g.other_m = clearance(block, others, usual_axis_rad + kPi / 2, gripper);
+  g.take_other = g.other_m > g.usual_m + kPreferMargin_m;
   return g;
 }
 

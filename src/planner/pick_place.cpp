@@ -68,10 +68,17 @@ const char* to_string(Phase phase) {
   return "?";
 }
 
-double wrist_rotate_for_yaw(const kinematics::RobotModel& model, const Vec3& tool_base_m,
-                            double yaw_world_rad) {
-  // Turning the wrist by r turns the fingers by +-r about the vertical tool axis; which sign, and
-  // where r = 0 points them, comes from the kinematics rather than a convention kept by hand.
+namespace {
+
+// For a vertical grasp at `tool_base_m`: the world yaw the fingers close along at wrist rotate 0,
+// and which way turning the wrist turns them (+-1). From the kinematics rather than a convention
+// kept by hand. None where the grasp is out of reach.
+struct FingerTurn {
+  double yaw0_rad;
+  double sign;
+};
+std::optional<FingerTurn> finger_turn(const kinematics::RobotModel& model,
+                                      const Vec3& tool_base_m) {
   const auto at = [&](double r) -> std::optional<JointArray> {
     const auto solutions = kinematics::solve_ik(model, {tool_base_m, kVertical, r});
     for (const auto& s : solutions.solutions) {
@@ -81,10 +88,25 @@ double wrist_rotate_for_yaw(const kinematics::RobotModel& model, const Vec3& too
   };
   const auto q0 = at(0.0);
   const auto q1 = at(0.1);
-  if (!q0 || !q1) return 0.0;
+  if (!q0 || !q1) return std::nullopt;
   const double yaw0 = finger_yaw_world(model, *q0);
-  const double sign = wrap_angle(finger_yaw_world(model, *q1) - yaw0) > 0 ? 1.0 : -1.0;
-  return sign * quarter_turn_residue(yaw_world_rad - yaw0);
+  return FingerTurn{yaw0, wrap_angle(finger_yaw_world(model, *q1) - yaw0) > 0 ? 1.0 : -1.0};
+}
+
+}  // namespace
+
+double wrist_rotate_for_yaw(const kinematics::RobotModel& model, const Vec3& tool_base_m,
+                            double yaw_world_rad) {
+  const auto turn = finger_turn(model, tool_base_m);
+  if (!turn) return 0.0;
+  return turn->sign * quarter_turn_residue(yaw_world_rad - turn->yaw0_rad);
+}
+
+double usual_grasp_axis_rad(const kinematics::RobotModel& model, const Vec3& tool_base_m,
+                            double yaw_world_rad) {
+  const auto turn = finger_turn(model, tool_base_m);
+  if (!turn) return yaw_world_rad;
+  return turn->yaw0_rad + quarter_turn_residue(yaw_world_rad - turn->yaw0_rad);
 }
 
 PickPlace::PickPlace(const kinematics::RobotModel& model, CommandIds& ids, PickPlaceConfig config)
@@ -97,7 +119,7 @@ Result<PickPlace::Pose> PickPlace::solve_pose(const Want& want, const JointArray
   pose.tool_base_m = model_.T_world_base.inverse() * tool_world;
   pose.wrist_rotate_rad = wrist_rotate_for_yaw(model_, pose.tool_base_m, want.yaw);
   // The other pair of faces: a quarter turn more, towards zero's other side (within +-135 deg).
-  if (want.quarter_turn) pose.wrist_rotate_rad += pose.wrist_rotate_rad <= 0.0 ? kPi / 2 : -kPi / 2;
+  if (want.other_faces) pose.wrist_rotate_rad += pose.wrist_rotate_rad <= 0.0 ? kPi / 2 : -kPi / 2;
   auto solved =
       kinematics::solve_reachable(model_, pose.tool_base_m, kVertical, pose.wrist_rotate_rad, near);
   if (!solved)
@@ -124,9 +146,9 @@ Status PickPlace::start(const PickPlaceRequest& r, const JointArray& current_rad
   settled_at_ = TimePoint{0};
   const Vec3 up(0, 0, 1);
   const Vec3 pick = r.pick.centre_m + config_.grasp_above_centre_m * up;
-  const Want wants[] = {
-      {"above the block", pick + config_.hover_m * up, r.pick.yaw_rad, &above_pick_, r.pick_across},
-      {"the grasp", pick, r.pick.yaw_rad, &at_pick_, r.pick_across}};
+  const Want wants[] = {{"above the block", pick + config_.hover_m * up, r.pick.yaw_rad,
+                         &above_pick_, r.pick_other_faces},
+                        {"the grasp", pick, r.pick.yaw_rad, &at_pick_, r.pick_other_faces}};
   Status st = solve_chain(wants, current_rad);
   if (st) st = solve_place(r.place_centre_m, r.place_yaw_rad);
   if (!st) {

@@ -48,6 +48,7 @@ std::vector<StackRequest> plan_stacks(const std::vector<BoardBlock>& blocks,
     });
     StackRequest request;
     request.base_m = tag;
+    request.any_order = true;  // large blocks, any colour
     request.blocks.assign(free_blocks.begin(),
                           free_blocks.begin() + static_cast<std::ptrdiff_t>(count));
     free_blocks.erase(free_blocks.begin(),

@@ -1,13 +1,18 @@
 #include "armlab/planner/stack_task.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <utility>
 #include <vector>
 
-#include "armlab/planner/grasp_choice.hpp"
-
 namespace armlab::planner {
+namespace {
+
+// Room enough for the open fingers: past the pads' few mm of positioning error (vision, sag).
+constexpr double kGraspRoom_m = 0.010;
+
+}  // namespace
 
 StackTask::StackTask(const kinematics::RobotModel& model, CommandIds& ids, BlockTracker& blocks,
                      StackRequest request, PickPlaceConfig config)
@@ -36,7 +41,38 @@ bool StackTask::check_below(const std::optional<BlockPose>& below, double side_m
   return false;
 }
 
+GraspClearance StackTask::grasp_for(const BlockPose& block, std::size_t index) const {
+  const std::vector<BlockPose> around = blocks_.others(index);
+  const double usual_axis =
+      usual_grasp_axis_rad(model_, model_.T_world_base.inverse() * block.centre_m, block.yaw_rad);
+  return choose_grasp(block, usual_axis, around, model_.gripper);
+}
+
+void StackTask::take_roomiest_next() {
+  std::vector<std::size_t>& order = request_.blocks;
+  const auto planned = blocks_.locate(order[next_]);
+  if (!planned) return;  // start_next says it is gone
+  std::size_t best = next_;
+  double best_room = -1.0;
+  for (std::size_t k = next_; k < order.size(); ++k) {
+    const auto block = blocks_.locate(order[k]);
+    if (!block || std::abs(block->side_m - planned->side_m) > 1e-3) continue;
+    const GraspClearance g = grasp_for(*block, order[k]);
+    const double room = std::max(g.usual_m, g.other_m);
+    if (room >= kGraspRoom_m) {
+      best = k;
+      break;
+    }
+    if (room > best_room) {
+      best = k;
+      best_room = room;
+    }
+  }
+  std::swap(order[next_], order[best]);
+}
+
 bool StackTask::start_next(const control::ControllerState& state) {
+  if (request_.any_order) take_roomiest_next();
   const std::size_t index = request_.blocks[next_];
   const auto block = blocks_.locate(index);
   if (!block) {
@@ -49,8 +85,7 @@ bool StackTask::start_next(const control::ControllerState& state) {
   }
   PickPlaceRequest r;
   r.pick = *block;
-  const std::vector<BlockPose> around = blocks_.others(index);
-  r.pick_across = choose_grasp(*block, around, model_.gripper).take_across;
+  r.pick_other_faces = grasp_for(*block, index).take_other;
   r.place_yaw_rad = request_.yaw_rad;
   r.place_centre_m = request_.base_m + Vec3(0, 0, block->side_m / 2);
   aimed_ = next_ == 0;

@@ -26,21 +26,21 @@ BlockPose block(double x, double y, double yaw_rad = 0.0) {
 }
 
 TEST(GraspChoice, AloneTheUsualGraspIsTaken) {
-  const GraspClearance g = choose_grasp(block(0.1, 0.2), {}, gripper());
-  EXPECT_FALSE(g.take_across);
+  const GraspClearance g = choose_grasp(block(0.1, 0.2), 0.0, {}, gripper());
+  EXPECT_FALSE(g.take_other);
 }
 
 TEST(GraspChoice, ANeighbourWhereAFingerWouldGoTurnsTheGraspAQuarter) {
   // Square to the world, a neighbour 60 mm along x: the fingers closing along x would land on
   // it (finger 37 mm out, pad 8 mm: 45 mm, the neighbour's face at 41 mm).
   const std::vector<BlockPose> around{block(0.16, 0.2)};
-  const GraspClearance g = choose_grasp(block(0.1, 0.2), around, gripper());
-  EXPECT_EQ(g.along_m, 0.0);
-  EXPECT_GT(g.across_m, 0.02);
-  EXPECT_TRUE(g.take_across);
+  const GraspClearance g = choose_grasp(block(0.1, 0.2), 0.0, around, gripper());
+  EXPECT_EQ(g.usual_m, 0.0);
+  EXPECT_GT(g.other_m, 0.02);
+  EXPECT_TRUE(g.take_other);
   // The same neighbour along y instead: the usual grasp closes along x, clear of it.
   const std::vector<BlockPose> beside{block(0.1, 0.26)};
-  EXPECT_FALSE(choose_grasp(block(0.1, 0.2), beside, gripper()).take_across);
+  EXPECT_FALSE(choose_grasp(block(0.1, 0.2), 0.0, beside, gripper()).take_other);
 }
 
 TEST(GraspChoice, TheBlocksYawTurnsTheFingersWithIt) {
@@ -48,15 +48,28 @@ TEST(GraspChoice, TheBlocksYawTurnsTheFingersWithIt) {
   const double yaw = 30.0 * kPi / 180.0;
   const std::vector<BlockPose> around{
       block(0.1 + 0.06 * std::cos(yaw), 0.2 + 0.06 * std::sin(yaw))};
-  EXPECT_TRUE(choose_grasp(block(0.1, 0.2, yaw), around, gripper()).take_across);
+  EXPECT_TRUE(choose_grasp(block(0.1, 0.2, yaw), yaw, around, gripper()).take_other);
+}
+
+TEST(GraspChoice, TheUsualAxisNotTheBlocksYawSaysWhereTheFingersGo) {
+  // Square to the world, but the wrist's usual turn closes the fingers along y (a quarter from
+  // the block's yaw, as for a block the arm reaches side-on): a neighbour along y is in their way,
+  // one along x is not.
+  const std::vector<BlockPose> along_y{block(0.1, 0.26)};
+  EXPECT_TRUE(choose_grasp(block(0.1, 0.2), kPi / 2, along_y, gripper()).take_other);
+  const std::vector<BlockPose> along_x{block(0.16, 0.2)};
+  const GraspClearance g = choose_grasp(block(0.1, 0.2), kPi / 2, along_x, gripper());
+  EXPECT_GT(g.usual_m, 0.02);
+  EXPECT_EQ(g.other_m, 0.0);
+  EXPECT_FALSE(g.take_other);
 }
 
 TEST(GraspChoice, BlocksOnBothSidesLeaveTheUsualGraspUnlessTheOtherClearsByMore) {
   // Neighbours 70 mm along x and 72 mm along y: about the same room either way.
   const std::vector<BlockPose> around{block(0.17, 0.2), block(0.1, 0.272)};
-  const GraspClearance g = choose_grasp(block(0.1, 0.2), around, gripper());
-  EXPECT_NEAR(g.across_m - g.along_m, 0.002, 1e-9);
-  EXPECT_FALSE(g.take_across);
+  const GraspClearance g = choose_grasp(block(0.1, 0.2), 0.0, around, gripper());
+  EXPECT_NEAR(g.other_m - g.usual_m, 0.002, 1e-9);
+  EXPECT_FALSE(g.take_other);
 }
 
 }  // namespace

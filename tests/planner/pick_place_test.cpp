@@ -38,6 +38,11 @@ double quarter_turn_error(double a) {
   return std::abs(a - kPi / 2 * std::round(a / (kPi / 2)));
 }
 
+// The fingers are symmetric: an axis and its reverse are the same grasp.
+double half_turn_error(double a) {
+  return std::abs(a - kPi * std::round(a / kPi));
+}
+
 // The controller as PickPlace sees it between legs: each move it is handed has finished, the
 // fingers stall on the block when closing and reach the open end when opening.
 struct LegsDone {
@@ -129,6 +134,59 @@ TEST(WristRotateForYaw, TurnsTheFingersSquareToTheBlockWithTheSmallestTurn) {
     ASSERT_NE(forward, nullptr) << tool.transpose();
     EXPECT_LT(quarter_turn_error(finger_yaw(forward->q_rad) - block_yaw), 1e-9)
         << "tool " << tool.transpose() << " block yaw " << block_yaw << " wrist " << r;
+  }
+}
+
+TEST(UsualGraspAxis, IsTheFaceAxisTheFingersCloseAlongAtTheUsualWristTurn) {
+  std::mt19937_64 rng(testing::property_seed());
+  std::uniform_real_distribution<double> x(0.12, 0.32), y(-0.2, 0.2), z(0.02, 0.15), yaw(-kPi, kPi);
+  const auto n = testing::property_count(1000);
+  std::uint64_t not_the_yaw = 0;
+  for (std::uint64_t i = 0; i < n; ++i) {
+    Vec3 tool(x(rng), y(rng), z(rng));
+    while (!forward_solution(kinematics::solve_ik(robot(), {tool, kPi / 2, 0.0})))
+      tool = Vec3(x(rng), y(rng), z(rng));
+    const double block_yaw = yaw(rng);
+    const double axis = usual_grasp_axis_rad(robot(), tool, block_yaw);
+    EXPECT_LT(quarter_turn_error(axis - block_yaw), 1e-9) << "one of the block's face axes";
+    const double r = wrist_rotate_for_yaw(robot(), tool, block_yaw);
+    const auto solutions = kinematics::solve_ik(robot(), {tool, kPi / 2, r});
+    const auto* forward = forward_solution(solutions);
+    ASSERT_NE(forward, nullptr);
+    EXPECT_LT(half_turn_error(finger_yaw(forward->q_rad) - axis), 1e-9)
+        << "tool " << tool.transpose() << " block yaw " << block_yaw << " wrist " << r;
+    if (half_turn_error(axis - block_yaw) > 0.1) ++not_the_yaw;
+  }
+  // Half the yaws are nearer the other face axis: the usual axis is often not the yaw itself.
+  EXPECT_GT(not_the_yaw, n / 4);
+}
+
+TEST(PickPlaceOtherFaces, TheGraspClosesAlongTheOtherFaceAxis) {
+  std::mt19937_64 rng(testing::property_seed());
+  std::uniform_real_distribution<double> x(-0.15, 0.15), y(0.12, 0.3), yaw(-kPi, kPi);
+  const auto n = testing::property_count(100);
+  for (std::uint64_t i = 0; i < n; ++i) {
+    PickPlaceRequest r;
+    r.pick.centre_m = Vec3(x(rng), y(rng), 0.019);
+    r.pick.yaw_rad = yaw(rng);
+    r.place_centre_m = Vec3(0.0, 0.2, 0.019);
+    const Vec3 tool_base = robot().T_world_base.inverse() *
+                           (r.pick.centre_m + Vec3(0, 0, PickPlaceConfig{}.grasp_above_centre_m));
+    const double usual = usual_grasp_axis_rad(robot(), tool_base, r.pick.yaw_rad);
+    for (const bool other : {false, true}) {
+      r.pick_other_faces = other;
+      CommandIds ids;
+      PickPlace motion{robot(), ids};
+      LegsDone arm;
+      arm.state.commanded.position_rad = robot().home_rad;
+      ASSERT_TRUE(motion.start(r, arm.state.commanded.position_rad).ok())
+          << r.pick.centre_m.transpose();
+      while (motion.phase() != PickPlace::Phase::kGrasp) arm.step(motion);
+      const double fingers = finger_yaw(arm.state.commanded.position_rad);
+      EXPECT_LT(half_turn_error(fingers - usual - (other ? kPi / 2 : 0.0)), 1e-6)
+          << "block at " << r.pick.centre_m.transpose() << " yaw " << r.pick.yaw_rad
+          << (other ? ", other faces" : ", usual faces");
+    }
   }
 }
 

@@ -3,8 +3,9 @@
 // open fingers stand out past the block on two sides, and a neighbour a few centimetres away on one
 // of those sides is hit by a finger on the way down (it is pushed away, or the fingers close on
 // its corner and the block slips). So of the two, the grasp whose open fingers keep farther from
-// every other block is taken, the usual one (fingers across the faces at the block's yaw) unless
-// the other clears by a margin more.
+// every other block is taken: the usual one (the fingers closing along `usual_axis_rad`, the face
+// axis PickPlace turns the wrist to: usual_grasp_axis_rad()) unless the other clears by a margin
+// more.
 //
 // World frame, metres. Plain geometry; allocates nothing.
 
@@ -16,13 +17,16 @@
 namespace armlab::planner {
 
 struct GraspClearance {
-  double along_m = 0.0;   // nearest other block to the open fingers, closing across the yaw faces
-  double across_m = 0.0;  // ... closing across the other pair
-  bool take_across = false;
+  double usual_m = 0.0;  // nearest other block to the open fingers, closing along the usual axis
+  double other_m = 0.0;  // ... closing along the other face axis, a quarter turn from it
+  bool take_other = false;
 };
 
 // How near the open fingers come to `others` for each grasp of `block`, and which to take.
-GraspClearance choose_grasp(const BlockPose& block, std::span<const BlockPose> others,
+// `usual_axis_rad`: the world yaw the fingers close along in the usual grasp (one of the block's
+// face axes, yaw_rad mod 90 deg).
+GraspClearance choose_grasp(const BlockPose& block, double usual_axis_rad,
+                            std::span<const BlockPose> others,
                             const kinematics::GripperSpec& gripper);
 
 }  // namespace armlab::planner

@@ -44,9 +44,9 @@ struct BlockPose {
 
 struct PickPlaceRequest {
   BlockPose pick;
-  // Close the fingers across the block's other pair of faces (grasp_choice.hpp): the wrist turns a
-  // quarter more for the pick.
-  bool pick_across = false;
+  // Close the fingers on the block's other pair of faces, not the usual one
+  // (usual_grasp_axis_rad(), grasp_choice.hpp): the wrist turns a quarter more for the pick.
+  bool pick_other_faces = false;
   // Where the block's centre goes, and its yaw there.
   Vec3 place_centre_m = Vec3::Zero();
   double place_yaw_rad = 0.0;
@@ -114,7 +114,7 @@ class PickPlace {
     Vec3 at;
     double yaw;
     Pose* out;
-    bool quarter_turn = false;  // the fingers across the other pair of faces
+    bool other_faces = false;  // the wrist a quarter turn more: the other pair of faces
   };
   Result<Pose> solve_pose(const Want& want, const JointArray& near);
   // Solves each pose in turn, each from the one before (the first from `near`).
@@ -145,6 +145,11 @@ const char* to_string(PickPlace::Phase phase);
 // The wrist rotate that turns the fingers square to a block of yaw `yaw_world_rad` for a vertical
 // grasp at `tool_base_m` (base frame): of the equivalent quarter turns, the one nearest zero.
 double wrist_rotate_for_yaw(const kinematics::RobotModel& model, const Vec3& tool_base_m,
+                            double yaw_world_rad);
+// The world yaw the fingers close along with that wrist rotate: of the block's two face axes
+// (yaw_world_rad mod 90 deg), the one nearest the arm's own at wrist rotate zero. Not the block's
+// yaw itself: which face axis is usual depends on where the block is.
+double usual_grasp_axis_rad(const kinematics::RobotModel& model, const Vec3& tool_base_m,
                             double yaw_world_rad);
 
 }  // namespace armlab::planner

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "armlab/planner/block_tracker.hpp"
+#include "armlab/planner/grasp_choice.hpp"
 #include "armlab/planner/pick_place.hpp"
 #include "armlab/planner/task.hpp"
 
@@ -22,6 +23,9 @@ struct StackRequest {
   std::vector<std::size_t> blocks;  // bottom first
   Vec3 base_m = Vec3::Zero();  // the spot on the board under the stack (z: the board's surface)
   double yaw_rad = 0.0;        // of the bottom block
+  // The blocks may go in any order among those of one size (no colour order asked): a block the
+  // fingers cannot reach freely on either pair of faces then waits until a neighbour has gone.
+  bool any_order = false;
 };
 
 // How far a placed block may sit from where it was put (the arm's few mm of sag, the drop on
@@ -50,6 +54,11 @@ class StackTask final : public Task {
 
  private:
   bool start_next(const control::ControllerState& state);
+  // With any_order: of the blocks still to go of the next one's size, the first whose better
+  // grasp has room, else the roomiest, is swapped in to go next.
+  void take_roomiest_next();
+  // The two grasps of `block` (tracker index `index`) among the blocks around it.
+  GraspClearance grasp_for(const BlockPose& block, std::size_t index) const;
   // Once the block is in the gripper: the block below as seen now, and the place moved onto it.
   bool aim_at_below();
   // Where the top of the stack should be before block next_ goes on it.

@@ -59,12 +59,15 @@ bool CellVision::poll(Cell& cell) {
   return true;
 }
 
-void CellVision::look(Cell& cell, const std::function<void()>& advance, int frames) {
+bool CellVision::look(Cell& cell, const std::function<bool()>& keep_going,
+                      const std::function<void()>& advance, int frames) {
   // Each look waits for the next frame and the look period (a bounded wait: 2 s of periods).
   for (int seen = 0, waited = 0; seen < frames && waited < frames * 400; ++waited) {
+    if (!keep_going()) return false;
     if (poll(cell)) ++seen;
     advance();
   }
+  return true;
 }
 
 }  // namespace armlab::cell

@@ -55,15 +55,17 @@ StackingResult run_stacking(Cell& cell, CellVision& vision, planner::CommandIds&
   StackingResult result;
   // From where the arm is (sleep, at the start) and from the look pose: a block the arm hides in
   // one is in view in the other, and the world model keeps what it saw while it is hidden.
-  vision.look(cell, driver.advance, request.looks_before);
+  if (!vision.look(cell, driver.keep_going, driver.advance, request.looks_before)) {
+    result.status = "interrupted: while looking, before the first pick";
+    return result;
+  }
   if (const std::string failed =
           move_to(cell, ids, driver, cell.robot().look_rad, "to the look pose, to see the rest");
       !failed.empty()) {
     result.status = "going to the look pose failed: " + failed;
     return result;
   }
-  vision.look(cell, driver.advance, request.looks_before);
-  if (!driver.keep_going()) {
+  if (!vision.look(cell, driver.keep_going, driver.advance, request.looks_before)) {
     result.status = "interrupted: while looking, before the first pick";
     return result;
   }
@@ -143,7 +145,11 @@ StackingResult run_stacking(Cell& cell, CellVision& vision, planner::CommandIds&
 
   // From the sleep pose the camera sees the tags (the look pose's upper arm may hide one): each
   // stack's top block where it was put.
-  vision.look(cell, driver.advance, request.looks_after);
+  if (!vision.look(cell, driver.keep_going, driver.advance, request.looks_after)) {
+    result.ok = false;
+    result.status = "interrupted: while looking at the stacks, after the last place";
+    return result;
+  }
   tracker.update(vision.world().blocks());
   for (std::size_t k = 0; k < stacks.size(); ++k) {
     const std::size_t top = stacks[k].blocks.back();

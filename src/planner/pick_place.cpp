@@ -95,6 +95,14 @@ std::optional<FingerTurn> finger_turn(const kinematics::RobotModel& model,
 
 }  // namespace
 
+std::optional<ControlCommand> stop_if_moving(const ControllerState& state, CommandIds& ids) {
+  if (state.safety != SafetyState::kMoving) return std::nullopt;
+  ControlCommand stop;
+  stop.kind = ControlCommand::Kind::kStop;
+  stop.id = ids.take();
+  return stop;
+}
+
 double wrist_rotate_for_yaw(const kinematics::RobotModel& model, const Vec3& tool_base_m,
                             double yaw_world_rad) {
   const auto turn = finger_turn(model, tool_base_m);
@@ -183,12 +191,7 @@ Status PickPlace::retarget_place(const Vec3& place_centre_m, double place_yaw_ra
 std::optional<ControlCommand> PickPlace::fail(std::string message, const ControllerState& state) {
   error_ = std::string("while ") + to_string(phase_) + ": " + std::move(message);
   phase_ = Phase::kFailed;
-  if (state.safety != SafetyState::kMoving) return std::nullopt;
-  // Never leave the arm finishing a move nobody is watching: brake it to rest.
-  ControlCommand stop;
-  stop.kind = ControlCommand::Kind::kStop;
-  stop.id = ids_.take();
-  return stop;
+  return stop_if_moving(state, ids_);
 }
 
 // Plans and issues the command of the current phase.

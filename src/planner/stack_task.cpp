@@ -125,15 +125,6 @@ bool StackTask::aim_at_below() {
   return true;
 }
 
-std::optional<control::ControlCommand> StackTask::stop_if_moving(
-    const control::ControllerState& state) const {
-  if (state.safety != control::SafetyState::kMoving) return std::nullopt;
-  control::ControlCommand stop;
-  stop.kind = control::ControlCommand::Kind::kStop;
-  stop.id = ids_.take();
-  return stop;
-}
-
 std::optional<control::ControlCommand> StackTask::step(TimePoint now,
                                                        const control::ControllerState& state) {
   if (finished()) return std::nullopt;
@@ -143,7 +134,7 @@ std::optional<control::ControlCommand> StackTask::step(TimePoint now,
   if (!aimed_ && motion_.phase() >= PickPlace::Phase::kGrasp &&
       motion_.phase() <= PickPlace::Phase::kLiftPick &&
       blocks_.confirmed(request_.blocks[next_ - 1]) && !aim_at_below()) {
-    return stop_if_moving(state);
+    return stop_if_moving(state, ids_);
   }
   auto command = motion_.step(now, state);
   if (motion_.succeeded()) {

@@ -6,6 +6,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <functional>
+
 #include "armlab/cell/sim_cell.hpp"
 #include "armlab/world/scoring.hpp"
 #include "support/property.hpp"
@@ -32,9 +36,12 @@ class BlindCell final : public Cell {
 struct Outcome {
   StackingResult stacking;
   sim::ScoreReport score;
+  std::size_t looks = 0;   // frames the vision looked at during the stacking
+  double moved_rad = 0.0;  // largest joint change of the commanded arm over the stacking
 };
 
-Outcome stack_blind(std::uint64_t seed) {
+Outcome stack_blind(
+    std::uint64_t seed, const std::function<bool()>& keep_going = [] { return true; }) {
   auto sim_cell = make_lockstep_cell(
       load_sim_cell_config(testing::source_path("config"), "pick_n_stack", seed));
   BlindCell cell(*sim_cell);
@@ -53,12 +60,19 @@ Outcome stack_blind(std::uint64_t seed) {
   request.height = rules.stack_height;
   CellDriver driver;
   driver.advance = advance;
-  driver.keep_going = [] { return true; };
+  driver.keep_going = keep_going;
   driver.say = [](const std::string&) {};
   driver.deadline = cell.now() + from_seconds(120.0);
   planner::CommandIds ids;
   Outcome out;
+  const std::size_t looks_before = vision.looks();
+  const kinematics::JointArray start = cell.controller().state().commanded.position_rad;
   out.stacking = run_stacking(cell, vision, ids, request, driver);
+  out.looks = vision.looks() - looks_before;
+  for (std::size_t j = 0; j < start.size(); ++j) {
+    out.moved_rad = std::max(
+        out.moved_rad, std::abs(cell.controller().state().commanded.position_rad[j] - start[j]));
+  }
   for (int i = 0; i < 200; ++i) cell.advance();  // the blocks settle
   // Only now, and only here, the truth: to score what the camera-driven run did.
   out.score = sim::score_event(sim::Event::kPickNStack, sim_cell->blocks(), rules);
@@ -84,6 +98,15 @@ TEST(Stacking, AScenesTwoStacksAreBothBuiltAndSeenStanding) {
   EXPECT_EQ(out.stacking.stacks_planned, 2u);
   EXPECT_EQ(out.stacking.stacks_seen_standing, 2u);
   EXPECT_TRUE(out.score.success) << sim::format_table(out.score);
+}
+
+TEST(Stacking, AStopAskedBeforeTheFirstLookEndsItWithoutALookOrAMove) {
+  const Outcome out = stack_blind(3, [] { return false; });
+  EXPECT_FALSE(out.stacking.ok);
+  EXPECT_EQ(out.stacking.status, "interrupted: while looking, before the first pick");
+  EXPECT_EQ(out.looks, 0u);
+  EXPECT_EQ(out.moved_rad, 0.0);
+  EXPECT_EQ(out.stacking.blocks_placed, 0u);
 }
 
 }  // namespace

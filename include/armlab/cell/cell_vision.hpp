@@ -42,8 +42,10 @@ class CellVision {
   // True when the world model changed. A camera error is kept (last_error()) and the look skipped.
   bool poll(Cell& cell);
   // Looks `frames` times in a row (advancing the cell in between), so the world model has seen
-  // each block that often: what a task does before it plans.
-  void look(Cell& cell, const std::function<void()>& advance, int frames);
+  // each block that often: what a task does before it plans. Stops early, returning false, when
+  // `keep_going` says so (a stop asked: Ctrl-C, SIGTERM).
+  bool look(Cell& cell, const std::function<bool()>& keep_going,
+            const std::function<void()>& advance, int frames);
 
   const vision::WorldModel& world() const { return world_; }
   const vision::Perception& perception() const { return perception_; }

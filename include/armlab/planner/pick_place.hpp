@@ -34,6 +34,11 @@ struct CommandIds {
   std::uint32_t take() { return next++; }
 };
 
+// A motion that ends early never leaves the arm finishing a move nobody is watching: a stop (brake
+// to rest) when the arm is moving, nothing otherwise.
+std::optional<control::ControlCommand> stop_if_moving(const control::ControllerState& state,
+                                                      CommandIds& ids);
+
 // A block's pose on the board (world frame, metres): its centre, and its yaw about z (a cube
 // looks the same every quarter turn, so only yaw mod 90 deg matters).
 struct BlockPose {

@@ -65,8 +65,6 @@ class StackTask final : public Task {
   double expected_top_m(double side_m) const;
   // True when `below` tops the stack where it should; otherwise fails the task, saying so.
   bool check_below(const std::optional<BlockPose>& below, double side_m);
-  std::optional<control::ControlCommand> stop_if_moving(
-      const control::ControllerState& state) const;
   std::string which() const;  // "block 2 of 3"
 
   const kinematics::RobotModel& model_;

@@ -120,6 +120,7 @@ StackingResult run_stacking(Cell& cell, CellVision& vision, planner::CommandIds&
     }
     result.blocks_placed += task.placed();
     result.placed_unseen += task.placed_unseen();
+    result.retries.insert(result.retries.end(), task.retries().begin(), task.retries().end());
     result.ok = task.succeeded();
     if (task.finished()) {
       result.status = task.status();

@@ -127,6 +127,9 @@ int run_command(const RunCommandOptions& o) {
         "was put; %zu of %zu stacks seen standing at the end\n",
         result.looks, result.stacking.blocks_placed, result.stacking.placed_unseen,
         result.stacking.stacks_seen_standing, result.stacking.stacks_planned);
+    std::printf("retries: %zu%s\n", result.stacking.retries.size(),
+                result.stacking.retries.empty() ? "" : " (each picked again from a fresh look)");
+    for (const std::string& why : result.stacking.retries) std::printf("  %s\n", why.c_str());
   }
   std::printf(
       "summary: %s; %s, %.0f of %.0f points; %.1f s simulated in %.1f s of wall time (%.1fx)%s\n",

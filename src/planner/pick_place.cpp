@@ -60,6 +60,8 @@ const char* to_string(Phase phase) {
       return "letting go";
     case Phase::kLiftPlace:
       return "lifting away";
+    case Phase::kClearView:
+      return "moving out of the camera's view";
     case Phase::kDone:
       return "done";
     case Phase::kFailed:
@@ -152,6 +154,8 @@ Status PickPlace::start(const PickPlaceRequest& r, const JointArray& current_rad
   error_.clear();
   leg_started_ = false;
   settled_at_ = TimePoint{0};
+  failed_in_ = Phase::kIdle;
+  backing_off_ = false;
   const Vec3 up(0, 0, 1);
   const Vec3 pick = r.pick.centre_m + config_.grasp_above_centre_m * up;
   const Want wants[] = {{"above the block", pick + config_.hover_m * up, r.pick.yaw_rad,
@@ -188,8 +192,32 @@ Status PickPlace::retarget_place(const Vec3& place_centre_m, double place_yaw_ra
   return solve_place(place_centre_m, place_yaw_rad);
 }
 
+Status PickPlace::back_off(const JointArray& current_rad, const JointArray& clear_rad) {
+  const Vec3 up_base = model_.T_world_base.linear().transpose() * Vec3::UnitZ();
+  Pose up;
+  up.tool_base_m =
+      kinematics::fk_pox(model_, current_rad).translation() + config_.hover_m * up_base;
+  up.wrist_rotate_rad = current_rad[kinematics::kNumJoints - 1];
+  auto solved = kinematics::solve_reachable(model_, up.tool_base_m, kVertical, up.wrist_rotate_rad,
+                                            current_rad);
+  if (!solved) return make_error("cannot lift the fingers clear: " + solved.error().message);
+  up.psi_rad = solved->psi_rad;
+  up.q_rad = solved->solution.q_rad;
+  above_place_ = up;
+  clear_ = Pose{};
+  clear_.q_rad = clear_rad;
+  error_.clear();
+  leg_started_ = false;
+  settled_at_ = TimePoint{0};
+  failed_in_ = Phase::kIdle;
+  backing_off_ = true;
+  phase_ = Phase::kRelease;
+  return Status::success();
+}
+
 std::optional<ControlCommand> PickPlace::fail(std::string message, const ControllerState& state) {
   error_ = std::string("while ") + to_string(phase_) + ": " + std::move(message);
+  failed_in_ = phase_;
   phase_ = Phase::kFailed;
   return stop_if_moving(state, ids_);
 }
@@ -258,6 +286,8 @@ std::optional<ControlCommand> PickPlace::begin_leg(TimePoint now, const Controll
       return gripper(ControlCommand::Kind::kGripperOpen);
     case Phase::kLiftPlace:
       return line(above_place_);
+    case Phase::kClearView:
+      return joint_move(clear_);
     default:
       return std::nullopt;
   }
@@ -305,6 +335,7 @@ std::optional<ControlCommand> PickPlace::step(TimePoint now, const ControllerSta
   if (now < settled_at_) return std::nullopt;
 
   phase_ = static_cast<Phase>(static_cast<int>(phase_) + 1);
+  if (phase_ == Phase::kClearView && !backing_off_) phase_ = Phase::kDone;
   leg_started_ = false;
   if (phase_ == Phase::kDone) return std::nullopt;
   return begin_leg(now, state);

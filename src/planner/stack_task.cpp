@@ -125,9 +125,38 @@ bool StackTask::aim_at_below() {
   return true;
 }
 
+bool StackTask::retry_grasp(TimePoint now, const control::ControllerState& state) {
+  const PickPlace::Phase where = motion_.failed_in();
+  const bool grasp_failed =
+      where == PickPlace::Phase::kGrasp || where == PickPlace::Phase::kLiftPick;
+  if (!grasp_failed || block_retries_ >= kMaxGraspRetries) return false;
+  const std::string why = motion_.error();
+  if (!motion_.back_off(state.commanded.position_rad, model_.look_rad)) return false;
+  // Where it was is all that is known; only a frame taken from now on says where it is.
+  const std::size_t index = request_.blocks[next_];
+  if (const auto last = blocks_.last_known(index)) blocks_.released(index, *last, now);
+  ++block_retries_;
+  retries_.push_back(which() + ": " + why);
+  retry_ = Retry::kBackingOff;
+  return true;
+}
+
 std::optional<control::ControlCommand> StackTask::step(TimePoint now,
                                                        const control::ControllerState& state) {
   if (finished()) return std::nullopt;
+  if (retry_ == Retry::kLooking) {
+    if (blocks_.confirmed(request_.blocks[next_])) {
+      retry_ = Retry::kNone;
+      moving_ = false;
+    } else if (now - looking_since_ > from_seconds(kRefindTimeout_s)) {
+      failed_ = true;
+      error_ = which() + " is not seen again after the failed grasp (" + retries_.back() +
+               "): it fell out of reach or off the board; put it back and run again";
+      return std::nullopt;
+    } else {
+      return std::nullopt;
+    }
+  }
   if (!moving_ && !start_next(state)) return std::nullopt;
   // The block is in the gripper and the arm has not yet headed for the place: look at the block
   // below again (seen since it was put) and aim at it as it is.
@@ -137,8 +166,19 @@ std::optional<control::ControlCommand> StackTask::step(TimePoint now,
     return stop_if_moving(state, ids_);
   }
   auto command = motion_.step(now, state);
+  if (retry_ == Retry::kBackingOff) {
+    if (motion_.succeeded()) {
+      retry_ = Retry::kLooking;
+      looking_since_ = now;
+    } else if (motion_.phase() == PickPlace::Phase::kFailed) {
+      failed_ = true;
+      error_ = which() + ": backing off after a failed grasp: " + motion_.error();
+    }
+    return command;
+  }
   if (motion_.succeeded()) {
     moving_ = false;
+    block_retries_ = 0;
     if (!aimed_) ++placed_unseen_;
     BlockPose put;
     put.centre_m = placing_m_;
@@ -147,8 +187,10 @@ std::optional<control::ControlCommand> StackTask::step(TimePoint now,
     blocks_.released(request_.blocks[next_], put, now);
     if (++next_ == request_.blocks.size()) done_ = true;
   } else if (motion_.phase() == PickPlace::Phase::kFailed) {
-    failed_ = true;
-    error_ = which() + ": " + motion_.error();
+    if (!retry_grasp(now, state)) {
+      failed_ = true;
+      error_ = which() + ": " + motion_.error();
+    }
   }
   return command;
 }
@@ -160,6 +202,9 @@ std::string StackTask::which() const {
 std::string StackTask::status() const {
   if (failed_) return "failed: " + error_;
   if (done_) return "stacked " + std::to_string(request_.blocks.size()) + " blocks";
+  if (retry_ == Retry::kLooking) return which() + ": looking for it again";
+  if (retry_ == Retry::kBackingOff)
+    return which() + ": to try again, " + to_string(motion_.phase());
   if (!moving_)
     return std::to_string(next_) + " of " + std::to_string(request_.blocks.size()) + " placed";
   return which() + ": " + to_string(motion_.phase());

@@ -7,9 +7,11 @@
 #include <gtest/gtest.h>
 
 #include <random>
+#include <vector>
 
 #include "armlab/kinematics/forward.hpp"
 #include "armlab/kinematics/inverse.hpp"
+#include "legs_done.hpp"
 #include "support/property.hpp"
 
 namespace armlab::planner {
@@ -42,29 +44,6 @@ double quarter_turn_error(double a) {
 double half_turn_error(double a) {
   return std::abs(a - kPi * std::round(a / kPi));
 }
-
-// The controller as PickPlace sees it between legs: each move it is handed has finished, the
-// fingers stall on the block when closing and reach the open end when opening.
-struct LegsDone {
-  control::ControllerState state;
-  TimePoint now{0};
-  std::optional<control::ControlCommand> last;
-
-  void step(PickPlace& motion) {
-    now += from_seconds(0.3);  // past every leg's settle time
-    state.safety = control::SafetyState::kIdle;
-    if (last) {
-      using Kind = control::ControlCommand::Kind;
-      if (last->kind == Kind::kMove) {
-        state.finished_move_id = last->id;
-        state.commanded = last->trajectory.end_state();
-      }
-      if (last->kind == Kind::kGripperClose) state.gripper = arm::GripperStatus::kHolding;
-      if (last->kind == Kind::kGripperOpen) state.gripper = arm::GripperStatus::kOpen;
-    }
-    if (auto c = motion.step(now, state)) last = c;
-  }
-};
 
 Vec3 tool_world(const JointArray& q) {
   return robot().T_world_base * kinematics::fk_pox(robot(), q).translation();
@@ -116,6 +95,35 @@ TEST_F(PickPlaceUnderWay, AnUnreachablePlaceAfterThePickIsRefusedAndTheOldOneKep
   const Vec3 at =
       r.place_centre_m + Vec3(0, 0, config.grasp_above_centre_m + config.release_drop_m);
   EXPECT_LT((tool_world(arm.state.commanded.position_rad) - at).norm(), 1e-4);
+}
+
+TEST_F(PickPlaceUnderWay, BackingOffAfterAGraspOnNothingLiftsStraightUpThenClearsTheView) {
+  arm.close_on_nothing = true;
+  while (!motion.finished()) arm.step(motion);
+  ASSERT_EQ(motion.failed_in(), PickPlace::Phase::kGrasp) << motion.error();
+  const JointArray at_grasp = arm.state.commanded.position_rad;
+  ASSERT_TRUE(motion.back_off(at_grasp, robot().look_rad).ok());
+  EXPECT_EQ(motion.failed_in(), PickPlace::Phase::kIdle);
+  std::vector<control::ControlCommand::Kind> legs;
+  std::vector<Vec3> ends;
+  std::uint32_t last_id = 0;
+  while (!motion.finished()) {
+    arm.step(motion);
+    if (arm.last && arm.last->id != last_id) {
+      last_id = arm.last->id;
+      legs.push_back(arm.last->kind);
+      if (arm.last->kind == control::ControlCommand::Kind::kMove)
+        ends.push_back(tool_world(arm.last->trajectory.end_state().position_rad));
+    }
+  }
+  ASSERT_TRUE(motion.succeeded()) << motion.error();
+  using Kind = control::ControlCommand::Kind;
+  EXPECT_EQ(legs, (std::vector<Kind>{Kind::kGripperOpen, Kind::kMove, Kind::kMove}));
+  ASSERT_EQ(ends.size(), 2u);
+  EXPECT_LT((ends[0] - (tool_world(at_grasp) + Vec3(0, 0, PickPlaceConfig{}.hover_m))).norm(),
+            1e-4);
+  for (std::size_t j = 0; j < kinematics::kNumJoints; ++j)
+    EXPECT_NEAR(arm.state.commanded.position_rad[j], robot().look_rad[j], 1e-9) << "joint " << j;
 }
 
 TEST(WristRotateForYaw, TurnsTheFingersSquareToTheBlockWithTheSmallestTurn) {

@@ -5,8 +5,12 @@
 
 #include <gtest/gtest.h>
 
+#include <optional>
+#include <string>
 #include <vector>
 
+#include "armlab/kinematics/forward.hpp"
+#include "legs_done.hpp"
 #include "support/property.hpp"
 
 namespace armlab::planner {
@@ -20,15 +24,19 @@ const kinematics::RobotModel& robot() {
   return model;
 }
 
-vision::WorldBlock seen(int id, double x, double y) {
+vision::WorldBlock seen(int id, double x, double y, double seconds = 1.0) {
   vision::WorldBlock b;
   b.id = id;
   b.top_centre_world_m = Vec3(x, y, kLarge_m);
   b.side_m = kLarge_m;
   b.size_class = 1;
   b.sightings = 5;
-  b.last_seen = TimePoint{from_seconds(1.0)};
+  b.last_seen = TimePoint{from_seconds(seconds)};
   return b;
+}
+
+Vec3 tool_world(const JointArray& q) {
+  return robot().T_world_base * kinematics::fk_pox(robot(), q).translation();
 }
 
 // Block 0 at (0.10, 0.20) with neighbours 60 mm out along x and along y: a finger lands on one
@@ -71,6 +79,89 @@ TEST(StackTaskOrder, ABlockWithRoomOnOnePairOfFacesKeepsItsTurn) {
     cell.tracker.follow(b);
   cell.request.blocks = {0, 2};
   EXPECT_EQ(cell.first_taken(true), 0u);
+}
+
+// One block to stack, from (0.10, 0.20); the arm's grasps close on nothing while told to.
+struct OneBlock {
+  OneBlock() {
+    tracker.follow(seen(1, 0.10, 0.20));
+    request.blocks = {0};
+    request.base_m = Vec3(-0.05, 0.15, 0.0);
+    arm.state.commanded.position_rad = robot().home_rad;
+    arm.now = TimePoint{from_seconds(2.0)};
+    task.emplace(robot(), ids, tracker, request);
+  }
+  // Steps until the task waits to see the block again (or finishes).
+  void until_looking() {
+    arm.step(*task);
+    for (int i = 0; i < 200 && !task->finished() &&
+                    task->status().find("looking for it again") == std::string::npos;
+         ++i)
+      arm.step(*task);
+  }
+  BlockTracker tracker;
+  StackRequest request;
+  CommandIds ids;
+  LegsDone arm;
+  std::optional<StackTask> task;
+};
+
+TEST(StackTaskRetry, AGraspOnNothingIsTriedAgainWhereTheNextFrameSeesTheBlock) {
+  OneBlock cell;
+  cell.arm.close_on_nothing = true;
+  cell.until_looking();
+  ASSERT_FALSE(cell.task->finished()) << cell.task->status();
+  ASSERT_EQ(cell.task->retries().size(), 1u);
+  EXPECT_NE(
+      cell.task->retries()[0].find("block 1 of 1: while grasping: the fingers closed on nothing"),
+      std::string::npos)
+      << cell.task->retries()[0];
+  // Out of the camera's way, at the look pose.
+  for (std::size_t j = 0; j < kinematics::kNumJoints; ++j)
+    EXPECT_NEAR(cell.arm.state.commanded.position_rad[j], robot().look_rad[j], 1e-9);
+  // A frame from before the failure says nothing; one from after finds it 15 mm further on.
+  cell.arm.step(*cell.task);
+  EXPECT_NE(cell.task->status().find("looking for it again"), std::string::npos);
+  const double after = to_seconds(cell.arm.now) + 0.1;
+  cell.tracker.update(std::vector<vision::WorldBlock>{seen(2, 0.115, 0.20, after)});
+  cell.arm.close_on_nothing = false;
+  Vec3 grasped = Vec3::Zero();
+  for (int i = 0; i < 200 && !cell.task->finished(); ++i) {
+    cell.arm.step(*cell.task);
+    if (cell.arm.state.gripper == arm::GripperStatus::kHolding && grasped.isZero())
+      grasped = tool_world(cell.arm.state.commanded.position_rad);
+  }
+  ASSERT_TRUE(cell.task->succeeded()) << cell.task->status();
+  EXPECT_NEAR(grasped.x(), 0.115, 1e-3);
+  EXPECT_NEAR(grasped.y(), 0.20, 1e-3);
+  EXPECT_EQ(cell.task->retries().size(), 1u);
+}
+
+TEST(StackTaskRetry, AfterTheLastTryTheTaskFailsSayingWhy) {
+  OneBlock cell;
+  cell.arm.close_on_nothing = true;
+  for (int looks = 0; looks < 10 && !cell.task->finished(); ++looks) {
+    cell.until_looking();
+    if (cell.task->finished()) break;
+    const double after = to_seconds(cell.arm.now) + 0.1;
+    cell.tracker.update(std::vector<vision::WorldBlock>{seen(2, 0.10, 0.20, after)});
+  }
+  ASSERT_TRUE(cell.task->finished());
+  EXPECT_FALSE(cell.task->succeeded());
+  EXPECT_EQ(cell.task->retries().size(), static_cast<std::size_t>(kMaxGraspRetries));
+  EXPECT_NE(cell.task->status().find("the fingers closed on nothing"), std::string::npos)
+      << cell.task->status();
+}
+
+TEST(StackTaskRetry, ABlockNotSeenAgainEndsTheTaskAfterTheWait) {
+  OneBlock cell;
+  cell.arm.close_on_nothing = true;
+  cell.until_looking();
+  ASSERT_FALSE(cell.task->finished());
+  for (int i = 0; i < 20 && !cell.task->finished(); ++i) cell.arm.step(*cell.task);  // 6 s
+  ASSERT_TRUE(cell.task->finished());
+  EXPECT_NE(cell.task->status().find("is not seen again after the failed grasp"), std::string::npos)
+      << cell.task->status();
 }
 
 }  // namespace

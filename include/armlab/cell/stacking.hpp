@@ -46,6 +46,7 @@ struct StackingResult {
   std::size_t placed_unseen = 0;         // placed on a block no frame had seen since it was put
   std::size_t stacks_seen_standing = 0;  // by the last look
   bool parked = false;                   // at the sleep pose at the end
+  std::vector<std::string> retries;      // each grasp tried again, and why
 };
 
 StackingResult run_stacking(Cell& cell, CellVision& vision, planner::CommandIds& ids,

@@ -81,6 +81,7 @@ class PickPlace {
     kDescendPlace,
     kRelease,
     kLiftPlace,
+    kClearView,  // back_off() only: out of the camera's way
     kDone,
     kFailed
   };
@@ -94,6 +95,11 @@ class PickPlace {
   // has not yet headed for it (a stack's top seen again after the pick): re-solves the two place
   // poses. An error keeps the old ones and names the pose.
   Status retarget_place(const Vec3& place_centre_m, double place_yaw_rad);
+  // After a failed grasp: opens the fingers, lifts them straight up by the hover height, and moves
+  // the arm to `clear_rad` (a pose that hides little of the board), so the camera can find the
+  // block again. From `current_rad`, the arm's goal now. An error (the lift out of reach) starts
+  // nothing.
+  Status back_off(const JointArray& current_rad, const JointArray& clear_rad);
 
   // Advances the sequence; returns the command to submit now, if any. When the arm is stopped by
   // anything else (fault, e-stop, a stop, torque off), a command is refused, the grasp closes on
@@ -105,6 +111,8 @@ class PickPlace {
   bool finished() const { return phase_ == Phase::kDone || phase_ == Phase::kFailed; }
   bool succeeded() const { return phase_ == Phase::kDone; }
   const std::string& error() const { return error_; }
+  // The phase the motion failed in (kIdle while it has not failed).
+  Phase failed_in() const { return failed_in_; }
 
  private:
   struct Pose {
@@ -136,12 +144,14 @@ class PickPlace {
   CommandIds& ids_;
   PickPlaceConfig config_;
   Phase phase_ = Phase::kIdle;
+  Phase failed_in_ = Phase::kIdle;
+  bool backing_off_ = false;  // back_off(): the lift ends at clear_, not done
   bool leg_started_ = false;
   std::uint32_t leg_command_id_ = 0;  // the current leg's command
   std::uint32_t leg_move_id_ = 0;     // the same, when it is a move (0 for the gripper)
   TimePoint leg_deadline_{0};
   TimePoint settled_at_{0};  // when the finished move's settle time ends (0: not finished yet)
-  Pose above_pick_, at_pick_, above_place_, at_place_;
+  Pose above_pick_, at_pick_, above_place_, at_place_, clear_;
   std::string error_;
 };
 

@@ -5,11 +5,16 @@
 // again once the next block is in the gripper (the arm is away from the stack then, so the camera
 // has looked at it since it was put): a block that moved (nudged, or the stack settled) is taken
 // where it is now, and a stack that fell is seen to have fallen before anything goes on it.
+// A grasp that closes on nothing or a block that slips while lifting is tried again, at most
+// kMaxGraspRetries times a block: the fingers open and lift, the arm moves out of the camera's
+// view (the look pose), and once a frame has seen the block again it is picked where it is now.
 //
 // World frame, metres. Not for the control tick (see task.hpp).
 
 #include <cstddef>
+#include <cstdint>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "armlab/planner/block_tracker.hpp"
@@ -31,6 +36,9 @@ struct StackRequest {
 // How far a placed block may sit from where it was put (the arm's few mm of sag, the drop on
 // release) before the stack counts as not standing.
 inline constexpr double kStackedTolerance_m = 0.010;
+inline constexpr int kMaxGraspRetries = 2;
+// How long the camera has, from the look pose, to see a block again after a failed grasp.
+inline constexpr double kRefindTimeout_s = 3.0;
 
 class StackTask final : public Task {
  public:
@@ -47,6 +55,8 @@ class StackTask final : public Task {
   std::size_t placed() const { return next_; }
   // Places made on a block below that no frame had seen since it was put (the arm hid it).
   std::size_t placed_unseen() const { return placed_unseen_; }
+  // Every grasp tried again, and why ("block 1 of 3: while grasping: the fingers closed on ...").
+  const std::vector<std::string>& retries() const { return retries_; }
   std::size_t size() const { return request_.blocks.size(); }
   // The block being moved now (while not finished).
   std::size_t current_block() const { return request_.blocks[next_]; }
@@ -54,6 +64,8 @@ class StackTask final : public Task {
 
  private:
   bool start_next(const control::ControllerState& state);
+  // After a failed grasp: backs off to try again, if tries are left; false otherwise.
+  bool retry_grasp(TimePoint now, const control::ControllerState& state);
   // With any_order: of the blocks still to go of the next one's size, the first whose better
   // grasp has room, else the roomiest, is swapped in to go next.
   void take_roomiest_next();
@@ -77,6 +89,12 @@ class StackTask final : public Task {
   double placing_yaw_rad_ = 0.0;
   double side_m_ = 0.0;  // of the block being moved
   bool moving_ = false;
+  // A grasp failed: backing off (motion_ runs PickPlace::back_off), then waiting to see the block.
+  enum class Retry : std::uint8_t { kNone, kBackingOff, kLooking };
+  Retry retry_ = Retry::kNone;
+  TimePoint looking_since_{0};
+  int block_retries_ = 0;  // of the block being moved
+  std::vector<std::string> retries_;
   bool aimed_ = false;  // the place was set from a look at the block below since it was put
   std::size_t placed_unseen_ = 0;
   bool done_ = false;

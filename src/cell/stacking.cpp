@@ -83,8 +83,8 @@ StackingResult run_stacking(Cell& cell, CellVision& vision, planner::CommandIds&
     board.push_back(board_block(b, large_side));
     tracker.follow(b);
   }
-  const auto stacks = planner::plan_stacks(board, request.tags_m, request.height,
-                                           cell.robot().T_world_base.translation());
+  auto stacks = planner::plan_stacks(board, request.tags_m, request.height,
+                                     cell.robot().T_world_base.translation());
   result.stacks_planned = stacks.size();
   driver.say("the camera sees " + std::to_string(seen.size()) + " blocks; " +
              std::to_string(stacks.size()) + " stack" + (stacks.size() == 1 ? "" : "s") +
@@ -120,6 +120,7 @@ StackingResult run_stacking(Cell& cell, CellVision& vision, planner::CommandIds&
     }
     result.blocks_placed += task.placed();
     result.placed_unseen += task.placed_unseen();
+    stacks[k].blocks = task.order();  // its top is the block it took last
     result.retries.insert(result.retries.end(), task.retries().begin(), task.retries().end());
     result.ok = task.succeeded();
     if (task.finished()) {

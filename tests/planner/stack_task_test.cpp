@@ -57,16 +57,20 @@ struct Hemmed {
     StackTask task(robot(), ids, tracker, request);
     EXPECT_TRUE(task.step(TimePoint{from_seconds(2.0)}, state)) << task.status();
     EXPECT_FALSE(task.finished()) << task.status();
+    order = task.order();
     return task.current_block();
   }
   BlockTracker tracker;
   StackRequest request;
   control::ControllerState state;
+  std::vector<std::size_t> order;  // the task's, after the first step
 };
 
 TEST(StackTaskOrder, AHemmedInBlockWaitsUntilItsNeighbourHasGoneWhenTheOrderIsFree) {
   Hemmed cell;
   EXPECT_EQ(cell.first_taken(true), 3u);
+  EXPECT_EQ(cell.order, (std::vector<std::size_t>{3, 0}))
+      << "the stack's top is the block taken last";
   // A colour order asked: the planned block goes first, hemmed in or not.
   EXPECT_EQ(cell.first_taken(false), 0u);
 }

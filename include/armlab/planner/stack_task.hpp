@@ -58,6 +58,8 @@ class StackTask final : public Task {
   // Every grasp tried again, and why ("block 1 of 3: while grasping: the fingers closed on ...").
   const std::vector<std::string>& retries() const { return retries_; }
   std::size_t size() const { return request_.blocks.size(); }
+  // The blocks bottom first, in the order they go (with any_order, as taken so far).
+  const std::vector<std::size_t>& order() const { return request_.blocks; }
   // The block being moved now (while not finished).
   std::size_t current_block() const { return request_.blocks[next_]; }
   const PickPlace& motion() const { return motion_; }

@@ -62,6 +62,7 @@ void add_eval_commands(CLI::App& app, int& exit_code);
 // `detect` and `eval vision` (vision_commands.cpp); eval vision is registered by add_eval_commands.
 void add_detect_command(CLI::App& app, int& exit_code);
 void add_eval_vision_command(CLI::App& eval, int& exit_code);
+void add_eval_task_command(CLI::App& eval, int& exit_code);
 // `calibrate intrinsics` (calibrate_commands.cpp).
 void add_calibrate_commands(CLI::App& app, int& exit_code);
 void add_run_command(CLI::App& app, int& exit_code);

@@ -377,6 +377,7 @@ void add_eval_commands(CLI::App& app, int& exit_code) {
                   "config directory (default: $ARMLABD_CONFIG_DIR, /etc/armlabd, config/)");
   cal->callback([options, &exit_code] { exit_code = run_eval_calibration(*options); });
   add_eval_vision_command(*eval, exit_code);
+  add_eval_task_command(*eval, exit_code);
 }
 
 }  // namespace armlab::daemon

@@ -1,15 +1,13 @@
 // `armlabd sim run --scene S`: the simulated cell doing its scene's job end to end. The control
 // stack is the real one (controller, arm layer, Protocol 2.0 bus, emulated X430 servos driving the
-// MuJoCo arm); the blocks are stacked with the planner's pick-and-place motions; the scene's event
-// scorer reads MuJoCo's ground truth afterwards and prints its table. Lockstep by default (as fast
-// as the CPU allows, the same result every run); --realtime runs the control loop as a thread on
-// the monotonic clock with the servos behind a pty. --frames writes an image sequence of the run
-// (one snapshot directory per frame, which the replay camera source plays back); SIGUSR1 writes
-// one snapshot of the cell as it is (`kill -USR1 <pid>`), into the --frames or --telemetry folder.
-// Ctrl-C or SIGTERM stops the task (the arm brakes and holds) and still prints the score.
-//
-// Until the vision module lands, where the blocks are comes from the ground truth (the camera
-// still renders every frame asked for, and the locator is the one seam vision will fill).
+// MuJoCo arm); the blocks are stacked with the planner's pick-and-place motions, planned and
+// checked from what the camera sees; the scene's event scorer reads MuJoCo's ground truth
+// afterwards and prints its table. Lockstep by default (as fast as the CPU allows, the same result
+// every run); --realtime runs the control loop as a thread on the monotonic clock with the servos
+// behind a pty. --frames writes an image sequence of the run (one snapshot directory per frame,
+// which the replay camera source plays back); SIGUSR1 writes one snapshot of the cell as it is
+// (`kill -USR1 <pid>`), into the --frames or --telemetry folder. Ctrl-C or SIGTERM stops the task
+// (the arm brakes and holds) and still prints the score.
 
 #include <unistd.h>
 

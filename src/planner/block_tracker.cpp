@@ -36,7 +36,9 @@ void BlockTracker::update(std::span<const vision::WorldBlock> blocks) {
     double best_distance = std::numeric_limits<double>::infinity();
     for (const vision::WorldBlock& b : blocks) {
       if (std::abs(b.side_m - f.pose.side_m) > 1e-4) continue;
-      if (f.colour >= 0 && b.colour >= 0 && b.colour != f.colour) continue;
+      // Another colour is another block, unless it is the same world track: its colour vote
+      // changed (a block shaded by the arm in some looks reads a neighbouring colour).
+      if (f.colour >= 0 && b.colour >= 0 && b.colour != f.colour && b.id != f.world_id) continue;
       // Just let go of: only a sighting after the release says where it came to rest.
       if (!f.confirmed && b.last_seen <= f.released_at) continue;
       const Vec3 e = b.top_centre_world_m - top;
@@ -50,7 +52,7 @@ void BlockTracker::update(std::span<const vision::WorldBlock> blocks) {
     }
     if (best != nullptr) {
       f.pose = pose_of(*best);
-      if (f.colour < 0) f.colour = best->colour;
+      if (best->colour >= 0) f.colour = best->colour;
       f.world_id = best->id;
       f.lost = false;
       f.confirmed = true;

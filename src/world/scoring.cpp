@@ -240,6 +240,20 @@ std::optional<Event> event_from_name(std::string_view name) {
   return std::nullopt;
 }
 
+double event_time_limit_s(Event event) {
+  switch (event) {
+    case Event::kPickNSort:
+      return 180.0;
+    case Event::kPickNStack:
+      return 120.0;
+    case Event::kLineEmUp:
+    case Event::kStackEmHigh:
+    case Event::kToTheSky:
+      return 600.0;
+  }
+  return 600.0;
+}
+
 ScoringRules scoring_rules_for(const camera::BoardConfig& board) {
   ScoringRules rules;
   rules.small_zone = {"small_zone", board.x_min_m, board.y_min_m, 0.0, 0.0};

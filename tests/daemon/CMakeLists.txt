@@ -52,3 +52,10 @@ armlab_test(NAME daemon_run_hardware_test
   SERIAL)
 target_compile_definitions(daemon_run_hardware_test PRIVATE ARMLABD_PATH="$<TARGET_FILE:armlabd>" ARMLABCTL_PATH="$<TARGET_FILE:armlabctl>")
 add_dependencies(daemon_run_hardware_test armlabd armlabctl)
+
+# `armlabd eval task`: lockstep runs of the scene's event, counted and timed.
+armlab_test(NAME daemon_eval_task_test
+  SOURCES eval_task_command_test.cpp
+  DEPS nlohmann_json::nlohmann_json)
+target_compile_definitions(daemon_eval_task_test PRIVATE ARMLABD_PATH="$<TARGET_FILE:armlabd>")
+add_dependencies(daemon_eval_task_test armlabd)

@@ -39,6 +39,24 @@ TEST(BlockTracker, FollowsANudgedBlockAndGivesItsCentreBelowTheTopFace) {
   EXPECT_NEAR(tracker.locate(i)->centre_m.x(), 0.075, 1e-12);
 }
 
+TEST(BlockTracker, TheSameWorldTrackWhoseColourVoteChangedIsStillTheBlock) {
+  BlockTracker tracker;
+  vision::WorldBlock block = seen(7, {0.123, 0.078, kLarge_m}, kLarge_m, 1.0);
+  block.colour = 0;  // red: three looks of six, the arm's shade on it
+  const std::size_t i = tracker.follow(block);
+  block.colour = 1;  // orange, once more looks have voted
+  block.last_seen = at(3.0);
+  tracker.update(std::vector<vision::WorldBlock>{block});
+  ASSERT_TRUE(tracker.locate(i));
+  // Another track of the new colour there now is taken as this block too: the colour followed is
+  // the one the world settled on.
+  vision::WorldBlock again = seen(8, {0.124, 0.078, kLarge_m}, kLarge_m, 4.0);
+  again.colour = 1;
+  tracker.update(std::vector<vision::WorldBlock>{again});
+  ASSERT_TRUE(tracker.locate(i));
+  EXPECT_NEAR(tracker.locate(i)->centre_m.x(), 0.124, 1e-12);
+}
+
 TEST(BlockTracker, ABlockOfAnotherColourNearbyIsNotTheOneFollowed) {
   BlockTracker tracker;
   vision::WorldBlock red = seen(7, {0.10, 0.20, kLarge_m}, kLarge_m, 1.0);

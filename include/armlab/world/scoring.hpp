@@ -28,6 +28,8 @@ enum class Event { kPickNSort, kPickNStack, kLineEmUp, kStackEmHigh, kToTheSky }
 
 std::string_view event_name(Event event);  // "pick_n_sort", ...
 std::optional<Event> event_from_name(std::string_view name);
+// The lab's time limit for the event (facts/armlab.md), seconds.
+double event_time_limit_s(Event event);
 
 struct ScoringRules {
   // Pick 'n sort: seen from the arm (looking along +y), small blocks go left, large right.

@@ -1,0 +1,187 @@
+// `armlabd eval task`: the simulated cell doing its scene's event on N seeded scenes, in lockstep
+// with the camera's noise on, as `armlabd sim run` does one: the camera calibrated from the tags,
+// the task planned and checked from vision alone, the event scored from MuJoCo's truth at the end.
+// Prints a row per seed (scored, points, simulated time, retries, what the task said) and a summary
+// (how many fully scored within the lab's time limit, the simulated times' median and spread, the
+// retries), or one JSON object. Judge on seeds not used in development: the runs are seed,
+// seed+1...
+//
+// Only pick 'n stack has an executor on the cell today; other scenes are refused, saying so.
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <vector>
+
+#include "armlab/cell/sim_cell.hpp"
+#include "armlab/cell/sim_run.hpp"
+#include "armlab/core/errors.hpp"
+#include "armlab/world/scoring.hpp"
+#include "blocked_signals.hpp"
+#include "commands.hpp"
+
+namespace armlab::daemon {
+namespace {
+
+struct EvalTaskOptions {
+  std::string config;
+  std::string scene = "pick_n_stack";
+  int runs = 50;
+  std::optional<std::uint64_t> seed;
+  bool quick = false;
+  bool json = false;
+};
+
+struct TaskRun {
+  std::uint64_t seed = 0;
+  bool scored = false;   // every point of the event, within the lab's limit
+  bool task_ok = false;  // the task's own check (the stacks seen standing) agreed
+  double points = 0.0;
+  double max_points = 0.0;
+  double sim_time_s = 0.0;
+  std::size_t retries = 0;
+  std::string status;
+};
+
+// Linear between the two nearest ranks (the median of an even count is the mean of the middle two).
+double percentile(std::vector<double> v, double p) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const double rank = p * static_cast<double>(v.size() - 1);
+  const auto below = static_cast<std::size_t>(rank);
+  const std::size_t above = std::min(below + 1, v.size() - 1);
+  return v[below] + (rank - static_cast<double>(below)) * (v[above] - v[below]);
+}
+
+TaskRun run_one(const std::filesystem::path& config_dir, const std::string& scene,
+                std::uint64_t seed, double limit_s, const std::function<bool()>& stop) {
+  auto cell = cell::make_lockstep_cell(cell::load_sim_cell_config(config_dir, scene, seed));
+  cell::SimRunOptions run;
+  run.time_limit_s = limit_s;
+  run.stop_requested = stop;
+  const cell::SimRunResult result = cell::run_sim(*cell, run);
+  TaskRun r;
+  r.seed = seed;
+  r.points = result.score.points;
+  r.max_points = result.score.max_points;
+  r.sim_time_s = result.sim_time_s;
+  r.task_ok = result.task_ok;
+  r.scored = result.score.success && result.sim_time_s <= limit_s + run.hold_s;
+  r.retries = result.stacking.retries.size();
+  r.status = result.task_ok ? "task done" : result.task_status;
+  return r;
+}
+
+int run_eval_task(const EvalTaskOptions& o) {
+  const std::filesystem::path config_dir = daemon::config_dir(o.config);
+  const cell::SimCellConfig probe = cell::load_sim_cell_config(config_dir, o.scene, o.seed);
+  const auto event = sim::event_from_name(probe.scene.event);
+  if (!event || *event != sim::Event::kPickNStack) {
+    std::cerr << "armlabd eval task: scene " << o.scene << " is for the event '"
+              << probe.scene.event
+              << "'; only pick_n_stack runs on the cell today (the other events' executors are "
+                 "not built yet): use --scene pick_n_stack or a scene of that event\n";
+    return kExitUsage;
+  }
+  const double limit_s = sim::event_time_limit_s(*event);
+  const int runs = o.quick ? 2 : o.runs;
+  const std::uint64_t first = o.seed.value_or(probe.scene.seed);
+  BlockedSignals stop_signals{SIGINT, SIGTERM};
+  bool stopped = false;
+  const auto stop = [&] { return stopped || (stopped = stop_signals.take() != 0); };
+
+  if (!o.json) {
+    std::printf(
+        "eval task: %s, %d runs from seed %llu, lockstep, camera noise on, the lab's limit %.0f s\n"
+        "%-8s %-7s %-7s %8s %7s  %s\n",
+        probe.scene.name.c_str(), runs, static_cast<unsigned long long>(first), limit_s, "seed",
+        "result", "points", "sim s", "retries", "status");
+    std::fflush(stdout);
+  }
+  const auto wall_start = std::chrono::steady_clock::now();
+  std::vector<TaskRun> done;
+  for (int i = 0; i < runs && !stop(); ++i) {
+    done.push_back(
+        run_one(config_dir, o.scene, first + static_cast<std::uint64_t>(i), limit_s, stop));
+    const TaskRun& r = done.back();
+    if (!o.json) {
+      std::printf("%-8llu %-7s %3.0f/%-3.0f %8.1f %7zu  %s\n",
+                  static_cast<unsigned long long>(r.seed), r.scored ? "scored" : "MISSED", r.points,
+                  r.max_points, r.sim_time_s, r.retries, r.status.c_str());
+      std::fflush(stdout);
+    }
+  }
+  const double wall_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+
+  std::vector<double> times;
+  std::size_t scored = 0;
+  std::size_t retries = 0;
+  std::size_t disagreed = 0;  // scored by the truth, yet the task's own last look said otherwise
+  for (const TaskRun& r : done) {
+    times.push_back(r.sim_time_s);
+    scored += r.scored ? 1 : 0;
+    retries += r.retries;
+    disagreed += r.scored != r.task_ok ? 1 : 0;
+  }
+  const double median = percentile(times, 0.5);
+  const double p90 = percentile(times, 0.9);
+  const double max = times.empty() ? 0.0 : *std::max_element(times.begin(), times.end());
+  if (o.json) {
+    nlohmann::json out;
+    out["scene"] = probe.scene.name;
+    out["first_seed"] = first;
+    out["runs"] = done.size();
+    out["scored"] = scored;
+    out["time_limit_s"] = limit_s;
+    out["sim_time_s"] = {{"median", median}, {"p90", p90}, {"max", max}};
+    out["retries"] = retries;
+    out["task_check_disagreed"] = disagreed;
+    out["interrupted"] = stopped;
+    for (const TaskRun& r : done) {
+      out["per_run"].push_back({{"seed", r.seed},
+                                {"scored", r.scored},
+                                {"points", r.points},
+                                {"max_points", r.max_points},
+                                {"sim_time_s", r.sim_time_s},
+                                {"retries", r.retries},
+                                {"status", r.status}});
+    }
+    std::printf("%s\n", out.dump(2).c_str());
+  } else {
+    std::printf(
+        "summary: %zu of %zu fully scored within %.0f s (%.1f %%); simulated time median %.1f s, "
+        "p90 %.1f s, max %.1f s; %zu grasps tried again; %zu runs where the task's own last look "
+        "and the score disagree; %.0f s of wall time%s\n",
+        scored, done.size(), limit_s,
+        done.empty() ? 0.0 : 100.0 * static_cast<double>(scored) / static_cast<double>(done.size()),
+        median, p90, max, retries, disagreed, wall_s, stopped ? " (interrupted)" : "");
+  }
+  return stopped ? kExitFailure : kExitOk;
+}
+
+}  // namespace
+
+void add_eval_task_command(CLI::App& eval, int& exit_code) {
+  auto options = std::make_shared<EvalTaskOptions>();
+  auto* cmd = eval.add_subcommand(
+      "task",
+      "the scene's event on N seeded scenes, in lockstep with camera noise, from vision alone: "
+      "how many score in full within the lab's time, and how long they take");
+  cmd->add_option("--scene", options->scene,
+                  "scene file, or its name in <config>/sim/ (default pick_n_stack)");
+  cmd->add_option("--runs", options->runs, "how many seeded scenes (default 50)")
+      ->check(CLI::Range(1, 100000));
+  add_seed_option(*cmd, options->seed,
+                  "the first run's seed (default: the scene's); run i is seed + i");
+  cmd->add_flag("--quick", options->quick, "2 runs (what CI runs, about half a minute)");
+  cmd->add_flag("--json", options->json, "print one JSON object");
+  cmd->add_option("--config", options->config,
+                  "config directory (default: $ARMLABD_CONFIG_DIR, /etc/armlabd, config/)");
+  cmd->callback([options, &exit_code] { exit_code = run_eval_task(*options); });
+}
+
+}  // namespace armlab::daemon

@@ -55,9 +55,11 @@ SimRunResult run_sim_steps(SimCell& cell, const SimRunOptions& o) {
   const TimePoint t0 = cell.now();
   SimRunResult result;
   const auto say = [&](const std::string& line) {
+    const double at_s = to_seconds(cell.now() - t0);
+    result.steps.push_back({at_s, line});
     if (!o.progress) return;
     char stamp[32];
-    std::snprintf(stamp, sizeof stamp, "[%7.2f s] ", to_seconds(cell.now() - t0));
+    std::snprintf(stamp, sizeof stamp, "[%7.2f s] ", at_s);
     o.progress(stamp + line);
   };
   FrameRecorder frames(o.frames_dir, o.frame_period_s);
@@ -152,6 +154,9 @@ SimRunResult run_sim_steps(SimCell& cell, const SimRunOptions& o) {
     result.task_status = result.stacking.status;  // (says "interrupted: ..." after a stop)
   }
   result.looks = vision.looks();
+  result.world = vision.world().blocks();
+  for (const auto& colour : vision.perception().blocks().options().colours)
+    result.colour_names.push_back(colour.name);
 
   // Let the blocks settle (or, with --motion hold, watch); a stop ends it early.
   const TimePoint settled = cell.now() + from_seconds(o.hold_s);

@@ -12,7 +12,7 @@ target_link_libraries(armlabd PRIVATE armlab::daemon armlab::cell_config armlab:
 target_compile_definitions(armlabd PRIVATE ARMLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 armlab_target_defaults(armlabd)
 # `armlabd eval` (the vision module's evaluations), `armlabd detect` and `armlabd calibrate`.
-target_sources(armlabd PRIVATE eval_commands.cpp eval_task_command.cpp vision_commands.cpp
+target_sources(armlabd PRIVATE eval_commands.cpp eval_task_command.cpp run_record.cpp vision_commands.cpp
   calibrate_commands.cpp)
 target_link_libraries(armlabd PRIVATE armlab::vision)
 # `armlabd check-task` (the planner's task files).

@@ -27,6 +27,7 @@
 #include "armlab/world/scoring.hpp"
 #include "blocked_signals.hpp"
 #include "commands.hpp"
+#include "run_record.hpp"
 
 namespace armlab::daemon {
 namespace fs = std::filesystem;
@@ -45,6 +46,7 @@ struct RunCommandOptions {
   std::string frame_period = "0.5 s";
   std::string json;
   std::string telemetry = "runs";
+  std::string state = "runs";  // the result record goes to <state>/results.jsonl
   bool no_noise = false;
 };
 
@@ -75,7 +77,8 @@ int run_command(const RunCommandOptions& o) {
   const auto frame_period = seconds_option("--frame-period", o.frame_period);
   if (!limit || !hold || !frame_period) return kExitUsage;
   for (const auto& [option, dir] :
-       {std::pair{"--frames", o.frames}, std::pair{"--telemetry", o.realtime ? o.telemetry : ""}}) {
+       {std::pair{"--frames", o.frames}, std::pair{"--telemetry", o.realtime ? o.telemetry : ""},
+        std::pair{"--state", o.state}}) {
     if (dir.empty()) continue;
     if (const std::string why = prepare_output_folder(dir); !why.empty()) {
       std::cerr << "armlabd sim run: " << option << " " << dir << ": cannot write there: " << why
@@ -115,7 +118,26 @@ int run_command(const RunCommandOptions& o) {
     std::printf("%s\n", line.c_str());
     std::fflush(stdout);
   };
-  const cell::SimRunResult result = cell::run_sim(*cell, run);
+  RunRecordInfo record;
+  record.task = run.stack ? "pick_n_stack" : "hold";
+  record.scene = scene_name;
+  record.seed = scene_seed;
+  record.mode = o.realtime ? "realtime" : "lockstep";
+  record.started_at = utc_now_iso8601();
+  const fs::path records = fs::path(o.state) / "results.jsonl";
+  const auto keep = [&records](const nlohmann::json& line) {
+    if (const Status st = append_record(records, line); !st)
+      std::cerr << "armlabd sim run: the result record is lost: " << st.error().message << "\n";
+  };
+  std::optional<cell::SimRunResult> finished;
+  try {
+    finished = cell::run_sim(*cell, run);
+  } catch (const std::exception& e) {
+    keep(failed_run_record(record, e.what()));
+    throw;
+  }
+  const cell::SimRunResult& result = *finished;
+  keep(run_record(record, result));
 
   std::printf("\n%s\n%s", sim::format_table(result.score).c_str(), cell->stop().c_str());
   if (run.stack && result.looks > 0) {
@@ -176,6 +198,9 @@ void add_sim_run_command(CLI::App& sim, int& exit_code) {
   cmd->add_option("--json", o->json, "also write the score as JSON to this file");
   cmd->add_option("--telemetry", o->telemetry,
                   "with --realtime: folder for the control telemetry CSV (default runs/)");
+  cmd->add_option("--state", o->state,
+                  "folder of the result records: each run appends one JSON line to "
+                  "results.jsonl there (default runs/)");
   cmd->add_flag("--no-noise", o->no_noise, "exact colour and depth in the frames");
   cmd->add_option("--config", o->config,
                   "config directory (default: $ARMLABD_CONFIG_DIR, /etc/armlabd, config/)");

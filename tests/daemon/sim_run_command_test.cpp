@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "armlab/camera/replay_source.hpp"
 #include "support/command.hpp"
@@ -23,6 +24,14 @@ CommandRun armlabd(const std::string& args) {
   return testing::run_command(std::string(ARMLABD_PATH) + " " + args);
 }
 
+// The last line of <dir>/results.jsonl.
+nlohmann::json last_record(const fs::path& dir) {
+  std::ifstream in(dir / "results.jsonl");
+  std::string line, last;
+  while (std::getline(in, line)) last = line;
+  return last.empty() ? nlohmann::json() : nlohmann::json::parse(last);
+}
+
 fs::path fresh_dir(const std::string& name) {
   fs::path dir =
       fs::temp_directory_path() / ("armlab_sim_run_" + name + "_" + std::to_string(::getpid()));
@@ -34,7 +43,8 @@ TEST(SimRunCommand, StacksThePickNStackSceneScoresItAndWritesTheJsonAndFrames) {
   const fs::path dir = fresh_dir("stack");
   const CommandRun r =
       armlabd("sim run --scene pick_n_stack --seed 2 --frames " + (dir / "frames").string() +
-              " --frame-period '2 s' --json " + (dir / "score.json").string());
+              " --frame-period '2 s' --json " + (dir / "score.json").string() + " --state " +
+              (dir / "state").string());
   EXPECT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("lockstep at 200 Hz"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("camera calibrated from 4 AprilTags"), std::string::npos) << r.output;
@@ -52,6 +62,28 @@ TEST(SimRunCommand, StacksThePickNStackSceneScoresItAndWritesTheJsonAndFrames) {
   camera::Frame frame;
   ASSERT_EQ(replay.grab(TimePoint{0}, frame), camera::GrabResult::kFrame) << replay.last_error();
   EXPECT_EQ(frame.color_bgr.cols, 640);
+
+  // The run's record: every step with its times, the world model at the end, the score.
+  const nlohmann::json record = last_record(dir / "state");
+  ASSERT_TRUE(record.is_object()) << "no record in " << (dir / "state").string();
+  EXPECT_EQ(record.at("scene"), "pick_n_stack");
+  EXPECT_EQ(record.at("seed"), 2);
+  EXPECT_EQ(record.at("mode"), "lockstep");
+  EXPECT_EQ(record.at("outcome"), "done");
+  EXPECT_TRUE(record.at("score").at("success").get<bool>());
+  const auto& steps = record.at("steps");
+  ASSERT_GE(steps.size(), 20u) << "3 picks and places of 9 legs each";
+  double previous_end = 0.0;
+  for (const auto& step : steps) {
+    EXPECT_GE(step.at("start_s").get<double>(), previous_end - 1e-9) << step.dump();
+    EXPECT_GE(step.at("end_s").get<double>(), step.at("start_s").get<double>()) << step.dump();
+    previous_end = step.at("end_s").get<double>();
+  }
+  EXPECT_NEAR(previous_end, record.at("sim_time_s").get<double>(), 1e-9);
+  EXPECT_TRUE(record.at("retries").is_array());
+  std::size_t on_top = 0;  // the stack's top block, seen at level 3
+  for (const auto& b : record.at("world")) on_top += b.at("level") == 3 ? 1 : 0;
+  EXPECT_EQ(on_top, 1u) << record.at("world").dump();
   fs::remove_all(dir);
 }
 
@@ -61,13 +93,19 @@ TEST(SimRunCommand, SigtermStopsTheRealtimeTaskAndStillScores) {
   const std::string log = (dir / "out.txt").string();
   // Started, then stopped once it has begun the first pick (at most 60 s of waiting for that).
   const std::string script =
-      std::string(ARMLABD_PATH) + " sim run --realtime --telemetry " + dir.string() + " > " + log +
+      std::string(ARMLABD_PATH) + " sim run --realtime --telemetry " + dir.string() + " --state " +
+      dir.string() + " > " + log +
       " 2>&1 & pid=$!; for i in $(seq 600); do grep -q \"going down to the block\" " + log +
       " && break; sleep 0.1; done; kill -TERM $pid; wait $pid; code=$?; cat " + log +
       "; exit $code";
   const CommandRun r = testing::run_command("sh -c '" + script + "'");
+  const nlohmann::json record = last_record(dir);
   fs::remove_all(dir);
   EXPECT_EQ(r.exit_code, 1) << r.output;
+  // A stopped run still leaves its record.
+  ASSERT_TRUE(record.is_object()) << r.output;
+  EXPECT_EQ(record.at("outcome"), "stopped") << record.dump();
+  EXPECT_EQ(record.at("mode"), "realtime");
   EXPECT_NE(r.output.find("interrupted: the arm brakes to rest and holds"), std::string::npos)
       << r.output;
   EXPECT_NE(r.output.find("task FAILED: interrupted: block 1 of 3"), std::string::npos) << r.output;

@@ -45,6 +45,12 @@ struct SimRunOptions {
   CellVisionOptions vision;  // the camera's look rate, the detector and the world model
 };
 
+// One line the run said (a step begun), at the cell's time since the run started.
+struct SimRunStep {
+  double at_s = 0.0;
+  std::string what;
+};
+
 struct SimRunResult {
   std::optional<vision::ExtrinsicCalibration> calibration;  // when asked for and it succeeded
   std::optional<vision::PoseError> calibration_error;       // against the scene's true camera pose
@@ -54,9 +60,12 @@ struct SimRunResult {
   double sim_time_s = 0.0;
   double wall_time_s = 0.0;
   std::size_t frames_written = 0;
-  std::vector<sim::BlockState> blocks;  // at the end
-  StackingResult stacking;              // what the stacking saw and did
-  std::size_t looks = 0;                // frames vision looked at
+  std::vector<sim::BlockState> blocks;    // at the end
+  StackingResult stacking;                // what the stacking saw and did
+  std::size_t looks = 0;                  // frames vision looked at
+  std::vector<SimRunStep> steps;          // every line said, in order
+  std::vector<vision::WorldBlock> world;  // the world model's blocks at the end
+  std::vector<std::string> colour_names;  // WorldBlock::colour indexes these
 };
 
 // An exception from a callback or a step brakes the arm to rest (brake_after_error) and is

@@ -5,6 +5,7 @@
 #include <numeric>
 
 #include "armlab/vision/calibration_check.hpp"
+#include "armlab/vision/projection.hpp"
 #include "armlab/world/palette.hpp"
 #include "world/seeded_random.hpp"
 
@@ -99,6 +100,24 @@ std::vector<VisibleBlock> visible_blocks(const camera::SnapshotTruth& truth, int
   return out;
 }
 
+std::vector<VisibleBlock> visible_blocks(const camera::Snapshot& snapshot, int* hidden) {
+  std::vector<VisibleBlock> out = visible_blocks(snapshot.truth, hidden);
+  const camera::Intrinsics& k = snapshot.frame.intrinsics;
+  for (VisibleBlock& b : out) {
+    const double c = std::cos(b.yaw_rad), s = std::sin(b.yaw_rad), half = 0.5 * b.side_m;
+    for (const auto& [dx, dy] : {std::pair{1.0, 1.0}, {1.0, -1.0}, {-1.0, 1.0}, {-1.0, -1.0}}) {
+      const Vec3 corner =
+          b.top_centre_m + Vec3(half * (c * dx - s * dy), half * (s * dx + c * dy), 0.0);
+      const auto px = vision::world_to_pixel(corner, k, snapshot.truth.T_world_camera);
+      if (!px || px->x() < 0.0 || px->y() < 0.0 || px->x() > k.width_px - 1.0 ||
+          px->y() > k.height_px - 1.0) {
+        b.in_view = false;
+      }
+    }
+  }
+  return out;
+}
+
 FrameMatches match_blocks(const std::vector<VisibleBlock>& truth,
                           const vision::BlockDetections& detections,
                           const std::vector<vision::ColourClass>& colours, double max_distance_m) {
@@ -124,6 +143,10 @@ FrameMatches match_blocks(const std::vector<VisibleBlock>& truth,
     if (t_used[p.t] || d_used[p.d]) continue;
     t_used[p.t] = d_used[p.d] = true;
     const VisibleBlock& t = truth[p.t];
+    if (!t.in_view) {
+      out.out_of_view.push_back(p.d);
+      continue;
+    }
     const vision::DetectedBlock& d = detections.blocks[p.d];
     BlockMatch m;
     m.truth = p.t;
@@ -137,7 +160,7 @@ FrameMatches match_blocks(const std::vector<VisibleBlock>& truth,
     out.matched.push_back(m);
   }
   for (std::size_t t = 0; t < truth.size(); ++t) {
-    if (!t_used[t]) out.missed.push_back(static_cast<int>(t));
+    if (!t_used[t] && truth[t].in_view) out.missed.push_back(static_cast<int>(t));
   }
   for (std::size_t d = 0; d < detections.blocks.size(); ++d) {
     if (!d_used[d]) out.false_positives.push_back(static_cast<int>(d));
@@ -279,8 +302,9 @@ VisionScore::VisionScore(std::vector<std::string> colour_names)
 
 void VisionScore::add(const std::vector<VisibleBlock>& truth,
                       const vision::BlockDetections& detections, const FrameMatches& matches) {
-  truth_ += truth.size();
-  reported_ += detections.blocks.size();
+  truth_ += static_cast<std::size_t>(
+      std::count_if(truth.begin(), truth.end(), [](const VisibleBlock& b) { return b.in_view; }));
+  reported_ += detections.blocks.size() - matches.out_of_view.size();
   false_positives_ += matches.false_positives.size();
   for (const BlockMatch& m : matches.matched) {
     ++detected_;

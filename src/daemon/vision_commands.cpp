@@ -83,7 +83,7 @@ int run_detect(const DetectOptions& o) {
   }
   const auto colours = colour_names(perception.blocks());
   const bool has_truth = !snapshot->truth.blocks.empty();
-  const auto truth = cell::visible_blocks(snapshot->truth);
+  const auto truth = cell::visible_blocks(*snapshot);
   const auto matches = cell::match_blocks(truth, found, perception.blocks().colours().classes());
   std::vector<const cell::BlockMatch*> match_of(found.blocks.size(), nullptr);
   for (const auto& m : matches.matched) match_of[m.detection] = &m;
@@ -266,7 +266,7 @@ int run_eval_vision(const EvalVisionOptions& o) {
     score.add_frame_time(
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
             .count());
-    const auto truth = cell::visible_blocks(snapshot.truth);
+    const auto truth = cell::visible_blocks(snapshot);
     const auto matches = cell::match_blocks(truth, found, perception.blocks().colours().classes());
     score.add(truth, found, matches);
     for (const auto& m : matches.matched) {

@@ -36,6 +36,50 @@ TEST(VisibleBlocks, TheTopOfEachStackAtItsLevelAndNothingUnderIt) {
   EXPECT_NEAR(d.yaw_rad, 1.0 - M_PI / 2.0, 1e-9);  // 57 deg is -33 deg mod 90
 }
 
+// The camera 1 m above the board looking straight down sees x and y within +-0.5 m and +-0.375 m.
+camera::Snapshot overhead_snapshot() {
+  camera::Snapshot shot;
+  shot.frame.intrinsics = {640, 480, 640.0, 640.0, 320.0, 240.0, {}};
+  shot.truth.T_world_camera = make_transform(
+      Eigen::AngleAxisd(M_PI, Vec3::UnitX()).toRotationMatrix(), Vec3(0.0, 0.0, 1.0));
+  return shot;
+}
+
+TEST(VisibleBlocks, ABlockCutByTheFramesEdgeIsNeitherMissedNorAFalsePositive) {
+  camera::Snapshot shot = overhead_snapshot();
+  shot.truth.blocks = {truth_block("inside", "red", 0.038, {0.1, 0.1, 0.019}),
+                       // Its centre in the image at x = 0.49 m, one side past the edge.
+                       truth_block("cut", "blue", 0.038, {0.49, 0.0, 0.019}),
+                       truth_block("outside", "green", 0.025, {0.7, 0.0, 0.0125})};
+  const auto seen = visible_blocks(shot);
+  ASSERT_EQ(seen.size(), 3u);
+  for (const VisibleBlock& b : seen) EXPECT_EQ(b.in_view, b.name == "inside") << b.name;
+
+  // Only the block in view is expected: the cut one, reported, is not a false positive, and the
+  // one out of the frame is no miss.
+  vision::BlockDetections found;
+  vision::DetectedBlock on_inside;
+  on_inside.top_centre_world_m = {0.1, 0.1, 0.038};
+  on_inside.side_m = 0.038;
+  vision::DetectedBlock on_cut = on_inside;
+  on_cut.top_centre_world_m = {0.485, 0.0, 0.038};
+  found.blocks = {on_cut, on_inside};
+  const FrameMatches m = match_blocks(seen, found, vision::default_colour_classes());
+  ASSERT_EQ(m.matched.size(), 1u);
+  EXPECT_EQ(seen[m.matched[0].truth].name, "inside");
+  EXPECT_TRUE(m.missed.empty());
+  EXPECT_TRUE(m.false_positives.empty());
+  ASSERT_EQ(m.out_of_view.size(), 1u);
+  EXPECT_EQ(m.out_of_view[0], 0);
+
+  VisionScore score({"red", "blue", "green"});
+  score.add(seen, found, m);
+  const auto j = score.json(1);
+  EXPECT_EQ(j["blocks"]["truth"], 1);
+  EXPECT_EQ(j["blocks"]["detection_rate"], 1.0);
+  EXPECT_EQ(j["blocks"]["false_positive_rate"], 0.0);
+}
+
 TEST(MatchBlocks, NearestPairsFirstAndEachErrorCounted) {
   const std::vector<VisibleBlock> truth = {{"a", "red", 0.038, {0.1, 0.2, 0.038}, 0.1, 1},
                                            {"b", "blue", 0.025, {0.13, 0.2, 0.025}, 0.0, 1},

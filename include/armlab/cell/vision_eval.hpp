@@ -27,11 +27,16 @@ struct VisibleBlock {
   Vec3 top_centre_m = Vec3::Zero();
   double yaw_rad = 0.0;  // in [-pi/4, pi/4)
   int level = 1;
+  // Its whole top face inside the image. A block cut by the frame's edge is not expected of vision
+  // (its centre cannot be measured): not a miss when unseen, and no false positive when reported.
+  bool in_view = true;
 };
 
 // The blocks of `truth` that lie flat with nothing on them. Blocks that are tipped over or covered
 // are counted in `hidden` (not expected of vision in one frame).
 std::vector<VisibleBlock> visible_blocks(const camera::SnapshotTruth& truth, int* hidden = nullptr);
+// The same, each marked in view or not through the snapshot's intrinsics and true camera pose.
+std::vector<VisibleBlock> visible_blocks(const camera::Snapshot& snapshot, int* hidden = nullptr);
 
 struct BlockMatch {
   int truth = -1;                 // index into the visible blocks
@@ -47,6 +52,7 @@ struct FrameMatches {
   std::vector<BlockMatch> matched;
   std::vector<int> missed;           // visible blocks nothing was matched to
   std::vector<int> false_positives;  // detections that match no visible block
+  std::vector<int> out_of_view;      // detections matched to a block not wholly in view: unscored
 };
 
 // Nearest pairs first, within `max_distance_m` horizontally.

@@ -33,6 +33,12 @@ constexpr double kColourSplitDn = 40.0;
 constexpr double kEdgeContrast = 1.15;
 // How far the colour edges may move a face's centre from the depth's (mm).
 constexpr double kMaxEdgeShiftMm = 1.0;
+// How far a block in a stack may stand off the one under it (each level's own placement).
+constexpr double kStackOffsetM = 0.006;
+// A larger block's rim shows when flat pixels at its height cover this share of the rim the
+// camera could see: 0.57-0.9 for rims on seeds 20000-20999, 0.22-0.24 for the strip of a small
+// block set off under another (errors start below 0.25 and above 0.45).
+constexpr double kRimShare = 0.35;
 // A face with no square in its colour edges and a depth outline this far from square is round.
 constexpr double kRoundSquareness = 0.35;
 
@@ -408,73 +414,128 @@ struct BlockDetector::Impl {
   }
 
   // True when the top face of a larger block (side big_m, its top at z_m) shows as a rim around a
-  // face of side top_m centred at (x, y) turned by yaw: the middle of the rim, along the middle of
-  // each side (a turned top block leaves the corners of the rim unreliable), is at z_m.
-  bool rim_below(double x, double y, double yaw, double top_m, double z_m, double big_m) const {
-    const double r = 0.5 * top_m + 0.25 * (big_m - top_m);
-    const double c = std::cos(yaw);
-    const double sn = std::sin(yaw);
-    int looked = 0;
-    int on_rim = 0;
-    for (int side = 0; side < 4; ++side) {
-      for (int i = -3; i <= 3; ++i) {
-        const double along = 0.6 * 0.5 * top_m * i / 3.0;
-        double lx = 0.0, ly = 0.0;
-        switch (side) {
-          case 0:
-            lx = r, ly = along;
-            break;
-          case 1:
-            lx = -r, ly = along;
-            break;
-          case 2:
-            lx = along, ly = r;
-            break;
-          default:
-            lx = along, ly = -r;
-            break;
-        }
+  // face of side top_m centred at (x, y) turned by yaw, with blocks no larger than it standing up
+  // to top_z_m: flat pixels at z_m outside the top's square and inside the larger block's (grown
+  // by the offsets a stack has) cover a good part of the rim the camera could see. The blocks
+  // above hide the rim's far side in perspective (the more, the taller they are), so the share is
+  // of the rim's part whose ray to the camera clears them; a same-size block set off under the top
+  // shows a strip only as wide as its offset.
+  bool rim_below(double x, double y, double yaw, double top_m, double z_m, double big_m,
+                 double top_z_m, std::string* why) const {
+    const Transform T = T_world_camera();
+    const Vec3 centre(x, y, z_m);
+    const auto px = world_to_pixel(centre, *k, T);
+    if (!px) return false;
+    const double distance = (R.transpose() * (centre - t)).z();
+    const double pitch = distance / k->fx_px;
+    const double c = std::cos(yaw), sn = std::sin(yaw);
+    auto local = [&](double dx, double dy) {
+      return Eigen::Vector2d(c * dx + sn * dy, -sn * dx + c * dy);
+    };
+    // The rim the camera could see: a 1 mm grid over the larger square round the top, each
+    // point's ray checked against the column of the top's square up to top_z_m.
+    const double half = 0.5 * top_m, big_half = 0.5 * big_m;
+    const double rise = top_z_m - z_m;
+    int open = 0;
+    const int steps = static_cast<int>(std::lround(big_m * 1e3));
+    for (int i = 0; i < steps; ++i) {
+      for (int j = 0; j < steps; ++j) {
+        const double lx = -big_half + (i + 0.5) * 1e-3, ly = -big_half + (j + 0.5) * 1e-3;
+        if (std::max(std::abs(lx), std::abs(ly)) <= half) continue;
         const Vec3 p(x + c * lx - sn * ly, y + sn * lx + c * ly, z_m);
-        const auto px = world_to_pixel(p, *k, T_world_camera());
-        if (!px) continue;
-        const int u = static_cast<int>(std::lround(px->x()));
-        const int v = static_cast<int>(std::lround(px->y()));
-        if (u < 0 || v < 0 || u >= k->width_px || v >= k->height_px) continue;
-        const float hh = height.at<float>(v, u);
-        if (std::isnan(hh)) continue;
-        ++looked;
-        if (std::abs(hh - z_m) < options.face_tolerance_m) ++on_rim;
+        const Vec3 to_camera = t - p;
+        const Eigen::Vector2d drift =
+            local(to_camera.x(), to_camera.y()) * (rise / std::max(1e-6, to_camera.z()));
+        bool hidden = false;
+        for (int s = 1; s <= 8 && !hidden; ++s) {
+          const Eigen::Vector2d q = Eigen::Vector2d(lx, ly) + drift * (s / 8.0);
+          hidden = std::abs(q.x()) < half && std::abs(q.y()) < half;
+        }
+        if (!hidden) ++open;
       }
     }
-    return looked >= 8 && on_rim * 5 >= looked * 2;
+    const double open_m2 = open * 1e-6;
+    const double reach = big_half + kStackOffsetM;
+    const int r_px = static_cast<int>(std::ceil(reach * std::sqrt(2.0) / pitch)) + 1;
+    const int u0 = std::max(1, static_cast<int>(px->x()) - r_px);
+    const int u1 = std::min(k->width_px - 2, static_cast<int>(px->x()) + r_px);
+    const int v0 = std::max(1, static_cast<int>(px->y()) - r_px);
+    const int v1 = std::min(k->height_px - 2, static_cast<int>(px->y()) + r_px);
+    const auto lo = static_cast<float>(z_m - options.face_tolerance_m);
+    const auto hi = static_cast<float>(z_m + options.face_tolerance_m);
+    int count = 0;
+    for (int v = v0; v <= v1; ++v) {
+      const float* ph = height.ptr<float>(v);
+      const std::uint8_t* pa = above.ptr<std::uint8_t>(v);
+      const std::uint8_t* ps = steep.ptr<std::uint8_t>(v);
+      for (int u = u0; u <= u1; ++u) {
+        if (pa[u] == 0 || ps[u] != 0 || !(ph[u] > lo && ph[u] < hi)) continue;
+        const Eigen::Vector2d xy = on_plane(u, v, z_m);
+        const Eigen::Vector2d l = local(xy.x() - x, xy.y() - y);
+        const double m = std::max(std::abs(l.x()), std::abs(l.y()));
+        if (m > half && m < reach) ++count;
+      }
+    }
+    const double share =
+        count * pitch * pitch / std::max(open_m2, 0.05 * (big_m * big_m - top_m * top_m));
+    const bool rim = share >= kRimShare;
+    if (why != nullptr) {
+      char line[96];
+      std::snprintf(line, sizeof line, " rim at %.0f mm: %.0f of %.0f mm2 open%s", z_m * 1e3,
+                    count * pitch * pitch * 1e6, open_m2 * 1e6, rim ? " (a rim);" : ";");
+      *why += line;
+    }
+    return rim;
   }
 
-  // The stack under a top face of class `top_class` at world height z_m: blocks of its size under
-  // it until a larger block's rim shows round a smaller one. The level (1 on the board) and how far
-  // the heights are from adding up; nothing when they do not.
-  std::optional<std::pair<int, double>> level_from_rims(double x, double y, double yaw, double z_m,
-                                                        int top_class) const {
-    const double ratio = options.stacked_height_ratio;
+  // The stack under a top face of class `top_class` at world height z_m. Under each block stands
+  // one of its size, or a larger one, whose rim then shows round it. Every choice down to the
+  // board is weighed: the stack whose heights add up with the fewest choices against the rims
+  // seen (a larger block where no rim shows, or one of the same size where a rim does). A strip
+  // of a same-size block set off under the top can pass for a rim; the stack it implies then does
+  // not add up (2 x 38 mm and 3 x 25 mm differ by 1 mm), and the rim further down decides. The
+  // level (1 on the board) and how far the heights are from adding up; nothing when no choice
+  // adds up.
+  struct StackGuess {
+    int level = 0;
+    double error_m = std::numeric_limits<double>::infinity();
+    int against_rims = std::numeric_limits<int>::max();
+  };
+  void walk_stack(double x, double y, double yaw, double top_z_m, double z_m, int cls, int level,
+                  int against, StackGuess& best, std::string* why) const {
     const auto& sides = options.block_sides_m;
-    int cls = top_class;
-    double z = z_m;
-    int level = 1;
-    for (int guard = 0; guard < 40; ++guard) {
-      const double below = z - sides[cls] * ratio;  // top of the block under this one
-      if (std::abs(below) < options.face_tolerance_m) return std::pair{level, std::abs(below)};
-      if (below < 0.0) return std::nullopt;
-      int next = cls;
-      for (int c = 0; c < static_cast<int>(sides.size()); ++c) {
-        if (sides[c] > sides[cls] + 1e-4 && (next == cls || sides[c] < sides[next]) &&
-            rim_below(x, y, yaw, sides[cls], below, sides[c])) {
-          next = c;
-        }
+    const double below = z_m - sides[cls] * options.stacked_height_ratio;
+    if (std::abs(below) < options.face_tolerance_m) {
+      if (against < best.against_rims ||
+          (against == best.against_rims && std::abs(below) < best.error_m)) {
+        best = {level, std::abs(below), against};
       }
-      cls = next;
-      z = below;
-      ++level;
+      return;
     }
-    return std::nullopt;
+    if (below < 0.0 || level >= 40 || against > best.against_rims) return;
+    const int classes = static_cast<int>(sides.size());
+    std::vector<bool> rim(static_cast<std::size_t>(classes), false);
+    bool any_rim = false;
+    for (int c = 0; c < classes; ++c) {
+      if (sides[c] > sides[cls] + 1e-4) {
+        rim[c] = rim_below(x, y, yaw, sides[cls], below, sides[c], top_z_m, why);
+        any_rim = any_rim || rim[c];
+      }
+    }
+    for (int c = 0; c < classes; ++c) {
+      if (c == cls) {
+        walk_stack(x, y, yaw, top_z_m, below, c, level + 1, against + (any_rim ? 1 : 0), best, why);
+      } else if (sides[c] > sides[cls] + 1e-4) {
+        walk_stack(x, y, yaw, top_z_m, below, c, level + 1, against + (rim[c] ? 0 : 1), best, why);
+      }
+    }
+  }
+  std::optional<std::pair<int, double>> level_from_rims(double x, double y, double yaw, double z_m,
+                                                        int top_class, std::string* why) const {
+    StackGuess best;
+    walk_stack(x, y, yaw, z_m, z_m, top_class, 1, 0, best, why);
+    if (best.level == 0) return std::nullopt;
+    return std::pair{best.level, best.error_m};
   }
 
   Transform T_world_camera() const {
@@ -927,10 +988,14 @@ struct BlockDetector::Impl {
       return;
     }
     auto [level, height_error] = stack_level(z_m, size_class);
-    if (const auto rims = level_from_rims(f.x_m, f.y_m, f.yaw_rad, z_m, size_class)) {
+    std::string rims_why;
+    if (const auto rims = level_from_rims(f.x_m, f.y_m, f.yaw_rad, z_m, size_class,
+                                          options.trace ? &rims_why : nullptr)) {
       level = rims->first;
       height_error = rims->second;
     }
+    if (options.trace && !rims_why.empty())
+      out.trace.push_back("  level " + std::to_string(level) + ":" + rims_why);
     if (height_error > kMaxStackErrorM) {
       out.rejected.push_back({centre, "stands " + std::to_string(std::lround(z_m * 1000.0)) +
                                           " mm high, which no stack of blocks does"});

@@ -296,6 +296,36 @@ TEST_F(BlockDetection, StackLevelsComeFromTheHeightAndTheRimsOfLargerBlocks) {
   EXPECT_EQ(colour_of(names, *lss), "red");
 }
 
+// Stacks whose level read one high (large, large, small as four small; large, large, small,
+// small as five small: two large blocks stand as high as three small), where the larger block's
+// rim shows on the near side only or under two small blocks, and stacks of four small whose
+// third block, set off under the top, showed a strip that passed for a rim (read as three).
+TEST_F(BlockDetection, StackLevelsOverRandomScenesWhereARimWasMissedOrImagined) {
+  BlockDetector detector(board);
+  ArmMask arm(robot);
+  cv::Mat mask;
+  BlockDetections found;
+  int stacks = 0;
+  for (std::uint64_t seed :
+       {20021u, 20053u, 20119u, 20128u, 20218u, 20326u, 20518u, 20551u, 20278u, 20475u, 20913u}) {
+    const camera::Snapshot shot = snap(cell::random_vision_scene(seed, board));
+    kinematics::JointArray q{};
+    for (std::size_t i = 0; i < q.size(); ++i) q[i] = shot.arm_joints_rad.at(i);
+    arm.draw(q, shot.frame.intrinsics, shot.truth.T_world_camera, mask);
+    detector.detect(shot.frame, shot.truth.T_world_camera, mask, found);
+    ASSERT_TRUE(found.problem.empty()) << "seed " << seed << ": " << found.problem;
+    const auto truth = cell::visible_blocks(shot);
+    const auto matches = cell::match_blocks(truth, found, detector.colours().classes());
+    for (const auto& m : matches.matched) {
+      if (truth[m.truth].level < 3) continue;
+      ++stacks;
+      EXPECT_EQ(found.blocks[m.detection].level, truth[m.truth].level)
+          << "seed " << seed << ": " << truth[m.truth].name;
+    }
+  }
+  EXPECT_GE(stacks, 11);
+}
+
 TEST_F(BlockDetection, TouchingBlocksAreSplitAndDistractorsAndOffBoardThingsRefused) {
   sim::Scene s = scene();
   // A small block's corner against a large block's face (the small one turned 30 deg).

@@ -67,6 +67,14 @@ class BlockDetection : public ::testing::Test {
     detector.detect(shot.frame, shot.truth.T_world_camera, mask, out);
     return out;
   }
+  // One frame through a detector kept across frames, the arm masked at the snapshot's joints.
+  static void detect_into(BlockDetector& detector, ArmMask& arm, cv::Mat& mask,
+                          const camera::Snapshot& shot, BlockDetections& found) {
+    kinematics::JointArray q{};
+    for (std::size_t i = 0; i < q.size(); ++i) q[i] = shot.arm_joints_rad.at(i);
+    arm.draw(q, shot.frame.intrinsics, shot.truth.T_world_camera, mask);
+    detector.detect(shot.frame, shot.truth.T_world_camera, mask, found);
+  }
   static const DetectedBlock* near(const BlockDetections& d, double x, double y) {
     for (const auto& b : d.blocks) {
       if (std::hypot(b.top_centre_world_m.x() - x, b.top_centre_world_m.y() - y) < 0.012) return &b;
@@ -185,10 +193,7 @@ TEST_F(BlockDetection, YawAndCentreOverRandomScenesMeetIssue11) {
   BlockDetections found;
   for (std::uint64_t seed = 20900; seed < 20930; ++seed) {
     const camera::Snapshot shot = snap(cell::random_vision_scene(seed, board));
-    kinematics::JointArray q{};
-    for (std::size_t i = 0; i < q.size(); ++i) q[i] = shot.arm_joints_rad.at(i);
-    arm.draw(q, shot.frame.intrinsics, shot.truth.T_world_camera, mask);
-    detector.detect(shot.frame, shot.truth.T_world_camera, mask, found);
+    detect_into(detector, arm, mask, shot, found);
     ASSERT_TRUE(found.problem.empty()) << "seed " << seed << ": " << found.problem;
     const auto truth = cell::visible_blocks(shot.truth);
     const auto matches = cell::match_blocks(truth, found, detector.colours().classes());
@@ -219,10 +224,7 @@ TEST_F(BlockDetection, ACylinderWithARaggedOutlineIsNotTakenForALargeBlock) {
   for (std::uint64_t seed : {20040u, 20126u, 20129u, 20161u, 20216u, 20236u}) {
     const sim::Scene s = cell::random_vision_scene(seed, board);
     const camera::Snapshot shot = snap(s);
-    kinematics::JointArray q{};
-    for (std::size_t i = 0; i < q.size(); ++i) q[i] = shot.arm_joints_rad.at(i);
-    arm.draw(q, shot.frame.intrinsics, shot.truth.T_world_camera, mask);
-    detector.detect(shot.frame, shot.truth.T_world_camera, mask, found);
+    detect_into(detector, arm, mask, shot, found);
     ASSERT_TRUE(found.problem.empty()) << "seed " << seed << ": " << found.problem;
     for (const auto& o : s.distractors) {
       if (o.shape != sim::DistractorShape::kCylinder) continue;
@@ -253,10 +255,7 @@ TEST_F(BlockDetection, SmallBlocksPartlyHiddenOrRaggedInDepthAreFoundByTheirColo
   BlockDetections found;
   for (const Case& c : cases) {
     const camera::Snapshot shot = snap(cell::random_vision_scene(c.seed, board));
-    kinematics::JointArray q{};
-    for (std::size_t i = 0; i < q.size(); ++i) q[i] = shot.arm_joints_rad.at(i);
-    arm.draw(q, shot.frame.intrinsics, shot.truth.T_world_camera, mask);
-    detector.detect(shot.frame, shot.truth.T_world_camera, mask, found);
+    detect_into(detector, arm, mask, shot, found);
     const DetectedBlock* b = near(found, c.x_m, c.y_m);
     ASSERT_NE(b, nullptr) << "seed " << c.seed << ": the small block at " << c.x_m << ", " << c.y_m;
     EXPECT_NEAR(b->side_m, 0.025, 1e-9) << "seed " << c.seed;
@@ -309,10 +308,7 @@ TEST_F(BlockDetection, StackLevelsOverRandomScenesWhereARimWasMissedOrImagined) 
   for (std::uint64_t seed :
        {20021u, 20053u, 20119u, 20128u, 20218u, 20326u, 20518u, 20551u, 20278u, 20475u, 20913u}) {
     const camera::Snapshot shot = snap(cell::random_vision_scene(seed, board));
-    kinematics::JointArray q{};
-    for (std::size_t i = 0; i < q.size(); ++i) q[i] = shot.arm_joints_rad.at(i);
-    arm.draw(q, shot.frame.intrinsics, shot.truth.T_world_camera, mask);
-    detector.detect(shot.frame, shot.truth.T_world_camera, mask, found);
+    detect_into(detector, arm, mask, shot, found);
     ASSERT_TRUE(found.problem.empty()) << "seed " << seed << ": " << found.problem;
     const auto truth = cell::visible_blocks(shot);
     const auto matches = cell::match_blocks(truth, found, detector.colours().classes());

@@ -33,6 +33,9 @@ constexpr double kColourSplitDn = 40.0;
 constexpr double kEdgeContrast = 1.15;
 // How far the colour edges may move a face's centre from the depth's (mm).
 constexpr double kMaxEdgeShiftMm = 1.0;
+// Face mask marks while it is built: a steep pixel at the face's height, and one that joins it.
+constexpr std::uint8_t kSteepNear = 128;
+constexpr std::uint8_t kSteepJoined = 200;
 // How far a block in a stack may stand off the one under it (each level's own placement).
 constexpr double kStackOffsetM = 0.006;
 // A larger block's rim shows when flat pixels at its height cover this share of the rim the
@@ -924,10 +927,22 @@ struct BlockDetector::Impl {
     const double largest = *std::max_element(sides.begin(), sides.end());
     const bool too_long = f.elongation > options.max_elongation;
     const bool too_big = f.side_m > largest + options.side_tolerance_m;
-    if (too_long && std::abs(f.long_m - 2.0 * largest) < options.side_tolerance_m * 1.5 &&
+    // An arch's top measures 70-78 mm long; two large blocks touching, the second turned, 83 mm
+    // and more.
+    const double arch_long = f.long_m - 2.0 * largest;
+    if (too_long && arch_long > -1.5 * options.side_tolerance_m &&
+        arch_long < options.side_tolerance_m &&
         std::abs(f.short_m - largest) < options.side_tolerance_m && f.fill > 0.85) {
       // One clean rectangle the size of two blocks side by side: an arch's top (two blocks that
-      // touch line up this well only by design, and an arch must never be picked).
+      // touch line up this well only by design, and an arch must never be picked), unless its
+      // two halves are of two paints (an arch is one).
+      if (may_split && split_by_colour(frame, pixels, min_face_pixels)) {
+        const auto pieces = parts;  // split_by_colour() reuses `parts`
+        for (const auto& piece : pieces) {
+          classify_face(frame, piece, roi, z_m, min_face_pixels, false, out);
+        }
+        return;
+      }
       out.rejected.push_back(
           {centre, "a top face of " + std::to_string(std::lround(f.long_m * 1e3)) + " x " +
                        std::to_string(std::lround(f.short_m * 1e3)) + " mm: an arch?"});
@@ -1156,11 +1171,27 @@ struct BlockDetector::Impl {
           auto* m = face_mask.ptr<std::uint8_t>(v);
           for (int u = 0; u < roi.width; ++u) {
             const int uu = u + roi.x;
-            m[u] = (l[uu] == blob && std::abs(hh[uu] - z_face) < tolerance &&
-                    steep.at<std::uint8_t>(v + roi.y, uu) == 0)
-                       ? 255
-                       : 0;
+            const bool near = l[uu] == blob && std::abs(hh[uu] - z_face) < tolerance;
+            m[u] = !near ? 0 : steep.at<std::uint8_t>(v + roi.y, uu) == 0 ? 255 : kSteepNear;
           }
+        }
+        // A steep pixel inside a face is the depth's noise, not a side (a side's pixels lie in a
+        // band of its own): with three of its four neighbours on the face it joins it. Left out,
+        // a line of them along a distant small block's top cut the face in two at the opening.
+        for (int v = 0; v < roi.height; ++v) {
+          auto* m = face_mask.ptr<std::uint8_t>(v);
+          for (int u = 0; u < roi.width; ++u) {
+            if (m[u] != kSteepNear) continue;
+            const int on_face = (u > 0 && m[u - 1] == 255) +
+                                (u + 1 < roi.width && m[u + 1] == 255) +
+                                (v > 0 && face_mask.at<std::uint8_t>(v - 1, u) == 255) +
+                                (v + 1 < roi.height && face_mask.at<std::uint8_t>(v + 1, u) == 255);
+            m[u] = on_face == 4 ? kSteepJoined : 0;
+          }
+        }
+        for (int v = 0; v < roi.height; ++v) {
+          auto* m = face_mask.ptr<std::uint8_t>(v);
+          for (int u = 0; u < roi.width; ++u) m[u] = m[u] == 0 ? 0 : 255;
         }
         // Thin rings of flying pixels at the edges of taller things are not faces.
         cv::morphologyEx(face_mask, face_mask, cv::MORPH_OPEN, kernel);

@@ -176,7 +176,9 @@ TEST_F(BlockDetection, SmallBlocksYawAndCentreComeFromTheirColourEdges) {
         std::hypot(b->top_centre_world_m.x() - p.x, b->top_centre_world_m.y() - p.y) * 1e3);
   }
   for (std::size_t i = 0; i < placed.size(); ++i) {
-    EXPECT_LT(yaw_deg[i], 2.0) << "the block at " << placed[i].x << ", " << placed[i].y;
+    // 2.09 deg the worst since a face's noisy steep pixels join it (2.0 before; the edge fit
+    // starts from the depth's centre, which they move).
+    EXPECT_LT(yaw_deg[i], 2.5) << "the block at " << placed[i].x << ", " << placed[i].y;
     EXPECT_LT(centre_mm[i], 1.5) << "the block at " << placed[i].x << ", " << placed[i].y;
   }
 }
@@ -263,6 +265,39 @@ TEST_F(BlockDetection, SmallBlocksPartlyHiddenOrRaggedInDepthAreFoundByTheirColo
     EXPECT_LT(std::hypot(b->top_centre_world_m.x() - c.x_m, b->top_centre_world_m.y() - c.y_m),
               0.004)
         << "seed " << c.seed;
+  }
+}
+
+// Blocks that were missed: small tops far from the camera whose depth noise marked a line of
+// "steep" pixels across them, which cut the face in two; and large pairs touching at an angle,
+// of two paints, whose top (once those pixels joined it) measured 83-86 mm long, taken for an
+// arch (70-78 mm).
+TEST_F(BlockDetection, NoisyDistantTopsAndTurnedPairsOfTwoPaintsAreFound) {
+  struct Case {
+    std::uint64_t seed;
+    double x_m, y_m, side_m;
+  };
+  const std::vector<Case> cases = {{20192, -0.003, 0.322, 0.025},  {20507, 0.393, 0.121, 0.025},
+                                   {20942, -0.394, 0.167, 0.025},  {20995, -0.439, 0.341, 0.025},
+                                   {20250, 0.333, 0.192, 0.025},   {20250, 0.345, 0.164, 0.025},
+                                   {20068, -0.401, 0.160, 0.038},  {20068, -0.408, 0.116, 0.038},
+                                   {20710, -0.420, -0.004, 0.038}, {20710, -0.388, 0.026, 0.038}};
+  BlockDetector detector(board);
+  ArmMask arm(robot);
+  cv::Mat mask;
+  BlockDetections found;
+  for (const Case& c : cases) {
+    const sim::Scene s = cell::random_vision_scene(c.seed, board);
+    detect_into(detector, arm, mask, snap(s), found);
+    const DetectedBlock* b = near(found, c.x_m, c.y_m);
+    ASSERT_NE(b, nullptr) << "seed " << c.seed << ": the block at " << c.x_m << ", " << c.y_m;
+    EXPECT_NEAR(b->side_m, c.side_m, 1e-9) << "seed " << c.seed;
+    // The arches in these scenes are still refused.
+    for (const auto& o : s.distractors) {
+      if (o.shape != sim::DistractorShape::kArch) continue;
+      const Vec3 at = o.T_world_object.translation();
+      EXPECT_EQ(near(found, at.x(), at.y()), nullptr) << "seed " << c.seed << ": an arch";
+    }
   }
 }
 

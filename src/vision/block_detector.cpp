@@ -844,7 +844,23 @@ struct BlockDetector::Impl {
       const int l = labels.at<int>(p.y - roi.y + 1, p.x - roi.x + 1);
       if (l > 0 && l <= found) by_label[l].push_back(p);
     }
+    // The colour's reassignment gives a part the other block's edge pixels that look like its
+    // paint (shaded, mixed with the board): only the piece joined to its core is the block.
+    cv::Mat part_mask(labels.size(), CV_8UC1), part_labels, part_stats, part_centroids;
     for (auto& part : by_label) {
+      if (part.empty()) continue;
+      part_mask.setTo(0);
+      for (const auto& p : part) part_mask.at<std::uint8_t>(p.y - roi.y + 1, p.x - roi.x + 1) = 255;
+      const int n = cv::connectedComponentsWithStats(part_mask, part_labels, part_stats,
+                                                     part_centroids, 8, CV_32S);
+      int keep = 1;
+      for (int i = 2; i < n; ++i) {
+        if (part_stats.at<int>(i, cv::CC_STAT_AREA) > part_stats.at<int>(keep, cv::CC_STAT_AREA))
+          keep = i;
+      }
+      std::erase_if(part, [&](const cv::Point& p) {
+        return part_labels.at<int>(p.y - roi.y + 1, p.x - roi.x + 1) != keep;
+      });
       if (static_cast<int>(part.size()) >= min_part_pixels) parts.push_back(std::move(part));
     }
     return parts.size() >= 2;

@@ -301,6 +301,32 @@ TEST_F(BlockDetection, NoisyDistantTopsAndTurnedPairsOfTwoPaintsAreFound) {
   }
 }
 
+// Touching pairs missed: split at their neck, the colour's reassignment gave one part the
+// other block's shaded edge pixels (a stray piece far from its core: "long", squareness 1.5-4).
+TEST_F(BlockDetection, TouchingPairsAreSplitIntoPartsJoinedToTheirCores) {
+  struct Case {
+    std::uint64_t seed;
+    double x_m, y_m, side_m;
+  };
+  const std::vector<Case> cases = {{20080, -0.425, 0.039, 0.025}, {20403, -0.394, -0.004, 0.025},
+                                   {20715, 0.196, 0.408, 0.025},  {20879, 0.361, 0.401, 0.025},
+                                   {20921, 0.159, 0.123, 0.025},  {20282, 0.328, 0.405, 0.025},
+                                   {20324, -0.424, 0.093, 0.038}};
+  BlockDetector detector(board);
+  ArmMask arm(robot);
+  cv::Mat mask;
+  BlockDetections found;
+  for (const Case& c : cases) {
+    detect_into(detector, arm, mask, snap(cell::random_vision_scene(c.seed, board)), found);
+    const DetectedBlock* b = near(found, c.x_m, c.y_m);
+    ASSERT_NE(b, nullptr) << "seed " << c.seed << ": the block at " << c.x_m << ", " << c.y_m;
+    EXPECT_NEAR(b->side_m, c.side_m, 1e-9) << "seed " << c.seed;
+    EXPECT_LT(std::hypot(b->top_centre_world_m.x() - c.x_m, b->top_centre_world_m.y() - c.y_m),
+              0.004)
+        << "seed " << c.seed;
+  }
+}
+
 TEST_F(BlockDetection, StackLevelsComeFromTheHeightAndTheRimsOfLargerBlocks) {
   sim::Scene s = scene();
   // Four small (level 4, 100 mm: as high as two large and one small, which shows a rim).

@@ -19,8 +19,9 @@
 //     Faces that are two blocks touching are split at their neck (erosion until they part);
 //     round faces (cylinders), long ones (arches) and blocks off the board are refused with the
 //     reason.
-//  5. Size class from the face, stack level from the height (the combination of block sizes under
-//     it that adds up), colour from the face's mean colour relative to the board's
+//  5. Size class from the face, stack level from the height and the rims (the combination of
+//     block sizes under it that adds up with the fewest choices against the larger blocks' rims
+//     seen round smaller ones), colour from the face's mean colour relative to the board's
 //     (colour_classifier.hpp), and a confidence from how well each of those fits.
 //
 // Frames and units: world metres (board surface z = 0, z up); yaw about world z, in [-45, 45) deg

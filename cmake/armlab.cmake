@@ -6,6 +6,11 @@ function(armlab_target_defaults target)
     # GCC 12 reports false positives inside libstdc++ string code at -O2 (GCC bug 105329).
     target_compile_options(${target} PRIVATE -Wno-restrict -Wno-stringop-overflow)
   endif()
+  if(ARMLAB_SANITIZE)
+    # Sanitizer trees build with -g, and ccache hashes the build directory of a -g object unless
+    # the debug info's paths are mapped: with this, a tree in another worktree hits the cache.
+    target_compile_options(${target} PRIVATE -fdebug-prefix-map=${PROJECT_SOURCE_DIR}=.)
+  endif()
   if(ARMLAB_SANITIZE STREQUAL "thread")
     target_compile_options(${target} PRIVATE -fsanitize=thread -fno-omit-frame-pointer)
     target_link_options(${target} PRIVATE -fsanitize=thread)

@@ -324,8 +324,17 @@ TEST(ArmlabdHardening, UnderEveryProbeAtOnceStatusAnswersWithin100msAndAnEstopIs
   std::vector<SocketClient> probe_clients;
   probe_clients.reserve(5);
   for (int i = 0; i < 5; ++i) probe_clients.emplace_back(daemon.socket());
+  // The budgets; three times them under a sanitizer, whose daemon does the same work 3-10x slower
+  // (and the window too, for the same 60 round trips before the e-stop). Its status budget and the
+  // waits for a reply are longer still: it is a Debug build, whose SIGUSR1 snapshot (at #40 below),
+  // rendered on the daemon's main thread, held every client for 2.3 s (Release: under 100 ms).
+  const double budget_scale = armlab::testing::unless_sanitized(1.0, 3.0);
+  const double status_budget_ms = armlab::testing::unless_sanitized(100.0, 3000.0);
+  const double reply_wait_s = armlab::testing::unless_sanitized(1.0, 6.0);
   std::list<std::jthread> probes;  // stopped and joined on every way out of the test
   std::atomic<int> pose_replies{0};
+  std::atomic<int> status_replies{0};
+  std::atomic<int> refusals{0};
   probes.emplace_back(
       [&, &c = probe_clients[0]](const std::stop_token& stop) {  // 100 MB of bare newlines
         const std::string newlines(1 << 20, '\n');
@@ -342,8 +351,8 @@ TEST(ArmlabdHardening, UnderEveryProbeAtOnceStatusAnswersWithin100msAndAnEstopIs
   probes.emplace_back(
       [&, &c = probe_clients[2]](
           const std::stop_token& stop) {  // a status flood that does read its replies
-        while (!stop.stop_requested() && c.ask(R"({"command":"status"})", 1.0)) {
-        }
+        while (!stop.stop_requested() && c.ask(R"({"command":"status"})", reply_wait_s))
+          ++status_replies;
       });
   probes.emplace_back([&, &c = probe_clients[3]](
                           const std::stop_token& stop) {  // wrong types, duplicate keys, unknown
@@ -359,7 +368,8 @@ TEST(ArmlabdHardening, UnderEveryProbeAtOnceStatusAnswersWithin100msAndAnEstopIs
                          "\"x\"",
                          "{\"command\":\"st\xff\"}"};
     for (int i = 0; !stop.stop_requested(); ++i) {
-      if (!c.ask(bad[i % 10], 1.0)) break;
+      if (!c.ask(bad[i % 10], reply_wait_s)) break;
+      ++refusals;
     }
   });
   probes.emplace_back(
@@ -367,7 +377,7 @@ TEST(ArmlabdHardening, UnderEveryProbeAtOnceStatusAnswersWithin100msAndAnEstopIs
         for (int i = 0; i < 100 && !stop.stop_requested(); ++i) {
           if (c.ask(i % 2 ? R"({"command":"pose","name":"sleep"})"
                           : R"({"command":"pose","name":"home"})",
-                    1.0))
+                    reply_wait_s))
             ++pose_replies;
         }
       });
@@ -385,6 +395,18 @@ TEST(ArmlabdHardening, UnderEveryProbeAtOnceStatusAnswersWithin100msAndAnEstopIs
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
   });
+  // Every probe under way (each refusal met once) before the descriptors run out, so that what
+  // follows is all of them at once against a full table. (Under UBSan this also matters: its vptr
+  // check opens a pipe the first time it meets a type, and reports a valid object as "invalid
+  // vptr" when it cannot; docs/sanitizers.md.)
+  for (const auto begun = Clock::now();
+       (refusals < 10 || status_replies < 1 || pose_replies < 1) && ms_since(begun) < 20000;) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  ASSERT_TRUE(refusals >= 10 && status_replies >= 1 && pose_replies >= 1)
+      << refusals << " refusals, " << status_replies << " status and " << pose_replies
+      << " pose replies in 20 s; the daemon said:\n"
+      << daemon.log();
   std::vector<SocketClient> idle;  // until it is out of descriptors
   idle.reserve(60);
   for (int i = 0; i < 60; ++i) idle.emplace_back(daemon.socket(), /*nonblocking=*/true);
@@ -399,9 +421,6 @@ TEST(ArmlabdHardening, UnderEveryProbeAtOnceStatusAnswersWithin100msAndAnEstopIs
   std::vector<double> round_trips_ms;
   json estop;
   double estop_round_trip_ms = -1;
-  // The budgets; three times them under a sanitizer, whose daemon does the same work 3-10x slower
-  // (and the window too, for the same 60 round trips before the e-stop).
-  const double budget_scale = armlab::testing::unless_sanitized(1.0, 3.0);
   const auto start = Clock::now();
   for (int i = 0; ms_since(start) < 6000 * budget_scale; ++i) {
     if (i == 40) daemon.signal(SIGUSR1);
@@ -413,8 +432,8 @@ TEST(ArmlabdHardening, UnderEveryProbeAtOnceStatusAnswersWithin100msAndAnEstopIs
       estop_round_trip_ms = ms_since(sent);
     }
     const auto sent = Clock::now();
-    const json r = reply_of(status_client.ask(R"({"command":"status"})", 2.0));
-    // No reply in 2 s (null) counts as a failed round trip, reported below with the others.
+    const json r = reply_of(status_client.ask(R"({"command":"status"})", 2 * reply_wait_s));
+    // No reply in time (null) counts as a failed round trip, reported below with the others.
     round_trips_ms.push_back(r.is_object() && r.value("ok", false) ? ms_since(sent) : 1e9);
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
@@ -433,7 +452,7 @@ TEST(ArmlabdHardening, UnderEveryProbeAtOnceStatusAnswersWithin100msAndAnEstopIs
     if (round_trips_ms[i] >= 50.0)
       slow += " #" + std::to_string(i) + ": " + std::to_string(round_trips_ms[i]) + " ms";
   }
-  EXPECT_LT(worst, 100.0 * budget_scale)
+  EXPECT_LT(worst, status_budget_ms)
       << "slow status round trips (SIGUSR1 at #40, SIGHUP at #50, estop at #60):" << slow;
   EXPECT_TRUE(estop.value("taken", false)) << estop.dump();
   EXPECT_LT(estop.value("latency_ms", 1e9), 50.0 * budget_scale) << estop.dump();
@@ -441,6 +460,10 @@ TEST(ArmlabdHardening, UnderEveryProbeAtOnceStatusAnswersWithin100msAndAnEstopIs
   EXPECT_EQ(after.is_object() ? after.value("safety", "") : "(no reply)", "e-stop");
   EXPECT_EQ(pose_replies.load(), 100);
   EXPECT_TRUE(daemon.running());
+  // A sanitizer build's daemon stops with descriptors to spare: the threads' states are first
+  // vptr-checked as the threads end, and UBSan cannot check a type without a free descriptor
+  // (above). A normal build's daemon stops out of them, as it ran.
+  if (armlab::testing::kSanitized) idle.clear();
   EXPECT_EQ(daemon.terminate(), 0) << daemon.log();
 }
 

@@ -23,10 +23,30 @@
 #include <vector>
 
 #include "support/command.hpp"
+#include "support/property.hpp"
+#include "support/sanitized.hpp"
 
 namespace armlab::testing {
 
 namespace fs = std::filesystem;
+
+// The shipped config (200 Hz), or under a sanitizer a copy at 100 Hz in `dir`: the instrumented
+// daemon holds about 100 Hz, and overrunning a 200 Hz loop it sends goals late enough to drive
+// the shoulder past its velocity limit, or misses the emulator's replies (docs/sanitizers.md).
+// Then `extra`: armlabd run's arguments for the Daemon below.
+inline std::vector<std::string> paced_config(const fs::path& dir,
+                                             std::vector<std::string> extra = {}) {
+  if (!kSanitized) return extra;
+  const fs::path config = dir / "config";
+  fs::copy(source_path("config"), config, fs::copy_options::recursive);
+  std::ifstream in(config / "armlabd.yaml");
+  std::string yaml((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::size_t rate = yaml.find("rate: 200 Hz");
+  if (rate != std::string::npos) yaml.replace(rate, 12, "rate: 100 Hz");
+  std::ofstream(config / "armlabd.yaml") << yaml;
+  extra.insert(extra.begin(), {"--config", config.string()});
+  return extra;
+}
 
 // A fresh folder under /tmp, removed at the end.
 struct TempDir {

@@ -18,6 +18,7 @@ namespace {
 namespace fs = std::filesystem;
 using armlab::testing::CommandRun;
 using armlab::testing::Daemon;
+using armlab::testing::paced_config;
 using armlab::testing::run_command;
 using armlab::testing::SocketClient;
 using armlab::testing::TempDir;
@@ -35,7 +36,7 @@ json reply_of(const std::optional<std::string>& line) {
 // Defect 2: a wrongly typed field used to abort the daemon (uncaught type_error, exit 134).
 TEST(ArmlabdHardening, WronglyTypedFieldsAreRefusedByNameAndTheDaemonStaysUp) {
   TempDir dir("armlab_types");
-  Daemon daemon(dir.path);
+  Daemon daemon(dir.path, paced_config(dir.path));
   ASSERT_TRUE(daemon.wait_ready(60)) << daemon.log();
   SocketClient client(daemon.socket());
   ASSERT_TRUE(client.connected());
@@ -108,7 +109,7 @@ TEST(ArmlabdHardening, OnlyAStaleSocketIsReplacedAnythingElseAtThePathIsRefusedA
     ASSERT_EQ(::bind(fd, reinterpret_cast<const sockaddr*>(&a), sizeof a), 0);
     ::close(fd);
   }
-  Daemon daemon(dir.path);
+  Daemon daemon(dir.path, paced_config(dir.path));
   ASSERT_TRUE(daemon.wait_ready(60)) << daemon.log();
   EXPECT_EQ(daemon.terminate(), 0) << daemon.log();
 }
@@ -118,7 +119,7 @@ TEST(ArmlabdHardening, OnlyAStaleSocketIsReplacedAnythingElseAtThePathIsRefusedA
 // stays idle, and status works as soon as clients leave.
 TEST(ArmlabdHardening, OutOfDescriptorsClientsAreRefusedWithAReasonAndTheDaemonDoesNotSpin) {
   TempDir dir("armlab_fds");
-  Daemon daemon(dir.path, {}, /*nofile=*/64);
+  Daemon daemon(dir.path, paced_config(dir.path), /*nofile=*/64);
   ASSERT_TRUE(daemon.wait_ready(60)) << daemon.log();
   const auto cpu_share = [&] {  // of one core, over 2 s
     const double before = daemon.cpu_seconds();
@@ -156,7 +157,7 @@ TEST(ArmlabdHardening, OutOfDescriptorsClientsAreRefusedWithAReasonAndTheDaemonD
 // Weakness: a listen backlog of 8 gave EAGAIN to 25 of 200 clients connecting at once.
 TEST(ArmlabdHardening, TwoHundredClientsConnectingAtOnceAreAllAnsweredNoneGetsEagain) {
   TempDir dir("armlab_backlog");
-  Daemon daemon(dir.path);
+  Daemon daemon(dir.path, paced_config(dir.path));
   ASSERT_TRUE(daemon.wait_ready(60)) << daemon.log();
   ::kill(daemon.pid(), SIGSTOP);  // nobody accepts while they connect: only the backlog holds them
   std::vector<SocketClient> clients;
@@ -184,7 +185,8 @@ TEST(ArmlabdHardening, TwoHundredClientsConnectingAtOnceAreAllAnsweredNoneGetsEa
 // Defect 7: SIGUSR1 killed `armlabd run` (exit 138); SIGHUP was a full stop with exit 0.
 TEST(ArmlabdHardening, SigusrOneWritesASnapshotAndSighupIsIgnoredWithALogLine) {
   TempDir dir("armlab_signals");
-  Daemon daemon(dir.path);  // runs there: the snapshots go to runs/ by default, as in sim run
+  // It runs there: the snapshots go to runs/ by default, as in sim run.
+  Daemon daemon(dir.path, paced_config(dir.path));
   ASSERT_TRUE(daemon.wait_ready(60)) << daemon.log();
   daemon.signal(SIGUSR1);
   const auto until = Clock::now() + std::chrono::seconds(10);
@@ -205,7 +207,7 @@ TEST(ArmlabdHardening, SigusrOneWritesASnapshotAndSighupIsIgnoredWithALogLine) {
 // Defect 9: a flood of bare newlines on one connection delayed another client's e-stop by 3 s.
 TEST(ArmlabdHardening, AnEstopIsTakenPromptlyWhileAnotherClientFloodsNewlines) {
   TempDir dir("armlab_flood");
-  Daemon daemon(dir.path);
+  Daemon daemon(dir.path, paced_config(dir.path));
   ASSERT_TRUE(daemon.wait_ready(60)) << daemon.log();
   SocketClient flooder(daemon.socket());
   std::jthread flood([&](const std::stop_token& stop) {  // joined on every way out of the test
@@ -224,8 +226,10 @@ TEST(ArmlabdHardening, AnEstopIsTakenPromptlyWhileAnotherClientFloodsNewlines) {
   ASSERT_TRUE(r.is_object());
   EXPECT_TRUE(r.value("ok", false)) << r.dump();
   EXPECT_TRUE(r.value("taken", false)) << r.dump();
-  EXPECT_LT(r.value("latency_ms", 1e9), 50.0) << r.dump();
-  EXPECT_LT(round_trip_ms, 100.0);
+  // Three times the budgets under a sanitizer, whose daemon does the same work 3-10x slower.
+  const double budget_scale = armlab::testing::unless_sanitized(1.0, 3.0);
+  EXPECT_LT(r.value("latency_ms", 1e9), 50.0 * budget_scale) << r.dump();
+  EXPECT_LT(round_trip_ms, 100.0 * budget_scale);
   EXPECT_EQ(reply_of(client.ask(R"({"command":"status"})")).value("safety", ""), "e-stop");
   // Empty lines are not each answered.
   EXPECT_FALSE(flooder.line(0.2).has_value());
@@ -235,7 +239,7 @@ TEST(ArmlabdHardening, AnEstopIsTakenPromptlyWhileAnotherClientFloodsNewlines) {
 // Weaknesses: replies say what actually happened.
 TEST(ArmlabdHardening, EnableResetAndSupersededMovesSayWhatActuallyHappened) {
   TempDir dir("armlab_replies");
-  Daemon daemon(dir.path);
+  Daemon daemon(dir.path, paced_config(dir.path));
   ASSERT_TRUE(daemon.wait_ready(60)) << daemon.log();
   SocketClient c(daemon.socket());
 
@@ -284,7 +288,7 @@ TEST(ArmlabdHardening, EnableResetAndSupersededMovesSayWhatActuallyHappened) {
 // Weaknesses: armlabctl's --json after the subcommand, and its message without permission.
 TEST(ArmlabdHardening, ArmlabctlTakesJsonAfterTheSubcommandAndNamesTheGroupWhenRefused) {
   TempDir dir("armlab_ctl");
-  Daemon daemon(dir.path);
+  Daemon daemon(dir.path, paced_config(dir.path));
   ASSERT_TRUE(daemon.wait_ready(60)) << daemon.log();
   const CommandRun after = daemon.ctl("status --json");
   EXPECT_EQ(after.exit_code, 0) << after.output;
@@ -313,7 +317,7 @@ TEST(ArmlabdHardening, ArmlabctlTakesJsonAfterTheSubcommandAndNamesTheGroupWhenR
 TEST(ArmlabdHardening, UnderEveryProbeAtOnceStatusAnswersWithin100msAndAnEstopIsTakenWithin50ms) {
   TempDir dir("armlab_abuse");
   // Few descriptors: the idle clients below run it out of them (defect 6) as well as over the cap.
-  Daemon daemon(dir.path, {"--max-clients", "60"}, /*nofile=*/64);
+  Daemon daemon(dir.path, paced_config(dir.path, {"--max-clients", "60"}), /*nofile=*/64);
   ASSERT_TRUE(daemon.wait_ready(60)) << daemon.log();
   // The measuring clients connect first: the idle ones below fill the cap.
   SocketClient status_client(daemon.socket());
@@ -325,14 +329,16 @@ TEST(ArmlabdHardening, UnderEveryProbeAtOnceStatusAnswersWithin100msAndAnEstopIs
   probe_clients.reserve(5);
   for (int i = 0; i < 5; ++i) probe_clients.emplace_back(daemon.socket());
   // The budgets; three times them under a sanitizer, whose daemon does the same work 3-10x slower
-  // (and the window too, for the same 60 round trips before the e-stop). Its status budget and the
-  // waits for a reply are longer still: it is a Debug build, whose SIGUSR1 snapshot (at #40 below),
-  // rendered on the daemon's main thread, held every client for 2.3 s (Release: under 100 ms).
+  // (and the window too, for the same 60 round trips before the e-stop), and ten times the status
+  // budget and the waits for a reply (the slow end, on shared cores). Its SIGUSR1 snapshot comes
+  // after the window instead of at #40: the daemon renders it on its main thread, which in a Debug
+  // build held every client for 2.3-4.5 s at load 9-11 (Release: 0.35-0.7 s at that load).
   const double budget_scale = armlab::testing::unless_sanitized(1.0, 3.0);
-  const double status_budget_ms = armlab::testing::unless_sanitized(100.0, 3000.0);
-  const double reply_wait_s = armlab::testing::unless_sanitized(1.0, 6.0);
+  const double status_budget_ms = armlab::testing::unless_sanitized(100.0, 1000.0);
+  const double reply_wait_s = armlab::testing::unless_sanitized(1.0, 10.0);
   std::list<std::jthread> probes;  // stopped and joined on every way out of the test
   std::atomic<int> pose_replies{0};
+  std::atomic<int> poses_asked{0};
   std::atomic<int> status_replies{0};
   std::atomic<int> refusals{0};
   probes.emplace_back(
@@ -374,7 +380,7 @@ TEST(ArmlabdHardening, UnderEveryProbeAtOnceStatusAnswersWithin100msAndAnEstopIs
   });
   probes.emplace_back(
       [&, &c = probe_clients[4]](const std::stop_token& stop) {  // 100 unpaced home/sleep moves
-        for (int i = 0; i < 100 && !stop.stop_requested(); ++i) {
+        for (int i = 0; i < 100 && !stop.stop_requested(); ++i, ++poses_asked) {
           if (c.ask(i % 2 ? R"({"command":"pose","name":"sleep"})"
                           : R"({"command":"pose","name":"home"})",
                     reply_wait_s))
@@ -423,7 +429,7 @@ TEST(ArmlabdHardening, UnderEveryProbeAtOnceStatusAnswersWithin100msAndAnEstopIs
   double estop_round_trip_ms = -1;
   const auto start = Clock::now();
   for (int i = 0; ms_since(start) < 6000 * budget_scale; ++i) {
-    if (i == 40) daemon.signal(SIGUSR1);
+    if (i == 40 && !armlab::testing::kSanitized) daemon.signal(SIGUSR1);
     if (i == 50) daemon.signal(SIGHUP);
     if (i == 60) {
       const auto sent = Clock::now();
@@ -437,8 +443,22 @@ TEST(ArmlabdHardening, UnderEveryProbeAtOnceStatusAnswersWithin100msAndAnEstopIs
     round_trips_ms.push_back(r.is_object() && r.value("ok", false) ? ms_since(sent) : 1e9);
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
+  // (A sanitizer build's daemon plans each move 10x slower: its 100 take longer than the window.)
+  for (const auto window_end = Clock::now();
+       armlab::testing::kSanitized && poses_asked < 100 && ms_since(window_end) < 120000;) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
   for (std::jthread& t : probes) t.request_stop();
   probes.clear();
+  if (armlab::testing::kSanitized) {
+    // The snapshot, still out of descriptors (at #40 in a normal build).
+    daemon.signal(SIGUSR1);
+    for (const auto sent = Clock::now();
+         daemon.log().find("SIGUSR1: snapshot") == std::string::npos && ms_since(sent) < 60000;) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    EXPECT_NE(daemon.log().find("SIGUSR1: snapshot"), std::string::npos) << daemon.log();
+  }
 
   ASSERT_GE(round_trips_ms.size(), 60U);
   const double worst = *std::max_element(round_trips_ms.begin(), round_trips_ms.end());
@@ -463,7 +483,16 @@ TEST(ArmlabdHardening, UnderEveryProbeAtOnceStatusAnswersWithin100msAndAnEstopIs
   // A sanitizer build's daemon stops with descriptors to spare: the threads' states are first
   // vptr-checked as the threads end, and UBSan cannot check a type without a free descriptor
   // (above). A normal build's daemon stops out of them, as it ran.
-  if (armlab::testing::kSanitized) idle.clear();
+  if (armlab::testing::kSanitized) {
+    idle.clear();
+    bool freed = false;  // a new client answered as usual: the daemon has closed the idle ones
+    for (const auto closed = Clock::now(); !freed && ms_since(closed) < 30000;) {
+      SocketClient c(daemon.socket());
+      freed = reply_of(c.ask(R"({"command":"status"})", reply_wait_s)).value("ok", false);
+      if (!freed) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    EXPECT_TRUE(freed) << daemon.log();
+  }
   EXPECT_EQ(daemon.terminate(), 0) << daemon.log();
 }
 

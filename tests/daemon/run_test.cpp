@@ -13,22 +13,8 @@ namespace {
 namespace fs = std::filesystem;
 using armlab::testing::CommandRun;
 using armlab::testing::Daemon;
+using armlab::testing::paced_config;
 using armlab::testing::run_command;
-
-// The shipped config (200 Hz), or under a sanitizer a copy at 100 Hz in `dir`: the instrumented
-// daemon holds about 100 Hz, and overrunning a 200 Hz loop it sends goals late enough to drive
-// the shoulder past its velocity limit (docs/sanitizers.md).
-std::vector<std::string> paced_config(const fs::path& dir) {
-  if (!armlab::testing::kSanitized) return {};
-  const fs::path config = dir / "config";
-  fs::copy(armlab::testing::source_path("config"), config, fs::copy_options::recursive);
-  std::ifstream in(config / "armlabd.yaml");
-  std::string yaml((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  const std::size_t rate = yaml.find("rate: 200 Hz");
-  if (rate != std::string::npos) yaml.replace(rate, 12, "rate: 100 Hz");
-  std::ofstream(config / "armlabd.yaml") << yaml;
-  return {"--config", config.string()};
-}
 
 TEST(ArmlabdRun, ArmlabctlDrivesTheRunningCellAndSigtermStopsItCleanly) {
   const fs::path dir = fs::temp_directory_path() / ("armlab_run_" + std::to_string(::getpid()));

@@ -150,12 +150,16 @@ Status PickPlace::solve_chain(std::span<const Want> wants, JointArray near) {
   return Status::success();
 }
 
-Status PickPlace::start(const PickPlaceRequest& r, const JointArray& current_rad) {
+void PickPlace::restart(bool backing_off) {
   error_.clear();
   leg_started_ = false;
   settled_at_ = TimePoint{0};
   failed_in_ = Phase::kIdle;
-  backing_off_ = false;
+  backing_off_ = backing_off;
+}
+
+Status PickPlace::start(const PickPlaceRequest& r, const JointArray& current_rad) {
+  restart(false);
   const Vec3 up(0, 0, 1);
   const Vec3 pick = r.pick.centre_m + config_.grasp_above_centre_m * up;
   const Want wants[] = {{"above the block", pick + config_.hover_m * up, r.pick.yaw_rad,
@@ -206,11 +210,7 @@ Status PickPlace::back_off(const JointArray& current_rad, const JointArray& clea
   above_place_ = up;
   clear_ = Pose{};
   clear_.q_rad = clear_rad;
-  error_.clear();
-  leg_started_ = false;
-  settled_at_ = TimePoint{0};
-  failed_in_ = Phase::kIdle;
-  backing_off_ = true;
+  restart(true);
   phase_ = Phase::kRelease;
   return Status::success();
 }

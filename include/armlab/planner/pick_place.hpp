@@ -129,6 +129,8 @@ class PickPlace {
     Pose* out;
     bool other_faces = false;  // the wrist a quarter turn more: the other pair of faces
   };
+  // Clears what the last motion left (its error, leg, settle time) for a new one.
+  void restart(bool backing_off);
   Result<Pose> solve_pose(const Want& want, const JointArray& near);
   // Solves each pose in turn, each from the one before (the first from `near`).
   Status solve_chain(std::span<const Want> wants, JointArray near);

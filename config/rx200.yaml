@@ -43,6 +43,10 @@ gripper:
   link_length: 24 mm
   finger_min: 15 mm        # each finger from the centre: opening 30 mm
   finger_max: 37 mm        # opening 74 mm
+  # The lab's pads on the fingers' inner faces, each this thick (optional, default 0): bare
+  # fingers close to 30 mm and cannot hold the 25 mm blocks. With 5 mm pads the grip opens 20 to
+  # 64 mm. Measure yours.
+  finger_pad: 5 mm
   grasp_pwm: 250           # of 885: the vendor's closing effort; full PWM on a rigid block overloads
   stall_velocity: 0.05 rad/s
 

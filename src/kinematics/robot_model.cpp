@@ -79,6 +79,7 @@ GripperSpec read_gripper(const Value& value) {
   g.link_length_m = m.required("link_length").number_in(Quantity::kLength, 1e-3, 0.1);
   g.finger_min_m = m.required("finger_min").number_in(Quantity::kLength, 0.0, 0.1);
   g.finger_max_m = m.required("finger_max").number_in(Quantity::kLength, 0.0, 0.1);
+  if (auto pad = m.optional("finger_pad")) g.pad_m = pad->number_in(Quantity::kLength, 0.0, 0.015);
   g.grasp_pwm = static_cast<int>(m.required("grasp_pwm").integer_in(1, 885));
   g.stall_velocity_rad_s =
       m.required("stall_velocity").number_in(Quantity::kAngularVelocity, 0.0, 10.0);

@@ -29,7 +29,7 @@ double clearance(const BlockPose& block, std::span<const BlockPose> others, doub
                  const kinematics::GripperSpec& gripper) {
   const Eigen::Vector2d u(std::cos(axis_rad), std::sin(axis_rad));
   const Eigen::Vector2d across(-u.y(), u.x());
-  const double reach = gripper.finger_max_m + kPadThickness_m;
+  const double reach = gripper.finger_max_m - gripper.pad_m + kPadThickness_m;
   double nearest = std::numeric_limits<double>::infinity();
   for (const double side : {-1.0, 1.0}) {
     for (const double w : {-kPadHalfWidth_m, 0.0, kPadHalfWidth_m}) {

@@ -92,6 +92,7 @@ ArmGeometry make_arm_geometry(const kinematics::RobotModel& robot,
   g.gripper.link_length_m = robot.gripper.link_length_m;
   g.gripper.finger_min_m = robot.gripper.finger_min_m;
   g.gripper.finger_max_m = robot.gripper.finger_max_m;
+  g.gripper.pad_m = robot.gripper.pad_m;
   if (g.gripper.horn_radius_m <= 0.0 || g.gripper.link_length_m <= g.gripper.horn_radius_m ||
       g.gripper.finger_max_m <= g.gripper.finger_min_m) {
     throw ArmlabError(

@@ -35,6 +35,7 @@ struct GripperLinkage {
   double link_length_m = 0.0;
   double finger_min_m = 0.0;
   double finger_max_m = 0.0;
+  double pad_m = 0.0;  // each grip face this far in from the finger's position
   // finger = r sin(t) + sqrt(l^2 - (r cos t)^2), each finger from the centre, t the horn angle.
   double finger_from_horn(double t_rad) const;
   double horn_from_finger(double finger_m) const;

@@ -159,8 +159,9 @@ void write_gripper(Xml& xml, const ArmGeometry& arm, const Vec3& tool_local,
       << "\" damping=\"0.5\"/>\n";
     o << "          <geom type=\"box\" size=\"" << s.pad_length_m / 2 << ' '
       << s.pad_thickness_m / 2 << ' ' << s.pad_half_height_m << "\" pos=\"0 "
-      << sign * s.pad_thickness_m / 2 << " 0\" mass=\"" << arm.masses.finger_kg << "\" friction=\""
-      << physics.pad_friction << " 0.005 0.0001\" solref=\""
+      << sign * (s.pad_thickness_m / 2 - arm.gripper.pad_m) << " 0\" mass=\""
+      << arm.masses.finger_kg << "\" friction=\"" << physics.pad_friction
+      << " 0.005 0.0001\" solref=\""
       << std::max(physics.pad_contact_timeconst_s, 2.0 * physics.timestep_s)
       << " 1\" solmix=\"1000\" rgba=\"0.2 0.2 0.2 1\"" << kArmCollision << "/>\n        </body>\n";
   }

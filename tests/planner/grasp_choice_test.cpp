@@ -31,9 +31,10 @@ TEST(GraspChoice, AloneTheUsualGraspIsTaken) {
 }
 
 TEST(GraspChoice, ANeighbourWhereAFingerWouldGoTurnsTheGraspAQuarter) {
-  // Square to the world, a neighbour 60 mm along x: the fingers closing along x would land on
-  // it (finger 37 mm out, pad 8 mm: 45 mm, the neighbour's face at 41 mm).
-  const std::vector<BlockPose> around{block(0.16, 0.2)};
+  // Square to the world, a neighbour 55 mm along x: the fingers closing along x would land on
+  // it (open, the grip face 37 - 5 mm out, the pad 8 mm thick: 40 mm; the neighbour's face at
+  // 36 mm).
+  const std::vector<BlockPose> around{block(0.155, 0.2)};
   const GraspClearance g = choose_grasp(block(0.1, 0.2), 0.0, around, gripper());
   EXPECT_EQ(g.usual_m, 0.0);
   EXPECT_GT(g.other_m, 0.02);
@@ -57,7 +58,7 @@ TEST(GraspChoice, TheUsualAxisNotTheBlocksYawSaysWhereTheFingersGo) {
   // one along x is not.
   const std::vector<BlockPose> along_y{block(0.1, 0.26)};
   EXPECT_TRUE(choose_grasp(block(0.1, 0.2), kPi / 2, along_y, gripper()).take_other);
-  const std::vector<BlockPose> along_x{block(0.16, 0.2)};
+  const std::vector<BlockPose> along_x{block(0.155, 0.2)};
   const GraspClearance g = choose_grasp(block(0.1, 0.2), kPi / 2, along_x, gripper());
   EXPECT_GT(g.usual_m, 0.02);
   EXPECT_EQ(g.other_m, 0.0);

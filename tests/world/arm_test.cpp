@@ -202,7 +202,8 @@ TEST(Arm, AGraspedBlockLiftedTenCentimetresStaysInTheGripper) {
     world.step(milliseconds(10));
   }
   const double finger_on_block = world.arm().finger_m;
-  EXPECT_NEAR(finger_on_block, kLargeBlockSide_m / 2, 0.002);
+  // Each pad's grip face stands pad_m in from the finger (config/rx200.yaml: finger_pad).
+  EXPECT_NEAR(finger_on_block, kLargeBlockSide_m / 2 + g.pad_m, 0.002);
   const auto gripper = arm.state(g.servo.id);
   EXPECT_GT(gripper.position_rad, -0.5) << "the block holds the horn back from its goal";
   EXPECT_GT(std::abs(gripper.torque_nm), 0.3);
@@ -228,7 +229,7 @@ TEST(Arm, AGraspedBlockLiftedTenCentimetresStaysInTheGripper) {
   // Held by friction: the block has not slipped in the fingers.
   const Vec3 still = world.arm().T_world_tool.inverse() * block;
   EXPECT_LT((still - in_hand).norm(), 0.003);
-  EXPECT_NEAR(world.arm().finger_m, kLargeBlockSide_m / 2, 0.002);
+  EXPECT_NEAR(world.arm().finger_m, kLargeBlockSide_m / 2 + g.pad_m, 0.002);
 }
 
 }  // namespace

@@ -192,7 +192,7 @@ TEST(EmulatedArm, TheGripperInPwmModePicksABlockAndHoldsItLiftedTenCentimetres) 
   arm.run(2.0);
   open_gripper_then_close_in_pwm_mode(arm, robot().gripper.grasp_pwm);
   arm.run(1.0);
-  EXPECT_NEAR(world.arm().finger_m, kLargeBlockSide_m / 2, 0.002)
+  EXPECT_NEAR(world.arm().finger_m, kLargeBlockSide_m / 2 + robot().gripper.pad_m, 0.002)
       << "the fingers stop on the block";
   const double before = world.block(0).T_world_block.translation().z();
   const Vec3 in_hand =
@@ -224,7 +224,8 @@ TEST(EmulatedArm, PressingABlockIntoTheBoardTripsOverload) {
   EmulatedArm& arm = rig.arm;
   open_gripper_then_close_in_pwm_mode(arm, robot().gripper.grasp_pwm);
   arm.run(1.0);
-  ASSERT_NEAR(world.arm().finger_m, kLargeBlockSide_m / 2, 0.002) << "the block is in the gripper";
+  ASSERT_NEAR(world.arm().finger_m, kLargeBlockSide_m / 2 + robot().gripper.pad_m, 0.002)
+      << "the block is in the gripper";
   // Push it 10 cm down into the board: the joints are blocked and the servos strain.
   arm.goal(top_down(Vec3(0.0, 0.25, kGraspZ - 0.10)));
   // (Blocked downward, the position loops slide the tool forward along the board as well,
@@ -236,7 +237,7 @@ TEST(EmulatedArm, PressingABlockIntoTheBoardTripsOverload) {
   EXPECT_NE(tripped, robot().gripper.servo.id);
   // The block is still in the gripper, pressed onto the board, not through it.
   EXPECT_NEAR(world.block(0).T_world_block.translation().z(), kLargeBlockSide_m / 2, 0.002);
-  EXPECT_NEAR(world.arm().finger_m, kLargeBlockSide_m / 2, 0.002);
+  EXPECT_NEAR(world.arm().finger_m, kLargeBlockSide_m / 2 + robot().gripper.pad_m, 0.002);
 }
 
 }  // namespace

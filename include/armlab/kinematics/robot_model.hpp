@@ -54,6 +54,9 @@ struct GripperSpec {
   double link_length_m = 0.0;
   double finger_min_m = 0.0;  // each finger from the centre
   double finger_max_m = 0.0;
+  // Each finger's grip face stands this far in from the finger's position: the pads a lab fits
+  // (bare fingers close to 30 mm, less than the lab's 25 mm small blocks).
+  double pad_m = 0.0;
   int grasp_pwm = 0;  // of 885
   double stall_velocity_rad_s = 0.0;
 };

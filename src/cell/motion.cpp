@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "armlab/control/telemetry_writer.hpp"
+#include "armlab/trajectory/jerk_limited.hpp"
 
 namespace armlab::cell {
 namespace {
@@ -65,6 +66,23 @@ std::string wait_for_move(Cell& cell, std::uint32_t move_id, TimePoint until,
     if (keep_going && !keep_going()) return "interrupted";
     advance();
   }
+}
+
+std::string move_joints(Cell& cell, std::uint32_t command_id, const CellDriver& driver,
+                        const kinematics::JointArray& goal_rad, const std::string& what) {
+  control::ControlCommand go;
+  go.kind = control::ControlCommand::Kind::kMove;
+  go.id = command_id;
+  go.issued_at = cell.now();
+  if (const auto r = trajectory::plan_jerk_limited_move(
+          cell.robot(), cell.controller().state().commanded, goal_rad, go.trajectory);
+      r != trajectory::PlanResult::kOk) {
+    return std::string("cannot plan the move: ") + trajectory::to_string(r);
+  }
+  if (!cell.controller().submit(go)) return "the controller's command queue is full";
+  driver.say(what);
+  return wait_for_move(cell, go.id, cell.now() + from_seconds(go.trajectory.duration_s + 2.0),
+                       driver.keep_going, driver.advance);
 }
 
 }  // namespace armlab::cell

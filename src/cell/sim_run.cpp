@@ -143,6 +143,13 @@ SimRunResult run_sim_steps(SimCell& cell, const SimRunOptions& o) {
   if (o.stack && result.task_ok && !result.calibration) {
     result.task_ok = false;
     result.task_status = "no stacking without a calibrated camera: the blocks are found by it";
+  } else if (o.stack && result.task_ok && o.task != nullptr) {
+    TaskRunRequest request;
+    request.tags_m = rules.tag_positions_m;
+    CellDriver driver{advance, keep_going, say, limit};
+    result.task_run = run_task(static_cast<Cell&>(cell), vision, ids, *o.task, request, driver);
+    result.task_ok = result.task_run->ok;
+    result.task_status = result.task_run->status;
   } else if (o.stack && result.task_ok) {
     // From here on the run sees the cell as any body offers it (Cell): the camera, not the truth.
     StackingRequest request;

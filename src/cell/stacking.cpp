@@ -4,10 +4,10 @@
 #include <optional>
 
 #include "armlab/cell/motion.hpp"
+#include "armlab/cell/task_run.hpp"
 #include "armlab/planner/block_tracker.hpp"
 #include "armlab/planner/stack_plan.hpp"
 #include "armlab/planner/stack_task.hpp"
-#include "armlab/trajectory/jerk_limited.hpp"
 
 namespace armlab::cell {
 namespace {
@@ -29,25 +29,6 @@ planner::BoardBlock board_block(const vision::WorldBlock& seen, double large_sid
   return b;
 }
 
-// Moves the arm to `goal_rad` (jerk-limited, from where the controller holds it); "" when it got
-// there.
-std::string move_to(Cell& cell, planner::CommandIds& ids, const CellDriver& driver,
-                    const kinematics::JointArray& goal_rad, const std::string& what) {
-  control::ControlCommand go;
-  go.kind = control::ControlCommand::Kind::kMove;
-  go.id = ids.take();
-  go.issued_at = cell.now();
-  if (const auto r = trajectory::plan_jerk_limited_move(
-          cell.robot(), cell.controller().state().commanded, goal_rad, go.trajectory);
-      r != trajectory::PlanResult::kOk) {
-    return std::string("cannot plan the move: ") + trajectory::to_string(r);
-  }
-  if (!cell.controller().submit(go)) return "the controller's command queue is full";
-  driver.say(what);
-  return wait_for_move(cell, go.id, cell.now() + from_seconds(go.trajectory.duration_s + 2.0),
-                       driver.keep_going, driver.advance);
-}
-
 }  // namespace
 
 StackingResult run_stacking(Cell& cell, CellVision& vision, planner::CommandIds& ids,
@@ -59,8 +40,8 @@ StackingResult run_stacking(Cell& cell, CellVision& vision, planner::CommandIds&
     result.status = "interrupted: while looking, before the first pick";
     return result;
   }
-  if (const std::string failed =
-          move_to(cell, ids, driver, cell.robot().look_rad, "to the look pose, to see the rest");
+  if (const std::string failed = move_joints(cell, ids.take(), driver, cell.robot().look_rad,
+                                             "to the look pose, to see the rest");
       !failed.empty()) {
     result.status = "going to the look pose failed: " + failed;
     return result;
@@ -105,39 +86,18 @@ StackingResult run_stacking(Cell& cell, CellVision& vision, planner::CommandIds&
     driver.say("stack " + std::to_string(k + 1) + " of " + std::to_string(stacks.size()) +
                " on the tag at " + format_mm(stacks[k].base_m) + ": " + which);
     planner::StackTask task(cell.robot(), ids, tracker, stacks[k]);
-    std::string last;
-    std::optional<control::ControlCommand> pending;  // a command the full queue did not take yet
-    bool going = true;
-    while (!task.finished() && cell.now() < driver.deadline && (going = driver.keep_going())) {
-      if (vision.poll(cell)) tracker.update(vision.world().blocks());
-      if (!pending) pending = task.step(cell.now(), cell.controller().state());
-      if (pending && cell.controller().submit(*pending)) pending.reset();
-      if (const std::string status = task.status(); status != last) {
-        driver.say("  " + status);
-        last = status;
-      }
-      driver.advance();
-    }
+    const std::string stopped = drive_task(cell, vision, tracker, task, ids, driver);
     result.blocks_placed += task.placed();
     result.placed_unseen += task.placed_unseen();
     stacks[k].blocks = task.order();  // its top is the block it took last
     result.retries.insert(result.retries.end(), task.retries().begin(), task.retries().end());
     result.ok = task.succeeded();
-    if (task.finished()) {
-      result.status = task.status();
-    } else {
-      result.status = (going ? "out of time: " : "interrupted: ") + task.status();
-      if (going) {
-        const bool sent = brake_to_rest(cell, ids.take());
-        driver.say(std::string("out of time") + (sent ? ": the arm brakes to rest and holds"
-                                                      : ": the controller took no stop command"));
-      }
-    }
+    result.status = stopped.empty() ? task.status() : stopped;
   }
   if (!result.ok) return result;
 
   if (const std::string failed =
-          move_to(cell, ids, driver, cell.robot().sleep_rad, "back to the sleep pose");
+          move_joints(cell, ids.take(), driver, cell.robot().sleep_rad, "back to the sleep pose");
       !failed.empty()) {
     result.ok = false;
     result.status = "the stacks are built but going to the sleep pose failed: " + failed;

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "armlab/core/config.hpp"
+#include "armlab/planner/task_file.hpp"
 
 namespace armlab::daemon {
 
@@ -72,5 +73,11 @@ void add_task_commands(CLI::App& app, int& exit_code);
 // go to `diagnostics`; returns a one-line summary.
 std::string check_task_file(const std::filesystem::path& dir, const std::filesystem::path& task,
                             config::Diagnostics& diagnostics);
+// The task FILE, or NAME in <dir>/tasks/, read and checked against the config in `dir`, for
+// `command` to run. Nothing when it (or the config) has errors: each is printed with its
+// file:line:column, then that `command` did not start.
+std::optional<planner::TaskFile> read_checked_task(const std::filesystem::path& dir,
+                                                   const std::string& file_or_name,
+                                                   const std::string& command);
 
 }  // namespace armlab::daemon

@@ -6,7 +6,8 @@
 // retries), or one JSON object. Judge on seeds not used in development: the runs are seed,
 // seed+1...
 //
-// Only pick 'n stack has an executor on the cell today; other scenes are refused, saying so.
+// Pick 'n stack runs the built-in stacking; the other events run their task file (config/tasks/,
+// or --task), checked before the first run.
 
 #include <algorithm>
 #include <chrono>
@@ -29,6 +30,7 @@ namespace {
 struct EvalTaskOptions {
   std::string config;
   std::string scene = "pick_n_stack";
+  std::string task;  // empty: the scene's event
   int runs = 50;
   std::optional<std::uint64_t> seed;
   bool quick = false;
@@ -57,9 +59,11 @@ double percentile(std::vector<double> v, double p) {
 }
 
 TaskRun run_one(const std::filesystem::path& config_dir, const std::string& scene,
-                std::uint64_t seed, double limit_s, const std::function<bool()>& stop) {
+                const planner::TaskFile* task, std::uint64_t seed, double limit_s,
+                const std::function<bool()>& stop) {
   auto cell = cell::make_lockstep_cell(cell::load_sim_cell_config(config_dir, scene, seed));
   cell::SimRunOptions run;
+  run.task = task;
   run.time_limit_s = limit_s;
   run.stop_requested = stop;
   const cell::SimRunResult result = cell::run_sim(*cell, run);
@@ -70,7 +74,7 @@ TaskRun run_one(const std::filesystem::path& config_dir, const std::string& scen
   r.sim_time_s = result.sim_time_s;
   r.task_ok = result.task_ok;
   r.scored = result.score.success && result.sim_time_s <= limit_s + run.hold_s;
-  r.retries = result.stacking.retries.size();
+  r.retries = result.task_run ? result.task_run->retries.size() : result.stacking.retries.size();
   r.status = result.task_ok ? "task done" : result.task_status;
   return r;
 }
@@ -79,12 +83,17 @@ int run_eval_task(const EvalTaskOptions& o) {
   const std::filesystem::path config_dir = daemon::config_dir(o.config);
   const cell::SimCellConfig probe = cell::load_sim_cell_config(config_dir, o.scene, o.seed);
   const auto event = sim::event_from_name(probe.scene.event);
-  if (!event || *event != sim::Event::kPickNStack) {
-    std::cerr << "armlabd eval task: scene " << o.scene << " is for the event '"
-              << probe.scene.event
-              << "'; only pick_n_stack runs on the cell today (the other events' executors are "
-                 "not built yet): use --scene pick_n_stack or a scene of that event\n";
+  if (!event) {
+    std::cerr << "armlabd eval task: scene " << o.scene << " names no event of the lab's ('"
+              << probe.scene.event << "'): give it one in its event: key\n";
     return kExitUsage;
+  }
+  std::string task_name = o.task;
+  if (task_name.empty() && *event != sim::Event::kPickNStack) task_name = probe.scene.event;
+  std::optional<planner::TaskFile> task;
+  if (!task_name.empty()) {
+    task = read_checked_task(config_dir, task_name, "armlabd eval task");
+    if (!task) return kExitDataError;
   }
   const double limit_s = sim::event_time_limit_s(*event);
   const int runs = o.quick ? 2 : o.runs;
@@ -104,8 +113,8 @@ int run_eval_task(const EvalTaskOptions& o) {
   const auto wall_start = std::chrono::steady_clock::now();
   std::vector<TaskRun> done;
   for (int i = 0; i < runs && !stop(); ++i) {
-    done.push_back(
-        run_one(config_dir, o.scene, first + static_cast<std::uint64_t>(i), limit_s, stop));
+    done.push_back(run_one(config_dir, o.scene, task ? &*task : nullptr,
+                           first + static_cast<std::uint64_t>(i), limit_s, stop));
     const TaskRun& r = done.back();
     if (!o.json) {
       std::printf("%-8llu %-7s %3.0f/%-3.0f %8.1f %7zu  %s\n",
@@ -133,6 +142,7 @@ int run_eval_task(const EvalTaskOptions& o) {
   if (o.json) {
     nlohmann::json out;
     out["scene"] = probe.scene.name;
+    out["task"] = task ? task->name : std::string("pick_n_stack (built in)");
     out["first_seed"] = first;
     out["runs"] = done.size();
     out["scored"] = scored;
@@ -173,6 +183,9 @@ void add_eval_task_command(CLI::App& eval, int& exit_code) {
       "how many score in full within the lab's time, and how long they take");
   cmd->add_option("--scene", options->scene,
                   "scene file, or its name in <config>/sim/ (default pick_n_stack)");
+  cmd->add_option("--task", options->task,
+                  "task file, or its name in <config>/tasks/ (default: the scene's event; pick 'n "
+                  "stack runs built in)");
   cmd->add_option("--runs", options->runs, "how many seeded scenes (default 50)")
       ->check(CLI::Range(1, 100000));
   add_seed_option(*cmd, options->seed,

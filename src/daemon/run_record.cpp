@@ -39,7 +39,8 @@ nlohmann::json run_record(const RunRecordInfo& info, const cell::SimRunResult& r
         {{"what", result.steps[i].what}, {"start_s", result.steps[i].at_s}, {"end_s", end_s}});
   }
   out["steps"] = std::move(steps);
-  out["retries"] = result.stacking.retries;
+  out["retries"] = result.task_run ? result.task_run->retries : result.stacking.retries;
+  if (result.task_run) out["skipped"] = result.task_run->skipped;
   nlohmann::json world = nlohmann::json::array();
   for (const vision::WorldBlock& b : result.world) {
     const bool named =

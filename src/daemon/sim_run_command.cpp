@@ -40,6 +40,7 @@ struct RunCommandOptions {
   std::optional<std::uint64_t> seed;
   bool realtime = false;
   std::string motion = "stack";
+  std::string task;  // a task file or name; empty: the scene's event (pick 'n stack: built in)
   std::string time_limit = "600 s";
   std::string hold = "5 s";
   std::string frames;
@@ -87,6 +88,14 @@ int run_command(const RunCommandOptions& o) {
     }
   }
   cell::SimCellConfig config = cell::load_sim_cell_config(config_dir(o.config), o.scene, o.seed);
+  // The task is checked before the cell starts: a wrong one moves nothing.
+  std::string task_name = o.task;
+  if (task_name.empty() && config.scene.event != "pick_n_stack") task_name = config.scene.event;
+  std::optional<planner::TaskFile> task;
+  if (o.motion == "stack" && !task_name.empty()) {
+    task = read_checked_task(config_dir(o.config), task_name, "armlabd sim run");
+    if (!task) return kExitDataError;
+  }
 
   cell::SimCellOptions cell_options;
   cell_options.sensor_noise = !o.no_noise;
@@ -107,6 +116,7 @@ int run_command(const RunCommandOptions& o) {
   run.time_limit_s = *limit;
   run.hold_s = o.motion == "hold" ? *hold : 1.0;
   run.stack = o.motion == "stack";
+  if (task) run.task = &*task;
   if (!o.frames.empty()) {
     run.frames_dir = o.frames;
     run.frame_period_s = *frame_period;
@@ -119,7 +129,7 @@ int run_command(const RunCommandOptions& o) {
     std::fflush(stdout);
   };
   RunRecordInfo record;
-  record.task = run.stack ? "pick_n_stack" : "hold";
+  record.task = !run.stack ? "hold" : task ? task->name : "pick_n_stack";
   record.scene = scene_name;
   record.seed = scene_seed;
   record.mode = o.realtime ? "realtime" : "lockstep";
@@ -140,7 +150,17 @@ int run_command(const RunCommandOptions& o) {
   keep(run_record(record, result));
 
   std::printf("\n%s\n%s", sim::format_table(result.score).c_str(), cell->stop().c_str());
-  if (run.stack && result.looks > 0) {
+  if (result.task_run) {
+    const cell::TaskRunResult& t = *result.task_run;
+    std::printf("task %s: %zu steps done, %zu blocks moved, %zu looks\n", task->name.c_str(),
+                t.steps_done, t.blocks_moved, result.looks);
+    if (t.stack_limit > 0)
+      std::printf("the arm's limit for the stack: %d blocks (straight down)\n", t.stack_limit);
+    std::printf("retries: %zu\n", t.retries.size());
+    for (const std::string& why : t.retries) std::printf("  %s\n", why.c_str());
+    std::printf("skipped: %zu\n", t.skipped.size());
+    for (const std::string& why : t.skipped) std::printf("  %s\n", why.c_str());
+  } else if (run.stack && result.looks > 0) {
     // What the stacking went by: the camera alone (the truth only scores the table above).
     std::printf(
         "vision: %zu frames looked at; %zu blocks placed, %zu of them on a block not seen since it "
@@ -185,6 +205,9 @@ void add_sim_run_command(CLI::App& sim, int& exit_code) {
   cmd->add_flag(
       "--realtime", o->realtime,
       "threads on the real clock, the servos behind a pty (default: lockstep on a virtual clock)");
+  cmd->add_option("--task", o->task,
+                  "task file, or its name in <config>/tasks/ (default: the scene's event; pick 'n "
+                  "stack runs built in)");
   cmd->add_option("--motion", o->motion,
                   "stack (stack the large blocks 3 high on tags) or hold (keep still)")
       ->check(CLI::IsMember({"stack", "hold"}));

@@ -55,6 +55,35 @@ std::string summary(const planner::TaskFile& task, std::size_t planned) {
   return s + ", " + std::to_string(planned) + " steps";
 }
 
+}  // namespace
+
+std::optional<planner::TaskFile> read_checked_task(const fs::path& dir,
+                                                   const std::string& file_or_name,
+                                                   const std::string& command) {
+  const fs::path path = resolve_task(dir, file_or_name);
+  config::Diagnostics diag;
+  const LoadedContext loaded = load_context(dir, diag);
+  if (!diag.empty()) {
+    for (const auto& d : diag.items()) std::cerr << d.str() << "\n";
+    std::cerr << path.string() << ": not checked: the config in " << dir.string()
+              << " has errors (run armlabd check-config)\n";
+    return std::nullopt;
+  }
+  planner::TaskContext context = loaded.context;
+  context.robot = &loaded.robot;
+  planner::TaskFile task = planner::load_task_file(path, context, diag);
+  if (!diag.empty()) {
+    for (const auto& d : diag.items()) std::cerr << d.str() << "\n";
+    std::cerr << path.string() << ": " << diag.size() << " error(s); " << command
+              << " did not start and nothing moved. Fix them (armlabd check-task " << path.string()
+              << ") and run it again.\n";
+    return std::nullopt;
+  }
+  return task;
+}
+
+namespace {
+
 int check_task(const std::string& config, const std::string& file_or_name) {
   const fs::path dir = config_dir(config);
   const fs::path path = resolve_task(dir, file_or_name);

@@ -1,5 +1,6 @@
 #include "armlab/planner/block_tracker.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -60,6 +61,25 @@ void BlockTracker::update(std::span<const vision::WorldBlock> blocks) {
       f.lost = true;  // seen before, and the world no longer has it there
     }
   }
+}
+
+void BlockTracker::follow_new(std::span<const vision::WorldBlock> blocks, int sightings) {
+  for (const vision::WorldBlock& b : blocks) {
+    if (!trusted(b, sightings) || b.hidden || b.misses > 0) continue;
+    const BlockPose seen = pose_of(b);
+    const bool known = std::any_of(followed_.begin(), followed_.end(), [&](const Followed& f) {
+      if (f.world_id == b.id) return true;
+      if (f.lost || f.carried) return false;
+      const Vec3 e = seen.centre_m - f.pose.centre_m;
+      return std::hypot(e.x(), e.y()) <= options_.search_radius_m &&
+             std::abs(e.z()) <= options_.height_tolerance_m;
+    });
+    if (!known) follow(b);
+  }
+}
+
+int BlockTracker::colour(std::size_t index) const {
+  return index < followed_.size() ? followed_[index].colour : -1;
 }
 
 std::optional<BlockPose> BlockTracker::locate(std::size_t index) const {

@@ -166,6 +166,7 @@ Status PickPlace::start(const PickPlaceRequest& r, const JointArray& current_rad
                          &above_pick_, r.pick_other_faces},
                         {"the grasp", pick, r.pick.yaw_rad, &at_pick_, r.pick_other_faces}};
   Status st = solve_chain(wants, current_rad);
+  place_other_faces_ = r.place_other_faces;
   if (st) st = solve_place(r.place_centre_m, r.place_yaw_rad);
   if (!st) {
     phase_ = Phase::kFailed;
@@ -180,8 +181,9 @@ Status PickPlace::solve_place(const Vec3& place_centre_m, double place_yaw_rad) 
   const Vec3 up(0, 0, 1);
   const Vec3 place = place_centre_m + (config_.grasp_above_centre_m + config_.release_drop_m) * up;
   Pose above, at;
-  const Want wants[] = {{"above the place", place + config_.hover_m * up, place_yaw_rad, &above},
-                        {"the place", place, place_yaw_rad, &at}};
+  const Want wants[] = {
+      {"above the place", place + config_.hover_m * up, place_yaw_rad, &above, place_other_faces_},
+      {"the place", place, place_yaw_rad, &at, place_other_faces_}};
   if (Status st = solve_chain(wants, above_pick_.q_rad); !st) return st;
   above_place_ = above;
   at_place_ = at;

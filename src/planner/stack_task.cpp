@@ -97,6 +97,13 @@ bool StackTask::start_next(const control::ControllerState& state) {
     r.place_centre_m = below->centre_m + Vec3(0, 0, (below->side_m + block->side_m) / 2);
     r.place_yaw_rad = below->yaw_rad;
   }
+  if (request_.neighbours_along_rad) {
+    // The fingers close along the usual axis at the place unless that runs toward the neighbours.
+    const double usual = usual_grasp_axis_rad(
+        model_, model_.T_world_base.inverse() * r.place_centre_m, r.place_yaw_rad);
+    r.place_other_faces =
+        std::abs(std::cos(usual - *request_.neighbours_along_rad)) > std::sqrt(0.5);
+  }
   placing_m_ = r.place_centre_m;
   placing_yaw_rad_ = r.place_yaw_rad;
   side_m_ = block->side_m;

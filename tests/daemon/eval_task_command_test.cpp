@@ -1,9 +1,12 @@
-// `armlabd eval task` as people run it: the runs it makes, its summary and JSON, and the scenes it
-// refuses.
+// `armlabd eval task` as people run it: the runs it makes, its summary and JSON, and the task
+// files it refuses.
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -45,11 +48,20 @@ TEST(EvalTaskCommand, RunsTheSeedsInTurnAndCountsWhatScoredWithinTheLabsLimit) {
   EXPECT_EQ(out["sim_time_s"]["max"].get<double>(), std::max(a, b));
 }
 
-TEST(EvalTaskCommand, ASceneOfAnEventWithNoExecutorYetIsRefusedSayingSo) {
-  const CommandRun r = armlabd("eval task --scene pick_n_sort --runs 1");
-  EXPECT_EQ(r.exit_code, 64) << r.output;
-  EXPECT_NE(r.output.find("only pick_n_stack runs on the cell today"), std::string::npos)
-      << r.output;
+TEST(EvalTaskCommand, AWrongTaskFileIsRefusedWithItsLineAndColumnBeforeAnyRun) {
+  const std::filesystem::path file = std::filesystem::temp_directory_path() /
+                                     ("eval_task_wrong_" + std::to_string(::getpid()) + ".yaml");
+  {
+    std::ofstream out(file);
+    out << "name: wrong\nsteps:\n  - move: home\n  - sort: {by: size, from: front, small: "
+           "sort_smal, large: sort_large}\n";
+  }
+  const CommandRun r = armlabd("eval task --scene pick_n_sort --runs 1 --task " + file.string());
+  std::filesystem::remove(file);
+  EXPECT_EQ(r.exit_code, 65) << r.output;
+  EXPECT_NE(r.output.find(file.string() + ":4:"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("sort_small"), std::string::npos) << r.output;  // did you mean
+  EXPECT_EQ(r.output.find("seed"), std::string::npos) << r.output;        // no run started
 }
 
 }  // namespace

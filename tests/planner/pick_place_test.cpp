@@ -198,6 +198,38 @@ TEST(PickPlaceOtherFaces, TheGraspClosesAlongTheOtherFaceAxis) {
   }
 }
 
+TEST(PickPlaceOtherFaces, AtThePlaceTheFingersLetGoAlongTheOtherFaceAxis) {
+  std::mt19937_64 rng(testing::property_seed());
+  std::uniform_real_distribution<double> x(-0.2, 0.2), y(-0.12, 0.3), yaw(-kPi, kPi);
+  const auto n = testing::property_count(100);
+  for (std::uint64_t i = 0; i < n; ++i) {
+    PickPlaceRequest r;
+    r.pick.centre_m = Vec3(0.0, 0.2, 0.019);
+    r.place_centre_m = Vec3(x(rng), y(rng), 0.019);
+    if (r.place_centre_m.head<2>().norm() < 0.15) continue;  // over the arm's base
+    r.place_yaw_rad = yaw(rng);
+    const Vec3 tool_base =
+        robot().T_world_base.inverse() *
+        (r.place_centre_m +
+         Vec3(0, 0, PickPlaceConfig{}.grasp_above_centre_m + PickPlaceConfig{}.release_drop_m));
+    const double usual = usual_grasp_axis_rad(robot(), tool_base, r.place_yaw_rad);
+    for (const bool other : {false, true}) {
+      r.place_other_faces = other;
+      CommandIds ids;
+      PickPlace motion{robot(), ids};
+      LegsDone arm;
+      arm.state.commanded.position_rad = robot().home_rad;
+      ASSERT_TRUE(motion.start(r, arm.state.commanded.position_rad).ok())
+          << r.place_centre_m.transpose();
+      while (motion.phase() != PickPlace::Phase::kRelease) arm.step(motion);
+      const double fingers = finger_yaw(arm.state.commanded.position_rad);
+      EXPECT_LT(half_turn_error(fingers - usual - (other ? kPi / 2 : 0.0)), 1e-6)
+          << "place at " << r.place_centre_m.transpose() << " yaw " << r.place_yaw_rad
+          << (other ? ", other faces" : ", usual faces");
+    }
+  }
+}
+
 TEST(WristRotateForYaw, ABlockSquareToTheArmNeedsNoTurn) {
   // Straight ahead of the arm, a block with its faces along the arm's plane.
   const Vec3 ahead(0.25, 0.0, 0.05);  // base frame

@@ -10,8 +10,24 @@
 #include <string>
 
 #include "armlab/cell/cell.hpp"
+#include "armlab/core/clock.hpp"
+#include "armlab/kinematics/robot_model.hpp"
 
 namespace armlab::cell {
+
+// How the run drives the cell: one control period on (recording, snapshots), whether to go on
+// (a stop asked), one line of progress, and the time the task must end by.
+struct CellDriver {
+  std::function<void()> advance;
+  std::function<bool()> keep_going;
+  std::function<void(const std::string&)> say;
+  TimePoint deadline{0};
+};
+
+// Moves the arm to `goal_rad` (jerk-limited, from where the controller holds it), saying `what`,
+// and waits for it; "" when it got there, else what went wrong.
+std::string move_joints(Cell& cell, std::uint32_t command_id, const CellDriver& driver,
+                        const kinematics::JointArray& goal_rad, const std::string& what);
 
 // Brakes whatever the arm is doing to rest (resubmitting while the command queue is full) and
 // advances the cell until it no longer moves, at most `timeout_s`. False when no stop was taken.

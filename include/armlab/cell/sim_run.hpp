@@ -20,6 +20,7 @@
 #include "armlab/cell/sim_cell.hpp"
 #include "armlab/cell/snapshots.hpp"
 #include "armlab/cell/stacking.hpp"
+#include "armlab/cell/task_run.hpp"
 #include "armlab/vision/calibration.hpp"
 #include "armlab/vision/calibration_check.hpp"
 #include "armlab/world/scoring.hpp"
@@ -29,6 +30,9 @@ namespace armlab::cell {
 struct SimRunOptions {
   bool calibrate = true;  // first find the camera from the board's AprilTags (and say how well)
   bool stack = true;      // false: keep the arm still (watch the physics, record frames)
+  // With stack: run this task file (task_run.hpp) instead of the built-in pick 'n stack. Must
+  // outlive the run.
+  const planner::TaskFile* task = nullptr;
   double time_limit_s = 600.0;  // simulated time before giving up on the task
   double hold_s = 1.0;          // after the task: let the blocks settle before scoring
   std::filesystem::path
@@ -62,6 +66,7 @@ struct SimRunResult {
   std::size_t frames_written = 0;
   std::vector<sim::BlockState> blocks;    // at the end
   StackingResult stacking;                // what the stacking saw and did
+  std::optional<TaskRunResult> task_run;  // what the task file's run did (options.task)
   std::size_t looks = 0;                  // frames vision looked at
   std::vector<SimRunStep> steps;          // every line said, in order
   std::vector<vision::WorldBlock> world;  // the world model's blocks at the end

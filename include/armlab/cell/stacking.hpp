@@ -9,12 +9,12 @@
 // Planner side; allocates. The same call runs in lockstep and in realtime (`advance`).
 
 #include <cstddef>
-#include <functional>
 #include <string>
 #include <vector>
 
 #include "armlab/cell/cell.hpp"
 #include "armlab/cell/cell_vision.hpp"
+#include "armlab/cell/motion.hpp"
 #include "armlab/core/frames.hpp"
 #include "armlab/planner/pick_place.hpp"
 
@@ -27,15 +27,6 @@ struct StackingRequest {
   int looks_after = 3;       // and from the sleep pose after
   // Of those looks, a block seen in fewer is not trusted (a reflection, a passing shadow).
   int sightings_to_plan = 3;
-};
-
-// How the run drives the cell: one control period on (recording, snapshots), whether to go on
-// (a stop asked), one line of progress, and the time the task must end by.
-struct CellDriver {
-  std::function<void()> advance;
-  std::function<bool()> keep_going;
-  std::function<void(const std::string&)> say;
-  TimePoint deadline{0};
 };
 
 struct StackingResult {

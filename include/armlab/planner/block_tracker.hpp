@@ -41,6 +41,11 @@ class BlockTracker {
   // Follows `seen` from now on; returns its index (0, 1, ... in the order followed).
   std::size_t follow(const vision::WorldBlock& seen);
   std::size_t size() const { return followed_.size(); }
+  // Follows each block of `blocks` trusted after `sightings`, in view in the newest frame, that is
+  // neither the world track a followed block was last matched to nor where a followed block is:
+  // one the camera only now sees well (uncovered by an unstack, hidden by the arm before).
+  // Call after update() with the same snapshot.
+  void follow_new(std::span<const vision::WorldBlock> blocks, int sightings);
 
   // A new world snapshot: the world model's blocks after its newest frame.
   void update(std::span<const vision::WorldBlock> blocks);
@@ -48,6 +53,8 @@ class BlockTracker {
   // Where block `index` is now: where it was last seen, or where it was put when no frame has
   // looked since; nothing when the snapshot no longer has it (it moved off, fell, or was taken).
   std::optional<BlockPose> locate(std::size_t index) const;
+  // The colour class block `index` was last seen with (-1: not known).
+  int colour(std::size_t index) const;
   // Where every other followed block is now (not carried, not gone): what a grasp must clear.
   std::vector<BlockPose> others(std::size_t index) const;
   // Where block `index` was last seen or put, found or not (for messages).

@@ -55,6 +55,9 @@ struct PickPlaceRequest {
   // Where the block's centre goes, and its yaw there.
   Vec3 place_centre_m = Vec3::Zero();
   double place_yaw_rad = 0.0;
+  // Let go with the fingers on the block's other pair of faces at the place (a block put between
+  // neighbours: the fingers go down on the sides that face away from them).
+  bool place_other_faces = false;
 };
 
 struct PickPlaceConfig {
@@ -154,6 +157,7 @@ class PickPlace {
   TimePoint leg_deadline_{0};
   TimePoint settled_at_{0};  // when the finished move's settle time ends (0: not finished yet)
   Pose above_pick_, at_pick_, above_place_, at_place_, clear_;
+  bool place_other_faces_ = false;  // the request's, kept for retarget_place
   std::string error_;
 };
 

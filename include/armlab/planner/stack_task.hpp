@@ -31,6 +31,9 @@ struct StackRequest {
   // The blocks may go in any order among those of one size (no colour order asked): a block the
   // fingers cannot reach freely on either pair of faces then waits until a neighbour has gone.
   bool any_order = false;
+  // The stack's neighbours lie along this world direction (a block of a line; empty: none near):
+  // the fingers let go closing across it, so they go down beside the block, not into the gaps.
+  std::optional<double> neighbours_along_rad;
 };
 
 // How far a placed block may sit from where it was put (the arm's few mm of sag, the drop on

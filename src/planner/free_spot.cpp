@@ -61,8 +61,10 @@ std::optional<Vec2> find_free_spot(const Region& region, double side_m,
       if (!footprint_inside(region, p, half) || !square_inside_box(rules.board, p, half)) continue;
       if ((p - base_m).norm() < rules.min_reach_m) continue;
       const bool clear = std::all_of(occupied.begin(), occupied.end(), [&](const BlockPose& b) {
-        return (p - b.centre_m.head<2>()).norm() >=
-               circle_radius(side_m) + circle_radius(b.side_m) + rules.gap_m;
+        const bool taller = b.centre_m.z() + b.side_m / 2 > side_m / 2 + rules.bar_above_centre_m;
+        const double needed =
+            std::max(circle_radius(side_m) + rules.gap_m, taller ? rules.tall_clear_m : 0.0);
+        return (p - b.centre_m.head<2>()).norm() >= needed + circle_radius(b.side_m);
       });
       if (clear) spots.push_back(p);
     }

@@ -94,5 +94,27 @@ TEST(FreeSpot, AHalfPlaneIsClippedToTheBoardAndKeepsTheArmsBaseClear) {
   EXPECT_LE(corner->y() + kLarge_m / 2 + rules.edge_margin_m, rules.board.y_max_m + 1e-9);
 }
 
+TEST(FreeSpot, AStackNearbyKeepsTheGrippersBarClear) {
+  const SpotRules rules;
+  const Region zone = box(0.0, 0.5, 0.0, 0.3);
+  BlockPose single = block_at(0.25, 0.15);
+  BlockPose stack_top = block_at(0.25, 0.15);
+  stack_top.centre_m.z() = 2.5 * kLarge_m;  // the third block of a stack
+  const Vec2 prefer(0.25, 0.15);
+  // A small block put down: beside a lone large block its fingers' room is enough; beside a
+  // stack the bar needs more.
+  const double small = 0.025;
+  const double r_large = kLarge_m * std::sqrt(0.5);
+  const double r_small = small * std::sqrt(0.5);
+  const auto by_single =
+      find_free_spot(zone, small, std::vector{single}, prefer, Vec2::Zero(), rules, kAnywhere);
+  const auto by_stack =
+      find_free_spot(zone, small, std::vector{stack_top}, prefer, Vec2::Zero(), rules, kAnywhere);
+  ASSERT_TRUE(by_single && by_stack);
+  EXPECT_NEAR((*by_single - prefer).norm(), r_large + r_small + rules.gap_m, 2 * rules.grid_m);
+  EXPECT_NEAR((*by_stack - prefer).norm(), r_large + rules.tall_clear_m, 2 * rules.grid_m);
+  EXPECT_GT((*by_stack - prefer).norm(), (*by_single - prefer).norm() + 0.005);
+}
+
 }  // namespace
 }  // namespace armlab::planner

@@ -22,7 +22,12 @@ struct SpotRules {
   double edge_margin_m = 0.006;  // the footprint this far inside the region and the board
   // Between a block's footprint and the next (each taken as the circle round its square, any yaw):
   // the open fingers go down beside the block being put, and beside it when it is picked again.
-  double gap_m = 0.020;
+  double gap_m = 0.030;
+  // From the centre to a neighbour whose top is above the gripper's bar when the block is put
+  // down (a stack): the bar reaches 45 mm either side of the tool, its underside about 30 mm above
+  // the middle of the block in the fingers.
+  double tall_clear_m = 0.055;
+  double bar_above_centre_m = 0.030;
   double grid_m = 0.005;  // candidate spots on this grid
   // From the arm's waist axis: its base and the links folded over it take the middle.
   double min_reach_m = 0.15;

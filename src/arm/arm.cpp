@@ -151,24 +151,38 @@ GripperStatus GripperMonitor::update(const ArmCommand& command, const ArmState& 
   } else if (command.gripper_effort < 0.0) {
     intent = -1;
   }
+  const GripperGeometry& g = config_.geometry;
+  const double finger = finger_from_servo_rad(g, state.gripper_position_rad);
   if (intent != intent_ || (intent == 2 && command.gripper_position_rad != goal_rad_)) {
     intent_ = intent;
     goal_rad_ = command.gripper_position_rad;
     intent_since_ = now;
     slow_ = false;
+    still_finger_m_ = finger;
+    still_since_ = now;
   }
   if (state.gripper_stale) return GripperStatus::kUnknown;
   if (intent_ == 0) return GripperStatus::kIdle;
 
-  const GripperGeometry& g = config_.geometry;
-  const double finger = finger_from_servo_rad(g, state.gripper_position_rad);
   constexpr double kTolerance_m = 0.001;
-  const bool slow = std::abs(state.gripper_velocity_rad_s) < config_.stall_velocity_rad_s;
+  // Within this for the stall time, and not plainly moving, the fingers are stopped whatever the
+  // velocity reading says.
+  constexpr double kStillTravel_m = 0.0005;
+  constexpr double kPlainlyMovingFactor = 10.0;
+  const double speed = std::abs(state.gripper_velocity_rad_s);
+  const bool slow = speed < config_.stall_velocity_rad_s;
   if (slow && !slow_) slow_since_ = now;
   slow_ = slow;
+  if (std::abs(finger - still_finger_m_) > kStillTravel_m) {
+    still_finger_m_ = finger;
+    still_since_ = now;
+  }
   const Duration window = from_seconds(config_.stall_time_s);
+  const bool still =
+      now - still_since_ >= window && speed < kPlainlyMovingFactor * config_.stall_velocity_rad_s;
   // Right after a command the fingers are still at rest: give them time to start.
-  const bool stalled = slow_ && now - slow_since_ >= window && now - intent_since_ >= 2 * window;
+  const bool stalled =
+      ((slow_ && now - slow_since_ >= window) || still) && now - intent_since_ >= 2 * window;
 
   if (intent_ == 2) {
     if (std::abs(finger - finger_from_servo_rad(g, goal_rad_)) < kTolerance_m) {

@@ -160,6 +160,20 @@ TEST_F(Monitor, ClosingOnABlockIsHoldingOnlyAfterTheStallTime) {
   EXPECT_EQ(at(0.020, -1.0), GripperStatus::kMoving);         // slipped
 }
 
+TEST_F(Monitor, FingersStoppedOnASmallBlockHoldWhileTheVelocityReadingChatters) {
+  command_.gripper_mode = GripperMode::kEffort;
+  command_.gripper_effort = 1.0;
+  EXPECT_EQ(at(0.037, 0.0), GripperStatus::kMoving);
+  EXPECT_EQ(at(0.025, -1.8), GripperStatus::kMoving);
+  // On a 25 mm block with pads: the fingers stay within 0.3 mm, the reading swings +-0.24 rad/s.
+  const double chatter[] = {0.24, -0.26, 0.14, -0.14, 0.22, -0.05, 0.24};
+  GripperStatus status = GripperStatus::kMoving;
+  for (int i = 0; i < 12; ++i) status = at(0.0169 + (i % 2) * 0.0003, chatter[i % 7]);
+  EXPECT_EQ(status, GripperStatus::kHolding);
+  // Plainly moving (faster than ten times the stall speed) is not held, however steady.
+  EXPECT_EQ(at(0.0169, -1.0), GripperStatus::kMoving);
+}
+
 TEST_F(Monitor, ClosingOnNothingEndsClosed) {
   command_.gripper_mode = GripperMode::kEffort;
   command_.gripper_effort = 0.5;

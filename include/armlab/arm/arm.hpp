@@ -86,6 +86,11 @@ class GripperMonitor {
   TimePoint intent_since_{};
   TimePoint slow_since_{};
   bool slow_ = false;
+  // Where the fingers were when they last moved more than kStillTravel_m, and since when: squeezed
+  // on a small block the servo's velocity reading chatters (+-10 counts) while the fingers stay
+  // put, so stillness is also judged by position.
+  double still_finger_m_ = 0.0;
+  TimePoint still_since_{};
 };
 
 class Arm final : public ArmIo {

@@ -9,6 +9,6 @@ description: one rainbow line per size, behind the arm
 steps:
   - move: home
   - unstack: {region: tag_box, to: front}
-  - line_up: {colours: rainbow, size: large, from: [60 mm, -120 mm], to: [310 mm, -120 mm], spacing: 50 mm}
+  - line_up: {colours: rainbow, size: large, from: [60 mm, -120 mm], to: [310 mm, -120 mm], spacing: 48 mm}
   - line_up: {colours: rainbow, size: small, from: [-60 mm, -120 mm], to: [-260 mm, -120 mm], spacing: 40 mm}
   - move: sleep

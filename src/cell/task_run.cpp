@@ -179,6 +179,12 @@ class TaskRun {
         region_name.empty() ? &anywhere : task_.find_region(region_name);
     if (region == nullptr) return std::nullopt;  // (the check refused an unknown region)
     std::vector<planner::BlockPose> occupied = tracker_.others(block.index);
+    if (!on_board(block.pose)) {
+      // What it stands on stays: the camera has never seen the blocks under a stack's top.
+      planner::BlockPose below = block.pose;
+      below.centre_m.z() -= block.pose.side_m;
+      occupied.push_back(below);
+    }
     return planner::find_free_spot(
         *region, block.pose.side_m, occupied, block.pose.centre_m.head<2>(), base_, request_.spots,
         [&](const Vec2& p) { return reaches(Vec3(p.x(), p.y(), 0.0), block.pose.side_m); });

@@ -11,6 +11,8 @@ namespace {
 
 // Room enough for the open fingers: past the pads' few mm of positioning error (vision, sag).
 constexpr double kGraspRoom_m = 0.010;
+// A block seen farther than this from where it was aimed was moved, not misplaced: no correction.
+constexpr double kMaxPlaceCorrection_m = 0.010;
 
 }  // namespace
 
@@ -120,7 +122,15 @@ bool StackTask::start_next(const control::ControllerState& state) {
 bool StackTask::aim_at_below() {
   const auto below = blocks_.locate(request_.blocks[next_ - 1]);
   if (!check_below(below, side_m_)) return false;
-  const Vec3 centre = below->centre_m + Vec3(0, 0, (below->side_m + side_m_) / 2);
+  // Where the block below came to rest against where it was aimed: the arm's placing error here
+  // (its sag, the servos' lag), which the next place, a block higher on the same spot, repeats.
+  // Aiming that much the other way lands it centred; left to grow, a 4 mm lean a level topples a
+  // stack of five.
+  Vec3 miss = below->centre_m - put_m_;
+  miss.z() = 0.0;
+  if (miss.norm() <= kMaxPlaceCorrection_m) place_correction_m_ = -miss;
+  const Vec3 centre =
+      below->centre_m + Vec3(0, 0, (below->side_m + side_m_) / 2) + place_correction_m_;
   if (const Status st = motion_.retarget_place(centre, below->yaw_rad); !st) {
     failed_ = true;
     error_ = which() + ": on the block below as seen now: " + st.error().message;
@@ -189,6 +199,7 @@ std::optional<control::ControlCommand> StackTask::step(TimePoint now,
     if (!aimed_) ++placed_unseen_;
     BlockPose put;
     put.centre_m = placing_m_;
+    put_m_ = placing_m_;
     put.yaw_rad = placing_yaw_rad_;
     put.side_m = side_m_;
     blocks_.released(request_.blocks[next_], put, now);

@@ -168,5 +168,37 @@ TEST(StackTaskRetry, ABlockNotSeenAgainEndsTheTaskAfterTheWait) {
       << cell.task->status();
 }
 
+TEST(StackTaskPlace, ABlockThatLandedOffItsAimMovesTheNextPlaceTheOtherWay) {
+  // Two blocks onto (0.0, 0.16); the first comes to rest 4 mm further in y than it was aimed (the
+  // arm's sag there), as the camera sees after the release.
+  BlockTracker tracker;
+  tracker.follow(seen(1, 0.10, 0.20));
+  tracker.follow(seen(2, -0.12, 0.22));
+  StackRequest request;
+  request.blocks = {0, 1};
+  request.base_m = Vec3(0.0, 0.16, 0.0);
+  CommandIds ids;
+  LegsDone arm;
+  arm.state.commanded.position_rad = robot().home_rad;
+  arm.now = TimePoint{from_seconds(2.0)};
+  StackTask task(robot(), ids, tracker, request);
+  for (int i = 0; i < 200 && task.placed() == 0 && !task.finished(); ++i) arm.step(task);
+  ASSERT_EQ(task.placed(), 1u) << task.status();
+  vision::WorldBlock landed = seen(3, 0.0, 0.164, to_seconds(arm.now) + 0.1);
+  tracker.update(std::vector<vision::WorldBlock>{landed, seen(2, -0.12, 0.22)});
+  std::optional<Vec3> released;
+  for (int i = 0; i < 200 && !task.finished(); ++i) {
+    arm.step(task);
+    if (!released && task.motion().phase() == PickPlace::Phase::kRelease)
+      released = tool_world(arm.state.commanded.position_rad);
+  }
+  ASSERT_TRUE(task.succeeded()) << task.status();
+  ASSERT_TRUE(released);
+  // Aimed 4 mm short of the block below as seen: over the spot the stack was meant for.
+  EXPECT_NEAR(released->x(), 0.0, 1e-3);
+  EXPECT_NEAR(released->y(), 0.160, 1e-3);
+  EXPECT_NEAR(released->z(), 1.5 * kLarge_m + 0.008, 1e-3);  // on the block below
+}
+
 }  // namespace
 }  // namespace armlab::planner

@@ -91,6 +91,9 @@ class StackTask final : public Task {
   PickPlace motion_;
   std::size_t next_ = 0;           // blocks placed so far
   Vec3 placing_m_ = Vec3::Zero();  // where the block being moved goes
+  Vec3 put_m_ = Vec3::Zero();      // where the last block placed was aimed
+  // Added to each place on the block below: minus how far the last one landed from its aim.
+  Vec3 place_correction_m_ = Vec3::Zero();
   double placing_yaw_rad_ = 0.0;
   double side_m_ = 0.0;  // of the block being moved
   bool moving_ = false;

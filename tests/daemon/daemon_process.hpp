@@ -32,8 +32,7 @@ namespace fs = std::filesystem;
 
 // The shipped config (200 Hz), or under a sanitizer a copy at 100 Hz in `dir`: the instrumented
 // daemon holds about 100 Hz, and overrunning a 200 Hz loop it sends goals late enough to drive
-// the shoulder past its velocity limit, or misses the emulator's replies (docs/sanitizers.md); 25
-// failed reads in a row before a fault instead of 5.
+// the shoulder past its velocity limit, or misses the emulator's replies (docs/sanitizers.md).
 // Then `extra`: armlabd run's arguments for the Daemon below.
 inline std::vector<std::string> paced_config(const fs::path& dir,
                                              std::vector<std::string> extra = {}) {
@@ -44,11 +43,6 @@ inline std::vector<std::string> paced_config(const fs::path& dir,
   std::string yaml((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   const std::size_t rate = yaml.find("rate: 200 Hz");
   if (rate != std::string::npos) yaml.replace(rate, 12, "rate: 100 Hz");
-  // And the emulator's thread may miss a few periods' replies while a snapshot renders beside it.
-  const std::string failures = "max_consecutive_bus_failures: 5 ";
-  const std::size_t bus = yaml.find(failures);
-  if (bus != std::string::npos)
-    yaml.replace(bus, failures.size(), "max_consecutive_bus_failures: 25");
   std::ofstream(config / "armlabd.yaml") << yaml;
   extra.insert(extra.begin(), {"--config", config.string()});
   return extra;

@@ -73,14 +73,9 @@ fs::path config_with(const fs::path& dir, const std::string& armlabd_yaml) {
 
 // The daemon's control rate: the shipped 200 Hz; 100 Hz under a sanitizer, whose daemon holds
 // about that and, overrunning a 200 Hz loop, sends goals late enough to drive the shoulder past
-// its velocity limit (docs/sanitizers.md). There, too, the simulated cell's emulator thread can
-// miss the replies of a few control periods in a row while a snapshot renders beside it (TSan's
-// render is ten times slower), so more failed reads are allowed before a fault.
+// its velocity limit (docs/sanitizers.md).
 const std::string kRate = armlab::testing::kSanitized ? "100 Hz" : "200 Hz";
-const std::string kControl =
-    armlab::testing::kSanitized
-        ? "control:\n  rate: 100 Hz\nsafety:\n  max_consecutive_bus_failures: 25\n"
-        : "";
+const std::string kControl = armlab::testing::kSanitized ? "control:\n  rate: 100 Hz\n" : "";
 
 // Drives a started daemon through what a person does first: status, home, sleep, a snapshot.
 void home_and_sleep(Daemon& daemon, const std::string& body, const fs::path& dir) {

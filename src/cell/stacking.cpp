@@ -34,22 +34,9 @@ planner::BoardBlock board_block(const vision::WorldBlock& seen, double large_sid
 StackingResult run_stacking(Cell& cell, CellVision& vision, planner::CommandIds& ids,
                             const StackingRequest& request, const CellDriver& driver) {
   StackingResult result;
-  // From where the arm is (sleep, at the start) and from the look pose: a block the arm hides in
-  // one is in view in the other, and the world model keeps what it saw while it is hidden.
-  if (!vision.look(cell, driver.keep_going, driver.advance, request.looks_before)) {
-    result.status = "interrupted: while looking, before the first pick";
-    return result;
-  }
-  if (const std::string failed = move_joints(cell, ids.take(), driver, cell.robot().look_rad,
-                                             "to the look pose, to see the rest");
-      !failed.empty()) {
-    result.status = "going to the look pose failed: " + failed;
-    return result;
-  }
-  if (!vision.look(cell, driver.keep_going, driver.advance, request.looks_before)) {
-    result.status = "interrupted: while looking, before the first pick";
-    return result;
-  }
+  // From where the arm is (sleep, at the start) and from the look pose.
+  result.status = survey(cell, vision, ids, driver, request.looks_before, "pick");
+  if (!result.status.empty()) return result;
   const auto& sides = vision.perception().blocks().options().block_sides_m;
   const double large_side = sides.empty() ? 0.0 : *std::max_element(sides.begin(), sides.end());
 

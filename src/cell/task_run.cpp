@@ -77,23 +77,9 @@ class TaskRun {
 
  private:
   // ---- seeing ---------------------------------------------------------------------------------
-  // From where the arm is and from the look pose: a block the arm hides in one is in view in the
-  // other, and the world model keeps what it saw while it is hidden.
   bool survey() {
-    if (!vision_.look(cell_, driver_.keep_going, driver_.advance, request_.looks)) {
-      result_.status = "interrupted: while looking, before the first step";
-      return false;
-    }
-    if (const std::string failed = move_joints(cell_, ids_.take(), driver_, cell_.robot().look_rad,
-                                               "to the look pose, to see the rest");
-        !failed.empty()) {
-      result_.status = "going to the look pose failed: " + failed;
-      return false;
-    }
-    if (!vision_.look(cell_, driver_.keep_going, driver_.advance, request_.looks)) {
-      result_.status = "interrupted: while looking, before the first step";
-      return false;
-    }
+    result_.status = cell::survey(cell_, vision_, ids_, driver_, request_.looks, "step");
+    if (!result_.status.empty()) return false;
     refresh();
     driver_.say("the camera sees " + std::to_string(tracker_.size()) + " blocks");
     return true;
@@ -452,6 +438,18 @@ class TaskRun {
 };
 
 }  // namespace
+
+std::string survey(Cell& cell, CellVision& vision, planner::CommandIds& ids,
+                   const CellDriver& driver, int looks, const std::string& first) {
+  const std::string interrupted = "interrupted: while looking, before the first " + first;
+  if (!vision.look(cell, driver.keep_going, driver.advance, looks)) return interrupted;
+  if (const std::string failed = move_joints(cell, ids.take(), driver, cell.robot().look_rad,
+                                             "to the look pose, to see the rest");
+      !failed.empty())
+    return "going to the look pose failed: " + failed;
+  if (!vision.look(cell, driver.keep_going, driver.advance, looks)) return interrupted;
+  return {};
+}
 
 std::string drive_task(Cell& cell, CellVision& vision, planner::BlockTracker& tracker,
                        planner::Task& task, planner::CommandIds& ids, const CellDriver& driver) {

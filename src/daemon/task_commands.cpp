@@ -55,31 +55,43 @@ std::string summary(const planner::TaskFile& task, std::size_t planned) {
   return s + ", " + std::to_string(planned) + " steps";
 }
 
-}  // namespace
-
-std::optional<planner::TaskFile> read_checked_task(const fs::path& dir,
-                                                   const std::string& file_or_name,
-                                                   const std::string& command) {
-  const fs::path path = resolve_task(dir, file_or_name);
+// FILE|NAME read and checked against the config in `dir`, every problem printed: kExitOk with the
+// task, kExitConfig (the board or arm config is broken) or kExitDataError (the task is wrong,
+// `refusal` said after its errors).
+struct ReadTask {
+  int exit_code = kExitOk;
+  std::optional<planner::TaskFile> task;
+};
+ReadTask read_task(const fs::path& dir, const fs::path& path, const std::string& refusal) {
   config::Diagnostics diag;
   const LoadedContext loaded = load_context(dir, diag);
   if (!diag.empty()) {
     for (const auto& d : diag.items()) std::cerr << d.str() << "\n";
     std::cerr << path.string() << ": not checked: the config in " << dir.string()
               << " has errors (run armlabd check-config)\n";
-    return std::nullopt;
+    return {kExitConfig, std::nullopt};
   }
   planner::TaskContext context = loaded.context;
   context.robot = &loaded.robot;
   planner::TaskFile task = planner::load_task_file(path, context, diag);
   if (!diag.empty()) {
     for (const auto& d : diag.items()) std::cerr << d.str() << "\n";
-    std::cerr << path.string() << ": " << diag.size() << " error(s); " << command
-              << " did not start and nothing moved. Fix them (armlabd check-task " << path.string()
-              << ") and run it again.\n";
-    return std::nullopt;
+    std::cerr << path.string() << ": " << diag.size() << " error(s); " << refusal << "\n";
+    return {kExitDataError, std::nullopt};
   }
-  return task;
+  return {kExitOk, std::move(task)};
+}
+
+}  // namespace
+
+std::optional<planner::TaskFile> read_checked_task(const fs::path& dir,
+                                                   const std::string& file_or_name,
+                                                   const std::string& command) {
+  const fs::path path = resolve_task(dir, file_or_name);
+  return read_task(dir, path,
+                   command + " did not start and nothing moved. Fix them (armlabd check-task " +
+                       path.string() + ") and run it again.")
+      .task;
 }
 
 namespace {
@@ -87,23 +99,9 @@ namespace {
 int check_task(const std::string& config, const std::string& file_or_name) {
   const fs::path dir = config_dir(config);
   const fs::path path = resolve_task(dir, file_or_name);
-  config::Diagnostics diag;
-  const LoadedContext loaded = load_context(dir, diag);
-  if (!diag.empty()) {
-    for (const auto& d : diag.items()) std::cerr << d.str() << "\n";
-    std::cerr << path.string() << ": not checked: the config in " << dir.string()
-              << " has errors (run armlabd check-config)\n";
-    return kExitConfig;
-  }
-  planner::TaskContext context = loaded.context;
-  context.robot = &loaded.robot;
-  const planner::TaskFile task = planner::load_task_file(path, context, diag);
-  if (!diag.empty()) {
-    for (const auto& d : diag.items()) std::cerr << d.str() << "\n";
-    std::cerr << path.string() << ": " << diag.size()
-              << " error(s); the task was not run. Fix them and run check-task again.\n";
-    return kExitDataError;
-  }
+  ReadTask read = read_task(dir, path, "the task was not run. Fix them and run check-task again.");
+  if (!read.task) return read.exit_code;
+  const planner::TaskFile& task = *read.task;
   const auto plan = planner::expand(task);
   std::cout << path.string() << ": ok: " << summary(task, plan.size()) << "\n";
   for (const auto& step : plan) std::cout << "  " << planner::describe(step) << "\n";

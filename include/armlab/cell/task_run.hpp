@@ -50,6 +50,13 @@ TaskRunResult run_task(Cell& cell, CellVision& vision, planner::CommandIds& ids,
                        const planner::TaskFile& task, const TaskRunRequest& request,
                        const CellDriver& driver);
 
+// What a task does before it plans: looks `looks` frames from where the arm is, moves to the look
+// pose and looks again (each pose hides what the other shows; the world model keeps what it saw
+// while it is hidden). "" when done, else why not ("interrupted: while looking, before the first
+// <first>", or the move's failure).
+std::string survey(Cell& cell, CellVision& vision, planner::CommandIds& ids,
+                   const CellDriver& driver, int looks, const std::string& first);
+
 // Runs `task` to its end with the camera watching: every control period the world model's newest
 // look goes to `tracker`, the task steps and its command goes to the controller, and its status is
 // said when it changes. "" when the task finished (done or failed: ask it); otherwise why it did

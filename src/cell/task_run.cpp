@@ -441,7 +441,7 @@ class TaskRun {
 
 std::string survey(Cell& cell, CellVision& vision, planner::CommandIds& ids,
                    const CellDriver& driver, int looks, const std::string& first) {
-  const std::string interrupted = "interrupted: while looking, before the first " + first;
+  std::string interrupted = "interrupted: while looking, before the first " + first;
   if (!vision.look(cell, driver.keep_going, driver.advance, looks)) return interrupted;
   if (const std::string failed = move_joints(cell, ids.take(), driver, cell.robot().look_rad,
                                              "to the look pose, to see the rest");

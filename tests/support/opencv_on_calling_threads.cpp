@@ -5,7 +5,7 @@
 #include "armlab/camera/opencv_threads.hpp"
 
 namespace {
-const bool g_opencv_on_calling_threads = [] {
+const bool kOpencvOnCallingThreads = [] {
   armlab::camera::run_opencv_on_calling_threads();
   return true;
 }();

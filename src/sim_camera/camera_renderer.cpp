@@ -296,7 +296,8 @@ struct CameraRenderer::Impl {
   // scratch pixel is kept and refilled only when its face moves in the image (at most once a
   // frame; a second grid is computed pixel by pixel). True if `G` is the one kept.
   bool use_grid_cache(const HomographyF& G, float half_line) {
-    if (grid_cache_valid && G == grid_cache_G && half_line == grid_cache_half_line) return true;
+    if (grid_cache_valid && G == grid_cache_homography && half_line == grid_cache_half_line)
+      return true;
     if (grid_cache_filled_this_frame) return false;
     const int W = raster.width(), Hh = raster.height();
     grid_cache.resize(static_cast<std::size_t>(W) * Hh);  // allocates on the first frame only
@@ -304,7 +305,7 @@ struct CameraRenderer::Impl {
       for (int x = 0; x < W; ++x)
         grid_cache[static_cast<std::size_t>(y) * W + x] = grid_cover(G, half_line, x, y);
     }
-    grid_cache_G = G;
+    grid_cache_homography = G;
     grid_cache_half_line = half_line;
     grid_cache_valid = true;
     grid_cache_filled_this_frame = true;
@@ -620,7 +621,7 @@ struct CameraRenderer::Impl {
   std::vector<float> depth_gauss_row;
   std::vector<float> depth_sensed_row;
   std::vector<std::uint8_t> depth_step_row;
-  HomographyF grid_cache_G{};
+  HomographyF grid_cache_homography{};
   float grid_cache_half_line = -1.0f;
   bool grid_cache_valid = false;
   bool grid_cache_filled_this_frame = false;

@@ -177,33 +177,32 @@ class TaskRun {
   }
 
   // ---- moving ---------------------------------------------------------------------------------
-  // The blocks `order` (bottom first) stacked on `base` (a spot for one block); true when they
-  // were. A failure that ends the task (a fault, out of time, a stop) goes to `fatal`; one that
-  // leaves the block where it was is reported in `skipped` and the task goes on.
-  bool stack_up(planner::StackRequest request, const std::string& what, std::string& fatal) {
+  // The request's blocks (bottom first) stacked on its base (a spot, for one block): "" when they
+  // were, else the task's failure. A failure that ends the task (a fault, out of time, a stop) is
+  // also put in `fatal`.
+  std::string stack_up(planner::StackRequest request, const std::string& what, std::string& fatal) {
     driver_.say(what);
     planner::StackTask task(cell_.robot(), ids_, tracker_, std::move(request));
-    const std::string stopped = drive_task(cell_, vision_, tracker_, task, ids_, driver_);
+    std::string stopped = drive_task(cell_, vision_, tracker_, task, ids_, driver_);
     result_.blocks_moved += task.placed();
     result_.retries.insert(result_.retries.end(), task.retries().begin(), task.retries().end());
     if (!stopped.empty()) {
       fatal = stopped;
-      return false;
+      return stopped;
     }
-    if (task.succeeded()) return true;
+    if (task.succeeded()) return {};
     const control::ControllerState state = cell_.controller().state();
     if (control::needs_reset(state.safety)) {
       fatal =
           "the controller stopped the arm (" +
           control::TelemetryWriter::describe(state.last_transition, cell_.robot().joint_names()) +
           "): " + task.status();
-      return false;
     }
-    result_.skipped.push_back(step_ + ": " + what + ": " + task.status());
-    driver_.say("  skipped: " + task.status());
-    return false;
+    return task.status();
   }
 
+  // One block to `spot`: true when it got there. A block left where it was is skipped (reported)
+  // and the task goes on; `fatal` as for stack_up.
   bool put(const Seen& block, const Vec2& spot, double yaw_rad, const std::string& what,
            std::string& fatal, std::optional<double> neighbours_along = std::nullopt) {
     planner::StackRequest r;
@@ -211,7 +210,9 @@ class TaskRun {
     r.base_m = Vec3(spot.x(), spot.y(), 0.0);
     r.yaw_rad = yaw_rad;
     r.neighbours_along_rad = neighbours_along;
-    return stack_up(std::move(r), what, fatal);
+    const std::string failed = stack_up(std::move(r), what, fatal);
+    if (!failed.empty() && fatal.empty()) skip(what + ": " + failed);
+    return failed.empty();
   }
 
   void skip(const std::string& why) {
@@ -406,11 +407,11 @@ class TaskRun {
     }
     if (r.blocks.empty()) return "no block to stack";
     std::string fatal;
-    const bool built = stack_up(
+    const std::string failed = stack_up(
         r, "a stack of " + std::to_string(r.blocks.size()) + " at " + format_mm(*base), fatal);
     stacked_.insert(r.blocks.begin(), r.blocks.end());
     if (!fatal.empty()) return fatal;
-    if (!built) return "the stack was not built: " + result_.skipped.back();
+    if (!failed.empty()) return "the stack was not built: " + failed;
     return {};
   }
 

@@ -4,7 +4,7 @@
 #include <cstdio>
 #include <iostream>
 
-#include "armlab/camera/opencv_threads.hpp"
+#include "armlab/camera/opencv_setup.hpp"
 #include "armlab/core/errors.hpp"
 #include "commands.hpp"
 
@@ -49,7 +49,7 @@ int run(int argc, char** argv) {
 
 int main(int argc, char** argv) {
   try {
-    armlab::camera::run_opencv_on_calling_threads();
+    armlab::camera::set_up_opencv();
     return run(argc, argv);
   } catch (...) {  // a failure outside the command (registering, printing the error): no abort
     std::fputs("armlabd: internal error before or after the command ran\n", stderr);

@@ -1,7 +1,7 @@
 find_package(OpenCV 4 REQUIRED COMPONENTS core)
 # The simulated cells, lockstep and realtime (realtime: alone), and the camera thread.
 armlab_test(NAME cell_sim_cell_test
-  SOURCES sim_cell_test.cpp camera_thread_test.cpp ../support/opencv_on_calling_threads.cpp
+  SOURCES sim_cell_test.cpp camera_thread_test.cpp ../support/opencv_setup.cpp
   DEPS armlab::cell_sim opencv_core
   TIMEOUT 600
   LABELS realtime
@@ -17,5 +17,5 @@ armlab_test(NAME cell_config_test
 
 # Stacking from the camera alone, on a cell with no truth (lockstep underneath).
 armlab_test(NAME cell_stacking_test
-  SOURCES stacking_test.cpp ../support/opencv_on_calling_threads.cpp
+  SOURCES stacking_test.cpp ../support/opencv_setup.cpp
   DEPS armlab::cell_sim)

@@ -70,7 +70,15 @@ function(armlab_test)
   if(T_SERIAL)
     list(APPEND T_PROPERTIES RUN_SERIAL TRUE)
   endif()
-  gtest_discover_tests(${T_NAME} DISCOVERY_TIMEOUT 60 PROPERTIES ${T_PROPERTIES})
+  # A sanitizer tree lists each binary's tests when ctest runs, not when it links: the listing
+  # runs the binary, whose start-up (OpenCV's codecs loading GDAL: camera/opencv_setup.hpp) trips
+  # a third-party report that only scripts/sanitize's suppressions (scripts/*.supp) silence.
+  set(T_DISCOVERY POST_BUILD)
+  if(ARMLAB_SANITIZE)
+    set(T_DISCOVERY PRE_TEST)
+  endif()
+  gtest_discover_tests(${T_NAME} DISCOVERY_TIMEOUT 60 DISCOVERY_MODE ${T_DISCOVERY}
+                       PROPERTIES ${T_PROPERTIES})
 endfunction()
 
 # armlab_bench(NAME name SOURCES ... DEPS ...): a Google Benchmark executable (not run by ctest).

@@ -234,7 +234,8 @@ std::string build_mjcf(const std::optional<ArmGeometry>& arm, const std::vector<
   o << "<mujoco model=\"armlab_workcell\">\n"
     << "  <compiler angle=\"radian\" inertiafromgeom=\"true\"/>\n"
     << "  <option timestep=\"" << physics.timestep_s
-    << "\" gravity=\"0 0 -9.81\" integrator=\"Euler\"/>\n"
+    << "\" gravity=\"0 0 -9.81\" integrator=\"Euler\" impratio=\""
+    << physics.friction_impedance_ratio << "\"/>\n"
     << "  <size njmax=\"" << 400 + 40 * (blocks.size() + distractors.size()) << "\" nconmax=\""
     << 100 + 16 * (blocks.size() + distractors.size()) << "\"/>\n"
     << "  <worldbody>\n"

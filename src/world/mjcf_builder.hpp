@@ -21,6 +21,11 @@ struct PhysicsParams {
   // The pads squeeze a 39 g block with about 15 N: MuJoCo's default contact (0.02 s) would let the
   // fingers sink millimetres into it, so the pads' contacts are stiffer (at least 2 physics steps).
   double pad_contact_timeconst_s = 0.004;
+  // MuJoCo's contacts are soft, so a static friction contact still slips a little under load. With
+  // the default ratio (1) a stack of five large blocks placed with a few millimetres and degrees of
+  // misalignment creeps apart at about 0.3 mm/s and falls within a minute; wooden blocks do not.
+  // At 50 a fourteen-block stack moves under 0.5 mm in two minutes (Physics.AMisalignedStack...).
+  double friction_impedance_ratio = 50.0;
 };
 
 // Names the world looks things up by.

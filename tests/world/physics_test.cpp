@@ -55,6 +55,32 @@ TEST(Physics, AStackOfFiveCentredLargeBlocksStandsForTenSeconds) {
   EXPECT_EQ(stacks[0].blocks.size(), 5u);
 }
 
+TEST(Physics, AMisalignedStackOfTenLargeBlocksStandsForAMinuteWithoutCreeping) {
+  // As the arm builds them: each block a few millimetres off the centre line and a few degrees off
+  // in yaw. Soft contacts with MuJoCo's default friction impedance let this stack creep apart
+  // (0.3 mm/s) and fall within 20 s; a wooden stack does not move.
+  const double s = kLargeBlockSide_m;
+  const double dx[5] = {0.0, 0.003, -0.002, 0.004, -0.003};
+  const double dy[5] = {0.0, -0.002, 0.003, 0.001, -0.004};
+  const double yaw[5] = {0.0, 0.15, -0.1, 0.2, -0.05};
+  std::vector<BlockState> blocks;
+  for (int i = 0; i < 10; ++i) {
+    Transform T = translation(Vec3(0.1 + dx[i % 5], 0.2 + dy[i % 5], s * (i + 0.5) + 0.0005));
+    T.linear() = Eigen::AngleAxisd(yaw[i % 5], Vec3::UnitZ()).toRotationMatrix();
+    blocks.push_back({static_cast<BlockColour>(i % 6), BlockSize::kLarge, T});
+  }
+  World world(blocks);
+  run_for(world, 1.0);
+  const Vec3 settled = world.block(9).T_world_block.translation();
+  EXPECT_NEAR(settled.z(), 9.5 * s, 0.002);
+  run_for(world, 60.0);
+  const Vec3 later = world.block(9).T_world_block.translation();
+  EXPECT_LT((later - settled).head<2>().norm(), 0.001) << "the top block crept";
+  const auto stacks = find_stacks(world.blocks());
+  ASSERT_EQ(stacks.size(), 1u);
+  EXPECT_EQ(stacks[0].blocks.size(), 10u);
+}
+
 TEST(Physics, ABlockTwentyMillimetresOffCentreOnATwoBlockStackFalls) {
   const double s = kLargeBlockSide_m;
   World world(

@@ -31,20 +31,37 @@ std::string describe(const BlockState& b) {
   return std::string(size_name(b.size)) + " " + std::string(colour_name(b.colour));
 }
 
-// Horizontal offset of p from the block's centre, in the block's own axes: inside the footprint
-// when both are under half the side.
+// The block's two axes that lie flat, in the world: a cube that has rolled onto another face
+// still stands on a square, along the two of its axes least aligned with world z.
+struct Footprint {
+  Vec3 centre;
+  Vec3 axis_a;
+  Vec3 axis_b;
+  double half_side_m;
+};
+Footprint footprint(const BlockState& b) {
+  const Mat3 R = b.T_world_block.rotation();
+  int up = 0;
+  for (int i = 1; i < 3; ++i) {
+    if (std::abs(R(2, i)) > std::abs(R(2, up))) up = i;
+  }
+  return {b.T_world_block.translation(), R.col((up + 1) % 3), R.col((up + 2) % 3),
+          block_side_m(b.size) / 2.0};
+}
+
+// Whether p lies over the block's footprint (heights ignored).
 bool over_footprint(const BlockState& b, const Vec3& p) {
-  const Vec3 local =
-      b.T_world_block.inverse() * Vec3(p.x(), p.y(), b.T_world_block.translation().z());
-  const double h = block_side_m(b.size) / 2.0;
-  return std::abs(local.x()) <= h && std::abs(local.y()) <= h;
+  const Footprint f = footprint(b);
+  Vec3 d = p - f.centre;
+  d.z() = 0.0;
+  return std::abs(d.dot(f.axis_a)) <= f.half_side_m && std::abs(d.dot(f.axis_b)) <= f.half_side_m;
 }
 
 bool footprint_inside(const BlockState& b, const SceneRegion& zone) {
-  const double h = block_side_m(b.size) / 2.0;
-  for (double sx : {-h, h}) {
-    for (double sy : {-h, h}) {
-      const Vec3 c = b.T_world_block * Vec3(sx, sy, 0.0);
+  const Footprint f = footprint(b);
+  for (double sa : {-f.half_side_m, f.half_side_m}) {
+    for (double sb : {-f.half_side_m, f.half_side_m}) {
+      const Vec3 c = f.centre + sa * f.axis_a + sb * f.axis_b;
       if (c.x() < zone.min_x_m || c.x() > zone.max_x_m || c.y() < zone.min_y_m ||
           c.y() > zone.max_y_m)
         return false;

@@ -59,6 +59,29 @@ TEST(Scoring, PickNStackNeedsThreeStandingOnATag) {
   EXPECT_EQ(r.points, 1);
 }
 
+TEST(Scoring, ABlockRolledOntoAnotherFaceCountsOnlyOverTheTagUnderIt) {
+  // The bottom block of a stack on tag 1 has rolled a quarter turn about its x axis on its way
+  // (its local y now points up): its footprint is still the square under it, so the stack is on
+  // tag 1 and not on tag 4, 300 mm along y (the old test in block axes counted both).
+  std::vector<BlockState> blocks = {large(BlockColour::kRed, -0.24, -0.025, 0),
+                                    large(BlockColour::kGreen, -0.24, -0.025, 1),
+                                    large(BlockColour::kBlue, -0.24, -0.025, 2)};
+  blocks[0].T_world_block =
+      make_transform(rotation_rpy(kPi / 2, 0, 0), blocks[0].T_world_block.translation());
+  const auto r = score_event(Event::kPickNStack, blocks);
+  EXPECT_EQ(r.max_points, 1);
+  EXPECT_EQ(r.points, 1);
+  ASSERT_EQ(r.lines.size(), 4u);
+  EXPECT_TRUE(r.lines[0].ok);
+  EXPECT_FALSE(r.lines[3].ok) << r.lines[3].result;
+  // And its footprint is inside a sort zone only when the square under it is.
+  std::vector<BlockState> sorted = {at(BlockColour::kRed, BlockSize::kLarge, 0.1, -0.1, 0)};
+  sorted[0].T_world_block = make_transform(rotation_rpy(kPi / 2, 0, 0.3), Vec3(0.1, -0.1, 0.019));
+  EXPECT_EQ(score_event(Event::kPickNSort, sorted).points, 1);
+  sorted[0].T_world_block.translation().y() = -0.005;  // its edge over the zone's (y = 0)
+  EXPECT_EQ(score_event(Event::kPickNSort, sorted).points, 0);
+}
+
 TEST(Scoring, StacksNeedTheRightLevelAndCentreOverTheBlockBelow) {
   const std::vector<BlockState> blocks = {
       large(BlockColour::kRed, 0, 0.2, 0),

@@ -1,5 +1,6 @@
 #include "armlab/planner/pick_place.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <span>
 #include <sstream>
@@ -224,6 +225,23 @@ std::optional<ControlCommand> PickPlace::fail(std::string message, const Control
   return stop_if_moving(state, ids_);
 }
 
+bool PickPlace::settled(TimePoint now, const ControllerState& state) {
+  if (settled_at_ == TimePoint{0}) {
+    settled_at_ = now + from_seconds(config_.settle_s);
+    still_since_ = TimePoint{0};
+  }
+  double fastest = 0.0;
+  for (const double v : state.measured.velocity_rad_s) fastest = std::max(fastest, std::abs(v));
+  if (fastest >= config_.settle_speed_rad_s) {
+    still_since_ = TimePoint{0};
+  } else if (still_since_ == TimePoint{0}) {
+    still_since_ = now;
+  }
+  const bool still =
+      still_since_ != TimePoint{0} && now - still_since_ >= from_seconds(config_.settle_min_s);
+  return still || now >= settled_at_;
+}
+
 // Plans and issues the command of the current phase.
 std::optional<ControlCommand> PickPlace::begin_leg(TimePoint now, const ControllerState& state) {
   ControlCommand c;
@@ -333,8 +351,8 @@ std::optional<ControlCommand> PickPlace::step(TimePoint now, const ControllerSta
     }
     return std::nullopt;
   }
-  if (settled_at_ == TimePoint{0}) settled_at_ = now + from_seconds(config_.settle_s);
-  if (now < settled_at_) return std::nullopt;
+  if ((phase_ == Phase::kDescendPick || phase_ == Phase::kDescendPlace) && !settled(now, state))
+    return std::nullopt;
 
   phase_ = static_cast<Phase>(static_cast<int>(phase_) + 1);
   if (phase_ == Phase::kClearView && !backing_off_) phase_ = Phase::kDone;

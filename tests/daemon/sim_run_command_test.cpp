@@ -58,7 +58,7 @@ TEST(SimRunCommand, StacksThePickNStackSceneScoresItAndWritesTheJsonAndFrames) {
 
   // One frame every 2 s of the run, played back by the replay source in order.
   camera::ReplaySource replay(dir / "frames");
-  EXPECT_GE(replay.frame_count(), 15u) << "a stack takes over 30 s";
+  EXPECT_GE(replay.frame_count(), 10u) << "a stack takes over 20 s";
   camera::Frame frame;
   ASSERT_EQ(replay.grab(TimePoint{0}, frame), camera::GrabResult::kFrame) << replay.last_error();
   EXPECT_EQ(frame.color_bgr.cols, 640);

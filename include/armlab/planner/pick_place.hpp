@@ -4,9 +4,9 @@
 // closes until the fingers stall on the block, lifts straight up, moves above the place, goes
 // straight down, lets go and lifts away. Each leg is planned when it starts, from the goal the
 // controller holds then (joint moves jerk-limited, vertical legs Cartesian lines), and handed to
-// the controller as a command; the next leg waits until the controller reports the move finished
-// and the arm has settled. Every IK target is solved in start(), so a place the arm cannot reach
-// is refused before anything moves.
+// the controller as a command; the next leg starts when the controller reports the move
+// finished (and, before the fingers act, the arm has settled). Every IK target is solved in
+// start(), so a place the arm cannot reach is refused before anything moves.
 //
 // The same object runs in lockstep (called once per control tick on the virtual clock) and in
 // realtime (a planner thread calling it every few ms on the monotonic clock): step(now, state) is
@@ -65,10 +65,17 @@ struct PickPlaceConfig {
   double grasp_above_centre_m = 0.005;  // the tool point a little above the block's centre
   double release_drop_m = 0.003;        // let go with the block's bottom this far above its support
   double gripper_effort = 1.0;          // fraction of the gripper's grasp PWM
-  double settle_s = 0.25;               // after a move finishes, before the next leg
-  double gripper_timeout_s = 3.0;       // the fingers must stall (or open) within this
-  double move_timeout_margin_s = 3.0;   // a move must finish within its duration plus this
-  trajectory::CartesianLimits line_limits{0.10, 0.5, 5.0};
+  // After the moves down, before the fingers close or open: fingers that act while the arm still
+  // rings from the move grasp off-centre or drop the block askew. Settled is every joint measured
+  // slower than settle_speed for settle_min_s in a row, and at most settle_s after the move
+  // ended (a servo whose reading chatters must not hold the task up). The other legs follow each
+  // other at once.
+  double settle_s = 0.25;
+  double settle_min_s = 0.03;
+  double settle_speed_rad_s = 0.03;
+  double gripper_timeout_s = 3.0;      // the fingers must stall (or open) within this
+  double move_timeout_margin_s = 3.0;  // a move must finish within its duration plus this
+  trajectory::CartesianLimits line_limits{0.20, 1.0, 10.0};
 };
 
 class PickPlace {
@@ -132,6 +139,8 @@ class PickPlace {
     Pose* out;
     bool other_faces = false;  // the wrist a quarter turn more: the other pair of faces
   };
+  // After a move down: whether the arm has come to rest (or the settle time is up).
+  bool settled(TimePoint now, const control::ControllerState& state);
   // Clears what the last motion left (its error, leg, settle time) for a new one.
   void restart(bool backing_off);
   Result<Pose> solve_pose(const Want& want, const JointArray& near);
@@ -155,7 +164,8 @@ class PickPlace {
   std::uint32_t leg_command_id_ = 0;  // the current leg's command
   std::uint32_t leg_move_id_ = 0;     // the same, when it is a move (0 for the gripper)
   TimePoint leg_deadline_{0};
-  TimePoint settled_at_{0};  // when the finished move's settle time ends (0: not finished yet)
+  TimePoint settled_at_{0};   // when the finished move's settle time ends (0: not finished yet)
+  TimePoint still_since_{0};  // since when every joint has been measured still (0: moving)
   Pose above_pick_, at_pick_, above_place_, at_place_, clear_;
   bool place_other_faces_ = false;  // the request's, kept for retarget_place
   std::string error_;

@@ -225,6 +225,18 @@ std::optional<ControlCommand> PickPlace::fail(std::string message, const Control
   return stop_if_moving(state, ids_);
 }
 
+double PickPlace::time_risen(const trajectory::Trajectory& lift, double rise_m) const {
+  constexpr double kStep_s = 0.005;
+  trajectory::JointState at;
+  lift.sample(0.0, at);
+  const double z0 = kinematics::fk_pox(model_, at.position_rad).translation().z();
+  for (double t = kStep_s; t < lift.duration_s; t += kStep_s) {
+    lift.sample(t, at);
+    if (kinematics::fk_pox(model_, at.position_rad).translation().z() - z0 >= rise_m) return t;
+  }
+  return lift.duration_s;
+}
+
 bool PickPlace::settled(TimePoint now, const ControllerState& state) {
   if (settled_at_ == TimePoint{0}) {
     settled_at_ = now + from_seconds(config_.settle_s);
@@ -250,6 +262,7 @@ std::optional<ControlCommand> PickPlace::begin_leg(TimePoint now, const Controll
   leg_started_ = true;
   leg_command_id_ = c.id;
   leg_move_id_ = 0;
+  blend_at_ = TimePoint{0};
   settled_at_ = TimePoint{0};
   const auto gripper = [&](ControlCommand::Kind kind) {
     c.kind = kind;
@@ -264,6 +277,9 @@ std::optional<ControlCommand> PickPlace::begin_leg(TimePoint now, const Controll
       return fail(std::string("planning the move failed: ") + trajectory::to_string(r), state);
     }
     c.kind = ControlCommand::Kind::kMove;
+    // Planned from the goal of the tick the state is from (the arm may still be on a lift that
+    // blends into this move): the controller takes it over from that time on.
+    c.start_at = state.time;
     leg_move_id_ = c.id;
     leg_deadline_ = now + from_seconds(c.trajectory.duration_s + config_.move_timeout_margin_s);
     return c;
@@ -285,6 +301,10 @@ std::optional<ControlCommand> PickPlace::begin_leg(TimePoint now, const Controll
     c.kind = ControlCommand::Kind::kMove;
     leg_move_id_ = c.id;
     leg_deadline_ = now + from_seconds(c.trajectory.duration_s + config_.move_timeout_margin_s);
+    if (phase_ == Phase::kLiftPick || phase_ == Phase::kLiftPlace) {
+      const double t = time_risen(c.trajectory, config_.hover_m - config_.lift_blend_m);
+      blend_at_ = now + from_seconds(t);
+    }
     return c;
   };
   switch (phase_) {
@@ -335,7 +355,9 @@ std::optional<ControlCommand> PickPlace::step(TimePoint now, const ControllerSta
 
   bool leg_done = false;
   if (leg_move_id_ != 0) {
-    leg_done = move_finished(state, leg_move_id_);
+    leg_done =
+        move_finished(state, leg_move_id_) ||
+        (blend_at_ != TimePoint{0} && now >= blend_at_ && state.safety == SafetyState::kMoving);
   } else if (phase_ == Phase::kGrasp) {
     if (state.gripper == arm::GripperStatus::kClosed)
       return fail("the fingers closed on nothing: the block is not there", state);

@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <random>
 #include <vector>
 
@@ -124,6 +125,113 @@ TEST_F(PickPlaceUnderWay, BackingOffAfterAGraspOnNothingLiftsStraightUpThenClear
             1e-4);
   for (std::size_t j = 0; j < kinematics::kNumJoints; ++j)
     EXPECT_NEAR(arm.state.commanded.position_rad[j], robot().look_rad[j], 1e-9) << "joint " << j;
+}
+
+// The controller tick by tick (5 ms): the goal follows the move it was handed from the move's
+// start time, and the arm measures the goal, plus `ringing` on the wrist after a move ends while
+// `ringing_for_s` lasts. The fingers stall on a block or reach the open end at once.
+struct TickByTick {
+  control::ControllerState state;
+  TimePoint now{0};
+  trajectory::Trajectory active;
+  TimePoint active_start{0};
+  std::uint32_t active_id = 0;
+  TimePoint ended{0};
+  double ringing_rad_s = 0.0;
+  double ringing_for_s = 0.0;
+  std::vector<control::ControlCommand> sent;
+  std::vector<TimePoint> sent_at;
+
+  void step(PickPlace& motion) {
+    using Kind = control::ControlCommand::Kind;
+    now += std::chrono::milliseconds(5);
+    state.time = now;
+    if (active_id != 0) {
+      active.sample(to_seconds(now - active_start), state.commanded);
+      if (to_seconds(now - active_start) >= active.duration_s) {
+        state.finished_move_id = active_id;
+        state.safety = control::SafetyState::kIdle;
+        active_id = 0;
+        ended = now;
+      }
+    }
+    state.measured.position_rad = state.commanded.position_rad;
+    state.measured.velocity_rad_s = state.commanded.velocity_rad_s;
+    if (active_id == 0 && ended != TimePoint{0} && to_seconds(now - ended) < ringing_for_s)
+      state.measured.velocity_rad_s[3] = ringing_rad_s;
+    if (auto c = motion.step(now, state)) {
+      sent.push_back(*c);
+      sent_at.push_back(now);
+      if (c->kind == Kind::kMove) {
+        active = c->trajectory;
+        active_start = c->start_at.count() == 0 ? now : c->start_at;
+        active_id = c->id;
+        state.active_move_id = c->id;
+        state.safety = control::SafetyState::kMoving;
+      }
+      if (c->kind == Kind::kGripperClose) state.gripper = arm::GripperStatus::kHolding;
+      if (c->kind == Kind::kGripperOpen) state.gripper = arm::GripperStatus::kOpen;
+    }
+  }
+};
+
+TEST_F(PickPlaceUnderWay, TheLiftBlendsIntoTheMoveToThePlaceWithoutStoppingAtTheTop) {
+  TickByTick ticks;
+  ticks.state.commanded.position_rad = robot().home_rad;
+  ticks.state.safety = control::SafetyState::kIdle;
+  PickPlace m{robot(), ids};
+  ASSERT_TRUE(m.start(r, robot().home_rad).ok());
+  while (m.phase() != PickPlace::Phase::kToPlace && !m.finished()) ticks.step(m);
+  ASSERT_EQ(m.phase(), PickPlace::Phase::kToPlace) << m.error();
+  // The lift and the move to the place, the two last commands.
+  ASSERT_GE(ticks.sent.size(), 2u);
+  const control::ControlCommand& lift = ticks.sent[ticks.sent.size() - 2];
+  const control::ControlCommand& to_place = ticks.sent.back();
+  ASSERT_EQ(to_place.kind, control::ControlCommand::Kind::kMove);
+  const PickPlaceConfig config;
+  const double risen = tool_world(ticks.state.commanded.position_rad).z() -
+                       tool_world(lift.trajectory.start_state().position_rad).z();
+  // Handed over once the tool has risen all but the blend, before the lift has ended...
+  EXPECT_GE(risen, config.hover_m - config.lift_blend_m - 1e-9);
+  EXPECT_LT(risen, config.hover_m - config.lift_blend_m + 0.003);
+  double upward = 0.0;
+  for (const double v : ticks.state.commanded.velocity_rad_s)
+    upward = std::max(upward, std::abs(v));
+  EXPECT_GT(upward, 0.05) << "the arm is still moving when the next move takes over";
+  // ...by a move that starts from the goal of that tick, velocity and all (no jump).
+  EXPECT_EQ(to_place.start_at, ticks.state.time);
+  const trajectory::JointState start = to_place.trajectory.start_state();
+  for (std::size_t j = 0; j < kinematics::kNumJoints; ++j) {
+    EXPECT_NEAR(start.position_rad[j], ticks.state.commanded.position_rad[j], 1e-12) << j;
+    EXPECT_NEAR(start.velocity_rad_s[j], ticks.state.commanded.velocity_rad_s[j], 1e-12) << j;
+  }
+  // And the motion still ends where it should: the block let go at the place.
+  while (!m.finished()) ticks.step(m);
+  EXPECT_TRUE(m.succeeded()) << m.error();
+}
+
+TEST_F(PickPlaceUnderWay, TheFingersCloseOnlyOnceTheArmHasComeToRestOrTheSettleTimeIsUp) {
+  const PickPlaceConfig config;
+  for (const double ringing_s : {0.1, 10.0}) {
+    TickByTick ticks;
+    ticks.state.commanded.position_rad = robot().home_rad;
+    ticks.state.safety = control::SafetyState::kIdle;
+    ticks.ringing_rad_s = 2 * config.settle_speed_rad_s;
+    ticks.ringing_for_s = ringing_s;
+    PickPlace m{robot(), ids};
+    ASSERT_TRUE(m.start(r, robot().home_rad).ok());
+    while (m.phase() != PickPlace::Phase::kGrasp && !m.finished()) ticks.step(m);
+    while (ticks.sent.back().kind != control::ControlCommand::Kind::kGripperClose) ticks.step(m);
+    const double waited = to_seconds(ticks.sent_at.back() - ticks.ended);
+    if (ringing_s < config.settle_s) {
+      // Still for settle_min_s after the ringing stopped, then at once.
+      EXPECT_GE(waited, ringing_s + config.settle_min_s - 1e-9);
+      EXPECT_LE(waited, ringing_s + config.settle_min_s + 0.011);
+    } else {
+      EXPECT_GE(waited, config.settle_s - 1e-9);
+      EXPECT_LE(waited, config.settle_s + 0.006);
+    }
+  }
 }
 
 TEST(WristRotateForYaw, TurnsTheFingersSquareToTheBlockWithTheSmallestTurn) {

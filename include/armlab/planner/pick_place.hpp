@@ -76,6 +76,10 @@ struct PickPlaceConfig {
   double gripper_timeout_s = 3.0;      // the fingers must stall (or open) within this
   double move_timeout_margin_s = 3.0;  // a move must finish within its duration plus this
   trajectory::CartesianLimits line_limits{0.20, 1.0, 10.0};
+  // The last this-much of each lift blends into what follows (the move to the place, or the next
+  // block's move), without stopping at the top: by then a carried block's bottom is above the
+  // large blocks beside it, and the open fingers are above the block they let go of.
+  double lift_blend_m = 0.025;
 };
 
 class PickPlace {
@@ -139,6 +143,9 @@ class PickPlace {
     Pose* out;
     bool other_faces = false;  // the wrist a quarter turn more: the other pair of faces
   };
+  // When (s into it) a lift has raised the tool by rise_m: where it may hand over to the next
+  // leg. Its duration when it never does.
+  double time_risen(const trajectory::Trajectory& lift, double rise_m) const;
   // After a move down: whether the arm has come to rest (or the settle time is up).
   bool settled(TimePoint now, const control::ControllerState& state);
   // Clears what the last motion left (its error, leg, settle time) for a new one.
@@ -164,6 +171,7 @@ class PickPlace {
   std::uint32_t leg_command_id_ = 0;  // the current leg's command
   std::uint32_t leg_move_id_ = 0;     // the same, when it is a move (0 for the gripper)
   TimePoint leg_deadline_{0};
+  TimePoint blend_at_{0};     // a lift hands over to the next leg at this time (0: at its end)
   TimePoint settled_at_{0};   // when the finished move's settle time ends (0: not finished yet)
   TimePoint still_since_{0};  // since when every joint has been measured still (0: moving)
   Pose above_pick_, at_pick_, above_place_, at_place_, clear_;

@@ -74,11 +74,15 @@ std::string move_joints(Cell& cell, std::uint32_t command_id, const CellDriver& 
   go.kind = control::ControlCommand::Kind::kMove;
   go.id = command_id;
   go.issued_at = cell.now();
-  if (const auto r = trajectory::plan_jerk_limited_move(
-          cell.robot(), cell.controller().state().commanded, goal_rad, go.trajectory);
+  const control::ControllerState& state = cell.controller().state();
+  if (const auto r = trajectory::plan_jerk_limited_move(cell.robot(), state.commanded, goal_rad,
+                                                        go.trajectory);
       r != trajectory::PlanResult::kOk) {
     return std::string("cannot plan the move: ") + trajectory::to_string(r);
   }
+  // From the goal of the tick the state is from: the arm may still be moving (a lift that ends a
+  // task blends into what follows), and the controller takes the move over from that time on.
+  go.start_at = state.time;
   if (!cell.controller().submit(go)) return "the controller's command queue is full";
   driver.say(what);
   return wait_for_move(cell, go.id, cell.now() + from_seconds(go.trajectory.duration_s + 2.0),

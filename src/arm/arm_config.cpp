@@ -54,6 +54,11 @@ const ServoSpec* ArmConfig::servo(std::uint8_t id) const {
   return nullptr;
 }
 
+GripperGeometry gripper_geometry(const kinematics::GripperSpec& spec) {
+  return GripperGeometry{spec.horn_radius_m, spec.link_length_m, spec.finger_min_m,
+                         spec.finger_max_m};
+}
+
 ArmConfig arm_config_from(const kinematics::RobotModel& model) {
   Checker check;
   ArmConfig config;
@@ -115,8 +120,7 @@ ArmConfig arm_config_from(const kinematics::RobotModel& model) {
   GripperConfig& g = config.gripper;
   g.id = check.id("gripper.servo.id", model.gripper.servo.id);
   g.model = check.model("gripper.servo.model", model.gripper.servo.model);
-  g.geometry = GripperGeometry{model.gripper.horn_radius_m, model.gripper.link_length_m,
-                               model.gripper.finger_min_m, model.gripper.finger_max_m};
+  g.geometry = gripper_geometry(model.gripper);
   if (model.gripper.grasp_pwm <= 0 || model.gripper.grasp_pwm > 885) {
     check.fail("gripper.grasp_pwm",
                "must be 1 .. 885, not " + std::to_string(model.gripper.grasp_pwm));

@@ -5,6 +5,8 @@
 #include <span>
 #include <sstream>
 
+#include "armlab/arm/arm_config.hpp"
+#include "armlab/arm/conversions.hpp"
 #include "armlab/control/telemetry_writer.hpp"
 #include "armlab/kinematics/forward.hpp"
 #include "armlab/kinematics/inverse.hpp"
@@ -166,6 +168,7 @@ Status PickPlace::start(const PickPlaceRequest& r, const JointArray& current_rad
   const Want wants[] = {{"above the block", pick + config_.hover_m * up, r.pick.yaw_rad,
                          &above_pick_, r.pick_other_faces},
                         {"the grasp", pick, r.pick.yaw_rad, &at_pick_, r.pick_other_faces}};
+  block_side_m_ = r.pick.side_m;
   Status st = solve_chain(wants, current_rad);
   place_other_faces_ = r.place_other_faces;
   if (st) st = solve_place(r.place_centre_m, r.place_yaw_rad);
@@ -364,6 +367,11 @@ std::optional<ControlCommand> PickPlace::step(TimePoint now, const ControllerSta
     leg_done = state.gripper == arm::GripperStatus::kHolding;
   } else {
     leg_done = state.gripper == arm::GripperStatus::kOpen;
+    if (phase_ == Phase::kRelease && state.gripper == arm::GripperStatus::kMoving) {
+      const double finger = arm::finger_from_servo_rad(arm::gripper_geometry(model_.gripper),
+                                                       state.measured.gripper_position_rad);
+      leg_done = finger - model_.gripper.pad_m >= block_side_m_ / 2 + config_.release_clearance_m;
+    }
   }
   if (!leg_done) {
     if (now > leg_deadline_) {

@@ -10,6 +10,8 @@
 #include <random>
 #include <vector>
 
+#include "armlab/arm/arm_config.hpp"
+#include "armlab/arm/conversions.hpp"
 #include "armlab/kinematics/forward.hpp"
 #include "armlab/kinematics/inverse.hpp"
 #include "legs_done.hpp"
@@ -139,6 +141,9 @@ struct TickByTick {
   TimePoint ended{0};
   double ringing_rad_s = 0.0;
   double ringing_for_s = 0.0;
+  // The fingers open at this speed (m/s each) instead of at once; 0: at once.
+  double opening_m_s = 0.0;
+  double finger_m = 0.0;
   std::vector<control::ControlCommand> sent;
   std::vector<TimePoint> sent_at;
 
@@ -155,6 +160,12 @@ struct TickByTick {
         ended = now;
       }
     }
+    const arm::GripperGeometry fingers = arm::gripper_geometry(robot().gripper);
+    if (opening_m_s > 0.0 && state.gripper == arm::GripperStatus::kMoving) {
+      finger_m = std::min(finger_m + opening_m_s * 0.005, fingers.finger_max_m);
+      if (finger_m >= fingers.finger_max_m) state.gripper = arm::GripperStatus::kOpen;
+    }
+    state.measured.gripper_position_rad = arm::servo_rad_from_finger(fingers, finger_m);
     state.measured.position_rad = state.commanded.position_rad;
     state.measured.velocity_rad_s = state.commanded.velocity_rad_s;
     if (active_id == 0 && ended != TimePoint{0} && to_seconds(now - ended) < ringing_for_s)
@@ -169,8 +180,12 @@ struct TickByTick {
         state.active_move_id = c->id;
         state.safety = control::SafetyState::kMoving;
       }
-      if (c->kind == Kind::kGripperClose) state.gripper = arm::GripperStatus::kHolding;
-      if (c->kind == Kind::kGripperOpen) state.gripper = arm::GripperStatus::kOpen;
+      if (c->kind == Kind::kGripperClose) {
+        state.gripper = arm::GripperStatus::kHolding;
+        finger_m = 0.019 + robot().gripper.pad_m;  // on a large block
+      }
+      if (c->kind == Kind::kGripperOpen)
+        state.gripper = opening_m_s > 0.0 ? arm::GripperStatus::kMoving : arm::GripperStatus::kOpen;
     }
   }
 };
@@ -232,6 +247,30 @@ TEST_F(PickPlaceUnderWay, TheFingersCloseOnlyOnceTheArmHasComeToRestOrTheSettleT
       EXPECT_LE(waited, config.settle_s + 0.006);
     }
   }
+}
+
+TEST_F(PickPlaceUnderWay, LettingGoEndsOnceThePadsAreClearOfTheBlockNotWhenTheFingersAreOpen) {
+  TickByTick ticks;
+  ticks.state.commanded.position_rad = robot().home_rad;
+  ticks.state.safety = control::SafetyState::kIdle;
+  ticks.state.gripper = arm::GripperStatus::kOpen;
+  ticks.finger_m = robot().gripper.finger_max_m;
+  ticks.opening_m_s = 0.02;
+  PickPlace m{robot(), ids};
+  ASSERT_TRUE(m.start(r, robot().home_rad).ok());
+  while (m.phase() != PickPlace::Phase::kRelease && !m.finished()) ticks.step(m);
+  ASSERT_EQ(m.phase(), PickPlace::Phase::kRelease) << m.error();
+  while (m.phase() == PickPlace::Phase::kRelease) ticks.step(m);
+  ASSERT_EQ(m.phase(), PickPlace::Phase::kLiftPlace) << m.error();
+  // The lift away went out with the fingers still opening, just past the clearance.
+  EXPECT_EQ(ticks.state.gripper, arm::GripperStatus::kMoving);
+  const double clear = ticks.finger_m - robot().gripper.pad_m - r.pick.side_m / 2;
+  const PickPlaceConfig config;
+  EXPECT_GE(clear, config.release_clearance_m - 1e-6);  // (the linkage inverted to a nanometre)
+  EXPECT_LT(clear, config.release_clearance_m + 0.0002);
+  EXPECT_EQ(ticks.sent.back().kind, control::ControlCommand::Kind::kMove);
+  while (!m.finished()) ticks.step(m);
+  EXPECT_TRUE(m.succeeded()) << m.error();
 }
 
 TEST(WristRotateForYaw, TurnsTheFingersSquareToTheBlockWithTheSmallestTurn) {

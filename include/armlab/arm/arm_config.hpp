@@ -55,6 +55,9 @@ struct GripperConfig {
   double stall_time_s = 0.1;           // for this long = stalled
 };
 
+// The gripper's linkage as the robot model describes it.
+GripperGeometry gripper_geometry(const kinematics::GripperSpec& spec);
+
 struct ArmConfig {
   std::array<JointConfig, kNumJoints> joints{};
   GripperConfig gripper;

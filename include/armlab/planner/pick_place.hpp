@@ -65,6 +65,9 @@ struct PickPlaceConfig {
   double grasp_above_centre_m = 0.005;  // the tool point a little above the block's centre
   double release_drop_m = 0.003;        // let go with the block's bottom this far above its support
   double gripper_effort = 1.0;          // fraction of the gripper's grasp PWM
+  // Letting go ends, and the lift away starts, once each pad is this far off the block's faces;
+  // the fingers open the rest of the way on the way up.
+  double release_clearance_m = 0.004;
   // After the moves down, before the fingers close or open: fingers that act while the arm still
   // rings from the move grasp off-centre or drop the block askew. Settled is every joint measured
   // slower than settle_speed for settle_min_s in a row, and at most settle_s after the move
@@ -171,9 +174,10 @@ class PickPlace {
   std::uint32_t leg_command_id_ = 0;  // the current leg's command
   std::uint32_t leg_move_id_ = 0;     // the same, when it is a move (0 for the gripper)
   TimePoint leg_deadline_{0};
-  TimePoint blend_at_{0};     // a lift hands over to the next leg at this time (0: at its end)
-  TimePoint settled_at_{0};   // when the finished move's settle time ends (0: not finished yet)
-  TimePoint still_since_{0};  // since when every joint has been measured still (0: moving)
+  TimePoint blend_at_{0};      // a lift hands over to the next leg at this time (0: at its end)
+  double block_side_m_ = 0.0;  // of the block picked: how far the fingers open to let go of it
+  TimePoint settled_at_{0};    // when the finished move's settle time ends (0: not finished yet)
+  TimePoint still_since_{0};   // since when every joint has been measured still (0: moving)
   Pose above_pick_, at_pick_, above_place_, at_place_, clear_;
   bool place_other_faces_ = false;  // the request's, kept for retarget_place
   std::string error_;

@@ -31,12 +31,12 @@ int count_rows(const std::string& output, const std::string& mount) {
 TEST(EvalCalibrationCommand, QuickCalibratesEverySceneFromItsOwnMount) {
   const CommandRun r = run("--quick");
   EXPECT_EQ(r.exit_code, 0) << r.output;
-  for (const char* scene :
-       {"pick_n_stack", "pick_n_sort", "line_em_up", "stack_em_high", "to_the_sky"}) {
+  for (const char* scene : {"pick_n_stack", "pick_n_stack_accuracy", "pick_n_sort", "line_em_up",
+                            "stack_em_high", "to_the_sky"}) {
     EXPECT_NE(r.output.find(scene), std::string::npos) << scene << "\n" << r.output;
   }
   EXPECT_EQ(count_rows(r.output, "random"), 0) << r.output;
-  EXPECT_NE(r.output.find("summary: 7 of 7 frames calibrated"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("summary: 8 of 8 frames calibrated"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("left out: each tag's centre on the board"), std::string::npos)
       << r.output;
   EXPECT_EQ(r.output.find("refused"), std::string::npos) << r.output;

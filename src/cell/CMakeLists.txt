@@ -16,7 +16,7 @@ armlab_module(NAME cell
   DEPS armlab::cell_arm armlab::camera armlab::kinematics)
 
 armlab_module(NAME cell_tasks
-  SOURCES cell_vision.cpp stacking.cpp task_run.cpp
+  SOURCES cell_vision.cpp stacking.cpp task_run.cpp cell_task.cpp
   DEPS armlab::cell armlab::vision armlab::planner)
 
 armlab_module(NAME cell_sim

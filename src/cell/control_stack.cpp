@@ -39,6 +39,11 @@ void ControlStack::rethrow_if_failed() const {
     std::rethrow_exception(failed_);
 }
 
+std::optional<control::LoopReport> ControlStack::loop_report() const {
+  if (!loop_) return std::nullopt;
+  return loop_->report();
+}
+
 std::string ControlStack::stop() {
   if (stopped_) return report_;
   stopped_ = true;

@@ -27,6 +27,9 @@ class HardwareCell final : public Cell {
   camera::FrameSource& camera() override { return *camera_; }
   const kinematics::RobotModel& robot() const override { return robot_; }
   std::string stop() override { return arm_->stop(); }
+  std::optional<control::LoopReport> loop_report() const override {
+    return arm_->stack().loop_report();
+  }
   std::string describe() const override {
     char line[200];
     std::snprintf(line, sizeof line, "hardware at %.0f Hz, servos on %s", arm_->stack().rate_hz(),

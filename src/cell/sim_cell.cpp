@@ -173,6 +173,9 @@ class RealtimeSimCell final : public SimCell {
     return out;
   }
   camera::Snapshot snapshot() override { return camera_.snapshot(now()); }
+  std::optional<control::LoopReport> loop_report() const override {
+    return arm_->stack().loop_report();
+  }
   std::string stop() override {
     if (!report_.empty()) return report_;
     const std::string arm = arm_->stop();

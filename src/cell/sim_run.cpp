@@ -6,6 +6,7 @@
 #include <cstdio>
 
 #include "armlab/camera/snapshot.hpp"
+#include "armlab/cell/cell_task.hpp"
 #include "armlab/control/telemetry_writer.hpp"
 
 namespace armlab::cell {
@@ -117,48 +118,37 @@ SimRunResult run_sim_steps(SimCell& cell, const SimRunOptions& o) {
   }
 
   CellVision vision(config.robot, config.board, o.vision);
-  if (o.calibrate && result.task_ok) {
-    // The camera pose as the lab finds it: from the tags in the camera's frame (the scene's true
-    // pose is known only to the simulator, and read here just to say how close the calibration
-    // came).
-    auto calibration = vision.calibrate(cell, advance);
-    if (calibration) {
-      const vision::PoseError error =
-          vision::pose_error(calibration->T_world_camera, cell.snapshot().truth.T_world_camera);
-      char line[200];
-      std::snprintf(line, sizeof line,
-                    "camera calibrated from %d AprilTags: reprojection RMS %.2f px; %.1f mm and "
-                    "%.2f deg from the true pose",
-                    calibration->tags_used, calibration->reprojection_rms_px,
-                    error.position_m * 1e3, rad_to_deg(error.rotation_rad));
-      say(line);
-      result.calibration = std::move(calibration.value());
-      result.calibration_error = error;
-    } else {
-      say("camera calibration failed: " + calibration.error().message);
-    }
-  }
-
   const sim::ScoringRules rules = sim::scoring_rules_for(config.board);
-  if (o.stack && result.task_ok && !result.calibration) {
-    result.task_ok = false;
-    result.task_status = "no stacking without a calibrated camera: the blocks are found by it";
-  } else if (o.stack && result.task_ok && o.task != nullptr) {
-    TaskRunRequest request;
+  if (result.task_ok && (o.calibrate || o.stack)) {
+    CellTaskRequest request;
+    request.task = o.task;
+    request.calibrate = o.calibrate;
     request.tags_m = rules.tag_positions_m;
+    request.stack_height = rules.stack_height;
+    // The scene's true camera pose is known only to the simulator, and read here just to say how
+    // close the calibration came.
+    request.calibration_note = [&](const vision::ExtrinsicCalibration& found) {
+      const vision::PoseError error =
+          vision::pose_error(found.T_world_camera, cell.snapshot().truth.T_world_camera);
+      result.calibration_error = error;
+      char line[80];
+      std::snprintf(line, sizeof line, "; %.1f mm and %.2f deg from the true pose",
+                    error.position_m * 1e3, rad_to_deg(error.rotation_rad));
+      return std::string(line);
+    };
     CellDriver driver{advance, keep_going, say, limit};
-    result.task_run = run_task(static_cast<Cell&>(cell), vision, ids, *o.task, request, driver);
-    result.task_ok = result.task_run->ok;
-    result.task_status = result.task_run->status;
-  } else if (o.stack && result.task_ok) {
-    // From here on the run sees the cell as any body offers it (Cell): the camera, not the truth.
-    StackingRequest request;
-    request.tags_m = rules.tag_positions_m;
-    request.height = rules.stack_height;
-    CellDriver driver{advance, keep_going, say, limit};
-    result.stacking = run_stacking(static_cast<Cell&>(cell), vision, ids, request, driver);
-    result.task_ok = result.stacking.ok;
-    result.task_status = result.stacking.status;  // (says "interrupted: ..." after a stop)
+    if (o.stack) {
+      // From here on the run sees the cell as any body offers it (Cell): the camera, not the truth.
+      CellTaskResult done = run_cell_task(static_cast<Cell&>(cell), vision, ids, request, driver);
+      result.calibration = std::move(done.calibration);
+      result.task_run = std::move(done.task_run);
+      result.stacking = std::move(done.stacking);
+      result.task_ok = done.ok;
+      result.task_status = done.status;
+    } else {
+      std::string why;
+      result.calibration = calibrate_camera(cell, vision, driver, request.calibration_note, why);
+    }
   }
   result.looks = vision.looks();
   result.world = vision.world().blocks();

@@ -397,8 +397,12 @@ class TaskRun {
                     " blocks high at " + format_mm(*base) + " (straight down)");
         want = std::min(want, static_cast<std::size_t>(result_.stack_limit));
       } else if (static_cast<std::size_t>(s.height) > found.size()) {
-        return "a stack of " + std::to_string(s.height) + " needs that many blocks; " +
-               std::to_string(found.size()) + " seen";
+        // Blocks left over (4 blocks make one stack of 3): said and skipped, not a failure.
+        const std::string why = "a stack of " + std::to_string(s.height) + " needs that many " +
+                                "blocks and " + std::to_string(found.size()) + " are left";
+        result_.skipped.push_back(step_ + ": " + why);
+        driver_.say("  skipped: " + why);
+        return {};
       } else {
         want = static_cast<std::size_t>(s.height);
       }

@@ -139,11 +139,7 @@ std::string ControlLoop::failure() const {
 }
 
 LoopReport ControlLoop::report() const {
-  if (!running_) return stats_->report();
-  LoopReport live;  // the histograms belong to the loop thread while it runs
-  live.target_rate_hz = options_.rate_hz;
-  live.cycles = cycles_.load(std::memory_order_relaxed);
-  return live;
+  return stats_->report();
 }
 
 }  // namespace armlab::control

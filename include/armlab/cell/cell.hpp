@@ -15,10 +15,12 @@
 //
 // One thread drives a cell; a realtime body's own threads are internal.
 
+#include <optional>
 #include <string>
 
 #include "armlab/camera/frame_source.hpp"
 #include "armlab/control/controller.hpp"
+#include "armlab/control/loop_statistics.hpp"
 #include "armlab/core/clock.hpp"
 #include "armlab/kinematics/robot_model.hpp"
 
@@ -47,6 +49,10 @@ class Cell {
   virtual std::string stop() = 0;
   // One line: "lockstep at 200 Hz on a virtual clock", "realtime at 200 Hz, servos on /dev/pts/4".
   virtual std::string describe() const = 0;
+
+  // The control loop's timing so far (rate, cycle and wake-up percentiles, overruns), from any
+  // thread; none in lockstep (a virtual clock has no timing) or once stopped.
+  virtual std::optional<control::LoopReport> loop_report() const { return std::nullopt; }
 
   // The simulator's ground truth; null for the hardware body.
   virtual SimTruth* truth() { return nullptr; }

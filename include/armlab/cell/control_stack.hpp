@@ -57,6 +57,9 @@ class ControlStack {
   Mode mode() const { return mode_; }
   double rate_hz() const { return rate_hz_; }
 
+  // Realtime, until stop(): the control loop's timing so far (from any thread). Lockstep: none.
+  std::optional<control::LoopReport> loop_report() const;
+
   // Realtime: rethrows what stopped the loop (after the loop braked the arm), if anything did.
   void rethrow_if_failed() const;
 

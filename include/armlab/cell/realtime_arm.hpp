@@ -40,6 +40,7 @@ class RealtimeArm {
   const arm::StartupReport& startup_report() const { return report_; }
   control::Controller& controller() { return stack_->controller(); }
   ControlStack& stack() { return *stack_; }
+  const ControlStack& stack() const { return *stack_; }
 
   // Sleeps until the next control period (a caller that fell behind does not try to catch up),
   // then rethrows what stopped the control loop, if anything did.

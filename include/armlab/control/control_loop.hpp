@@ -56,7 +56,7 @@ class ControlLoop {
 
   // CLOCK_MONOTONIC time of the last completed tick: the watchdog's heartbeat.
   TimePoint last_tick() const { return TimePoint{last_tick_ns_.load(std::memory_order_relaxed)}; }
-  // Timing figures after stop(); while running only the cycle count.
+  // Timing figures so far, from any thread (live while it runs).
   LoopReport report() const;
 
  private:

@@ -1,9 +1,12 @@
 #pragma once
 // Timing of a fixed-rate loop: achieved rate, cycle time and wake-up latency percentiles, overruns.
 // Fixed-size histograms (1 us bins up to 50 ms), so recording is realtime-safe; percentiles are
-// read off the histogram, exact to the bin.
+// read off the histogram, exact to the bin. One thread records; any thread may read a report at
+// any time (every figure is a relaxed atomic: a report taken mid-cycle may be one cycle behind
+// in some figures, never torn).
 
 #include <array>
+#include <atomic>
 #include <cstdint>
 #include <string>
 
@@ -16,15 +19,15 @@ class LatencyHistogram {
   static constexpr int kBins = 50000;  // 1 us each; the last bin collects everything above
   void record(Duration d);
   void clear();
-  std::uint64_t count() const { return count_; }
+  std::uint64_t count() const { return count_.load(std::memory_order_relaxed); }
   // p in [0, 1]; 0 when empty. Resolution 1 us.
   Duration percentile(double p) const;
-  Duration max() const { return max_; }
+  Duration max() const { return Duration{max_ns_.load(std::memory_order_relaxed)}; }
 
  private:
-  std::array<std::uint32_t, kBins> bins_{};
-  std::uint64_t count_ = 0;
-  Duration max_{0};
+  std::array<std::atomic<std::uint32_t>, kBins> bins_{};
+  std::atomic<std::uint64_t> count_{0};
+  std::atomic<std::int64_t> max_ns_{0};
 };
 
 struct LoopReport {
@@ -50,9 +53,9 @@ class LoopStatistics {
   Duration period_;
   LatencyHistogram cycle_;
   LatencyHistogram wake_;
-  std::uint64_t overruns_ = 0;
-  TimePoint first_{-1};
-  TimePoint last_{0};
+  std::atomic<std::uint64_t> overruns_{0};
+  std::atomic<std::int64_t> first_ns_{-1};
+  std::atomic<std::int64_t> last_ns_{0};
 };
 
 }  // namespace armlab::control

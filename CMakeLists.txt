@@ -5,6 +5,9 @@ set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+# The installed binaries keep the paths of libraries outside the system's (librealsense2 in
+# /opt/librealsense).
+set(CMAKE_INSTALL_RPATH_USE_LINK_PATH ON)
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
@@ -37,6 +40,8 @@ foreach(module IN LISTS ARMLAB_MODULES)
     add_subdirectory(src/${module})
   endif()
 endforeach()
+
+include(cmake/install.cmake)
 
 if(ARMLAB_BUILD_TESTS)
   enable_testing()

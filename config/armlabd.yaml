@@ -14,7 +14,10 @@ sim:
 hardware:
   port: /dev/ttyDXL        # required: the U2D2's serial port (see `armlabd servo scan --port`)
   camera:
-    source: replay         # required: realsense | replay (the RealSense source is not built yet)
+    source: replay         # required: realsense (a build with librealsense2) | replay
+    # serial: "123456789012"  # realsense: which camera (default: the first found)
+    # width: 640           # realsense: colour and depth resolution (an L515: 1280 x 720)
+    # height: 480
     dir: /var/lib/armlabd/replay  # replay: a snapshot folder, or a folder of them (in order)
     frame_rate: 30 Hz      # replay: frames per second
     loop: true             # replay: start over after the last frame

@@ -97,19 +97,22 @@ json value_of(Bytes& in, int depth) {
 }
 
 void check_structured(Bytes in) {
-  static const char* commands[] = {"status", "stop",    "estop",    "reset",  "enable", "disable",
-                                   "pose",   "gripper", "snapshot", "blocks", "stauts", ""};
-  static const char* fields[] = {"name", "action", "dir", "nmae", "command"};
-  const std::string command = commands[in.next() % 12];
+  static const char* commands[] = {"status",   "stop",        "estop",   "reset",    "enable",
+                                   "disable",  "pose",        "gripper", "snapshot", "blocks",
+                                   "task_run", "task_status", "world",   "stauts",   ""};
+  static const char* fields[] = {"name", "action", "dir", "nmae", "command", "task"};
+  constexpr std::size_t kCommandCount = std::size(commands);
+  const std::string command = commands[in.next() % kCommandCount];
   std::string line = "{\"command\":" + json(command).dump();
   bool well_formed = command != "stauts" && !command.empty();
   const char* needed = command == "pose"       ? "name"
                        : command == "gripper"  ? "action"
                        : command == "snapshot" ? "dir"
+                       : command == "task_run" ? "task"
                                                : nullptr;
   bool has_needed = false;
   for (int i = in.next() % 4; i > 0; --i) {
-    const std::string field = fields[in.next() % 5];
+    const std::string field = fields[in.next() % std::size(fields)];
     const json value = value_of(in, 1);
     line += "," + json(field).dump() + ":" + value.dump();
     if (field == "command" || (needed && field == needed && has_needed) || !needed ||
@@ -120,10 +123,11 @@ void check_structured(Bytes in) {
     has_needed = true;
     const bool good =
         value.is_string() &&
-        (field == "name"     ? (value == "home" || value == "sleep")
-         : field == "action" ? (value == "open" || value == "close")
-                             : !value.get<std::string>().empty() &&
-                                   value.get<std::string>().find('\0') == std::string::npos);
+        (field == "name" ? (value == "home" || value == "sleep")
+         : field == "action"
+             ? (value == "open" || value == "close")
+             : !value.get<std::string>().empty() && value.get<std::string>().size() <= 4096 &&
+                   value.get<std::string>().find('\0') == std::string::npos);
     well_formed = well_formed && good;
   }
   line += "}";

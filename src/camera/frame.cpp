@@ -32,6 +32,7 @@ void copy_frame(const Frame& from, Frame& to) {
   to.intrinsics = from.intrinsics;
   to.time = from.time;
   to.sequence = from.sequence;
+  to.device_time_ms = from.device_time_ms;
 }
 
 }  // namespace armlab::camera

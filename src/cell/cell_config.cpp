@@ -1,5 +1,7 @@
 #include "armlab/cell/cell_config.hpp"
 
+#include <grp.h>
+
 #include <cstdlib>
 #include <limits>
 #include <sstream>
@@ -85,6 +87,11 @@ CameraSourceConfig read_camera(config::Map& m, const fs::path& folder) {
     c.frame_rate_hz = rate->number_in(Quantity::kFrequency, 0.1, 1000.0);
   }
   c.loop = m.boolean_or("loop", c.loop);
+  if (const auto serial = m.optional("serial")) c.serial = serial->string();
+  if (const auto width = m.optional("width"))
+    c.width_px = static_cast<int>(width->integer_in(160, 3840));
+  if (const auto height = m.optional("height"))
+    c.height_px = static_cast<int>(height->integer_in(120, 2160));
   m.finish();
   return c;
 }
@@ -160,6 +167,18 @@ CellConfig read_cell_config(config::Map& root, const fs::path& folder) {
   if (socket && !socket->is_null()) c.socket = resolve(folder, socket->string());
   const auto state = root.optional("state_dir");
   if (state && !state->is_null()) c.state_dir = resolve(folder, state->string());
+  const auto group = root.optional("socket_group");
+  if (group && !group->is_null() && !group->string().empty()) {
+    const std::string name = group->string();
+    if (const ::group* g = ::getgrnam(name.c_str())) {
+      c.socket_group = name;
+      c.socket_gid = static_cast<unsigned>(g->gr_gid);
+    } else {
+      group->error("no group \"" + name +
+                   "\" on this machine: create it (scripts/install-service makes armlab), or "
+                   "leave socket_group empty for the daemon's own group");
+    }
+  }
   return c;
 }
 

@@ -1,6 +1,7 @@
 // armlabctl: the client of armlabd's control socket (daemon/control_server.hpp: one JSON request
 // per line, one JSON reply). Each subcommand sends one request and prints the reply for people,
-// or as the daemon's JSON with --json.
+// or as the daemon's JSON with --json; `watch` asks for the status and the task's progress a few
+// times a second and redraws them in place until Ctrl-C.
 //
 // Exit codes: 0 done, 1 the daemon refused (its message is printed), 69 (EX_UNAVAILABLE) no
 // daemon on the socket or no permission to use it, 64 usage.
@@ -14,8 +15,10 @@
 
 #include <CLI/CLI.hpp>
 #include <cerrno>
+#include <csignal>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -99,6 +102,69 @@ std::optional<json> ask(const std::string& path, const json& request, std::strin
   return parsed;
 }
 
+// A number or "-" when the daemon left it out (null: a figure it does not have).
+std::string figure(const json& j, const char* key, const char* format) {
+  if (!j.is_object() || !j.contains(key) || !j[key].is_number()) return "-";
+  char text[64];
+  std::snprintf(text, sizeof text, format, j[key].get<double>());
+  return text;
+}
+
+void print_task_status(const json& t) {
+  if (t.value("task", "").empty()) {
+    std::printf("no task has run since the daemon started (armlabctl task run NAME)\n");
+    return;
+  }
+  std::printf("task       %s (%s)\nstate      %s, %s s\n", t.value("task", "").c_str(),
+              t.value("file", "").c_str(), t.value("state", "").c_str(),
+              figure(t, "elapsed_s", "%.1f").c_str());
+  std::printf("progress   %zu of %zu steps begun%s%s\n", t.value("steps_begun", std::size_t{0}),
+              t.value("steps_planned", std::size_t{0}), t.value("step", "").empty() ? "" : ": ",
+              t.value("step", "").c_str());
+  std::printf("retries    %zu\n", t.value("retries", std::size_t{0}));
+  for (const auto& why : t.value("retry_reasons", json::array()))
+    std::printf("  %s\n", why.get<std::string>().c_str());
+  if (t.contains("result")) {
+    const json& r = t["result"];
+    std::printf("result     %s: %s\n", r.value("outcome", "").c_str(),
+                r.value("status", "").c_str());
+    if (r.contains("score") && r["score"].is_object()) {
+      std::printf("score      %s of %s points (%s)\n", figure(r["score"], "points", "%.0f").c_str(),
+                  figure(r["score"], "max_points", "%.0f").c_str(),
+                  r["score"].value("success", false) ? "event succeeded" : "event not met");
+    }
+  }
+}
+
+void print_stats(const json& s) {
+  std::printf("%s\n", s.value("cell", "").c_str());
+  const json& loop = s["loop"];
+  if (loop.is_object()) {
+    std::printf("loop       %s Hz of %s Hz, %llu cycles, %llu overruns\n",
+                figure(loop, "achieved_rate_hz", "%.2f").c_str(),
+                figure(loop, "target_rate_hz", "%.0f").c_str(), loop.value("cycles", 0ULL),
+                loop.value("overruns", 0ULL));
+    std::printf("cycle      p50 %s us, p99 %s us, max %s us\n",
+                figure(loop["cycle_us"], "p50", "%.1f").c_str(),
+                figure(loop["cycle_us"], "p99", "%.1f").c_str(),
+                figure(loop["cycle_us"], "max", "%.1f").c_str());
+    std::printf("wake-up    p50 %s us, p99 %s us, max %s us late\n",
+                figure(loop["wake_late_us"], "p50", "%.1f").c_str(),
+                figure(loop["wake_late_us"], "p99", "%.1f").c_str(),
+                figure(loop["wake_late_us"], "max", "%.1f").c_str());
+  } else {
+    std::printf("loop       no timing (a lockstep cell)\n");
+  }
+  const json& bus = s["bus"];
+  std::printf(
+      "bus        %llu reads, %llu writes, %llu partial, %llu timeouts, %llu write errors\n",
+      bus.value("reads", 0ULL), bus.value("writes", 0ULL), bus.value("partial_reads", 0ULL),
+      bus.value("timeouts", 0ULL), bus.value("write_errors", 0ULL));
+  std::printf("telemetry  %llu records dropped, %llu events dropped\nvision     %llu looks\n",
+              s.value("telemetry_dropped", 0ULL), s.value("events_dropped", 0ULL),
+              s["vision"].value("looks", 0ULL));
+}
+
 // The status reply, as lines for people.
 void print_status(const json& s) {
   std::printf("%s\nsafety     %s%s\n", s.value("cell", "").c_str(), s.value("safety", "?").c_str(),
@@ -112,6 +178,44 @@ void print_status(const json& s) {
       s.value("gripper", "?").c_str(), s.value("last_transition", "").c_str(),
       s["bus"].value("reads", 0ULL), s["bus"].value("timeouts", 0ULL),
       s["bus"].value("write_errors", 0ULL), s.value("ticks", 0ULL));
+  if (s.contains("task") && s["task"].is_object()) {
+    const json& t = s["task"];
+    std::printf("task       %s: %s%s%s\n", t.value("task", "").c_str(),
+                t.value("state", "").c_str(), t.value("step", "").empty() ? "" : ", ",
+                t.value("step", "").c_str());
+  }
+}
+
+volatile std::sig_atomic_t g_interrupted = 0;
+
+// `armlabctl watch`: the status and the task's progress, redrawn in place (ANSI: home, clear) at
+// `hz`, until Ctrl-C. A daemon that goes away is said, and watch ends with 69.
+int watch(const std::string& socket, double hz) {
+  std::signal(SIGINT, [](int) { g_interrupted = 1; });
+  std::signal(SIGTERM, [](int) { g_interrupted = 1; });
+  const bool tty = ::isatty(STDOUT_FILENO) != 0;
+  while (g_interrupted == 0) {
+    std::string error;
+    const auto status = ask(socket, {{"command", "status"}}, error);
+    const auto task = status ? ask(socket, {{"command", "task_status"}}, error) : std::nullopt;
+    if (!status || !task) {
+      std::fprintf(stderr, "armlabctl watch: %s\n", error.c_str());
+      return kExitUnavailable;
+    }
+    if (tty) std::printf("\033[H\033[2J");
+    print_status(*status);
+    std::printf("\n");
+    print_task_status(*task);
+    const json lines = task->value("lines", json::array());
+    for (std::size_t i = lines.size() > 8 ? lines.size() - 8 : 0; i < lines.size(); ++i) {
+      std::printf("  [%7.2f s] %s\n", lines[i].value("at_s", 0.0),
+                  lines[i].value("what", "").c_str());
+    }
+    if (!tty) std::printf("--\n");
+    std::fflush(stdout);
+    ::usleep(static_cast<useconds_t>(1e6 / hz));
+  }
+  return 0;
 }
 
 // "ok" and what the daemon says happened: the new state, a move's length, the move it replaced,
@@ -130,7 +234,8 @@ void print_done(const json& r) {
 
 int run(int argc, char** argv) {
   CLI::App app{
-      "armlabctl: talk to a running armlabd (status, stop, e-stop, poses, gripper, snapshots)"};
+      "armlabctl: talk to a running armlabd (status, stop, e-stop, poses, gripper, tasks, world, "
+      "stats, watch)"};
   app.require_subcommand(1);
   std::string socket = armlab::default_socket_path().string();
   bool as_json = false;
@@ -150,6 +255,38 @@ int run(int argc, char** argv) {
   simple("enable", "torque on");
   simple("disable", "torque off (the arm goes limp: support it)");
   simple("blocks", "the simulated blocks' ground truth");
+  simple("world", "the blocks the camera sees (the world model, as of its last look)");
+  simple("stats", "loop rate, jitter and overruns, bus counters, dropped telemetry");
+  double watch_hz = 4.0;
+  bool watching = false;
+  app.add_subcommand("watch", "the status and the task's progress, live, until Ctrl-C")
+      ->callback([&] { watching = true; })
+      ->add_option("--rate", watch_hz, "redraws a second (default 4)")
+      ->check(CLI::Range(0.2, 30.0));
+  std::string task_file;
+  CLI::App* task = app.add_subcommand("task", "run, follow and cancel tasks");
+  task->require_subcommand(1);
+  task->add_subcommand("run", "run a task file, or a shipped task by name (checked first)")
+      ->callback([&] {
+        // A file is sent as an absolute path: the daemon's working folder is not ours.
+        std::error_code ec;
+        const bool file = std::filesystem::is_regular_file(task_file, ec);
+        request = {{"command", "task_run"},
+                   {"task", file ? std::filesystem::absolute(task_file).string() : task_file}};
+      })
+      ->add_option("task", task_file, "a task file, or a name from armlabctl task list")
+      ->required();
+  task->add_subcommand("status", "the running or last task: step, progress, retries, time")
+      ->callback([&] {
+        request = {{"command", "task_status"}};
+      });
+  task->add_subcommand("cancel", "stop the running task: the arm brakes to rest and holds")
+      ->callback([&] {
+        request = {{"command", "task_cancel"}};
+      });
+  task->add_subcommand("list", "the shipped tasks and the recent runs")->callback([&] {
+    request = {{"command", "task_list"}};
+  });
   std::string pose, action, dir;
   app.add_subcommand("pose", "move to a named pose")
       ->callback([&] {
@@ -180,6 +317,7 @@ int run(int argc, char** argv) {
     return code == 0 ? 0 : kExitUsage;
   }
 
+  if (watching) return watch(socket, watch_hz);
   std::string error;
   const auto reply = ask(socket, request, error);
   if (!reply) {
@@ -192,6 +330,42 @@ int run(int argc, char** argv) {
     std::cerr << "armlabctl: " << reply->value("error", "refused") << "\n";
   } else if (request["command"] == "status") {
     print_status(*reply);
+  } else if (request["command"] == "task_status") {
+    print_task_status(*reply);
+  } else if (request["command"] == "task_run") {
+    std::printf("started %s (%s): %zu steps; armlabctl task status (or watch) follows it\n",
+                reply->value("task", "").c_str(), reply->value("file", "").c_str(),
+                reply->value("steps_planned", std::size_t{0}));
+  } else if (request["command"] == "task_list") {
+    std::printf("shipped (%s):\n", reply->value("tasks_dir", "").c_str());
+    for (const auto& name : reply->at("shipped"))
+      std::printf("  %s\n", name.get<std::string>().c_str());
+    std::printf("recent (%s):\n", reply->value("results", "").c_str());
+    for (const auto& r : reply->at("recent")) {
+      std::printf("  %s  %-14s %-8s %s%s\n", r.value("started_at", "").c_str(),
+                  r.value("task", "").c_str(), r.value("outcome", "").c_str(),
+                  r["points"].is_number() ? (figure(r, "points", "%.0f") + "/" +
+                                             figure(r, "max_points", "%.0f") + " points, ")
+                                                .c_str()
+                                          : "",
+                  r.value("status", "").c_str());
+    }
+  } else if (request["command"] == "world") {
+    const json& blocks = reply->at("blocks");
+    if (reply->contains("note"))
+      std::printf("%s\n", reply->value("note", "").c_str());
+    else
+      std::printf("%zu blocks, from %llu looks (the last %s s ago)\n", blocks.size(),
+                  reply->value("looks", 0ULL), figure(*reply, "age_s", "%.1f").c_str());
+    for (const auto& b : blocks) {
+      const auto& p = b.at("top_centre_m");
+      std::printf("#%-3d %-7s %4.0f mm  top at (%.1f, %.1f, %.1f) mm  level %d%s\n",
+                  b.value("id", 0), b.value("colour", "").c_str(), b.value("side_m", 0.0) * 1e3,
+                  p[0].get<double>() * 1e3, p[1].get<double>() * 1e3, p[2].get<double>() * 1e3,
+                  b.value("level", 0), b.value("hidden", false) ? " (hidden)" : "");
+    }
+  } else if (request["command"] == "stats") {
+    print_stats(*reply);
   } else if (request["command"] == "blocks") {
     for (const auto& b : reply->at("blocks")) {
       const auto& p = b.at("position_mm");

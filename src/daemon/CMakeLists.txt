@@ -2,8 +2,8 @@
 # library so its tests and the fuzzer drive it directly; the armlabd executable adds the subcommands.
 pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
 armlab_module(NAME daemon
-  SOURCES request.cpp control_server.cpp request_handler.cpp
-  DEPS armlab::cell armlab::cell_sim armlab::control armlab::arm armlab::camera armlab::kinematics
+  SOURCES request.cpp control_server.cpp request_handler.cpp task_service.cpp task_files.cpp run_record.cpp
+  DEPS armlab::cell armlab::cell_sim armlab::cell_tasks armlab::planner armlab::world armlab::control armlab::arm armlab::camera armlab::kinematics
        spdlog::spdlog nlohmann_json::nlohmann_json)
 
 add_executable(armlabd main.cpp config_commands.cpp kinematics_commands.cpp servo_commands.cpp scene_commands.cpp
@@ -12,11 +12,14 @@ target_link_libraries(armlabd PRIVATE armlab::daemon armlab::cell_config armlab:
 target_compile_definitions(armlabd PRIVATE ARMLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 armlab_target_defaults(armlabd)
 # `armlabd eval` (the vision module's evaluations), `armlabd detect` and `armlabd calibrate`.
-target_sources(armlabd PRIVATE eval_commands.cpp eval_task_command.cpp run_record.cpp vision_commands.cpp
+target_sources(armlabd PRIVATE eval_commands.cpp eval_task_command.cpp vision_commands.cpp
   calibrate_commands.cpp)
 target_link_libraries(armlabd PRIVATE armlab::vision)
 # `armlabd check-task` (the planner's task files).
-target_sources(armlabd PRIVATE task_commands.cpp)
+target_sources(armlabd PRIVATE task_commands.cpp camera_commands.cpp)
+if(TARGET armlab::realsense)
+  target_link_libraries(armlabd PRIVATE armlab::realsense)
+  target_compile_definitions(armlabd PRIVATE ARMLAB_HAVE_REALSENSE=1)
+endif()
 target_link_libraries(armlabd PRIVATE armlab::planner)
 install(TARGETS armlabd RUNTIME DESTINATION bin)
-install(FILES ${PROJECT_SOURCE_DIR}/README.md DESTINATION share/doc/armlabd)

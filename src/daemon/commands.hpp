@@ -6,9 +6,12 @@
 #include <charconv>
 #include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <optional>
 #include <string>
 
+#include "armlab/camera/frame_source.hpp"
+#include "armlab/cell/cell_config.hpp"
 #include "armlab/core/config.hpp"
 #include "armlab/planner/task_file.hpp"
 
@@ -67,6 +70,14 @@ void add_eval_task_command(CLI::App& eval, int& exit_code);
 // `calibrate intrinsics` (calibrate_commands.cpp).
 void add_calibrate_commands(CLI::App& app, int& exit_code);
 void add_run_command(CLI::App& app, int& exit_code);
+// `camera info` and `camera record` (camera_commands.cpp).
+void add_camera_commands(CLI::App& app, int& exit_code);
+// The RealSense source for `camera: realsense` (from `file`, armlabd.yaml); a ConfigError saying
+// how to install librealsense2 when this build has none.
+std::unique_ptr<camera::FrameSource> make_realsense_source(const cell::CameraSourceConfig& config,
+                                                           const std::filesystem::path& file);
+// Whether this build has the RealSense source.
+bool realsense_built();
 // `check-task` (task_commands.cpp).
 void add_task_commands(CLI::App& app, int& exit_code);
 // Checks one task file against the config in `dir` (check-config runs it on every task); problems

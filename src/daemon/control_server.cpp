@@ -111,8 +111,12 @@ ControlServer::ControlServer(fs::path path, ControlServerOptions options)
   listen_fd_ = ::socket(AF_UNIX, SOCK_STREAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
   if (listen_fd_ < 0)
     throw ArmlabError("control socket: socket(): " + std::string(std::strerror(errno)));
-  if (::bind(listen_fd_, reinterpret_cast<const sockaddr*>(&a), sizeof a) != 0 ||
-      ::listen(listen_fd_, backlog()) != 0) {
+  // The socket file takes its mode from the umask at bind(): 0660 from the start. (The umask is the
+  // process's; this runs at start-up, before any other thread makes files.)
+  const mode_t umask_before = ::umask(0117);
+  const int bound = ::bind(listen_fd_, reinterpret_cast<const sockaddr*>(&a), sizeof a);
+  ::umask(umask_before);
+  if (bound != 0 || ::listen(listen_fd_, backlog()) != 0) {
     const std::string why = std::strerror(errno);
     ::close(listen_fd_);
     if (reserve_fd_ >= 0) ::close(reserve_fd_);
@@ -120,7 +124,15 @@ ControlServer::ControlServer(fs::path path, ControlServerOptions options)
         "control socket " + path_.string() + ": " + why +
         " (does the folder exist and may armlabd write there? --socket chooses another path)");
   }
-  ::chmod(path_.c_str(), 0660);
+  if (options_.group && ::chown(path_.c_str(), static_cast<uid_t>(-1), *options_.group) != 0) {
+    const std::string why = std::strerror(errno);
+    ::close(listen_fd_);
+    if (reserve_fd_ >= 0) ::close(reserve_fd_);
+    ::unlink(path_.c_str());
+    throw ArmlabError("control socket " + path_.string() + ": cannot give it group id " +
+                      std::to_string(*options_.group) + " (" + why +
+                      "): run armlabd as root or as a member of that group");
+  }
 }
 
 ControlServer::~ControlServer() {
@@ -180,6 +192,13 @@ void ControlServer::accept_clients(SteadyTime now) {
     c.fd = fd;
     c.tokens = options_.request_burst;
     c.refilled = now;
+    ucred cred{};
+    socklen_t cred_size = sizeof cred;
+    if (::getsockopt(fd, SOL_SOCKET, SO_PEERCRED, &cred, &cred_size) == 0) {
+      c.peer.uid = cred.uid;
+      c.peer.gid = cred.gid;
+      c.peer.pid = cred.pid;
+    }
     clients_.push_back(std::move(c));
   }
 }
@@ -270,7 +289,7 @@ void ControlServer::serve(Client& c, const RequestCallback& handle, SteadyTime r
       continue;
     }
     try {
-      reply(c, handle(*request, c.last_read));
+      reply(c, handle(*request, c.last_read, c.peer));
     } catch (const std::exception& e) {
       ++counters_.handler_errors;
       reply(c, error_reply(std::string(to_string(request->command)) + ": failed inside armlabd: " +

@@ -24,6 +24,7 @@ int run(int argc, char** argv) {
   armlab::daemon::add_detect_command(app, exit_code);
   armlab::daemon::add_calibrate_commands(app, exit_code);
   armlab::daemon::add_run_command(app, exit_code);
+  armlab::daemon::add_camera_commands(app, exit_code);
   armlab::daemon::add_task_commands(app, exit_code);
   try {
     app.parse(argc, argv);

@@ -19,7 +19,7 @@ struct CommandSpec {
   const char* field;  // the one field it takes besides "command" (nullptr: none)
 };
 
-constexpr std::array<CommandSpec, 10> kCommands{{{"status", Command::kStatus, nullptr},
+constexpr std::array<CommandSpec, 16> kCommands{{{"status", Command::kStatus, nullptr},
                                                  {"stop", Command::kStop, nullptr},
                                                  {"estop", Command::kEStop, nullptr},
                                                  {"reset", Command::kReset, nullptr},
@@ -28,9 +28,16 @@ constexpr std::array<CommandSpec, 10> kCommands{{{"status", Command::kStatus, nu
                                                  {"pose", Command::kPose, "name"},
                                                  {"gripper", Command::kGripper, "action"},
                                                  {"snapshot", Command::kSnapshot, "dir"},
-                                                 {"blocks", Command::kBlocks, nullptr}}};
+                                                 {"blocks", Command::kBlocks, nullptr},
+                                                 {"task_run", Command::kTaskRun, "task"},
+                                                 {"task_status", Command::kTaskStatus, nullptr},
+                                                 {"task_cancel", Command::kTaskCancel, nullptr},
+                                                 {"task_list", Command::kTaskList, nullptr},
+                                                 {"world", Command::kWorld, nullptr},
+                                                 {"stats", Command::kStats, nullptr}}};
 constexpr const char* kCommandList =
-    "status, stop, estop, reset, enable, disable, pose, gripper, snapshot, blocks";
+    "status, stop, estop, reset, enable, disable, pose, gripper, snapshot, blocks, task_run, "
+    "task_status, task_cancel, task_list, world, stats";
 constexpr const char* kExample =
     "a request is one JSON object per line, e.g. {\"command\": \"status\"}";
 
@@ -174,8 +181,8 @@ Result<Request> parse_request(std::string_view line) {
         spec->field ? std::string("takes only \"command\" and \"") + spec->field + "\""
                     : std::string("takes only \"command\"");
     return Error{std::string(spec->name) + ": unknown field " + quoted(key) +
-                 did_you_mean(key, {"command", "name", "action", "dir"}) + ": " + spec->name + " " +
-                 takes};
+                 did_you_mean(key, {"command", "name", "action", "dir", "task"}) + ": " +
+                 spec->name + " " + takes};
   }
 
   Request r;
@@ -205,6 +212,19 @@ Result<Request> parse_request(std::string_view line) {
             "\"dir\": \"/tmp/snap\"}"};
       }
       r.snapshot_dir = *dir;
+      break;
+    }
+    case Command::kTaskRun: {
+      const Result<std::string> task = string_field(
+          request, "task_run", "task", "a string: a task file's path, or a shipped task's name");
+      if (!task) return task.error();
+      if (task->empty() || task->size() > 4096 || task->find('\0') != std::string::npos) {
+        return Error{
+            "task_run: field \"task\" needs a task file's path or a shipped task's name, e.g. "
+            "{\"command\": \"task_run\", \"task\": \"pick_n_stack\"} (armlabctl task list "
+            "names them)"};
+      }
+      r.task = *task;
       break;
     }
     default:

@@ -2,6 +2,7 @@
 
 #include <thread>
 
+#include "armlab/cell/motion.hpp"
 #include "armlab/cell/sim_truth.hpp"
 #include "armlab/cell/snapshots.hpp"
 #include "armlab/control/telemetry_writer.hpp"
@@ -13,15 +14,14 @@ namespace {
 using nlohmann::json;
 using Kind = control::ControlCommand::Kind;
 
-// Polls the controller's published state every `step` until `done` holds for it or `timeout`
-// passes; the state that satisfied `done`, or nothing.
-template <class Done>
-std::optional<control::ControllerState> wait_for_state(control::Controller& controller,
-                                                       std::chrono::milliseconds timeout,
+// Polls the controller's published state (through `read`) every `step` until `done` holds for it
+// or `timeout` passes; the state that satisfied `done`, or nothing.
+template <class Read, class Done>
+std::optional<control::ControllerState> wait_for_state(Read read, std::chrono::milliseconds timeout,
                                                        std::chrono::microseconds step, Done done) {
   const auto until = std::chrono::steady_clock::now() + timeout;
   for (;;) {
-    const control::ControllerState& s = controller.state();
+    const control::ControllerState s = read();
     if (done(s)) return s;
     if (std::chrono::steady_clock::now() >= until) return std::nullopt;
     std::this_thread::sleep_for(step);
@@ -34,12 +34,17 @@ json error(const std::string& message) {
 
 }  // namespace
 
-bool RequestHandler::control_alive(Duration within) const {
-  return cell_.now() - cell_.controller().state().time < within;
+bool RequestHandler::control_alive(Duration within) {
+  return cell_.now() - read_state().time < within;
+}
+
+control::ControllerState RequestHandler::read_state() {
+  if (tasks_ != nullptr && tasks_->running()) return tasks_->controller_state();
+  return cell_.controller().state();
 }
 
 json RequestHandler::status() {
-  const control::ControllerState s = cell_.controller().state();
+  const control::ControllerState s = read_state();
   const auto names = cell_.robot().joint_names();
   json joints = json::object();
   for (std::size_t i = 0; i < names.size(); ++i)
@@ -61,16 +66,63 @@ json RequestHandler::status() {
           {"bus",
            {{"reads", s.bus.reads},
             {"timeouts", s.bus.timeouts},
-            {"write_errors", s.bus.write_errors}}}};
+            {"write_errors", s.bus.write_errors}}},
+          {"task", task_brief()}};
+}
+
+// The task running or last run, in a few fields (task_status has the rest).
+json RequestHandler::task_brief() {
+  if (tasks_ == nullptr) return nullptr;
+  const json t = tasks_->status();
+  if (t.value("task", "").empty()) return nullptr;
+  return {{"task", t["task"]},
+          {"state", t["state"]},
+          {"step", t["step"]},
+          {"elapsed_s", t["elapsed_s"]}};
+}
+
+json RequestHandler::stats() {
+  const control::ControllerState s = read_state();
+  json out = {{"ok", true},
+              {"cell", cell_.describe()},
+              {"ticks", s.ticks},
+              {"telemetry_dropped", s.telemetry_dropped},
+              {"events_dropped", s.events_dropped},
+              {"bus",
+               {{"reads", s.bus.reads},
+                {"writes", s.bus.writes},
+                {"partial_reads", s.bus.partial},
+                {"timeouts", s.bus.timeouts},
+                {"disconnected", s.bus.disconnected},
+                {"write_errors", s.bus.write_errors}}}};
+  if (const std::optional<control::LoopReport> r = cell_.loop_report()) {
+    const auto us = [](Duration d) { return static_cast<double>(d.count()) / 1000.0; };
+    out["loop"] = {
+        {"target_rate_hz", r->target_rate_hz},
+        {"achieved_rate_hz", r->achieved_rate_hz},
+        {"cycles", r->cycles},
+        {"overruns", r->overruns},
+        {"cycle_us",
+         {{"p50", us(r->cycle_p50)}, {"p99", us(r->cycle_p99)}, {"max", us(r->cycle_max)}}},
+        {"wake_late_us",
+         {{"p50", us(r->wake_p50)}, {"p99", us(r->wake_p99)}, {"max", us(r->wake_max)}}}};
+  } else {
+    out["loop"] = nullptr;
+  }
+  const json world = tasks_ ? tasks_->world() : json();
+  out["vision"] = {{"looks", world.value("looks", 0)}};
+  if (world.contains("age_s")) out["vision"]["world_age_s"] = world["age_s"];
+  out["socket"] = {{"requests", requests_}};
+  return out;
 }
 
 // Straight to the controller: the next tick takes it before any queued command, whatever the
 // queue holds. The reply waits (briefly) to say the loop has it.
 json RequestHandler::estop(std::chrono::steady_clock::time_point received) {
   last_move_id_ = 0;
-  control::Controller& controller = cell_.controller();
-  const std::uint64_t ticket = controller.request_estop();
-  if (const auto s = wait_for_state(controller, kEStopWait, std::chrono::microseconds(500),
+  const std::uint64_t ticket = cell_.controller().request_estop();
+  if (const auto s = wait_for_state([this] { return read_state(); }, kEStopWait,
+                                    std::chrono::microseconds(500),
                                     [&](const auto& st) { return st.estops_taken >= ticket; })) {
     const auto now = std::chrono::steady_clock::now();
     return {{"ok", true},
@@ -95,14 +147,13 @@ json RequestHandler::submit(control::ControlCommand c, const char* what) {
 // For commands whose effect is a change of safety state: the reply says what the controller did
 // (the new state, or its refusal), not merely that the command was queued.
 json RequestHandler::submit_and_wait(control::ControlCommand c, const char* what) {
-  control::Controller& controller = cell_.controller();
-  const control::SafetyState before = controller.state().safety;
+  const control::SafetyState before = read_state().safety;
   json reply = submit(c, what);
   if (!reply["ok"]) return reply;
   const std::uint32_t id = reply["id"];
   const auto names = cell_.robot().joint_names();
   const auto answered = wait_for_state(
-      controller, kCommandWait, std::chrono::milliseconds(1),
+      [this] { return read_state(); }, kCommandWait, std::chrono::milliseconds(1),
       [&](const auto& st) { return st.refused_command_id == id || st.safety != before; });
   if (answered) {
     const control::ControllerState& s = *answered;
@@ -124,7 +175,7 @@ json RequestHandler::submit_and_wait(control::ControlCommand c, const char* what
 // Moves and the gripper are refused in a fault, e-stop or with torque off; say so now rather
 // than after the fact, with what clears it.
 std::optional<json> RequestHandler::refuse_if_stopped(const char* what) {
-  const control::ControllerState& s = cell_.controller().state();
+  const control::ControllerState s = read_state();
   const control::SafetyState safety = s.safety;
   if (!control::needs_reset(safety) && safety != control::SafetyState::kDisabled) {
     return std::nullopt;
@@ -142,7 +193,7 @@ json RequestHandler::move_to_pose(Request::Pose pose) {
   if (auto refused = refuse_if_stopped("pose")) return *refused;
   control::ControlCommand c;
   c.kind = Kind::kMove;
-  const control::ControllerState& s = cell_.controller().state();
+  const control::ControllerState s = read_state();
   // The move this one replaces: the last one sent, if the loop has it running or not yet taken
   // (IDs only grow, so an active ID below it means not taken yet). last_move_ticks_ was read just
   // after that move was queued: the tick after it may have begun before the queueing and taken
@@ -163,16 +214,85 @@ json RequestHandler::move_to_pose(Request::Pose pose) {
   json reply = submit(c, "pose");
   if (!reply["ok"]) return reply;
   last_move_id_ = reply["id"];
-  last_move_ticks_ = cell_.controller().state().ticks;  // after the queueing (s is stale from here)
+  last_move_ticks_ = read_state().ticks;  // after the queueing (s is stale from here)
   reply["duration_s"] = c.trajectory.duration_s;
   if (replaces != 0) reply["replaces"] = replaces;
   return reply;
 }
 
-json RequestHandler::handle(const Request& request,
-                            std::chrono::steady_clock::time_point received) {
+// While a task's thread drives the cell, the socket's thread may read what it publishes, e-stop,
+// and cancel; everything that would move the arm or read the camera waits for the task to end.
+std::optional<json> RequestHandler::refuse_if_task_runs(const Request& request) {
   using Command = Request::Command;
-  const control::SafetyState safety = cell_.controller().state().safety;
+  if (tasks_ == nullptr || !tasks_->running()) return std::nullopt;
+  switch (request.command) {
+    case Command::kStatus:
+    case Command::kEStop:
+    case Command::kStop:
+    case Command::kTaskCancel:
+    case Command::kTaskStatus:
+    case Command::kTaskList:
+    case Command::kTaskRun:  // refused by the service, with what runs
+    case Command::kWorld:
+    case Command::kStats:
+    case Command::kBlocks:
+      return std::nullopt;
+    default:
+      break;
+  }
+  const json t = tasks_->status();
+  return error(std::string(to_string(request.command)) + ": task " + t.value("task", "") +
+               " is running (" + t.value("step", "") +
+               "): armlabctl task cancel stops it (the arm brakes and holds), then try again");
+}
+
+json RequestHandler::handle(const Request& request, std::chrono::steady_clock::time_point received,
+                            const Requester& by) {
+  using Command = Request::Command;
+  ++requests_;
+  if (auto refused = refuse_if_task_runs(request)) return *refused;
+  if (tasks_ != nullptr) {
+    switch (request.command) {
+      case Command::kTaskRun: {
+        Result<json> started = tasks_->start(request.task, by, ids_);
+        if (!started) return error(started.error().message);
+        last_move_id_ = 0;
+        return *started;
+      }
+      case Command::kTaskStatus:
+        return tasks_->status();
+      case Command::kTaskList:
+        return tasks_->list();
+      case Command::kWorld:
+        return tasks_->world();
+      case Command::kStop:
+      case Command::kTaskCancel:
+        if (tasks_->cancel()) {
+          return {{"ok", true},
+                  {"cancelled", tasks_->status().value("task", "")},
+                  {"note", "the task stops: the arm brakes to rest and holds"}};
+        }
+        if (request.command == Command::kTaskCancel)
+          return error("task_cancel: no task is running (armlabctl task status shows the last)");
+        break;
+      default:
+        break;
+    }
+  }
+  switch (request.command) {
+    case Command::kTaskRun:
+    case Command::kTaskStatus:
+    case Command::kTaskCancel:
+    case Command::kTaskList:
+    case Command::kWorld:
+      return error(std::string(to_string(request.command)) +
+                   ": this daemon runs no tasks (it was started without a planner)");
+    case Command::kStats:
+      return stats();
+    default:
+      break;
+  }
+  const control::SafetyState safety = read_state().safety;
   const bool stopped = control::needs_reset(safety);
   control::ControlCommand c;
   switch (request.command) {
@@ -229,12 +349,19 @@ json RequestHandler::handle(const Request& request,
         return error("snapshot: " + st.error().message);
       }
       return {{"ok", true}, {"dir", request.snapshot_dir}};
+    case Command::kTaskRun:
+    case Command::kTaskStatus:
+    case Command::kTaskCancel:
+    case Command::kTaskList:
+    case Command::kWorld:
+    case Command::kStats:
+      break;  // answered above
     case Command::kBlocks: {
       cell::SimTruth* truth = cell_.truth();
       if (!truth) {
         return error(
-            "blocks: this is the real cell, which has no ground truth; the blocks the camera sees "
-            "come from block detection, which is not built yet");
+            "blocks: this is the real cell, which has no ground truth; armlabctl world shows the "
+            "blocks the camera sees");
       }
       json blocks = json::array();
       for (const auto& b : truth->blocks()) {

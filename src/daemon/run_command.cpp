@@ -4,7 +4,10 @@
 // armlabctl talks to, tells systemd when it is ready and pings its watchdog only while the control
 // loop is ticking, and turns SIGTERM or Ctrl-C into a controlled stop: the arm brakes to rest, lies
 // down at its sleep pose, the torque goes off, the socket file goes away, exit 0. SIGUSR1 writes a
-// snapshot of the cell (as in `sim run`); SIGHUP is logged and ignored until reload exists.
+// snapshot of the cell (as in `sim run`); SIGHUP reloads what can change while it runs (the state
+// folder; the task files, which are read when a task starts, are checked and their errors logged)
+// and says what needs a restart. The planner thread (daemon/task_service.hpp) runs the tasks the
+// socket's task_run starts.
 //
 // Logs go to journald when systemd runs it (JOURNAL_STREAM set), to the console otherwise.
 
@@ -31,6 +34,8 @@
 #include "armlab/core/paths.hpp"
 #include "armlab/daemon/control_server.hpp"
 #include "armlab/daemon/request_handler.hpp"
+#include "armlab/daemon/task_files.hpp"
+#include "armlab/daemon/task_service.hpp"
 #include "blocked_signals.hpp"
 #include "commands.hpp"
 
@@ -47,6 +52,7 @@ struct RunOptions {
   std::string snapshots;
   std::size_t max_clients = ControlServerOptions{}.max_clients;
   std::optional<bool> realtime_scheduling;
+  std::string task_time_limit = "600 s";
 };
 
 std::shared_ptr<spdlog::logger> make_logger() {
@@ -73,6 +79,25 @@ std::size_t write_signal_snapshot(cell::Cell& cell, const std::filesystem::path&
   }
   log.info("SIGUSR1: snapshot written to {}", to->string());
   return written + 1;
+}
+
+// Which requests move the arm (or stop it): logged with who sent them.
+bool moves_the_arm(Request::Command c) {
+  using C = Request::Command;
+  switch (c) {
+    case C::kStop:
+    case C::kEStop:
+    case C::kReset:
+    case C::kEnable:
+    case C::kDisable:
+    case C::kPose:
+    case C::kGripper:
+    case C::kTaskRun:
+    case C::kTaskCancel:
+      return true;
+    default:
+      return false;
+  }
 }
 
 // armlabd.yaml with the command line's overrides.
@@ -110,13 +135,18 @@ cell::ControlStackOptions stack_options(const cell::CellConfig& c,
 }
 
 // The body armlabd.yaml chose, started: the arm holding where it lay, the control loop ticking.
+// `tasks` learns the scene (for the records) and the mode.
 std::unique_ptr<cell::Cell> start_cell(const cell::CellConfig& c, const std::filesystem::path& dir,
-                                       const std::shared_ptr<spdlog::logger>& log) {
+                                       const std::shared_ptr<spdlog::logger>& log,
+                                       TaskServiceConfig& tasks) {
   const cell::ControlStackOptions stack = stack_options(c, log);
   if (c.cell == cell::CellKind::kSim) {
     cell::SimCellConfig sim =
         cell::load_sim_cell_config(dir, c.sim.scene_file.string(), c.sim.seed);
     log->info("the simulated cell: scene {} (seed {})", sim.scene.name, sim.scene.seed);
+    tasks.scene = sim.scene.name;
+    tasks.seed = sim.scene.seed;
+    tasks.mode = "realtime";
     cell::SimCellOptions options;
     options.stack = stack;
     return cell::make_realtime_cell(std::move(sim), options);
@@ -125,19 +155,20 @@ std::unique_ptr<cell::Cell> start_cell(const cell::CellConfig& c, const std::fil
   const kinematics::RobotModel robot = kinematics::load_robot_model(dir / "rx200.yaml");
   std::unique_ptr<camera::FrameSource> source;
   if (hw.camera.source == cell::CameraSourceKind::kRealSense) {
-    throw ConfigError(
-        {{c.file.string(), 0, 0, "hardware.camera.source",
-          "realsense: the RealSense frame source is not built yet; use source: replay with "
-          "dir: a folder of snapshots (`armlabd sim snapshot` writes them)"}});
+    source = make_realsense_source(hw.camera, c.file);
+    log->info("the real arm on {}, camera: RealSense {}x{} at {} Hz", hw.port, hw.camera.width_px,
+              hw.camera.height_px, hw.camera.frame_rate_hz);
+  } else {
+    camera::ReplayOptions replay;
+    replay.rate_hz = hw.camera.frame_rate_hz;
+    replay.loop = hw.camera.loop;
+    replay.start = MonotonicClock().now();  // the cell's clock: frames from now on
+    source = std::make_unique<camera::ReplaySource>(hw.camera.replay_dir, replay);
+    log->info("the real arm on {}, camera: replay of {} ({} Hz{})", hw.port,
+              hw.camera.replay_dir.string(), hw.camera.frame_rate_hz,
+              hw.camera.loop ? ", looping" : "");
   }
-  camera::ReplayOptions replay;
-  replay.rate_hz = hw.camera.frame_rate_hz;
-  replay.loop = hw.camera.loop;
-  replay.start = MonotonicClock().now();  // the cell's clock: frames from now on
-  source = std::make_unique<camera::ReplaySource>(hw.camera.replay_dir, replay);
-  log->info("the real arm on {}, camera: replay of {} ({} Hz{})", hw.port,
-            hw.camera.replay_dir.string(), hw.camera.frame_rate_hz,
-            hw.camera.loop ? ", looping" : "");
+  tasks.mode = "hardware";
   cell::HardwareCellOptions options;
   options.port = hw.port;
   options.stack = stack;
@@ -145,10 +176,58 @@ std::unique_ptr<cell::Cell> start_cell(const cell::CellConfig& c, const std::fil
   return cell::make_hardware_cell(robot, std::move(source), options);
 }
 
+// SIGHUP: armlabd.yaml read again. A file with errors changes nothing (and says why); the state
+// folder changes at once; the task files are read when a task starts, so they are only checked
+// here; anything else that changed needs a restart, and the log says so.
+void reload(const RunOptions& o, const std::filesystem::path& dir, cell::CellConfig& running,
+            TaskService& tasks, spdlog::logger& log) {
+  cell::CellConfig next;
+  try {
+    next = daemon_config(o, dir);
+  } catch (const std::exception& e) {
+    log.error("SIGHUP: the config has errors, so the running one stays:\n{}", e.what());
+    return;
+  }
+  if (next.state_dir != running.state_dir) {
+    const std::filesystem::path state =
+        next.state_dir.empty() ? cell::default_state_dir() : next.state_dir;
+    tasks.set_state_dir(state);
+    log.info("SIGHUP: results now go to {}", (state / "results.jsonl").string());
+  }
+  cell::CellConfig compared = next;
+  compared.state_dir = running.state_dir;
+  if (cell::describe(compared) != cell::describe(running) ||
+      compared.socket_group != running.socket_group) {
+    log.warn(
+        "SIGHUP: the cell, control, safety or socket settings changed; they apply at the next "
+        "restart (systemctl restart armlabd): now {}",
+        cell::describe(next));
+  }
+  std::size_t bad = 0;
+  const std::vector<std::string> names = shipped_tasks(dir);
+  for (const std::string& name : names) {
+    config::Diagnostics diagnostics;
+    if (!load_checked_task(dir, resolve_task(dir, name), diagnostics)) {
+      ++bad;
+      std::string lines;
+      for (const auto& d : diagnostics.items()) lines += "\n" + d.str();
+      log.error("SIGHUP: task {} has errors (it will be refused until fixed):{}", name, lines);
+    }
+  }
+  log.info("SIGHUP: reloaded {}; {} task files in {}, {} with errors",
+           next.file.empty() ? std::string("the built-in defaults") : next.file.string(),
+           names.size(), (dir / "tasks").string(), bad);
+  running.state_dir = next.state_dir;
+}
+
 int run_daemon(const RunOptions& o) {
   auto log = make_logger();
   const std::filesystem::path dir = config_dir(o.config);
-  const cell::CellConfig config = daemon_config(o, dir);
+  cell::CellConfig config = daemon_config(o, dir);
+  const auto time_limit = parse_quantity(o.task_time_limit, Quantity::kTime);
+  if (!time_limit || *time_limit <= 0.0) {
+    throw CLI::ValidationError("--time-limit", o.task_time_limit + ": give a time, e.g. '600 s'");
+  }
   const std::filesystem::path socket_path =
       config.socket.empty() ? default_socket_path() : config.socket;
   const std::filesystem::path snapshots =
@@ -160,10 +239,17 @@ int run_daemon(const RunOptions& o) {
   BlockedSignals signals{SIGTERM, SIGINT, SIGHUP, SIGUSR1};
   ControlServerOptions server_options;
   server_options.max_clients = o.max_clients;
+  server_options.group = config.socket_gid;
   // First: a second daemon, or something else at the path, stops it before it touches the arm.
   ControlServer server(socket_path, server_options);
-  std::unique_ptr<cell::Cell> cell = start_cell(config, dir, log);
-  RequestHandler handler(*cell);
+  TaskServiceConfig task_config;
+  task_config.config_dir = dir;
+  task_config.state_dir = config.state_dir.empty() ? cell::default_state_dir() : config.state_dir;
+  task_config.time_limit_s = *time_limit;
+  const camera::BoardConfig board = camera::load_board_config(dir / "board.yaml");
+  std::unique_ptr<cell::Cell> cell = start_cell(config, dir, log, task_config);
+  TaskService tasks(*cell, board, task_config);  // (destroyed first: a task ends before the cell)
+  RequestHandler handler(*cell, &tasks);
   // Ready means the control loop has published its first state: before it, status would answer
   // with the empty state (disabled, 0 ticks) although the arm is holding.
   for (int waited_ms = 0; cell->controller().state().ticks == 0; ++waited_ms) {
@@ -179,8 +265,13 @@ int run_daemon(const RunOptions& o) {
   auto last_ping = std::chrono::steady_clock::now();
   int signal = 0;
   std::size_t written = 0;
-  const auto handle = [&](const Request& r, SteadyTime received) {
-    return handler.handle(r, received);
+  const auto handle = [&](const Request& r, SteadyTime received, const Requester& by) {
+    if (moves_the_arm(r.command)) {
+      log->info("{}{} from uid {} (pid {})", to_string(r.command),
+                r.command == Request::Command::kTaskRun ? " " + r.task : std::string(), by.uid,
+                by.pid);
+    }
+    return handler.handle(r, received, by);
   };
   while (signal == 0) {
     if (server.poll(std::chrono::milliseconds(20), handle, signals.fd())) {
@@ -188,9 +279,7 @@ int run_daemon(const RunOptions& o) {
         if (s == SIGUSR1) {
           written = write_signal_snapshot(*cell, snapshots, written, *log);
         } else if (s == SIGHUP) {
-          log->warn(
-              "SIGHUP: reloading the config is not supported yet; ignored (restart the daemon to "
-              "apply changes)");
+          reload(o, dir, config, tasks, *log);
         } else {
           signal = s;
         }
@@ -211,6 +300,8 @@ int run_daemon(const RunOptions& o) {
       "{}: stopping: the arm brakes to rest, goes to its sleep pose, then the torque goes off",
       strsignal(signal));
   sd_notify(0, "STOPPING=1");
+  if (tasks.cancel()) log->info("the running task is cancelled");
+  tasks.wait();
   (void)cell::brake_to_rest(*cell, handler.command_ids().take(), 2.0);
   // Torque off drops the arm where it is: lay it down at its sleep pose first (within systemd's
   // 10 s stop timeout), unless it is in a fault or e-stop, where it holds until the torque goes.
@@ -260,6 +351,8 @@ void add_run_command(CLI::App& app, int& exit_code) {
                 "control.realtime)");
   cmd->add_option("--config", o->config,
                   "config directory (default: $ARMLABD_CONFIG_DIR, /etc/armlabd, config/)");
+  cmd->add_option("--time-limit", o->task_time_limit,
+                  "a task still running after this long is stopped (default '600 s')");
   cmd->callback([o, &exit_code] { exit_code = run_daemon(*o); });
 }
 

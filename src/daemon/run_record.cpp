@@ -1,4 +1,4 @@
-#include "run_record.hpp"
+#include "armlab/daemon/run_record.hpp"
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -29,6 +29,26 @@ std::string utc_now_iso8601() {
   return text;
 }
 
+nlohmann::json world_json(const std::vector<vision::WorldBlock>& blocks,
+                          const std::vector<std::string>& colour_names) {
+  nlohmann::json world = nlohmann::json::array();
+  for (const vision::WorldBlock& b : blocks) {
+    const bool named = b.colour >= 0 && static_cast<std::size_t>(b.colour) < colour_names.size();
+    world.push_back(
+        {{"id", b.id},
+         {"colour",
+          named ? colour_names[static_cast<std::size_t>(b.colour)] : std::string("unknown")},
+         {"side_m", b.side_m},
+         {"top_centre_m",
+          {b.top_centre_world_m.x(), b.top_centre_world_m.y(), b.top_centre_world_m.z()}},
+         {"yaw_rad", b.yaw_rad},
+         {"level", b.level},
+         {"sightings", b.sightings},
+         {"hidden", b.hidden}});
+  }
+  return world;
+}
+
 nlohmann::json run_record(const RunRecordInfo& info, const cell::SimRunResult& result) {
   nlohmann::json out = header(info);
   // A step lasts until the next begins; the last, until the run ended.
@@ -41,27 +61,13 @@ nlohmann::json run_record(const RunRecordInfo& info, const cell::SimRunResult& r
   out["steps"] = std::move(steps);
   out["retries"] = result.task_run ? result.task_run->retries : result.stacking.retries;
   if (result.task_run) out["skipped"] = result.task_run->skipped;
-  nlohmann::json world = nlohmann::json::array();
-  for (const vision::WorldBlock& b : result.world) {
-    const bool named =
-        b.colour >= 0 && static_cast<std::size_t>(b.colour) < result.colour_names.size();
-    world.push_back(
-        {{"id", b.id},
-         {"colour",
-          named ? result.colour_names[static_cast<std::size_t>(b.colour)] : std::string("unknown")},
-         {"side_m", b.side_m},
-         {"top_centre_m",
-          {b.top_centre_world_m.x(), b.top_centre_world_m.y(), b.top_centre_world_m.z()}},
-         {"yaw_rad", b.yaw_rad},
-         {"level", b.level},
-         {"sightings", b.sightings},
-         {"hidden", b.hidden}});
-  }
-  out["world"] = std::move(world);
+  out["world"] = world_json(result.world, result.colour_names);
   out["score"] = sim::to_json(result.score);
   out["sim_time_s"] = result.sim_time_s;
   out["wall_time_s"] = result.wall_time_s;
-  const bool interrupted = result.task_status.rfind("interrupted", 0) == 0;
+  // A stop asked says "interrupted", first or after the step it broke into ("file:l:c: stack: ").
+  const bool interrupted = result.task_status.rfind("interrupted", 0) == 0 ||
+                           result.task_status.find(": interrupted") != std::string::npos;
   out["outcome"] = result.task_ok ? "done" : interrupted ? "stopped" : "failed";
   out["status"] = result.task_ok ? std::string("task done") : result.task_status;
   return out;

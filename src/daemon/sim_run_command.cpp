@@ -24,10 +24,10 @@
 #include "armlab/cell/sim_cell.hpp"
 #include "armlab/cell/sim_run.hpp"
 #include "armlab/core/errors.hpp"
+#include "armlab/daemon/run_record.hpp"
 #include "armlab/world/scoring.hpp"
 #include "blocked_signals.hpp"
 #include "commands.hpp"
-#include "run_record.hpp"
 
 namespace armlab::daemon {
 namespace fs = std::filesystem;

@@ -4,45 +4,13 @@
 
 #include <iostream>
 
-#include "armlab/camera/board.hpp"
-#include "armlab/kinematics/robot_model.hpp"
-#include "armlab/planner/task_file.hpp"
+#include "armlab/daemon/task_files.hpp"
 #include "commands.hpp"
 
 namespace armlab::daemon {
 namespace fs = std::filesystem;
 
 namespace {
-
-// The board's tags and regions and the arm, from the config directory. Problems in those files
-// are reported as theirs (a task cannot be checked against a broken board).
-struct LoadedContext {
-  kinematics::RobotModel robot;
-  planner::TaskContext context;
-};
-
-LoadedContext load_context(const fs::path& dir, config::Diagnostics& diag) {
-  LoadedContext c;
-  c.robot = kinematics::load_robot_model(dir / "rx200.yaml", diag);
-  try {
-    const camera::BoardConfig board = camera::load_board_config(dir / "board.yaml");
-    for (const auto& t : board.tags) c.context.tags.push_back({t.id, t.T_world_tag.translation()});
-  } catch (const ConfigError& e) {
-    for (const auto& d : e.diagnostics()) diag.add(d);
-  }
-  c.context.board_regions = planner::load_board_regions(dir / "board.yaml", c.context.tags, diag);
-  return c;
-}
-
-// FILE as given if it names a file, else NAME (with or without .yaml) under <config>/tasks/.
-fs::path resolve_task(const fs::path& dir, const std::string& file_or_name) {
-  std::error_code ec;
-  if (fs::is_regular_file(file_or_name, ec)) return file_or_name;
-  fs::path named = dir / "tasks" / file_or_name;
-  if (fs::is_regular_file(named, ec)) return named;
-  if (named.extension() != ".yaml") return fs::path(named).concat(".yaml");
-  return named;
-}
 
 std::string summary(const planner::TaskFile& task, std::size_t planned) {
   std::string s = task.name.empty() ? std::string("(unnamed)") : task.name;
@@ -64,22 +32,17 @@ struct ReadTask {
 };
 ReadTask read_task(const fs::path& dir, const fs::path& path, const std::string& refusal) {
   config::Diagnostics diag;
-  const LoadedContext loaded = load_context(dir, diag);
-  if (!diag.empty()) {
-    for (const auto& d : diag.items()) std::cerr << d.str() << "\n";
+  bool config_broken = false;
+  std::optional<planner::TaskFile> task = load_checked_task(dir, path, diag, &config_broken);
+  if (task) return {kExitOk, std::move(task)};
+  for (const auto& d : diag.items()) std::cerr << d.str() << "\n";
+  if (config_broken) {
     std::cerr << path.string() << ": not checked: the config in " << dir.string()
               << " has errors (run armlabd check-config)\n";
     return {kExitConfig, std::nullopt};
   }
-  planner::TaskContext context = loaded.context;
-  context.robot = &loaded.robot;
-  planner::TaskFile task = planner::load_task_file(path, context, diag);
-  if (!diag.empty()) {
-    for (const auto& d : diag.items()) std::cerr << d.str() << "\n";
-    std::cerr << path.string() << ": " << diag.size() << " error(s); " << refusal << "\n";
-    return {kExitDataError, std::nullopt};
-  }
-  return {kExitOk, std::move(task)};
+  std::cerr << path.string() << ": " << diag.size() << " error(s); " << refusal << "\n";
+  return {kExitDataError, std::nullopt};
 }
 
 }  // namespace
@@ -112,10 +75,10 @@ int check_task(const std::string& config, const std::string& file_or_name) {
 
 std::string check_task_file(const fs::path& dir, const fs::path& task,
                             config::Diagnostics& diagnostics) {
-  LoadedContext loaded = load_context(dir, diagnostics);
+  TaskSetting setting;
+  load_task_setting(dir, setting, diagnostics);
   if (!diagnostics.empty()) return "not checked: the board or arm config has errors";
-  loaded.context.robot = &loaded.robot;
-  const planner::TaskFile t = planner::load_task_file(task, loaded.context, diagnostics);
+  const planner::TaskFile t = planner::load_task_file(task, setting.context, diagnostics);
   return summary(t, planner::expand(t).size());
 }
 

@@ -50,6 +50,9 @@ armlab_test(NAME daemon_run_hardware_test
   TIMEOUT 600
   LABELS realtime
   SERIAL)
+if(TARGET armlab::realsense)
+  target_compile_definitions(daemon_run_hardware_test PRIVATE ARMLAB_HAVE_REALSENSE=1)
+endif()
 target_compile_definitions(daemon_run_hardware_test PRIVATE ARMLABD_PATH="$<TARGET_FILE:armlabd>" ARMLABCTL_PATH="$<TARGET_FILE:armlabctl>")
 add_dependencies(daemon_run_hardware_test armlabd armlabctl)
 
@@ -59,3 +62,18 @@ armlab_test(NAME daemon_eval_task_test
   DEPS nlohmann_json::nlohmann_json)
 target_compile_definitions(daemon_eval_task_test PRIVATE ARMLABD_PATH="$<TARGET_FILE:armlabd>")
 add_dependencies(daemon_eval_task_test armlabd)
+
+# Tasks through the control socket, and who may connect (issue 15), end to end (realtime: alone).
+armlab_test(NAME daemon_run_task_test
+  SOURCES run_task_test.cpp
+  DEPS nlohmann_json::nlohmann_json
+  TIMEOUT 600
+  LABELS realtime
+  SERIAL)
+target_compile_definitions(daemon_run_task_test PRIVATE ARMLABD_PATH="$<TARGET_FILE:armlabd>" ARMLABCTL_PATH="$<TARGET_FILE:armlabctl>")
+add_dependencies(daemon_run_task_test armlabd armlabctl)
+
+# cmake --install into a DESTDIR: the files, the unit (systemd-analyze verify), the udev rule.
+armlab_test(NAME daemon_install_test SOURCES install_test.cpp)
+target_compile_definitions(daemon_install_test PRIVATE ARMLAB_BUILD_DIR="${PROJECT_BINARY_DIR}")
+add_dependencies(daemon_install_test armlabd armlabctl)

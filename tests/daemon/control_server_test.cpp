@@ -22,7 +22,7 @@ using armlab::testing::SocketClient;
 using armlab::testing::TempDir;
 using nlohmann::json;
 
-json echo(const Request& r, SteadyTime) {
+json echo(const Request& r, SteadyTime, const armlab::daemon::Requester&) {
   return {{"ok", true}, {"command", armlab::daemon::to_string(r.command)}};
 }
 
@@ -38,9 +38,10 @@ void serve_until(ControlServer& server, const armlab::daemon::RequestCallback& h
 TEST(ControlServer, AHandlerThatThrowsGivesAnErrorReplyAndTheServerCarriesOn) {
   TempDir dir("armlab_cs_throw");
   ControlServer server(dir.path / "s.sock");
-  const auto handle = [](const Request& r, SteadyTime t) -> json {
+  const auto handle = [](const Request& r, SteadyTime t,
+                         const armlab::daemon::Requester& by) -> json {
     if (r.command == Request::Command::kBlocks) throw std::runtime_error("the world is gone");
-    return echo(r, t);
+    return echo(r, t, by);
   };
   SocketClient c(server.path());
   c.send("{\"command\":\"blocks\"}\n{\"command\":\"status\"}\n");
@@ -86,9 +87,9 @@ TEST(ControlServer, ClientsAreServedRoundRobinSoAFloodDoesNotDelayAnother) {
   options.requests_per_second = 1e6;
   ControlServer server(dir.path / "s.sock", options);
   std::vector<Request::Command> order;
-  const auto handle = [&](const Request& r, SteadyTime t) {
+  const auto handle = [&](const Request& r, SteadyTime t, const armlab::daemon::Requester& by) {
     order.push_back(r.command);
-    return echo(r, t);
+    return echo(r, t, by);
   };
   SocketClient flood(server.path());
   SocketClient other(server.path());

@@ -25,6 +25,7 @@
 #include "support/command.hpp"
 #include "support/property.hpp"
 #include "support/sanitized.hpp"
+#include "support/temp_dir.hpp"
 
 namespace armlab::testing {
 
@@ -47,20 +48,6 @@ inline std::vector<std::string> paced_config(const fs::path& dir,
   extra.insert(extra.begin(), {"--config", config.string()});
   return extra;
 }
-
-// A fresh folder under /tmp, removed at the end.
-struct TempDir {
-  explicit TempDir(const std::string& name)
-      : path(fs::temp_directory_path() / (name + "_" + std::to_string(::getpid()))) {
-    fs::remove_all(path);
-    fs::create_directories(path);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-  fs::path path;
-};
 
 // A client of the control socket speaking the protocol by hand (what armlabctl hides).
 class SocketClient {

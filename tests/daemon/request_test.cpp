@@ -30,6 +30,26 @@ TEST(ParseRequest, AcceptsEveryCommandWithItsField) {
   EXPECT_EQ(snap->snapshot_dir, "/tmp/s");
 }
 
+TEST(ParseRequest, TheTaskCommandsTakeTheirTaskAndNothingElse) {
+  const auto run = parse_request(R"({"command":"task_run","task":"pick_n_stack"})");
+  ASSERT_TRUE(run) << run.error().message;
+  EXPECT_EQ(run->command, Request::Command::kTaskRun);
+  EXPECT_EQ(run->task, "pick_n_stack");
+  EXPECT_EQ(parse_request(R"({"command":"task_cancel"})")->command, Request::Command::kTaskCancel);
+  EXPECT_EQ(parse_request(R"({"command":"stats"})")->command, Request::Command::kStats);
+  EXPECT_NE(error_of(R"({"command":"task_run"})").find("field \"task\" is missing"),
+            std::string::npos);
+  EXPECT_NE(error_of(R"({"command":"task_run","task":""})").find("armlabctl task list"),
+            std::string::npos);
+  EXPECT_NE(error_of(R"({"command":"task_run","task":7})").find("got the number 7"),
+            std::string::npos);
+  EXPECT_NE(error_of(R"({"command":"task_status","task":"x"})")
+                .find("task_status takes only \"command\""),
+            std::string::npos);
+  EXPECT_NE(error_of(R"({"command":"task_rnu","task":"x"})").find("did you mean \"task_run\""),
+            std::string::npos);
+}
+
 TEST(ParseRequest, AWronglyTypedFieldNamesTheFieldTheTypeItNeedsAndWhatWasSent) {
   EXPECT_EQ(error_of(R"({"command":"pose","name":5})"),
             "pose: field \"name\" needs a string, \"home\" or \"sleep\"; got the number 5");
@@ -58,7 +78,8 @@ TEST(ParseRequest, DuplicateKeysAreRefusedAtAnyDepthNotLastWins) {
 }
 
 TEST(ParseRequest, UnknownCommandsAndFieldsAreRefusedWithTheNearestKnownOne) {
-  EXPECT_NE(error_of(R"({"command":"stauts"})").find("did you mean \"status\""), std::string::npos);
+  EXPECT_NE(error_of(R"({"command":"statuss"})").find("did you mean \"status\""),
+            std::string::npos);
   EXPECT_NE(error_of(R"({"command":"pose","nmae":"home"})")
                 .find("unknown field \"nmae\" (did you mean \"name\"?)"),
             std::string::npos);

@@ -52,7 +52,7 @@ TEST(ArmlabdHardening, WronglyTypedFieldsAreRefusedByNameAndTheDaemonStaysUp) {
       {R"({"command":null})", "got the null"},
       {R"({"command":"status","command":"estop"})", "duplicate key \"command\""},
       {R"({"command":"pose","nmae":"home"})", "did you mean \"name\""},
-      {R"({"command":"stauts"})", "did you mean \"status\""},
+      {R"({"command":"satus"})", "did you mean \"status\""},
       {R"([1,2,3])", "one JSON object per line"},
   };
   for (const Probe& p : probes) {

@@ -136,6 +136,23 @@ TEST(ArmlabdRunHardware, TheHardwareBodyOnAServoPtyWithAReplayCameraStartsMovesA
       << notify.received();
 
   home_and_sleep(daemon, "hardware at " + kRate + ", servos on " + port, dir.path);
+  // A task through the socket, to its end: it calibrates from the replayed tags, then moves.
+  // (The replay's blocks never move, so this task leaves them be.) No truth: no score.
+  write_file(dir.path / "visit.yaml",
+             "name: visit\nsteps:\n  - move: home\n  - gripper: open\n  - wait: 300 ms\n"
+             "  - move: sleep\n");
+  const CommandRun run = daemon.ctl("task run " + (dir.path / "visit.yaml").string());
+  EXPECT_EQ(run.exit_code, 0) << run.output;
+  bool ended = false;
+  for (int i = 0; i < 600 && !ended; ++i) {
+    ended = daemon.ctl("task status").output.find("result     done") != std::string::npos;
+    if (!ended) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  const CommandRun task = daemon.ctl("--json task status");
+  EXPECT_TRUE(ended) << task.output << daemon.log();
+  EXPECT_NE(task.output.find("\"steps_begun\": 4"), std::string::npos) << task.output;
+  EXPECT_NE(task.output.find("\"score\": null"), std::string::npos) << task.output;
+  EXPECT_NE(daemon.log().find("camera calibrated from"), std::string::npos) << daemon.log();
   // No truth on the real arm: the blocks are refused, saying why.
   const CommandRun blocks = daemon.ctl("blocks");
   EXPECT_EQ(blocks.exit_code, 1) << blocks.output;
@@ -183,10 +200,18 @@ TEST(ArmlabdRunHardware, AHardwareCellWithoutItsPortOrWithARealsenseCameraIsACon
   const CommandRun realsense =
       armlab::testing::run_command(std::string(ARMLABD_PATH) + " run --no-realtime --config " +
                                    config.string() + " --socket " + (dir.path / "s.sock").string());
+#ifdef ARMLAB_HAVE_REALSENSE
+  // Built with librealsense2, on a machine with no camera: refused before the arm is touched.
+  EXPECT_NE(realsense.exit_code, 0) << realsense.output;
+  EXPECT_NE(realsense.output.find("no RealSense camera found"), std::string::npos)
+      << realsense.output;
+#else
+  // Built without it: a config error saying how to get it.
   EXPECT_EQ(realsense.exit_code, 78) << realsense.output;
   EXPECT_NE(realsense.output.find("hardware.camera.source"), std::string::npos) << realsense.output;
-  EXPECT_NE(realsense.output.find("source: replay"), std::string::npos) << "what to do\n"
-                                                                        << realsense.output;
+  EXPECT_NE(realsense.output.find("install librealsense2"), std::string::npos) << "what to do\n"
+                                                                               << realsense.output;
+#endif
   write_file(config / "armlabd.yaml",
              "cell: hardware\nhardware:\n  camera:\n    source: replay\n    dir: x\n");
   const CommandRun no_port = armlab::testing::run_command(

@@ -96,7 +96,8 @@ struct Frame {
   cv::Mat depth_mm;   // CV_16UC1, same size, aligned to colour; 0 = no data
   Intrinsics intrinsics;
   TimePoint time{0};
-  std::uint64_t sequence = 0;  // increases by one per frame from a source
+  std::uint64_t sequence = 0;   // increases by one per frame from a source
+  double device_time_ms = 0.0;  // the camera's own time stamp (a RealSense's clock); 0: none
 
   // Allocates both images for `intrinsics` (set-up only; a frame of the right size is left alone).
   void allocate(const Intrinsics& intrinsics);

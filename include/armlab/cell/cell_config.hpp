@@ -50,8 +50,11 @@ struct SimBodyConfig {
 struct CameraSourceConfig {
   CameraSourceKind source = CameraSourceKind::kReplay;
   std::filesystem::path replay_dir;  // replay: a snapshot folder or a folder of them
-  double frame_rate_hz = 30.0;       // replay: frames per second of the cell's clock
+  double frame_rate_hz = 30.0;       // frames per second (of the cell's clock, for a replay)
   bool loop = true;                  // replay: start over after the last frame (a daemon runs on)
+  std::string serial;                // realsense: which camera (empty: the first found)
+  int width_px = 640;                // realsense: the colour and depth resolution
+  int height_px = 480;
 };
 
 // The real body. The baud rate and servo IDs are the arm's (rx200.yaml), not here.
@@ -78,7 +81,9 @@ struct CellConfig {
   control::SafetyConfig safety;
   std::filesystem::path socket;     // empty: armlab::default_socket_path() (core/paths.hpp)
   std::filesystem::path state_dir;  // empty: default_state_dir(); snapshots, telemetry, results
-  std::filesystem::path file;       // the file read (empty: the built-in defaults)
+  std::string socket_group;         // the control socket's group (empty: the daemon's own)
+  std::optional<unsigned> socket_gid;
+  std::filesystem::path file;  // the file read (empty: the built-in defaults)
 };
 
 // The defaults when there is no armlabd.yaml: cell sim, scene pick_n_stack from config_dir/sim/.

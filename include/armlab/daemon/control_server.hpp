@@ -23,6 +23,7 @@
 #include <filesystem>
 #include <functional>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -32,8 +33,10 @@
 namespace armlab::daemon {
 
 using SteadyTime = std::chrono::steady_clock::time_point;
-// Answers one checked request; `received` is when the server read it (for latency figures).
-using RequestCallback = std::function<nlohmann::json(const Request& request, SteadyTime received)>;
+// Answers one checked request; `received` is when the server read it (for latency figures), `by`
+// who sent it.
+using RequestCallback =
+    std::function<nlohmann::json(const Request& request, SteadyTime received, const Requester& by)>;
 
 struct ControlServerOptions {
   std::size_t max_clients = 32;
@@ -42,6 +45,8 @@ struct ControlServerOptions {
   double requests_per_second = 200.0;          // per client, sustained
   double request_burst = 50.0;                 // per client, at once
   std::chrono::milliseconds round_budget{10};  // a round stops serving after this long
+  // The socket file's group (members may connect: it is 0660); none: the daemon's own group.
+  std::optional<unsigned> group;
 };
 
 struct ControlServerCounters {
@@ -55,7 +60,8 @@ class ControlServer {
  public:
   // Listens on `path`. A socket left by a crashed daemon (nobody answers on it) is replaced; a live
   // one, or anything that is not a socket (a file, a folder, a link), is refused and left alone.
-  // The file is made group-writable (0660).
+  // The file is 0660 from the moment it exists (never open to others in between), in `group`
+  // when given.
   explicit ControlServer(std::filesystem::path path, ControlServerOptions options = {});
   ~ControlServer();
   ControlServer(const ControlServer&) = delete;
@@ -84,6 +90,7 @@ class ControlServer {
     bool eof = false;
     bool waiting = false;  // complete lines left for a later round
     bool broken = false;
+    Requester peer;
   };
   void accept_clients(SteadyTime now);
   void refuse_client(int fd, const std::string& why);

@@ -6,6 +6,7 @@
 // an unknown command or field (with the nearest known one), nesting deeper than kMaxDepth.
 // Never throws; not realtime (allocates).
 
+#include <cstdint>
 #include <string>
 #include <string_view>
 
@@ -24,7 +25,13 @@ struct Request {
     kPose,
     kGripper,
     kSnapshot,
-    kBlocks
+    kBlocks,
+    kTaskRun,
+    kTaskStatus,
+    kTaskCancel,
+    kTaskList,
+    kWorld,
+    kStats
   };
   enum class Pose { kHome, kSleep };
   enum class Gripper { kOpen, kClose };
@@ -33,6 +40,15 @@ struct Request {
   Pose pose = Pose::kHome;           // kPose: "name"
   Gripper gripper = Gripper::kOpen;  // kGripper: "action"
   std::string snapshot_dir;          // kSnapshot: "dir", not empty
+  std::string task;                  // kTaskRun: "task", a file or a shipped task's name
+};
+
+// Who sent a request: the client's credentials as the kernel gives them (SO_PEERCRED), logged
+// with every command that moves the arm and kept in a task's record.
+struct Requester {
+  std::uint32_t uid = 0;
+  std::uint32_t gid = 0;
+  std::int32_t pid = 0;
 };
 
 inline constexpr int kMaxDepth = 8;

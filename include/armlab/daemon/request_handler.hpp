@@ -23,22 +23,31 @@
 
 #include "armlab/cell/cell.hpp"
 #include "armlab/daemon/request.hpp"
+#include "armlab/daemon/task_service.hpp"
 #include "armlab/planner/pick_place.hpp"
 
 namespace armlab::daemon {
 
 class RequestHandler {
  public:
-  explicit RequestHandler(cell::Cell& cell) : cell_(cell) {}
+  // `tasks`: the planner thread that runs task_run's tasks (null: the task commands are refused).
+  explicit RequestHandler(cell::Cell& cell, TaskService* tasks = nullptr)
+      : cell_(cell), tasks_(tasks) {}
 
-  // `received`: when the request arrived (the e-stop's latency is counted from there).
-  nlohmann::json handle(const Request& request, std::chrono::steady_clock::time_point received =
-                                                    std::chrono::steady_clock::now());
+  // `received`: when the request arrived (the e-stop's latency is counted from there); `by`: who
+  // sent it (kept with a task it starts).
+  nlohmann::json handle(
+      const Request& request,
+      std::chrono::steady_clock::time_point received = std::chrono::steady_clock::now(),
+      const Requester& by = {});
   // The IDs of every command this thread sends the controller (the shutdown's too: one source, so
   // a new move never carries the ID of one already finished).
   planner::CommandIds& command_ids() { return ids_; }
   // The control loop ticked recently (for the systemd watchdog).
-  bool control_alive(Duration within) const;
+  bool control_alive(Duration within);
+  // The controller's newest state: read directly, or as the task's thread published it while a
+  // task drives the cell.
+  control::ControllerState read_state();
 
   // How long an e-stop reply waits for the loop to take it; reset and enable for their effect.
   static constexpr std::chrono::milliseconds kEStopWait{100};
@@ -51,8 +60,13 @@ class RequestHandler {
   nlohmann::json submit_and_wait(control::ControlCommand command, const char* what);
   nlohmann::json move_to_pose(Request::Pose pose);
   std::optional<nlohmann::json> refuse_if_stopped(const char* what);
+  std::optional<nlohmann::json> refuse_if_task_runs(const Request& request);
+  nlohmann::json task_brief();
+  nlohmann::json stats();
 
   cell::Cell& cell_;
+  TaskService* tasks_ = nullptr;
+  std::uint64_t requests_ = 0;
   planner::CommandIds ids_;
   std::uint32_t last_move_id_ = 0;  // the newest move sent, until a stop, e-stop, reset or disable
   std::uint64_t last_move_ticks_ = 0;  // the loop's published tick count just after it was queued

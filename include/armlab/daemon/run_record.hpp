@@ -24,6 +24,11 @@ struct RunRecordInfo {
 // The current UTC time as ISO 8601 ("2026-12-17T16:20:05Z").
 std::string utc_now_iso8601();
 
+// The world model's blocks as the record and the socket show them; WorldBlock::colour indexes
+// `colour_names`.
+nlohmann::json world_json(const std::vector<vision::WorldBlock>& blocks,
+                          const std::vector<std::string>& colour_names);
+
 // The record of a run that returned.
 nlohmann::json run_record(const RunRecordInfo& info, const cell::SimRunResult& result);
 // The record of a run that ended in an error before it could return a result.

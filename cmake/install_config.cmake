@@ -1,0 +1,25 @@
+# Installs the default config without overwriting what a lab has edited (run by cmake --install;
+# ARMLAB_CONFIG_SOURCE and ARMLAB_CONFIG_DEST are set by install.cmake). A file missing from the
+# destination is copied; one that differs is kept, and the shipped version goes beside it as
+# FILE.dist so the lab can compare (diff, then merge by hand); an identical one is left alone.
+set(dest "$ENV{DESTDIR}${ARMLAB_CONFIG_DEST}")
+file(GLOB_RECURSE shipped RELATIVE "${ARMLAB_CONFIG_SOURCE}" "${ARMLAB_CONFIG_SOURCE}/*")
+foreach(relative IN LISTS shipped)
+  set(from "${ARMLAB_CONFIG_SOURCE}/${relative}")
+  set(to "${dest}/${relative}")
+  get_filename_component(folder "${to}" DIRECTORY)
+  file(MAKE_DIRECTORY "${folder}")
+  if(NOT EXISTS "${to}")
+    message(STATUS "Installing: ${to}")
+    file(COPY_FILE "${from}" "${to}")
+  else()
+    file(SHA256 "${from}" shipped_hash)
+    file(SHA256 "${to}" installed_hash)
+    if(shipped_hash STREQUAL installed_hash)
+      message(STATUS "Up-to-date: ${to}")
+    else()
+      message(STATUS "Kept (edited): ${to}; the shipped version is ${to}.dist")
+      file(COPY_FILE "${from}" "${to}.dist")
+    endif()
+  endif()
+endforeach()

@@ -1,0 +1,122 @@
+#pragma once
+// The daemon's planner thread: runs one task at a time on the daemon's cell, started, followed and
+// cancelled from the control socket (`armlabctl task run|status|cancel|list`, `armlabctl world`).
+//
+// One thread drives a cell (cell/cell.hpp). While a task runs, its thread does: it advances the
+// cell, reads the controller's state and sends it commands, and reads the camera. The socket's
+// thread then sees the cell only through what this service publishes (the controller's newest
+// state, the task's progress, the world model), each copied under a mutex at most once a control
+// period, and may still e-stop the arm directly (Controller::request_estop is for any thread).
+// Once the task has ended and running() has joined its thread, the socket's thread drives the
+// cell again. Every run, finished, failed, cancelled or broken by an exception, appends its
+// result record to <state_dir>/results.jsonl (daemon/run_record.hpp).
+//
+// Not realtime; the planner side of the cell. The socket-side calls are for one thread.
+
+#include <atomic>
+#include <filesystem>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "armlab/camera/board.hpp"
+#include "armlab/cell/cell.hpp"
+#include "armlab/cell/cell_vision.hpp"
+#include "armlab/core/result.hpp"
+#include "armlab/daemon/request.hpp"
+#include "armlab/planner/pick_place.hpp"
+#include "armlab/planner/task_file.hpp"
+
+namespace armlab::daemon {
+
+struct TaskServiceConfig {
+  std::filesystem::path config_dir;  // rx200.yaml, board.yaml and the shipped tasks/
+  std::filesystem::path state_dir;   // results.jsonl goes here
+  std::string scene;                 // for the record ("" on the real arm)
+  std::uint64_t seed = 0;
+  std::string mode = "realtime";  // for the record
+  double time_limit_s = 600.0;    // a task still running after this much cell time is stopped
+  std::size_t recent = 10;        // runs `list` shows
+};
+
+class TaskService {
+ public:
+  TaskService(cell::Cell& cell, const camera::BoardConfig& board, TaskServiceConfig config);
+  ~TaskService();  // a running task is cancelled (the arm brakes to rest) and joined
+  TaskService(const TaskService&) = delete;
+  TaskService& operator=(const TaskService&) = delete;
+
+  // FILE, or NAME in <config>/tasks/, checked first: an error lists every problem with its
+  // file:line:column and nothing moves. `ids` is the socket thread's command IDs, lent to the task
+  // until it has ended. Refused while a task runs.
+  Result<nlohmann::json> start(const std::string& file_or_name, const Requester& by,
+                               planner::CommandIds& ids);
+  // The running task stops at its next control period: the arm brakes to rest and holds. False
+  // when no task runs.
+  bool cancel();
+  // Whether a task's thread drives the cell. Joins a thread whose task has ended, so once this
+  // says false the caller's thread may drive the cell.
+  bool running();
+  // Blocks until the running task (if any) has ended and been joined.
+  void wait();
+
+  // While running(): the controller's newest state as the task's thread last read it.
+  control::ControllerState controller_state() const;
+  // The task running or last run: name, state, the step, progress, retries, time, its lines.
+  nlohmann::json status() const;
+  // The shipped tasks and the recent runs (from results.jsonl).
+  nlohmann::json list() const;
+  // The world model's blocks, as of the last look, and how old that look is.
+  nlohmann::json world() const;
+  // Reloads nothing by itself: task files are read when started. The config dir's task names.
+  const TaskServiceConfig& config() const { return config_; }
+  void set_state_dir(const std::filesystem::path& dir);
+
+ private:
+  struct Line {
+    double at_s = 0.0;
+    std::string what;
+  };
+  struct Progress {  // guarded by mutex_
+    std::string task;
+    std::string file;
+    std::string state = "idle";  // idle, running, cancelling, done, failed, stopped, error
+    std::string step;            // the last "step N: ..." line
+    std::size_t steps_planned = 0;
+    std::size_t steps_begun = 0;
+    std::size_t retries = 0;  // so far (the final list when ended)
+    std::vector<std::string> retry_reasons;
+    std::vector<Line> lines;  // the last kLines said
+    double elapsed_s = 0.0;
+    std::string started_at;
+    Requester by;
+    nlohmann::json result;  // the record, once ended
+  };
+  static constexpr std::size_t kLines = 40;
+
+  // (The task is the thread's own copy, made when it started.)
+  void run(const planner::TaskFile& task, planner::CommandIds* ids);
+  void say(const std::string& line, TimePoint t0);
+  void publish();
+
+  cell::Cell& cell_;
+  camera::BoardConfig board_;
+  TaskServiceConfig config_;
+  cell::CellVision vision_;  // the task thread's while it runs
+  std::thread thread_;
+  std::atomic<bool> ended_{true};
+  std::atomic<bool> cancel_{false};
+  bool backing_off_ = false;  // the task thread's: the last line was a retry's back-off
+
+  mutable std::mutex mutex_;
+  Progress progress_;
+  control::ControllerState state_;
+  nlohmann::json world_ = nlohmann::json::array();
+  TimePoint world_at_{0};
+  std::size_t looks_published_ = 0;
+};
+
+}  // namespace armlab::daemon

@@ -27,9 +27,9 @@ struct RealSenseOptions {
   int width_px = 640;
   int height_px = 480;
   int rate_hz = 30;
-  std::string serial;               // empty: the first RealSense found
-  std::filesystem::path playback;   // a .bag to play instead of a camera
-  bool playback_real_time = true;   // false: as fast as grab() takes the frames
+  std::string serial;              // empty: the first RealSense found
+  std::filesystem::path playback;  // a .bag to play instead of a camera
+  bool playback_real_time = true;  // false: as fast as grab() takes the frames
   // true: grab() skips to the newest frameset (vision wants now, not then); false: every frameset
   // in order, as far as the pipeline's queue keeps them (a recording wants all).
   bool newest_only = true;

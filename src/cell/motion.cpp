@@ -70,16 +70,24 @@ std::string wait_for_move(Cell& cell, std::uint32_t move_id, TimePoint until,
 
 std::string move_joints(Cell& cell, std::uint32_t command_id, const CellDriver& driver,
                         const kinematics::JointArray& goal_rad, const std::string& what) {
+  return move_along(cell, command_id, driver, what,
+                    [&](const control::ControllerState& state, trajectory::Trajectory& out) {
+                      const auto r = trajectory::plan_jerk_limited_move(
+                          cell.robot(), state.commanded, goal_rad, out);
+                      return r == trajectory::PlanResult::kOk
+                                 ? std::string()
+                                 : std::string("cannot plan the move: ") + trajectory::to_string(r);
+                    });
+}
+
+std::string move_along(Cell& cell, std::uint32_t command_id, const CellDriver& driver,
+                       const std::string& what, const TrajectoryPlanner& plan) {
   control::ControlCommand go;
   go.kind = control::ControlCommand::Kind::kMove;
   go.id = command_id;
   go.issued_at = cell.now();
   const control::ControllerState& state = cell.controller().state();
-  if (const auto r = trajectory::plan_jerk_limited_move(cell.robot(), state.commanded, goal_rad,
-                                                        go.trajectory);
-      r != trajectory::PlanResult::kOk) {
-    return std::string("cannot plan the move: ") + trajectory::to_string(r);
-  }
+  if (std::string failed = plan(state, go.trajectory); !failed.empty()) return failed;
   // From the goal of the tick the state is from: the arm may still be moving (a lift that ends a
   // task blends into what follows), and the controller takes the move over from that time on.
   go.start_at = state.time;

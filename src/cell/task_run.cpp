@@ -8,6 +8,8 @@
 #include "armlab/control/telemetry_writer.hpp"
 #include "armlab/kinematics/inverse.hpp"
 #include "armlab/planner/stack_task.hpp"
+#include "armlab/trajectory/limits.hpp"
+#include "armlab/trajectory/waypoints.hpp"
 
 namespace armlab::cell {
 namespace {
@@ -58,8 +60,7 @@ class TaskRun {
       step_ = where(task_, step);
       driver_.say("step " + planned.index + ": " + planner::describe(planned));
       refresh();
-      const std::string failed =
-          std::visit([&](const auto& s) { return run_step(s); }, step.action);
+      std::string failed = std::visit([&](const auto& s) { return run_step(s); }, step.action);
       if (!failed.empty()) {
         result_.status = step_ + ": " + failed;
         return std::move(result_);
@@ -425,7 +426,45 @@ class TaskRun {
   std::string run_step(const planner::PlaceStep&) {
     return "a place on its own is not run yet: use stack, sort, line_up or unstack";
   }
-  std::string run_step(const planner::ReplayStep&) { return "replay is not run yet"; }
+  // The recorded waypoints, passed without stopping between gripper actions (at most
+  // trajectory::kMaxWaypoints a leg), the arm's limits scaled by the step's speed.
+  std::string run_step(const planner::ReplayStep& r) {
+    if (r.waypoints.empty()) return "no waypoints in " + r.file.string();
+    trajectory::JointLimitsArray limits = trajectory::limits_of(cell_.robot());
+    for (auto& l : limits) {
+      l.velocity_rad_s *= r.speed;
+      l.acceleration_rad_s2 *= r.speed;
+      l.jerk_rad_s3 *= r.speed;
+    }
+    std::size_t next = 0;
+    while (next < r.waypoints.size()) {
+      trajectory::WaypointInput leg;
+      leg.limits = limits;
+      const std::size_t first = next;
+      while (next < r.waypoints.size() && leg.count < trajectory::kMaxWaypoints) {
+        leg.waypoints_rad[static_cast<std::size_t>(leg.count++)] = r.waypoints[next].joints_rad;
+        if (r.waypoints[next++].close_gripper) break;  // the fingers act there: the arm stops
+      }
+      const std::string what = "waypoints " + std::to_string(first + 1) + "-" +
+                               std::to_string(next) + " of " + std::to_string(r.waypoints.size());
+      std::string failed =
+          move_along(cell_, ids_.take(), driver_, what,
+                     [&](const control::ControllerState& state, trajectory::Trajectory& out) {
+                       leg.start = state.commanded;
+                       const auto planned = trajectory::plan_waypoints(leg, out);
+                       return planned == trajectory::PlanResult::kOk
+                                  ? std::string()
+                                  : "cannot plan " + what + ": " + trajectory::to_string(planned);
+                     });
+      if (!failed.empty()) return failed;
+      if (const auto close = r.waypoints[next - 1].close_gripper) {
+        if (std::string g = run_step(planner::GripperStep{!*close, std::nullopt, std::nullopt});
+            !g.empty())
+          return g;
+      }
+    }
+    return {};
+  }
   std::string run_step(const planner::RepeatStep&) { return {}; }  // (expand() unrolled it)
 
   Cell& cell_;

@@ -67,9 +67,37 @@ std::string mm(const Vec3& p) {
 }
 
 // Reads one task document; `task_` collects the result.
+// The file's text, at most kMaxTaskFileBytes; nothing (and why, in `diagnostics`) when it is larger
+// or cannot be read. `what` names the kind of file in the messages.
+std::optional<std::string> read_bounded(const std::filesystem::path& path, const std::string& what,
+                                        config::Diagnostics& diagnostics) {
+  std::error_code ec;
+  const auto bytes = std::filesystem::file_size(path, ec);
+  if (!ec && bytes > kMaxTaskFileBytes) {
+    diagnostics.add(ConfigDiagnostic{path.string(), 0, 0, "",
+                                     "the file is " + std::to_string(bytes) + " bytes; a " + what +
+                                         " may be at most 1 MiB (" +
+                                         std::to_string(kMaxTaskFileBytes) + " bytes)"});
+    return std::nullopt;
+  }
+  std::ifstream in(path, std::ios::binary);
+  if (ec || !in) {
+    diagnostics.add(
+        ConfigDiagnostic{path.string(), 0, 0, "",
+                         "cannot open the " + what + " (check the path and its permissions)"});
+    return std::nullopt;
+  }
+  // At most one byte past the limit, whatever the size said (a file that grows, a pipe).
+  std::string text(kMaxTaskFileBytes + 1, '\0');
+  in.read(text.data(), static_cast<std::streamsize>(text.size()));
+  text.resize(static_cast<std::size_t>(in.gcount()));
+  return text;
+}
+
 class Reader {
  public:
-  explicit Reader(const TaskContext& context) : context_(context) {}
+  Reader(const TaskContext& context, config::Diagnostics& diagnostics)
+      : context_(context), diagnostics_(diagnostics) {}
 
   TaskFile read(Map& root, const std::string& file) {
     task_.file = file;
@@ -449,6 +477,28 @@ class Reader {
     return u;
   }
 
+  // Five joint angles, each checked against the arm's limits (when the context has the arm).
+  kinematics::JointArray read_joints(const Value& joints) const {
+    kinematics::JointArray q_rad{};
+    const auto q = joints.numbers(Quantity::kAngle, kinematics::kNumJoints);
+    const auto items = joints.is_list() ? joints.list() : std::vector<Value>{};
+    for (std::size_t i = 0; i < kinematics::kNumJoints && i < q.size(); ++i) q_rad[i] = q[i];
+    if (context_.robot && items.size() == kinematics::kNumJoints) {
+      for (std::size_t i = 0; i < kinematics::kNumJoints; ++i) {
+        const auto& spec = context_.robot->joints[i];
+        if (q_rad[i] < spec.limits.min_rad || q_rad[i] > spec.limits.max_rad) {
+          std::ostringstream s;
+          s.precision(1);
+          s << std::fixed << spec.name << " " << rad_to_deg(q_rad[i])
+            << " deg is outside its limits [" << rad_to_deg(spec.limits.min_rad) << ", "
+            << rad_to_deg(spec.limits.max_rad) << "] deg";
+          items[i].error(s.str());
+        }
+      }
+    }
+    return q_rad;
+  }
+
   MoveStep read_move(const Value& v) {
     MoveStep mv;
     if (v.is_scalar()) {
@@ -473,22 +523,7 @@ class Reader {
         mv.joints_rad = mv.pose == "sleep" ? context_.robot->sleep_rad : context_.robot->home_rad;
     } else if (joints) {
       mv.kind = MoveStep::Kind::kJoints;
-      const auto q = joints->numbers(Quantity::kAngle, kinematics::kNumJoints);
-      const auto items = joints->is_list() ? joints->list() : std::vector<Value>{};
-      for (std::size_t i = 0; i < kinematics::kNumJoints; ++i) mv.joints_rad[i] = q[i];
-      if (context_.robot && items.size() == kinematics::kNumJoints) {
-        for (std::size_t i = 0; i < kinematics::kNumJoints; ++i) {
-          const auto& spec = context_.robot->joints[i];
-          if (q[i] < spec.limits.min_rad || q[i] > spec.limits.max_rad) {
-            std::ostringstream s;
-            s.precision(1);
-            s << std::fixed << spec.name << " " << rad_to_deg(q[i])
-              << " deg is outside its limits [" << rad_to_deg(spec.limits.min_rad) << ", "
-              << rad_to_deg(spec.limits.max_rad) << "] deg";
-            items[i].error(s.str());
-          }
-        }
-      }
+      mv.joints_rad = read_joints(*joints);
     } else if (tool) {
       mv.kind = MoveStep::Kind::kToolPose;
       Map t = tool->map();
@@ -561,12 +596,52 @@ class Reader {
       if (!std::filesystem::is_regular_file(r.file, ec)) {
         file.error("no recorded waypoints at " + r.file.string() +
                    " (a relative path is read from the task file's folder)");
+      } else {
+        r.waypoints = read_waypoints(r.file);
       }
     }
     return r;
   }
 
+  // A waypoints file (`armlabctl teach save` writes them): `waypoints:`, a list of
+  // {joints: [5 angles], gripper: open|close (after reaching it)}. Its problems are its own
+  // file:line:column.
+  std::vector<RecordedWaypoint> read_waypoints(const std::filesystem::path& path) {
+    std::vector<RecordedWaypoint> out;
+    const std::optional<std::string> text = read_bounded(path, "waypoints file", diagnostics_);
+    if (!text || !detail::guard_task_text(*text, path.string(), diagnostics_)) return out;
+    auto doc = config::Document::parse(*text, path.string(), diagnostics_);
+    if (!doc.parsed()) return out;
+    Map root = doc.root();
+    if (root.value().is_missing()) return out;
+    const Value list = root.required("waypoints");
+    root.finish();
+    if (!list.is_list()) {
+      if (!list.is_missing()) list.error("waypoints: needs a list of {joints: [5 angles]}");
+      return out;
+    }
+    const std::vector<Value> items = list.list();
+    if (items.empty()) list.error("no waypoints: record some (armlabctl teach record)");
+    if (items.size() > kMaxRecordedWaypoints) {
+      list.error(std::to_string(items.size()) + " waypoints; a recording may have at most " +
+                 std::to_string(kMaxRecordedWaypoints));
+      return out;
+    }
+    for (const Value& item : items) {
+      Map w = item.map();
+      RecordedWaypoint p;
+      const Value joints = w.required("joints");
+      if (!joints.is_missing()) p.joints_rad = read_joints(joints);
+      if (const auto g = w.optional("gripper"))
+        p.close_gripper = g->choice({"open", "close"}) == "close";
+      w.finish();
+      out.push_back(p);
+    }
+    return out;
+  }
+
   const TaskContext& context_;
+  config::Diagnostics& diagnostics_;
   TaskFile task_;
   std::size_t planned_ = 0;
 };
@@ -582,7 +657,7 @@ TaskFile parse_task(const std::string& text, const std::string& name, const Task
   if (!doc.parsed()) return empty;
   Map root = doc.root();
   if (root.value().is_missing()) return empty;  // not a mapping: reported by root()
-  Reader reader(context);
+  Reader reader(context, diagnostics);
   TaskFile task = reader.read(root, name);
   root.finish();
   return task;
@@ -592,28 +667,11 @@ TaskFile load_task_file(const std::filesystem::path& path, const TaskContext& co
                         config::Diagnostics& diagnostics) {
   TaskFile empty;
   empty.file = path.string();
-  std::error_code ec;
-  const auto bytes = std::filesystem::file_size(path, ec);
-  if (!ec && bytes > kMaxTaskFileBytes) {
-    diagnostics.add(ConfigDiagnostic{path.string(), 0, 0, "",
-                                     "the file is " + std::to_string(bytes) +
-                                         " bytes; a task file may be at most 1 MiB (" +
-                                         std::to_string(kMaxTaskFileBytes) + " bytes)"});
-    return empty;
-  }
-  std::ifstream in(path, std::ios::binary);
-  if (ec || !in) {
-    diagnostics.add(ConfigDiagnostic{
-        path.string(), 0, 0, "", "cannot open the task file (check the path and its permissions)"});
-    return empty;
-  }
-  // At most one byte past the limit, whatever the size said (a file that grows, a pipe).
-  std::string text(kMaxTaskFileBytes + 1, '\0');
-  in.read(text.data(), static_cast<std::streamsize>(text.size()));
-  text.resize(static_cast<std::size_t>(in.gcount()));
+  const std::optional<std::string> text = read_bounded(path, "task file", diagnostics);
+  if (!text) return empty;
   TaskContext local = context;
   if (local.task_dir.empty()) local.task_dir = path.parent_path();
-  return parse_task(text, path.string(), local, diagnostics);
+  return parse_task(*text, path.string(), local, diagnostics);
 }
 
 }  // namespace armlab::planner

@@ -9,12 +9,15 @@
 
 #include <atomic>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <opencv2/core.hpp>
 #include <stdexcept>
 
 #include "armlab/cell/sim_run.hpp"
 #include "armlab/planner/pick_place.hpp"
 #include "armlab/planner/stack_plan.hpp"
+#include "armlab/planner/task_file.hpp"
 #include "armlab/trajectory/jerk_limited.hpp"
 #include "realtime_cell.hpp"
 #include "support/property.hpp"
@@ -172,6 +175,44 @@ TEST(SimCell, TwoLockstepRunsOfTheSameSceneAndSeedEndWithIdenticalBlockPoses) {
   EXPECT_EQ(runs[0].sim_time_s, runs[1].sim_time_s);
   // And the run did move blocks: a stack stands.
   EXPECT_TRUE(runs[0].score.success);
+}
+
+TEST(SimCell, AReplayPassesItsRecordedWaypointsAndWorksTheGripperWhereTheySay) {
+  // Three waypoints, the fingers closing at the second: two legs, the arm at rest between them.
+  const auto file = std::filesystem::temp_directory_path() /
+                    ("armlab_replay_cell_" + std::to_string(::getpid()) + ".yaml");
+  std::ofstream(file) << "waypoints:\n"
+                         "  - {joints: [30 deg, -20 deg, 20 deg, 40 deg, 0]}\n"
+                         "  - {joints: [10 deg, 0, 0, 60 deg, 10 deg], gripper: close}\n"
+                         "  - {joints: [-20 deg, -30 deg, 30 deg, 45 deg, 0]}\n";
+  SimCellConfig config = cell_config("pick_n_stack", 5);
+  planner::TaskContext context;
+  context.robot = &config.robot;
+  config::Diagnostics diag;
+  const planner::TaskFile task = planner::parse_task(
+      "name: replay\nsteps:\n  - replay: {file: " + file.string() + ", speed: 0.5}\n",
+      "replay.yaml", context, diag);
+  ASSERT_TRUE(diag.empty()) << diag.items()[0].str();
+  auto cell = make_lockstep_cell(std::move(config));
+  SimRunOptions o;
+  o.task = &task;
+  const SimRunResult r = run_sim(*cell, o);
+  std::filesystem::remove(file);
+  ASSERT_TRUE(r.task_ok) << r.task_status;
+  std::vector<std::string> said;
+  for (const auto& step : r.steps) said.push_back(step.what);
+  EXPECT_NE(std::find(said.begin(), said.end(), "waypoints 1-2 of 3"), said.end());
+  EXPECT_NE(std::find(said.begin(), said.end(), "waypoints 3-3 of 3"), said.end());
+  const control::ControllerState& s = cell->controller().state();
+  const kinematics::JointArray last{deg_to_rad(-20), deg_to_rad(-30), deg_to_rad(30),
+                                    deg_to_rad(45), 0.0};
+  for (std::size_t j = 0; j < last.size(); ++j) {
+    EXPECT_NEAR(s.commanded.position_rad[j], last[j], 1e-6) << "joint " << j;
+    // (The servos' position loops sag a few degrees under the arm's weight.)
+    EXPECT_NEAR(s.measured.position_rad[j], last[j], deg_to_rad(4.0)) << "joint " << j;
+  }
+  // The fingers closed at the second waypoint (on nothing: they close all the way).
+  EXPECT_GT(s.gripper_effort, 0.0);
 }
 
 TEST(SimCell, AnotherSeedPlacesOtherBlocksAndStillStacksThem) {

@@ -87,7 +87,7 @@ const T& action(const TaskFile& task, std::size_t i) {
 
 TEST(TaskFile, EveryStepReadsIntoItsValue) {
   std::ofstream(std::filesystem::temp_directory_path() / "armlab_replay_test.yaml")
-      << "waypoints: []\n";
+      << "waypoints:\n  - {joints: [0, -30 deg, 30 deg, 0, 0], gripper: close}\n";
   const Parsed p =
       parse(R"(name: every step
 event: pick_n_stack
@@ -308,6 +308,51 @@ TEST(TaskFileErrors, AMissingKeyIsReportedOnceAndNothingFollowsFromIt) {
 TEST(TaskFileErrors, AMissingReplayFileIsRefused) {
   expect_contains(task_with("  - replay: {file: nowhere.yaml}\n"),
                   "t.yaml:3:20: steps[0].replay.file:", "no recorded waypoints at");
+}
+
+// A waypoints file next to nothing else, for the replay tests.
+std::string waypoints_file(const std::string& name, const std::string& text) {
+  const auto path = std::filesystem::temp_directory_path() / name;
+  std::ofstream(path) << text;
+  return path.string();
+}
+
+TEST(TaskFile, AReplayReadsItsWaypointsAndWhatTheGripperDoesAtEach) {
+  const std::string file =
+      waypoints_file("armlab_replay_read.yaml",
+                     "waypoints:\n"
+                     "  - {joints: [10 deg, -30 deg, 30 deg, 0, 0]}\n"
+                     "  - {joints: [0.1, 0.2, 0.3, 0.4, 0.5], gripper: close}\n"
+                     "  - {joints: [0, 0, 0, 0, 0], gripper: open}\n");
+  const Parsed p = parse(task_with("  - replay: {file: " + file + ", speed: 0.25}\n"));
+  ASSERT_TRUE(p.diag.empty()) << p.all();
+  const auto& r = action<ReplayStep>(p.task, 0);
+  EXPECT_DOUBLE_EQ(r.speed, 0.25);
+  ASSERT_EQ(r.waypoints.size(), 3u);
+  EXPECT_NEAR(r.waypoints[0].joints_rad[0], deg_to_rad(10.0), 1e-12);
+  EXPECT_DOUBLE_EQ(r.waypoints[1].joints_rad[4], 0.5);
+  EXPECT_FALSE(r.waypoints[0].close_gripper.has_value());
+  EXPECT_EQ(r.waypoints[1].close_gripper, true);
+  EXPECT_EQ(r.waypoints[2].close_gripper, false);
+}
+
+TEST(TaskFileErrors, AWaypointsFilesMistakesAreItsOwnWithLineAndColumn) {
+  const std::string file = waypoints_file("armlab_replay_bad.yaml",
+                                          "waypoints:\n"
+                                          "  - {joints: [0, 0, 0, 0, 0]}\n"
+                                          "  - {joints: [0, 0, 0, 0, 0], gripper: shut}\n"
+                                          "  - {joints: [0, 300 deg, 0, 0, 0]}\n"
+                                          "  - {jionts: [0, 0, 0, 0, 0]}\n");
+  const Parsed p = parse(task_with("  - replay: {file: " + file + "}\n"));
+  const std::string all = p.all();
+  EXPECT_NE(all.find(file + ":3:40:"), std::string::npos) << all;  // shut: open or close
+  EXPECT_NE(all.find("open"), std::string::npos) << all;
+  EXPECT_NE(all.find(file + ":4:18:"), std::string::npos) << all;  // 300 deg
+  EXPECT_NE(all.find("outside its limits"), std::string::npos) << all;
+  EXPECT_NE(all.find("did you mean 'joints'"), std::string::npos) << all;
+  const std::string empty = waypoints_file("armlab_replay_empty.yaml", "waypoints: []\n");
+  const Parsed e = parse(task_with("  - replay: {file: " + empty + "}\n"));
+  EXPECT_NE(e.all().find("no waypoints: record some"), std::string::npos) << e.all();
 }
 
 TEST(TaskFileErrors, EveryMistakeInOneFileIsReported) {

@@ -29,6 +29,15 @@ struct CellDriver {
 std::string move_joints(Cell& cell, std::uint32_t command_id, const CellDriver& driver,
                         const kinematics::JointArray& goal_rad, const std::string& what);
 
+// Plans a trajectory from the controller's state (its commanded goal at state.time) into `out`:
+// "" when planned, else why not.
+using TrajectoryPlanner =
+    std::function<std::string(const control::ControllerState& state, trajectory::Trajectory& out)>;
+// Sends the trajectory `plan` makes, saying `what`, and waits for the arm to finish it: "" when
+// it did, else what went wrong (move_joints is this with a jerk-limited move to one goal).
+std::string move_along(Cell& cell, std::uint32_t command_id, const CellDriver& driver,
+                       const std::string& what, const TrajectoryPlanner& plan);
+
 // Brakes whatever the arm is doing to rest (resubmitting while the command queue is full) and
 // advances the cell until it no longer moves, at most `timeout_s`. False when no stop was taken.
 bool brake_to_rest(Cell& cell, std::uint32_t command_id, double timeout_s = 3.0);

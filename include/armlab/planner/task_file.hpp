@@ -166,9 +166,17 @@ struct GripperStep {
 struct WaitStep {
   double duration_s = 0.0;
 };
+// One recorded waypoint: the arm's joints, and what the gripper does once it is there.
+struct RecordedWaypoint {
+  kinematics::JointArray joints_rad{};
+  std::optional<bool> close_gripper;  // true: close, false: open, none: leave it
+};
+inline constexpr std::size_t kMaxRecordedWaypoints = 1000;
+
 struct ReplayStep {
   std::filesystem::path file;  // recorded waypoints (resolved against the task file's folder)
-  double speed = 1.0;          // fraction of the recorded speed, (0, 1]
+  double speed = 1.0;          // fraction of the arm's speed limits, (0, 1]
+  std::vector<RecordedWaypoint> waypoints;  // read from `file` when the task is read
 };
 
 struct Step;

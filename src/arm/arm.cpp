@@ -560,6 +560,16 @@ IoResult Arm::set_torque(bool enabled) {
     }
   }
   for (std::size_t i = 0; i < servo_count_; ++i) torque_data_[i] = enabled ? 1 : 0;
+  return write_torque();
+}
+
+IoResult Arm::set_joints_limp() {
+  for (std::size_t i = 0; i < servo_count_; ++i)
+    torque_data_[i] = config_.servos[i].role == ServoRole::kGripper ? 1 : 0;
+  return write_torque();
+}
+
+IoResult Arm::write_torque() {
   const BusResult r =
       bus_.sync_write(reg::kTorqueEnable, 1, std::span(all_ids_).first(servo_count_),
                       std::span(torque_data_).first(servo_count_));

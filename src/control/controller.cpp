@@ -82,6 +82,17 @@ void Controller::enter_fault(SafetyState to, const Violation& cause, TimePoint n
   transition(to, cause, now);
 }
 
+// An e-stop. While teaching, the joints are limp in a person's hands: they hold where they are
+// first (torque on, the goal the measured pose), then the e-stop holds that goal as any other.
+void Controller::estop(TimePoint now) {
+  if (teaching_) {
+    teaching_ = false;
+    rest_at(clamped_to_limits(measured_.position_rad));
+    set_torque(true, now, Reason::kEStopRequested);
+  }
+  enter_fault(SafetyState::kEStop, {Reason::kEStopRequested}, now);
+}
+
 void Controller::start_brake(double fraction) {
   braking_ = true;
   for (std::size_t i = 0; i < kNumJoints; ++i) {
@@ -154,8 +165,7 @@ void Controller::apply(const ControlCommand& c, TimePoint now) {
       has_pending_ = false;
       return;
     case Kind::kEStop:
-      if (safety_ != SafetyState::kEStop)
-        enter_fault(SafetyState::kEStop, {Reason::kEStopRequested}, now);
+      if (safety_ != SafetyState::kEStop) estop(now);
       return;
     case Kind::kReset:
       if (!needs_reset(safety_) || braking_ || settling_) {
@@ -187,17 +197,45 @@ void Controller::apply(const ControlCommand& c, TimePoint now) {
       if (safety_ != SafetyState::kDisabled || recovering_) return;
       rest_at(clamped_to_limits(measured_.position_rad));
       set_torque(true, now, Reason::kEnabled);
-      if (torque_enabled_) transition(SafetyState::kIdle, {Reason::kEnabled}, now);
+      if (torque_enabled_) {
+        teaching_ = false;
+        transition(SafetyState::kIdle, {Reason::kEnabled}, now);
+      }
       return;
     case Kind::kDisable:
-      if (safety_ == SafetyState::kDisabled) return;
+      if (safety_ == SafetyState::kDisabled && !teaching_) return;
       active_.clear();
       has_pending_ = false;
       braking_ = false;
       settling_ = false;
       set_torque(false, now, Reason::kDisabled);
+      teaching_ = false;
       transition(SafetyState::kDisabled, {Reason::kDisabled}, now);
       return;
+    case Kind::kTeach: {
+      // Only from rest: never let go of an arm that is moving, braking or faulted.
+      if ((safety_ != SafetyState::kIdle && safety_ != SafetyState::kHolding) || braking_ ||
+          recovering_) {
+        refuse(c.id, Reason::kCommandRefused, now);
+        return;
+      }
+      const arm::IoResult r = arm_.set_joints_limp();
+      ControlEvent e;
+      e.kind = ControlEvent::Kind::kTorque;
+      e.transition = Transition{now, safety_, safety_, Violation{Reason::kTeach, -1, 0.0, 0.0}};
+      e.io = r;
+      post(e);
+      if (r != arm::IoResult::kOk) {
+        refuse(c.id, Reason::kCommandRefused, now);
+        return;
+      }
+      active_.clear();
+      has_pending_ = false;
+      torque_enabled_ = false;
+      teaching_ = true;
+      transition(SafetyState::kDisabled, {Reason::kTeach}, now);
+      return;
+    }
     case Kind::kGripperOpen:
       gripper_effort_ = -std::clamp(c.gripper_effort, 0.0, 1.0);
       return;
@@ -275,8 +313,7 @@ void Controller::tick(TimePoint now) {
   if (const std::uint64_t requested = estop_requests_.load(std::memory_order_acquire);
       requested != estops_taken_) {
     estops_taken_ = requested;
-    if (safety_ != SafetyState::kEStop)
-      enter_fault(SafetyState::kEStop, {Reason::kEStopRequested}, now);
+    if (safety_ != SafetyState::kEStop) estop(now);
   }
   // Applied in place in the queue: a command carries a whole trajectory, not worth copying.
   while (commands_.read_available() > 0) {
@@ -359,7 +396,9 @@ void Controller::tick(TimePoint now) {
   gripper_ = gripper_monitor_.update(command_out_, measured_, now);
 
   // 5. Write every goal.
-  if (torque_enabled_ && safety_ != SafetyState::kDisabled) {
+  // (Teaching: the limp joints take their goal, the measured pose, without moving; the gripper's
+  // effort is what matters.)
+  if ((torque_enabled_ && safety_ != SafetyState::kDisabled) || teaching_) {
     ++bus_.writes;
     if (arm_.write_command(command_out_) != arm::IoResult::kOk) ++bus_.write_errors;
   }
@@ -378,6 +417,7 @@ void Controller::publish(TimePoint now, arm::IoResult io) {
   s.measured = measured_;
   s.commanded = commanded_;
   s.torque_enabled = torque_enabled_;
+  s.teaching = teaching_;
   s.active_move_id = active_id_;
   s.finished_move_id = finished_id_;
   s.superseded_move_id = superseded_id_;

@@ -71,6 +71,8 @@ const char* to_string(Reason reason) {
       return "e-stop braked to rest, torque off (estop_policy: torque_off)";
     case Reason::kFaultTorqueOff:
       return "fault braked to rest, torque off (fault_policy: torque_off)";
+    case Reason::kTeach:
+      return "teach: the joints limp, the gripper on";
   }
   return "unknown";
 }

@@ -82,6 +82,10 @@ struct World::Impl {
   std::array<int, kNumJoints> joint_qpos{};
   std::array<int, kNumJoints> joint_dof{};
   std::array<int, kNumJoints> joint_actuator{};
+  bool hand = false;  // set_hand(): a person's grip on the arm
+  bool hand_took_hold = false;
+  kinematics::JointArray hand_target{};
+  kinematics::JointArray hand_grip{};  // where the grip is now, moving toward hand_target
   int finger_qpos = -1;
   int finger_dof = -1;
   int finger_actuator[2] = {-1, -1};
@@ -247,6 +251,30 @@ void World::Impl::control() {
   for (int i = 0; i < model->nu; ++i) d->ctrl[i] = 0.0;
   const double h = static_cast<double>(timestep_ns) * 1e-9;
   for (auto& plant : plants) plant->apply(d, h);
+  if (hand && arm) {
+    // A firm grip: the joints go where the hand takes them, whatever the motors or the load
+    // (a spring stiff enough to hold the arm still would ring at the wrist's small inertia).
+    const double step = World::kHandSpeed_rad_s * h;
+    for (std::size_t j = 0; j < kNumJoints; ++j) {
+      if (!hand_took_hold) hand_grip[j] = d->qpos[joint_qpos[j]];
+      const double move = std::clamp(hand_target[j] - hand_grip[j], -step, step);
+      hand_grip[j] += move;
+      d->qpos[joint_qpos[j]] = hand_grip[j];
+      d->qvel[joint_dof[j]] = move / h;
+    }
+    hand_took_hold = true;
+  }
+}
+
+void World::set_hand(const std::optional<kinematics::JointArray>& joints_rad) {
+  Impl& w = *impl_;
+  if (!joints_rad) {
+    w.hand = false;
+    w.hand_took_hold = false;
+    return;
+  }
+  w.hand_target = *joints_rad;
+  w.hand = true;
 }
 
 World::World(const std::vector<BlockState>& blocks, const WorldOptions& options)

@@ -25,6 +25,7 @@ class CountingArm final : public arm::ArmIo {
   }
   arm::IoResult write_command(const arm::ArmCommand&) override { return arm::IoResult::kOk; }
   arm::IoResult set_torque(bool) override { return arm::IoResult::kOk; }
+  arm::IoResult set_joints_limp() override { return arm::IoResult::kOk; }
   arm::IoResult reboot_alerted() override { return arm::IoResult::kOk; }
 
   std::atomic<std::uint64_t> reads{0};

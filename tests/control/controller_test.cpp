@@ -464,3 +464,65 @@ TEST(Controller, GripperClosingOnNothingEndsClosedAndOnABlockReportsHolding) {
 
 }  // namespace
 }  // namespace armlab::control
+
+namespace armlab::control {
+namespace {
+
+// Teach mode: from rest only, the joints limp (torque off, the goal following the arm), the
+// gripper still driven; moves are refused until enable holds the arm where it is; an e-stop while
+// teaching puts the torque back on where the arm is before it holds.
+TEST(Controller, TeachLetsTheJointsGoLimpWithTheGripperDrivenAndAnEStopHoldsWhereTheArmIs) {
+  LockstepArm cell;
+  cell.run_for(0.1);
+  // Not while moving.
+  ASSERT_TRUE(cell.submit(cell.jerk_limited_move({0.6, 0, 0, 0, 0}, 1)));
+  cell.run_for(0.2);
+  ControlCommand teach = cell.simple(Kind::kTeach);
+  teach.id = 2;
+  ASSERT_TRUE(cell.submit(teach));
+  cell.step();
+  EXPECT_EQ(cell.state().refused_command_id, 2u);
+  EXPECT_EQ(cell.state().safety, SafetyState::kMoving);
+  ASSERT_TRUE(cell.run_until(
+      [](const ControllerState& s) { return s.safety == SafetyState::kIdle; }, 10.0));
+
+  teach.id = 3;
+  ASSERT_TRUE(cell.submit(teach));
+  cell.run_for(0.05);
+  EXPECT_EQ(cell.state().safety, SafetyState::kDisabled);
+  EXPECT_TRUE(cell.state().teaching);
+  EXPECT_FALSE(cell.state().torque_enabled);
+  EXPECT_EQ(cell.state().last_transition.cause.reason, Reason::kTeach);
+  // The fingers still answer while teaching.
+  ASSERT_TRUE(cell.submit(cell.simple(Kind::kGripperClose)));
+  cell.run_for(0.05);
+  EXPECT_GT(cell.state().gripper_effort, 0.0);
+  // A move is refused: nobody moves an arm a person holds.
+  ControlCommand move = cell.jerk_limited_move({0, 0, 0, 0, 0}, 4);
+  ASSERT_TRUE(cell.submit(move));
+  cell.step();
+  EXPECT_EQ(cell.state().refused_command_id, 4u);
+  // Enable ends it, holding where the arm is.
+  ASSERT_TRUE(cell.submit(cell.simple(Kind::kEnable)));
+  cell.run_for(0.05);
+  EXPECT_EQ(cell.state().safety, SafetyState::kIdle);
+  EXPECT_FALSE(cell.state().teaching);
+  EXPECT_TRUE(cell.state().torque_enabled);
+  EXPECT_LT(distance(cell.state().commanded.position_rad, cell.state().measured.position_rad),
+            0.02);
+
+  teach.id = 5;
+  ASSERT_TRUE(cell.submit(teach));
+  cell.run_for(0.05);
+  ASSERT_TRUE(cell.state().teaching);
+  (void)cell.controller().request_estop();
+  cell.run_for(0.1);
+  EXPECT_EQ(cell.state().safety, SafetyState::kEStop);
+  EXPECT_FALSE(cell.state().teaching);
+  EXPECT_TRUE(cell.state().torque_enabled) << "an e-stop holds the arm, limp or not";
+  EXPECT_LT(distance(cell.state().commanded.position_rad, cell.state().measured.position_rad),
+            0.02);
+}
+
+}  // namespace
+}  // namespace armlab::control

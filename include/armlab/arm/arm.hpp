@@ -121,6 +121,7 @@ class Arm final : public ArmIo {
   // One sync write of Torque Enable to every servo. Turning on first sets every goal to the
   // last position read, so nothing jumps.
   IoResult set_torque(bool enabled) override;
+  IoResult set_joints_limp() override;
   // Reboot for every servo whose last reading carried the Alert bit.
   IoResult reboot_alerted() override;
 
@@ -133,6 +134,8 @@ class Arm final : public ArmIo {
   dynamixel::Bus& bus() { return bus_; }
 
  private:
+  // Torque Enable as torque_data_ has it, to every servo in one sync write.
+  IoResult write_torque();
   bool configure(const ServoSpec& spec, ServoReport& report, int& eeprom_writes);
   bool hold_and_profile(const ServoSpec& spec, ServoReport& report);
   bool reboot_and_wait(const ServoSpec& spec);

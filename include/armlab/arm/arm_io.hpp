@@ -79,6 +79,9 @@ class ArmIo {
   // Torque Enable on or off for every servo, in one write. The control thread uses it on a safety
   // transition (fault with the torque-off policy, disable, recovery), never in the steady cycle.
   virtual IoResult set_torque(bool enabled) = 0;
+  // Torque off on the arm's joints, on for the gripper, in one write: teaching, where a person
+  // moves the arm by hand and the fingers keep what they hold. set_torque(true) ends it.
+  virtual IoResult set_joints_limp() = 0;
   // Sends Reboot to every servo whose last status carried the Alert bit: the only way to clear a
   // latched hardware error. The servo comes back after about a second with torque off.
   virtual IoResult reboot_alerted() = 0;

@@ -46,7 +46,9 @@ struct ControlCommand {
     kEnable,
     kDisable,
     kGripperOpen,
-    kGripperClose
+    kGripperClose,
+    kTeach  // from idle or holding: the joints limp (disabled), the gripper working; kEnable ends
+            // it
   };
   Kind kind = Kind::kStop;
   std::uint32_t id = 0;  // echoed in the state so the sender can wait for its move
@@ -88,6 +90,7 @@ struct ControllerState {
   arm::ArmState measured;
   JointState commanded;  // the goal written this tick, with its velocity and acceleration
   bool torque_enabled = false;
+  bool teaching = false;  // disabled by kTeach: the joints limp, the gripper's torque on
   std::uint32_t active_move_id = 0;
   std::uint32_t finished_move_id = 0;
   std::uint32_t superseded_move_id = 0;  // the last move a newer one replaced before it finished
@@ -163,6 +166,7 @@ class Controller {
   void start_move(const Trajectory& trajectory, TimePoint start_at, std::uint32_t id,
                   TimePoint now);
   void transition(SafetyState to, const Violation& cause, TimePoint now);
+  void estop(TimePoint now);
   void enter_fault(SafetyState to, const Violation& cause, TimePoint now);
   void refuse(std::uint32_t command_id, Reason reason, TimePoint now);
   // The goal at rest at `position_rad` (zero velocity and acceleration).
@@ -206,6 +210,7 @@ class Controller {
   TimePoint last_tick_{0};
   TimePoint recovery_until_{0};
   bool recovering_ = false;
+  bool teaching_ = false;
 
   Trajectory active_;
   TimePoint active_start_{0};

@@ -48,6 +48,7 @@ enum class Reason : std::uint8_t {
   kRecoveryFailed,  // the rebooted servos did not come back clean
   kEStopTorqueOff,  // torque cut once an e-stop's brake ended (estop_policy: torque_off)
   kFaultTorqueOff,  // torque cut once a fault's brake ended (fault_policy: torque_off)
+  kTeach,           // the arm's joints limp for a person to move, the gripper on (teach mode)
 };
 
 // A fault or e-stop: the states only an explicit reset leaves (moves are refused until then).

@@ -37,13 +37,26 @@ json to_json(const Request& r) {
   if (r.command == Request::Command::kGripper)
     j["action"] = r.gripper == Request::Gripper::kOpen ? "open" : "close";
   if (r.command == Request::Command::kSnapshot) j["dir"] = r.snapshot_dir;
+  if (r.command == Request::Command::kTaskRun) j["task"] = r.task;
+  if (r.command == Request::Command::kTeachRecord && r.teach_gripper)
+    j["gripper"] = *r.teach_gripper == Request::Gripper::kOpen ? "open" : "close";
+  if (r.command == Request::Command::kTeachSave) {
+    j["file"] = r.teach_file;
+    j["times"] = r.teach_times;
+  }
+  if (r.command == Request::Command::kSimHand) {
+    j["joints"] = nullptr;
+    if (r.hand_joints_rad) j["joints"] = *r.hand_joints_rad;
+  }
   return j;
 }
 
 bool same(const Request& a, const Request& b) {
   return a.command == b.command && (a.command != Request::Command::kPose || a.pose == b.pose) &&
          (a.command != Request::Command::kGripper || a.gripper == b.gripper) &&
-         a.snapshot_dir == b.snapshot_dir;
+         a.snapshot_dir == b.snapshot_dir && a.task == b.task &&
+         a.teach_gripper == b.teach_gripper && a.teach_file == b.teach_file &&
+         a.teach_times == b.teach_times && a.hand_joints_rad == b.hand_joints_rad;
 }
 
 void check_line(std::string_view line) {
@@ -156,7 +169,7 @@ struct Link {
   }
 };
 
-json dispatch(const Request& r, armlab::daemon::SteadyTime) {
+json dispatch(const Request& r, armlab::daemon::SteadyTime, const armlab::daemon::Requester&) {
   switch (r.command) {
     case Request::Command::kSnapshot:
       if (r.snapshot_dir.size() % 3 == 0) throw std::runtime_error("disk full: " + r.snapshot_dir);

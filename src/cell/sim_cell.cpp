@@ -107,6 +107,9 @@ class LockstepSimCell final : public SimCell {
   camera::FrameSource& camera() override { return camera_.source(); }
   std::vector<sim::BlockState> blocks() override { return world_.blocks(); }
   sim::ArmTruth arm() override { return world_.arm(); }
+  void guide_arm(const std::optional<kinematics::JointArray>& joints_rad) override {
+    world_.set_hand(joints_rad);
+  }
   camera::Snapshot snapshot() override { return camera_.snapshot(now()); }
   std::string stop() override { return arm_.stack().stop(); }
   std::string describe() const override {
@@ -171,6 +174,9 @@ class RealtimeSimCell final : public SimCell {
     sim::ArmTruth out;
     server_->with_bus([&](sim::ServoBus&) { out = world_.arm(); });
     return out;
+  }
+  void guide_arm(const std::optional<kinematics::JointArray>& joints_rad) override {
+    server_->with_bus([&](sim::ServoBus&) { world_.set_hand(joints_rad); });
   }
   camera::Snapshot snapshot() override { return camera_.snapshot(now()); }
   std::optional<control::LoopReport> loop_report() const override {

@@ -287,6 +287,56 @@ int run(int argc, char** argv) {
   task->add_subcommand("list", "the shipped tasks and the recent runs")->callback([&] {
     request = {{"command", "task_list"}};
   });
+
+  // Teach and repeat: the joints limp, a person moves the arm, waypoints are kept, then saved as
+  // a task that replays them.
+  CLI::App* teach = app.add_subcommand("teach", "teach by hand: waypoints recorded, then replayed");
+  teach->require_subcommand(1);
+  bool confirmed = false;
+  auto* start = teach->add_subcommand(
+      "start", "the joints go limp (the gripper keeps its hold): from the sleep pose only");
+  start->add_flag("--yes", confirmed, "do not ask: I am holding the arm");
+  start->callback([&] { request = {{"command", "teach_start"}}; });
+  std::string teach_gripper;
+  teach->add_subcommand("record", "keep the arm's pose as the next waypoint")
+      ->callback([&] {
+        request = {{"command", "teach_record"}};
+        if (!teach_gripper.empty()) request["gripper"] = teach_gripper;
+      })
+      ->add_option("--gripper", teach_gripper, "the fingers open or close there (and now)")
+      ->check(CLI::IsMember({"open", "close"}));
+  std::string teach_file;
+  int teach_times = 1;
+  auto* save = teach->add_subcommand(
+      "save", "write the waypoints and a task that replays them (a name goes to the state folder)");
+  save->add_option("file", teach_file, "a name, or a path the daemon may write")->required();
+  save->add_option("--times", teach_times, "the task replays them this many times (default 1)")
+      ->check(CLI::Range(1, 1000));
+  save->callback([&] {
+    std::error_code ec;
+    const bool path = teach_file.find('/') != std::string::npos;
+    request = {{"command", "teach_save"},
+               {"file", path ? std::filesystem::absolute(teach_file, ec).string() : teach_file},
+               {"times", teach_times}};
+  });
+  teach->add_subcommand("stop", "torque on: the arm holds where it is")->callback([&] {
+    request = {{"command", "teach_stop"}};
+  });
+  std::vector<double> hand_deg;
+  bool hand_release = false;
+  auto* hand = app.add_subcommand(
+      "sim-hand", "simulator: a hand moves the limp arm to these joints (deg), as a person would");
+  hand->add_option("joints", hand_deg, "waist shoulder elbow wrist_angle wrist_rotate (deg)")
+      ->expected(5);
+  hand->add_flag("--release", hand_release, "let go of the arm");
+  hand->callback([&] {
+    json joints = nullptr;
+    if (!hand_release) {
+      joints = json::array();
+      for (double d : hand_deg) joints.push_back(d * 3.14159265358979323846 / 180.0);
+    }
+    request = {{"command", "sim_hand"}, {"joints", joints}};
+  });
   std::string pose, action, dir;
   app.add_subcommand("pose", "move to a named pose")
       ->callback([&] {
@@ -318,6 +368,17 @@ int run(int argc, char** argv) {
   }
 
   if (watching) return watch(socket, watch_hz);
+  if (request.value("command", "") == "teach_start" && !confirmed) {
+    std::fprintf(stderr,
+                 "armlabctl teach start: the arm's joints go limp: it will fall where nothing "
+                 "holds it.\nHold it (it rests at the sleep pose), keep clear of its path, and "
+                 "type yes to go on: ");
+    std::string answer;
+    if (!std::getline(std::cin, answer) || answer != "yes") {
+      std::fprintf(stderr, "\nnot started (--yes skips this question)\n");
+      return kExitUsage;
+    }
+  }
   std::string error;
   const auto reply = ask(socket, request, error);
   if (!reply) {
@@ -366,6 +427,16 @@ int run(int argc, char** argv) {
     }
   } else if (request["command"] == "stats") {
     print_stats(*reply);
+  } else if (request["command"] == "teach_record") {
+    std::printf("waypoint %zu:", reply->value("waypoint", std::size_t{0}));
+    for (const auto& d : reply->at("joints_deg")) std::printf(" %.1f", d.get<double>());
+    std::printf(" deg%s%s\n", reply->contains("gripper") ? ", gripper " : "",
+                reply->value("gripper", "").c_str());
+  } else if (request["command"] == "teach_save") {
+    std::printf("%zu waypoints in %s; the task %s replays them %d time(s): armlabctl task run %s\n",
+                reply->value("count", std::size_t{0}), reply->value("waypoints", "").c_str(),
+                reply->value("task", "").c_str(), reply->value("times", 1),
+                reply->value("task", "").c_str());
   } else if (request["command"] == "blocks") {
     for (const auto& b : reply->at("blocks")) {
       const auto& p = b.at("position_mm");

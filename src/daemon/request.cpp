@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <nlohmann/json.hpp>
 #include <vector>
 
@@ -16,28 +17,36 @@ using Command = Request::Command;
 struct CommandSpec {
   const char* name;
   Command command;
-  const char* field;  // the one field it takes besides "command" (nullptr: none)
+  std::array<const char*, 2> fields;  // what it takes besides "command" (nullptr: none)
 };
 
-constexpr std::array<CommandSpec, 16> kCommands{{{"status", Command::kStatus, nullptr},
-                                                 {"stop", Command::kStop, nullptr},
-                                                 {"estop", Command::kEStop, nullptr},
-                                                 {"reset", Command::kReset, nullptr},
-                                                 {"enable", Command::kEnable, nullptr},
-                                                 {"disable", Command::kDisable, nullptr},
-                                                 {"pose", Command::kPose, "name"},
-                                                 {"gripper", Command::kGripper, "action"},
-                                                 {"snapshot", Command::kSnapshot, "dir"},
-                                                 {"blocks", Command::kBlocks, nullptr},
-                                                 {"task_run", Command::kTaskRun, "task"},
-                                                 {"task_status", Command::kTaskStatus, nullptr},
-                                                 {"task_cancel", Command::kTaskCancel, nullptr},
-                                                 {"task_list", Command::kTaskList, nullptr},
-                                                 {"world", Command::kWorld, nullptr},
-                                                 {"stats", Command::kStats, nullptr}}};
+constexpr std::array<CommandSpec, 21> kCommands{{
+    {"status", Command::kStatus, {}},
+    {"stop", Command::kStop, {}},
+    {"estop", Command::kEStop, {}},
+    {"reset", Command::kReset, {}},
+    {"enable", Command::kEnable, {}},
+    {"disable", Command::kDisable, {}},
+    {"pose", Command::kPose, {"name", nullptr}},
+    {"gripper", Command::kGripper, {"action", nullptr}},
+    {"snapshot", Command::kSnapshot, {"dir", nullptr}},
+    {"blocks", Command::kBlocks, {}},
+    {"task_run", Command::kTaskRun, {"task", nullptr}},
+    {"task_status", Command::kTaskStatus, {}},
+    {"task_cancel", Command::kTaskCancel, {}},
+    {"task_list", Command::kTaskList, {}},
+    {"world", Command::kWorld, {}},
+    {"stats", Command::kStats, {}},
+    {"teach_start", Command::kTeachStart, {}},
+    {"teach_record", Command::kTeachRecord, {"gripper", nullptr}},
+    {"teach_save", Command::kTeachSave, {"file", "times"}},
+    {"teach_stop", Command::kTeachStop, {}},
+    {"sim_hand", Command::kSimHand, {"joints", nullptr}},
+}};
 constexpr const char* kCommandList =
     "status, stop, estop, reset, enable, disable, pose, gripper, snapshot, blocks, task_run, "
-    "task_status, task_cancel, task_list, world, stats";
+    "task_status, task_cancel, task_list, world, stats, teach_start, teach_record, teach_save, "
+    "teach_stop, sim_hand";
 constexpr const char* kExample =
     "a request is one JSON object per line, e.g. {\"command\": \"status\"}";
 
@@ -176,13 +185,17 @@ Result<Request> parse_request(std::string_view line) {
   }
   for (const auto& item : request.items()) {
     const std::string& key = item.key();
-    if (key == "command" || (spec->field != nullptr && key == spec->field)) continue;
-    const std::string takes =
-        spec->field ? std::string("takes only \"command\" and \"") + spec->field + "\""
-                    : std::string("takes only \"command\"");
+    const bool takes = std::any_of(spec->fields.begin(), spec->fields.end(),
+                                   [&](const char* f) { return f != nullptr && key == f; });
+    if (key == "command" || takes) continue;
+    std::string allowed = "takes only \"command\"";
+    for (const char* f : spec->fields) {
+      if (f != nullptr) allowed += std::string(" and \"") + f + "\"";
+    }
     return Error{std::string(spec->name) + ": unknown field " + quoted(key) +
-                 did_you_mean(key, {"command", "name", "action", "dir", "task"}) + ": " +
-                 spec->name + " " + takes};
+                 did_you_mean(key, {"command", "name", "action", "dir", "task", "gripper", "file",
+                                    "times", "joints"}) +
+                 ": " + spec->name + " " + allowed};
   }
 
   Request r;
@@ -225,6 +238,47 @@ Result<Request> parse_request(std::string_view line) {
             "names them)"};
       }
       r.task = *task;
+      break;
+    }
+    case Command::kTeachRecord:
+      if (request.contains("gripper")) {
+        const Result<std::size_t> g =
+            choice_field(request, "teach_record", "gripper", {"open", "close"}, "actions");
+        if (!g) return g.error();
+        r.teach_gripper = *g == 0 ? Request::Gripper::kOpen : Request::Gripper::kClose;
+      }
+      break;
+    case Command::kTeachSave: {
+      const Result<std::string> file = string_field(
+          request, "teach_save", "file", "a string: a name (saved in the state folder) or a path");
+      if (!file) return file.error();
+      if (file->empty() || file->size() > 4096 || file->find('\0') != std::string::npos)
+        return Error{"teach_save: field \"file\" needs a name or a path, e.g. \"cycle\""};
+      r.teach_file = *file;
+      if (const auto t = request.find("times"); t != request.end()) {
+        if (!t->is_number_integer() || *t < 1 || *t > 1000)
+          return Error{"teach_save: field \"times\" needs a whole number from 1 to 1000; got " +
+                       describe(*t)};
+        r.teach_times = t->get<int>();
+      }
+      break;
+    }
+    case Command::kSimHand: {
+      const auto j = request.find("joints");
+      if (j == request.end())
+        return Error{
+            "sim_hand: field \"joints\" is missing: it needs 5 angles (rad), or null to "
+            "let go"};
+      if (j->is_null()) break;
+      if (!j->is_array() || j->size() != 5 || !std::all_of(j->begin(), j->end(), [](const json& v) {
+            return v.is_number() && std::isfinite(v.get<double>());
+          })) {
+        return Error{"sim_hand: field \"joints\" needs 5 numbers (rad, waist first) or null; got " +
+                     describe(*j)};
+      }
+      std::array<double, 5> q{};
+      for (std::size_t i = 0; i < q.size(); ++i) q[i] = (*j)[i].get<double>();
+      r.hand_joints_rad = q;
       break;
     }
     default:

@@ -1,11 +1,13 @@
 #include "armlab/daemon/request_handler.hpp"
 
+#include <fstream>
 #include <thread>
 
 #include "armlab/cell/motion.hpp"
 #include "armlab/cell/sim_truth.hpp"
 #include "armlab/cell/snapshots.hpp"
 #include "armlab/control/telemetry_writer.hpp"
+#include "armlab/daemon/task_files.hpp"
 #include "armlab/trajectory/jerk_limited.hpp"
 
 namespace armlab::daemon {
@@ -246,6 +248,148 @@ std::optional<json> RequestHandler::refuse_if_task_runs(const Request& request) 
                "): armlabctl task cancel stops it (the arm brakes and holds), then try again");
 }
 
+// Teach mode: the joints limp (the gripper on) for a person to move the arm, only from the sleep
+// pose, where the arm rests on itself and nothing falls when the torque goes.
+json RequestHandler::teach_start() {
+  const control::ControllerState s = read_state();
+  if (s.teaching) return error("teach_start: already teaching (armlabctl teach stop ends it)");
+  if (s.safety != control::SafetyState::kIdle && s.safety != control::SafetyState::kHolding) {
+    return error(std::string("teach_start: the arm is ") + control::to_string(s.safety) +
+                 ": teaching starts only with the arm at rest and its torque on");
+  }
+  const kinematics::RobotModel& robot = cell_.robot();
+  const auto names = robot.joint_names();
+  constexpr double kAtSleep_rad = 0.14;  // 8 deg
+  for (std::size_t j = 0; j < names.size(); ++j) {
+    const double off = s.measured.position_rad[j] - robot.sleep_rad[j];
+    if (std::abs(off) > kAtSleep_rad) {
+      return error("teach_start: the arm is not at its sleep pose (" + names[j] + " is " +
+                   std::to_string(static_cast<int>(std::lround(rad_to_deg(off)))) +
+                   " deg away), where it rests when the joints go limp: armlabctl pose sleep, "
+                   "then teach start");
+    }
+  }
+  control::ControlCommand c;
+  c.kind = control::ControlCommand::Kind::kTeach;
+  json reply = submit_and_wait(c, "teach_start");
+  if (!reply.value("ok", false)) return reply;
+  taught_.clear();
+  last_move_id_ = 0;
+  reply["note"] =
+      "the joints are limp: hold the arm and move it by hand; armlabctl teach record keeps a "
+      "waypoint, teach stop holds the arm where it is";
+  return reply;
+}
+
+json RequestHandler::teach_record(const Request& request) {
+  const control::ControllerState s = read_state();
+  if (!s.teaching) return error("teach_record: not teaching (armlabctl teach start first)");
+  if (taught_.size() >= planner::kMaxRecordedWaypoints) {
+    return error("teach_record: " + std::to_string(taught_.size()) +
+                 " waypoints already, the most a recording holds: teach save it");
+  }
+  planner::RecordedWaypoint w;
+  const auto& joints = cell_.robot().joints;
+  for (std::size_t j = 0; j < w.joints_rad.size(); ++j) {
+    w.joints_rad[j] =
+        std::clamp(s.measured.position_rad[j], joints[j].limits.min_rad, joints[j].limits.max_rad);
+  }
+  json reply = {{"ok", true}};
+  if (request.teach_gripper) {
+    const bool close = *request.teach_gripper == Request::Gripper::kClose;
+    w.close_gripper = close;
+    control::ControlCommand g;
+    g.kind = close ? Kind::kGripperClose : Kind::kGripperOpen;
+    if (json sent = submit(g, "teach_record"); !sent.value("ok", false)) return sent;
+    reply["gripper"] = close ? "close" : "open";
+  }
+  taught_.push_back(w);
+  json deg = json::array();
+  for (double q : w.joints_rad) deg.push_back(rad_to_deg(q));
+  reply["waypoint"] = taught_.size();
+  reply["joints_deg"] = deg;
+  return reply;
+}
+
+// The waypoints, and a task that replays them (`times` over), side by side: NAME in the state
+// folder's taught/, or the path given. The task is checked as any task is before it is kept.
+json RequestHandler::teach_save(const Request& request) {
+  if (taught_.empty()) return error("teach_save: nothing recorded (armlabctl teach record)");
+  namespace fs = std::filesystem;
+  fs::path task_path = request.teach_file;
+  if (task_path.is_relative()) {
+    const fs::path state = tasks_ != nullptr ? tasks_->config().state_dir : fs::path("runs");
+    task_path = state / "taught" / task_path;
+  }
+  if (task_path.extension() != ".yaml") task_path += ".yaml";
+  const std::string stem = task_path.stem().string();
+  const fs::path waypoints_path = task_path.parent_path() / (stem + ".waypoints.yaml");
+  std::error_code ec;
+  fs::create_directories(task_path.parent_path(), ec);
+  const std::string replay = "replay: {file: " + waypoints_path.filename().string() + "}";
+  std::string task = "# Taught with armlabctl teach (" + std::to_string(taught_.size()) +
+                     " waypoints); armlabctl task run " + task_path.string() + "\nname: " + stem +
+                     "\nsteps:\n";
+  task += request.teach_times > 1 ? "  - repeat: {times: " + std::to_string(request.teach_times) +
+                                        ", steps: [" + replay + "]}\n"
+                                  : "  - " + replay + "\n";
+  for (const auto& [path, text] :
+       {std::pair{waypoints_path, planner::format_waypoints(taught_, cell_.robot().joint_names())},
+        std::pair{task_path, task}}) {
+    std::ofstream out(path);
+    out << text;
+    out.close();
+    if (!out) {
+      return error("teach_save: cannot write " + path.string() +
+                   " (a folder armlabd may write to: a plain name goes to its state folder)");
+    }
+  }
+  json reply = {{"ok", true},
+                {"task", task_path.string()},
+                {"waypoints", waypoints_path.string()},
+                {"count", taught_.size()},
+                {"times", request.teach_times}};
+  if (tasks_ != nullptr) {
+    config::Diagnostics diagnostics;
+    if (!load_checked_task(tasks_->config().config_dir, task_path, diagnostics)) {
+      std::string why;
+      for (const auto& d : diagnostics.items()) why += d.str() + "\n";
+      return error("teach_save: written, but the task does not check:\n" + why);
+    }
+  }
+  return reply;
+}
+
+json RequestHandler::teach_stop() {
+  if (!read_state().teaching) return error("teach_stop: not teaching");
+  control::ControlCommand c;
+  c.kind = Kind::kEnable;
+  json reply = submit_and_wait(c, "teach_stop");
+  // The arm holds where the hand left it; then the hand lets go (simulator).
+  if (reply.value("ok", false) && cell_.truth() != nullptr) cell_.truth()->guide_arm(std::nullopt);
+  if (reply.value("ok", false)) reply["recorded"] = taught_.size();
+  return reply;
+}
+
+json RequestHandler::sim_hand(const Request& request) {
+  cell::SimTruth* truth = cell_.truth();
+  if (truth == nullptr)
+    return error("sim_hand: this is the real cell: the hand on the arm is yours");
+  if (request.hand_joints_rad && !read_state().teaching) {
+    return error(
+        "sim_hand: the joints are not limp, and a hand fighting the servos faults the arm: "
+        "armlabctl teach start first");
+  }
+  if (!request.hand_joints_rad) {
+    truth->guide_arm(std::nullopt);
+    return {{"ok", true}, {"hand", "let go"}};
+  }
+  kinematics::JointArray q{};
+  for (std::size_t j = 0; j < q.size(); ++j) q[j] = (*request.hand_joints_rad)[j];
+  truth->guide_arm(q);
+  return {{"ok", true}, {"hand", "moving the arm"}};
+}
+
 json RequestHandler::handle(const Request& request, std::chrono::steady_clock::time_point received,
                             const Requester& by) {
   using Command = Request::Command;
@@ -289,6 +433,16 @@ json RequestHandler::handle(const Request& request, std::chrono::steady_clock::t
                    ": this daemon runs no tasks (it was started without a planner)");
     case Command::kStats:
       return stats();
+    case Command::kTeachStart:
+      return teach_start();
+    case Command::kTeachRecord:
+      return teach_record(request);
+    case Command::kTeachSave:
+      return teach_save(request);
+    case Command::kTeachStop:
+      return teach_stop();
+    case Command::kSimHand:
+      return sim_hand(request);
     default:
       break;
   }
@@ -355,6 +509,11 @@ json RequestHandler::handle(const Request& request, std::chrono::steady_clock::t
     case Command::kTaskList:
     case Command::kWorld:
     case Command::kStats:
+    case Command::kTeachStart:
+    case Command::kTeachRecord:
+    case Command::kTeachSave:
+    case Command::kTeachStop:
+    case Command::kSimHand:
       break;  // answered above
     case Command::kBlocks: {
       cell::SimTruth* truth = cell_.truth();

@@ -663,6 +663,25 @@ TaskFile parse_task(const std::string& text, const std::string& name, const Task
   return task;
 }
 
+std::string format_waypoints(const std::vector<RecordedWaypoint>& waypoints,
+                             const std::array<std::string, kinematics::kNumJoints>& joint_names) {
+  std::ostringstream out;
+  out << "# Recorded waypoints (armlabctl teach); joints:";
+  for (const std::string& name : joint_names) out << " " << name;
+  out << "\nwaypoints:\n";
+  out.setf(std::ios::fixed);
+  out.precision(3);
+  for (const RecordedWaypoint& w : waypoints) {
+    out << "  - {joints: [";
+    for (std::size_t j = 0; j < w.joints_rad.size(); ++j)
+      out << (j ? ", " : "") << rad_to_deg(w.joints_rad[j]) << " deg";
+    out << "]";
+    if (w.close_gripper) out << ", gripper: " << (*w.close_gripper ? "close" : "open");
+    out << "}\n";
+  }
+  return out.str();
+}
+
 TaskFile load_task_file(const std::filesystem::path& path, const TaskContext& context,
                         config::Diagnostics& diagnostics) {
   TaskFile empty;

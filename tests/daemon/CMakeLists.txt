@@ -77,3 +77,13 @@ add_dependencies(daemon_run_task_test armlabd armlabctl)
 armlab_test(NAME daemon_install_test SOURCES install_test.cpp)
 target_compile_definitions(daemon_install_test PRIVATE ARMLAB_BUILD_DIR="${PROJECT_BINARY_DIR}")
 add_dependencies(daemon_install_test armlabd armlabctl)
+
+# Teach and repeat through the socket on the simulated cell (issue 15; realtime: alone).
+armlab_test(NAME daemon_run_teach_test
+  SOURCES run_teach_test.cpp
+  DEPS nlohmann_json::nlohmann_json armlab::planner armlab::kinematics
+  TIMEOUT 900
+  LABELS realtime
+  SERIAL)
+target_compile_definitions(daemon_run_teach_test PRIVATE ARMLABD_PATH="$<TARGET_FILE:armlabd>" ARMLABCTL_PATH="$<TARGET_FILE:armlabctl>")
+add_dependencies(daemon_run_teach_test armlabd armlabctl)

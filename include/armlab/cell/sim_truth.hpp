@@ -19,6 +19,9 @@ class SimTruth {
   virtual sim::ArmTruth arm() = 0;
   // What the scene's camera sees now, with the truth (renders one frame: a few ms).
   virtual camera::Snapshot snapshot() = 0;
+  // A person's hand moving the arm toward these joints (world/world.hpp, World::set_hand), as
+  // someone teaching it would; nothing lets go.
+  virtual void guide_arm(const std::optional<kinematics::JointArray>& joints_rad) = 0;
 };
 
 }  // namespace armlab::cell

@@ -6,7 +6,9 @@
 // an unknown command or field (with the nearest known one), nesting deeper than kMaxDepth.
 // Never throws; not realtime (allocates).
 
+#include <array>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <string_view>
 
@@ -31,16 +33,25 @@ struct Request {
     kTaskCancel,
     kTaskList,
     kWorld,
-    kStats
+    kStats,
+    kTeachStart,
+    kTeachRecord,
+    kTeachSave,
+    kTeachStop,
+    kSimHand
   };
   enum class Pose { kHome, kSleep };
   enum class Gripper { kOpen, kClose };
 
   Command command = Command::kStatus;
-  Pose pose = Pose::kHome;           // kPose: "name"
-  Gripper gripper = Gripper::kOpen;  // kGripper: "action"
-  std::string snapshot_dir;          // kSnapshot: "dir", not empty
-  std::string task;                  // kTaskRun: "task", a file or a shipped task's name
+  Pose pose = Pose::kHome;               // kPose: "name"
+  Gripper gripper = Gripper::kOpen;      // kGripper: "action"
+  std::string snapshot_dir;              // kSnapshot: "dir", not empty
+  std::string task;                      // kTaskRun: "task", a file or a shipped task's name
+  std::optional<Gripper> teach_gripper;  // kTeachRecord: "gripper", what the fingers do there
+  std::string teach_file;                // kTeachSave: "file"
+  int teach_times = 1;                   // kTeachSave: "times", the replay repeated (1 to 1000)
+  std::optional<std::array<double, 5>> hand_joints_rad;  // kSimHand: "joints" (null: let go)
 };
 
 // Who sent a request: the client's credentials as the kernel gives them (SO_PEERCRED), logged

@@ -25,6 +25,7 @@
 #include "armlab/daemon/request.hpp"
 #include "armlab/daemon/task_service.hpp"
 #include "armlab/planner/pick_place.hpp"
+#include "armlab/planner/task_file.hpp"
 
 namespace armlab::daemon {
 
@@ -63,10 +64,16 @@ class RequestHandler {
   std::optional<nlohmann::json> refuse_if_task_runs(const Request& request);
   nlohmann::json task_brief();
   nlohmann::json stats();
+  nlohmann::json teach_start();
+  nlohmann::json teach_record(const Request& request);
+  nlohmann::json teach_save(const Request& request);
+  nlohmann::json teach_stop();
+  nlohmann::json sim_hand(const Request& request);
 
   cell::Cell& cell_;
   TaskService* tasks_ = nullptr;
   std::uint64_t requests_ = 0;
+  std::vector<planner::RecordedWaypoint> taught_;  // teach_record's, since the last teach_start
   planner::CommandIds ids_;
   std::uint32_t last_move_id_ = 0;  // the newest move sent, until a stop, e-stop, reset or disable
   std::uint64_t last_move_ticks_ = 0;  // the loop's published tick count just after it was queued

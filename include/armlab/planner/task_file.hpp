@@ -173,6 +173,11 @@ struct RecordedWaypoint {
 };
 inline constexpr std::size_t kMaxRecordedWaypoints = 1000;
 
+// A waypoints file as the replay step reads it (joint angles in degrees, with the joints' names in
+// a comment), e.g. what `armlabctl teach save` writes.
+std::string format_waypoints(const std::vector<RecordedWaypoint>& waypoints,
+                             const std::array<std::string, kinematics::kNumJoints>& joint_names);
+
 struct ReplayStep {
   std::filesystem::path file;  // recorded waypoints (resolved against the task file's folder)
   double speed = 1.0;          // fraction of the arm's speed limits, (0, 1]

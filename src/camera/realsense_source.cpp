@@ -50,7 +50,8 @@ struct RealSenseSource::Impl {
   std::uint64_t sequence = 0;
   std::atomic<std::uint64_t> frames{0}, dropped{0}, unsynced{0}, disconnects{0}, reconnects{0};
   bool lost = false;
-  std::atomic<bool> unplugged{false};  // set by librealsense's thread (devices changed)
+  // Set from librealsense's thread when a camera comes or goes; grab() looks what went.
+  std::atomic<bool> devices_changed{false};
   TimePoint next_reconnect{0};
   bool playback = false;
   std::chrono::steady_clock::time_point started;
@@ -98,16 +99,24 @@ struct RealSenseSource::Impl {
     }
   }
 
-  // The camera is back (or never left): restart the pipeline on it.
+  // Whether the camera that streamed (its serial) is plugged in.
+  bool present() {
+    for (const rs2::device& d : context.query_devices()) {
+      if (info_of(d, RS2_CAMERA_INFO_SERIAL_NUMBER) == info.serial) return true;
+    }
+    return false;
+  }
+
+  // Once a reconnect period: the camera back, the pipeline restarted on it. False (and `error`
+  // says why) while it is not.
   bool try_reconnect(TimePoint now) {
     if (now < next_reconnect) return false;
     next_reconnect = now + from_seconds(options.reconnect_period_s);
-    bool present = false;
-    for (const rs2::device& d : context.query_devices()) {
-      if (options.serial.empty() || info_of(d, RS2_CAMERA_INFO_SERIAL_NUMBER) == options.serial)
-        present = true;
+    if (!present()) {
+      error = "RealSense " + info.serial + ": unplugged (or reset); looking for it again every " +
+              std::to_string(options.reconnect_period_s) + " s: check its USB cable (a USB 3 port)";
+      return false;
     }
-    if (!present) return false;
     try {
       pipeline = rs2::pipeline(context);
       start();
@@ -116,7 +125,7 @@ struct RealSenseSource::Impl {
       return false;
     }
     lost = false;
-    unplugged = false;
+    error.clear();
     ++reconnects;
     return true;
   }
@@ -148,19 +157,11 @@ RealSenseSource::RealSenseSource(const RealSenseOptions& options)
                       ": " + e.what() + " (" + e.get_failed_function() +
                       "); check the mode is one the camera offers (armlabd camera info)");
   }
-  // librealsense calls this from its own thread when a camera comes or goes.
+  // librealsense calls this from its own thread when a camera comes or goes: only a flag, so
+  // that thread never touches the pipeline grab() uses.
   Impl* impl = impl_.get();
-  impl_->context.set_devices_changed_callback([impl](rs2::event_information& event) {
-    if (!impl->playback && !impl->info.serial.empty()) {
-      for (const rs2::device& d : event.get_new_devices()) (void)d;
-      try {
-        if (event.was_removed(impl->pipeline.get_active_profile().get_device()))
-          impl->unplugged = true;
-      } catch (const rs2::error&) {
-        impl->unplugged = true;
-      }
-    }
-  });
+  impl_->context.set_devices_changed_callback(
+      [impl](rs2::event_information&) { impl->devices_changed = true; });
 }
 
 RealSenseSource::~RealSenseSource() {
@@ -192,25 +193,16 @@ std::string RealSenseSource::library_version() {
 
 GrabResult RealSenseSource::grab(TimePoint now, Frame& out) {
   Impl& s = *impl_;
-  if (s.unplugged && !s.lost) {
+  if (s.devices_changed.exchange(false) && !s.lost && !s.playback && !s.present()) {
     s.lost = true;
     ++s.disconnects;
     try {
       s.pipeline.stop();
     } catch (const rs2::error&) {
     }
+    s.next_reconnect = now;  // say so at once
   }
-  if (s.lost) {
-    if (!s.try_reconnect(now)) {
-      if (s.error.empty() || s.error.find("is back") == std::string::npos) {
-        s.error =
-            "RealSense " + s.info.serial + ": unplugged (or reset); looking for it again every " +
-            std::to_string(s.options.reconnect_period_s) + " s: check its USB cable (a USB 3 port)";
-      }
-      return GrabResult::kError;
-    }
-    s.error.clear();
-  }
+  if (s.lost && !s.try_reconnect(now)) return GrabResult::kError;
   rs2::frameset newest;
   std::uint64_t got = 0;
   try {

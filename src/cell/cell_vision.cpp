@@ -70,4 +70,10 @@ bool CellVision::look(Cell& cell, const std::function<bool()>& keep_going,
   return true;
 }
 
+std::vector<std::string> CellVision::colour_names() const {
+  std::vector<std::string> names;
+  for (const auto& colour : perception_.blocks().options().colours) names.push_back(colour.name);
+  return names;
+}
+
 }  // namespace armlab::cell

@@ -152,8 +152,7 @@ SimRunResult run_sim_steps(SimCell& cell, const SimRunOptions& o) {
   }
   result.looks = vision.looks();
   result.world = vision.world().blocks();
-  for (const auto& colour : vision.perception().blocks().options().colours)
-    result.colour_names.push_back(colour.name);
+  result.colour_names = vision.colour_names();
 
   // Let the blocks settle (or, with --motion hold, watch); a stop ends it early.
   const TimePoint settled = cell.now() + from_seconds(o.hold_s);

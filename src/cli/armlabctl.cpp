@@ -25,6 +25,7 @@
 #include <string>
 
 #include "armlab/core/paths.hpp"
+#include "armlab/core/units.hpp"
 
 namespace {
 
@@ -333,7 +334,7 @@ int run(int argc, char** argv) {
     json joints = nullptr;
     if (!hand_release) {
       joints = json::array();
-      for (double d : hand_deg) joints.push_back(d * 3.14159265358979323846 / 180.0);
+      for (double d : hand_deg) joints.push_back(armlab::deg_to_rad(d));
     }
     request = {{"command", "sim_hand"}, {"joints", joints}};
   });

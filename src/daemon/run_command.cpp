@@ -81,7 +81,12 @@ std::size_t write_signal_snapshot(cell::Cell& cell, const std::filesystem::path&
   return written + 1;
 }
 
-// Which requests move the arm (or stop it): logged with who sent them.
+// Where results, telemetry and snapshots go: armlabd.yaml's state_dir, else the default.
+std::filesystem::path state_dir_of(const cell::CellConfig& c) {
+  return c.state_dir.empty() ? cell::default_state_dir() : c.state_dir;
+}
+
+// Which requests move the arm (or stop it, or let it go limp): logged with who sent them.
 bool moves_the_arm(Request::Command c) {
   using C = Request::Command;
   switch (c) {
@@ -94,6 +99,10 @@ bool moves_the_arm(Request::Command c) {
     case C::kGripper:
     case C::kTaskRun:
     case C::kTaskCancel:
+    case C::kTeachStart:
+    case C::kTeachRecord:
+    case C::kTeachStop:
+    case C::kSimHand:
       return true;
     default:
       return false;
@@ -189,8 +198,7 @@ void reload(const RunOptions& o, const std::filesystem::path& dir, cell::CellCon
     return;
   }
   if (next.state_dir != running.state_dir) {
-    const std::filesystem::path state =
-        next.state_dir.empty() ? cell::default_state_dir() : next.state_dir;
+    const std::filesystem::path state = state_dir_of(next);
     tasks.set_state_dir(state);
     log.info("SIGHUP: results now go to {}", (state / "results.jsonl").string());
   }
@@ -231,9 +239,7 @@ int run_daemon(const RunOptions& o) {
   const std::filesystem::path socket_path =
       config.socket.empty() ? default_socket_path() : config.socket;
   const std::filesystem::path snapshots =
-      !o.snapshots.empty()
-          ? std::filesystem::path(o.snapshots)
-          : (config.state_dir.empty() ? cell::default_state_dir() : config.state_dir);
+      !o.snapshots.empty() ? std::filesystem::path(o.snapshots) : state_dir_of(config);
   log->info("config: {}", cell::describe(config));
 
   BlockedSignals signals{SIGTERM, SIGINT, SIGHUP, SIGUSR1};
@@ -244,7 +250,7 @@ int run_daemon(const RunOptions& o) {
   ControlServer server(socket_path, server_options);
   TaskServiceConfig task_config;
   task_config.config_dir = dir;
-  task_config.state_dir = config.state_dir.empty() ? cell::default_state_dir() : config.state_dir;
+  task_config.state_dir = state_dir_of(config);
   task_config.time_limit_s = *time_limit;
   const camera::BoardConfig board = camera::load_board_config(dir / "board.yaml");
   std::unique_ptr<cell::Cell> cell = start_cell(config, dir, log, task_config);

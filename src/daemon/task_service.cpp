@@ -21,13 +21,6 @@ using nlohmann::json;
 
 constexpr const char* kBackOff = ": to try again, ";
 
-std::vector<std::string> colour_names(const cell::CellVision& vision) {
-  std::vector<std::string> names;
-  for (const auto& colour : vision.perception().blocks().options().colours)
-    names.push_back(colour.name);
-  return names;
-}
-
 }  // namespace
 
 TaskService::TaskService(cell::Cell& cell, const camera::BoardConfig& board,
@@ -116,20 +109,20 @@ Result<json> TaskService::start(const std::string& file_or_name, const Requester
   return reply;
 }
 
-void TaskService::say(const std::string& line, TimePoint t0) {
-  const bool backing_off = line.find(kBackOff) != std::string::npos;
+void TaskService::say(const cell::SimRunStep& line) {
+  const bool backing_off = line.what.find(kBackOff) != std::string::npos;
   std::lock_guard lock(mutex_);
   Progress& p = progress_;
-  p.elapsed_s = to_seconds(cell_.now() - t0);
-  p.lines.push_back({p.elapsed_s, line});
+  p.elapsed_s = line.at_s;
+  p.lines.push_back(line);
   if (p.lines.size() > kLines) p.lines.erase(p.lines.begin());
-  if (line.rfind("step ", 0) == 0) {
-    p.step = line;
+  if (line.what.rfind("step ", 0) == 0) {
+    p.step = line.what;
     ++p.steps_begun;
   }
   if (backing_off && !backing_off_) ++p.retries;
   backing_off_ = backing_off;
-  spdlog::info("task {}: {}", p.task, line);
+  spdlog::info("task {}: {}", p.task, line.what);
 }
 
 void TaskService::publish() {
@@ -138,7 +131,7 @@ void TaskService::publish() {
   state_ = s;
   if (vision_.looks() != looks_published_) {
     looks_published_ = vision_.looks();
-    world_ = world_json(vision_.world().blocks(), colour_names(vision_));
+    world_ = world_json(vision_.world().blocks(), vision_.colour_names());
     world_at_ = cell_.now();
   }
 }
@@ -155,7 +148,12 @@ void TaskService::run(const planner::TaskFile& task, planner::CommandIds* ids) {
     std::lock_guard lock(mutex_);
     info.started_at = progress_.started_at;
   }
-  const auto speak = [&](const std::string& line) { say(line, t0); };
+  // Every line for the record (the status keeps only the last few).
+  std::vector<cell::SimRunStep> said;
+  const auto speak = [&](const std::string& line) {
+    said.push_back({to_seconds(cell_.now() - t0), line});
+    say(said.back());
+  };
   const auto advance = [&] {
     cell_.advance();
     publish();
@@ -189,11 +187,7 @@ void TaskService::run(const planner::TaskFile& task, planner::CommandIds* ids) {
     r.task_status = done.status;
     r.looks = vision_.looks();
     r.world = vision_.world().blocks();
-    r.colour_names = colour_names(vision_);
-    {
-      std::lock_guard lock(mutex_);
-      for (const Line& l : progress_.lines) r.steps.push_back({l.at_s, l.what});
-    }
+    r.colour_names = vision_.colour_names();
     // The simulator scores the task's event from its truth (after a second to settle, unless
     // cancelled); the real arm has no truth to score by.
     cell::SimTruth* truth = cell_.truth();
@@ -203,12 +197,12 @@ void TaskService::run(const planner::TaskFile& task, planner::CommandIds* ids) {
       while (cell_.now() < settled && keep_going()) advance();
       r.score = sim::score_event(*event, truth->blocks(), rules);
     }
+    r.steps = said;
     r.sim_time_s = to_seconds(cell_.now() - t0);
     r.wall_time_s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_wall).count();
     record = run_record(info, r);
     if (truth == nullptr || !event) record["score"] = nullptr;
-    if (r.task_run) record["retries"] = r.task_run->retries;
     if (braked && !r.task_ok) record["outcome"] = "stopped";  // cancelled
   } catch (const std::exception& e) {
     // The arm must not be left moving: brake, then say what broke.
@@ -216,11 +210,11 @@ void TaskService::run(const planner::TaskFile& task, planner::CommandIds* ids) {
     record = failed_run_record(info, e.what());
     speak(std::string("the task broke off: ") + e.what() + "; the arm braked to rest");
   }
-  record["by_uid"] = progress_.by.uid;
-  record["file"] = progress_.file;
   std::filesystem::path state_dir;
   {
     std::lock_guard lock(mutex_);
+    record["by_uid"] = progress_.by.uid;
+    record["file"] = progress_.file;
     state_dir = config_.state_dir;
   }
   if (const Status st = append_record(state_dir / "results.jsonl", record); !st)
@@ -251,7 +245,7 @@ json TaskService::status() const {
   std::lock_guard lock(mutex_);
   const Progress& p = progress_;
   json lines = json::array();
-  for (const Line& l : p.lines) lines.push_back({{"at_s", l.at_s}, {"what", l.what}});
+  for (const cell::SimRunStep& l : p.lines) lines.push_back({{"at_s", l.at_s}, {"what", l.what}});
   json out = {{"ok", true},
               {"task", p.task},
               {"file", p.file},

@@ -57,7 +57,7 @@ bool guide(const Daemon& daemon, const JointArray& q) {
     bool there = true;
     for (std::size_t j = 0; j < q.size(); ++j) {
       const double deg = s["joints_deg"].value(names[j], 1e9);
-      there = there && std::abs(deg - q[j] * 180.0 / armlab::kPi) < 0.5;
+      there = there && std::abs(deg - armlab::rad_to_deg(q[j])) < 0.5;
     }
     if (there) return true;
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
@@ -136,7 +136,7 @@ TEST(ArmlabdTeach, ACycleTaughtByHandIsSavedAsATaskAndReplayedThreeTimes) {
   const json s = ask(daemon, {{"command", "status"}});
   const char* names[] = {"waist", "shoulder", "elbow", "wrist_angle", "wrist_rotate"};
   for (std::size_t j = 0; j < 5; ++j) {
-    EXPECT_NEAR(s["joints_deg"].value(names[j], 1e9), robot.home_rad[j] * 180.0 / armlab::kPi, 3.0)
+    EXPECT_NEAR(s["joints_deg"].value(names[j], 1e9), armlab::rad_to_deg(robot.home_rad[j]), 3.0)
         << names[j];
   }
   EXPECT_EQ(daemon.terminate(), 0) << daemon.log();

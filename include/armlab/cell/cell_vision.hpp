@@ -12,6 +12,7 @@
 #include <cstddef>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "armlab/camera/board.hpp"
 #include "armlab/camera/frame.hpp"
@@ -51,6 +52,8 @@ class CellVision {
   const vision::Perception& perception() const { return perception_; }
   const camera::Frame& frame() const { return frame_; }
   std::size_t looks() const { return looks_; }
+  // The detector's colour names: WorldBlock::colour indexes these.
+  std::vector<std::string> colour_names() const;
   const std::string& last_error() const { return last_error_; }
 
  private:

@@ -25,6 +25,7 @@
 #include "armlab/camera/board.hpp"
 #include "armlab/cell/cell.hpp"
 #include "armlab/cell/cell_vision.hpp"
+#include "armlab/cell/sim_run.hpp"
 #include "armlab/core/result.hpp"
 #include "armlab/daemon/request.hpp"
 #include "armlab/planner/pick_place.hpp"
@@ -76,10 +77,6 @@ class TaskService {
   void set_state_dir(const std::filesystem::path& dir);
 
  private:
-  struct Line {
-    double at_s = 0.0;
-    std::string what;
-  };
   struct Progress {  // guarded by mutex_
     std::string task;
     std::string file;
@@ -89,7 +86,7 @@ class TaskService {
     std::size_t steps_begun = 0;
     std::size_t retries = 0;  // so far (the final list when ended)
     std::vector<std::string> retry_reasons;
-    std::vector<Line> lines;  // the last kLines said
+    std::vector<cell::SimRunStep> lines;  // the last kLines said
     double elapsed_s = 0.0;
     std::string started_at;
     Requester by;
@@ -99,7 +96,8 @@ class TaskService {
 
   // (The task is the thread's own copy, made when it started.)
   void run(const planner::TaskFile& task, planner::CommandIds* ids);
-  void say(const std::string& line, TimePoint t0);
+  // One line the task said, `at_s` into the run: into the progress and the log.
+  void say(const cell::SimRunStep& line);
   void publish();
 
   cell::Cell& cell_;

@@ -326,10 +326,14 @@ json RequestHandler::teach_save(const Request& request) {
   const fs::path waypoints_path = task_path.parent_path() / (stem + ".waypoints.yaml");
   std::error_code ec;
   fs::create_directories(task_path.parent_path(), ec);
-  const std::string replay = "replay: {file: " + waypoints_path.filename().string() + "}";
+  // Half the arm's limits: a block in the fingers rides the moves the way it was carried by hand
+  // (at full speed it slips along the pads a few mm a move). The file says how to change it.
+  const std::string replay =
+      "replay: {file: " + waypoints_path.filename().string() + ", speed: 0.5}";
   std::string task = "# Taught with armlabctl teach (" + std::to_string(taught_.size()) +
-                     " waypoints); armlabctl task run " + task_path.string() + "\nname: " + stem +
-                     "\nsteps:\n";
+                     " waypoints); armlabctl task run " + task_path.string() +
+                     "\n# speed: the fraction of the arm's limits the replay moves at (0.01 to 1)" +
+                     "\nname: " + stem + "\nsteps:\n";
   task += request.teach_times > 1 ? "  - repeat: {times: " + std::to_string(request.teach_times) +
                                         ", steps: [" + replay + "]}\n"
                                   : "  - " + replay + "\n";

@@ -14,6 +14,10 @@
 namespace armlab::sim {
 namespace {
 
+// A joint in the hand's grip: about 2,000 times the shoulder's own inertia, so gravity and a
+// held block move it by nothing between two physics steps.
+constexpr double kHeldArmature_kg_m2 = 100.0;
+
 struct ModelDeleter {
   void operator()(mjModel* m) const { mj_deleteModel(m); }
 };
@@ -84,8 +88,13 @@ struct World::Impl {
   std::array<int, kNumJoints> joint_actuator{};
   bool hand = false;  // set_hand(): a person's grip on the arm
   bool hand_took_hold = false;
+  bool hand_retarget = false;
   kinematics::JointArray hand_target{};
-  kinematics::JointArray hand_grip{};  // where the grip is now, moving toward hand_target
+  kinematics::JointArray hand_grip{};   // where the grip is now, on the line start -> target
+  kinematics::JointArray hand_start{};  // where the grip was when it was last told where to go
+  double hand_along_rad = 0.0;          // how far along that line (its largest joint's share)
+  double hand_speed_rad_s = 0.0;
+  kinematics::JointArray hand_free_armature{};  // each joint's armature before the hand held it
   int finger_qpos = -1;
   int finger_dof = -1;
   int finger_actuator[2] = {-1, -1};
@@ -253,14 +262,40 @@ void World::Impl::control() {
   for (auto& plant : plants) plant->apply(d, h);
   if (hand && arm) {
     // A firm grip: the joints go where the hand takes them, whatever the motors or the load
-    // (a spring stiff enough to hold the arm still would ring at the wrist's small inertia).
-    const double step = World::kHandSpeed_rad_s * h;
+    // (a spring stiff enough to hold the arm still would ring at the wrist's small inertia). It
+    // moves them together along a straight line in joint space, speeding up and slowing down at
+    // kHandAcceleration, as a person's arm does: a block in the fingers comes along.
+    if (!hand_took_hold) {
+      // Held, the joints answer no force within a step: the arm neither sags nor gives against
+      // a block between the steps that put it where the hand is (it would shake the block out).
+      for (std::size_t j = 0; j < kNumJoints; ++j) {
+        hand_grip[j] = d->qpos[joint_qpos[j]];
+        hand_free_armature[j] = model->dof_armature[joint_dof[j]];
+        model->dof_armature[joint_dof[j]] = kHeldArmature_kg_m2;
+      }
+      hand_speed_rad_s = 0.0;
+      hand_retarget = true;
+    }
+    if (hand_retarget) {
+      hand_start = hand_grip;
+      hand_along_rad = 0.0;
+      hand_retarget = false;
+    }
+    double length = 0.0;
+    for (std::size_t j = 0; j < kNumJoints; ++j)
+      length = std::max(length, std::abs(hand_target[j] - hand_start[j]));
+    const double a = World::kHandAcceleration_rad_s2;
+    const double left = length - hand_along_rad;
+    hand_speed_rad_s = std::min({World::kHandSpeed_rad_s, hand_speed_rad_s + a * h,
+                                 std::sqrt(2.0 * a * std::max(left, 0.0))});
+    hand_along_rad = std::min(length, hand_along_rad + hand_speed_rad_s * h);
+    if (hand_along_rad >= length) hand_speed_rad_s = 0.0;
+    const double share = length > 0.0 ? hand_along_rad / length : 1.0;
     for (std::size_t j = 0; j < kNumJoints; ++j) {
-      if (!hand_took_hold) hand_grip[j] = d->qpos[joint_qpos[j]];
-      const double move = std::clamp(hand_target[j] - hand_grip[j], -step, step);
-      hand_grip[j] += move;
-      d->qpos[joint_qpos[j]] = hand_grip[j];
-      d->qvel[joint_dof[j]] = move / h;
+      const double q = hand_start[j] + (hand_target[j] - hand_start[j]) * share;
+      d->qvel[joint_dof[j]] = (q - hand_grip[j]) / h;
+      hand_grip[j] = q;
+      d->qpos[joint_qpos[j]] = q;
     }
     hand_took_hold = true;
   }
@@ -269,11 +304,16 @@ void World::Impl::control() {
 void World::set_hand(const std::optional<kinematics::JointArray>& joints_rad) {
   Impl& w = *impl_;
   if (!joints_rad) {
+    if (w.hand_took_hold) {
+      for (std::size_t j = 0; j < kNumJoints; ++j)
+        w.model->dof_armature[w.joint_dof[j]] = w.hand_free_armature[j];
+    }
     w.hand = false;
     w.hand_took_hold = false;
     return;
   }
   w.hand_target = *joints_rad;
+  w.hand_retarget = true;  // (a new line from where the grip is; its speed carries on)
   w.hand = true;
 }
 

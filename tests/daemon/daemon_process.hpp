@@ -31,21 +31,32 @@ namespace armlab::testing {
 
 namespace fs = std::filesystem;
 
-// The shipped config (200 Hz), or under a sanitizer a copy at 100 Hz in `dir`: the instrumented
-// daemon holds about 100 Hz, and overrunning a 200 Hz loop it sends goals late enough to drive
-// the shoulder past its velocity limit, or misses the emulator's replies (docs/sanitizers.md).
-// Then `extra`: armlabd run's arguments for the Daemon below.
-inline std::vector<std::string> paced_config(const fs::path& dir,
-                                             std::vector<std::string> extra = {}) {
-  if (!kSanitized) return extra;
-  const fs::path config = dir / "config";
-  fs::copy(source_path("config"), config, fs::copy_options::recursive);
+// Under a sanitizer the control loop runs at 100 Hz: the instrumented daemon holds about 100 Hz,
+// and overrunning a 200 Hz loop it sends goals late enough to drive the shoulder past its velocity
+// limit, or misses the emulator's replies (docs/sanitizers.md).
+inline void pace_for_sanitizer(const fs::path& config) {
+  if (!kSanitized) return;
   std::ifstream in(config / "armlabd.yaml");
   std::string yaml((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   const std::size_t rate = yaml.find("rate: 200 Hz");
   if (rate != std::string::npos) yaml.replace(rate, 12, "rate: 100 Hz");
   std::ofstream(config / "armlabd.yaml") << yaml;
-  extra.insert(extra.begin(), {"--config", config.string()});
+}
+
+// A copy of the shipped config in `dir`/config, paced as above, for a test to edit.
+inline fs::path copied_config(const fs::path& dir) {
+  const fs::path config = dir / "config";
+  fs::copy(source_path("config"), config, fs::copy_options::recursive);
+  pace_for_sanitizer(config);
+  return config;
+}
+
+// The shipped config (200 Hz), or under a sanitizer a paced copy in `dir`; then `extra`: armlabd
+// run's arguments for the Daemon below.
+inline std::vector<std::string> paced_config(const fs::path& dir,
+                                             std::vector<std::string> extra = {}) {
+  if (!kSanitized) return extra;
+  extra.insert(extra.begin(), {"--config", copied_config(dir).string()});
   return extra;
 }
 

@@ -39,6 +39,13 @@ class ArmDriver {
       if (joint.shadow) send(*joint.shadow, servo_angle, effort);
     }
   }
+  // Teach mode: every joint's servo torque off (the gripper's stays as it was).
+  void limp() {
+    for (const auto& joint : robot().joints) {
+      world_.servo_plant(joint.servo.id).step({0.0, 0.0, 1.0, false}, 0.01);
+      if (joint.shadow) world_.servo_plant(joint.shadow->id).step({0.0, 0.0, 1.0, false}, 0.01);
+    }
+  }
   // The gripper servo's horn angle for a finger position (each finger from the centre).
   void grip(double horn_rad, double effort) {
     world_.servo_plant(robot().gripper.servo.id).step({horn_rad, 0.0, effort, true}, 0.01);
@@ -173,34 +180,53 @@ TEST(Arm, AJointBlockedByTheBoardShowsFollowingErrorAndRisingTorque) {
   EXPECT_GT(pressing_torque, free_torque + 0.5);
 }
 
-TEST(Arm, AGraspedBlockLiftedTenCentimetresStaysInTheGripper) {
+// A large red block on the board at (0, 250) mm, the arm above it.
+struct GraspScene {
   Scene scene;
-  scene.blocks.push_back(
-      {BlockColour::kRed, BlockSize::kLarge, translation(Vec3(0.0, 0.25, kLargeBlockSide_m / 2))});
-  const double grasp_z = kLargeBlockSide_m / 2 + 0.005;
-  const JointArray above = ik_top_down(Vec3(0.0, 0.25, grasp_z + 0.08));
-  const JointArray grasp = ik_top_down(Vec3(0.0, 0.25, grasp_z));
-  const JointArray lifted = ik_top_down(Vec3(0.0, 0.25, grasp_z + 0.10));
-  WorldOptions options;
-  options.initial_joints_rad = above;
-  World world(robot(), scene, options);
-  ArmDriver arm(world);
+  JointArray above, grasp, lifted;
+  GraspScene() {
+    scene.blocks.push_back({BlockColour::kRed, BlockSize::kLarge,
+                            translation(Vec3(0.0, 0.25, kLargeBlockSide_m / 2))});
+    const double grasp_z = kLargeBlockSide_m / 2 + 0.005;
+    above = ik_top_down(Vec3(0.0, 0.25, grasp_z + 0.08));
+    grasp = ik_top_down(Vec3(0.0, 0.25, grasp_z));
+    lifted = ik_top_down(Vec3(0.0, 0.25, grasp_z + 0.10));
+  }
+};
+
+double grasp_effort() {
+  return robot().gripper.grasp_pwm / 885.0;
+}
+
+// From `above`, fingers open: down to `grasp`, and the fingers close on the block (toward their
+// mechanical stop; the block stops them first).
+void close_on_block(World& world, ArmDriver& arm, const GraspScene& s) {
   const auto& g = robot().gripper;
   const double open =
       std::asin((g.finger_max_m * g.finger_max_m + g.horn_radius_m * g.horn_radius_m -
                  g.link_length_m * g.link_length_m) /
                 (2 * g.finger_max_m * g.horn_radius_m));
-  const double grasp_effort = g.grasp_pwm / 885.0;
-  arm.grip(open, grasp_effort);
-  arm.hold(above, 0.5);
-  arm.move(above, grasp, 1.0);
-  arm.hold(grasp, 0.3);
-  // Close toward the mechanical stop; the block stops the fingers first.
+  arm.grip(open, grasp_effort());
+  arm.hold(s.above, 0.5);
+  arm.move(s.above, s.grasp, 1.0);
+  arm.hold(s.grasp, 0.3);
   for (int i = 0; i < 80; ++i) {
-    arm.grip(-1.0, grasp_effort);
-    arm.command(grasp);
+    arm.grip(-1.0, grasp_effort());
+    arm.command(s.grasp);
     world.step(milliseconds(10));
   }
+}
+
+TEST(Arm, AGraspedBlockLiftedTenCentimetresStaysInTheGripper) {
+  const GraspScene s;
+  const JointArray& grasp = s.grasp;
+  const JointArray& lifted = s.lifted;
+  WorldOptions options;
+  options.initial_joints_rad = s.above;
+  World world(robot(), s.scene, options);
+  ArmDriver arm(world);
+  const auto& g = robot().gripper;
+  close_on_block(world, arm, s);
   const double finger_on_block = world.arm().finger_m;
   // Each pad's grip face stands pad_m in from the finger (config/rx200.yaml: finger_pad).
   EXPECT_NEAR(finger_on_block, kLargeBlockSide_m / 2 + g.pad_m, 0.002);
@@ -215,12 +241,12 @@ TEST(Arm, AGraspedBlockLiftedTenCentimetresStaysInTheGripper) {
     JointArray q;
     for (std::size_t j = 0; j < kNumJoints; ++j)
       q[j] = grasp[j] + (lifted[j] - grasp[j]) * (i + 1) / 150.0;
-    arm.grip(-1.0, grasp_effort);
+    arm.grip(-1.0, grasp_effort());
     arm.command(q);
     world.step(milliseconds(10));
   }
   for (int i = 0; i < 100; ++i) {
-    arm.grip(-1.0, grasp_effort);
+    arm.grip(-1.0, grasp_effort());
     arm.command(lifted);
     world.step(milliseconds(10));
   }
@@ -230,6 +256,49 @@ TEST(Arm, AGraspedBlockLiftedTenCentimetresStaysInTheGripper) {
   const Vec3 still = world.arm().T_world_tool.inverse() * block;
   EXPECT_LT((still - in_hand).norm(), 0.003);
   EXPECT_NEAR(world.arm().finger_m, kLargeBlockSide_m / 2 + g.pad_m, 0.002);
+}
+
+// Teach mode's stand-in for a person: a hand that takes the arm where it is told, smoothly (all the
+// joints together, speeding up and slowing down as a person's arm does), so a block held in the
+// fingers comes along; a hand that jerked the joints would shake it out.
+TEST(Arm, AHandCarriesAGraspedBlockUpAndAcrossWithoutLosingIt) {
+  const GraspScene s;
+  WorldOptions options;
+  options.initial_joints_rad = s.above;
+  World world(robot(), s.scene, options);
+  ArmDriver arm(world);
+  close_on_block(world, arm, s);
+  const Vec3 in_hand =
+      world.arm().T_world_tool.inverse() * world.block(0).T_world_block.translation();
+  arm.limp();
+  // Up, then across to 120 mm to the left and 80 mm nearer, with the waist turning.
+  const double z = kLargeBlockSide_m / 2 + 0.005 + 0.05;
+  const JointArray targets[] = {ik_top_down(Vec3(0.0, 0.25, z)), ik_top_down(Vec3(-0.12, 0.17, z))};
+  for (const JointArray& target : targets) {
+    world.set_hand(target);
+    JointArray previous = world.arm().joint_positions_rad;
+    double previous_speed = 0.0;
+    double worst_speed_jump = 0.0;
+    for (int i = 0; i < 400; ++i) {  // 4 s
+      arm.grip(-1.0, grasp_effort());
+      world.step(milliseconds(10));
+      const JointArray q = world.arm().joint_positions_rad;
+      double speed = 0.0;
+      for (std::size_t j = 0; j < kNumJoints; ++j)
+        speed = std::max(speed, std::abs(q[j] - previous[j]) / 0.01);
+      worst_speed_jump = std::max(worst_speed_jump, std::abs(speed - previous_speed));
+      previous = q;
+      previous_speed = speed;
+    }
+    for (std::size_t j = 0; j < kNumJoints; ++j)
+      EXPECT_NEAR(world.arm().joint_positions_rad[j], target[j], 1e-3) << "joint " << j;
+    // No joint's speed changes by more than the hand's acceleration allows in 10 ms (plus slack).
+    EXPECT_LT(worst_speed_jump, World::kHandAcceleration_rad_s2 * 0.01 * 3.0);
+  }
+  const Vec3 block = world.block(0).T_world_block.translation();
+  const Vec3 still = world.arm().T_world_tool.inverse() * block;
+  EXPECT_LT((still - in_hand).norm(), 0.005) << block.transpose();
+  EXPECT_GT(block.z(), kLargeBlockSide_m / 2 + 0.04);
 }
 
 }  // namespace

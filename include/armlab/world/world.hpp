@@ -87,11 +87,13 @@ class World {
   bool has_arm() const;
   ArmTruth arm() const;
   // A person's hand on the arm (what teach mode's human does in the simulator): every physics step
-  // it puts the joints where its grip is, the grip moving toward `joints_rad` from where the arm
-  // was at no more than kHandSpeed; nothing lets go. Firmer than any motor: use it with the
-  // joints limp (teach mode). Realtime-safe.
+  // it puts the joints where its grip is, the grip moving from where the arm was toward
+  // `joints_rad` along a straight line in joint space, all joints arriving together, the largest
+  // move at no more than kHandSpeed and kHandAcceleration; nothing lets go. Firmer than any
+  // motor: use it with the joints limp (teach mode). Realtime-safe.
   void set_hand(const std::optional<kinematics::JointArray>& joints_rad);
   static constexpr double kHandSpeed_rad_s = 0.8;
+  static constexpr double kHandAcceleration_rad_s2 = 1.5;
 
   // The servo plant of a servo ID on the arm (the shadow and the gripper included).
   // Throws ArmlabError for an ID the arm does not have. The reference lives as long as the world.

@@ -33,7 +33,7 @@ find_package(PkgConfig REQUIRED)
 
 # Modules in dependency order; each is added once it has content.
 set(ARMLAB_MODULES core kinematics trajectory dynamixel servo_emulator arm control camera world sim_camera vision
-                   planner cell daemon cli)
+                   planner cell web daemon cli)
 
 foreach(module IN LISTS ARMLAB_MODULES)
   if(EXISTS ${CMAKE_SOURCE_DIR}/src/${module}/CMakeLists.txt)

@@ -43,3 +43,10 @@ safety:
 
 socket: ""                 # empty: $ARMLABD_SOCKET, $RUNTIME_DIRECTORY, /run/armlabd, or /tmp
 state_dir: ""              # snapshots, telemetry, results; empty: $STATE_DIRECTORY, else ./runs
+
+# The web endpoint (docs/web.md): /metrics for Prometheus, the state as JSON, moves and the e-stop
+# as POSTs. `web: false` turns it off. Off loopback every move needs the token.
+web:
+  address: 127.0.0.1       # 0.0.0.0 (every interface) needs token:
+  port: 8080               # 0: any free port (the log says which)
+  # token: ""              # 16 characters or more; sent as "Authorization: Bearer <token>"

@@ -121,6 +121,32 @@ HardwareBodyConfig read_hardware(config::Map& m, const fs::path& folder) {
   return h;
 }
 
+// `web: false`, or its address, port and token; off loopback a token is required.
+WebConfig read_web(const config::Value& v) {
+  WebConfig w;
+  if (v.is_scalar()) {
+    if (v.boolean()) return w;
+    w.enabled = false;
+    return w;
+  }
+  config::Map m = v.map();
+  w.enabled = m.boolean_or("enabled", true);
+  const auto address = m.optional("address");
+  if (address) w.address = address->string();
+  if (const auto port = m.optional("port"))
+    w.port = static_cast<unsigned>(port->integer_in(0, 65535));
+  w.token = m.string_or("token", "");
+  const bool loopback = w.address == "127.0.0.1" || w.address == "::1" || w.address == "localhost";
+  if (w.enabled && !loopback && w.token.size() < 16) {
+    (address ? *address : m.value())
+        .error("the page on " + w.address +
+               " needs web.token (16 characters or more): every move from the page must carry it; "
+               "or bind 127.0.0.1");
+  }
+  m.finish();
+  return w;
+}
+
 CellConfig read_cell_config(config::Map& root, const fs::path& folder) {
   CellConfig c = default_cell_config(folder);
   const auto cell = root.optional("cell");
@@ -179,6 +205,7 @@ CellConfig read_cell_config(config::Map& root, const fs::path& folder) {
                    "leave socket_group empty for the daemon's own group");
     }
   }
+  if (const auto web = root.optional("web"); web && !web->is_null()) c.web = read_web(*web);
   return c;
 }
 

@@ -2,8 +2,8 @@
 # library so its tests and the fuzzer drive it directly; the armlabd executable adds the subcommands.
 pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
 armlab_module(NAME daemon
-  SOURCES request.cpp control_server.cpp request_handler.cpp task_service.cpp task_files.cpp run_record.cpp
-  DEPS armlab::cell armlab::cell_sim armlab::cell_tasks armlab::planner armlab::world armlab::control armlab::arm armlab::camera armlab::kinematics
+  SOURCES request.cpp control_server.cpp request_handler.cpp task_service.cpp task_files.cpp run_record.cpp web_bridge.cpp
+  DEPS armlab::cell armlab::cell_sim armlab::cell_tasks armlab::web armlab::planner armlab::world armlab::control armlab::arm armlab::camera armlab::kinematics
        spdlog::spdlog nlohmann_json::nlohmann_json)
 
 add_executable(armlabd main.cpp config_commands.cpp kinematics_commands.cpp servo_commands.cpp scene_commands.cpp

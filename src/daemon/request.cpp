@@ -287,4 +287,27 @@ Result<Request> parse_request(std::string_view line) {
   return r;
 }
 
+// Which requests move the arm (or stop it, or let it go limp): logged with who sent them.
+bool moves_the_arm(Request::Command c) {
+  using C = Request::Command;
+  switch (c) {
+    case C::kStop:
+    case C::kEStop:
+    case C::kReset:
+    case C::kEnable:
+    case C::kDisable:
+    case C::kPose:
+    case C::kGripper:
+    case C::kTaskRun:
+    case C::kTaskCancel:
+    case C::kTeachStart:
+    case C::kTeachRecord:
+    case C::kTeachStop:
+    case C::kSimHand:
+      return true;
+    default:
+      return false;
+  }
+}
+
 }  // namespace armlab::daemon

@@ -38,6 +38,7 @@
 #include "armlab/daemon/task_service.hpp"
 #include "blocked_signals.hpp"
 #include "commands.hpp"
+#include "web_bridge.hpp"
 
 namespace armlab::daemon {
 namespace {
@@ -53,6 +54,7 @@ struct RunOptions {
   std::size_t max_clients = ControlServerOptions{}.max_clients;
   std::optional<bool> realtime_scheduling;
   std::string task_time_limit = "600 s";
+  std::string web;  // "off", or ADDRESS:PORT (overrides armlabd.yaml's web:)
 };
 
 std::shared_ptr<spdlog::logger> make_logger() {
@@ -86,32 +88,22 @@ std::filesystem::path state_dir_of(const cell::CellConfig& c) {
   return c.state_dir.empty() ? cell::default_state_dir() : c.state_dir;
 }
 
-// Which requests move the arm (or stop it, or let it go limp): logged with who sent them.
-bool moves_the_arm(Request::Command c) {
-  using C = Request::Command;
-  switch (c) {
-    case C::kStop:
-    case C::kEStop:
-    case C::kReset:
-    case C::kEnable:
-    case C::kDisable:
-    case C::kPose:
-    case C::kGripper:
-    case C::kTaskRun:
-    case C::kTaskCancel:
-    case C::kTeachStart:
-    case C::kTeachRecord:
-    case C::kTeachStop:
-    case C::kSimHand:
-      return true;
-    default:
-      return false;
-  }
-}
-
 // armlabd.yaml with the command line's overrides.
 cell::CellConfig daemon_config(const RunOptions& o, const std::filesystem::path& dir) {
   cell::CellConfig c = cell::load_cell_config_in(dir);
+  if (o.web == "off") {
+    c.web.enabled = false;
+  } else if (!o.web.empty()) {
+    const std::size_t colon = o.web.rfind(':');
+    unsigned port = 0;
+    const char* digits = colon == std::string::npos ? nullptr : o.web.c_str() + colon + 1;
+    if (digits == nullptr || std::sscanf(digits, "%u", &port) != 1 || port > 65535) {
+      throw CLI::ValidationError("--web", o.web + ": give off, or ADDRESS:PORT (127.0.0.1:8080)");
+    }
+    c.web.enabled = true;
+    c.web.address = o.web.substr(0, colon);
+    c.web.port = port;
+  }
   if (o.scene) {
     c.cell = cell::CellKind::kSim;
     c.sim.scene_file = cell::find_scene(dir, *o.scene);
@@ -256,6 +248,13 @@ int run_daemon(const RunOptions& o) {
   std::unique_ptr<cell::Cell> cell = start_cell(config, dir, log, task_config);
   TaskService tasks(*cell, board, task_config);  // (destroyed first: a task ends before the cell)
   RequestHandler handler(*cell, &tasks);
+  // The page can be lost without the arm: a port held by another program is logged, not fatal.
+  std::unique_ptr<WebBridge> web;
+  try {
+    web = std::make_unique<WebBridge>(config.web, *cell, handler, log);
+  } catch (const ArmlabError& e) {
+    log->error("{}; the daemon runs without the page", e.what());
+  }
   // Ready means the control loop has published its first state: before it, status would answer
   // with the empty state (disabled, 0 ticks) although the arm is holding.
   for (int waited_ms = 0; cell->controller().state().ticks == 0; ++waited_ms) {
@@ -291,6 +290,7 @@ int run_daemon(const RunOptions& o) {
         }
       }
     }
+    if (web) web->step();
     // Ping only while the control loop is alive: a stuck loop lets systemd restart the daemon.
     const auto now = std::chrono::steady_clock::now();
     if (watchdog && now - last_ping > std::chrono::microseconds(watchdog_us / 4)) {
@@ -306,6 +306,7 @@ int run_daemon(const RunOptions& o) {
       "{}: stopping: the arm brakes to rest, goes to its sleep pose, then the torque goes off",
       strsignal(signal));
   sd_notify(0, "STOPPING=1");
+  web.reset();  // no more moves from the page
   if (tasks.cancel()) log->info("the running task is cancelled");
   tasks.wait();
   (void)cell::brake_to_rest(*cell, handler.command_ids().take(), 2.0);
@@ -357,6 +358,9 @@ void add_run_command(CLI::App& app, int& exit_code) {
                 "control.realtime)");
   cmd->add_option("--config", o->config,
                   "config directory (default: $ARMLABD_CONFIG_DIR, /etc/armlabd, config/)");
+  cmd->add_option("--web", o->web,
+                  "the web page and /metrics: 'off', or ADDRESS:PORT (PORT 0: any free one; "
+                  "default: armlabd.yaml's web:)");
   cmd->add_option("--time-limit", o->task_time_limit,
                   "a task still running after this long is stopped (default '600 s')");
   cmd->callback([o, &exit_code] { exit_code = run_daemon(*o); });

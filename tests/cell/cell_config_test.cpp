@@ -384,3 +384,31 @@ TEST(CellConfig, ParsingThrowsOneConfigErrorHoldingEveryDiagnostic) {
 
 }  // namespace
 }  // namespace armlab::cell
+
+namespace armlab::cell {
+namespace {
+
+TEST(CellConfigWeb, ThePageIsOnLoopbackByDefaultOffWithFalseAndNeedsATokenElsewhere) {
+  const CellConfig shipped = parse_cell_config("cell: sim\n", "armlabd.yaml");
+  EXPECT_TRUE(shipped.web.enabled);
+  EXPECT_EQ(shipped.web.address, "127.0.0.1");
+  EXPECT_EQ(shipped.web.port, 8080u);
+  EXPECT_FALSE(parse_cell_config("web: false\n", "armlabd.yaml").web.enabled);
+  const CellConfig lab = parse_cell_config(
+      "web: {address: 0.0.0.0, port: 9090, token: a-long-enough-secret}\n", "armlabd.yaml");
+  EXPECT_EQ(lab.web.address, "0.0.0.0");
+  EXPECT_EQ(lab.web.port, 9090u);
+  EXPECT_EQ(lab.web.token, "a-long-enough-secret");
+  config::Diagnostics d;
+  (void)parse_cell_config("web:\n  address: 0.0.0.0\n", "armlabd.yaml", d);
+  ASSERT_EQ(d.items().size(), 1u);
+  EXPECT_NE(d.items()[0].str().find("armlabd.yaml:2:12: web.address"), std::string::npos)
+      << d.items()[0].str();
+  EXPECT_NE(d.items()[0].str().find("needs web.token"), std::string::npos) << d.items()[0].str();
+  config::Diagnostics port;
+  (void)parse_cell_config("web: {port: 70000}\n", "armlabd.yaml", port);
+  EXPECT_EQ(port.items().size(), 1u);
+}
+
+}  // namespace
+}  // namespace armlab::cell

@@ -87,3 +87,13 @@ armlab_test(NAME daemon_run_teach_test
   SERIAL)
 target_compile_definitions(daemon_run_teach_test PRIVATE ARMLABD_PATH="$<TARGET_FILE:armlabd>" ARMLABCTL_PATH="$<TARGET_FILE:armlabctl>")
 add_dependencies(daemon_run_teach_test armlabd armlabctl)
+
+# The web endpoint of the running daemon (issue 13): /metrics, the state, moves and the e-stop.
+armlab_test(NAME daemon_run_web_test
+  SOURCES run_web_test.cpp
+  DEPS nlohmann_json::nlohmann_json
+  TIMEOUT 300
+  LABELS realtime
+  SERIAL)
+target_compile_definitions(daemon_run_web_test PRIVATE ARMLABD_PATH="$<TARGET_FILE:armlabd>" ARMLABCTL_PATH="$<TARGET_FILE:armlabctl>")
+add_dependencies(daemon_run_web_test armlabd armlabctl)

@@ -11,6 +11,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <cstring>
@@ -45,7 +46,7 @@ inline void pace_for_sanitizer(const fs::path& config) {
 
 // A copy of the shipped config in `dir`/config, paced as above, for a test to edit.
 inline fs::path copied_config(const fs::path& dir) {
-  const fs::path config = dir / "config";
+  fs::path config = dir / "config";
   fs::copy(source_path("config"), config, fs::copy_options::recursive);
   pace_for_sanitizer(config);
   return config;
@@ -143,6 +144,9 @@ class Daemon {
     posix_spawn_file_actions_addchdir_np(&actions, dir.c_str());  // relative outputs land in `dir`
     std::vector<std::string> args = {ARMLABD_PATH, "run", "--socket", socket_.string(),
                                      "--no-realtime"};
+    // No page unless the test asks for one: tests run side by side, and 8080 is one port.
+    if (std::find(extra_args.begin(), extra_args.end(), "--web") == extra_args.end())
+      args.insert(args.end(), {"--web", "off"});
     args.insert(args.end(), extra_args.begin(), extra_args.end());
     std::vector<char*> argv;
     argv.reserve(args.size() + 1);

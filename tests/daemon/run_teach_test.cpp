@@ -93,7 +93,7 @@ constexpr Move kOut[] = {{"red", -150, 220, -150, 140}, {"blue", 150, 220, 150, 
 
 // The shipped config with the scene of those two blocks, the lamp and camera error of seed 1.
 fs::path two_block_config(const fs::path& dir) {
-  const fs::path config = armlab::testing::copied_config(dir);
+  fs::path config = armlab::testing::copied_config(dir);
   std::ifstream in(config / "sim" / "pick_n_stack.yaml");
   std::string scene((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   scene = scene.substr(0, scene.find("random_blocks:"));

@@ -72,6 +72,14 @@ struct ControlConfig {
   bool realtime_scheduling = true;  // SCHED_FIFO and mlockall for the control thread when allowed
 };
 
+// The live page and /metrics (`web:` in armlabd.yaml; `web: false` turns it off).
+struct WebConfig {
+  bool enabled = true;
+  std::string address = "127.0.0.1";  // loopback unless a token is set
+  unsigned port = 8080;               // 0: any free port (the log says which)
+  std::string token;                  // needed by every move when bound off loopback
+};
+
 struct CellConfig {
   CellKind cell = CellKind::kSim;
   SimBodyConfig sim;
@@ -83,6 +91,7 @@ struct CellConfig {
   std::filesystem::path state_dir;  // empty: default_state_dir(); snapshots, telemetry, results
   std::string socket_group;         // the control socket's group (empty: the daemon's own)
   std::optional<unsigned> socket_gid;
+  WebConfig web;
   std::filesystem::path file;  // the file read (empty: the built-in defaults)
 };
 

@@ -66,6 +66,9 @@ inline constexpr int kMaxDepth = 8;
 
 Result<Request> parse_request(std::string_view line);
 
+// Which requests move the arm (or stop it, or let it go limp): logged with who sent them.
+bool moves_the_arm(Request::Command c);
+
 const char* to_string(Request::Command command);
 const char* to_string(Request::Pose pose);
 

@@ -49,13 +49,15 @@ class RequestHandler {
   // The controller's newest state: read directly, or as the task's thread published it while a
   // task drives the cell.
   control::ControllerState read_state();
+  // What `status` and `stats` answer, without counting a request (the web page's snapshots).
+  nlohmann::json status();
+  nlohmann::json stats();
 
   // How long an e-stop reply waits for the loop to take it; reset and enable for their effect.
   static constexpr std::chrono::milliseconds kEStopWait{100};
   static constexpr std::chrono::milliseconds kCommandWait{300};
 
  private:
-  nlohmann::json status();
   nlohmann::json estop(std::chrono::steady_clock::time_point received);
   nlohmann::json submit(control::ControlCommand command, const char* what);
   nlohmann::json submit_and_wait(control::ControlCommand command, const char* what);
@@ -63,7 +65,6 @@ class RequestHandler {
   std::optional<nlohmann::json> refuse_if_stopped(const char* what);
   std::optional<nlohmann::json> refuse_if_task_runs(const Request& request);
   nlohmann::json task_brief();
-  nlohmann::json stats();
   nlohmann::json teach_start();
   nlohmann::json teach_record(const Request& request);
   nlohmann::json teach_save(const Request& request);

@@ -1,0 +1,61 @@
+#pragma once
+// The page's side of the daemon: starts the web server (module `web`), publishes the cell's state
+// and metrics for it, and carries its moves to the thread that drives the cell. The web threads
+// never touch the cell or the request handler: they read what publish() last swapped in, and a
+// move waits in the inbox until serve_pending() runs it here, as a socket request runs. Only the
+// e-stop goes straight to the controller (request_estop is for any thread).
+
+#include <spdlog/logger.h>
+
+#include <atomic>
+#include <condition_variable>
+#include <deque>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+
+#include "armlab/cell/cell.hpp"
+#include "armlab/cell/cell_config.hpp"
+#include "armlab/daemon/request_handler.hpp"
+#include "armlab/web/web_server.hpp"
+
+namespace armlab::daemon {
+
+class WebBridge {
+ public:
+  // Serves `config` (nothing when it is off). Throws ArmlabError when it cannot bind.
+  WebBridge(const cell::WebConfig& config, cell::Cell& cell, RequestHandler& handler,
+            std::shared_ptr<spdlog::logger> log);
+  ~WebBridge();  // the server stops first: no client waits on a bridge that is gone
+  WebBridge(const WebBridge&) = delete;
+  WebBridge& operator=(const WebBridge&) = delete;
+
+  // On the driving thread, often (each pass of the daemon's loop): publishes a fresh state and
+  // metrics at most every 100 ms, and answers the moves that came in.
+  void step();
+  std::optional<std::string> url() const;
+
+ private:
+  struct Pending {
+    std::string body;
+    std::string peer;
+    std::optional<std::string> reply;
+  };
+  std::string command(const std::string& body, const std::string& peer);
+  std::string metrics_text();
+
+  cell::Cell& cell_;
+  RequestHandler& handler_;
+  std::shared_ptr<spdlog::logger> log_;
+  std::atomic<std::shared_ptr<const std::string>> state_;
+  std::atomic<std::shared_ptr<const std::string>> metrics_;
+  std::chrono::steady_clock::time_point published_{};
+  std::mutex inbox_mutex_;
+  std::condition_variable answered_;
+  std::deque<std::shared_ptr<Pending>> inbox_;
+  std::atomic<std::uint64_t> web_estops_{0};
+  std::unique_ptr<web::WebServer> server_;  // last: destroyed first
+};
+
+}  // namespace armlab::daemon

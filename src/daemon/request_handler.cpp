@@ -115,6 +115,7 @@ json RequestHandler::stats() {
   out["vision"] = {{"looks", world.value("looks", 0)}};
   if (world.contains("age_s")) out["vision"]["world_age_s"] = world["age_s"];
   out["socket"] = {{"requests", requests_}};
+  out["task_runs"] = tasks_ ? tasks_->runs_by_outcome() : json::object();
   return out;
 }
 

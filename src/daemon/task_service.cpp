@@ -223,6 +223,7 @@ void TaskService::run(const planner::TaskFile& task, planner::CommandIds* ids) {
   {
     std::lock_guard lock(mutex_);
     progress_.state = record.value("outcome", "error");
+    ++outcomes_[progress_.state];
     if (record.contains("retries") && record["retries"].is_array()) {
       progress_.retry_reasons = record["retries"].get<std::vector<std::string>>();
       progress_.retries = progress_.retry_reasons.size();
@@ -261,6 +262,13 @@ json TaskService::status() const {
               {"by_uid", p.by.uid},
               {"lines", lines}};
   if (!p.result.is_null()) out["result"] = p.result;
+  return out;
+}
+
+json TaskService::runs_by_outcome() const {
+  std::lock_guard lock(mutex_);
+  json out = json::object();
+  for (const auto& [outcome, n] : outcomes_) out[outcome] = n;
   return out;
 }
 

@@ -54,6 +54,7 @@ WebBridge::~WebBridge() {
   {
     // Waiting clients are told, then the server joins their threads.
     std::lock_guard lock(inbox_mutex_);
+    closing_ = true;
     for (auto& p : inbox_) p->reply = error_reply("the daemon is stopping");
     inbox_.clear();
   }
@@ -71,6 +72,7 @@ std::string WebBridge::command(const std::string& body, const std::string& peer)
   pending->body = body;
   pending->peer = peer;
   std::unique_lock lock(inbox_mutex_);
+  if (closing_) return error_reply("the daemon is stopping");
   if (inbox_.size() >= 64) return error_reply("busy: 64 requests from the page are waiting");
   inbox_.push_back(pending);
   if (!answered_.wait_for(lock, kCommandWait, [&] { return pending->reply.has_value(); })) {
@@ -169,6 +171,10 @@ std::string WebBridge::metrics_text() {
             num(s["vision"], "looks"));
   if (s["vision"].contains("world_age_s")) {
     m.gauge("armlabd_world_age_seconds", "Age of the world model", num(s["vision"], "world_age_s"));
+  }
+  for (const auto& [outcome, n] : s.value("task_runs", json::object()).items()) {
+    m.counter("armlabd_task_runs_total", "Task runs ended, by how they ended", n.get<double>(),
+              {{"outcome", outcome}});
   }
   m.counter("armlabd_socket_requests_total", "Requests from the control socket and the page",
             num(s["socket"], "requests"));

@@ -54,6 +54,7 @@ class WebBridge {
   std::mutex inbox_mutex_;
   std::condition_variable answered_;
   std::deque<std::shared_ptr<Pending>> inbox_;
+  bool closing_ = false;  // (under inbox_mutex_) no more waits: the bridge is going
   std::atomic<std::uint64_t> web_estops_{0};
   std::unique_ptr<web::WebServer> server_;  // last: destroyed first
 };

@@ -112,6 +112,8 @@ TEST(ArmlabdRunTask, ATaskFromTheSocketRunsToItsScoreAndLeavesItsRecord) {
   const json stats = ask(daemon, {{"command", "stats"}});
   EXPECT_GT(stats["loop"].value("cycles", 0ULL), 1000ULL) << stats;
   EXPECT_GT(stats["loop"].value("achieved_rate_hz", 0.0), 0.0) << stats;
+  EXPECT_EQ(stats["task_runs"].value("done", 0), 1)
+      << stats;  // (/metrics: armlabd_task_runs_total)
   // The socket's thread drives the cell again.
   EXPECT_EQ(daemon.ctl("pose home").exit_code, 0);
   EXPECT_NE(daemon.log().find("task_run pick_n_stack from uid " + std::to_string(::getuid())),

@@ -15,6 +15,7 @@
 
 #include <atomic>
 #include <filesystem>
+#include <map>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -68,6 +69,8 @@ class TaskService {
   control::ControllerState controller_state() const;
   // The task running or last run: name, state, the step, progress, retries, time, its lines.
   nlohmann::json status() const;
+  // How many runs ended each way since the daemon started (done, failed, stopped, error).
+  nlohmann::json runs_by_outcome() const;
   // The shipped tasks and the recent runs (from results.jsonl).
   nlohmann::json list() const;
   // The world model's blocks, as of the last look, and how old that look is.
@@ -111,6 +114,7 @@ class TaskService {
 
   mutable std::mutex mutex_;
   Progress progress_;
+  std::map<std::string, std::uint64_t> outcomes_;  // (under mutex_)
   control::ControllerState state_;
   nlohmann::json world_ = nlohmann::json::array();
   TimePoint world_at_{0};

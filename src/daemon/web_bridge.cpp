@@ -172,9 +172,11 @@ std::string WebBridge::metrics_text() {
   if (s["vision"].contains("world_age_s")) {
     m.gauge("armlabd_world_age_seconds", "Age of the world model", num(s["vision"], "world_age_s"));
   }
-  for (const auto& [outcome, n] : s.value("task_runs", json::object()).items()) {
-    m.counter("armlabd_task_runs_total", "Task runs ended, by how they ended", n.get<double>(),
-              {{"outcome", outcome}});
+  if (const auto runs = s.find("task_runs"); runs != s.end() && runs->is_object()) {
+    for (auto it = runs->begin(); it != runs->end(); ++it) {
+      m.counter("armlabd_task_runs_total", "Task runs ended, by how they ended",
+                it.value().get<double>(), {{"outcome", it.key()}});
+    }
   }
   m.counter("armlabd_socket_requests_total", "Requests from the control socket and the page",
             num(s["socket"], "requests"));

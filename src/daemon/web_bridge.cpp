@@ -26,16 +26,15 @@ std::string error_reply(const std::string& why) {
 WebBridge::WebBridge(const cell::WebConfig& config, cell::Cell& cell, RequestHandler& handler,
                      std::shared_ptr<spdlog::logger> log)
     : cell_(cell), handler_(handler), log_(std::move(log)) {
-  state_.store(std::make_shared<const std::string>("{}"));
-  metrics_.store(std::make_shared<const std::string>(""));
+  state_.set("{}");
   if (!config.enabled) return;
   web::WebOptions o;
   o.address = config.address;
   o.port = config.port;
   o.token = config.token;
   web::WebHandlers h;
-  h.state = [this] { return *state_.load(); };
-  h.metrics = [this] { return *metrics_.load(); };
+  h.state = [this] { return *state_.get(); };
+  h.metrics = [this] { return *metrics_.get(); };
   h.command = [this](const std::string& body, const std::string& peer) {
     return command(body, peer);
   };
@@ -114,8 +113,8 @@ void WebBridge::step() {
   const auto now = std::chrono::steady_clock::now();
   if (now - published_ < kPublishEvery) return;
   published_ = now;
-  state_.store(std::make_shared<const std::string>(handler_.status().dump()));
-  metrics_.store(std::make_shared<const std::string>(metrics_text()));
+  state_.set(handler_.status().dump());
+  metrics_.set(metrics_text());
 }
 
 // The daemon's counters for Prometheus (docs/fleet.md names each).

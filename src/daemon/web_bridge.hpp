@@ -2,7 +2,7 @@
 // The page's side of the daemon: starts the web server (module `web`), publishes the cell's state
 // and metrics for it, and carries its moves to the thread that drives the cell. The web threads
 // never touch the cell or the request handler: they read what publish() last swapped in, and a
-// move waits in the inbox until serve_pending() runs it here, as a socket request runs. Only the
+// move waits in the inbox until step() runs it here, as a socket request runs. Only the
 // e-stop goes straight to the controller (request_estop is for any thread).
 
 #include <spdlog/logger.h>
@@ -48,8 +48,27 @@ class WebBridge {
   cell::Cell& cell_;
   RequestHandler& handler_;
   std::shared_ptr<spdlog::logger> log_;
-  std::atomic<std::shared_ptr<const std::string>> state_;
-  std::atomic<std::shared_ptr<const std::string>> metrics_;
+  // The newest text, swapped whole: a reader copies the pointer and reads its text outside the
+  // lock, which is held only for that copy (libstdc++ 12's atomic<shared_ptr> hides its lock
+  // from TSan, so a plain mutex says the same and can be checked).
+  class Published {
+   public:
+    void set(std::string text) {
+      auto next = std::make_shared<const std::string>(std::move(text));
+      std::lock_guard lock(mutex_);
+      text_.swap(next);
+    }
+    std::shared_ptr<const std::string> get() const {
+      std::lock_guard lock(mutex_);
+      return text_;
+    }
+
+   private:
+    mutable std::mutex mutex_;
+    std::shared_ptr<const std::string> text_ = std::make_shared<const std::string>();
+  };
+  Published state_;
+  Published metrics_;
   std::chrono::steady_clock::time_point published_{};
   std::mutex inbox_mutex_;
   std::condition_variable answered_;

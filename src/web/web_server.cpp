@@ -91,11 +91,12 @@ class RateLimit {
 
 struct WebServer::Impl {
   struct Client {
-    Tcp::socket socket;
+    Tcp::socket socket;  // used by its own thread only; closed when the Client is destroyed
+    int fd = -1;         // for shutdown() from other threads (the handle never changes meanwhile)
     std::string peer;
     std::thread thread;
     std::atomic<bool> done{false};
-    explicit Client(Tcp::socket s) : socket(std::move(s)) {}
+    explicit Client(Tcp::socket s) : socket(std::move(s)), fd(socket.native_handle()) {}
   };
 
   WebOptions options;
@@ -157,8 +158,8 @@ WebServer::~WebServer() {
     std::lock_guard lock(s.clients_mutex);
     clients.swap(s.clients);
   }
-  // Unblocks a client's thread waiting in recv(); the thread then closes its socket.
-  for (auto& c : clients) ::shutdown(c->socket.native_handle(), SHUT_RDWR);
+  // Unblocks a client's thread waiting in recv(); the thread then ends, and is joined below.
+  for (auto& c : clients) ::shutdown(c->fd, SHUT_RDWR);
   for (auto& c : clients) {
     if (c->thread.joinable()) c->thread.join();
   }
@@ -240,9 +241,9 @@ void WebServer::Impl::accept_loop() {
     }
     c.thread = std::thread([this, &c] {
       serve(c);
-      boost::system::error_code ignored;
-      c.socket.shutdown(Tcp::socket::shutdown_both, ignored);
-      c.socket.close(ignored);
+      // The peer sees the end now; the descriptor is closed once this thread is joined, so no
+      // other thread's shutdown() can reach a descriptor number reused meanwhile.
+      ::shutdown(c.fd, SHUT_RDWR);
       connected.fetch_sub(1);
       c.done.store(true);
     });

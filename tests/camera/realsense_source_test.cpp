@@ -197,7 +197,9 @@ void expect_frames_as_recorded(const std::vector<Frame>& played,
 
 TEST(RealSenseSource, ABagOfRenderedFramesPlaysBackAsTheCameraWouldStreamThem) {
   TempDir dir("armlab_rs_bag");
-  const RoundTrip t = round_trip(dir.path, 0.001F, 3);
+  // 16 pairs: the source keeps the newest frame, so a test machine slow to take them drops some
+  // (one of 6 pairs came through on a loaded CI machine); enough arrive to check.
+  const RoundTrip t = round_trip(dir.path, 0.001F, 8);
   ASSERT_EQ(t.recorded.size(), 2U);
   const std::vector<Snapshot>& frames = t.recorded;
   const fs::path& bag = t.bag;
@@ -208,7 +210,7 @@ TEST(RealSenseSource, ABagOfRenderedFramesPlaysBackAsTheCameraWouldStreamThem) {
   EXPECT_EQ(source->info().serial, "000000000042");
   EXPECT_NEAR(source->info().depth_unit_m, 0.001, 1e-9);
   EXPECT_EQ(source->stats().frames, played.size());
-  EXPECT_LE(played.size(), 6U);
+  EXPECT_LE(played.size(), 16U);
 
   // The commands on the same recording: what the camera reports, and its frames as snapshots the
   // replay source and `armlabd detect` read back.

@@ -40,7 +40,7 @@ std::vector<Snapshot> rendered(const fs::path& dir) {
     EXPECT_EQ(run.exit_code, 0) << run.output;
     auto snap = armlab::camera::read_snapshot(to);
     EXPECT_TRUE(snap) << snap.error().message;
-    if (snap) out.push_back(std::move(*snap));
+    if (snap) out.push_back(*snap);
   }
   return out;
 }

@@ -113,14 +113,14 @@ void WebBridge::step() {
   const auto now = std::chrono::steady_clock::now();
   if (now - published_ < kPublishEvery) return;
   published_ = now;
-  state_.set(handler_.status().dump());
-  metrics_.set(metrics_text());
+  const json status = handler_.status();
+  state_.set(status.dump());
+  metrics_.set(metrics_text(status));
 }
 
 // The daemon's counters for Prometheus (docs/fleet.md names each).
-std::string WebBridge::metrics_text() {
+std::string WebBridge::metrics_text(const json& st) {
   const json s = handler_.stats();
-  const json st = handler_.status();
   web::MetricsText m;
   const auto num = [](const json& j, const char* key) {
     return j.contains(key) && j[key].is_number() ? j[key].get<double>() : 0.0;

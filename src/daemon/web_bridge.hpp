@@ -12,6 +12,7 @@
 #include <deque>
 #include <memory>
 #include <mutex>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 
@@ -43,7 +44,7 @@ class WebBridge {
     std::optional<std::string> reply;
   };
   std::string command(const std::string& body, const std::string& peer);
-  std::string metrics_text();
+  std::string metrics_text(const nlohmann::json& status);  // (status: what step() published)
 
   cell::Cell& cell_;
   RequestHandler& handler_;

@@ -32,6 +32,7 @@ void Controller::post(const ControlEvent& event) {
 
 void Controller::transition(SafetyState to, const Violation& cause, TimePoint now) {
   last_transition_ = Transition{now, safety_, to, cause};
+  ++transitions_[static_cast<std::size_t>(cause.reason)];
   safety_ = to;
   ControlEvent e;
   e.kind = ControlEvent::Kind::kTransition;
@@ -291,6 +292,7 @@ void Controller::tick(TimePoint now) {
   const double dt = started_ ? std::max(0.0, to_seconds(now - last_tick_)) : 0.0;
   last_tick_ = now;
   ++ticks_;
+  ticks_begun_.store(ticks_, std::memory_order_release);
 
   // 1. Read every servo.
   const arm::IoResult io = arm_.read_state(now, measured_);
@@ -298,6 +300,8 @@ void Controller::tick(TimePoint now) {
   if (io == arm::IoResult::kPartial) ++bus_.partial;
   if (io == arm::IoResult::kTimeout) ++bus_.timeouts;
   if (io == arm::IoResult::kDisconnected) ++bus_.disconnected;
+  for (std::size_t j = 0; j < kNumJoints; ++j) bus_.missed_by_servo[j] += measured_.stale[j];
+  bus_.missed_by_servo[kNumJoints] += measured_.gripper_stale;
 
   if (!started_) {
     // Start holding exactly where the arm is.
@@ -313,6 +317,7 @@ void Controller::tick(TimePoint now) {
   if (const std::uint64_t requested = estop_requests_.load(std::memory_order_acquire);
       requested != estops_taken_) {
     estops_taken_ = requested;
+    estop_taken_tick_ = ticks_;
     if (safety_ != SafetyState::kEStop) estop(now);
   }
   // Applied in place in the queue: a command carries a whole trajectory, not worth copying.
@@ -412,6 +417,7 @@ void Controller::publish(TimePoint now, arm::IoResult io) {
   s.time = now;
   s.safety = safety_;
   s.last_transition = last_transition_;
+  s.transitions = transitions_;
   s.last_refusal = last_refusal_;
   s.refused_command_id = refused_command_id_;
   s.measured = measured_;
@@ -422,6 +428,7 @@ void Controller::publish(TimePoint now, arm::IoResult io) {
   s.finished_move_id = finished_id_;
   s.superseded_move_id = superseded_id_;
   s.estops_taken = estops_taken_;
+  s.estop_taken_tick = estop_taken_tick_;
   s.move_elapsed_s = active_id_ ? to_seconds(now - active_start_) : 0.0;
   s.move_duration_s = active_id_ ? active_.duration_s : 0.0;
   s.gripper = gripper_;

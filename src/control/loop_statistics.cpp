@@ -15,12 +15,14 @@ void LatencyHistogram::record(Duration d) {
   bin.store(bin.load(kRelaxed) + 1, kRelaxed);
   count_.store(count_.load(kRelaxed) + 1, kRelaxed);
   if (d.count() > max_ns_.load(kRelaxed)) max_ns_.store(d.count(), kRelaxed);
+  sum_ns_.store(sum_ns_.load(kRelaxed) + std::max<std::int64_t>(d.count(), 0), kRelaxed);
 }
 
 void LatencyHistogram::clear() {
   for (auto& bin : bins_) bin.store(0, kRelaxed);
   count_.store(0, kRelaxed);
   max_ns_.store(0, kRelaxed);
+  sum_ns_.store(0, kRelaxed);
 }
 
 Duration LatencyHistogram::percentile(double p) const {
@@ -64,6 +66,8 @@ LoopReport LoopStatistics::report() const {
   r.wake_p50 = wake_.percentile(0.5);
   r.wake_p99 = wake_.percentile(0.99);
   r.wake_max = wake_.max();
+  r.wake_at_most = wake_.at_most(LoopReport::kWakeBounds);
+  r.wake_sum = wake_.sum();
   return r;
 }
 

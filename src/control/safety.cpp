@@ -25,6 +25,58 @@ const char* to_string(SafetyState state) {
   return "unknown";
 }
 
+const char* reason_key(Reason reason) {
+  switch (reason) {
+    case Reason::kNone:
+      return "none";
+    case Reason::kStarted:
+      return "started";
+    case Reason::kEnabled:
+      return "enabled";
+    case Reason::kDisabled:
+      return "disabled";
+    case Reason::kMoveStarted:
+      return "move_started";
+    case Reason::kMoveFinished:
+      return "move_finished";
+    case Reason::kStopRequested:
+      return "stop_requested";
+    case Reason::kCommandStale:
+      return "command_stale";
+    case Reason::kCommandMismatch:
+      return "command_mismatch";
+    case Reason::kCommandRefused:
+      return "command_refused";
+    case Reason::kJointLimit:
+      return "joint_limit";
+    case Reason::kCommandLimit:
+      return "command_limit";
+    case Reason::kVelocityLimit:
+      return "velocity_limit";
+    case Reason::kFollowingError:
+      return "following_error";
+    case Reason::kHardwareError:
+      return "hardware_error";
+    case Reason::kBusFailure:
+      return "bus_failure";
+    case Reason::kEStopRequested:
+      return "e_stop_requested";
+    case Reason::kReset:
+      return "reset";
+    case Reason::kRecovering:
+      return "recovering";
+    case Reason::kRecoveryFailed:
+      return "recovery_failed";
+    case Reason::kEStopTorqueOff:
+      return "e_stop_torque_off";
+    case Reason::kFaultTorqueOff:
+      return "fault_torque_off";
+    case Reason::kTeach:
+      return "teach";
+  }
+  return "unknown";
+}
+
 const char* to_string(Reason reason) {
   switch (reason) {
     case Reason::kNone:

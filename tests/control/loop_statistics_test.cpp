@@ -18,6 +18,21 @@ TEST(LatencyHistogram, PercentilesComeFromTheRecordedValues) {
   EXPECT_EQ(h.max(), microseconds(100));
 }
 
+TEST(LatencyHistogram, AtMostCountsWhatFellBelowEachBoundAndTheSumAddsUp) {
+  LatencyHistogram h;
+  for (int i = 1; i <= 100; ++i) h.record(microseconds(i));
+  h.record(milliseconds(80));  // beyond the range: above every bound but the last
+  const auto at_most = h.at_most(std::array<Duration, 4>{microseconds(10), microseconds(50),
+                                                         microseconds(101), milliseconds(100)});
+  EXPECT_EQ(at_most[0], 9u);  // 1..9 us (a value in the bound's own microsecond counts above)
+  EXPECT_EQ(at_most[1], 49u);
+  EXPECT_EQ(at_most[2], 100u);
+  EXPECT_EQ(at_most[3], 101u);
+  EXPECT_EQ(h.sum(), microseconds(5050) + milliseconds(80));
+  h.clear();
+  EXPECT_EQ(h.sum(), Duration{0});
+}
+
 TEST(LatencyHistogram, ValuesBeyondTheRangeStillCountAndKeepTheirMax) {
   LatencyHistogram h;
   h.record(milliseconds(80));

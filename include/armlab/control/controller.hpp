@@ -79,6 +79,8 @@ struct ControlEvent {
 struct BusCounters {
   std::uint64_t reads = 0, writes = 0, partial = 0, timeouts = 0, disconnected = 0,
                 write_errors = 0;
+  // Reads that brought no fresh value from this servo: the joints waist first, then the gripper.
+  std::array<std::uint64_t, kNumJoints + 1> missed_by_servo{};
 };
 
 struct ControllerState {
@@ -95,6 +97,9 @@ struct ControllerState {
   std::uint32_t finished_move_id = 0;
   std::uint32_t superseded_move_id = 0;  // the last move a newer one replaced before it finished
   std::uint64_t estops_taken = 0;        // request_estop() calls the loop has acted on
+  std::uint64_t estop_taken_tick = 0;    // the tick (1-based count) that took the last of them
+  // Safety state changes since start, by their cause's reason (index: Reason).
+  std::array<std::uint64_t, kReasonCount> transitions{};
   double move_elapsed_s = 0.0;
   double move_duration_s = 0.0;
   arm::GripperStatus gripper = arm::GripperStatus::kIdle;
@@ -140,6 +145,11 @@ class Controller {
   // Returns the count to wait for in ControllerState::estops_taken.
   std::uint64_t request_estop() noexcept {
     return estop_requests_.fetch_add(1, std::memory_order_acq_rel) + 1;
+  }
+  // From any thread: how many ticks have begun. An e-stop requested after reading n is taken by
+  // tick n or n + 1 (ControllerState::estop_taken_tick says which): within one control period.
+  std::uint64_t ticks_begun() const noexcept {
+    return ticks_begun_.load(std::memory_order_acquire);
   }
   // The newest published state (single consumer).
   const ControllerState& state() { return published_.read(); }
@@ -192,10 +202,13 @@ class Controller {
   boost::lockfree::spsc_queue<ControlEvent, boost::lockfree::capacity<kEventRing>> events_;
   TripleBuffer<ControllerState> published_;
   std::atomic<std::uint64_t> estop_requests_{0};
+  std::atomic<std::uint64_t> ticks_begun_{0};
+  std::uint64_t estop_taken_tick_ = 0;
 
   // Loop state.
   SafetyState safety_ = SafetyState::kDisabled;
   Transition last_transition_;
+  std::array<std::uint64_t, kReasonCount> transitions_{};
   Violation last_refusal_;
   std::uint32_t refused_command_id_ = 0;
   arm::ArmState measured_;

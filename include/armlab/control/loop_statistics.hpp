@@ -23,11 +23,29 @@ class LatencyHistogram {
   // p in [0, 1]; 0 when empty. Resolution 1 us.
   Duration percentile(double p) const;
   Duration max() const { return Duration{max_ns_.load(std::memory_order_relaxed)}; }
+  Duration sum() const { return Duration{sum_ns_.load(std::memory_order_relaxed)}; }
+  // How many were at most bounds[i], for rising bounds (a cumulative histogram, one pass), to
+  // the microsecond: a value in a bound's own microsecond counts above it.
+  template <std::size_t N>
+  std::array<std::uint64_t, N> at_most(const std::array<Duration, N>& bounds) const {
+    std::array<std::uint64_t, N> out{};
+    std::uint64_t seen = 0;
+    std::size_t b = 0;
+    for (int i = 0; i < kBins && b < N; ++i) {
+      // Bin i holds [i, i+1) us: all of it is at most a bound of i+1 us or more.
+      while (b < N && bounds[b] < Duration{static_cast<std::int64_t>(i + 1) * 1000})
+        out[b++] = seen;
+      seen += bins_[static_cast<std::size_t>(i)].load(std::memory_order_relaxed);
+    }
+    while (b < N) out[b++] = seen;
+    return out;
+  }
 
  private:
   std::array<std::atomic<std::uint32_t>, kBins> bins_{};
   std::atomic<std::uint64_t> count_{0};
   std::atomic<std::int64_t> max_ns_{0};
+  std::atomic<std::int64_t> sum_ns_{0};
 };
 
 struct LoopReport {
@@ -37,6 +55,13 @@ struct LoopReport {
   std::uint64_t overruns = 0;  // cycles that finished after the next cycle's deadline
   Duration cycle_p50{0}, cycle_p99{0}, cycle_max{0};
   Duration wake_p50{0}, wake_p99{0}, wake_max{0};  // lateness of the wake-up behind the deadline
+  // The wake-up lateness as a histogram: how many cycles woke at most kWakeBounds[i] late.
+  static constexpr std::array<Duration, 10> kWakeBounds{
+      Duration{10'000},    Duration{25'000},    Duration{50'000},    Duration{100'000},
+      Duration{250'000},   Duration{500'000},   Duration{1'000'000}, Duration{2'500'000},
+      Duration{5'000'000}, Duration{10'000'000}};
+  std::array<std::uint64_t, kWakeBounds.size()> wake_at_most{};
+  Duration wake_sum{0};
   // A table for people, times in us.
   std::string table() const;
 };

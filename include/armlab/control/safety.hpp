@@ -5,6 +5,7 @@
 // realtime thread can publish them; to_string gives fixed texts for logs and the CLI.
 
 #include <array>
+#include <cstddef>
 #include <cstdint>
 
 #include "armlab/arm/arm_io.hpp"
@@ -50,6 +51,7 @@ enum class Reason : std::uint8_t {
   kFaultTorqueOff,  // torque cut once a fault's brake ended (fault_policy: torque_off)
   kTeach,           // the arm's joints limp for a person to move, the gripper on (teach mode)
 };
+inline constexpr std::size_t kReasonCount = static_cast<std::size_t>(Reason::kTeach) + 1;
 
 // A fault or e-stop: the states only an explicit reset leaves (moves are refused until then).
 inline bool needs_reset(SafetyState s) {
@@ -58,6 +60,8 @@ inline bool needs_reset(SafetyState s) {
 
 const char* to_string(SafetyState state);
 const char* to_string(Reason reason);
+// A short stable name ("following_error"), for metrics labels and JSON keys.
+const char* reason_key(Reason reason);
 
 // What happens to torque when the arm faults or e-stops.
 enum class TorquePolicy : std::uint8_t { kHold, kTorqueOff };

@@ -50,3 +50,4 @@ web:
   address: 127.0.0.1       # 0.0.0.0 (every interface) needs token:
   port: 8080               # 0: any free port (the log says which)
   # token: ""              # 16 characters or more; sent as "Authorization: Bearer <token>"
+  # root: /usr/local/share/armlabd/web   # the page's files; default: found beside armlabd

@@ -122,7 +122,7 @@ HardwareBodyConfig read_hardware(config::Map& m, const fs::path& folder) {
 }
 
 // `web: false`, or its address, port and token; off loopback a token is required.
-WebConfig read_web(const config::Value& v) {
+WebConfig read_web(const config::Value& v, const fs::path& folder) {
   WebConfig w;
   if (v.is_scalar()) {
     if (v.boolean()) return w;
@@ -136,12 +136,12 @@ WebConfig read_web(const config::Value& v) {
   if (const auto port = m.optional("port"))
     w.port = static_cast<unsigned>(port->integer_in(0, 65535));
   w.token = m.string_or("token", "");
-  const bool loopback = w.address == "127.0.0.1" || w.address == "::1" || w.address == "localhost";
-  if (w.enabled && !loopback && w.token.size() < 16) {
+  if (const auto root = m.optional("root")) w.root = read_path(*root, folder, "the page's files");
+  if (w.enabled && !is_loopback_address(w.address) && w.token.size() < kMinWebTokenLength) {
     (address ? *address : m.value())
-        .error("the page on " + w.address +
-               " needs web.token (16 characters or more): every move from the page must carry it; "
-               "or bind 127.0.0.1");
+        .error("the page on " + w.address + " needs web.token (" +
+               std::to_string(kMinWebTokenLength) +
+               " characters or more): every move from the page must carry it; or bind 127.0.0.1");
   }
   m.finish();
   return w;
@@ -205,7 +205,7 @@ CellConfig read_cell_config(config::Map& root, const fs::path& folder) {
                    "leave socket_group empty for the daemon's own group");
     }
   }
-  if (const auto web = root.optional("web"); web && !web->is_null()) c.web = read_web(*web);
+  if (const auto web = root.optional("web"); web && !web->is_null()) c.web = read_web(*web, folder);
   return c;
 }
 

@@ -1,5 +1,6 @@
 #include "armlab/cell/cell_vision.hpp"
 
+#include <chrono>
 #include <optional>
 #include <utility>
 
@@ -52,10 +53,21 @@ bool CellVision::poll(Cell& cell) {
   next_look_ = cell.now() + look_period_;
   const control::ControllerState& state = cell.controller().state();
   const auto& q = state.measured.position_rad;
+  // (Wall time, for the metrics only: nothing decides on it, so lockstep stays deterministic.)
+  const auto t0 = std::chrono::steady_clock::now();
   const vision::BlockDetections& found = perception_.detect(frame_, q);
   world_.update(found, perception_.arm_mask(), frame_.intrinsics,
                 perception_.calibration()->T_world_camera);
+  detect_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   ++looks_;
+  return true;
+}
+
+bool CellVision::watch(Cell& cell) {
+  if (perception_.calibration()) return poll(cell);
+  if (cell.now() < next_look_ || !grab(cell)) return false;
+  next_look_ = cell.now() + look_period_;
+  if (perception_.calibrate(frame_)) world_.clear();
   return true;
 }
 

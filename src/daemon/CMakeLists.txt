@@ -2,9 +2,9 @@
 # library so its tests and the fuzzer drive it directly; the armlabd executable adds the subcommands.
 pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
 armlab_module(NAME daemon
-  SOURCES request.cpp control_server.cpp request_handler.cpp task_service.cpp task_files.cpp run_record.cpp web_bridge.cpp
+  SOURCES request.cpp control_server.cpp request_handler.cpp task_service.cpp task_files.cpp run_record.cpp web_bridge.cpp camera_view.cpp
   DEPS armlab::cell armlab::cell_sim armlab::cell_tasks armlab::web armlab::planner armlab::world armlab::control armlab::arm armlab::camera armlab::kinematics
-       spdlog::spdlog nlohmann_json::nlohmann_json)
+       armlab::vision opencv_imgcodecs spdlog::spdlog nlohmann_json::nlohmann_json)
 
 add_executable(armlabd main.cpp config_commands.cpp kinematics_commands.cpp servo_commands.cpp scene_commands.cpp
   sim_commands.cpp sim_run_command.cpp run_command.cpp snapshot_commands.cpp waypoint_commands.cpp)

@@ -20,7 +20,7 @@ struct CommandSpec {
   std::array<const char*, 2> fields;  // what it takes besides "command" (nullptr: none)
 };
 
-constexpr std::array<CommandSpec, 21> kCommands{{
+constexpr std::array<CommandSpec, 22> kCommands{{
     {"status", Command::kStatus, {}},
     {"stop", Command::kStop, {}},
     {"estop", Command::kEStop, {}},
@@ -42,11 +42,12 @@ constexpr std::array<CommandSpec, 21> kCommands{{
     {"teach_save", Command::kTeachSave, {"file", "times"}},
     {"teach_stop", Command::kTeachStop, {}},
     {"sim_hand", Command::kSimHand, {"joints", nullptr}},
+    {"move_to", Command::kMoveTo, {"point_mm", nullptr}},
 }};
 constexpr const char* kCommandList =
     "status, stop, estop, reset, enable, disable, pose, gripper, snapshot, blocks, task_run, "
     "task_status, task_cancel, task_list, world, stats, teach_start, teach_record, teach_save, "
-    "teach_stop, sim_hand";
+    "teach_stop, sim_hand, move_to";
 constexpr const char* kExample =
     "a request is one JSON object per line, e.g. {\"command\": \"status\"}";
 
@@ -194,7 +195,7 @@ Result<Request> parse_request(std::string_view line) {
     }
     return Error{std::string(spec->name) + ": unknown field " + quoted(key) +
                  did_you_mean(key, {"command", "name", "action", "dir", "task", "gripper", "file",
-                                    "times", "joints"}) +
+                                    "times", "joints", "point_mm"}) +
                  ": " + spec->name + " " + allowed};
   }
 
@@ -281,10 +282,32 @@ Result<Request> parse_request(std::string_view line) {
       r.hand_joints_rad = q;
       break;
     }
+    case Command::kMoveTo: {
+      const auto p = request.find("point_mm");
+      const auto fine = [](const json& v) {
+        return v.is_number() && std::isfinite(v.get<double>()) && std::abs(v.get<double>()) <= 2000;
+      };
+      if (p == request.end() || !p->is_array() || p->size() != 3 ||
+          !std::all_of(p->begin(), p->end(), fine)) {
+        return Error{
+            "move_to: field \"point_mm\" needs the tool's point in the world frame, 3 numbers "
+            "in mm (each within 2000), e.g. {\"command\": \"move_to\", \"point_mm\": [0, 250, "
+            "100]}; got " +
+            (p == request.end() ? std::string("nothing") : describe(*p))};
+      }
+      r.point_mm = {(*p)[0].get<double>(), (*p)[1].get<double>(), (*p)[2].get<double>()};
+      break;
+    }
     default:
       break;
   }
   return r;
+}
+
+std::string describe_move(const Request& request) {
+  std::string out = to_string(request.command);
+  if (request.command == Request::Command::kTaskRun) out += " " + request.task;
+  return out;
 }
 
 // Which requests move the arm (or stop it, or let it go limp): logged with who sent them.
@@ -304,6 +327,7 @@ bool moves_the_arm(Request::Command c) {
     case C::kTeachRecord:
     case C::kTeachStop:
     case C::kSimHand:
+    case C::kMoveTo:
       return true;
     default:
       return false;

@@ -1,5 +1,6 @@
 #include "armlab/daemon/request_handler.hpp"
 
+#include <cstdio>
 #include <fstream>
 #include <thread>
 
@@ -8,6 +9,7 @@
 #include "armlab/cell/snapshots.hpp"
 #include "armlab/control/telemetry_writer.hpp"
 #include "armlab/daemon/task_files.hpp"
+#include "armlab/kinematics/inverse.hpp"
 #include "armlab/trajectory/jerk_limited.hpp"
 
 namespace armlab::daemon {
@@ -108,12 +110,34 @@ json RequestHandler::stats() {
          {{"p50", us(r->cycle_p50)}, {"p99", us(r->cycle_p99)}, {"max", us(r->cycle_max)}}},
         {"wake_late_us",
          {{"p50", us(r->wake_p50)}, {"p99", us(r->wake_p99)}, {"max", us(r->wake_max)}}}};
+    json at_most = json::array();
+    for (std::size_t i = 0; i < r->wake_at_most.size(); ++i) {
+      at_most.push_back({us(control::LoopReport::kWakeBounds[i]), r->wake_at_most[i]});
+    }
+    out["loop"]["wake_late_histogram_us"] = {{"at_most", at_most}, {"sum", us(r->wake_sum)}};
   } else {
     out["loop"] = nullptr;
   }
   const json world = tasks_ ? tasks_->world() : json();
   out["vision"] = {{"looks", world.value("looks", 0)}};
   if (world.contains("age_s")) out["vision"]["world_age_s"] = world["age_s"];
+  if (tasks_) {
+    const json v = tasks_->vision_stats();
+    out["vision"]["detect_s"] = v["detect_s"];
+    out["vision"]["calibration_rms_px"] = v["calibration_rms_px"];
+  }
+  // Safety state changes by cause, and the servos' missed reads (joints, then the gripper).
+  json by_reason = json::object();
+  for (std::size_t i = 1; i < control::kReasonCount; ++i) {
+    if (s.transitions[i] != 0)
+      by_reason[control::reason_key(static_cast<control::Reason>(i))] = s.transitions[i];
+  }
+  out["transitions"] = by_reason;
+  json missed = json::object();
+  const auto names = cell_.robot().joint_names();
+  for (std::size_t j = 0; j < names.size(); ++j) missed[names[j]] = s.bus.missed_by_servo[j];
+  missed["gripper"] = s.bus.missed_by_servo[names.size()];
+  out["bus"]["missed_by_servo"] = missed;
   out["socket"] = {{"requests", requests_}};
   out["task_runs"] = tasks_ ? tasks_->runs_by_outcome() : json::object();
   return out;
@@ -192,8 +216,31 @@ std::optional<json> RequestHandler::refuse_if_stopped(const char* what) {
 
 json RequestHandler::move_to_pose(Request::Pose pose) {
   const auto& robot = cell_.robot();
-  const char* name = to_string(pose);
-  if (auto refused = refuse_if_stopped("pose")) return *refused;
+  return move_to_joints(pose == Request::Pose::kHome ? robot.home_rad : robot.sleep_rad,
+                        std::string("pose ") + to_string(pose));
+}
+
+// The seed's click-to-move: the tool to a point, pointing straight down when it can, tilted
+// toward horizontal when that is out of reach; refused, saying why, when no approach reaches.
+json RequestHandler::move_to_point(const std::array<double, 3>& point_mm) {
+  const auto& robot = cell_.robot();
+  const Vec3 world(point_mm[0] * 1e-3, point_mm[1] * 1e-3, point_mm[2] * 1e-3);
+  char where[96];
+  std::snprintf(where, sizeof where, "move_to (%.0f, %.0f, %.0f) mm", point_mm[0], point_mm[1],
+                point_mm[2]);
+  if (world.z() < 0.0) return error(std::string(where) + ": below the board (z < 0)");
+  const Result<kinematics::ReachableSolution> ik =
+      kinematics::solve_reachable(robot, robot.T_world_base.inverse() * world, kPi / 2, 0.0,
+                                  read_state().commanded.position_rad);
+  if (!ik) return error(std::string(where) + ": out of reach: " + ik.error().message);
+  json reply = move_to_joints(ik->solution.q_rad, where);
+  if (reply["ok"]) reply["approach_deg"] = rad_to_deg(ik->psi_rad);
+  return reply;
+}
+
+json RequestHandler::move_to_joints(const kinematics::JointArray& target, const std::string& what) {
+  const auto& robot = cell_.robot();
+  if (auto refused = refuse_if_stopped(what.c_str())) return *refused;
   control::ControlCommand c;
   c.kind = Kind::kMove;
   const control::ControllerState s = read_state();
@@ -208,11 +255,9 @@ json RequestHandler::move_to_pose(Request::Pose pose) {
       (s.active_move_id == last_move_id_ || s.ticks <= last_move_ticks_ + 1)) {
     replaces = last_move_id_;
   }
-  const kinematics::JointArray& target =
-      pose == Request::Pose::kHome ? robot.home_rad : robot.sleep_rad;
   if (const auto r = trajectory::plan_jerk_limited_move(robot, s.commanded, target, c.trajectory);
       r != trajectory::PlanResult::kOk) {
-    return error(std::string("pose ") + name + ": planning failed: " + trajectory::to_string(r));
+    return error(what + ": planning failed: " + trajectory::to_string(r));
   }
   json reply = submit(c, "pose");
   if (!reply["ok"]) return reply;
@@ -498,6 +543,8 @@ json RequestHandler::handle(const Request& request, std::chrono::steady_clock::t
       return submit_and_wait(c, "disable");
     case Command::kPose:
       return move_to_pose(request.pose);
+    case Command::kMoveTo:
+      return move_to_point(request.point_mm);
     case Command::kGripper:
       if (auto refused = refuse_if_stopped("gripper")) return *refused;
       c.kind =

@@ -251,7 +251,7 @@ int run_daemon(const RunOptions& o) {
   // The page can be lost without the arm: a port held by another program is logged, not fatal.
   std::unique_ptr<WebBridge> web;
   try {
-    web = std::make_unique<WebBridge>(config.web, *cell, handler, log);
+    web = std::make_unique<WebBridge>(config.web, *cell, handler, tasks, log);
   } catch (const ArmlabError& e) {
     log->error("{}; the daemon runs without the page", e.what());
   }
@@ -272,9 +272,7 @@ int run_daemon(const RunOptions& o) {
   std::size_t written = 0;
   const auto handle = [&](const Request& r, SteadyTime received, const Requester& by) {
     if (moves_the_arm(r.command)) {
-      log->info("{}{} from uid {} (pid {})", to_string(r.command),
-                r.command == Request::Command::kTaskRun ? " " + r.task : std::string(), by.uid,
-                by.pid);
+      log->info("{} from uid {} (pid {})", describe_move(r), by.uid, by.pid);
     }
     return handler.handle(r, received, by);
   };

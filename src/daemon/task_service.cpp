@@ -127,13 +127,41 @@ void TaskService::say(const cell::SimRunStep& line) {
 
 void TaskService::publish() {
   const control::ControllerState& s = cell_.controller().state();
+  // (Made outside the lock: the socket's thread reads the state under it.)
+  std::shared_ptr<const CameraView> view;
+  if (view_wanted_.load() && vision_.frame().sequence != view_sequence_) {
+    view_sequence_ = vision_.frame().sequence;
+    view = make_camera_view(vision_, board_, to_seconds(cell_.now()));
+  }
   std::lock_guard lock(mutex_);
   state_ = s;
+  if (view) view_ = std::move(view);
   if (vision_.looks() != looks_published_) {
     looks_published_ = vision_.looks();
     world_ = world_json(vision_.world().blocks(), vision_.colour_names());
     world_at_ = cell_.now();
+    const auto& calibration = vision_.perception().calibration();
+    vision_stats_ = {
+        {"looks", vision_.looks()},
+        {"detect_s", vision_.detect_seconds()},
+        {"calibration_rms_px",
+         calibration ? nlohmann::json(calibration->reprojection_rms_px) : nlohmann::json(nullptr)}};
   }
+}
+
+json TaskService::vision_stats() const {
+  std::lock_guard lock(mutex_);
+  return vision_stats_;
+}
+
+std::shared_ptr<const CameraView> TaskService::camera_view() const {
+  std::lock_guard lock(mutex_);
+  return view_;
+}
+
+void TaskService::watch_while_idle() {
+  if (running() || !view_wanted_.load()) return;
+  if (vision_.watch(cell_)) publish();
 }
 
 void TaskService::run(const planner::TaskFile& task, planner::CommandIds* ids) {

@@ -37,33 +37,51 @@ void append_number(std::string& out, double v) {
 
 void MetricsText::counter(std::string_view name, std::string_view help, double value,
                           const Labels& labels) {
-  sample(name, help, "counter", value, labels);
+  family(name, help, "counter");
+  sample(name, value, labels);
 }
 
 void MetricsText::gauge(std::string_view name, std::string_view help, double value,
                         const Labels& labels) {
-  sample(name, help, "gauge", value, labels);
+  family(name, help, "gauge");
+  sample(name, value, labels);
 }
 
-void MetricsText::sample(std::string_view name, std::string_view help, std::string_view type,
-                         double value, const Labels& labels) {
-  if (family_ != name) {
-    family_ = name;
-    text_ += "# HELP ";
-    text_ += name;
-    text_ += ' ';
-    for (const char c : help) {  // (HELP escapes only backslash and newline)
-      if (c == '\\')
-        text_ += "\\\\";
-      else
-        text_ += c == '\n' ? ' ' : c;
-    }
-    text_ += "\n# TYPE ";
-    text_ += name;
-    text_ += ' ';
-    text_ += type;
-    text_ += '\n';
+void MetricsText::histogram(std::string_view name, std::string_view help,
+                            const std::vector<double>& bounds, const std::vector<double>& at_most,
+                            double count, double sum) {
+  family(name, help, "histogram");
+  const std::string base(name);
+  for (std::size_t i = 0; i < bounds.size() && i < at_most.size(); ++i) {
+    char le[32];  // (six digits: a bound is a round number, and its label reads as one)
+    std::snprintf(le, sizeof le, "%.6g", bounds[i]);
+    sample(base + "_bucket", at_most[i], {{"le", le}});
   }
+  sample(base + "_bucket", count, {{"le", "+Inf"}});
+  sample(base + "_sum", sum, {});
+  sample(base + "_count", count, {});
+}
+
+void MetricsText::family(std::string_view name, std::string_view help, std::string_view type) {
+  if (family_ == name) return;
+  family_ = name;
+  text_ += "# HELP ";
+  text_ += name;
+  text_ += ' ';
+  for (const char c : help) {  // (HELP escapes only backslash and newline)
+    if (c == '\\')
+      text_ += "\\\\";
+    else
+      text_ += c == '\n' ? ' ' : c;
+  }
+  text_ += "\n# TYPE ";
+  text_ += name;
+  text_ += ' ';
+  text_ += type;
+  text_ += '\n';
+}
+
+void MetricsText::sample(std::string_view name, double value, const Labels& labels) {
   text_ += name;
   if (!labels.empty()) {
     text_ += '{';

@@ -8,26 +8,25 @@
 #include <boost/asio/ip/tcp.hpp>
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
+#include <boost/beast/websocket.hpp>
+#include <cctype>
 #include <chrono>
+#include <fstream>
 #include <list>
 #include <mutex>
+#include <optional>
 #include <thread>
 
 #include "armlab/core/errors.hpp"
+#include "armlab/core/paths.hpp"
 
 namespace armlab::web {
 
 namespace asio = boost::asio;
 namespace beast = boost::beast;
 namespace http = beast::http;
+namespace websocket = beast::websocket;
 using Tcp = asio::ip::tcp;
-
-bool is_loopback(const std::string& address) {
-  if (address == "localhost" || address == "::1") return true;
-  boost::system::error_code ec;
-  const auto a = asio::ip::make_address(address, ec);
-  return !ec && a.is_loopback();
-}
 
 namespace {
 
@@ -87,6 +86,34 @@ class RateLimit {
   std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
 };
 
+// The page's own files: plain names in folders under the root, nothing hidden, nothing escaped.
+bool plain_path(const std::string& rel) {
+  if (rel.empty() || rel.size() > 200) return false;
+  std::size_t start = 0;
+  while (start <= rel.size()) {
+    const std::size_t end = std::min(rel.find('/', start), rel.size());
+    if (end == start || rel[start] == '.') return false;  // empty, ".", "..", ".hidden"
+    for (std::size_t i = start; i < end; ++i) {
+      const char c = rel[i];
+      if (!std::isalnum(static_cast<unsigned char>(c)) && c != '.' && c != '_' && c != '-')
+        return false;
+    }
+    start = end + 1;
+  }
+  return true;
+}
+
+const char* content_type(const std::filesystem::path& file) {
+  const std::string ext = file.extension().string();
+  if (ext == ".html") return "text/html; charset=utf-8";
+  if (ext == ".js" || ext == ".mjs") return "text/javascript; charset=utf-8";
+  if (ext == ".css") return "text/css; charset=utf-8";
+  if (ext == ".json" || ext == ".map") return "application/json";
+  if (ext == ".png") return "image/png";
+  if (ext == ".svg") return "image/svg+xml";
+  return "application/octet-stream";
+}
+
 }  // namespace
 
 struct WebServer::Impl {
@@ -108,13 +135,18 @@ struct WebServer::Impl {
   std::atomic<std::size_t> connected{0};
   std::atomic<std::size_t> answered{0};
   std::atomic<std::size_t> refusals{0};
+  std::atomic<std::size_t> live_count{0};
+  std::atomic<std::chrono::steady_clock::rep> camera_asked{0};
   std::mutex clients_mutex;
   std::list<std::unique_ptr<Client>> clients;
   std::thread accept_thread;
 
   void accept_loop();
   void serve(Client& c);
+  void serve_live(Client& c, const Request& req);
   Response route(const Request& req, const std::string& peer);
+  std::optional<Response> file(const Request& req, const std::string& path) const;
+  bool foreign_origin(const Request& req) const;
   void reap_finished();
 };
 
@@ -123,9 +155,10 @@ WebServer::WebServer(const WebOptions& options, WebHandlers handlers)
   Impl& s = *impl_;
   s.options = options;
   s.handlers = std::move(handlers);
-  if (!is_loopback(options.address) && options.token.empty()) {
-    throw ArmlabError("web: serving on " + options.address +
-                      " needs a token (web.token in armlabd.yaml), or bind 127.0.0.1");
+  if (!is_loopback_address(options.address) && options.token.size() < kMinWebTokenLength) {
+    throw ArmlabError("web: serving on " + options.address + " needs a token of " +
+                      std::to_string(kMinWebTokenLength) +
+                      " characters or more (web.token in armlabd.yaml), or bind 127.0.0.1");
   }
   boost::system::error_code ec;
   const std::string host = options.address == "localhost" ? "127.0.0.1" : options.address;
@@ -179,6 +212,13 @@ std::size_t WebServer::requests() const {
 }
 std::size_t WebServer::refused() const {
   return impl_->refusals.load();
+}
+std::size_t WebServer::live_clients() const {
+  return impl_->live_count.load();
+}
+std::chrono::steady_clock::time_point WebServer::camera_wanted() const {
+  return std::chrono::steady_clock::time_point(
+      std::chrono::steady_clock::duration(impl_->camera_asked.load()));
 }
 
 void WebServer::Impl::reap_finished() {
@@ -285,6 +325,14 @@ void WebServer::Impl::serve(Client& c) {
       return;
     }
     const Request& req = parser.get();
+    if (websocket::is_upgrade(req)) {
+      const std::string target(req.target());
+      if (target.substr(0, target.find('?')) == "/ws" && !foreign_origin(req) && rate.take()) {
+        answered.fetch_add(1);
+        serve_live(c, req);
+        return;
+      }
+    }
     Response r =
         rate.take()
             ? route(req, c.peer)
@@ -298,6 +346,78 @@ void WebServer::Impl::serve(Client& c) {
     http::write(c.socket, r, ec);
     if (ec || !keep) return;
   }
+}
+
+// A page from another site may open a WebSocket here, or POST, and a browser says so in Origin:
+// only this server's own page (same host and port) is let in. No Origin: not a browser's page.
+bool WebServer::Impl::foreign_origin(const Request& req) const {
+  const auto origin = req.find(http::field::origin);
+  if (origin == req.end()) return false;
+  return origin->value() != "http://" + std::string(req[http::field::host]);
+}
+
+// The live feeds over a WebSocket: each feed's newest message when it changes. What the page
+// sends is read and dropped (Beast answers pings and the close there); a page that cannot keep
+// up blocks only this thread, in write, for at most the send timeout.
+void WebServer::Impl::serve_live(Client& c, const Request& req) {
+  websocket::stream<Tcp::socket&> ws(c.socket);
+  ws.set_option(websocket::stream_base::decorator(
+      [](websocket::response_type& r) { r.set(http::field::server, "armlabd"); }));
+  ws.read_message_max(4096);
+  boost::system::error_code ec;
+  ws.accept(req, ec);
+  if (ec) return;
+  live_count.fetch_add(1);
+  std::vector<std::shared_ptr<const std::string>> sent(handlers.live.size());
+  beast::flat_buffer in;
+  RateLimit rate(options.max_requests_per_s);
+  const int period_ms = std::max(1, static_cast<int>(options.live_period_s * 1000.0));
+  while (!stopping.load() && !ec) {
+    for (std::size_t i = 0; i < handlers.live.size() && !ec; ++i) {
+      std::shared_ptr<const std::string> m = handlers.live[i]();
+      if (!m || m == sent[i]) continue;
+      ws.text(true);
+      ws.write(asio::buffer(*m), ec);
+      sent[i] = std::move(m);
+    }
+    pollfd p{c.fd, POLLIN, 0};
+    if (!ec && ::poll(&p, 1, period_ms) > 0) {
+      ws.read(in, ec);
+      in.clear();
+      if (!ec && !rate.take()) ws.close(websocket::close_code::policy_error, ec);
+    }
+  }
+  live_count.fetch_sub(1);
+  if (!stopping.load()) return;
+  ws.close(websocket::close_code::going_away, ec);
+}
+
+std::optional<Response> WebServer::Impl::file(const Request& req, const std::string& path) const {
+  if (options.root.empty()) return std::nullopt;
+  const std::string rel = path == "/" ? "index.html" : path.substr(1);
+  if (!plain_path(rel)) return std::nullopt;
+  std::error_code ec;
+  const auto root = std::filesystem::canonical(options.root, ec);
+  if (ec) return std::nullopt;
+  const auto full = std::filesystem::canonical(root / rel, ec);
+  // (canonical resolves links: a link out of the root is not the page's.)
+  if (ec || full.string().rfind(root.string() + "/", 0) != 0 ||
+      !std::filesystem::is_regular_file(full, ec)) {
+    return std::nullopt;
+  }
+  const auto size = std::filesystem::file_size(full, ec);
+  if (ec || size > options.max_file_bytes) {
+    return reply(req, http::status::internal_server_error,
+                 error_json(rel + ": too large to serve (" + std::to_string(size) + " bytes)"));
+  }
+  std::ifstream in(full, std::ios::binary);
+  std::string body(size, '\0');
+  if (!in.read(body.data(), static_cast<std::streamsize>(size))) {
+    return reply(req, http::status::internal_server_error, error_json(rel + ": unreadable"));
+  }
+  Response r = reply(req, http::status::ok, std::move(body), content_type(full));
+  r.set(http::field::cache_control, "no-cache");
+  return r;
 }
 
 Response WebServer::Impl::route(const Request& req, const std::string& peer) {
@@ -322,8 +442,29 @@ Response WebServer::Impl::route(const Request& req, const std::string& peer) {
     if (!get) return only("GET");
     return reply(req, http::status::ok, handlers.state ? handlers.state() : "{}");
   }
-  if (path == "/api/command" || path == "/api/estop") {
+  if (path == "/api/view" || path == "/api/camera.jpg") {
+    if (!get) return only("GET");
+    camera_asked.store(std::chrono::steady_clock::now().time_since_epoch().count());
+    if (path == "/api/view")
+      return reply(req, http::status::ok, handlers.view ? handlers.view() : "{}");
+    const bool depth = target.find("depth=1") != std::string::npos;
+    const std::shared_ptr<const std::string> jpeg =
+        handlers.camera ? handlers.camera(depth) : nullptr;
+    if (!jpeg) {
+      Response r = reply(req, http::status::service_unavailable,
+                         error_json("no camera frame yet: the camera starts with the page"));
+      r.set(http::field::retry_after, "1");
+      return r;
+    }
+    return reply(req, http::status::ok, *jpeg, "image/jpeg");
+  }
+  if (path == "/api/command" || path == "/api/estop" || path == "/api/task") {
     if (!post) return only("POST");
+    if (foreign_origin(req)) {
+      return reply(req, http::status::forbidden,
+                   error_json("a page from " + std::string(req[http::field::origin]) +
+                              " may not move this arm"));
+    }
     // A move is a POST with a JSON body: a link or a plain form from another site cannot send one
     // (a browser asks first, and this server does not answer that question).
     const std::string type(req[http::field::content_type]);
@@ -347,13 +488,28 @@ Response WebServer::Impl::route(const Request& req, const std::string& peer) {
       return reply(req, http::status::ok,
                    handlers.estop ? handlers.estop(peer) : error_json("no controller"));
     }
-    if (!handlers.command) return reply(req, http::status::service_unavailable, error_json("off"));
-    return reply(req, http::status::ok, handlers.command(req.body(), peer));
+    const auto& handler = path == "/api/task" ? handlers.upload : handlers.command;
+    if (!handler) return reply(req, http::status::service_unavailable, error_json("off"));
+    return reply(req, http::status::ok, handler(req.body(), peer));
+  }
+  if (path == "/ws") {
+    // (An upgrade let in never comes here.)
+    if (foreign_origin(req)) {
+      return reply(req, http::status::forbidden,
+                   error_json("a page from " + std::string(req[http::field::origin]) +
+                              " may not follow this arm"));
+    }
+    return reply(req, http::status::upgrade_required,
+                 error_json("/ws is a WebSocket: open it with new WebSocket(\"ws://host:port/ws\")"));
+  }
+  if (get) {
+    if (std::optional<Response> r = file(req, path)) return std::move(*r);
   }
   if (path == "/") {
     if (!get) return only("GET");
     return reply(req, http::status::ok,
-                 "armlabd: GET /metrics (Prometheus), GET /api/state (JSON), POST /api/command "
+                 "armlabd: the page is not installed here (no web/ beside armlabd: scripts/setup "
+                 "builds it). GET /metrics (Prometheus), GET /api/state (JSON), POST /api/command "
                  "and /api/estop (JSON; docs/web.md)\n",
                  "text/plain; charset=utf-8");
   }

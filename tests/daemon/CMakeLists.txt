@@ -97,3 +97,14 @@ armlab_test(NAME daemon_run_web_test
   SERIAL)
 target_compile_definitions(daemon_run_web_test PRIVATE ARMLABD_PATH="$<TARGET_FILE:armlabd>" ARMLABCTL_PATH="$<TARGET_FILE:armlabctl>")
 add_dependencies(daemon_run_web_test armlabd armlabctl)
+
+# The page in headless Chromium against the running daemon (realtime: alone).
+armlab_test(NAME daemon_run_page_test
+  SOURCES run_page_test.cpp
+  DEPS armlab_test_browser nlohmann_json::nlohmann_json
+  TIMEOUT 600
+  LABELS realtime
+  SERIAL)
+target_compile_definitions(daemon_run_page_test PRIVATE ARMLABD_PATH="$<TARGET_FILE:armlabd>"
+  ARMLABCTL_PATH="$<TARGET_FILE:armlabctl>" ARMLAB_ARTIFACTS_DIR="${CMAKE_BINARY_DIR}/artifacts")
+add_dependencies(daemon_run_page_test armlabd armlabctl armlab_page)

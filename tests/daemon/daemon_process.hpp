@@ -19,6 +19,7 @@
 #include <fstream>
 #include <optional>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <thread>
 #include <vector>
@@ -50,6 +51,19 @@ inline fs::path copied_config(const fs::path& dir) {
   fs::copy(source_path("config"), config, fs::copy_options::recursive);
   pace_for_sanitizer(config);
   return config;
+}
+
+// The servos of the simulated cell are a thread of this machine: in a long test on a loaded
+// 2-core machine (a browser rendering without a GPU beside it) that thread can miss five replies
+// in a row, which a real servo does not. Edits `config`/armlabd.yaml to allow 20 (100 ms).
+inline void allow_20_missed_replies(const fs::path& config) {
+  std::ifstream in(config / "armlabd.yaml");
+  std::string yaml((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::size_t failures = yaml.find("max_consecutive_bus_failures: 5");
+  if (failures == std::string::npos)
+    throw std::runtime_error("config/armlabd.yaml no longer says max_consecutive_bus_failures: 5");
+  yaml.replace(failures, 31, "max_consecutive_bus_failures: 20");
+  std::ofstream(config / "armlabd.yaml") << yaml;
 }
 
 // The shipped config (200 Hz), or under a sanitizer a paced copy in `dir`; then `extra`: armlabd

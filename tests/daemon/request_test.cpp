@@ -106,7 +106,25 @@ TEST(ParseRequest, NotAnObjectOrNotJsonOrTooDeepIsRefused) {
 TEST(ParseRequest, WhatWasSentIsCutShortInTheMessage) {
   const std::string long_name(5000, 'x');
   const std::string e = error_of(R"({"command":")" + long_name + "\"}");
-  EXPECT_LT(e.size(), 300U) << e;
+  EXPECT_LT(e.size(), 400U) << e;  // (most of it the list of commands)
+}
+
+TEST(ParseRequest, MoveToTakesThreeFiniteMillimetresAndNothingElse) {
+  const auto r = parse_request(R"({"command":"move_to","point_mm":[-120.5, 250, 80]})");
+  ASSERT_TRUE(r) << r.error().message;
+  EXPECT_EQ(r->command, Request::Command::kMoveTo);
+  EXPECT_DOUBLE_EQ(r->point_mm[0], -120.5);
+  EXPECT_DOUBLE_EQ(r->point_mm[2], 80.0);
+  EXPECT_TRUE(armlab::daemon::moves_the_arm(r->command));
+  for (const char* bad : {R"({"command":"move_to"})", R"({"command":"move_to","point_mm":[1,2]})",
+                          R"({"command":"move_to","point_mm":[1,2,"3"]})",
+                          R"({"command":"move_to","point_mm":[1,2,2500]})",
+                          R"({"command":"move_to","point_mm":{"x":1}})"}) {
+    EXPECT_NE(error_of(bad).find("move_to: field \"point_mm\" needs"), std::string::npos)
+        << bad << ": " << error_of(bad);
+  }
+  EXPECT_NE(error_of(R"({"command":"move_to","point_m":[1,2,3]})").find("did you mean"),
+            std::string::npos);
 }
 
 }  // namespace

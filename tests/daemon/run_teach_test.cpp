@@ -107,15 +107,8 @@ fs::path two_block_config(const fs::path& dir) {
   std::ifstream yin(config / "armlabd.yaml");
   std::string yaml((std::istreambuf_iterator<char>(yin)), std::istreambuf_iterator<char>());
   yaml.replace(yaml.find("scene: pick_n_stack"), 19, "scene: two_blocks");
-  // The servos here are a thread of this machine: in a long replay on a loaded machine it can
-  // miss five replies in a row (a real servo does not pause), so allow 20 (100 ms).
-  const std::size_t failures = yaml.find("max_consecutive_bus_failures: 5");
-  if (failures == std::string::npos) {
-    ADD_FAILURE() << "config/armlabd.yaml no longer says max_consecutive_bus_failures: 5";
-  } else {
-    yaml.replace(failures, 31, "max_consecutive_bus_failures: 20");
-  }
   std::ofstream(config / "armlabd.yaml") << yaml;
+  armlab::testing::allow_20_missed_replies(config);  // (a long replay)
   return config;
 }
 

@@ -2,58 +2,22 @@
 // while the loop runs, the state follows a move sent from the page, the page's e-stop reaches the
 // controller, and a bad request is refused while the daemon carries on.
 
-#include <arpa/inet.h>
 #include <gtest/gtest.h>
-#include <netinet/in.h>
 
 #include <nlohmann/json.hpp>
 #include <regex>
 
 #include "daemon_process.hpp"
 #include "support/prometheus_text.hpp"
+#include "web_client.hpp"
 
 namespace {
 
 using armlab::testing::Daemon;
+using armlab::testing::http;
 using armlab::testing::TempDir;
+using armlab::testing::web_port;
 using nlohmann::json;
-
-// One HTTP/1.1 exchange on a fresh connection to 127.0.0.1:port: the status and the body.
-std::pair<int, std::string> http(unsigned port, const std::string& method, const std::string& path,
-                                 const std::string& body = "") {
-  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_port = htons(static_cast<std::uint16_t>(port));
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  if (::connect(fd, reinterpret_cast<const sockaddr*>(&a), sizeof a) != 0) {
-    ::close(fd);
-    return {0, ""};
-  }
-  const timeval t{15, 0};
-  ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &t, sizeof t);
-  std::string req = method + " " + path + " HTTP/1.1\r\nHost: localhost\r\nConnection: close\r\n";
-  if (method == "POST") {
-    req +=
-        "Content-Type: application/json\r\nContent-Length: " + std::to_string(body.size()) + "\r\n";
-  }
-  req += "\r\n" + body;
-  (void)::send(fd, req.data(), req.size(), MSG_NOSIGNAL);
-  std::string in;
-  char buf[8192];
-  for (ssize_t n; (n = ::recv(fd, buf, sizeof buf, 0)) > 0;) in.append(buf, static_cast<size_t>(n));
-  ::close(fd);
-  const std::size_t head = in.find("\r\n\r\n");
-  if (in.size() < 12 || head == std::string::npos) return {0, in};
-  return {std::stoi(in.substr(9, 3)), in.substr(head + 4)};
-}
-
-unsigned web_port(const Daemon& daemon) {
-  std::smatch m;
-  const std::string log = daemon.log();
-  static const std::regex re(R"(web: http://127\.0\.0\.1:(\d+)/)");
-  return std::regex_search(log, m, re) ? static_cast<unsigned>(std::stoul(m[1])) : 0;
-}
 
 double sample(const armlab::testing::Parsed& p, const std::string& name) {
   const auto it = p.samples.find(name);
@@ -64,7 +28,7 @@ TEST(ArmlabdWeb, MetricsMoveTheStateFollowsAMoveFromThePageAndItsEStopStopsTheAr
   TempDir dir("armlab_web");
   Daemon daemon(dir.path, armlab::testing::paced_config(dir.path, {"--web", "127.0.0.1:0"}));
   ASSERT_TRUE(daemon.wait_ready(60)) << daemon.log();
-  const unsigned port = web_port(daemon);
+  const unsigned port = web_port(daemon.log());
   ASSERT_NE(port, 0u) << daemon.log();
 
   // /metrics: the exposition format, and its counters move while the loop runs.
@@ -121,7 +85,7 @@ TEST(ArmlabdWeb, APortAnotherProgramHoldsIsLoggedAndTheArmRunsWithoutThePage) {
   std::filesystem::create_directories(dir.path / "b");
   Daemon first(dir.path / "a", {"--web", "127.0.0.1:0"});
   ASSERT_TRUE(first.wait_ready(60)) << first.log();
-  const unsigned port = web_port(first);
+  const unsigned port = web_port(first.log());
   ASSERT_NE(port, 0u);
   Daemon second(dir.path / "b", {"--web", "127.0.0.1:" + std::to_string(port)});
   ASSERT_TRUE(second.wait_ready(60)) << second.log();

@@ -2,8 +2,10 @@
 // A reader of the Prometheus text exposition format, written from its grammar for the tests (not
 // from armlab::web::MetricsText, whose output it checks): families, types, labels, escapes, values.
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <map>
 #include <regex>
 #include <sstream>
@@ -49,7 +51,18 @@ inline Parsed parse_exposition(const std::string& text) {
     const std::size_t space = brace == std::string::npos ? line.find(' ') : line.rfind("} ") + 1;
     const std::string name = line.substr(0, std::min(brace, line.find(' ')));
     if (!std::regex_match(name, name_re)) note("bad sample name");
-    if (!p.types.count(name)) note(name + " has no TYPE line before it");
+    // A histogram's samples are its name with _bucket, _sum or _count.
+    std::string family = name;
+    for (const char* suffix : {"_bucket", "_sum", "_count"}) {
+      const std::string base =
+          name.substr(0, name.size() - std::min(name.size(), std::strlen(suffix)));
+      if (!p.types.count(name) && name.size() > base.size() &&
+          name.compare(base.size(), std::string::npos, suffix) == 0 && p.types.count(base) &&
+          (p.types.at(base) == "histogram" || p.types.at(base) == "summary")) {
+        family = base;
+      }
+    }
+    if (!p.types.count(family)) note(name + " has no TYPE line before it");
     if (brace != std::string::npos) {
       std::string labels = line.substr(brace + 1, space - brace - 2);
       while (!labels.empty()) {

@@ -37,6 +37,26 @@ TEST(MetricsText, WhatItWritesParsesAsTheExpositionFormat) {
   EXPECT_TRUE(std::isinf(p.samples.at("armlabd_world_age_seconds")));
 }
 
+TEST(MetricsText, AHistogramHasItsBucketsUpToInfinityItsSumAndItsCount) {
+  MetricsText m;
+  m.histogram("armlabd_loop_wake_late_histogram_seconds", "Wake-up lateness", {1e-5, 2.5e-5, 1e-4},
+              {10, 40, 95}, 100, 0.004);
+  const Parsed p = parse_exposition(m.text());
+  EXPECT_TRUE(p.errors.empty()) << p.errors.front() << "\n" << m.text();
+  EXPECT_EQ(p.types.at("armlabd_loop_wake_late_histogram_seconds"), "histogram");
+  EXPECT_EQ(p.types.size(), 1u);
+  EXPECT_DOUBLE_EQ(p.samples.at("armlabd_loop_wake_late_histogram_seconds_bucket{le=\"1e-05\"}"),
+                   10);
+  EXPECT_DOUBLE_EQ(p.samples.at("armlabd_loop_wake_late_histogram_seconds_bucket{le=\"0.0001\"}"),
+                   95);
+  EXPECT_DOUBLE_EQ(p.samples.at("armlabd_loop_wake_late_histogram_seconds_bucket{le=\"+Inf\"}"),
+                   100);
+  EXPECT_DOUBLE_EQ(p.samples.at("armlabd_loop_wake_late_histogram_seconds_count"), 100);
+  EXPECT_DOUBLE_EQ(p.samples.at("armlabd_loop_wake_late_histogram_seconds_sum"), 0.004);
+  // A histogram's sample names are its family's only: a stray _bucket is caught.
+  EXPECT_FALSE(parse_exposition("# TYPE a gauge\na_bucket 1\n").errors.empty());
+}
+
 TEST(MetricsText, TheParserHereCatchesWhatIsNotTheFormat) {
   // (So the test above could fail: each of these is a mistake the writer must not make.)
   EXPECT_FALSE(parse_exposition("x 1\n").errors.empty());  // no TYPE

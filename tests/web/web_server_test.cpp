@@ -16,71 +16,11 @@
 #include <vector>
 
 #include "armlab/core/errors.hpp"
+#include "armlab/core/paths.hpp"
+#include "web/raw_http.hpp"
 
 namespace armlab::web {
 namespace {
-
-// One TCP connection to 127.0.0.1:port, speaking raw bytes.
-class Connection {
- public:
-  explicit Connection(unsigned port) {
-    fd_ = ::socket(AF_INET, SOCK_STREAM, 0);
-    sockaddr_in a{};
-    a.sin_family = AF_INET;
-    a.sin_port = htons(static_cast<std::uint16_t>(port));
-    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    connected_ = ::connect(fd_, reinterpret_cast<const sockaddr*>(&a), sizeof a) == 0;
-    const timeval t{5, 0};
-    ::setsockopt(fd_, SOL_SOCKET, SO_RCVTIMEO, &t, sizeof t);
-  }
-  ~Connection() { ::close(fd_); }
-  Connection(const Connection&) = delete;
-  Connection& operator=(const Connection&) = delete;
-
-  bool connected() const { return connected_; }
-  bool send(const std::string& bytes) {
-    return ::send(fd_, bytes.data(), bytes.size(), MSG_NOSIGNAL) ==
-           static_cast<ssize_t>(bytes.size());
-  }
-  // One response: its head and, by Content-Length, its body.
-  std::string response() {
-    std::string in;
-    char buf[4096];
-    std::size_t want = std::string::npos;
-    while (in.size() < want) {
-      const ssize_t n = ::recv(fd_, buf, sizeof buf, 0);
-      if (n <= 0) break;
-      in.append(buf, static_cast<std::size_t>(n));
-      const std::size_t head = in.find("\r\n\r\n");
-      if (head != std::string::npos && want == std::string::npos) {
-        const std::size_t cl = in.find("Content-Length: ");
-        const std::size_t length = cl < head ? std::stoul(in.substr(cl + 16)) : 0;
-        want = head + 4 + length;
-      }
-    }
-    return in;
-  }
-
- private:
-  int fd_ = -1;
-  bool connected_ = false;
-};
-
-std::string get(const std::string& path, const std::string& extra = "") {
-  return "GET " + path + " HTTP/1.1\r\nHost: localhost\r\n" + extra + "\r\n";
-}
-std::string post(const std::string& path, const std::string& body,
-                 const std::string& headers = "Content-Type: application/json\r\n") {
-  return "POST " + path + " HTTP/1.1\r\nHost: localhost\r\n" + headers +
-         "Content-Length: " + std::to_string(body.size()) + "\r\n\r\n" + body;
-}
-int status_of(const std::string& response) {
-  return response.size() > 12 ? std::stoi(response.substr(9, 3)) : 0;
-}
-std::string body_of(const std::string& response) {
-  const std::size_t head = response.find("\r\n\r\n");
-  return head == std::string::npos ? std::string() : response.substr(head + 4);
-}
 
 // A server on a free loopback port whose handlers say what they were given.
 struct Served {
@@ -105,12 +45,7 @@ struct Served {
     };
     server = std::make_unique<WebServer>(o, std::move(h));
   }
-  std::string ask(const std::string& request) const {
-    Connection c(server->port());
-    EXPECT_TRUE(c.connected());
-    c.send(request);
-    return c.response();
-  }
+  std::string ask(const std::string& request) const { return exchange(server->port(), request); }
 };
 
 TEST(WebServer, ServesMetricsStateAndCommandsAndKeepsTheConnectionOpen) {
@@ -202,11 +137,20 @@ TEST(WebServer, OffLoopbackWithoutATokenItRefusesToStart) {
   } catch (const ArmlabError& e) {
     EXPECT_NE(std::string(e.what()).find("web.token"), std::string::npos) << e.what();
   }
-  EXPECT_TRUE(is_loopback("127.0.0.1"));
-  EXPECT_TRUE(is_loopback("127.1.2.3"));
-  EXPECT_TRUE(is_loopback("::1"));
-  EXPECT_FALSE(is_loopback("0.0.0.0"));
-  EXPECT_FALSE(is_loopback("192.168.1.20"));
+  o.token = "short";
+  EXPECT_THROW(WebServer(o, {}), ArmlabError) << "a 5-character token off loopback";
+  // The config's check is this same one (core/paths.hpp).
+  EXPECT_TRUE(is_loopback_address("127.0.0.1"));
+  EXPECT_TRUE(is_loopback_address("127.1.2.3"));
+  EXPECT_TRUE(is_loopback_address("::1"));
+  EXPECT_TRUE(is_loopback_address("localhost"));
+  EXPECT_FALSE(is_loopback_address("0.0.0.0"));
+  EXPECT_FALSE(is_loopback_address("192.168.1.20"));
+  EXPECT_FALSE(is_loopback_address("127.0.0"));
+  EXPECT_FALSE(is_loopback_address("127.0.0.256"));
+  EXPECT_FALSE(is_loopback_address("127.0.0.1.5"));
+  EXPECT_FALSE(is_loopback_address("127.0.0.1 "));
+  EXPECT_FALSE(is_loopback_address(""));
 }
 
 TEST(WebServer, APortInUseIsRefusedSayingWhichKeyToChange) {

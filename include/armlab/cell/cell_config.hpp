@@ -78,6 +78,7 @@ struct WebConfig {
   std::string address = "127.0.0.1";  // loopback unless a token is set
   unsigned port = 8080;               // 0: any free port (the log says which)
   std::string token;                  // needed by every move when bound off loopback
+  std::filesystem::path root;         // the page's files; empty: default_web_root()
 };
 
 struct CellConfig {

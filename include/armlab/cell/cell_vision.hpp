@@ -47,11 +47,17 @@ class CellVision {
   // `keep_going` says so (a stop asked: Ctrl-C, SIGTERM).
   bool look(Cell& cell, const std::function<bool()>& keep_going,
             const std::function<void()>& advance, int frames);
+  // What a live view does between tasks: when a look is due, takes the frame without waiting for
+  // one, and calibrates from its tags while there is no calibration, else looks as poll() does.
+  // True when it took a frame (frame() is new).
+  bool watch(Cell& cell);
 
   const vision::WorldModel& world() const { return world_; }
   const vision::Perception& perception() const { return perception_; }
   const camera::Frame& frame() const { return frame_; }
   std::size_t looks() const { return looks_; }
+  // Wall time spent detecting and updating the world model, over all looks (for the metrics).
+  double detect_seconds() const { return detect_seconds_; }
   // The detector's colour names: WorldBlock::colour indexes these.
   std::vector<std::string> colour_names() const;
   const std::string& last_error() const { return last_error_; }
@@ -66,6 +72,7 @@ class CellVision {
   TimePoint next_look_{0};
   camera::Frame frame_;
   std::size_t looks_ = 0;
+  double detect_seconds_ = 0.0;
   std::string last_error_;
 };
 

@@ -38,7 +38,8 @@ struct Request {
     kTeachRecord,
     kTeachSave,
     kTeachStop,
-    kSimHand
+    kSimHand,
+    kMoveTo
   };
   enum class Pose { kHome, kSleep };
   enum class Gripper { kOpen, kClose };
@@ -52,6 +53,7 @@ struct Request {
   std::string teach_file;                // kTeachSave: "file"
   int teach_times = 1;                   // kTeachSave: "times", the replay repeated (1 to 1000)
   std::optional<std::array<double, 5>> hand_joints_rad;  // kSimHand: "joints" (null: let go)
+  std::array<double, 3> point_mm{};  // kMoveTo: "point_mm", the tool's point (world frame, mm)
 };
 
 // Who sent a request: the client's credentials as the kernel gives them (SO_PEERCRED), logged
@@ -70,6 +72,8 @@ Result<Request> parse_request(std::string_view line);
 bool moves_the_arm(Request::Command c);
 
 const char* to_string(Request::Command command);
+// A request as the log names it, when it moves the arm: "task_run pick_n_stack", "pose".
+std::string describe_move(const Request& request);
 const char* to_string(Request::Pose pose);
 
 }  // namespace armlab::daemon

@@ -62,6 +62,8 @@ class RequestHandler {
   nlohmann::json submit(control::ControlCommand command, const char* what);
   nlohmann::json submit_and_wait(control::ControlCommand command, const char* what);
   nlohmann::json move_to_pose(Request::Pose pose);
+  nlohmann::json move_to_point(const std::array<double, 3>& point_mm);
+  nlohmann::json move_to_joints(const kinematics::JointArray& target, const std::string& what);
   std::optional<nlohmann::json> refuse_if_stopped(const char* what);
   std::optional<nlohmann::json> refuse_if_task_runs(const Request& request);
   nlohmann::json task_brief();

@@ -28,6 +28,7 @@
 #include "armlab/cell/cell_vision.hpp"
 #include "armlab/cell/sim_run.hpp"
 #include "armlab/core/result.hpp"
+#include "armlab/daemon/camera_view.hpp"
 #include "armlab/daemon/request.hpp"
 #include "armlab/planner/pick_place.hpp"
 #include "armlab/planner/task_file.hpp"
@@ -75,6 +76,16 @@ class TaskService {
   nlohmann::json list() const;
   // The world model's blocks, as of the last look, and how old that look is.
   nlohmann::json world() const;
+  // Looks, the time spent detecting, and the calibration's reprojection error (null: none).
+  nlohmann::json vision_stats() const;
+  // The camera's newest frame and what vision made of it, for the page; null before the first.
+  // Kept only while someone wants it (set_view_wanted): a copy of each look costs a little.
+  std::shared_ptr<const CameraView> camera_view() const;
+  void set_view_wanted(bool wanted) { view_wanted_.store(wanted); }
+  // Between tasks, on the thread that drives the cell then: a look when one is due (the first
+  // calibrates from the tags), so the page's camera keeps moving. Nothing while a task runs: its
+  // own looks are the view then.
+  void watch_while_idle();
   // Reloads nothing by itself: task files are read when started. The config dir's task names.
   const TaskServiceConfig& config() const { return config_; }
   void set_state_dir(const std::filesystem::path& dir);
@@ -119,6 +130,10 @@ class TaskService {
   nlohmann::json world_ = nlohmann::json::array();
   TimePoint world_at_{0};
   std::size_t looks_published_ = 0;
+  nlohmann::json vision_stats_ = {{"looks", 0}, {"detect_s", 0.0}, {"calibration_rms_px", nullptr}};
+  std::atomic<bool> view_wanted_{false};
+  std::uint64_t view_sequence_ = 0;         // the frame the view holds (the driving thread's)
+  std::shared_ptr<const CameraView> view_;  // (under mutex_)
 };
 
 }  // namespace armlab::daemon

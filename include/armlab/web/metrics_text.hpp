@@ -19,12 +19,16 @@ class MetricsText {
   void counter(std::string_view name, std::string_view help, double value,
                const Labels& labels = {});
   void gauge(std::string_view name, std::string_view help, double value, const Labels& labels = {});
+  // A histogram: `at_most[i]` observations were at most `bounds[i]` (rising), `count` in all,
+  // summing to `sum`; writes the _bucket (with le="+Inf"), _sum and _count samples.
+  void histogram(std::string_view name, std::string_view help, const std::vector<double>& bounds,
+                 const std::vector<double>& at_most, double count, double sum);
 
   const std::string& text() const { return text_; }
 
  private:
-  void sample(std::string_view name, std::string_view help, std::string_view type, double value,
-              const Labels& labels);
+  void family(std::string_view name, std::string_view help, std::string_view type);
+  void sample(std::string_view name, double value, const Labels& labels);
   std::string text_;
   std::string family_;
 };

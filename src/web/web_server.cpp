@@ -499,8 +499,9 @@ Response WebServer::Impl::route(const Request& req, const std::string& peer) {
                    error_json("a page from " + std::string(req[http::field::origin]) +
                               " may not follow this arm"));
     }
-    return reply(req, http::status::upgrade_required,
-                 error_json("/ws is a WebSocket: open it with new WebSocket(\"ws://host:port/ws\")"));
+    return reply(
+        req, http::status::upgrade_required,
+        error_json("/ws is a WebSocket: open it with new WebSocket(\"ws://host:port/ws\")"));
   }
   if (get) {
     if (std::optional<Response> r = file(req, path)) return std::move(*r);

@@ -86,6 +86,58 @@ class RateLimit {
   std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
 };
 
+// A client's socket whose every read and write waits at most `timeout` for the socket to be
+// ready, for Beast's synchronous calls. A receive timeout on the socket would not do: Asio's
+// synchronous read answers the EAGAIN it causes by polling with no timeout, so an idle or stalled
+// client would hold its thread (and its place among max_clients) for ever.
+class PolledSocket {
+ public:
+  using executor_type =  // NOLINT(readability-identifier-naming): the name Beast requires
+      Tcp::socket::executor_type;
+  PolledSocket(Tcp::socket& socket, int timeout_ms) : socket_(socket), timeout_ms_(timeout_ms) {}
+  executor_type get_executor() { return socket_.get_executor(); }
+  Tcp::socket& socket() { return socket_; }
+
+  template <class Buffers>
+  std::size_t read_some(const Buffers& buffers, boost::system::error_code& ec) {
+    return ready(POLLIN, ec) ? socket_.read_some(buffers, ec) : 0;
+  }
+  template <class Buffers>
+  std::size_t read_some(const Buffers& buffers) {
+    boost::system::error_code ec;
+    const std::size_t n = read_some(buffers, ec);
+    if (ec) throw boost::system::system_error(ec);
+    return n;
+  }
+  template <class Buffers>
+  std::size_t write_some(const Buffers& buffers, boost::system::error_code& ec) {
+    return ready(POLLOUT, ec) ? socket_.write_some(buffers, ec) : 0;
+  }
+  template <class Buffers>
+  std::size_t write_some(const Buffers& buffers) {
+    boost::system::error_code ec;
+    const std::size_t n = write_some(buffers, ec);
+    if (ec) throw boost::system::system_error(ec);
+    return n;
+  }
+  // A WebSocket's close ends in a teardown of the layer below.
+  friend void teardown(beast::role_type role, PolledSocket& s, boost::system::error_code& ec) {
+    websocket::teardown(role, s.socket_, ec);
+  }
+
+ private:
+  bool ready(short events, boost::system::error_code& ec) {
+    pollfd p{socket_.native_handle(), events, 0};
+    const int n = ::poll(&p, 1, timeout_ms_);
+    if (n > 0) return true;
+    ec = n == 0 ? asio::error::timed_out
+                : boost::system::error_code(errno, boost::system::system_category());
+    return false;
+  }
+  Tcp::socket& socket_;
+  int timeout_ms_;
+};
+
 // The page's own files: plain names in folders under the root, nothing hidden, nothing escaped.
 bool plain_path(const std::string& rel) {
   if (rel.empty() || rel.size() > 200) return false;
@@ -148,6 +200,7 @@ struct WebServer::Impl {
   std::optional<Response> file(const Request& req, const std::string& path) const;
   bool foreign_origin(const Request& req) const;
   void reap_finished();
+  int idle_ms() const { return std::max(1, static_cast<int>(options.idle_timeout_s * 1000.0)); }
 };
 
 WebServer::WebServer(const WebOptions& options, WebHandlers handlers)
@@ -264,13 +317,6 @@ void WebServer::Impl::accept_loop() {
       refusals.fetch_add(1);
       continue;
     }
-    const timeval idle{static_cast<time_t>(options.idle_timeout_s),
-                       static_cast<suseconds_t>(
-                           (options.idle_timeout_s -
-                            static_cast<double>(static_cast<time_t>(options.idle_timeout_s))) *
-                           1e6)};
-    ::setsockopt(socket.native_handle(), SOL_SOCKET, SO_RCVTIMEO, &idle, sizeof idle);
-    ::setsockopt(socket.native_handle(), SOL_SOCKET, SO_SNDTIMEO, &idle, sizeof idle);
     auto client = std::make_unique<Client>(std::move(socket));
     client->peer = std::move(peer);
     Client& c = *client;
@@ -291,6 +337,7 @@ void WebServer::Impl::accept_loop() {
 }
 
 void WebServer::Impl::serve(Client& c) {
+  PolledSocket stream(c.socket, idle_ms());
   beast::flat_buffer buffer(options.max_header_bytes + options.max_body_bytes);
   RateLimit rate(options.max_requests_per_s);
   while (!stopping.load()) {
@@ -298,7 +345,7 @@ void WebServer::Impl::serve(Client& c) {
     parser.header_limit(static_cast<std::uint32_t>(options.max_header_bytes));
     parser.body_limit(options.max_body_bytes);
     boost::system::error_code ec;
-    http::read(c.socket, buffer, parser, ec);
+    http::read(stream, buffer, parser, ec);
     Request bare;
     bare.version(11);
     bare.keep_alive(false);
@@ -321,7 +368,7 @@ void WebServer::Impl::serve(Client& c) {
                                std::to_string(options.max_body_bytes) + " of body"
                          : "malformed HTTP request: " + ec.message()));
       refusals.fetch_add(1);
-      http::write(c.socket, r, ec);
+      http::write(stream, r, ec);
       return;
     }
     const Request& req = parser.get();
@@ -343,7 +390,7 @@ void WebServer::Impl::serve(Client& c) {
     if (r.result_int() >= 400) refusals.fetch_add(1);
     answered.fetch_add(1);
     const bool keep = r.keep_alive();
-    http::write(c.socket, r, ec);
+    http::write(stream, r, ec);
     if (ec || !keep) return;
   }
 }
@@ -360,7 +407,7 @@ bool WebServer::Impl::foreign_origin(const Request& req) const {
 // sends is read and dropped (Beast answers pings and the close there); a page that cannot keep
 // up blocks only this thread, in write, for at most the send timeout.
 void WebServer::Impl::serve_live(Client& c, const Request& req) {
-  websocket::stream<Tcp::socket&> ws(c.socket);
+  websocket::stream<PolledSocket> ws(c.socket, idle_ms());
   ws.set_option(websocket::stream_base::decorator(
       [](websocket::response_type& r) { r.set(http::field::server, "armlabd"); }));
   ws.read_message_max(4096);

@@ -153,6 +153,31 @@ TEST(WebServer, OffLoopbackWithoutATokenItRefusesToStart) {
   EXPECT_FALSE(is_loopback_address(""));
 }
 
+TEST(WebServer, AnIdleOrStalledClientIsClosedAndItsPlaceFreed) {
+  WebOptions o;
+  o.idle_timeout_s = 0.3;
+  o.max_clients = 2;
+  Served s(o);
+  Connection idle(s.server->port());
+  Connection stalled(s.server->port());
+  ASSERT_TRUE(idle.connected() && stalled.connected());
+  ASSERT_TRUE(stalled.send("GET /api/state HTTP/1.1\r\nHost: loc"));  // and nothing more
+  // Both places are taken: a third is told so at once.
+  for (int waited = 0; s.server->clients() < 2 && waited < 100; ++waited)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  EXPECT_EQ(status_of(s.ask(get("/api/state"))), 503);
+  // Within the timeout (and well before the 5 s the test's reads wait) each is closed: recv sees
+  // the end, with no response for the half-sent request.
+  const auto t0 = std::chrono::steady_clock::now();
+  EXPECT_EQ(idle.response(), "");
+  EXPECT_EQ(stalled.response(), "");
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(3));
+  for (int waited = 0; s.server->clients() > 0 && waited < 200; ++waited)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  EXPECT_EQ(s.server->clients(), 0u);
+  EXPECT_EQ(status_of(s.ask(get("/api/state"))), 200) << "their places are free again";
+}
+
 TEST(WebServer, APortInUseIsRefusedSayingWhichKeyToChange) {
   Served first;
   WebOptions o;

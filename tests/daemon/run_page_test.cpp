@@ -176,7 +176,7 @@ TEST(ArmlabdPage, ThePageShowsTheCellDrivesTheArmRunsATaskAndItsEStopStopsTheArm
       << trace();
   const auto [code, body] = armlab::testing::http(port, "GET", "/api/state");
   ASSERT_EQ(code, 200) << body;
-  EXPECT_EQ(json::parse(body, nullptr, false).value("safety", ""), "e-stop") << body;
+  EXPECT_EQ(armlab::testing::json_of(body).value("safety", ""), "e-stop") << body;
   ASSERT_TRUE(browser.wait_for("armlab.last.page_estop !== null", 5s)) << trace();
   const json estop = browser.evaluate("armlab.last.page_estop");
   EXPECT_GE(estop["periods"].get<double>(), 0.0) << estop;

@@ -15,6 +15,7 @@ namespace {
 
 using armlab::testing::Daemon;
 using armlab::testing::http;
+using armlab::testing::json_of;
 using armlab::testing::TempDir;
 using armlab::testing::web_port;
 using nlohmann::json;
@@ -45,15 +46,15 @@ TEST(ArmlabdWeb, MetricsMoveTheStateFollowsAMoveFromThePageAndItsEStopStopsTheAr
   EXPECT_GT(sample(after, "armlabd_loop_rate_hz"), 0.0);
 
   // A move from the page runs as one from the socket, and the state shows the joints moving.
-  const json start = json::parse(http(port, "GET", "/api/state").second);
+  const json start = json_of(http(port, "GET", "/api/state").second);
   const auto [posed, reply] =
       http(port, "POST", "/api/command", R"({"command":"pose","name":"home"})");
   ASSERT_EQ(posed, 200) << reply;
-  EXPECT_TRUE(json::parse(reply).value("ok", false)) << reply;
+  EXPECT_TRUE(json_of(reply).value("ok", false)) << reply;
   bool moved = false;
   for (int i = 0; i < 100 && !moved; ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    const json now = json::parse(http(port, "GET", "/api/state").second);
+    const json now = json_of(http(port, "GET", "/api/state").second);
     moved = std::abs(now["joints_deg"].value("shoulder", 0.0) -
                      start["joints_deg"].value("shoulder", 0.0)) > 5.0;
   }
@@ -64,7 +65,7 @@ TEST(ArmlabdWeb, MetricsMoveTheStateFollowsAMoveFromThePageAndItsEStopStopsTheAr
   // A request the socket would refuse is refused here too, and the daemon carries on.
   const auto [bad, why] = http(port, "POST", "/api/command", R"({"command":"fly"})");
   EXPECT_EQ(bad, 200);
-  EXPECT_FALSE(json::parse(why).value("ok", true)) << why;
+  EXPECT_FALSE(json_of(why).value("ok", true)) << why;
   EXPECT_EQ(http(port, "GET", "/nowhere").first, 404);
 
   // The page's e-stop goes straight to the controller.

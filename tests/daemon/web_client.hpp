@@ -7,6 +7,7 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <nlohmann/json.hpp>
 #include <regex>
 #include <string>
 #include <utility>
@@ -41,6 +42,13 @@ inline std::pair<int, std::string> http(unsigned port, const std::string& method
   const std::size_t head = in.find("\r\n\r\n");
   if (in.size() < 12 || head == std::string::npos) return {0, in};
   return {std::stoi(in.substr(9, 3)), in.substr(head + 4)};
+}
+
+// A reply's JSON object, or an empty one when the body is none (a daemon that died answers
+// nothing): the expectation on it then fails, naming the request, where a parse would throw.
+inline nlohmann::json json_of(const std::string& body) {
+  nlohmann::json j = nlohmann::json::parse(body, nullptr, false);
+  return j.is_object() ? j : nlohmann::json::object();
 }
 
 // The port in a daemon's log (Daemon::log()).

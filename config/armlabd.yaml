@@ -50,4 +50,5 @@ web:
   address: 127.0.0.1       # 0.0.0.0 (every interface) needs token:
   port: 8080               # 0: any free port (the log says which)
   # token: ""              # 16 characters or more; sent as "Authorization: Bearer <token>"
+  # token_file: /var/lib/armlabd/web-token   # or the token kept in a file (chmod 600)
   # root: /usr/local/share/armlabd/web   # the page's files; default: found beside armlabd

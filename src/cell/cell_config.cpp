@@ -2,7 +2,9 @@
 
 #include <grp.h>
 
+#include <cctype>
 #include <cstdlib>
+#include <fstream>
 #include <limits>
 #include <sstream>
 
@@ -136,10 +138,30 @@ WebConfig read_web(const config::Value& v, const fs::path& folder) {
   if (const auto port = m.optional("port"))
     w.port = static_cast<unsigned>(port->integer_in(0, 65535));
   w.token = m.string_or("token", "");
+  if (const auto file = m.optional("token_file")) {
+    // The secret kept out of armlabd.yaml, e.g. in the state folder: its first line.
+    const fs::path path = read_path(*file, folder, "the file that holds the token");
+    std::error_code ec;
+    const auto perms = fs::status(path, ec).permissions();
+    std::ifstream in(path);
+    std::string token;
+    std::getline(in, token);
+    while (!token.empty() && std::isspace(static_cast<unsigned char>(token.back())))
+      token.pop_back();
+    if (!w.token.empty()) {
+      file->error("give web.token or web.token_file, not both");
+    } else if (ec || !in) {
+      file->error("cannot read " + path.string() + ": write the token there (chmod 600)");
+    } else if ((perms & fs::perms::others_read) != fs::perms::none) {
+      file->error(path.string() + " is readable by everyone: chmod 600 " + path.string());
+    } else {
+      w.token = token;
+    }
+  }
   if (const auto root = m.optional("root")) w.root = read_path(*root, folder, "the page's files");
   if (w.enabled && !is_loopback_address(w.address) && w.token.size() < kMinWebTokenLength) {
     (address ? *address : m.value())
-        .error("the page on " + w.address + " needs web.token (" +
+        .error("the page on " + w.address + " needs web.token or web.token_file (" +
                std::to_string(kMinWebTokenLength) +
                " characters or more): every move from the page must carry it; or bind 127.0.0.1");
   }

@@ -410,5 +410,32 @@ TEST(CellConfigWeb, ThePageIsOnLoopbackByDefaultOffWithFalseAndNeedsATokenElsewh
   EXPECT_EQ(port.items().size(), 1u);
 }
 
+TEST(CellConfigWeb, TheTokenMayComeFromAFileOnlyItsOwnerReads) {
+  TempDir dir;
+  const fs::path file = dir.path / "web-token";
+  std::ofstream(file) << "a-long-enough-secret-from-a-file\n";
+  fs::permissions(file, fs::perms::owner_read | fs::perms::owner_write);
+  const std::string yaml = "web: {address: 0.0.0.0, token_file: " + file.string() + "}\n";
+  EXPECT_EQ(parse_cell_config(yaml, "armlabd.yaml").web.token, "a-long-enough-secret-from-a-file");
+  const auto refused = [](const std::string& text) {
+    config::Diagnostics d;
+    (void)parse_cell_config(text, "armlabd.yaml", d);
+    return d.empty() ? std::string("(accepted)") : d.items()[0].str();
+  };
+  fs::permissions(file, fs::perms::others_read, fs::perm_options::add);
+  EXPECT_NE(refused(yaml).find("readable by everyone: chmod 600"), std::string::npos)
+      << refused(yaml);
+  EXPECT_NE(refused("web: {address: 0.0.0.0, token_file: " + (dir.path / "none").string() + "}\n")
+                .find("cannot read"),
+            std::string::npos);
+  fs::permissions(file, fs::perms::others_read, fs::perm_options::remove);
+  EXPECT_NE(refused("web: {token: a-long-enough-secret, token_file: " + file.string() + "}\n")
+                .find("not both"),
+            std::string::npos);
+  std::ofstream(file) << "short\n";
+  EXPECT_NE(refused(yaml).find("needs web.token or web.token_file"), std::string::npos)
+      << refused(yaml);
+}
+
 }  // namespace
 }  // namespace armlab::cell

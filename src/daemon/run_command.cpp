@@ -351,9 +351,15 @@ void add_run_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--max-clients", o->max_clients,
                   "control socket clients served at once (the rest are refused)")
       ->check(CLI::Range(1, 4096));
-  cmd->add_flag("--realtime,!--no-realtime", o->realtime_scheduling,
-                "try SCHED_FIFO and mlockall for the control thread (default: armlabd.yaml's "
-                "control.realtime)");
+  // Two callbacks, not a flag on the optional: CLI11 2.1 sets an optional<bool> flag to false
+  // when it is not given, and the config's control.realtime was then never used.
+  cmd->add_flag_callback(
+      "--realtime", [o] { o->realtime_scheduling = true; },
+      "try SCHED_FIFO and mlockall for the control thread (default: armlabd.yaml's "
+      "control.realtime)");
+  cmd->add_flag_callback(
+      "--no-realtime", [o] { o->realtime_scheduling = false; },
+      "run the control thread at normal priority, whatever armlabd.yaml's control.realtime says");
   cmd->add_option("--config", o->config,
                   "config directory (default: $ARMLABD_CONFIG_DIR, /etc/armlabd, config/)");
   cmd->add_option("--web", o->web,

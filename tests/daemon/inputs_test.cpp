@@ -172,6 +172,24 @@ TEST(Kinematics, IkRangeChecksPsiAndTakesNegativePositions) {
   expect_run("ik -.25 150mm 20mm", 0, "x   150.00  y   250.00");
 }
 
+// ---- scheduling ---------------------------------------------------------------------------------
+
+// `armlabd run` with neither flag follows armlabd.yaml's control.realtime (true in the shipped
+// file); --no-realtime turns it off. CLI11 2.1 set an absent optional flag to false, so the
+// service ran its control loop at normal priority whatever the file said.
+TEST(Scheduling, RunFollowsTheConfigsRealtimeUnlessToldOtherwise) {
+  const auto run_for_a_moment = [](const std::string& flags) {
+    return armlab::testing::run_command("timeout -s INT 12 " + armlabd() + " run --web off " +
+                                        flags + " --socket " + scratch("rt").string() + ".sock")
+        .output;
+  };
+  const std::string configured = run_for_a_moment("");
+  ASSERT_NE(configured.find("realtime: control loop"), std::string::npos) << configured;
+  EXPECT_EQ(configured.find("realtime off in config"), std::string::npos) << configured;
+  const std::string off = run_for_a_moment("--no-realtime");
+  EXPECT_NE(off.find("realtime off in config"), std::string::npos) << off;
+}
+
 // ---- seeds --------------------------------------------------------------------------------------
 
 TEST(Seeds, ANegativeOrTooLargeSeedIsAUsageErrorInEveryCommand) {

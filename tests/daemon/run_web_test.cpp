@@ -68,6 +68,23 @@ TEST(ArmlabdWeb, MetricsMoveTheStateFollowsAMoveFromThePageAndItsEStopStopsTheAr
   EXPECT_FALSE(json_of(why).value("ok", true)) << why;
   EXPECT_EQ(http(port, "GET", "/nowhere").first, 404);
 
+  // Click-to-move to a point no approach reaches: refused with the reason, and no move is sent.
+  const auto moves_sent = [&] {
+    return json_of(http(port, "GET", "/api/state").second)
+        .value("moves", json::object())
+        .value("active", -1);
+  };
+  const int sent_before = moves_sent();
+  const auto [far, refusal] =
+      http(port, "POST", "/api/command", R"({"command":"move_to","point_mm":[0,900,50]})");
+  EXPECT_EQ(far, 200);
+  const json refused = json_of(refusal);
+  EXPECT_FALSE(refused.value("ok", true)) << refusal;
+  EXPECT_NE(refused.value("error", "").find("move_to (0, 900, 50) mm: out of reach"),
+            std::string::npos)
+      << refusal;
+  EXPECT_EQ(moves_sent(), sent_before);
+
   // The page's e-stop goes straight to the controller.
   const auto [stopped, taken] = http(port, "POST", "/api/estop", "{}");
   ASSERT_EQ(stopped, 200) << taken;

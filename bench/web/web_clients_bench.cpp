@@ -315,7 +315,8 @@ void BM_WebClients(benchmark::State& state) {
     const json before = port != 0 ? daemon.stats() : json(nullptr);
     if (!before.is_object()) {
       const std::string log = daemon.log();
-      state.SkipWithError(("armlabd (" + armlabd + ") not ready in 60 s; its log ends: " +
+      state.SkipWithError(("armlabd (" + armlabd +
+                           ") exited or was not ready within 60 s; its log ends: " +
                            log.substr(log.size() > 2000 ? log.size() - 2000 : 0))
                               .c_str());
       break;

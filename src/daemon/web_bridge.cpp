@@ -56,7 +56,6 @@ WebBridge::WebBridge(const cell::WebConfig& config, cell::Cell& cell, RequestHan
     : cell_(cell), handler_(handler), tasks_(tasks), log_(std::move(log)) {
   state_.set("{}");
   metrics_.set("");
-  view_.set("{}");
   if (!config.enabled) return;
   web::WebOptions o;
   o.address = config.address;
@@ -66,7 +65,10 @@ WebBridge::WebBridge(const cell::WebConfig& config, cell::Cell& cell, RequestHan
   web::WebHandlers h;
   h.state = [this] { return *state_.get(); };
   h.metrics = [this] { return *metrics_.get(); };
-  h.view = [this] { return *view_.get(); };
+  h.view = [this] {
+    const std::shared_ptr<const std::string> view = view_.get();
+    return view ? *view : std::string("{}");
+  };
   h.camera = [this](bool depth) { return depth ? depth_jpeg_.get() : colour_jpeg_.get(); };
   h.command = [this](const std::string& body, const std::string& peer) {
     return wait_for_reply(std::make_shared<Pending>(Pending{false, body, peer, std::nullopt}));
@@ -86,7 +88,7 @@ WebBridge::WebBridge(const cell::WebConfig& config, cell::Cell& cell, RequestHan
     log_->warn("estop from the web page ({})", peer);
     return json{{"ok", true}, {"requested", true}, {"ticket", ticket}, {"tick", tick}}.dump();
   };
-  h.live = {[this] { return live_.get(); }, [this] { return view_live_.get(); }};
+  h.live = {[this] { return live_.get(); }, [this] { return view_.get(); }};
   server_ = std::make_unique<web::WebServer>(o, std::move(h));
   if (o.root.empty()) {
     log_->warn(
@@ -211,10 +213,10 @@ void WebBridge::publish_view() {
   view_sequence_ = view->frame.sequence;
   colour_jpeg_.set(camera_jpeg(view->frame, false));
   depth_jpeg_.set(camera_jpeg(view->frame, true));
+  // One text for the feed's message and for GET /api/view.
   json o = view->overlay;
-  view_.set(o.dump());
   o["type"] = "view";
-  view_live_.set(o.dump());
+  view_.set(o.dump());
 }
 
 // Everything the page shows but the camera, in one message (docs/web.md, "/ws").

@@ -60,11 +60,10 @@ class WebBridge {
   RequestHandler& handler_;
   TaskService& tasks_;
   std::shared_ptr<spdlog::logger> log_;
-  web::Published state_;      // GET /api/state
-  web::Published metrics_;    // GET /metrics
-  web::Published live_;       // /ws: {"type": "state", ...}
-  web::Published view_;       // GET /api/view
-  web::Published view_live_;  // /ws: {"type": "view", ...}
+  web::Published state_;    // GET /api/state
+  web::Published metrics_;  // GET /metrics
+  web::Published live_;     // /ws: {"type": "state", ...}
+  web::Published view_;     // /ws and GET /api/view: {"type": "view", ...} (null before one)
   web::Published colour_jpeg_;
   web::Published depth_jpeg_;
   std::chrono::steady_clock::time_point published_{};

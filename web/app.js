@@ -220,7 +220,11 @@ function fetchFrame() {
   loading = true;
   wantedSequence = armlab.view.sequence;
   const img = $('camera');
-  img.onload = () => { loading = false; armlab.frames += 1; drawOverlay(); fetchFrame(); };
+  img.onload = () => {
+    // Read the size here: while the next frame loads, Chromium reports naturalWidth 0.
+    armlab.frameSize = [img.naturalWidth, img.naturalHeight];
+    loading = false; armlab.frames += 1; drawOverlay(); fetchFrame();
+  };
   img.onerror = () => { loading = false; setTimeout(fetchFrame, 500); };
   img.src = `/api/camera.jpg?seq=${wantedSequence}${$('show-depth').checked ? '&depth=1' : ''}`;
 }

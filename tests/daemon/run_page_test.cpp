@@ -10,6 +10,7 @@
 
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "daemon_process.hpp"
 #include "support/headless_browser.hpp"
@@ -70,7 +71,8 @@ TEST(ArmlabdPage, ThePageShowsTheCellDrivesTheArmRunsATaskAndItsEStopStopsTheArm
   ASSERT_TRUE(browser.wait_for(
       "armlab.frames >= 4 && armlab.view.sequence > " + std::to_string(first), 30s))
       << trace();
-  EXPECT_EQ(browser.evaluate("document.getElementById('camera').naturalWidth").get<int>(), 640);
+  EXPECT_EQ(browser.evaluate("armlab.frameSize").get<std::vector<int>>(),
+            (std::vector<int>{640, 480}));
   ASSERT_TRUE(browser.wait_for("armlab.view.calibration && armlab.view.blocks.length > 0", 30s))
       << trace();
   EXPECT_GE(browser.evaluate("armlab.view.tags.length").get<int>(), 3);

@@ -1,6 +1,7 @@
 # Line 'em up, level 2: mixed sizes, some pre-stacked up to 4 high; one rainbow line per size.
 name: line_em_up
 event: line_em_up
+level: 2
 seed: 1
 T_world_camera: {translation: [8.8 mm, 150.4 mm, 1001 mm], rpy: [180 deg, 5.5 deg, 0]}
 # The lab's lamp and the depth camera's error plane, drawn from the seed (docs/sim/camera.md):

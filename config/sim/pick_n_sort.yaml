@@ -2,6 +2,7 @@
 # left zone, large ones to the right, both in the half-plane behind the arm (y < 0).
 name: pick_n_sort
 event: pick_n_sort
+level: 2
 seed: 1
 T_world_camera: {translation: [8.8 mm, 150.4 mm, 1001 mm], rpy: [180 deg, 5.5 deg, 0]}
 # The lab's lamp and the depth camera's error plane, drawn from the seed (docs/sim/camera.md):

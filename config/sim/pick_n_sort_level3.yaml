@@ -2,6 +2,7 @@
 # block colours) that must not be picked as blocks.
 name: pick_n_sort_level3
 event: pick_n_sort
+level: 3
 seed: 1
 T_world_camera: {translation: [8.8 mm, 150.4 mm, 1001 mm], rpy: [180 deg, 5.5 deg, 0]}
 # The lab's lamp and the depth camera's error plane, drawn from the seed (docs/sim/camera.md):

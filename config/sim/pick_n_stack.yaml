@@ -2,6 +2,7 @@
 # on top of the tags (facts/armlab.md). Lengths in m or with a unit; world frame = the board.
 name: pick_n_stack
 event: pick_n_stack
+level: 1
 seed: 1
 # The camera pose one lab measured (about 1 m up, flipped to look down, a few degrees of tilt).
 T_world_camera: {translation: [8.8 mm, 150.4 mm, 1001 mm], rpy: [180 deg, 5.5 deg, 0]}

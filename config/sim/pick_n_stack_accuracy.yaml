@@ -4,6 +4,7 @@
 # the arm is config/rx200.yaml only; the camera and the place correction make up the rest.
 name: pick_n_stack_accuracy
 event: pick_n_stack
+level: 1
 seed: 1
 T_world_camera: {translation: [8.8 mm, 150.4 mm, 1001 mm], rpy: [180 deg, 5.5 deg, 0]}
 lighting:

@@ -2,6 +2,7 @@
 # Dim warm light, where orange looks red and blue looks violet.
 name: stack_em_high
 event: stack_em_high
+level: 1
 seed: 1
 T_world_camera: {translation: [8.8 mm, 150.4 mm, 1001 mm], rpy: [180 deg, 5.5 deg, 0]}
 lighting:

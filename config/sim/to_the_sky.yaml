@@ -1,6 +1,7 @@
 # To the sky: as many large blocks as possible in one standing stack (the class record is 20).
 name: to_the_sky
 event: to_the_sky
+level: 1
 seed: 1
 T_world_camera: {translation: [8.8 mm, 150.4 mm, 1001 mm], rpy: [180 deg, 5.5 deg, 0]}
 # The lab's lamp and the depth camera's error plane, drawn from the seed (docs/sim/camera.md):

@@ -8,6 +8,8 @@ levels: [1, 2]
 description: stack the blocks three high on the tags, large ones first
 steps:
   - move: home
+  # Level 2 may pre-stack: those come apart first, their blocks set down in the box.
+  - unstack: {region: tag_box, to: tag_box}
   - repeat:
       times: 2
       steps:

@@ -1,5 +1,6 @@
 #include "armlab/cell/sim_cell.hpp"
 
+#include <algorithm>
 #include <atomic>
 #include <cstdio>
 
@@ -231,6 +232,51 @@ fs::path find_scene(const fs::path& config_dir, const std::string& scene) {
   throw ArmlabError("no scene '" + scene + "': neither a file nor " +
                     (config_dir / "sim" / scene).string() + ".yaml (the scenes are the files in " +
                     (config_dir / "sim").string() + ")");
+}
+
+fs::path find_event_scene(const fs::path& config_dir, const std::string& event, int level) {
+  const fs::path folder = config_dir / "sim";
+  std::vector<fs::path> files;
+  if (fs::is_directory(folder)) {
+    for (const auto& entry : fs::directory_iterator(folder))
+      if (entry.path().extension() == ".yaml") files.push_back(entry.path());
+  }
+  std::sort(files.begin(), files.end());
+  std::vector<fs::path> found;
+  std::vector<int> levels;
+  for (const fs::path& file : files) {
+    // A scene with errors is not a candidate (check-config reports it).
+    config::Diagnostics diagnostics;
+    sim::Scene scene;
+    try {
+      scene = sim::load_scene(file, std::nullopt, diagnostics);
+    } catch (const ArmlabError&) {
+      continue;
+    }
+    if (!diagnostics.empty() || scene.event != event) continue;
+    levels.push_back(scene.level);
+    if (scene.level == level) found.push_back(file);
+  }
+  // Beside the event's own scenes may be others of the same level (the accuracy scene): the one
+  // named for the event, or for the event and level, is the event's.
+  for (const fs::path& file : found) {
+    const std::string stem = file.stem().string();
+    if (found.size() == 1 || stem == event || stem == event + "_level" + std::to_string(level))
+      return file;
+  }
+  if (found.size() > 1) {
+    throw ArmlabError("two scenes in " + folder.string() + " are " + event + " level " +
+                      std::to_string(level) + " (" + found[0].filename().string() + ", " +
+                      found[1].filename().string() + "): name one with --scene");
+  }
+  std::string have;
+  std::sort(levels.begin(), levels.end());
+  for (int l : levels) have += (have.empty() ? "" : ", ") + std::to_string(l);
+  throw ArmlabError(
+      "no scene in " + folder.string() + " is " + event + " level " + std::to_string(level) +
+      (have.empty() ? " (none is for " + event + ")" : " (its levels there: " + have + ")") +
+      ": write one with `event: " + event + "` and `level: " + std::to_string(level) +
+      "`, or name one with --scene");
 }
 
 SimCellConfig load_sim_cell_config(const fs::path& config_dir, const std::string& scene,

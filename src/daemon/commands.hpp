@@ -91,4 +91,22 @@ std::optional<planner::TaskFile> read_checked_task(const std::filesystem::path& 
                                                    const std::string& file_or_name,
                                                    const std::string& command);
 
+// What `sim run` and `eval task` run: the scene (`scene` as given; else the scene in <dir>/sim/ of
+// the task's event at `level`, or the event's own scene; pick 'n stack without a task) and the
+// task (`task` as given; else the scene's event's task file, none for pick 'n stack level 1, which
+// runs built in). Nothing when the task has errors (each printed, as read_checked_task does);
+// throws ArmlabError for a level no scene has, or a scene of another level than `level`.
+struct SceneAndTask {
+  std::string scene;
+  std::optional<planner::TaskFile> task;
+};
+// The --scene, --task and --level options of `sim run` and `eval task`, as choose_scene_and_task
+// reads them.
+void add_scene_task_options(CLI::App& cmd, std::string& scene, std::string& task,
+                            std::optional<int>& level);
+std::optional<SceneAndTask> choose_scene_and_task(const std::filesystem::path& dir,
+                                                  const std::string& scene, const std::string& task,
+                                                  std::optional<int> level,
+                                                  const std::string& command);
+
 }  // namespace armlab::daemon

@@ -10,11 +10,16 @@
 // or --task), checked before the first run.
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstdio>
+#include <functional>
 #include <iostream>
 #include <memory>
+#include <mutex>
 #include <nlohmann/json.hpp>
+#include <optional>
+#include <thread>
 #include <vector>
 
 #include "armlab/cell/sim_cell.hpp"
@@ -29,9 +34,11 @@ namespace {
 
 struct EvalTaskOptions {
   std::string config;
-  std::string scene = "pick_n_stack";
-  std::string task;  // empty: the scene's event
+  std::string scene;  // empty: the task's event's (choose_scene_and_task)
+  std::string task;   // empty: the scene's event's
+  std::optional<int> level;
   int runs = 50;
+  int jobs = 1;
   std::optional<std::uint64_t> seed;
   bool quick = false;
   bool json = false;
@@ -49,6 +56,12 @@ struct TaskRun {
 };
 
 // Linear between the two nearest ranks (the median of an even count is the mean of the middle two).
+std::string points_text(const TaskRun& r) {
+  char text[64];
+  std::snprintf(text, sizeof text, "%.0f of %.0f", r.points, r.max_points);
+  return text;
+}
+
 double percentile(std::vector<double> v, double p) {
   if (v.empty()) return 0.0;
   std::sort(v.begin(), v.end());
@@ -79,59 +92,98 @@ TaskRun run_one(const std::filesystem::path& config_dir, const std::string& scen
   return r;
 }
 
+// Runs `runs` seeds from `first` on `jobs` threads (each run its own lockstep cell, so a run's
+// result does not depend on which thread ran it); `row` is called in seed order, as soon as every
+// earlier seed is done.
+std::vector<TaskRun> run_all(int runs, int jobs, std::uint64_t first,
+                             const std::function<TaskRun(std::uint64_t)>& run,
+                             const std::function<bool()>& stop,
+                             const std::function<void(const TaskRun&)>& row) {
+  std::vector<std::optional<TaskRun>> slots(static_cast<std::size_t>(runs));
+  std::atomic<int> next{0};
+  std::mutex mutex;  // over slots and `printed`
+  std::size_t printed = 0;
+  const auto work = [&] {
+    for (int i = next++; i < runs && !stop(); i = next++) {
+      TaskRun r = run(first + static_cast<std::uint64_t>(i));
+      const std::lock_guard lock(mutex);
+      slots[static_cast<std::size_t>(i)] = std::move(r);
+      while (printed < slots.size() && slots[printed]) row(*slots[printed++]);
+    }
+  };
+  std::vector<std::thread> threads;
+  for (int j = 1; j < std::min(jobs, runs); ++j) threads.emplace_back(work);
+  work();
+  for (auto& t : threads) t.join();
+  std::vector<TaskRun> done;
+  for (auto& slot : slots) {
+    if (!slot) break;  // stopped: the runs before the first one not done
+    done.push_back(std::move(*slot));
+  }
+  return done;
+}
+
 int run_eval_task(const EvalTaskOptions& o) {
   const std::filesystem::path config_dir = daemon::config_dir(o.config);
-  const cell::SimCellConfig probe = cell::load_sim_cell_config(config_dir, o.scene, o.seed);
+  const auto chosen =
+      choose_scene_and_task(config_dir, o.scene, o.task, o.level, "armlabd eval task");
+  if (!chosen) return kExitDataError;
+  const cell::SimCellConfig probe = cell::load_sim_cell_config(config_dir, chosen->scene, o.seed);
   const auto event = sim::event_from_name(probe.scene.event);
   if (!event) {
-    std::cerr << "armlabd eval task: scene " << o.scene << " names no event of the lab's ('"
+    std::cerr << "armlabd eval task: scene " << chosen->scene << " names no event of the lab's ('"
               << probe.scene.event << "'): give it one in its event: key\n";
     return kExitUsage;
   }
-  std::string task_name = o.task;
-  if (task_name.empty() && *event != sim::Event::kPickNStack) task_name = probe.scene.event;
-  std::optional<planner::TaskFile> task;
-  if (!task_name.empty()) {
-    task = read_checked_task(config_dir, task_name, "armlabd eval task");
-    if (!task) return kExitDataError;
-  }
+  const planner::TaskFile* task = chosen->task ? &*chosen->task : nullptr;
   const double limit_s = sim::event_time_limit_s(*event);
   const int runs = o.quick ? 2 : o.runs;
   const std::uint64_t first = o.seed.value_or(probe.scene.seed);
   BlockedSignals stop_signals{SIGINT, SIGTERM};
-  bool stopped = false;
-  const auto stop = [&] { return stopped || (stopped = stop_signals.take() != 0); };
+  std::atomic<bool> stopped{false};
+  const std::function<bool()> stop = [&] {
+    if (!stopped && stop_signals.take() != 0) stopped = true;
+    return stopped.load();
+  };
 
+  const std::string task_name = task ? task->name : std::string("pick_n_stack (built in)");
   if (!o.json) {
     std::printf(
-        "eval task: %s, %d runs from seed %llu, lockstep, camera noise on, the lab's limit %.0f s\n"
+        "eval task: %s on %s (level %d), %d scenes from seed %llu, lockstep, camera noise on, the "
+        "lab's limit %.0f s, %d jobs\n"
         "%-8s %-7s %-7s %8s %7s  %s\n",
-        probe.scene.name.c_str(), runs, static_cast<unsigned long long>(first), limit_s, "seed",
-        "result", "points", "sim s", "retries", "status");
+        task_name.c_str(), probe.scene.name.c_str(), probe.scene.level, runs,
+        static_cast<unsigned long long>(first), limit_s, std::min(o.jobs, runs), "seed", "result",
+        "points", "sim s", "retries", "status");
     std::fflush(stdout);
   }
   const auto wall_start = std::chrono::steady_clock::now();
-  std::vector<TaskRun> done;
-  for (int i = 0; i < runs && !stop(); ++i) {
-    done.push_back(run_one(config_dir, o.scene, task ? &*task : nullptr,
-                           first + static_cast<std::uint64_t>(i), limit_s, stop));
-    const TaskRun& r = done.back();
-    if (!o.json) {
-      std::printf("%-8llu %-7s %3.0f/%-3.0f %8.1f %7zu  %s\n",
-                  static_cast<unsigned long long>(r.seed), r.scored ? "scored" : "MISSED", r.points,
-                  r.max_points, r.sim_time_s, r.retries, r.status.c_str());
-      std::fflush(stdout);
-    }
-  }
+  const std::vector<TaskRun> done = run_all(
+      runs, o.jobs, first,
+      [&](std::uint64_t seed) {
+        return run_one(config_dir, chosen->scene, task, seed, limit_s, stop);
+      },
+      stop,
+      [&](const TaskRun& r) {
+        if (o.json) return;
+        std::printf("%-8llu %-7s %3.0f/%-3.0f %8.1f %7zu  %s\n",
+                    static_cast<unsigned long long>(r.seed), r.scored ? "scored" : "MISSED",
+                    r.points, r.max_points, r.sim_time_s, r.retries, r.status.c_str());
+        std::fflush(stdout);
+      });
   const double wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
 
   std::vector<double> times;
+  double points_sum = 0.0;
+  double points_min = done.empty() ? 0.0 : done.front().points;
   std::size_t scored = 0;
   std::size_t retries = 0;
   std::size_t disagreed = 0;  // scored by the truth, yet the task's own last look said otherwise
   for (const TaskRun& r : done) {
     times.push_back(r.sim_time_s);
+    points_sum += r.points;
+    points_min = std::min(points_min, r.points);
     scored += r.scored ? 1 : 0;
     retries += r.retries;
     disagreed += r.scored != r.task_ok ? 1 : 0;
@@ -141,16 +193,32 @@ int run_eval_task(const EvalTaskOptions& o) {
   const double max = times.empty() ? 0.0 : *std::max_element(times.begin(), times.end());
   if (o.json) {
     nlohmann::json out;
+    out["task"] = task_name;
     out["scene"] = probe.scene.name;
-    out["task"] = task ? task->name : std::string("pick_n_stack (built in)");
+    out["level"] = probe.scene.level;
     out["first_seed"] = first;
-    out["runs"] = done.size();
-    out["scored"] = scored;
+    out["scenes"] = done.size();
+    out["succeeded"] = scored;
+    out["success_rate"] =
+        done.empty() ? 0.0 : static_cast<double>(scored) / static_cast<double>(done.size());
+    out["points"] = {{"mean", done.empty() ? 0.0 : points_sum / static_cast<double>(done.size())},
+                     {"min", points_min},
+                     {"max", done.empty() ? 0.0 : done.front().max_points}};
     out["time_limit_s"] = limit_s;
-    out["sim_time_s"] = {{"median", median}, {"p90", p90}, {"max", max}};
+    out["time_s"] = {{"median", median}, {"p90", p90}, {"max", max}};
     out["retries"] = retries;
+    out["failures"] = nlohmann::json::array();
+    for (const TaskRun& r : done) {
+      if (!r.scored) {
+        out["failures"].push_back(
+            {{"seed", r.seed},
+             {"reason", r.task_ok ? "the task finished, but the score is " + points_text(r) +
+                                        (r.sim_time_s > limit_s ? " or over the time" : "")
+                                  : r.status}});
+      }
+    }
     out["task_check_disagreed"] = disagreed;
-    out["interrupted"] = stopped;
+    out["interrupted"] = stopped.load();
     for (const TaskRun& r : done) {
       out["per_run"].push_back({{"seed", r.seed},
                                 {"scored", r.scored},
@@ -181,13 +249,14 @@ void add_eval_task_command(CLI::App& eval, int& exit_code) {
       "task",
       "the scene's event on N seeded scenes, in lockstep with camera noise, from vision alone: "
       "how many score in full within the lab's time, and how long they take");
-  cmd->add_option("--scene", options->scene,
-                  "scene file, or its name in <config>/sim/ (default pick_n_stack)");
-  cmd->add_option("--task", options->task,
-                  "task file, or its name in <config>/tasks/ (default: the scene's event; pick 'n "
-                  "stack runs built in)");
-  cmd->add_option("--runs", options->runs, "how many seeded scenes (default 50)")
+  cmd->add_option("task", options->task, "the task: as --task");
+  add_scene_task_options(*cmd, options->scene, options->task, options->level);
+  cmd->add_option("--scenes,--runs", options->runs, "how many seeded scenes (default 50)")
       ->check(CLI::Range(1, 100000));
+  cmd->add_option("--jobs", options->jobs,
+                  "runs at once, each on its own thread (default 1; the results do not depend on "
+                  "it)")
+      ->check(CLI::Range(1, 64));
   add_seed_option(*cmd, options->seed,
                   "the first run's seed (default: the scene's); run i is seed + i");
   cmd->add_flag("--quick", options->quick, "2 runs (what CI runs, about half a minute)");

@@ -36,7 +36,8 @@ namespace {
 
 struct RunCommandOptions {
   std::string config;
-  std::string scene = "pick_n_stack";
+  std::string scene;  // empty: the task's event's (choose_scene_and_task)
+  std::optional<int> level;
   std::optional<std::uint64_t> seed;
   bool realtime = false;
   std::string motion = "stack";
@@ -87,15 +88,14 @@ int run_command(const RunCommandOptions& o) {
       return kExitCantCreate;
     }
   }
-  cell::SimCellConfig config = cell::load_sim_cell_config(config_dir(o.config), o.scene, o.seed);
   // The task is checked before the cell starts: a wrong one moves nothing.
-  std::string task_name = o.task;
-  if (task_name.empty() && config.scene.event != "pick_n_stack") task_name = config.scene.event;
+  const auto chosen = choose_scene_and_task(
+      config_dir(o.config), o.scene, o.motion == "stack" ? o.task : "", o.level, "armlabd sim run");
+  if (!chosen) return kExitDataError;
+  cell::SimCellConfig config =
+      cell::load_sim_cell_config(config_dir(o.config), chosen->scene, o.seed);
   std::optional<planner::TaskFile> task;
-  if (o.motion == "stack" && !task_name.empty()) {
-    task = read_checked_task(config_dir(o.config), task_name, "armlabd sim run");
-    if (!task) return kExitDataError;
-  }
+  if (o.motion == "stack") task = chosen->task;
 
   cell::SimCellOptions cell_options;
   cell_options.sensor_noise = !o.no_noise;
@@ -198,16 +198,12 @@ void add_sim_run_command(CLI::App& sim, int& exit_code) {
   auto o = std::make_shared<RunCommandOptions>();
   CLI::App* cmd = sim.add_subcommand(
       "run", "run the simulated cell: the arm stacks the scene's blocks, then the event is scored");
-  cmd->add_option("--scene", o->scene,
-                  "scene file, or its name in <config>/sim/ (default pick_n_stack)");
+  add_scene_task_options(*cmd, o->scene, o->task, o->level);
   add_seed_option(*cmd, o->seed,
                   "seed for random block placement and sensor noise (default: the scene's)");
   cmd->add_flag(
       "--realtime", o->realtime,
       "threads on the real clock, the servos behind a pty (default: lockstep on a virtual clock)");
-  cmd->add_option("--task", o->task,
-                  "task file, or its name in <config>/tasks/ (default: the scene's event; pick 'n "
-                  "stack runs built in)");
   cmd->add_option("--motion", o->motion,
                   "stack (stack the large blocks 3 high on tags) or hold (keep still)")
       ->check(CLI::IsMember({"stack", "hold"}));

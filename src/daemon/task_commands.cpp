@@ -4,7 +4,10 @@
 
 #include <iostream>
 
+#include "armlab/cell/sim_cell.hpp"
+#include "armlab/core/errors.hpp"
 #include "armlab/daemon/task_files.hpp"
+#include "armlab/world/scene.hpp"
 #include "commands.hpp"
 
 namespace armlab::daemon {
@@ -55,6 +58,56 @@ std::optional<planner::TaskFile> read_checked_task(const fs::path& dir,
                    command + " did not start and nothing moved. Fix them (armlabd check-task " +
                        path.string() + ") and run it again.")
       .task;
+}
+
+void add_scene_task_options(CLI::App& cmd, std::string& scene, std::string& task,
+                            std::optional<int>& level) {
+  cmd.add_option("--scene", scene,
+                 "scene file, or its name in <config>/sim/ (default: the task's event's scene at "
+                 "--level, or its own; pick_n_stack without a task)");
+  cmd.add_option("--task", task,
+                 "task file, or its name in <config>/tasks/ (default: the scene's event's; pick 'n "
+                 "stack level 1 runs built in)");
+  cmd.add_option_function<int>(
+         "--level", [&level](int value) { level = value; },
+         "the event's level, 1 to 3 (facts/armlab.md): the scene in <config>/sim/ whose event: "
+         "and level: keys say so")
+      ->check(CLI::Range(1, 3));
+}
+
+std::optional<SceneAndTask> choose_scene_and_task(const fs::path& dir, const std::string& scene,
+                                                  const std::string& task, std::optional<int> level,
+                                                  const std::string& command) {
+  SceneAndTask chosen;
+  if (!task.empty()) {
+    chosen.task = read_checked_task(dir, task, command);
+    if (!chosen.task) return std::nullopt;
+  }
+  const std::string event =
+      chosen.task && !chosen.task->event.empty() ? chosen.task->event : "pick_n_stack";
+  if (!scene.empty()) {
+    chosen.scene = scene;
+  } else if (level) {
+    chosen.scene = cell::find_event_scene(dir, event, *level).string();
+  } else {
+    chosen.scene = event;
+  }
+  config::Diagnostics diagnostics;
+  const sim::Scene read = sim::load_scene(cell::find_scene(dir, chosen.scene), 1, diagnostics);
+  diagnostics.throw_if_any();
+  if (level && read.level != *level) {
+    throw ArmlabError("scene " + chosen.scene + " is " + read.event + " level " +
+                      std::to_string(read.level) + ", not level " + std::to_string(*level) +
+                      ": drop --scene to run the event's level " + std::to_string(*level) +
+                      " scene, or drop --level");
+  }
+  // The built-in stacking takes large blocks standing on the board: pick 'n stack's level 1.
+  const bool built_in = read.event == "pick_n_stack" && read.level == 1;
+  if (!chosen.task && !built_in && !read.event.empty()) {
+    chosen.task = read_checked_task(dir, read.event, command);
+    if (!chosen.task) return std::nullopt;
+  }
+  return chosen;
 }
 
 namespace {

@@ -26,12 +26,8 @@ StackTask::StackTask(const kinematics::RobotModel& model, CommandIds& ids, Block
   done_ = request_.blocks.empty();
 }
 
-double StackTask::expected_top_m(double side_m) const {
-  return request_.base_m.z() + static_cast<double>(next_) * side_m;
-}
-
-bool StackTask::check_below(const std::optional<BlockPose>& below, double side_m) {
-  const double expected_top = expected_top_m(side_m);
+bool StackTask::check_below(const std::optional<BlockPose>& below) {
+  const double expected_top = expected_top_m();
   if (below &&
       std::abs(below->centre_m.z() + below->side_m / 2 - expected_top) <= kStackedTolerance_m)
     return true;
@@ -95,7 +91,7 @@ bool StackTask::start_next(const control::ControllerState& state) {
     // On the block placed before, where it was put: aim_at_below() moves the place onto it as
     // seen, once the camera has looked at it again.
     const auto below = blocks_.locate(request_.blocks[next_ - 1]);
-    if (!check_below(below, block->side_m)) return false;
+    if (!check_below(below)) return false;
     r.place_centre_m = below->centre_m + Vec3(0, 0, (below->side_m + block->side_m) / 2);
     r.place_yaw_rad = below->yaw_rad;
   }
@@ -121,7 +117,7 @@ bool StackTask::start_next(const control::ControllerState& state) {
 
 bool StackTask::aim_at_below() {
   const auto below = blocks_.locate(request_.blocks[next_ - 1]);
-  if (!check_below(below, side_m_)) return false;
+  if (!check_below(below)) return false;
   // Where the block below came to rest against where it was aimed: the arm's placing error here
   // (its sag, the servos' lag), which the next place, a block higher on the same spot, repeats.
   // Aiming that much the other way lands it centred; left to grow, a 4 mm lean a level topples a
@@ -203,6 +199,7 @@ std::optional<control::ControlCommand> StackTask::step(TimePoint now,
     put.yaw_rad = placing_yaw_rad_;
     put.side_m = side_m_;
     blocks_.released(request_.blocks[next_], put, now);
+    placed_height_m_ += side_m_;
     if (++next_ == request_.blocks.size()) done_ = true;
   } else if (motion_.phase() == PickPlace::Phase::kFailed) {
     if (!retry_grasp(now, state)) {

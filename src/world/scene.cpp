@@ -411,6 +411,7 @@ Scene read_scene(config::Map root, const std::string& source, std::optional<std:
     root.required("event").choice(
         {"pick_n_sort", "pick_n_stack", "line_em_up", "stack_em_high", "to_the_sky"});
   }
+  if (auto level = root.optional("level")) scene.level = static_cast<int>(level->integer_in(1, 3));
   const std::uint64_t file_seed =
       root.optional("seed")
           ? static_cast<std::uint64_t>(root.required("seed").integer_in(0, INT64_MAX))

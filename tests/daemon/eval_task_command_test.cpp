@@ -22,11 +22,12 @@ CommandRun armlabd(const std::string& args) {
 }
 
 TEST(EvalTaskCommand, RunsTheSeedsInTurnAndCountsWhatScoredWithinTheLabsLimit) {
-  const CommandRun r = armlabd("eval task --runs 2 --seed 3 --json");
+  const CommandRun r = armlabd("eval task --scenes 2 --seed 3 --json");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const nlohmann::json out = nlohmann::json::parse(r.output);
   EXPECT_EQ(out["scene"], "pick_n_stack");
-  EXPECT_EQ(out["runs"], 2);
+  EXPECT_EQ(out["level"], 1);
+  EXPECT_EQ(out["scenes"], 2);
   EXPECT_EQ(out["time_limit_s"], 120.0);
   ASSERT_EQ(out["per_run"].size(), 2u);
   int scored = 0;
@@ -40,12 +41,60 @@ TEST(EvalTaskCommand, RunsTheSeedsInTurnAndCountsWhatScoredWithinTheLabsLimit) {
     EXPECT_EQ(run["points"], run["max_points"]) << run.dump();
     scored += run["scored"].get<bool>() ? 1 : 0;
   }
-  EXPECT_EQ(out["scored"], scored);
+  EXPECT_EQ(out["succeeded"], scored);
+  EXPECT_EQ(out["success_rate"], scored / 2.0);
+  EXPECT_TRUE(out["failures"].empty()) << out.dump();
   // Of two runs, the median is their mean and the max the longer.
   const double a = out["per_run"][0]["sim_time_s"].get<double>();
   const double b = out["per_run"][1]["sim_time_s"].get<double>();
-  EXPECT_NEAR(out["sim_time_s"]["median"].get<double>(), (a + b) / 2, 1e-9);
-  EXPECT_EQ(out["sim_time_s"]["max"].get<double>(), std::max(a, b));
+  EXPECT_NEAR(out["time_s"]["median"].get<double>(), (a + b) / 2, 1e-9);
+  EXPECT_EQ(out["time_s"]["max"].get<double>(), std::max(a, b));
+  const double pa = out["per_run"][0]["points"].get<double>();
+  const double pb = out["per_run"][1]["points"].get<double>();
+  EXPECT_EQ(out["points"]["mean"].get<double>(), (pa + pb) / 2);
+  EXPECT_EQ(out["points"]["min"].get<double>(), std::min(pa, pb));
+}
+
+// Two jobs run the seeds on two threads; each run is its own lockstep cell, so the rows are the
+// ones one job gives, in seed order.
+TEST(EvalTaskCommand, TwoJobsGiveTheRowsOneJobGives) {
+  const CommandRun one = armlabd("eval task --scenes 3 --seed 11 --json --jobs 1");
+  const CommandRun two = armlabd("eval task --scenes 3 --seed 11 --json --jobs 2");
+  ASSERT_EQ(one.exit_code, 0) << one.output;
+  ASSERT_EQ(two.exit_code, 0) << two.output;
+  const nlohmann::json a = nlohmann::json::parse(one.output);
+  const nlohmann::json b = nlohmann::json::parse(two.output);
+  ASSERT_EQ(a["per_run"].size(), 3u);
+  EXPECT_EQ(a["per_run"], b["per_run"]);
+  EXPECT_EQ(a["succeeded"], b["succeeded"]);
+}
+
+// The task named first, its scene found by event and level; a level no scene has says which do.
+TEST(EvalTaskCommand, ATaskAndALevelRunTheScenesOfThatEventAndLevel) {
+  const CommandRun r = armlabd("eval task pick_n_sort --level 1 --scenes 1 --seed 5 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const nlohmann::json out = nlohmann::json::parse(r.output);
+  EXPECT_EQ(out["task"], "pick_n_sort");
+  EXPECT_EQ(out["scene"], "pick_n_sort_level1");
+  EXPECT_EQ(out["level"], 1);
+
+  // Two pick 'n stack scenes are level 1 (the accuracy scene too): the one named for the event.
+  const CommandRun own = armlabd("eval task --level 1 --scenes 1 --seed 3 --json");
+  ASSERT_EQ(own.exit_code, 0) << own.output;
+  EXPECT_EQ(nlohmann::json::parse(own.output)["scene"], "pick_n_stack");
+
+  const CommandRun none = armlabd("eval task to_the_sky --level 3 --scenes 1");
+  EXPECT_NE(none.exit_code, 0) << none.output;
+  EXPECT_NE(none.output.find("no scene in"), std::string::npos) << none.output;
+  EXPECT_NE(none.output.find("to_the_sky level 3 (its levels there: 1)"), std::string::npos)
+      << none.output;
+  EXPECT_EQ(none.output.find("seed"), std::string::npos) << none.output;  // no run started
+
+  const CommandRun mismatch = armlabd("eval task --scene line_em_up --level 1 --scenes 1");
+  EXPECT_NE(mismatch.exit_code, 0) << mismatch.output;
+  EXPECT_NE(mismatch.output.find("scene line_em_up is line_em_up level 2, not level 1"),
+            std::string::npos)
+      << mismatch.output;
 }
 
 TEST(EvalTaskCommand, AWrongTaskFileIsRefusedWithItsLineAndColumnBeforeAnyRun) {
@@ -56,7 +105,7 @@ TEST(EvalTaskCommand, AWrongTaskFileIsRefusedWithItsLineAndColumnBeforeAnyRun) {
     out << "name: wrong\nsteps:\n  - move: home\n  - sort: {by: size, from: front, small: "
            "sort_smal, large: sort_large}\n";
   }
-  const CommandRun r = armlabd("eval task --scene pick_n_sort --runs 1 --task " + file.string());
+  const CommandRun r = armlabd("eval task --scene pick_n_sort --scenes 1 " + file.string());
   std::filesystem::remove(file);
   EXPECT_EQ(r.exit_code, 65) << r.output;
   EXPECT_NE(r.output.find(file.string() + ":4:"), std::string::npos) << r.output;

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -168,12 +169,15 @@ TEST(StackTaskRetry, ABlockNotSeenAgainEndsTheTaskAfterTheWait) {
       << cell.task->status();
 }
 
-TEST(StackTaskPlace, ABlockThatLandedOffItsAimMovesTheNextPlaceTheOtherWay) {
-  // Two blocks onto (0.0, 0.16); the first comes to rest 4 mm further in y than it was aimed (the
-  // arm's sag there), as the camera sees after the release.
-  BlockTracker tracker;
-  tracker.follow(seen(1, 0.10, 0.20));
-  tracker.follow(seen(2, -0.12, 0.22));
+// Stacks the tracker's blocks 0 then 1 onto (0.0, 0.16); once the first is placed, the camera
+// sees what `after_first` gives for the time then. Where the tool let go of the second, if the
+// stack was built (its status otherwise).
+struct TwoStacked {
+  std::optional<Vec3> released;
+  std::string status;
+};
+TwoStacked stack_two(BlockTracker& tracker,
+                     const std::function<std::vector<vision::WorldBlock>(double)>& after_first) {
   StackRequest request;
   request.blocks = {0, 1};
   request.base_m = Vec3(0.0, 0.16, 0.0);
@@ -183,21 +187,52 @@ TEST(StackTaskPlace, ABlockThatLandedOffItsAimMovesTheNextPlaceTheOtherWay) {
   arm.now = TimePoint{from_seconds(2.0)};
   StackTask task(robot(), ids, tracker, request);
   for (int i = 0; i < 200 && task.placed() == 0 && !task.finished(); ++i) arm.step(task);
-  ASSERT_EQ(task.placed(), 1u) << task.status();
-  vision::WorldBlock landed = seen(3, 0.0, 0.164, to_seconds(arm.now) + 0.1);
-  tracker.update(std::vector<vision::WorldBlock>{landed, seen(2, -0.12, 0.22)});
-  std::optional<Vec3> released;
+  if (task.placed() != 1) return {std::nullopt, "first not placed: " + task.status()};
+  tracker.update(after_first(to_seconds(arm.now) + 0.1));
+  TwoStacked out;
   for (int i = 0; i < 200 && !task.finished(); ++i) {
     arm.step(task);
-    if (!released && task.motion().phase() == PickPlace::Phase::kRelease)
-      released = tool_world(arm.state.commanded.position_rad);
+    if (!out.released && task.motion().phase() == PickPlace::Phase::kRelease)
+      out.released = tool_world(arm.state.commanded.position_rad);
   }
-  ASSERT_TRUE(task.succeeded()) << task.status();
-  ASSERT_TRUE(released);
+  if (!task.succeeded()) out.released.reset();
+  out.status = task.status();
+  return out;
+}
+
+TEST(StackTaskPlace, ABlockThatLandedOffItsAimMovesTheNextPlaceTheOtherWay) {
+  // The first comes to rest 4 mm further in y than it was aimed (the arm's sag there), as the
+  // camera sees after the release.
+  BlockTracker tracker;
+  tracker.follow(seen(1, 0.10, 0.20));
+  tracker.follow(seen(2, -0.12, 0.22));
+  const TwoStacked r = stack_two(tracker, [](double t) {
+    return std::vector<vision::WorldBlock>{seen(3, 0.0, 0.164, t), seen(2, -0.12, 0.22)};
+  });
+  ASSERT_TRUE(r.released) << r.status;
   // Aimed 4 mm short of the block below as seen: over the spot the stack was meant for.
-  EXPECT_NEAR(released->x(), 0.0, 1e-3);
-  EXPECT_NEAR(released->y(), 0.160, 1e-3);
-  EXPECT_NEAR(released->z(), 1.5 * kLarge_m + 0.008, 1e-3);  // on the block below
+  EXPECT_NEAR(r.released->x(), 0.0, 1e-3);
+  EXPECT_NEAR(r.released->y(), 0.160, 1e-3);
+  EXPECT_NEAR(r.released->z(), 1.5 * kLarge_m + 0.008, 1e-3);  // on the block below
+}
+
+TEST(StackTaskPlace, ASmallBlockGoesOnALargeOneAtTheLargeOnesTop) {
+  // A large block then a small one: the stack's top before the small one is the large one's side,
+  // 38 mm, not one small side.
+  constexpr double kSmall_m = 0.025;
+  BlockTracker tracker;
+  tracker.follow(seen(1, 0.10, 0.20));
+  vision::WorldBlock small = seen(2, -0.12, 0.22);
+  small.top_centre_world_m.z() = kSmall_m;
+  small.side_m = kSmall_m;
+  small.size_class = 0;
+  tracker.follow(small);
+  const TwoStacked r = stack_two(tracker, [&](double t) {
+    small.last_seen = TimePoint{from_seconds(t)};
+    return std::vector<vision::WorldBlock>{seen(3, 0.0, 0.16, t), small};
+  });
+  ASSERT_TRUE(r.released) << r.status;
+  EXPECT_NEAR(r.released->z(), kLarge_m + 0.5 * kSmall_m + 0.008, 1e-3);
 }
 
 }  // namespace

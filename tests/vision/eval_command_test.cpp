@@ -36,7 +36,7 @@ TEST(EvalCalibrationCommand, QuickCalibratesEverySceneFromItsOwnMount) {
     EXPECT_NE(r.output.find(scene), std::string::npos) << scene << "\n" << r.output;
   }
   EXPECT_EQ(count_rows(r.output, "random"), 0) << r.output;
-  EXPECT_NE(r.output.find("summary: 8 of 8 frames calibrated"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("summary: 11 of 11 frames calibrated"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("left out: each tag's centre on the board"), std::string::npos)
       << r.output;
   EXPECT_EQ(r.output.find("refused"), std::string::npos) << r.output;

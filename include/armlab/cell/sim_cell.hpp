@@ -75,6 +75,11 @@ std::unique_ptr<SimCell> make_realtime_cell(SimCellConfig config,
 // Throws ArmlabError naming both places it looked.
 std::filesystem::path find_scene(const std::filesystem::path& config_dir, const std::string& scene);
 
+// The scene in <config_dir>/sim/ set up for `event` at `level` (its `event:` and `level:` keys).
+// Throws ArmlabError when there is none, saying which levels there are, or when two are.
+std::filesystem::path find_event_scene(const std::filesystem::path& config_dir,
+                                       const std::string& event, int level);
+
 // Loads config/rx200.yaml, camera.yaml, board.yaml and the scene (a path, or a name in the config
 // directory's sim/ folder); `seed` overrides the scene's. Throws ConfigError on any mistake.
 SimCellConfig load_sim_cell_config(const std::filesystem::path& config_dir,

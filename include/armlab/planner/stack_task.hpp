@@ -78,10 +78,11 @@ class StackTask final : public Task {
   GraspClearance grasp_for(const BlockPose& block, std::size_t index) const;
   // Once the block is in the gripper: the block below as seen now, and the place moved onto it.
   bool aim_at_below();
-  // Where the top of the stack should be before block next_ goes on it.
-  double expected_top_m(double side_m) const;
+  // Where the top of the stack should be before block next_ goes on it: the base plus the sides of
+  // the blocks placed (a small block on two large ones goes on at 76 mm, not at 3 x 25).
+  double expected_top_m() const { return request_.base_m.z() + placed_height_m_; }
   // True when `below` tops the stack where it should; otherwise fails the task, saying so.
-  bool check_below(const std::optional<BlockPose>& below, double side_m);
+  bool check_below(const std::optional<BlockPose>& below);
   std::string which() const;  // "block 2 of 3"
 
   const kinematics::RobotModel& model_;
@@ -90,6 +91,7 @@ class StackTask final : public Task {
   StackRequest request_;
   PickPlace motion_;
   std::size_t next_ = 0;           // blocks placed so far
+  double placed_height_m_ = 0.0;   // their sides, summed
   Vec3 placing_m_ = Vec3::Zero();  // where the block being moved goes
   Vec3 put_m_ = Vec3::Zero();      // where the last block placed was aimed
   // Added to each place on the block below: minus how far the last one landed from its aim.

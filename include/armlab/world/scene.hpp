@@ -70,6 +70,7 @@ struct Scene {
   std::string name;
   std::string source;      // the file it came from
   std::string event;       // the lab event it sets up ("pick_n_stack", ...), empty for none
+  int level = 1;           // the event's level it sets up (facts/armlab.md: 1 to 3)
   std::uint64_t seed = 0;  // the seed the random blocks were placed with
   std::vector<BlockState> blocks;
   std::vector<DistractorState> distractors;  // level 3: shapes that are not blocks

@@ -65,7 +65,10 @@ void BlockTracker::update(std::span<const vision::WorldBlock> blocks) {
 
 void BlockTracker::follow_new(std::span<const vision::WorldBlock> blocks, int sightings) {
   for (const vision::WorldBlock& b : blocks) {
-    if (!trusted(b, sightings) || b.hidden || b.misses > 0) continue;
+    // A block the arm hides now but the camera saw often enough counts: a survey ends at the look
+    // pose, whose arm hides a block near the base (its world track, not its place, marks it known
+    // when it is one that is followed, carried or just put down).
+    if (!trusted(b, sightings) || b.misses > 0) continue;
     const BlockPose seen = pose_of(b);
     const bool known = std::any_of(followed_.begin(), followed_.end(), [&](const Followed& f) {
       if (f.world_id == b.id) return true;

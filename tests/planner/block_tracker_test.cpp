@@ -133,7 +133,7 @@ TEST(BlockTracker, OnlyBlocksSeenOftenAreTrustedEvenWhileTheArmHidesThem) {
   EXPECT_TRUE(trusted(b, 3));
 }
 
-TEST(BlockTracker, FollowNewTakesOnlyBlocksNoFollowedOneIsOrStandsWhere) {
+TEST(BlockTracker, FollowNewTakesTrustedBlocksNoFollowedOneIsOrStandsWhereEvenWhileHidden) {
   BlockTracker tracker;
   const std::size_t kept = tracker.follow(seen(1, {0.10, 0.20, kLarge_m}, kLarge_m, 1.0));
   std::vector<vision::WorldBlock> now{
@@ -141,20 +141,24 @@ TEST(BlockTracker, FollowNewTakesOnlyBlocksNoFollowedOneIsOrStandsWhere) {
       seen(2, {0.30, 0.10, kSmall_m}, kSmall_m, 2.0),    // uncovered by an unstack
       seen(3, {0.101, 0.201, kLarge_m}, kLarge_m, 2.0),  // a second track of the first
       seen(4, {-0.20, 0.10, kLarge_m}, kLarge_m, 2.0),   // seen in too few frames
-      seen(5, {-0.30, 0.15, kLarge_m}, kLarge_m, 2.0)};  // hidden by the arm now
+      seen(5, {-0.30, 0.15, kLarge_m}, kLarge_m, 2.0),   // hidden by the arm now, seen before
+      seen(6, {-0.10, 0.30, kLarge_m}, kLarge_m, 2.0)};  // seen then its place empty once
   now[3].sightings = 2;
   now[4].hidden = true;
+  now[5].misses = 1;
   tracker.update(now);
   tracker.follow_new(now, 3);
-  ASSERT_EQ(tracker.size(), 2u);
+  ASSERT_EQ(tracker.size(), 3u);
   EXPECT_NEAR(tracker.locate(kept)->centre_m.x(), 0.10, 1e-12);
   ASSERT_TRUE(tracker.locate(1));
   EXPECT_NEAR(tracker.locate(1)->centre_m.x(), 0.30, 1e-12);
   EXPECT_NEAR(tracker.locate(1)->side_m, kSmall_m, 1e-12);
-  // The same snapshot again adds nothing: both are followed now.
+  ASSERT_TRUE(tracker.locate(2));
+  EXPECT_NEAR(tracker.locate(2)->centre_m.x(), -0.30, 1e-12);
+  // The same snapshot again adds nothing: those are followed now.
   tracker.update(now);
   tracker.follow_new(now, 3);
-  EXPECT_EQ(tracker.size(), 2u);
+  EXPECT_EQ(tracker.size(), 3u);
 }
 
 }  // namespace

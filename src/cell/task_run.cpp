@@ -19,6 +19,7 @@ using planner::Vec2;
 constexpr double kSizeTolerance_m = 0.006;  // a seen side this near a size's is that size
 constexpr double kOnBoard_m = 0.010;        // a block whose bottom is higher sits on another
 constexpr double kTagTaken_m = 0.030;       // a block this near a tag's centre stands on it
+constexpr double kBrakeWait_s = 2.0;        // the longest a stopped arm takes to come to rest
 
 std::string where(const planner::TaskFile& task, const planner::Step& step) {
   return task.file + ":" + std::to_string(step.where.line) + ":" +
@@ -192,6 +193,11 @@ class TaskRun {
       return stopped;
     }
     if (task.succeeded()) return {};
+    // A failed motion stopped the arm: the next one starts once the brake is over, not during it.
+    const TimePoint until = cell_.now() + from_seconds(kBrakeWait_s);
+    while (cell_.controller().state().safety == control::SafetyState::kMoving &&
+           cell_.now() < until)
+      driver_.advance();
     const control::ControllerState state = cell_.controller().state();
     if (control::needs_reset(state.safety)) {
       fatal =

@@ -155,6 +155,7 @@ Status PickPlace::solve_chain(std::span<const Want> wants, JointArray near) {
 
 void PickPlace::restart(bool backing_off) {
   error_.clear();
+  began_at_.reset();
   leg_started_ = false;
   settled_at_ = TimePoint{0};
   failed_in_ = Phase::kIdle;
@@ -262,6 +263,7 @@ std::optional<ControlCommand> PickPlace::begin_leg(TimePoint now, const Controll
   ControlCommand c;
   c.issued_at = now;
   c.id = ids_.take();
+  if (!began_at_) began_at_ = now;
   leg_started_ = true;
   leg_command_id_ = c.id;
   leg_move_id_ = 0;
@@ -340,8 +342,11 @@ std::optional<ControlCommand> PickPlace::step(TimePoint now, const ControllerSta
   if (finished() || phase_ == Phase::kIdle) return std::nullopt;
   if (!leg_started_) return begin_leg(now, state);
   // Anything but idle or moving means someone else stopped the arm (a fault, an e-stop, a stop
-  // from armlabctl, torque off): the task ends there and says why.
-  if (state.safety != SafetyState::kIdle && state.safety != SafetyState::kMoving) {
+  // from armlabctl, torque off): the task ends there and says why. A hold from before this motion
+  // began (the stop that ended the one before, a block skipped) is ready for the next move.
+  const bool earlier_hold =
+      state.safety == SafetyState::kHolding && began_at_ && state.last_transition.time < *began_at_;
+  if (state.safety != SafetyState::kIdle && state.safety != SafetyState::kMoving && !earlier_hold) {
     return fail("the arm was stopped: " +
                     control::TelemetryWriter::describe(state.last_transition, model_.joint_names()),
                 state);

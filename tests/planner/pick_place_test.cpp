@@ -87,6 +87,25 @@ TEST_F(PickPlaceUnderWay, APlaceMovedBeforeTheArmHeadsForItIsWhereTheArmGoes) {
   EXPECT_LT((tool_world(arm.state.commanded.position_rad) - at).norm(), 1e-4);
 }
 
+// The stop that ended the motion before this one (a block skipped) left the arm holding: that hold
+// is ready for this motion's moves. A stop after this motion began ends it.
+TEST_F(PickPlaceUnderWay, AHoldFromBeforeTheMotionBeganIsNoStopOfIts) {
+  control::ControllerState state;
+  state.commanded.position_rad = robot().home_rad;
+  state.safety = control::SafetyState::kHolding;
+  state.last_transition.time = TimePoint{from_seconds(1.0)};
+  state.last_transition.from = control::SafetyState::kMoving;
+  state.last_transition.to = control::SafetyState::kHolding;
+  ASSERT_TRUE(motion.step(TimePoint{from_seconds(2.0)}, state));  // its first leg
+  (void)motion.step(TimePoint{from_seconds(2.1)}, state);
+  EXPECT_NE(motion.phase(), PickPlace::Phase::kFailed) << motion.error();
+
+  state.last_transition.time = TimePoint{from_seconds(2.2)};
+  (void)motion.step(TimePoint{from_seconds(2.3)}, state);
+  EXPECT_EQ(motion.phase(), PickPlace::Phase::kFailed);
+  EXPECT_NE(motion.error().find("the arm was stopped"), std::string::npos) << motion.error();
+}
+
 TEST_F(PickPlaceUnderWay, AnUnreachablePlaceAfterThePickIsRefusedAndTheOldOneKept) {
   while (motion.phase() != PickPlace::Phase::kLiftPick) arm.step(motion);
   const Status far = motion.retarget_place(Vec3(0.0, 0.9, 0.019), 0.0);

@@ -19,7 +19,7 @@ namespace armlab::planner {
 struct SpotRules {
   // The board's extent: what a half-plane is clipped to.
   BoxRegion board{-0.5, 0.5, -0.175, 0.475};
-  double edge_margin_m = 0.006;  // the footprint this far inside the region and the board
+  double edge_margin_m = 0.015;  // the footprint this far inside the region and the board
   // Between a block's footprint and the next (each taken as the circle round its square, any yaw):
   // the open fingers go down beside the block being put, and beside it when it is picked again.
   double gap_m = 0.030;

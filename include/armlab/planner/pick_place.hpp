@@ -174,6 +174,8 @@ class PickPlace {
   std::uint32_t leg_command_id_ = 0;  // the current leg's command
   std::uint32_t leg_move_id_ = 0;     // the same, when it is a move (0 for the gripper)
   TimePoint leg_deadline_{0};
+  std::optional<TimePoint>
+      began_at_;               // this motion's first leg (a hold from before it is not ours)
   TimePoint blend_at_{0};      // a lift hands over to the next leg at this time (0: at its end)
   double block_side_m_ = 0.0;  // of the block picked: how far the fingers open to let go of it
   TimePoint settled_at_{0};    // when the finished move's settle time ends (0: not finished yet)

@@ -10,4 +10,5 @@ steps:
   - unstack: {region: tag_box, to: front}
   - stack: {colours: rainbow, size: large, at: [150 mm, -100 mm]}
   - stack: {colours: rainbow, size: small, at: [-150 mm, -100 mm]}
-  - move: sleep
+  # Home, not sleep: folding to sleep swings the elbow back through the stacks behind the arm.
+  - move: home

@@ -8,4 +8,5 @@ description: one stack of large blocks, as high as the arm reaches
 steps:
   - move: home
   - stack: {size: large, height: max, at: [0 mm, -150 mm]}
-  - move: sleep
+  # Home, not sleep: folding to sleep swings the elbow back through the stacks behind the arm.
+  - move: home

@@ -2,11 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <optional>
 #include <set>
 
 #include "armlab/control/telemetry_writer.hpp"
 #include "armlab/kinematics/inverse.hpp"
+#include "armlab/planner/colour_guess.hpp"
 #include "armlab/planner/stack_task.hpp"
 #include "armlab/trajectory/limits.hpp"
 #include "armlab/trajectory/waypoints.hpp"
@@ -51,6 +53,9 @@ class TaskRun {
         if (planner::colour_name(named) == c.name) colour = named;
       }
       colours_.push_back(colour);
+      if (colour)
+        centres_[static_cast<std::size_t>(*colour)] =
+            vision::ColourClassifier::feature(c.relative_to_board);
     }
   }
 
@@ -61,6 +66,7 @@ class TaskRun {
       step_ = where(task_, step);
       driver_.say("step " + planned.index + ": " + planner::describe(planned));
       refresh();
+      relabelled_.clear();  // a colour taken for another holds within the step that chose it
       std::string failed = std::visit([&](const auto& s) { return run_step(s); }, step.action);
       if (!failed.empty()) {
         result_.status = step_ + ": " + failed;
@@ -93,9 +99,36 @@ class TaskRun {
   }
 
   std::optional<planner::Colour> colour_of(std::size_t index) const {
+    if (const auto r = relabelled_.find(index); r != relabelled_.end()) return r->second;
     const int c = tracker_.colour(index);
     if (c < 0 || static_cast<std::size_t>(c) >= colours_.size()) return std::nullopt;
     return colours_[static_cast<std::size_t>(c)];
+  }
+
+  // Before a step that wants one block of each of `wanted` from `from`: which blocks to take
+  // for the wanted colours none reads as (planner/colour_guess.hpp), said and kept for the step.
+  void relabel(const planner::BlockSelector& from, const std::vector<planner::Colour>& wanted,
+               const std::set<std::size_t>& excluded) {
+    relabelled_.clear();
+    planner::BlockSelector any = from;
+    any.colour.reset();
+    std::vector<planner::ColourReading> readings;
+    for (const Seen& s : select(any, excluded)) {
+      planner::ColourReading r{s.index, s.colour, std::nullopt};
+      const vision::LinearColour relative = tracker_.colour_relative(s.index);
+      if (relative[0] + relative[1] + relative[2] > 0.0)
+        r.feature = vision::ColourClassifier::feature(relative);
+      readings.push_back(r);
+    }
+    const auto guessed = planner::guess_missing_colours(readings, wanted, centres_);
+    for (const auto& [index, colour] : guessed) {
+      const auto read = colour_of(index);
+      driver_.say("  no block reads " + std::string(planner::colour_name(colour)) +
+                  ": the one read " +
+                  (read ? std::string(planner::colour_name(*read)) : std::string("unknown")) +
+                  " nearest it is taken for it");
+    }
+    relabelled_ = guessed;
   }
 
   static bool is_size(const planner::BlockPose& pose, planner::Size size) {
@@ -320,6 +353,7 @@ class TaskRun {
     const double yaw = std::atan2(dir.y(), dir.x());
     std::set<std::size_t> lined;
     std::size_t slot = 0;
+    relabel(l.from, l.order, lined);
     for (const planner::Colour colour : l.order) {
       planner::BlockSelector selector = l.from;
       selector.colour = colour;
@@ -374,6 +408,7 @@ class TaskRun {
       return (b.pose.centre_m - *base).head<2>().norm() < kTagTaken_m;
     };
     if (!s.colours.empty()) {
+      relabel(s.from, s.colours, excluded);
       for (const planner::Colour colour : s.colours) {
         planner::BlockSelector selector = s.from;
         selector.colour = colour;
@@ -481,6 +516,8 @@ class TaskRun {
   const CellDriver& driver_;
   Vec2 base_;
   std::vector<std::optional<planner::Colour>> colours_;  // by the classifier's colour index
+  planner::ColourCentres centres_;                       // the classes' features, by colour
+  std::map<std::size_t, planner::Colour> relabelled_;    // by relabel(), for the step running
   planner::BlockTracker tracker_;
   std::set<std::size_t> stacked_;  // blocks in a stack a step built
   std::string step_;               // file:line:column: name of the step running

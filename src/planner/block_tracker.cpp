@@ -24,6 +24,7 @@ std::size_t BlockTracker::follow(const vision::WorldBlock& seen) {
   Followed f;
   f.pose = pose_of(seen);
   f.colour = seen.colour;
+  f.colour_relative = seen.colour_relative;
   f.world_id = seen.id;
   followed_.push_back(f);
   return followed_.size() - 1;
@@ -53,7 +54,10 @@ void BlockTracker::update(std::span<const vision::WorldBlock> blocks) {
     }
     if (best != nullptr) {
       f.pose = pose_of(*best);
-      if (best->colour >= 0) f.colour = best->colour;
+      if (best->colour >= 0) {
+        f.colour = best->colour;
+        f.colour_relative = best->colour_relative;
+      }
       f.world_id = best->id;
       f.lost = false;
       f.confirmed = true;
@@ -83,6 +87,10 @@ void BlockTracker::follow_new(std::span<const vision::WorldBlock> blocks, int si
 
 int BlockTracker::colour(std::size_t index) const {
   return index < followed_.size() ? followed_[index].colour : -1;
+}
+
+vision::LinearColour BlockTracker::colour_relative(std::size_t index) const {
+  return index < followed_.size() ? followed_[index].colour_relative : vision::LinearColour{};
 }
 
 std::optional<BlockPose> BlockTracker::locate(std::size_t index) const {

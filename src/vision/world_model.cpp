@@ -71,6 +71,8 @@ void WorldModel::absorb(Track& t, const DetectedBlock& d, TimePoint time) {
     if (t.colour_votes.size() <= static_cast<std::size_t>(d.colour))
       t.colour_votes.resize(static_cast<std::size_t>(d.colour) + 1, 0);
     ++t.colour_votes[static_cast<std::size_t>(d.colour)];
+    for (std::size_t k = 0; k < 3; ++k) t.colour_sum[k] += d.colour_relative[k];
+    ++t.coloured;
   }
   WorldBlock& b = t.block;
   b.top_centre_world_m = t.position_sum / t.averaged;
@@ -82,6 +84,7 @@ void WorldModel::absorb(Track& t, const DetectedBlock& d, TimePoint time) {
   if (!t.colour_votes.empty()) {
     b.colour = static_cast<int>(std::max_element(t.colour_votes.begin(), t.colour_votes.end()) -
                                 t.colour_votes.begin());
+    for (std::size_t k = 0; k < 3; ++k) b.colour_relative[k] = t.colour_sum[k] / t.coloured;
   }
   ++b.sightings;
   b.misses = 0;

@@ -79,7 +79,7 @@ TEST(ArmlabdRunTask, ATaskFromTheSocketRunsToItsScoreAndLeavesItsRecord) {
   }
   EXPECT_EQ(seen.value("state", ""), "running") << seen;
   EXPECT_GE(seen.value("steps_begun", 0), 2) << seen;
-  EXPECT_EQ(seen.value("steps_planned", 0), 4) << seen;
+  EXPECT_EQ(seen.value("steps_planned", 0), 5) << seen;
   const CommandRun pose = daemon.ctl("pose home");
   EXPECT_EQ(pose.exit_code, 1) << pose.output;
   EXPECT_NE(pose.output.find("task pick_n_stack is running"), std::string::npos) << pose.output;
@@ -91,7 +91,7 @@ TEST(ArmlabdRunTask, ATaskFromTheSocketRunsToItsScoreAndLeavesItsRecord) {
 
   const json ended = wait_task_end(daemon, 240);
   ASSERT_EQ(ended.value("state", ""), "done") << ended << daemon.log();
-  EXPECT_EQ(ended.value("steps_begun", 0), 4) << ended;
+  EXPECT_EQ(ended.value("steps_begun", 0), 5) << ended;
   ASSERT_TRUE(ended.contains("result")) << ended;
   EXPECT_TRUE(ended["result"]["score"].value("success", false)) << ended;
   EXPECT_NE(daemon.ctl("task status").output.find("event succeeded"), std::string::npos);
@@ -127,8 +127,8 @@ TEST(ArmlabdRunTask, TaskCancelMidMoveBrakesTheArmAndTheRecordSaysStopped) {
   Daemon daemon(dir.path, paced_config(dir.path));
   ASSERT_TRUE(daemon.wait_ready(60)) << daemon.log();
   ASSERT_EQ(daemon.ctl("task run pick_n_stack").exit_code, 0);
-  // Mid-move: the stacking step under way and the arm moving.
-  ASSERT_TRUE(daemon.wait_status("task       pick_n_stack: running, step 2", 90))
+  // Mid-move: the stacking step (after home and unstack) under way and the arm moving.
+  ASSERT_TRUE(daemon.wait_status("task       pick_n_stack: running, step 3", 90))
       << daemon.ctl("status").output;
   ASSERT_TRUE(daemon.wait_status("safety     moving", 30)) << daemon.ctl("status").output;
   const CommandRun cancel = daemon.ctl("task cancel");

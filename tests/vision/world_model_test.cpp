@@ -65,6 +65,20 @@ TEST(WorldModel, ConfidenceGrowsWithSightingsAndColourIsAVote) {
   EXPECT_EQ(model.blocks().at(0).last_seen, from_seconds(0.2));
 }
 
+TEST(WorldModel, AColoursEvidenceIsTheMeanOfWhatEverySightingRead) {
+  WorldModel model;
+  const double reds[] = {3.0, 4.0, 5.0};
+  for (int i = 0; i < 3; ++i) {
+    DetectedBlock b = block(0.1, 0.2, 0.038, 0);
+    b.colour_relative = {reds[i], 0.1 * (i + 1), 0.02};
+    model.update(frame({b}, 0.1 * i), cv::Mat(), kCamera, kLookingDown);
+  }
+  const LinearColour mean = model.blocks().at(0).colour_relative;
+  EXPECT_NEAR(mean[0], 4.0, 1e-12);
+  EXPECT_NEAR(mean[1], 0.2, 1e-12);
+  EXPECT_NEAR(mean[2], 0.02, 1e-12);
+}
+
 TEST(WorldModel, ABlockUnderTheArmIsKeptAndOneSeenGoneIsForgotten) {
   WorldModel model;
   model.update(frame({block(0.1, 0.2, 0.038, 0), block(-0.2, 0.3, 0.038, 3)}, 0.0), cv::Mat(),

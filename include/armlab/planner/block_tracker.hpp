@@ -55,6 +55,8 @@ class BlockTracker {
   std::optional<BlockPose> locate(std::size_t index) const;
   // The colour class block `index` was last seen with (-1: not known).
   int colour(std::size_t index) const;
+  // What that colour was read from: the top face over the board, averaged (zero: not known).
+  vision::LinearColour colour_relative(std::size_t index) const;
   // Where every other followed block is now (not carried, not gone): what a grasp must clear.
   std::vector<BlockPose> others(std::size_t index) const;
   // Where block `index` was last seen or put, found or not (for messages).
@@ -70,6 +72,7 @@ class BlockTracker {
   struct Followed {
     BlockPose pose;
     int colour = -1;
+    vision::LinearColour colour_relative{0.0, 0.0, 0.0};
     int world_id = 0;  // the world model's track it was last matched to
     bool carried = false;
     bool lost = false;

@@ -41,6 +41,9 @@ struct WorldBlock {
   double side_m = 0.0;
   int level = 1;
   int colour = -1;
+  // Its top face's colour over the board's, averaged over every sighting: the evidence the vote
+  // came from, for a planner that must tell two blocks of one reading apart.
+  LinearColour colour_relative{0.0, 0.0, 0.0};
   double confidence = 0.0;  // 0..1
   int sightings = 0;
   int misses = 0;       // frames in a row its place was seen empty
@@ -71,6 +74,8 @@ class WorldModel {
   struct Track {
     WorldBlock block;
     std::vector<int> colour_votes;
+    LinearColour colour_sum{0.0, 0.0, 0.0};
+    int coloured = 0;
     Vec3 position_sum = Vec3::Zero();
     double yaw_sum_cos = 0.0;
     double yaw_sum_sin = 0.0;

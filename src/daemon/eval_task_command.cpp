@@ -55,13 +55,21 @@ struct TaskRun {
   std::string status;
 };
 
-// Linear between the two nearest ranks (the median of an even count is the mean of the middle two).
-std::string points_text(const TaskRun& r) {
-  char text[64];
-  std::snprintf(text, sizeof text, "%.0f of %.0f", r.points, r.max_points);
+// Why a run did not score, for --json's failures: the task's own words when it failed.
+std::string failure_reason(const TaskRun& r, double limit_s) {
+  if (!r.task_ok) return r.status;
+  char text[96];
+  if (r.points >= r.max_points) {
+    std::snprintf(text, sizeof text, "the task finished, but after the lab's limit of %.0f s",
+                  limit_s);
+  } else {
+    std::snprintf(text, sizeof text, "the task finished, but the score is %.0f of %.0f", r.points,
+                  r.max_points);
+  }
   return text;
 }
 
+// Linear between the two nearest ranks (the median of an even count is the mean of the middle two).
 double percentile(std::vector<double> v, double p) {
   if (v.empty()) return 0.0;
   std::sort(v.begin(), v.end());
@@ -177,6 +185,7 @@ int run_eval_task(const EvalTaskOptions& o) {
   std::vector<double> times;
   double points_sum = 0.0;
   double points_min = done.empty() ? 0.0 : done.front().points;
+  double points_max = points_min;
   std::size_t scored = 0;
   std::size_t retries = 0;
   std::size_t disagreed = 0;  // scored by the truth, yet the task's own last look said otherwise
@@ -184,6 +193,7 @@ int run_eval_task(const EvalTaskOptions& o) {
     times.push_back(r.sim_time_s);
     points_sum += r.points;
     points_min = std::min(points_min, r.points);
+    points_max = std::max(points_max, r.points);
     scored += r.scored ? 1 : 0;
     retries += r.retries;
     disagreed += r.scored != r.task_ok ? 1 : 0;
@@ -203,19 +213,14 @@ int run_eval_task(const EvalTaskOptions& o) {
         done.empty() ? 0.0 : static_cast<double>(scored) / static_cast<double>(done.size());
     out["points"] = {{"mean", done.empty() ? 0.0 : points_sum / static_cast<double>(done.size())},
                      {"min", points_min},
-                     {"max", done.empty() ? 0.0 : done.front().max_points}};
+                     {"max", points_max}};
     out["time_limit_s"] = limit_s;
     out["time_s"] = {{"median", median}, {"p90", p90}, {"max", max}};
     out["retries"] = retries;
     out["failures"] = nlohmann::json::array();
     for (const TaskRun& r : done) {
-      if (!r.scored) {
-        out["failures"].push_back(
-            {{"seed", r.seed},
-             {"reason", r.task_ok ? "the task finished, but the score is " + points_text(r) +
-                                        (r.sim_time_s > limit_s ? " or over the time" : "")
-                                  : r.status}});
-      }
+      if (!r.scored)
+        out["failures"].push_back({{"seed", r.seed}, {"reason", failure_reason(r, limit_s)}});
     }
     out["task_check_disagreed"] = disagreed;
     out["interrupted"] = stopped.load();

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numeric>
 
 #include "armlab/core/errors.hpp"
 #include "armlab/vision/projection.hpp"
@@ -72,7 +73,6 @@ void WorldModel::absorb(Track& t, const DetectedBlock& d, TimePoint time) {
       t.colour_votes.resize(static_cast<std::size_t>(d.colour) + 1, 0);
     ++t.colour_votes[static_cast<std::size_t>(d.colour)];
     for (std::size_t k = 0; k < 3; ++k) t.colour_sum[k] += d.colour_relative[k];
-    ++t.coloured;
   }
   WorldBlock& b = t.block;
   b.top_centre_world_m = t.position_sum / t.averaged;
@@ -84,7 +84,8 @@ void WorldModel::absorb(Track& t, const DetectedBlock& d, TimePoint time) {
   if (!t.colour_votes.empty()) {
     b.colour = static_cast<int>(std::max_element(t.colour_votes.begin(), t.colour_votes.end()) -
                                 t.colour_votes.begin());
-    for (std::size_t k = 0; k < 3; ++k) b.colour_relative[k] = t.colour_sum[k] / t.coloured;
+    const int votes = std::accumulate(t.colour_votes.begin(), t.colour_votes.end(), 0);
+    for (std::size_t k = 0; k < 3; ++k) b.colour_relative[k] = t.colour_sum[k] / votes;
   }
   ++b.sightings;
   b.misses = 0;

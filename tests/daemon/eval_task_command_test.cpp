@@ -53,6 +53,7 @@ TEST(EvalTaskCommand, RunsTheSeedsInTurnAndCountsWhatScoredWithinTheLabsLimit) {
   const double pb = out["per_run"][1]["points"].get<double>();
   EXPECT_EQ(out["points"]["mean"].get<double>(), (pa + pb) / 2);
   EXPECT_EQ(out["points"]["min"].get<double>(), std::min(pa, pb));
+  EXPECT_EQ(out["points"]["max"].get<double>(), std::max(pa, pb));
 }
 
 // Two jobs run the seeds on two threads; each run is its own lockstep cell, so the rows are the

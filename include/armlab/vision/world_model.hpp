@@ -74,8 +74,7 @@ class WorldModel {
   struct Track {
     WorldBlock block;
     std::vector<int> colour_votes;
-    LinearColour colour_sum{0.0, 0.0, 0.0};
-    int coloured = 0;
+    LinearColour colour_sum{0.0, 0.0, 0.0};  // over the sightings that voted
     Vec3 position_sum = Vec3::Zero();
     double yaw_sum_cos = 0.0;
     double yaw_sum_sin = 0.0;

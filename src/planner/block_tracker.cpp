@@ -30,25 +30,42 @@ std::size_t BlockTracker::follow(const vision::WorldBlock& seen) {
   return followed_.size() - 1;
 }
 
+bool BlockTracker::taken_by_another(const Followed& f, int id) const {
+  return std::any_of(followed_.begin(), followed_.end(), [&](const Followed& other) {
+    return &other != &f && !other.carried && !other.lost && other.world_id == id;
+  });
+}
+
+std::optional<double> BlockTracker::match(const Followed& f, const vision::WorldBlock& b) const {
+  if (std::abs(b.side_m - f.pose.side_m) > 1e-4) return std::nullopt;
+  // Another colour is another block, unless it is the same world track: its colour vote
+  // changed (a block shaded by the arm in some looks reads a neighbouring colour).
+  if (f.colour >= 0 && b.colour >= 0 && b.colour != f.colour && b.id != f.world_id)
+    return std::nullopt;
+  // Just let go of (or fallen): only a sighting after that says where it came to rest.
+  if (!f.confirmed && b.last_seen <= f.released_at) return std::nullopt;
+  const Vec3 top = f.pose.centre_m + Vec3(0.0, 0.0, 0.5 * f.pose.side_m);
+  const Vec3 e = b.top_centre_world_m - top;
+  const double distance = std::hypot(e.x(), e.y());
+  if (f.fallen) {
+    // Anywhere, on the board or on other blocks, but not a block another one is.
+    if (taken_by_another(f, b.id)) return std::nullopt;
+    return distance;
+  }
+  if (distance > options_.search_radius_m || std::abs(e.z()) > options_.height_tolerance_m)
+    return std::nullopt;
+  return distance;
+}
+
 void BlockTracker::update(std::span<const vision::WorldBlock> blocks) {
   for (Followed& f : followed_) {
     if (f.carried) continue;
-    const Vec3 top = f.pose.centre_m + Vec3(0.0, 0.0, 0.5 * f.pose.side_m);
     const vision::WorldBlock* best = nullptr;
     double best_distance = std::numeric_limits<double>::infinity();
     for (const vision::WorldBlock& b : blocks) {
-      if (std::abs(b.side_m - f.pose.side_m) > 1e-4) continue;
-      // Another colour is another block, unless it is the same world track: its colour vote
-      // changed (a block shaded by the arm in some looks reads a neighbouring colour).
-      if (f.colour >= 0 && b.colour >= 0 && b.colour != f.colour && b.id != f.world_id) continue;
-      // Just let go of: only a sighting after the release says where it came to rest.
-      if (!f.confirmed && b.last_seen <= f.released_at) continue;
-      const Vec3 e = b.top_centre_world_m - top;
-      const double distance = std::hypot(e.x(), e.y());
-      if (distance > options_.search_radius_m || std::abs(e.z()) > options_.height_tolerance_m)
-        continue;
-      if (distance < best_distance) {
-        best_distance = distance;
+      const auto distance = match(f, b);
+      if (distance && *distance < best_distance) {
+        best_distance = *distance;
         best = &b;
       }
     }
@@ -61,6 +78,7 @@ void BlockTracker::update(std::span<const vision::WorldBlock> blocks) {
       f.world_id = best->id;
       f.lost = false;
       f.confirmed = true;
+      f.fallen = false;
     } else if (f.confirmed) {
       f.lost = true;  // seen before, and the world no longer has it there
     }
@@ -116,14 +134,23 @@ void BlockTracker::carrying(std::size_t index) {
   if (index < followed_.size()) followed_[index].carried = true;
 }
 
-void BlockTracker::released(std::size_t index, const BlockPose& where, TimePoint time) {
-  if (index >= followed_.size()) return;
+BlockTracker::Followed* BlockTracker::let_go(std::size_t index, TimePoint time, bool fallen) {
+  if (index >= followed_.size()) return nullptr;
   Followed& f = followed_[index];
-  f.pose = where;
   f.carried = false;
   f.lost = false;
   f.confirmed = false;
+  f.fallen = fallen;
   f.released_at = time;
+  return &f;
+}
+
+void BlockTracker::released(std::size_t index, const BlockPose& where, TimePoint time) {
+  if (Followed* f = let_go(index, time, false)) f->pose = where;
+}
+
+void BlockTracker::fell(std::size_t index, TimePoint time) {
+  let_go(index, time, true);
 }
 
 bool BlockTracker::confirmed(std::size_t index) const {

@@ -14,22 +14,12 @@ constexpr double kPadHalfWidth_m = 0.012;
 // The other grasp is taken only when it clears the blocks around by this much more.
 constexpr double kPreferMargin_m = 0.003;
 
-// Distance (horizontal) from `p` to the footprint of `block`, a square at its yaw; 0 inside.
-double distance_to_footprint(const Eigen::Vector2d& p, const BlockPose& block) {
-  const Eigen::Vector2d d = p - block.centre_m.head<2>();
-  const double c = std::cos(block.yaw_rad);
-  const double s = std::sin(block.yaw_rad);
-  const Eigen::Vector2d local(c * d.x() + s * d.y(), -s * d.x() + c * d.y());
-  const Eigen::Vector2d outside = (local.cwiseAbs().array() - block.side_m / 2).max(0.0).matrix();
-  return outside.norm();
-}
-
 // Nearest other block to the two open fingers, closing along `axis_rad` through the block.
 double clearance(const BlockPose& block, std::span<const BlockPose> others, double axis_rad,
                  const kinematics::GripperSpec& gripper) {
   const Eigen::Vector2d u(std::cos(axis_rad), std::sin(axis_rad));
   const Eigen::Vector2d across(-u.y(), u.x());
-  const double reach = gripper.finger_max_m - gripper.pad_m + kPadThickness_m;
+  const double reach = finger_reach_m(gripper);
   double nearest = std::numeric_limits<double>::infinity();
   for (const double side : {-1.0, 1.0}) {
     for (const double w : {-kPadHalfWidth_m, 0.0, kPadHalfWidth_m}) {
@@ -42,6 +32,19 @@ double clearance(const BlockPose& block, std::span<const BlockPose> others, doub
 }
 
 }  // namespace
+
+double finger_reach_m(const kinematics::GripperSpec& gripper) {
+  return gripper.finger_max_m - gripper.pad_m + kPadThickness_m;
+}
+
+double distance_to_footprint(const Eigen::Vector2d& p, const BlockPose& block) {
+  const Eigen::Vector2d d = p - block.centre_m.head<2>();
+  const double c = std::cos(block.yaw_rad);
+  const double s = std::sin(block.yaw_rad);
+  const Eigen::Vector2d local(c * d.x() + s * d.y(), -s * d.x() + c * d.y());
+  const Eigen::Vector2d outside = (local.cwiseAbs().array() - block.side_m / 2).max(0.0).matrix();
+  return outside.norm();
+}
 
 GraspClearance choose_grasp(const BlockPose& block, double usual_axis_rad,
                             std::span<const BlockPose> others,

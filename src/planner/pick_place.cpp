@@ -143,9 +143,21 @@ Result<PickPlace::Pose> PickPlace::solve_pose(const Want& want, const JointArray
   return pose;
 }
 
+Result<PickPlace::Pose> PickPlace::solve_above(const Want& want, const JointArray& near) {
+  // Down from the transit height in steps until the arm reaches it (far out, a high pose is out of
+  // reach; the hover height itself is the last try).
+  constexpr double kStep_m = 0.02;
+  Want raised = want;
+  for (double z = transit_z_m_; z > want.at.z(); z -= kStep_m) {
+    raised.at.z() = z;
+    if (auto pose = solve_pose(raised, near)) return pose;
+  }
+  return solve_pose(want, near);
+}
+
 Status PickPlace::solve_chain(std::span<const Want> wants, JointArray near) {
   for (const Want& w : wants) {
-    auto pose = solve_pose(w, near);
+    auto pose = w.above ? solve_above(w, near) : solve_pose(w, near);
     if (!pose) return make_error("cannot reach " + pose.error().message);
     *w.out = *pose;
     near = pose->q_rad;
@@ -159,6 +171,7 @@ void PickPlace::restart(bool backing_off) {
   leg_started_ = false;
   settled_at_ = TimePoint{0};
   failed_in_ = Phase::kIdle;
+  lost_block_ = false;
   backing_off_ = backing_off;
 }
 
@@ -167,9 +180,10 @@ Status PickPlace::start(const PickPlaceRequest& r, const JointArray& current_rad
   const Vec3 up(0, 0, 1);
   const Vec3 pick = r.pick.centre_m + config_.grasp_above_centre_m * up;
   const Want wants[] = {{"above the block", pick + config_.hover_m * up, r.pick.yaw_rad,
-                         &above_pick_, r.pick_other_faces},
+                         &above_pick_, r.pick_other_faces, true},
                         {"the grasp", pick, r.pick.yaw_rad, &at_pick_, r.pick_other_faces}};
   block_side_m_ = r.pick.side_m;
+  transit_z_m_ = r.transit_z_m;
   Status st = solve_chain(wants, current_rad);
   place_other_faces_ = r.place_other_faces;
   if (st) st = solve_place(r.place_centre_m, r.place_yaw_rad);
@@ -186,9 +200,9 @@ Status PickPlace::solve_place(const Vec3& place_centre_m, double place_yaw_rad) 
   const Vec3 up(0, 0, 1);
   const Vec3 place = place_centre_m + (config_.grasp_above_centre_m + config_.release_drop_m) * up;
   Pose above, at;
-  const Want wants[] = {
-      {"above the place", place + config_.hover_m * up, place_yaw_rad, &above, place_other_faces_},
-      {"the place", place, place_yaw_rad, &at, place_other_faces_}};
+  const Want wants[] = {{"above the place", place + config_.hover_m * up, place_yaw_rad, &above,
+                         place_other_faces_, true},
+                        {"the place", place, place_yaw_rad, &at, place_other_faces_}};
   if (Status st = solve_chain(wants, above_pick_.q_rad); !st) return st;
   above_place_ = above;
   at_place_ = at;
@@ -215,6 +229,8 @@ Status PickPlace::back_off(const JointArray& current_rad, const JointArray& clea
   up.psi_rad = solved->psi_rad;
   up.q_rad = solved->solution.q_rad;
   above_place_ = up;
+  at_place_ = Pose{};  // the lift's start: where the fingers are now
+  at_place_.tool_base_m = up.tool_base_m - config_.hover_m * up_base;
   clear_ = Pose{};
   clear_.q_rad = clear_rad;
   restart(true);
@@ -307,7 +323,9 @@ std::optional<ControlCommand> PickPlace::begin_leg(TimePoint now, const Controll
     leg_move_id_ = c.id;
     leg_deadline_ = now + from_seconds(c.trajectory.duration_s + config_.move_timeout_margin_s);
     if (phase_ == Phase::kLiftPick || phase_ == Phase::kLiftPlace) {
-      const double t = time_risen(c.trajectory, config_.hover_m - config_.lift_blend_m);
+      const Pose& from = phase_ == Phase::kLiftPick ? at_pick_ : at_place_;
+      const double rise = to.tool_base_m.z() - from.tool_base_m.z();
+      const double t = time_risen(c.trajectory, rise - config_.lift_blend_m);
       blend_at_ = now + from_seconds(t);
     }
     return c;
@@ -358,6 +376,7 @@ std::optional<ControlCommand> PickPlace::step(TimePoint now, const ControllerSta
   }
   const bool carrying = phase_ >= Phase::kLiftPick && phase_ <= Phase::kDescendPlace;
   if (carrying && state.gripper == arm::GripperStatus::kClosed) {
+    lost_block_ = true;
     return fail("the block slipped out of the gripper: the fingers closed", state);
   }
 
@@ -367,8 +386,10 @@ std::optional<ControlCommand> PickPlace::step(TimePoint now, const ControllerSta
         move_finished(state, leg_move_id_) ||
         (blend_at_ != TimePoint{0} && now >= blend_at_ && state.safety == SafetyState::kMoving);
   } else if (phase_ == Phase::kGrasp) {
-    if (state.gripper == arm::GripperStatus::kClosed)
+    if (state.gripper == arm::GripperStatus::kClosed) {
+      lost_block_ = true;
       return fail("the fingers closed on nothing: the block is not there", state);
+    }
     leg_done = state.gripper == arm::GripperStatus::kHolding;
   } else {
     leg_done = state.gripper == arm::GripperStatus::kOpen;

@@ -6,6 +6,8 @@
 #include <utility>
 #include <vector>
 
+#include "armlab/kinematics/forward.hpp"
+
 namespace armlab::planner {
 namespace {
 
@@ -13,6 +15,9 @@ namespace {
 constexpr double kGraspRoom_m = 0.010;
 // A block seen farther than this from where it was aimed was moved, not misplaced: no correction.
 constexpr double kMaxPlaceCorrection_m = 0.010;
+// The finger tips reach this far below the tool point (the RX200's, as the simulator has them:
+// world/arm_geometry.hpp).
+constexpr double kTipPastTool_m = 0.005;
 
 }  // namespace
 
@@ -46,6 +51,29 @@ GraspClearance StackTask::grasp_for(const BlockPose& block, std::size_t index) c
   return choose_grasp(block, usual_axis, around, model_.gripper);
 }
 
+double StackTask::transit_z_for(const BlockPose& block, std::size_t index,
+                                const Vec3& place_centre_m,
+                                const control::ControllerState& state) const {
+  const PickPlaceConfig& c = motion_.config();
+  const Vec3 up = Vec3::UnitZ();
+  const Vec3 tool_now =
+      model_.T_world_base * kinematics::fk_pox(model_, state.commanded.position_rad).translation();
+  const Vec3 above_pick = block.centre_m + (c.grasp_above_centre_m + c.hover_m) * up;
+  const Vec3 above_place =
+      place_centre_m + (c.grasp_above_centre_m + c.release_drop_m + c.hover_m) * up;
+  // On the way to the block the open fingers' tips hang lowest; carrying it, the block's bottom.
+  TransitSpec empty;
+  empty.base_m = model_.T_world_base.translation();
+  empty.hang_below_m = kTipPastTool_m;
+  empty.reach_m = finger_reach_m(model_.gripper);
+  TransitSpec carrying = empty;
+  carrying.hang_below_m = c.grasp_above_centre_m + block.side_m / 2;
+  carrying.reach_m = std::max(block.side_m * std::sqrt(0.5), empty.reach_m);
+  const std::vector<BlockPose> around = blocks_.others(index);
+  return std::max(transit_height(tool_now, above_pick, around, empty).value_or(0.0),
+                  transit_height(above_pick, above_place, around, carrying).value_or(0.0));
+}
+
 void StackTask::take_roomiest_next() {
   std::vector<std::size_t>& order = request_.blocks;
   const auto planned = blocks_.locate(order[next_]);
@@ -69,13 +97,19 @@ void StackTask::take_roomiest_next() {
   std::swap(order[next_], order[best]);
 }
 
-bool StackTask::start_next(const control::ControllerState& state) {
+bool StackTask::start_next(TimePoint now, const control::ControllerState& state) {
   if (request_.any_order) take_roomiest_next();
   const std::size_t index = request_.blocks[next_];
   const auto block = blocks_.locate(index);
   if (!block) {
-    failed_ = true;
     const auto last = blocks_.last_known(index);
+    // Knocked over (by the arm, or by a block falling): found again from a fresh look, if it is
+    // still on the board.
+    if (last && look_again(now, state,
+                           "not where it was last seen, at " + format_mm(last->centre_m) +
+                               ": looking for it on the whole board"))
+      return true;
+    failed_ = true;
     error_ = which() + " cannot be found" +
              (last ? " where it was last seen, at " + format_mm(last->centre_m) : std::string()) +
              ": it was moved or knocked over; put it back or clear the board and run again";
@@ -102,6 +136,7 @@ bool StackTask::start_next(const control::ControllerState& state) {
     r.place_other_faces =
         std::abs(std::cos(usual - *request_.neighbours_along_rad)) > std::sqrt(0.5);
   }
+  r.transit_z_m = transit_z_for(*block, index, r.place_centre_m, state);
   placing_m_ = r.place_centre_m;
   placing_yaw_rad_ = r.place_yaw_rad;
   side_m_ = block->side_m;
@@ -139,18 +174,20 @@ bool StackTask::aim_at_below() {
 }
 
 bool StackTask::retry_grasp(TimePoint now, const control::ControllerState& state) {
-  const PickPlace::Phase where = motion_.failed_in();
-  const bool grasp_failed =
-      where == PickPlace::Phase::kGrasp || where == PickPlace::Phase::kLiftPick;
-  if (!grasp_failed || block_retries_ >= kMaxGraspRetries) return false;
-  const std::string why = motion_.error();
+  if (!motion_.lost_block()) return false;
+  return look_again(now, state, motion_.error());
+}
+
+bool StackTask::look_again(TimePoint now, const control::ControllerState& state, std::string why) {
+  if (block_retries_ >= kMaxGraspRetries) return false;
   if (!motion_.back_off(state.commanded.position_rad, model_.look_rad)) return false;
-  // Where it was is all that is known; only a frame taken from now on says where it is.
-  const std::size_t index = request_.blocks[next_];
-  if (const auto last = blocks_.last_known(index)) blocks_.released(index, *last, now);
+  // It is beside the pick, or wherever it fell from the fingers: only a frame taken from now on
+  // says where it came to rest.
+  blocks_.fell(request_.blocks[next_], now);
   ++block_retries_;
-  retries_.push_back(which() + ": " + why);
+  retries_.push_back(which() + ": " + std::move(why));
   retry_ = Retry::kBackingOff;
+  moving_ = true;
   return true;
 }
 
@@ -163,14 +200,14 @@ std::optional<control::ControlCommand> StackTask::step(TimePoint now,
       moving_ = false;
     } else if (now - looking_since_ > from_seconds(kRefindTimeout_s)) {
       failed_ = true;
-      error_ = which() + " is not seen again after the failed grasp (" + retries_.back() +
+      error_ = which() + " is not seen again (" + retries_.back() +
                "): it fell out of reach or off the board; put it back and run again";
       return std::nullopt;
     } else {
       return std::nullopt;
     }
   }
-  if (!moving_ && !start_next(state)) return std::nullopt;
+  if (!moving_ && !start_next(now, state)) return std::nullopt;
   // The block is in the gripper and the arm has not yet headed for the place: look at the block
   // below again (seen since it was put) and aim at it as it is.
   if (!aimed_ && motion_.phase() >= PickPlace::Phase::kGrasp &&

@@ -113,6 +113,40 @@ TEST(BlockTracker, APutBlockIsConfirmedOnlyBySightingsAfterTheRelease) {
   EXPECT_FALSE(tracker.locate(i));
 }
 
+TEST(BlockTracker, AFallenBlockIsFoundAnywhereButNotInAnotherFollowedBlocksPlace) {
+  BlockTracker tracker;
+  vision::WorldBlock red = seen(1, {0.10, 0.20, kLarge_m}, kLarge_m, 1.0);
+  red.colour = 0;
+  vision::WorldBlock other_red = seen(2, {0.05, 0.15, kLarge_m}, kLarge_m, 1.0);
+  other_red.colour = 0;
+  const std::size_t i = tracker.follow(red);
+  const std::size_t j = tracker.follow(other_red);
+  tracker.carrying(i);
+  tracker.fell(i, at(2.0));
+  EXPECT_FALSE(tracker.confirmed(i));
+  // Frames from before the fall say nothing of where it lies.
+  red.id = 5;
+  red.top_centre_world_m = Vec3(-0.15, 0.10, kLarge_m);
+  red.last_seen = at(1.5);
+  other_red.last_seen = at(2.5);
+  tracker.update(std::vector<vision::WorldBlock>{red, other_red});
+  EXPECT_FALSE(tracker.confirmed(i));
+  // After it: 250 mm from where it was, and on another block (its top 76 mm up); the other red
+  // block, nearer, is the other followed one's.
+  red.last_seen = at(2.5);
+  red.top_centre_world_m = Vec3(-0.15, 0.10, 2 * kLarge_m);
+  tracker.update(std::vector<vision::WorldBlock>{other_red, red});
+  ASSERT_TRUE(tracker.confirmed(i));
+  EXPECT_NEAR(tracker.locate(i)->centre_m.x(), -0.15, 1e-12);
+  EXPECT_NEAR(tracker.locate(j)->centre_m.x(), 0.05, 1e-12);
+  // Found, it is followed near there again: a block 100 mm off is not it.
+  red.top_centre_world_m = Vec3(-0.05, 0.10, 2 * kLarge_m);
+  red.id = 6;
+  red.last_seen = at(3.0);
+  tracker.update(std::vector<vision::WorldBlock>{other_red, red});
+  EXPECT_FALSE(tracker.locate(i));
+}
+
 TEST(BlockTracker, TwoFollowedBlocksNearEachOtherKeepTheirOwnSightings) {
   BlockTracker tracker;
   const std::size_t a = tracker.follow(seen(1, {0.100, 0.20, kLarge_m}, kLarge_m, 1.0));

@@ -165,8 +165,57 @@ TEST(StackTaskRetry, ABlockNotSeenAgainEndsTheTaskAfterTheWait) {
   ASSERT_FALSE(cell.task->finished());
   for (int i = 0; i < 20 && !cell.task->finished(); ++i) cell.arm.step(*cell.task);  // 6 s
   ASSERT_TRUE(cell.task->finished());
-  EXPECT_NE(cell.task->status().find("is not seen again after the failed grasp"), std::string::npos)
+  EXPECT_NE(cell.task->status().find("is not seen again (block 1 of 1: while grasping"),
+            std::string::npos)
       << cell.task->status();
+}
+
+// Steps the task until it grasps, and returns where the tool was then (world).
+Vec3 grasp_point(OneBlock& cell) {
+  for (int i = 0; i < 200 && !cell.task->finished(); ++i) {
+    cell.arm.step(*cell.task);
+    if (cell.arm.state.gripper == arm::GripperStatus::kHolding)
+      return tool_world(cell.arm.state.commanded.position_rad);
+  }
+  return Vec3::Zero();
+}
+
+TEST(StackTaskRetry, ABlockThatSlipsOnTheWayIsFoundWhereItFellAndPickedThere) {
+  OneBlock cell;
+  for (int i = 0;
+       i < 200 && cell.task->status().find("moving above the place") == std::string::npos; ++i)
+    cell.arm.step(*cell.task);
+  ASSERT_FALSE(cell.task->finished()) << cell.task->status();
+  cell.arm.state.gripper = arm::GripperStatus::kClosed;  // out of the fingers, mid-swing
+  cell.until_looking();
+  ASSERT_FALSE(cell.task->finished()) << cell.task->status();
+  ASSERT_EQ(cell.task->retries().size(), 1u);
+  EXPECT_NE(cell.task->retries()[0].find("slipped"), std::string::npos) << cell.task->retries()[0];
+  // It fell 120 mm from where it was picked, far past where a nudged block is looked for.
+  const double after = to_seconds(cell.arm.now) + 0.1;
+  cell.tracker.update(std::vector<vision::WorldBlock>{seen(2, 0.02, 0.12, after)});
+  const Vec3 grasped = grasp_point(cell);
+  EXPECT_NEAR(grasped.x(), 0.02, 1e-3);
+  EXPECT_NEAR(grasped.y(), 0.12, 1e-3);
+  for (int i = 0; i < 200 && !cell.task->finished(); ++i) cell.arm.step(*cell.task);
+  EXPECT_TRUE(cell.task->succeeded()) << cell.task->status();
+}
+
+TEST(StackTaskRetry, ABlockKnockedOverBeforeItsTurnIsLookedForAndPickedWhereItLies) {
+  OneBlock cell;
+  // A frame sees the board without it where it was, and it lies 90 mm away in the next.
+  cell.tracker.update(std::vector<vision::WorldBlock>{});
+  cell.until_looking();
+  ASSERT_FALSE(cell.task->finished()) << cell.task->status();
+  ASSERT_EQ(cell.task->retries().size(), 1u);
+  EXPECT_NE(cell.task->retries()[0].find("not where it was last seen"), std::string::npos)
+      << cell.task->retries()[0];
+  const double after = to_seconds(cell.arm.now) + 0.1;
+  cell.tracker.update(std::vector<vision::WorldBlock>{seen(2, 0.19, 0.20, after)});
+  const Vec3 grasped = grasp_point(cell);
+  EXPECT_NEAR(grasped.x(), 0.19, 1e-3);
+  for (int i = 0; i < 200 && !cell.task->finished(); ++i) cell.arm.step(*cell.task);
+  EXPECT_TRUE(cell.task->succeeded()) << cell.task->status();
 }
 
 // Stacks the tracker's blocks 0 then 1 onto (0.0, 0.16); once the first is placed, the camera

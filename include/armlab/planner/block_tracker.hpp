@@ -65,6 +65,11 @@ class BlockTracker {
   void carrying(std::size_t index);
   // The arm let go of block `index` at `where` at `time`.
   void released(std::size_t index, const BlockPose& where, TimePoint time);
+  // Block `index` fell (slipped from the fingers in transit, or was knocked over) at `time`, where
+  // is not known: from now on it is searched for over the whole board, not near where it was, and
+  // found in a frame taken after `time`: a block of its size and colour no other followed block
+  // is, the nearest to where it was last seen.
+  void fell(std::size_t index, TimePoint time);
   // A frame taken after the release has seen block `index` (near where it was put).
   bool confirmed(std::size_t index) const;
 
@@ -77,8 +82,17 @@ class BlockTracker {
     bool carried = false;
     bool lost = false;
     bool confirmed = true;
+    bool fallen = false;  // fell(): searched for anywhere until found
     TimePoint released_at{0};
   };
+  // Whether world block `b` is the one `f` follows, and how far from where `f` was (horizontally).
+  std::optional<double> match(const Followed& f, const vision::WorldBlock& b) const;
+  // Block `index` is no longer in the fingers from `time` on, and not yet seen again; nullptr for
+  // an index not followed.
+  Followed* let_go(std::size_t index, TimePoint time, bool fallen);
+  // Whether another followed block than `f` was last matched to world track `id`.
+  bool taken_by_another(const Followed& f, int id) const;
+
   BlockTrackerOptions options_;
   std::vector<Followed> followed_;
 };

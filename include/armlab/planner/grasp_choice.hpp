@@ -22,6 +22,12 @@ struct GraspClearance {
   bool take_other = false;
 };
 
+// How far the open fingers' pads reach out from the grasp's centre, along the axis they close on.
+double finger_reach_m(const kinematics::GripperSpec& gripper);
+
+// Distance (horizontal) from `p` to the footprint of `block`, a square at its yaw; 0 inside.
+double distance_to_footprint(const Eigen::Vector2d& p, const BlockPose& block);
+
 // How near the open fingers come to `others` for each grasp of `block`, and which to take.
 // `usual_axis_rad`: the world yaw the fingers close along in the usual grasp (one of the block's
 // face axes, yaw_rad mod 90 deg).

@@ -58,6 +58,10 @@ struct PickPlaceRequest {
   // Let go with the fingers on the block's other pair of faces at the place (a block put between
   // neighbours: the fingers go down on the sides that face away from them).
   bool place_other_faces = false;
+  // The moves between blocks (to above the pick, and from there to above the place) pass with the
+  // tool at least this high (world z; transit.hpp): the poses above the two are raised to it, as
+  // far as the arm reaches. 0: at the hover height above each.
+  double transit_z_m = 0.0;
 };
 
 struct PickPlaceConfig {
@@ -124,12 +128,16 @@ class PickPlace {
   // and where, and if the arm is still moving the command returned is a stop.
   std::optional<control::ControlCommand> step(TimePoint now, const control::ControllerState& state);
 
+  const PickPlaceConfig& config() const { return config_; }
   Phase phase() const { return phase_; }
   bool finished() const { return phase_ == Phase::kDone || phase_ == Phase::kFailed; }
   bool succeeded() const { return phase_ == Phase::kDone; }
   const std::string& error() const { return error_; }
   // The phase the motion failed in (kIdle while it has not failed).
   Phase failed_in() const { return failed_in_; }
+  // It failed because the block is not in the fingers: the grasp closed on nothing, or the block
+  // slipped out (not a stop, a refusal or a timeout).
+  bool lost_block() const { return lost_block_; }
 
  private:
   struct Pose {
@@ -145,6 +153,7 @@ class PickPlace {
     double yaw;
     Pose* out;
     bool other_faces = false;  // the wrist a quarter turn more: the other pair of faces
+    bool above = false;        // a pose above a block, raised for the transit (solve_above)
   };
   // When (s into it) a lift has raised the tool by rise_m: where it may hand over to the next
   // leg. Its duration when it never does.
@@ -156,6 +165,9 @@ class PickPlace {
   Result<Pose> solve_pose(const Want& want, const JointArray& near);
   // Solves each pose in turn, each from the one before (the first from `near`).
   Status solve_chain(std::span<const Want> wants, JointArray near);
+  // The pose above `want.at` (at the hover height) for a grasp or release: raised to transit_z_,
+  // or as near it as the arm reaches.
+  Result<Pose> solve_above(const Want& want, const JointArray& near);
   // Above the place and at it, from above the pick.
   Status solve_place(const Vec3& place_centre_m, double place_yaw_rad);
   std::optional<control::ControlCommand> begin_leg(TimePoint now,
@@ -170,6 +182,7 @@ class PickPlace {
   Phase phase_ = Phase::kIdle;
   Phase failed_in_ = Phase::kIdle;
   bool backing_off_ = false;  // back_off(): the lift ends at clear_, not done
+  bool lost_block_ = false;
   bool leg_started_ = false;
   std::uint32_t leg_command_id_ = 0;  // the current leg's command
   std::uint32_t leg_move_id_ = 0;     // the same, when it is a move (0 for the gripper)
@@ -182,6 +195,7 @@ class PickPlace {
   TimePoint still_since_{0};   // since when every joint has been measured still (0: moving)
   Pose above_pick_, at_pick_, above_place_, at_place_, clear_;
   bool place_other_faces_ = false;  // the request's, kept for retarget_place
+  double transit_z_m_ = 0.0;        // the request's, kept for retarget_place
   std::string error_;
 };
 

@@ -5,9 +5,10 @@
 // again once the next block is in the gripper (the arm is away from the stack then, so the camera
 // has looked at it since it was put): a block that moved (nudged, or the stack settled) is taken
 // where it is now, and a stack that fell is seen to have fallen before anything goes on it.
-// A grasp that closes on nothing or a block that slips while lifting is tried again, at most
-// kMaxGraspRetries times a block: the fingers open and lift, the arm moves out of the camera's
-// view (the look pose), and once a frame has seen the block again it is picked where it is now.
+// A grasp that closes on nothing, a block that slips from the fingers on the way, or a block no
+// longer where it was seen (knocked over) is tried again, at most kMaxGraspRetries times a block:
+// the fingers open and lift, the arm moves out of the camera's view (the look pose), and once a
+// frame has seen the block again, anywhere on the board, it is picked where it is now.
 //
 // World frame, metres. Not for the control tick (see task.hpp).
 
@@ -21,6 +22,7 @@
 #include "armlab/planner/grasp_choice.hpp"
 #include "armlab/planner/pick_place.hpp"
 #include "armlab/planner/task.hpp"
+#include "armlab/planner/transit.hpp"
 
 namespace armlab::planner {
 
@@ -68,12 +70,20 @@ class StackTask final : public Task {
   const PickPlace& motion() const { return motion_; }
 
  private:
-  bool start_next(const control::ControllerState& state);
-  // After a failed grasp: backs off to try again, if tries are left; false otherwise.
+  bool start_next(TimePoint now, const control::ControllerState& state);
+  // After a grasp on nothing or a slip: backs off to try again, if tries are left; false
+  // otherwise.
   bool retry_grasp(TimePoint now, const control::ControllerState& state);
+  // Backs off out of the camera's view and searches the board for the block again (`why` goes
+  // in the retries), if tries are left; false otherwise.
+  bool look_again(TimePoint now, const control::ControllerState& state, std::string why);
   // With any_order: of the blocks still to go of the next one's size, the first whose better
   // grasp has room, else the roomiest, is swapped in to go next.
   void take_roomiest_next();
+  // How high the moves to block `block` (tracker index `index`) and from it to `place_centre_m`
+  // must pass over the blocks around (transit.hpp); 0 when the hover height clears them.
+  double transit_z_for(const BlockPose& block, std::size_t index, const Vec3& place_centre_m,
+                       const control::ControllerState& state) const;
   // The two grasps of `block` (tracker index `index`) among the blocks around it.
   GraspClearance grasp_for(const BlockPose& block, std::size_t index) const;
   // Once the block is in the gripper: the block below as seen now, and the place moved onto it.

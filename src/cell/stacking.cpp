@@ -64,6 +64,7 @@ StackingResult run_stacking(Cell& cell, CellVision& vision, planner::CommandIds&
   }
 
   result.ok = true;
+  planner::ArmSag sag;  // measured at each settle, leads the next descent (pick_place.hpp)
   for (std::size_t k = 0; k < stacks.size() && result.ok; ++k) {
     std::string which;
     for (const std::size_t b : stacks[k].blocks) {
@@ -72,12 +73,14 @@ StackingResult run_stacking(Cell& cell, CellVision& vision, planner::CommandIds&
     }
     driver.say("stack " + std::to_string(k + 1) + " of " + std::to_string(stacks.size()) +
                " on the tag at " + format_mm(stacks[k].base_m) + ": " + which);
-    planner::StackTask task(cell.robot(), ids, tracker, stacks[k]);
+    planner::StackTask task(cell.robot(), ids, tracker, stacks[k], {}, &sag);
     const std::string stopped = drive_task(cell, vision, tracker, task, ids, driver);
     result.blocks_placed += task.placed();
     result.placed_unseen += task.placed_unseen();
     stacks[k].blocks = task.order();  // its top is the block it took last
     result.retries.insert(result.retries.end(), task.retries().begin(), task.retries().end());
+    result.landing_misses_m.insert(result.landing_misses_m.end(), task.landing_misses_m().begin(),
+                                   task.landing_misses_m().end());
     result.ok = task.succeeded();
     result.status = stopped.empty() ? task.status() : stopped;
   }

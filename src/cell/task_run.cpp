@@ -217,10 +217,12 @@ class TaskRun {
   // also put in `fatal`.
   std::string stack_up(planner::StackRequest request, const std::string& what, std::string& fatal) {
     driver_.say(what);
-    planner::StackTask task(cell_.robot(), ids_, tracker_, std::move(request));
+    planner::StackTask task(cell_.robot(), ids_, tracker_, std::move(request), {}, &sag_);
     std::string stopped = drive_task(cell_, vision_, tracker_, task, ids_, driver_);
     result_.blocks_moved += task.placed();
     result_.retries.insert(result_.retries.end(), task.retries().begin(), task.retries().end());
+    result_.landing_misses_m.insert(result_.landing_misses_m.end(), task.landing_misses_m().begin(),
+                                    task.landing_misses_m().end());
     if (!stopped.empty()) {
       fatal = stopped;
       return stopped;
@@ -519,6 +521,7 @@ class TaskRun {
   planner::ColourCentres centres_;                       // the classes' features, by colour
   std::map<std::size_t, planner::Colour> relabelled_;    // by relabel(), for the step running
   planner::BlockTracker tracker_;
+  planner::ArmSag sag_;  // measured at each settle, leads the next descent (pick_place.hpp)
   std::set<std::size_t> stacked_;  // blocks in a stack a step built
   std::string step_;               // file:line:column: name of the step running
   TaskRunResult result_;

@@ -52,6 +52,7 @@ struct TaskRun {
   double max_points = 0.0;
   double sim_time_s = 0.0;
   std::size_t retries = 0;
+  std::vector<double> landing_misses_m;  // each placed block's, seen before the next went on it
   std::string status;
 };
 
@@ -67,6 +68,13 @@ std::string failure_reason(const TaskRun& r, double limit_s) {
                   r.max_points);
   }
   return text;
+}
+
+std::vector<double> mm(const std::vector<double>& metres) {
+  std::vector<double> out;
+  out.reserve(metres.size());
+  for (const double m : metres) out.push_back(m * 1e3);
+  return out;
 }
 
 // Linear between the two nearest ranks (the median of an even count is the mean of the middle two).
@@ -96,6 +104,8 @@ TaskRun run_one(const std::filesystem::path& config_dir, const std::string& scen
   r.task_ok = result.task_ok;
   r.scored = result.score.success && result.sim_time_s <= limit_s + run.hold_s;
   r.retries = result.task_run ? result.task_run->retries.size() : result.stacking.retries.size();
+  r.landing_misses_m =
+      result.task_run ? result.task_run->landing_misses_m : result.stacking.landing_misses_m;
   r.status = result.task_ok ? "task done" : result.task_status;
   return r;
 }
@@ -183,6 +193,7 @@ int run_eval_task(const EvalTaskOptions& o) {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
 
   std::vector<double> times;
+  std::vector<double> landings;  // every run's blocks placed on, mm
   double points_sum = 0.0;
   double points_min = done.empty() ? 0.0 : done.front().points;
   double points_max = points_min;
@@ -197,6 +208,7 @@ int run_eval_task(const EvalTaskOptions& o) {
     scored += r.scored ? 1 : 0;
     retries += r.retries;
     disagreed += r.scored != r.task_ok ? 1 : 0;
+    for (const double m : mm(r.landing_misses_m)) landings.push_back(m);
   }
   const double median = percentile(times, 0.5);
   const double p90 = percentile(times, 0.9);
@@ -217,6 +229,9 @@ int run_eval_task(const EvalTaskOptions& o) {
     out["time_limit_s"] = limit_s;
     out["time_s"] = {{"median", median}, {"p90", p90}, {"max", max}};
     out["retries"] = retries;
+    out["landing_miss_mm"] = {{"blocks", landings.size()},
+                              {"median", percentile(landings, 0.5)},
+                              {"p90", percentile(landings, 0.9)}};
     out["failures"] = nlohmann::json::array();
     for (const TaskRun& r : done) {
       if (!r.scored)
@@ -231,6 +246,7 @@ int run_eval_task(const EvalTaskOptions& o) {
                                 {"max_points", r.max_points},
                                 {"sim_time_s", r.sim_time_s},
                                 {"retries", r.retries},
+                                {"landing_misses_mm", mm(r.landing_misses_m)},
                                 {"status", r.status}});
     }
     std::printf("%s\n", out.dump(2).c_str());
@@ -242,6 +258,10 @@ int run_eval_task(const EvalTaskOptions& o) {
         scored, done.size(), limit_s,
         done.empty() ? 0.0 : 100.0 * static_cast<double>(scored) / static_cast<double>(done.size()),
         median, p90, max, retries, disagreed, wall_s, stopped ? " (interrupted)" : "");
+    std::printf(
+        "placing: %zu blocks seen where they came to rest before the next went on them, %.1f mm "
+        "from their aim at the median, %.1f mm at p90\n",
+        landings.size(), percentile(landings, 0.5), percentile(landings, 0.9));
   }
   return stopped ? kExitFailure : kExitOk;
 }

@@ -122,8 +122,9 @@ double usual_grasp_axis_rad(const kinematics::RobotModel& model, const Vec3& too
   return turn->yaw0_rad + quarter_turn_residue(yaw_world_rad - turn->yaw0_rad);
 }
 
-PickPlace::PickPlace(const kinematics::RobotModel& model, CommandIds& ids, PickPlaceConfig config)
-    : model_(model), ids_(ids), config_(config) {}
+PickPlace::PickPlace(const kinematics::RobotModel& model, CommandIds& ids, PickPlaceConfig config,
+                     ArmSag* sag)
+    : model_(model), ids_(ids), config_(config), sag_(sag != nullptr ? sag : &own_sag_) {}
 
 Result<PickPlace::Pose> PickPlace::solve_pose(const Want& want, const JointArray& near) {
   const char* what = want.what;
@@ -257,7 +258,7 @@ double PickPlace::time_risen(const trajectory::Trajectory& lift, double rise_m) 
   return lift.duration_s;
 }
 
-bool PickPlace::settled(TimePoint now, const ControllerState& state) {
+bool PickPlace::settled(TimePoint now, const ControllerState& state, bool* still_out) {
   if (settled_at_ == TimePoint{0}) {
     settled_at_ = now + from_seconds(config_.settle_s);
     still_since_ = TimePoint{0};
@@ -271,7 +272,23 @@ bool PickPlace::settled(TimePoint now, const ControllerState& state) {
   }
   const bool still =
       still_since_ != TimePoint{0} && now - still_since_ >= from_seconds(config_.settle_min_s);
+  if (still_out != nullptr) *still_out = still;
   return still || now >= settled_at_;
+}
+
+PickPlace::Pose PickPlace::led(const Pose& target, const std::optional<JointArray>& sag) {
+  if (!config_.lead_sag || !sag) return target;
+  JointArray sagged = target.q_rad;
+  for (std::size_t j = 0; j < kinematics::kNumJoints; ++j) sagged[j] += (*sag)[j];
+  const Vec3 lead = kinematics::fk_pox(model_, sagged).translation() - target.tool_base_m;
+  Pose aimed = target;
+  aimed.tool_base_m = target.tool_base_m - lead;
+  const auto solved = kinematics::solve_reachable(model_, aimed.tool_base_m, target.psi_rad,
+                                                  target.wrist_rotate_rad, target.q_rad);
+  if (!solved) return target;  // at the edge of reach: as asked, sag and all
+  aimed.psi_rad = solved->psi_rad;
+  aimed.q_rad = solved->solution.q_rad;
+  return aimed;
 }
 
 // Plans and issues the command of the current phase.
@@ -336,7 +353,7 @@ std::optional<ControlCommand> PickPlace::begin_leg(TimePoint now, const Controll
     case Phase::kToPick:
       return joint_move(above_pick_);
     case Phase::kDescendPick:
-      return line(at_pick_);
+      return line(led(at_pick_, sag_->empty_rad));
     case Phase::kGrasp:
       return gripper(ControlCommand::Kind::kGripperClose);
     case Phase::kLiftPick:
@@ -344,7 +361,7 @@ std::optional<ControlCommand> PickPlace::begin_leg(TimePoint now, const Controll
     case Phase::kToPlace:
       return joint_move(above_place_);
     case Phase::kDescendPlace:
-      return line(at_place_);
+      return line(led(at_place_, sag_->loaded_rad));
     case Phase::kRelease:
       return gripper(ControlCommand::Kind::kGripperOpen);
     case Phase::kLiftPlace:
@@ -407,8 +424,19 @@ std::optional<ControlCommand> PickPlace::step(TimePoint now, const ControllerSta
     }
     return std::nullopt;
   }
-  if ((phase_ == Phase::kDescendPick || phase_ == Phase::kDescendPlace) && !settled(now, state))
-    return std::nullopt;
+  if (phase_ == Phase::kDescendPick || phase_ == Phase::kDescendPlace) {
+    bool still = false;
+    if (!settled(now, state, &still)) return std::nullopt;
+    // At rest, the arm's error from its goal is the sag (not yet, while it still moves: the lag).
+    // The waist and the wrist's rotate carry no weight: what they miss by is friction, either way.
+    if (still) {
+      JointArray sag{};
+      for (const std::size_t j :
+           {kinematics::kShoulder, kinematics::kElbow, kinematics::kWristAngle})
+        sag[j] = state.measured.position_rad[j] - state.commanded.position_rad[j];
+      (phase_ == Phase::kDescendPick ? sag_->empty_rad : sag_->loaded_rad) = sag;
+    }
+  }
 
   phase_ = static_cast<Phase>(static_cast<int>(phase_) + 1);
   if (phase_ == Phase::kClearView && !backing_off_) phase_ = Phase::kDone;

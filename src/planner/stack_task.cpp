@@ -22,12 +22,12 @@ constexpr double kTipPastTool_m = 0.005;
 }  // namespace
 
 StackTask::StackTask(const kinematics::RobotModel& model, CommandIds& ids, BlockTracker& blocks,
-                     StackRequest request, PickPlaceConfig config)
+                     StackRequest request, PickPlaceConfig config, ArmSag* sag)
     : model_(model),
       ids_(ids),
       blocks_(blocks),
       request_(std::move(request)),
-      motion_(model, ids, config) {
+      motion_(model, ids, config, sag) {
   done_ = request_.blocks.empty();
 }
 
@@ -159,6 +159,7 @@ bool StackTask::aim_at_below() {
   // stack of five.
   Vec3 miss = below->centre_m - put_m_;
   miss.z() = 0.0;
+  landing_misses_m_.push_back(miss.norm());
   if (miss.norm() <= kMaxPlaceCorrection_m) place_correction_m_ = -miss;
   const Vec3 centre =
       below->centre_m + Vec3(0, 0, (below->side_m + side_m_) / 2) + place_correction_m_;

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "support/command.hpp"
 
@@ -54,6 +55,21 @@ TEST(EvalTaskCommand, RunsTheSeedsInTurnAndCountsWhatScoredWithinTheLabsLimit) {
   EXPECT_EQ(out["points"]["mean"].get<double>(), (pa + pb) / 2);
   EXPECT_EQ(out["points"]["min"].get<double>(), std::min(pa, pb));
   EXPECT_EQ(out["points"]["max"].get<double>(), std::max(pa, pb));
+  // Each stack of three: the first two blocks seen where they came to rest before the next went
+  // on, each within the stack's tolerance of its aim; the median and p90 of the four.
+  std::vector<double> landings;
+  for (std::size_t i = 0; i < 2; ++i) {
+    for (const auto& m : out["per_run"][i]["landing_misses_mm"])
+      landings.push_back(m.get<double>());
+  }
+  ASSERT_EQ(landings.size(), 4u);
+  EXPECT_EQ(out["landing_miss_mm"]["blocks"], 4);
+  std::sort(landings.begin(), landings.end());
+  for (const double m : landings) EXPECT_LT(m, 10.0);
+  EXPECT_NEAR(out["landing_miss_mm"]["median"].get<double>(), (landings[1] + landings[2]) / 2,
+              1e-9);
+  EXPECT_GE(out["landing_miss_mm"]["p90"].get<double>(),
+            out["landing_miss_mm"]["median"].get<double>());
 }
 
 // Two jobs run the seeds on two threads; each run is its own lockstep cell, so the rows are the

@@ -87,6 +87,57 @@ TEST_F(PickPlaceUnderWay, APlaceMovedBeforeTheArmHeadsForItIsWhereTheArmGoes) {
   EXPECT_LT((tool_world(arm.state.commanded.position_rad) - at).norm(), 1e-4);
 }
 
+// The arm rests a degree or so below its goal at the shoulder and the elbow (gravity against a
+// P-controlled servo). The first descent of each kind ends that far off; the next, led by it, ends
+// where it was asked.
+TEST_F(PickPlaceUnderWay, EachDescentIsLedByTheSagTheLastOfItsKindMeasured) {
+  arm.sag_rad = {0.0, 0.022, 0.028, -0.01, 0.0};
+  const PickPlaceConfig config;
+  const Vec3 grasp_offset(0, 0, config.grasp_above_centre_m);
+  const Vec3 release_offset(0, 0, config.grasp_above_centre_m + config.release_drop_m);
+  const auto measured_tool = [&] {
+    JointArray q{};
+    for (std::size_t j = 0; j < kinematics::kNumJoints; ++j)
+      q[j] = arm.state.measured.position_rad[j];
+    return tool_world(q);
+  };
+  // How far from the grasp point and from the release point the arm rests, for `request`.
+  struct Misses {
+    double grasp_m, release_m;
+  };
+  const auto run = [&](PickPlace& m, const PickPlaceRequest& request) {
+    EXPECT_TRUE(m.start(request, arm.state.commanded.position_rad).ok());
+    Misses out{};
+    while (m.phase() != PickPlace::Phase::kGrasp && !m.finished()) arm.step(m);
+    out.grasp_m = (measured_tool() - (request.pick.centre_m + grasp_offset)).norm();
+    while (m.phase() != PickPlace::Phase::kRelease && !m.finished()) arm.step(m);
+    out.release_m = (measured_tool() - (request.place_centre_m + release_offset)).norm();
+    while (!m.finished()) arm.step(m);
+    EXPECT_TRUE(m.succeeded()) << m.error();
+    return out;
+  };
+  PickPlaceRequest back;  // from where the first ended to another place
+  back.pick.centre_m = r.place_centre_m;
+  back.place_centre_m = Vec3(0.05, 0.25, 0.019);
+
+  PickPlace led{robot(), ids};
+  const Misses first = run(led, r);
+  EXPECT_GT(first.grasp_m, 0.005) << "the first of each kind: not led";
+  EXPECT_GT(first.release_m, 0.005);
+  const Misses second = run(led, back);
+  EXPECT_LT(second.grasp_m, 0.001);
+  EXPECT_LT(second.release_m, 0.001);
+
+  // Told not to lead, the second ends as far off as the first.
+  PickPlaceConfig unled_config;
+  unled_config.lead_sag = false;
+  PickPlace unled{robot(), ids, unled_config};
+  run(unled, r);
+  const Misses again = run(unled, back);
+  EXPECT_GT(again.grasp_m, 0.005);
+  EXPECT_GT(again.release_m, 0.005);
+}
+
 // The stop that ended the motion before this one (a block skipped) left the arm holding: that hold
 // is ready for this motion's moves. A stop after this motion began ends it.
 TEST_F(PickPlaceUnderWay, AHoldFromBeforeTheMotionBeganIsNoStopOfIts) {

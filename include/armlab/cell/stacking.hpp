@@ -38,6 +38,8 @@ struct StackingResult {
   std::size_t stacks_seen_standing = 0;  // by the last look
   bool parked = false;                   // at the sleep pose at the end
   std::vector<std::string> retries;      // each grasp tried again, and why
+  // Each block placed on the one before: how far that one came to rest from its aim (StackTask).
+  std::vector<double> landing_misses_m;
 };
 
 StackingResult run_stacking(Cell& cell, CellVision& vision, planner::CommandIds& ids,

@@ -42,6 +42,8 @@ struct TaskRunResult {
   std::size_t steps_done = 0;
   std::size_t blocks_moved = 0;
   std::vector<std::string> retries;  // each grasp tried again, and why
+  // Each block placed on the one before: how far that one came to rest from its aim (StackTask).
+  std::vector<double> landing_misses_m;
   std::vector<std::string> skipped;  // each block left where it was, and why
   int stack_limit = 0;               // for a stack as high as possible: the blocks the arm reaches
 };

@@ -83,10 +83,23 @@ struct PickPlaceConfig {
   double gripper_timeout_s = 3.0;      // the fingers must stall (or open) within this
   double move_timeout_margin_s = 3.0;  // a move must finish within its duration plus this
   trajectory::CartesianLimits line_limits{0.20, 1.0, 10.0};
+  // Lead the two descents by the servos' sag: gravity bends the shoulder, elbow and wrist a degree
+  // or two below their goals (a P-controlled servo holds a load with a steady error), 10 mm at
+  // the tool. Each settle measures it; the next descent of its kind (to a block, or to a place
+  // with one in the fingers) aims that much the other way, so the tool ends where it was asked.
+  bool lead_sag = true;
   // The last this-much of each lift blends into what follows (the move to the place, or the next
   // block's move), without stopping at the top: by then a carried block's bottom is above the
   // large blocks beside it, and the open fingers are above the block they let go of.
   double lift_blend_m = 0.025;
+};
+
+// The arm's sag (measured minus commanded joints, at rest; PickPlaceConfig::lead_sag) at the last
+// settle on a block (fingers empty) and on a place (a block in them). One per run, shared by its
+// motions, so each descent is led by the last one measured, whichever motion measured it.
+struct ArmSag {
+  std::optional<JointArray> empty_rad;
+  std::optional<JointArray> loaded_rad;
 };
 
 class PickPlace {
@@ -107,7 +120,9 @@ class PickPlace {
     kFailed
   };
 
-  PickPlace(const kinematics::RobotModel& model, CommandIds& ids, PickPlaceConfig config = {});
+  // `sag`: where the sag is kept (nullptr: in this motion, for its own descents).
+  PickPlace(const kinematics::RobotModel& model, CommandIds& ids, PickPlaceConfig config = {},
+            ArmSag* sag = nullptr);
 
   // Solves the four poses (above and at the pick, above and at the place) from `current_rad`.
   // An error names the pose and why (unreachable, which joint limit); nothing has moved then.
@@ -158,8 +173,12 @@ class PickPlace {
   // When (s into it) a lift has raised the tool by rise_m: where it may hand over to the next
   // leg. Its duration when it never does.
   double time_risen(const trajectory::Trajectory& lift, double rise_m) const;
-  // After a move down: whether the arm has come to rest (or the settle time is up).
-  bool settled(TimePoint now, const control::ControllerState& state);
+  // After a move down: whether the arm has come to rest (or the settle time is up). `still`: it
+  // has come to rest, not run out of time.
+  bool settled(TimePoint now, const control::ControllerState& state, bool* still = nullptr);
+  // The pose a descent to `target` aims at: moved against the sag measured at the last settle of
+  // its kind (`sag`), so the arm, sagging as much, ends at the target.
+  Pose led(const Pose& target, const std::optional<JointArray>& sag);
   // Clears what the last motion left (its error, leg, settle time) for a new one.
   void restart(bool backing_off);
   Result<Pose> solve_pose(const Want& want, const JointArray& near);
@@ -194,6 +213,8 @@ class PickPlace {
   TimePoint settled_at_{0};    // when the finished move's settle time ends (0: not finished yet)
   TimePoint still_since_{0};   // since when every joint has been measured still (0: moving)
   Pose above_pick_, at_pick_, above_place_, at_place_, clear_;
+  ArmSag own_sag_;
+  ArmSag* sag_;                     // own_sag_, or the run's
   bool place_other_faces_ = false;  // the request's, kept for retarget_place
   double transit_z_m_ = 0.0;        // the request's, kept for retarget_place
   std::string error_;

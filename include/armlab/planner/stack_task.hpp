@@ -48,8 +48,9 @@ inline constexpr double kRefindTimeout_s = 3.0;
 class StackTask final : public Task {
  public:
   // The request's indices are the tracker's.
+  // `sag`: the run's (PickPlace), or nullptr for the task's own.
   StackTask(const kinematics::RobotModel& model, CommandIds& ids, BlockTracker& blocks,
-            StackRequest request, PickPlaceConfig config = {});
+            StackRequest request, PickPlaceConfig config = {}, ArmSag* sag = nullptr);
 
   std::optional<control::ControlCommand> step(TimePoint now,
                                               const control::ControllerState& state) override;
@@ -60,6 +61,9 @@ class StackTask final : public Task {
   std::size_t placed() const { return next_; }
   // Places made on a block below that no frame had seen since it was put (the arm hid it).
   std::size_t placed_unseen() const { return placed_unseen_; }
+  // How far (horizontally) each block placed came to rest from where it was aimed, as the camera
+  // saw it before the next block went on it: the arm's placing error.
+  const std::vector<double>& landing_misses_m() const { return landing_misses_m_; }
   // Every grasp tried again, and why ("block 1 of 3: while grasping: the fingers closed on ...").
   const std::vector<std::string>& retries() const { return retries_; }
   std::size_t size() const { return request_.blocks.size(); }
@@ -115,6 +119,7 @@ class StackTask final : public Task {
   TimePoint looking_since_{0};
   int block_retries_ = 0;  // of the block being moved
   std::vector<std::string> retries_;
+  std::vector<double> landing_misses_m_;
   bool aimed_ = false;  // the place was set from a look at the block below since it was put
   std::size_t placed_unseen_ = 0;
   bool done_ = false;

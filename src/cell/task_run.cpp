@@ -171,26 +171,30 @@ class TaskRun {
   }
 
   // ---- reach ----------------------------------------------------------------------------------
-  // The arm reaches a block of side `side_m` whose bottom is at `bottom` straight down: the grasp
-  // and the hover above it.
-  bool reaches(const Vec3& bottom, double side_m) const {
+  // The arm reaches a block of side `side_m` whose bottom is at `bottom` as PickPlace goes there:
+  // the grasp straight down (or, with `level_too`, with the fingers level where straight down is
+  // out of reach), and the hover above it at whatever approach reaches it.
+  bool reaches(const Vec3& bottom, double side_m, bool level_too = false) const {
+    const kinematics::RobotModel& robot = cell_.robot();
     const planner::PickPlaceConfig motion;
     const Vec3 grasp =
         bottom + Vec3(0, 0, side_m / 2 + motion.grasp_above_centre_m + motion.release_drop_m);
-    for (const Vec3& at : {grasp, Vec3(grasp + Vec3(0, 0, motion.hover_m))}) {
-      kinematics::IkTarget target;
-      target.position_m = cell_.robot().T_world_base.inverse() * at;
-      target.psi_rad = kPi / 2;
-      if (kinematics::solve_ik(cell_.robot(), target).valid_count() == 0) return false;
+    kinematics::IkTarget target;
+    target.position_m = robot.T_world_base.inverse() * grasp;
+    target.psi_rad = kPi / 2;
+    if (kinematics::solve_ik(robot, target).valid_count() == 0) {
+      target.psi_rad = 0.0;
+      if (!level_too || kinematics::solve_ik(robot, target).valid_count() == 0) return false;
     }
-    return true;
+    const Vec3 above = target.position_m + motion.hover_m * robot.T_world_base.linear().col(2);
+    return kinematics::solve_reachable(robot, above, target.psi_rad, 0.0, robot.home_rad).ok();
   }
 
   // How many blocks of side `side_m` a stack at `base` holds before the arm cannot put one more
-  // on it straight down.
-  int stack_limit(const Vec3& base, double side_m) const {
+  // on it straight down (with `level_too`: or level).
+  int stack_limit(const Vec3& base, double side_m, bool level_too) const {
     int n = 0;
-    while (n < 100 && reaches(base + Vec3(0, 0, n * side_m), side_m)) ++n;
+    while (n < 100 && reaches(base + Vec3(0, 0, n * side_m), side_m, level_too)) ++n;
     return n;
   }
 
@@ -436,9 +440,12 @@ class TaskRun {
       if (s.height == planner::StackStep::kAsHighAsPossible) {
         const double side = found.empty() ? planner::block_side_m(planner::Size::kLarge)
                                           : found.front().pose.side_m;
-        result_.stack_limit = stack_limit(*base, side);
+        result_.stack_limit = stack_limit(*base, side, false);
+        result_.level_stack_limit = stack_limit(*base, side, true);
         driver_.say("  the arm reaches " + std::to_string(result_.stack_limit) +
-                    " blocks high at " + format_mm(*base) + " (straight down)");
+                    " blocks high at " + format_mm(*base) + " straight down (its limit there: " +
+                    std::to_string(result_.level_stack_limit) +
+                    " with the fingers level, which the planner does not do yet)");
         want = std::min(want, static_cast<std::size_t>(result_.stack_limit));
       } else if (static_cast<std::size_t>(s.height) > found.size()) {
         // Blocks left over (4 blocks make one stack of 3): said and skipped, not a failure.

@@ -155,7 +155,10 @@ int run_command(const RunCommandOptions& o) {
     std::printf("task %s: %zu steps done, %zu blocks moved, %zu looks\n", task->name.c_str(),
                 t.steps_done, t.blocks_moved, result.looks);
     if (t.stack_limit > 0)
-      std::printf("the arm's limit for the stack: %d blocks (straight down)\n", t.stack_limit);
+      std::printf(
+          "the arm's limit for the stack: %d blocks straight down; %d with the fingers level "
+          "(rx200.yaml's geometry; level placing is not built yet)\n",
+          t.stack_limit, t.level_stack_limit);
     std::printf("retries: %zu\n", t.retries.size());
     for (const std::string& why : t.retries) std::printf("  %s\n", why.c_str());
     std::printf("skipped: %zu\n", t.skipped.size());

@@ -87,6 +87,21 @@ TEST(SimRunCommand, StacksThePickNStackSceneScoresItAndWritesTheJsonAndFrames) {
   fs::remove_all(dir);
 }
 
+// To the sky's stack behind the arm (0, -150 mm): the arm grasps straight down on up to the
+// seventh block's top (the hover above it tilted), and with the fingers level it would reach 13.
+// The run then stacks 7 and says so.
+TEST(SimRunCommand, ToTheSkySaysTheArmsLimitAtItsSpotAndStacksToIt) {
+  const fs::path dir = fresh_dir("sky");
+  const CommandRun r = armlabd("sim run --task to_the_sky --seed 199003 --state " + dir.string());
+  EXPECT_NE(r.output.find("the arm reaches 7 blocks high at (0, -150, 0) mm straight down (its "
+                          "limit there: 13 with the fingers level"),
+            std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("stacked 7 blocks"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("7 blocks standing"), std::string::npos) << r.output;
+  fs::remove_all(dir);
+}
+
 TEST(SimRunCommand, SigtermStopsTheRealtimeTaskAndStillScores) {
   const fs::path dir = fresh_dir("term");
   fs::create_directories(dir);

@@ -296,13 +296,25 @@ class TaskRun {
 
   std::string run_step(const planner::UnstackStep& u) {
     std::set<std::size_t> tried = stacked_;
+    bool moved = false;
     for (;;) {
       // The highest block sitting on another in the region goes first: it frees what is under it.
       std::vector<Seen> up;
       for (const Seen& s : select({std::nullopt, std::nullopt, u.region}, tried)) {
         if (!on_board(s.pose)) up.push_back(s);
       }
-      if (up.empty()) return {};
+      if (up.empty()) {
+        if (!moved) return {};
+        // The blocks uncovered were under the stacks the camera saw, and the arm, where it let go
+        // of the last, hides some of the board: a look from there and from the look pose, so the
+        // next step plans with them (a line that does not know its red leaves the slot to orange).
+        if (std::string failed = cell::survey(cell_, vision_, ids_, driver_, request_.looks,
+                                              "step after the unstacking");
+            !failed.empty())
+          return failed;
+        refresh();
+        return {};
+      }
       const Seen top = *std::max_element(up.begin(), up.end(), [](const Seen& a, const Seen& b) {
         return a.pose.centre_m.z() < b.pose.centre_m.z();
       });
@@ -316,6 +328,7 @@ class TaskRun {
       std::string fatal;
       put(top, *spot, 0.0, "unstack the " + describe(top), fatal);
       if (!fatal.empty()) return fatal;
+      moved = true;
       refresh();
     }
   }

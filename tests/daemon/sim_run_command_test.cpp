@@ -102,6 +102,28 @@ TEST(SimRunCommand, ToTheSkySaysTheArmsLimitAtItsSpotAndStacksToIt) {
   fs::remove_all(dir);
 }
 
+// Line 'em up level 2, seed 206014: the red large block is under a stack of three. Once the
+// unstacking has uncovered it the arm looks again from the look pose, so the line starts with it
+// (without that look, orange took slot 1 and red stayed where it was).
+TEST(SimRunCommand, AfterTheUnstackingTheArmLooksAgainAndTheLinePlansWithWhatItUncovered) {
+  const fs::path dir = fresh_dir("unstack");
+  const CommandRun r =
+      armlabd("sim run --task line_em_up --level 2 --seed 206014 --state " + dir.string());
+  const std::size_t unstacked = r.output.find("unstack the ");
+  ASSERT_NE(unstacked, std::string::npos) << r.output;
+  const std::size_t looked = r.output.find("to the look pose, to see the rest", unstacked);
+  const std::size_t red = r.output.find("the red large block at ", unstacked);
+  ASSERT_NE(looked, std::string::npos) << r.output;
+  ASSERT_NE(red, std::string::npos) << r.output;
+  EXPECT_LT(looked, red);
+  EXPECT_NE(r.output.find("mm to slot 1", red), std::string::npos) << r.output;
+  EXPECT_LT(r.output.find("mm to slot 1", red), r.output.find('\n', red));
+  EXPECT_NE(r.output.find("large line  6 blocks, all on the board, rainbow order"),
+            std::string::npos)
+      << r.output;
+  fs::remove_all(dir);
+}
+
 TEST(SimRunCommand, SigtermStopsTheRealtimeTaskAndStillScores) {
   const fs::path dir = fresh_dir("term");
   fs::create_directories(dir);

@@ -120,7 +120,9 @@ TEST_F(PickPlaceUnderWay, EachDescentIsLedByTheSagTheLastOfItsKindMeasured) {
   back.pick.centre_m = r.place_centre_m;
   back.place_centre_m = Vec3(0.05, 0.25, 0.019);
 
-  PickPlace led{robot(), ids};
+  PickPlaceConfig lead_config;
+  lead_config.lead_sag = true;
+  PickPlace led{robot(), ids, lead_config};
   const Misses first = run(led, r);
   EXPECT_GT(first.grasp_m, 0.005) << "the first of each kind: not led";
   EXPECT_GT(first.release_m, 0.005);

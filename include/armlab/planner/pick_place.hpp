@@ -87,7 +87,9 @@ struct PickPlaceConfig {
   // or two below their goals (a P-controlled servo holds a load with a steady error), 10 mm at
   // the tool. Each settle measures it; the next descent of its kind (to a block, or to a place
   // with one in the fingers) aims that much the other way, so the tool ends where it was asked.
-  bool lead_sag = true;
+  // Off: on the arm with hidden differences (backlash, joint offsets) it stacked worse (35 of 50
+  // against 43), and runs with it met velocity faults not yet understood (docs/tasks.md).
+  bool lead_sag = false;
   // The last this-much of each lift blends into what follows (the move to the place, or the next
   // block's move), without stopping at the top: by then a carried block's bottom is above the
   // large blocks beside it, and the open fingers are above the block they let go of.

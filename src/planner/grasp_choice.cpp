@@ -11,6 +11,8 @@ namespace {
 // pads, as the simulator's gripper has them: world/arm_geometry.hpp).
 constexpr double kPadThickness_m = 0.008;
 constexpr double kPadHalfWidth_m = 0.012;
+// The finger tips reach this far past the tool point, along the approach.
+constexpr double kTipPastTool_m = 0.005;
 // The other grasp is taken only when it clears the blocks around by this much more.
 constexpr double kPreferMargin_m = 0.003;
 
@@ -32,6 +34,10 @@ double clearance(const BlockPose& block, std::span<const BlockPose> others, doub
 }
 
 }  // namespace
+
+double finger_tips_below_tool_m() {
+  return kTipPastTool_m;
+}
 
 double finger_reach_m(const kinematics::GripperSpec& gripper) {
   return gripper.finger_max_m - gripper.pad_m + kPadThickness_m;

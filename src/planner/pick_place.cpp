@@ -429,7 +429,7 @@ std::optional<ControlCommand> PickPlace::step(TimePoint now, const ControllerSta
     if (!settled(now, state, &still)) return std::nullopt;
     // At rest, the arm's error from its goal is the sag (not yet, while it still moves: the lag).
     // The waist and the wrist's rotate carry no weight: what they miss by is friction, either way.
-    if (still) {
+    if (still && config_.lead_sag) {
       JointArray sag{};
       for (const std::size_t j :
            {kinematics::kShoulder, kinematics::kElbow, kinematics::kWristAngle})

@@ -15,9 +15,6 @@ namespace {
 constexpr double kGraspRoom_m = 0.010;
 // A block seen farther than this from where it was aimed was moved, not misplaced: no correction.
 constexpr double kMaxPlaceCorrection_m = 0.010;
-// The finger tips reach this far below the tool point (the RX200's, as the simulator has them:
-// world/arm_geometry.hpp).
-constexpr double kTipPastTool_m = 0.005;
 
 }  // namespace
 
@@ -64,7 +61,7 @@ double StackTask::transit_z_for(const BlockPose& block, std::size_t index,
   // On the way to the block the open fingers' tips hang lowest; carrying it, the block's bottom.
   TransitSpec empty;
   empty.base_m = model_.T_world_base.translation();
-  empty.hang_below_m = kTipPastTool_m;
+  empty.hang_below_m = finger_tips_below_tool_m();
   empty.reach_m = finger_reach_m(model_.gripper);
   TransitSpec carrying = empty;
   carrying.hang_below_m = c.grasp_above_centre_m + block.side_m / 2;

@@ -25,23 +25,22 @@ std::optional<double> transit_height(const Vec3& from_m, const Vec3& to_m,
   const double sweep = wrap_angle(std::atan2(b.y(), b.x()) - angle_a);
   double needed = -std::numeric_limits<double>::infinity();
   bool struck = false;
-  for (int i = 0; i <= kSamples; ++i) {
-    const double s = static_cast<double>(i) / kSamples;
-    const double radius = a.norm() + s * (b.norm() - a.norm());
-    const double angle = angle_a + s * sweep;
-    const Eigen::Vector2d at = base + radius * Eigen::Vector2d(std::cos(angle), std::sin(angle));
-    const double tool_z = from_m.z() + s * (to_m.z() - from_m.z());
-    for (const BlockPose& block : around) {
-      // The blocks under either end (the stack the move leaves or goes onto) are cleared by the
-      // straight lift off them and the straight descent onto them.
-      if (distance_to_footprint(from_m.head<2>(), block) == 0.0 ||
-          distance_to_footprint(to_m.head<2>(), block) == 0.0)
-        continue;
+  for (const BlockPose& block : around) {
+    // The blocks under either end (the stack the move leaves or goes onto) are cleared by the
+    // straight lift off them and the straight descent onto them.
+    if (distance_to_footprint(from_m.head<2>(), block) == 0.0 ||
+        distance_to_footprint(to_m.head<2>(), block) == 0.0)
+      continue;
+    const double over =
+        block.centre_m.z() + block.side_m / 2 + spec.clearance_m + spec.hang_below_m;
+    for (int i = 0; i <= kSamples; ++i) {
+      const double s = static_cast<double>(i) / kSamples;
+      const double radius = a.norm() + s * (b.norm() - a.norm());
+      const double angle = angle_a + s * sweep;
+      const Eigen::Vector2d at = base + radius * Eigen::Vector2d(std::cos(angle), std::sin(angle));
       if (distance_to_footprint(at, block) > spec.reach_m + spec.margin_m) continue;
-      const double over =
-          block.centre_m.z() + block.side_m / 2 + spec.clearance_m + spec.hang_below_m;
       needed = std::max(needed, over);
-      struck = struck || tool_z < over;
+      struck = struck || from_m.z() + s * (to_m.z() - from_m.z()) < over;
     }
   }
   if (!struck) return std::nullopt;

@@ -46,8 +46,8 @@ struct TaskRunResult {
   std::vector<double> landing_misses_m;
   std::vector<std::string> skipped;  // each block left where it was, and why
   int stack_limit = 0;               // for a stack as high as possible: the blocks the arm reaches
-  int level_stack_limit =
-      0;  // ... and would reach with the fingers level where straight down fails
+  // ... and the blocks it would reach with the fingers level where straight down fails
+  int level_stack_limit = 0;
 };
 
 TaskRunResult run_task(Cell& cell, CellVision& vision, planner::CommandIds& ids,

@@ -24,6 +24,8 @@ struct GraspClearance {
 
 // How far the open fingers' pads reach out from the grasp's centre, along the axis they close on.
 double finger_reach_m(const kinematics::GripperSpec& gripper);
+// How far the finger tips reach below the tool point in a grasp straight down.
+double finger_tips_below_tool_m();
 
 // Distance (horizontal) from `p` to the footprint of `block`, a square at its yaw; 0 inside.
 double distance_to_footprint(const Eigen::Vector2d& p, const BlockPose& block);

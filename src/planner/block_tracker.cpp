@@ -90,7 +90,7 @@ void BlockTracker::follow_new(std::span<const vision::WorldBlock> blocks, int si
     // A block the arm hides now but the camera saw often enough counts: a survey ends at the look
     // pose, whose arm hides a block near the base (its world track, not its place, marks it known
     // when it is one that is followed, carried or just put down).
-    if (!trusted(b, sightings) || b.misses > 0) continue;
+    if (!trusted(b, sightings) || b.misses > 0 || ghost(b)) continue;
     const BlockPose seen = pose_of(b);
     const bool known = std::any_of(followed_.begin(), followed_.end(), [&](const Followed& f) {
       if (f.world_id == b.id) return true;
@@ -134,9 +134,17 @@ void BlockTracker::carrying(std::size_t index) {
   if (index < followed_.size()) followed_[index].carried = true;
 }
 
+bool BlockTracker::ghost(const vision::WorldBlock& b) const {
+  return std::any_of(vacated_.begin(), vacated_.end(),
+                     [&](const Vacated& v) { return v.world_id == b.id && b.last_seen <= v.at; });
+}
+
 BlockTracker::Followed* BlockTracker::let_go(std::size_t index, TimePoint time, bool fallen) {
   if (index >= followed_.size()) return nullptr;
   Followed& f = followed_[index];
+  // Its track until now stays in the world model a while where the block was (the arm hides the
+  // spot from the camera): a frame taken from now on that sees it there is a block, not this one.
+  vacated_.push_back({f.world_id, time});
   f.carried = false;
   f.lost = false;
   f.confirmed = false;

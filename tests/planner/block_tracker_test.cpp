@@ -195,5 +195,32 @@ TEST(BlockTracker, FollowNewTakesTrustedBlocksNoFollowedOneIsOrStandsWhereEvenWh
   EXPECT_EQ(tracker.size(), 3u);
 }
 
+TEST(BlockTracker, FollowNewLeavesTheTrackABlockTakenAwayLeftUntilAFrameSeesSomethingThere) {
+  BlockTracker tracker;
+  // The top of a stack, taken to (0.25, 0.04) while the arm there hides the stack's spot: the
+  // world model keeps its old track (unseen, not missed) for a while.
+  const std::size_t top = tracker.follow(seen(1, {0.178, 0.055, 3 * kLarge_m}, kLarge_m, 1.0));
+  tracker.carrying(top);
+  BlockPose put;
+  put.centre_m = Vec3(0.25, 0.04, kLarge_m / 2);
+  put.side_m = kLarge_m;
+  tracker.released(top, put, at(5.0));
+  vision::WorldBlock old_track = seen(1, {0.178, 0.055, 3 * kLarge_m}, kLarge_m, 3.0);
+  old_track.hidden = true;
+  std::vector<vision::WorldBlock> now{old_track, seen(2, {0.25, 0.04, kLarge_m}, kLarge_m, 5.5)};
+  tracker.update(now);
+  tracker.follow_new(now, 3);
+  ASSERT_EQ(tracker.size(), 1u);
+  EXPECT_TRUE(tracker.confirmed(top));
+  EXPECT_NEAR(tracker.locate(top)->centre_m.x(), 0.25, 1e-12);
+  // A frame after the release sees a block there (another put on the stack): it is followed.
+  now[0].last_seen = at(6.0);
+  now[0].hidden = false;
+  tracker.update(now);
+  tracker.follow_new(now, 3);
+  ASSERT_EQ(tracker.size(), 2u);
+  EXPECT_NEAR(tracker.locate(1)->centre_m.x(), 0.178, 1e-12);
+}
+
 }  // namespace
 }  // namespace armlab::planner

@@ -43,7 +43,9 @@ class BlockTracker {
   std::size_t size() const { return followed_.size(); }
   // Follows each block of `blocks` trusted after `sightings`, in view in the newest frame, that is
   // neither the world track a followed block was last matched to nor where a followed block is:
-  // one the camera only now sees well (uncovered by an unstack, hidden by the arm before).
+  // one the camera only now sees well (uncovered by an unstack, hidden by the arm before). Not a
+  // track a block the arm took away had, unseen since it was let go: that is the block's ghost
+  // where it was, kept while the arm at the place hides that spot from the camera.
   // Call after update() with the same snapshot.
   void follow_new(std::span<const vision::WorldBlock> blocks, int sightings);
 
@@ -93,8 +95,17 @@ class BlockTracker {
   // Whether another followed block than `f` was last matched to world track `id`.
   bool taken_by_another(const Followed& f, int id) const;
 
+  // A world track a followed block had when the arm took it away (or it fell), and when that was.
+  struct Vacated {
+    int world_id;
+    TimePoint at;
+  };
+  // Whether world block `b` is a track some block left, not seen since.
+  bool ghost(const vision::WorldBlock& b) const;
+
   BlockTrackerOptions options_;
   std::vector<Followed> followed_;
+  std::vector<Vacated> vacated_;
 };
 
 }  // namespace armlab::planner

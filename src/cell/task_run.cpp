@@ -308,12 +308,15 @@ class TaskRun {
         // The blocks uncovered were under the stacks the camera saw, and the arm, where it let go
         // of the last, hides some of the board: a look from there and from the look pose, so the
         // next step plans with them (a line that does not know its red leaves the slot to orange).
+        // What it finds still on another block (the one under a stack's top, seen only now) is
+        // unstacked in turn, until a look finds none.
         if (std::string failed = cell::survey(cell_, vision_, ids_, driver_, request_.looks,
                                               "step after the unstacking");
             !failed.empty())
           return failed;
         refresh();
-        return {};
+        moved = false;
+        continue;
       }
       const Seen top = *std::max_element(up.begin(), up.end(), [](const Seen& a, const Seen& b) {
         return a.pose.centre_m.z() < b.pose.centre_m.z();

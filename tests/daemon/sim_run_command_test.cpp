@@ -124,6 +124,29 @@ TEST(SimRunCommand, AfterTheUnstackingTheArmLooksAgainAndTheLinePlansWithWhatItU
   fs::remove_all(dir);
 }
 
+// Seed 240004 starts with four large blocks in one stack: the red under the blue is seen on
+// another block only from the look after the blue went, and is unstacked then, not left to the
+// lines (which skip a block on another).
+TEST(SimRunCommand, TheUnstackingGoesOnWithWhatItsLastLookFindsStillOnABlock) {
+  const fs::path dir = fresh_dir("unstack_more");
+  const CommandRun r =
+      armlabd("sim run --task line_em_up --level 2 --seed 240004 --state " + dir.string());
+  const std::size_t step = r.output.find("step 2: 2: unstack");
+  const std::size_t looked = r.output.find("to the look pose, to see the rest", step);
+  const std::size_t red = r.output.find("unstack the red large block at ", step);
+  const std::size_t lines = r.output.find("step 3: 3: line up");
+  ASSERT_NE(step, std::string::npos) << r.output;
+  ASSERT_NE(red, std::string::npos) << r.output;
+  ASSERT_NE(lines, std::string::npos) << r.output;
+  EXPECT_LT(looked, red) << r.output;
+  EXPECT_LT(red, lines) << r.output;
+  EXPECT_EQ(r.output.find("(unstack first)"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("large line  6 blocks, all on the board, rainbow order"),
+            std::string::npos)
+      << r.output;
+  fs::remove_all(dir);
+}
+
 TEST(SimRunCommand, SigtermStopsTheRealtimeTaskAndStillScores) {
   const fs::path dir = fresh_dir("term");
   fs::create_directories(dir);

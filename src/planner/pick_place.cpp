@@ -22,6 +22,13 @@ using Phase = PickPlace::Phase;
 
 constexpr double kVertical = kPi / 2;
 
+// A block whose bottom is this far above the board stands on another block.
+constexpr double kOnSomething_m = 0.005;
+
+bool stands_on_something(const Vec3& centre_m, double side_m) {
+  return centre_m.z() - side_m / 2 > kOnSomething_m;
+}
+
 // Into [-pi/4, pi/4): a cube's yaw is only defined modulo a quarter turn.
 double quarter_turn_residue(double angle_rad) {
   const double q = kPi / 2;
@@ -170,6 +177,7 @@ void PickPlace::restart(bool backing_off) {
   error_.clear();
   began_at_.reset();
   leg_started_ = false;
+  corrected_ = false;
   settled_at_ = TimePoint{0};
   failed_in_ = Phase::kIdle;
   lost_block_ = false;
@@ -184,6 +192,7 @@ Status PickPlace::start(const PickPlaceRequest& r, const JointArray& current_rad
                          &above_pick_, r.pick_other_faces, true},
                         {"the grasp", pick, r.pick.yaw_rad, &at_pick_, r.pick_other_faces}};
   block_side_m_ = r.pick.side_m;
+  pick_on_block_ = stands_on_something(r.pick.centre_m, r.pick.side_m);
   transit_z_m_ = r.transit_z_m;
   Status st = solve_chain(wants, current_rad);
   place_other_faces_ = r.place_other_faces;
@@ -289,6 +298,34 @@ PickPlace::Pose PickPlace::led(const Pose& target, const std::optional<JointArra
   aimed.psi_rad = solved->psi_rad;
   aimed.q_rad = solved->solution.q_rad;
   return aimed;
+}
+
+std::optional<ControlCommand> PickPlace::correct_sag(TimePoint now, const ControllerState& state) {
+  if (phase_ != Phase::kDescendPick || !pick_on_block_ || !(config_.correct_sag_above_m > 0.0))
+    return std::nullopt;
+  const JointArray& measured = state.measured.position_rad;
+  const double low = kinematics::fk_pox(model_, state.commanded.position_rad).translation().z() -
+                     kinematics::fk_pox(model_, measured).translation().z();
+  if (low < config_.correct_sag_above_m) return std::nullopt;
+  // A servo holding a load rests as far from a goal a little away as from this one: the goal
+  // moved by the error lands the joint on this one.
+  JointArray q = state.commanded.position_rad;
+  for (const std::size_t j : {kinematics::kShoulder, kinematics::kElbow, kinematics::kWristAngle})
+    q[j] += state.commanded.position_rad[j] - measured[j];
+  ControlCommand c;
+  c.issued_at = now;
+  c.id = ids_.take();
+  if (trajectory::plan_jerk_limited_move(model_, state.commanded, q, c.trajectory) !=
+      trajectory::PlanResult::kOk)
+    return std::nullopt;  // past a joint's limit: as it is
+  c.kind = ControlCommand::Kind::kMove;
+  c.start_at = state.time;
+  leg_command_id_ = c.id;
+  leg_move_id_ = c.id;
+  leg_deadline_ = now + from_seconds(c.trajectory.duration_s + config_.move_timeout_margin_s);
+  blend_at_ = TimePoint{0};
+  settled_at_ = TimePoint{0};
+  return c;
 }
 
 // Plans and issues the command of the current phase.
@@ -436,7 +473,12 @@ std::optional<ControlCommand> PickPlace::step(TimePoint now, const ControllerSta
         sag[j] = state.measured.position_rad[j] - state.commanded.position_rad[j];
       (phase_ == Phase::kDescendPick ? sag_->empty_rad : sag_->loaded_rad) = sag;
     }
+    if (still && !corrected_) {
+      corrected_ = true;
+      if (auto correction = correct_sag(now, state)) return correction;
+    }
   }
+  corrected_ = false;
 
   phase_ = static_cast<Phase>(static_cast<int>(phase_) + 1);
   if (phase_ == Phase::kClearView && !backing_off_) phase_ = Phase::kDone;

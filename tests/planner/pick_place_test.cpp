@@ -122,6 +122,7 @@ TEST_F(PickPlaceUnderWay, EachDescentIsLedByTheSagTheLastOfItsKindMeasured) {
 
   PickPlaceConfig lead_config;
   lead_config.lead_sag = true;
+  lead_config.correct_sag_above_m = 0.0;
   PickPlace led{robot(), ids, lead_config};
   const Misses first = run(led, r);
   EXPECT_GT(first.grasp_m, 0.005) << "the first of each kind: not led";
@@ -133,11 +134,53 @@ TEST_F(PickPlaceUnderWay, EachDescentIsLedByTheSagTheLastOfItsKindMeasured) {
   // Told not to lead, the second ends as far off as the first.
   PickPlaceConfig unled_config;
   unled_config.lead_sag = false;
+  unled_config.correct_sag_above_m = 0.0;
   PickPlace unled{robot(), ids, unled_config};
   run(unled, r);
   const Misses again = run(unled, back);
   EXPECT_GT(again.grasp_m, 0.005);
   EXPECT_GT(again.release_m, 0.005);
+}
+
+TEST_F(PickPlaceUnderWay, AGraspOnAStackThatRestsBelowItsGoalIsCorrectedBeforeTheFingersClose) {
+  arm.sag_rad = {0.0, 0.022, 0.028, -0.01, 0.0};
+  const PickPlaceConfig config;
+  ASSERT_GT(config.correct_sag_above_m, 0.0);
+  const auto measured_tool = [&] { return tool_world(arm.state.measured.position_rad); };
+  PickPlace m{robot(), ids, config};
+  // Off the top of a stack of two, onto a block.
+  r.pick.centre_m.z() = 0.057;
+  r.place_centre_m.z() = 0.057;
+  ASSERT_TRUE(m.start(r, arm.state.commanded.position_rad).ok());
+  while (m.phase() != PickPlace::Phase::kGrasp && !m.finished()) arm.step(m);
+  const Vec3 grasp = r.pick.centre_m + Vec3(0, 0, config.grasp_above_centre_m);
+  EXPECT_LT((measured_tool() - grasp).norm(), 0.001);
+  // Not at the place: the block in the fingers rests on the one below by then.
+  while (m.phase() != PickPlace::Phase::kRelease && !m.finished()) arm.step(m);
+  const Vec3 release =
+      r.place_centre_m + Vec3(0, 0, config.grasp_above_centre_m + config.release_drop_m);
+  EXPECT_GT((measured_tool() - release).norm(), 0.005);
+  while (!m.finished()) arm.step(m);
+  EXPECT_TRUE(m.succeeded()) << m.error();
+
+  // Over the board a low tool is left as it is; so is one pushed up (resting on something).
+  PickPlaceRequest back;
+  back.pick.centre_m = r.place_centre_m;
+  back.place_centre_m = Vec3(0.05, 0.25, 0.019);
+  ASSERT_TRUE(m.start(back, arm.state.commanded.position_rad).ok());
+  arm.sag_rad = {0.0, -0.022, -0.028, 0.01, 0.0};
+  while (m.phase() != PickPlace::Phase::kGrasp && !m.finished()) arm.step(m);
+  EXPECT_GT(
+      (measured_tool() - (back.pick.centre_m + Vec3(0, 0, config.grasp_above_centre_m))).norm(),
+      0.005);
+  arm.sag_rad = {0.0, 0.022, 0.028, -0.01, 0.0};
+  while (m.phase() != PickPlace::Phase::kRelease && !m.finished()) arm.step(m);
+  EXPECT_GT((measured_tool() - (back.place_centre_m +
+                                Vec3(0, 0, config.grasp_above_centre_m + config.release_drop_m)))
+                .norm(),
+            0.005);
+  while (!m.finished()) arm.step(m);
+  EXPECT_TRUE(m.succeeded()) << m.error();
 }
 
 // The stop that ended the motion before this one (a block skipped) left the arm holding: that hold

@@ -90,6 +90,14 @@ struct PickPlaceConfig {
   // Off: on the arm with hidden differences (backlash, joint offsets) it stacked worse (35 of 50
   // against 43), and runs with it met velocity faults not yet understood (docs/tasks.md).
   bool lead_sag = false;
+  // The final correction: once the descent to a block standing on another has come to rest with
+  // the tool more than this far below its goal (the sag, measured where it is: 10-16 mm at a far
+  // reach; the fingers would close on the block below too), one small move sets the shoulder,
+  // elbow and wrist that far past their goals, and the fingers close after it settles. Only a
+  // tool too low is corrected; over the board a low tool costs nothing. Not at places: the block
+  // in the fingers rests on the one below by then, and a correction from there tilts it (stack
+  // 'em high: 3 of 25 stacked with it, 18 without). 0: none.
+  double correct_sag_above_m = 0.004;
   // The last this-much of each lift blends into what follows (the move to the place, or the next
   // block's move), without stopping at the top: by then a carried block's bottom is above the
   // large blocks beside it, and the open fingers are above the block they let go of.
@@ -181,6 +189,10 @@ class PickPlace {
   // The pose a descent to `target` aims at: moved against the sag measured at the last settle of
   // its kind (`sag`), so the arm, sagging as much, ends at the target.
   Pose led(const Pose& target, const std::optional<JointArray>& sag);
+  // The final correction after a descent came to rest (PickPlaceConfig::correct_sag_above_m): the
+  // move, or nothing when the tool is where it should be.
+  std::optional<control::ControlCommand> correct_sag(TimePoint now,
+                                                     const control::ControllerState& state);
   // Clears what the last motion left (its error, leg, settle time) for a new one.
   void restart(bool backing_off);
   Result<Pose> solve_pose(const Want& want, const JointArray& near);
@@ -205,6 +217,8 @@ class PickPlace {
   bool backing_off_ = false;  // back_off(): the lift ends at clear_, not done
   bool lost_block_ = false;
   bool leg_started_ = false;
+  bool corrected_ = false;            // this descent's final correction is done (or was not needed)
+  bool pick_on_block_ = false;        // the block picked stands on another
   std::uint32_t leg_command_id_ = 0;  // the current leg's command
   std::uint32_t leg_move_id_ = 0;     // the same, when it is a move (0 for the gripper)
   TimePoint leg_deadline_{0};

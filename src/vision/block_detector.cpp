@@ -36,9 +36,6 @@ constexpr double kMaxEdgeShiftMm = 1.0;
 // Face mask marks while it is built: a steep pixel at the face's height, and one that joins it.
 constexpr std::uint8_t kSteepNear = 128;
 constexpr std::uint8_t kSteepJoined = 200;
-// Face pixels next to the arm's mask that mean the mask cuts the face (a ragged outline brings a
-// pixel or two that near).
-constexpr int kArmCutPixels = 3;
 // How far a block in a stack may stand off the one under it (each level's own placement).
 constexpr double kStackOffsetM = 0.006;
 // A larger block's rim shows when flat pixels at its height cover this share of the rim the
@@ -100,10 +97,9 @@ struct BlockDetector::Impl {
   Eigen::Matrix3d world_rays_for = Eigen::Matrix3d::Zero();
   bool world_rays_ready = false;
 
-  cv::Mat height;    // CV_32FC1: above the fitted board plane (m), NaN without depth
-  cv::Mat above;     // CV_8UC1: candidate pixels
-  cv::Mat steep;     // CV_8UC1: candidate pixels on a slope (the side of a block)
-  cv::Mat arm_near;  // CV_8UC1: the arm's mask grown by a pixel (empty without a mask)
+  cv::Mat height;  // CV_32FC1: above the fitted board plane (m), NaN without depth
+  cv::Mat above;   // CV_8UC1: candidate pixels
+  cv::Mat steep;   // CV_8UC1: candidate pixels on a slope (the side of a block)
   cv::Mat blob_labels, blob_stats, blob_centroids;
   cv::Mat face_mask, face_labels, face_stats, face_centroids, eroded, kernel;
   std::vector<Eigen::Vector3f> plane_sample;
@@ -927,17 +923,6 @@ struct BlockDetector::Impl {
     return true;
   }
 
-  // Whether the arm's mask cuts a face: some of its pixels border the mask. The detector does not
-  // look under the mask (the arm, and a margin round it), so the face may go on there: its size
-  // and centre are not known (a large block's top cut in half measures as a small block's).
-  bool cut_by_arm(const std::vector<cv::Point>& pixels) const {
-    if (arm_near.empty()) return false;
-    const auto touching = std::count_if(pixels.begin(), pixels.end(), [&](const cv::Point& p) {
-      return arm_near.at<std::uint8_t>(p) != 0;
-    });
-    return touching >= kArmCutPixels;
-  }
-
   // Turns one top face into a block or a rejection; may split it (once) into touching blocks.
   void classify_face(const camera::Frame& frame, const std::vector<cv::Point>& pixels,
                      const cv::Rect& roi, double z_m, int min_face_pixels, bool may_split,
@@ -953,11 +938,6 @@ struct BlockDetector::Impl {
                     f.squareness, f.yaw_rad * 180.0 / M_PI, f.long_m * 1e3, f.short_m * 1e3, f.fill,
                     may_split ? "" : " (a split part)");
       out.trace.emplace_back(line);
-    }
-    // A face the arm's mask cuts: what it measures is not the block's.
-    if (cut_by_arm(pixels)) {
-      out.rejected.push_back({centre, "a top face the arm hides part of"});
-      return;
     }
     const auto& sides = options.block_sides_m;
     const double largest = *std::max_element(sides.begin(), sides.end());
@@ -1289,11 +1269,6 @@ void BlockDetector::detect(const camera::Frame& frame, const Transform& T_world_
   m.build_rays(in);
   m.build_world_rays();
   if (!m.measure_heights(frame, arm_mask, out)) return;
-  if (arm_mask.empty()) {
-    m.arm_near.release();
-  } else {
-    cv::dilate(arm_mask, m.arm_near, m.kernel);
-  }
   m.find_blocks(frame, out);
 }
 

@@ -463,34 +463,6 @@ TEST_F(BlockDetection, TheArmIsMaskedByItsKinematicsNotByItsShape) {
   ASSERT_EQ(masked.blocks.size(), 1u);
 }
 
-TEST_F(BlockDetection, AFaceTheArmsMaskCutsIsRefusedNotMeasuredAsASmallerBlock) {
-  sim::Scene s = scene();
-  // A large block on another: its top at 76 mm, where three small blocks' top would be too.
-  add_block(s, BlockColour::kYellow, BlockSize::kLarge, 0.15, 0.25, 0.0);
-  add_block(s, BlockColour::kBlue, BlockSize::kLarge, 0.15, 0.25, 0.0, 0.038);
-  const camera::Snapshot shot = snap(s);
-  BlockDetector detector(board);
-  ArmMask arm(robot);
-  cv::Mat mask;
-  BlockDetections whole;
-  detect_into(detector, arm, mask, shot, whole);
-  ASSERT_EQ(whole.blocks.size(), 1u);
-  ASSERT_NEAR(whole.blocks[0].side_m, 0.038, 1e-9);
-  // The mask over a third of the face along two sides (the gripper beside a stack's top, its
-  // margin over the face): what shows is a 25 mm square, a small block's top.
-  const int cx = static_cast<int>(whole.blocks[0].centre_px.x());
-  const int cy = static_cast<int>(whole.blocks[0].centre_px.y());
-  const int hidden = static_cast<int>(std::lround(std::sqrt(whole.blocks[0].pixels) / 3.0));
-  const int half = static_cast<int>(std::lround(std::sqrt(whole.blocks[0].pixels) / 2.0));
-  mask(cv::Rect(cx - 2 * half, cy - 2 * half, 4 * half, half + hidden)).setTo(255);
-  mask(cv::Rect(cx - 2 * half, cy - 2 * half, half + hidden, 4 * half)).setTo(255);
-  BlockDetections cut;
-  detector.detect(shot.frame, shot.truth.T_world_camera, mask, cut);
-  EXPECT_TRUE(cut.blocks.empty()) << "seen as a block of " << cut.blocks[0].side_m * 1e3 << " mm";
-  ASSERT_EQ(cut.rejected.size(), 1u);
-  EXPECT_NE(cut.rejected[0].reason.find("arm"), std::string::npos) << cut.rejected[0].reason;
-}
-
 TEST_F(BlockDetection, AFrameWithoutDepthIsAProblemNotAGuess) {
   sim::Scene s = scene();
   add_block(s, BlockColour::kRed, BlockSize::kLarge, -0.25, 0.3, 0.0);
@@ -503,8 +475,7 @@ TEST_F(BlockDetection, AFrameWithoutDepthIsAProblemNotAGuess) {
 
 TEST_F(BlockDetection, PerceptionCalibratesFromTheTagsThenDetectsWithThatPose) {
   sim::Scene s = scene();
-  // Clear of the arm's mask at the snapshot's pose (a face the mask cuts is refused).
-  add_block(s, BlockColour::kViolet, BlockSize::kSmall, 0.05, 0.3, 0.3);
+  add_block(s, BlockColour::kViolet, BlockSize::kSmall, 0.05, 0.2, 0.3);
   const camera::Snapshot shot = snap(s);
   Perception perception(robot, board);
   const BlockDetections& before = perception.detect(shot.frame, shot.arm_joints_rad);
@@ -513,7 +484,7 @@ TEST_F(BlockDetection, PerceptionCalibratesFromTheTagsThenDetectsWithThatPose) {
   ASSERT_TRUE(cal.ok()) << cal.error().message;
   const BlockDetections& found = perception.detect(shot.frame, shot.arm_joints_rad);
   ASSERT_EQ(found.blocks.size(), 1u);
-  EXPECT_LT((found.blocks[0].top_centre_world_m - Vec3(0.05, 0.3, 0.025)).norm(), 0.003);
+  EXPECT_LT((found.blocks[0].top_centre_world_m - Vec3(0.05, 0.2, 0.025)).norm(), 0.003);
   EXPECT_FALSE(perception.arm_mask().empty());
 }
 

@@ -17,8 +17,8 @@
 //     The yaw and centre are then refined on the colour image: the block's square turned and moved
 //     until its edges lie on the strongest colour edges (no turn standing out: a disc, refused).
 //     Faces that are two blocks touching are split at their neck (erosion until they part);
-//     round faces (cylinders), long ones (arches), faces the arm's mask cuts and blocks off the
-//     board are refused with the reason.
+//     round faces (cylinders), long ones (arches) and blocks off the board are refused with the
+//     reason.
 //  5. Size class from the face, stack level from the height and the rims (the combination of
 //     block sizes under it that adds up with the fewest choices against the larger blocks' rims
 //     seen round smaller ones), colour from the face's mean colour relative to the board's

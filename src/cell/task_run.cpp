@@ -19,7 +19,6 @@ namespace {
 using planner::Vec2;
 
 constexpr double kSizeTolerance_m = 0.006;  // a seen side this near a size's is that size
-constexpr double kOnBoard_m = 0.010;        // a block whose bottom is higher sits on another
 constexpr double kTagTaken_m = 0.030;       // a block this near a tag's centre stands on it
 constexpr double kBrakeWait_s = 2.0;        // the longest a stopped arm takes to come to rest
 
@@ -134,10 +133,6 @@ class TaskRun {
   static bool is_size(const planner::BlockPose& pose, planner::Size size) {
     return std::abs(pose.side_m - planner::block_side_m(size)) <= kSizeTolerance_m;
   }
-  static bool on_board(const planner::BlockPose& pose) {
-    return pose.centre_m.z() - pose.side_m / 2 <= kOnBoard_m;
-  }
-
   bool in_region(const std::string& name, const planner::BlockPose& pose) const {
     if (name.empty()) return true;
     const planner::Region* region = task_.find_region(name);
@@ -204,7 +199,7 @@ class TaskRun {
         region_name.empty() ? &anywhere : task_.find_region(region_name);
     if (region == nullptr) return std::nullopt;  // (the check refused an unknown region)
     std::vector<planner::BlockPose> occupied = tracker_.others(block.index);
-    if (!on_board(block.pose)) {
+    if (!planner::rests_on_board(block.pose)) {
       // What it stands on stays: the camera has never seen the blocks under a stack's top.
       planner::BlockPose below = block.pose;
       below.centre_m.z() -= block.pose.side_m;
@@ -301,7 +296,7 @@ class TaskRun {
       // The highest block sitting on another in the region goes first: it frees what is under it.
       std::vector<Seen> up;
       for (const Seen& s : select({std::nullopt, std::nullopt, u.region}, tried)) {
-        if (!on_board(s.pose)) up.push_back(s);
+        if (!planner::rests_on_board(s.pose)) up.push_back(s);
       }
       if (up.empty()) {
         if (!moved) return {};
@@ -350,7 +345,8 @@ class TaskRun {
         } else if (b.colour) {
           target = s.region_by_colour[static_cast<std::size_t>(*b.colour)];
         }
-        if (target.empty() || (in_region(target, b.pose) && on_board(b.pose))) continue;
+        if (target.empty() || (in_region(target, b.pose) && planner::rests_on_board(b.pose)))
+          continue;
         next = b;
         to = target;
         break;
@@ -385,7 +381,7 @@ class TaskRun {
         const Seen& b = found.front();
         lined.insert(b.index);
         const Vec2 at = l.start_m + dir * (static_cast<double>(slot) * l.spacing_m);
-        if (!on_board(b.pose)) {
+        if (!planner::rests_on_board(b.pose)) {
           skip(describe(b) + ": it sits on another block (unstack first)");
           continue;
         }

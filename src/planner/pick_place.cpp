@@ -22,12 +22,8 @@ using Phase = PickPlace::Phase;
 
 constexpr double kVertical = kPi / 2;
 
-// A block whose bottom is this far above the board stands on another block.
-constexpr double kOnSomething_m = 0.005;
-
-bool stands_on_something(const Vec3& centre_m, double side_m) {
-  return centre_m.z() - side_m / 2 > kOnSomething_m;
-}
+// A block whose bottom is higher than this above the board sits on another.
+constexpr double kOnBoard_m = 0.010;
 
 // Into [-pi/4, pi/4): a cube's yaw is only defined modulo a quarter turn.
 double quarter_turn_residue(double angle_rad) {
@@ -47,6 +43,10 @@ bool move_finished(const ControllerState& s, std::uint32_t id) {
 }
 
 }  // namespace
+
+bool rests_on_board(const BlockPose& pose) {
+  return pose.centre_m.z() - pose.side_m / 2 <= kOnBoard_m;
+}
 
 const char* to_string(Phase phase) {
   switch (phase) {
@@ -192,7 +192,7 @@ Status PickPlace::start(const PickPlaceRequest& r, const JointArray& current_rad
                          &above_pick_, r.pick_other_faces, true},
                         {"the grasp", pick, r.pick.yaw_rad, &at_pick_, r.pick_other_faces}};
   block_side_m_ = r.pick.side_m;
-  pick_on_block_ = stands_on_something(r.pick.centre_m, r.pick.side_m);
+  pick_on_block_ = !rests_on_board(r.pick);
   transit_z_m_ = r.transit_z_m;
   Status st = solve_chain(wants, current_rad);
   place_other_faces_ = r.place_other_faces;

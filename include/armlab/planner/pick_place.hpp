@@ -47,6 +47,9 @@ struct BlockPose {
   double side_m = 0.038;
 };
 
+// Whether a block rests on the board, not on another block (its bottom within 10 mm of the board).
+bool rests_on_board(const BlockPose& pose);
+
 struct PickPlaceRequest {
   BlockPose pick;
   // Close the fingers on the block's other pair of faces, not the usual one

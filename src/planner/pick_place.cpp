@@ -1,6 +1,7 @@
 #include "armlab/planner/pick_place.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <span>
 #include <sstream>
@@ -24,6 +25,9 @@ constexpr double kVertical = kPi / 2;
 
 // A block whose bottom is higher than this above the board sits on another.
 constexpr double kOnBoard_m = 0.010;
+// The joints that carry the arm's weight: what they rest off their goals by is the sag.
+constexpr std::array kLoadBearing = {kinematics::kShoulder, kinematics::kElbow,
+                                     kinematics::kWristAngle};
 
 // Into [-pi/4, pi/4): a cube's yaw is only defined modulo a quarter turn.
 double quarter_turn_residue(double angle_rad) {
@@ -310,35 +314,44 @@ std::optional<ControlCommand> PickPlace::correct_sag(TimePoint now, const Contro
   // A servo holding a load rests as far from a goal a little away as from this one: the goal
   // moved by the error lands the joint on this one.
   JointArray q = state.commanded.position_rad;
-  for (const std::size_t j : {kinematics::kShoulder, kinematics::kElbow, kinematics::kWristAngle})
-    q[j] += state.commanded.position_rad[j] - measured[j];
+  for (const std::size_t j : kLoadBearing) q[j] += state.commanded.position_rad[j] - measured[j];
   ControlCommand c;
+  if (plan_joint_move(c, state, q) != trajectory::PlanResult::kOk)
+    return std::nullopt;  // past a joint's limit: as it is
+  take_leg(c, now);
+  track_move(c, now);
+  return c;
+}
+
+void PickPlace::take_leg(ControlCommand& c, TimePoint now) {
   c.issued_at = now;
   c.id = ids_.take();
-  if (trajectory::plan_jerk_limited_move(model_, state.commanded, q, c.trajectory) !=
-      trajectory::PlanResult::kOk)
-    return std::nullopt;  // past a joint's limit: as it is
-  c.kind = ControlCommand::Kind::kMove;
-  c.start_at = state.time;
   leg_command_id_ = c.id;
-  leg_move_id_ = c.id;
-  leg_deadline_ = now + from_seconds(c.trajectory.duration_s + config_.move_timeout_margin_s);
+  leg_move_id_ = 0;
   blend_at_ = TimePoint{0};
   settled_at_ = TimePoint{0};
-  return c;
+}
+
+trajectory::PlanResult PickPlace::plan_joint_move(ControlCommand& c, const ControllerState& state,
+                                                  const JointArray& to_rad) const {
+  // Planned from the goal of the tick the state is from (the arm may still be on a lift that
+  // blends into this move): the controller takes it over from that time on.
+  c.start_at = state.time;
+  return trajectory::plan_jerk_limited_move(model_, state.commanded, to_rad, c.trajectory);
+}
+
+void PickPlace::track_move(ControlCommand& c, TimePoint now) {
+  c.kind = ControlCommand::Kind::kMove;
+  leg_move_id_ = c.id;
+  leg_deadline_ = now + from_seconds(c.trajectory.duration_s + config_.move_timeout_margin_s);
 }
 
 // Plans and issues the command of the current phase.
 std::optional<ControlCommand> PickPlace::begin_leg(TimePoint now, const ControllerState& state) {
   ControlCommand c;
-  c.issued_at = now;
-  c.id = ids_.take();
+  take_leg(c, now);
   if (!began_at_) began_at_ = now;
   leg_started_ = true;
-  leg_command_id_ = c.id;
-  leg_move_id_ = 0;
-  blend_at_ = TimePoint{0};
-  settled_at_ = TimePoint{0};
   const auto gripper = [&](ControlCommand::Kind kind) {
     c.kind = kind;
     c.gripper_effort = config_.gripper_effort;
@@ -346,17 +359,10 @@ std::optional<ControlCommand> PickPlace::begin_leg(TimePoint now, const Controll
     return c;
   };
   const auto joint_move = [&](const Pose& to) -> std::optional<ControlCommand> {
-    if (const auto r =
-            trajectory::plan_jerk_limited_move(model_, state.commanded, to.q_rad, c.trajectory);
-        r != trajectory::PlanResult::kOk) {
+    if (const auto r = plan_joint_move(c, state, to.q_rad); r != trajectory::PlanResult::kOk) {
       return fail(std::string("planning the move failed: ") + trajectory::to_string(r), state);
     }
-    c.kind = ControlCommand::Kind::kMove;
-    // Planned from the goal of the tick the state is from (the arm may still be on a lift that
-    // blends into this move): the controller takes it over from that time on.
-    c.start_at = state.time;
-    leg_move_id_ = c.id;
-    leg_deadline_ = now + from_seconds(c.trajectory.duration_s + config_.move_timeout_margin_s);
+    track_move(c, now);
     return c;
   };
   const auto line = [&](const Pose& to) -> std::optional<ControlCommand> {
@@ -373,9 +379,7 @@ std::optional<ControlCommand> PickPlace::begin_leg(TimePoint now, const Controll
       // A line that leaves the IK branch (near a singularity) still has a joint-space way there.
       return joint_move(to);
     }
-    c.kind = ControlCommand::Kind::kMove;
-    leg_move_id_ = c.id;
-    leg_deadline_ = now + from_seconds(c.trajectory.duration_s + config_.move_timeout_margin_s);
+    track_move(c, now);
     if (phase_ == Phase::kLiftPick || phase_ == Phase::kLiftPlace) {
       const Pose& from = phase_ == Phase::kLiftPick ? at_pick_ : at_place_;
       const double rise = to.tool_base_m.z() - from.tool_base_m.z();
@@ -468,8 +472,7 @@ std::optional<ControlCommand> PickPlace::step(TimePoint now, const ControllerSta
     // The waist and the wrist's rotate carry no weight: what they miss by is friction, either way.
     if (still && config_.lead_sag) {
       JointArray sag{};
-      for (const std::size_t j :
-           {kinematics::kShoulder, kinematics::kElbow, kinematics::kWristAngle})
+      for (const std::size_t j : kLoadBearing)
         sag[j] = state.measured.position_rad[j] - state.commanded.position_rad[j];
       (phase_ == Phase::kDescendPick ? sag_->empty_rad : sag_->loaded_rad) = sag;
     }

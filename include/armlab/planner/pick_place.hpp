@@ -196,6 +196,14 @@ class PickPlace {
   // move, or nothing when the tool is where it should be.
   std::optional<control::ControlCommand> correct_sag(TimePoint now,
                                                      const control::ControllerState& state);
+  // `c` becomes this leg's command (issued now, a fresh id): no move, blend or settle under way.
+  void take_leg(control::ControlCommand& c, TimePoint now);
+  // Plans `c`'s trajectory from the state's goal to `to_rad`, taken over from the state's tick.
+  trajectory::PlanResult plan_joint_move(control::ControlCommand& c,
+                                         const control::ControllerState& state,
+                                         const JointArray& to_rad) const;
+  // `c` is this leg's move (planned): it is done when the controller finishes it, or times out.
+  void track_move(control::ControlCommand& c, TimePoint now);
   // Clears what the last motion left (its error, leg, settle time) for a new one.
   void restart(bool backing_off);
   Result<Pose> solve_pose(const Want& want, const JointArray& near);
